@@ -1,0 +1,37 @@
+option(QS_SHARED "Build libqs as a shared library" ON)
+configure_file(include/qs/version.h.in "${CMAKE_CURRENT_BINARY_DIR}/include/qs/version.h" @ONLY)
+
+set(QS_SOURCES
+  src/status.cpp
+  src/volume.cpp
+  src/attributes.cpp
+  src/georef.cpp
+  src/sbr.cpp
+  src/matching.cpp
+  src/codec.cpp
+  src/build.cpp
+  src/query.cpp
+  src/validate.cpp
+)
+if(QS_SHARED)
+  add_library(qs SHARED ${QS_SOURCES})
+else()
+  add_library(qs STATIC ${QS_SOURCES})
+endif()
+add_library(QuadStack::qs ALIAS qs)
+set_target_properties(qs PROPERTIES OUTPUT_NAME quadstack VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME qs)
+target_include_directories(qs PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(qs PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH>)
+target_compile_features(qs PUBLIC cxx_std_20)
+qs_apply_options(qs)
+
+install(TARGETS qs EXPORT QuadStackTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/qs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/qs/version.h" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/qs)

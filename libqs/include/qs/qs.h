@@ -1,0 +1,12 @@
+// QuadStack — umbrella header. Include this to get the whole public API.
+#pragma once
+
+#include "qs/attributes.h"
+#include "qs/codec.h"
+#include "qs/georef.h"
+#include "qs/layout.h"
+#include "qs/quadstack.h"
+#include "qs/sbr.h"
+#include "qs/status.h"
+#include "qs/version.h"
+#include "qs/volume.h"

@@ -1,0 +1,196 @@
+// QuadStack — the data structure, its build and its queries (paper §5, §6.1).
+//
+// A QuadStack is a quadtree over the w × h plane whose nodes hold (partial) gstacks:
+// ordered intervals, each terminal (an attribute) or a wildcard resolved by a child,
+// each with a heightfield giving its top. Its storage is a handful of flat arrays
+// (layout.h) that are also the sections of a .qs file, so a QuadStack built in memory
+// and one mapped from a file are the same object and answer queries the same way.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "qs/attributes.h"
+#include "qs/codec.h"
+#include "qs/georef.h"
+#include "qs/layout.h"
+#include "qs/sbr.h"
+#include "qs/status.h"
+#include "qs/volume.h"
+
+namespace qs {
+
+// One non-empty run of a column: voxels z in [bottom, top) hold `value`.
+struct ColumnRun {
+    uint32_t value;
+    uint32_t bottom;
+    uint32_t top;
+    bool operator==(const ColumnRun&) const = default;
+};
+
+// A box of voxels [x0, x1) × [y0, y1) × [z0, z1).
+struct Box {
+    uint32_t x0 = 0, y0 = 0, z0 = 0;
+    uint32_t x1 = 0, y1 = 0, z1 = 0;
+    Dims dims() const { return {x1 - x0, y1 - y0, z1 - z0}; }
+};
+
+// The arrays a QuadStack is made of. Spans point into storage owned by the QuadStack
+// (vectors for a built one, a file mapping for a loaded one).
+struct QuadStackSections {
+    std::span<const layout::Node> nodes;                 // numNodes + 1 (sentinel)
+    std::span<const layout::Interval> intervals;         // numIntervals
+    std::span<const layout::HeightfieldRecord> heightfields;  // numHeightfields + 1
+    std::span<const uint8_t> heightfieldData;            // payloads
+    std::span<const uint32_t> palette;                   // palette index -> value
+};
+
+class QuadStack {
+public:
+    QuadStack() = default;
+
+    const VolumeDesc& desc() const { return mDesc; }
+    const Dims& dims() const { return mDesc.dims; }
+    AttrType type() const { return mDesc.type; }
+    std::optional<uint32_t> nodata() const { return mDesc.nodata; }
+    const QuadStackSections& sections() const { return mSections; }
+
+    uint64_t nodeCount() const { return mSections.nodes.empty() ? 0 : mSections.nodes.size() - 1; }
+    uint64_t intervalCount() const { return mSections.intervals.size(); }
+    uint64_t heightfieldCount() const {
+        return mSections.heightfields.empty() ? 0 : mSections.heightfields.size() - 1;
+    }
+
+    // Optional content carried with the data (attribute table, georeference, JSON
+    // metadata). Empty when absent.
+    const AttributeTable& attributes() const { return mAttributes; }
+    const std::optional<Georeference>& georef() const { return mGeoref; }
+    const std::string& metadata() const { return mMetadata; }
+    void setAttributes(AttributeTable table) { mAttributes = std::move(table); }
+    void setGeoref(std::optional<Georeference> g) { mGeoref = std::move(g); }
+    void setMetadata(std::string json) { mMetadata = std::move(json); }
+
+    // --- Queries (paper Alg. 2 with binary search over interval tops) -------------
+    // Value of voxel (x, y, z). Precondition: inside dims. O(log n + log m).
+    uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const;
+    // Checked variant: kOutOfRange outside the volume.
+    Expected<uint32_t> sample(uint32_t x, uint32_t y, uint32_t z) const;
+
+    // All non-empty runs of column (x, y), bottom-up ("virtual borehole"). Appends to out
+    // after clearing it.
+    Status column(uint32_t x, uint32_t y, std::vector<ColumnRun>& out) const;
+    // Runs of column (x, y) restricted to z in [z0, z1), clipped. Precondition: in range.
+    void columnRange(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std::vector<ColumnRun>& out) const;
+
+    // Dense decode of a box (x fastest within the box) into `out`, which must hold
+    // box.dims().voxels() values of type(). threads = 0: all cores.
+    Status decodeBoxInto(const Box& box, void* out, size_t outBytes, unsigned threads = 0) const;
+    Expected<Volume> decodeBox(const Box& box, unsigned threads = 0) const;
+    Expected<Volume> decode(unsigned threads = 0) const;
+
+    // Rectangle of every node (index i -> rect), computed by one traversal.
+    std::vector<layout::Rect> nodeRects() const;
+    // Depth of every node.
+    std::vector<uint32_t> nodeDepths() const;
+
+    // Total bytes of the core sections (tree, gstack table, heightfield directory and
+    // data, palette) as laid out in memory: the size used for bpv.
+    uint64_t coreBytes() const;
+
+    // Builds from owned arrays (used by the builder and by tests that craft trees).
+    // Performs no validation; see validateStructure().
+    static QuadStack fromArrays(const VolumeDesc& desc, std::vector<layout::Node> nodes,
+                                std::vector<layout::Interval> intervals,
+                                std::vector<layout::HeightfieldRecord> heightfields,
+                                std::vector<uint8_t> heightfieldData, std::vector<uint32_t> palette);
+    // Wraps sections whose storage is kept alive by `backing` (e.g. a file mapping).
+    static QuadStack fromSections(const VolumeDesc& desc, const QuadStackSections& sections,
+                                  std::shared_ptr<const void> backing);
+
+private:
+    uint32_t topAt(uint32_t interval, const layout::Rect* path, uint32_t x, uint32_t y) const;
+    void columnVisit(uint32_t node, uint32_t depth, layout::Rect* path, uint32_t x, uint32_t y,
+                     uint32_t lo, uint32_t hi, std::vector<ColumnRun>& out) const;
+
+    VolumeDesc mDesc;
+    QuadStackSections mSections;
+    std::shared_ptr<const void> mBacking;
+    AttributeTable mAttributes;
+    std::optional<Georeference> mGeoref;
+    std::string mMetadata;
+};
+
+// Checks everything a query relies on for memory safety, in O(nodes + intervals +
+// heightfields): tree links forward and in range, each node reached once, children only
+// where a rectangle can split, interval ranges, palette indices, heightfield
+// references owned by an ancestor, codec ids and payload sizes. Queries on a QuadStack
+// that passed never read out of bounds.
+Status validateStructure(const QuadStack& qs, uint64_t maxNodes = UINT64_MAX);
+
+// Checks DESIGN §1's invariant at every column: along the root-to-leaf path, the tops
+// of the visited intervals are non-decreasing and the column is covered up to d, with
+// no wildcard at a leaf. O(columns × (depth + m)). Reports the first violation.
+Status validateInvariant(const QuadStack& qs, unsigned threads = 0);
+
+// --- Build (§5.3, §5.5) -----------------------------------------------------------
+
+struct BuildOptions {
+    unsigned threads = 0;           // 0: hardware concurrency
+    bool merge = true;              // bottom-up merge of common intervals (§5.3)
+    // During the merge, a gap between matched intervals that holds the same single
+    // terminal in every child that has anything there (a pinch-out, an eroded or
+    // onlapping unit) moves up as a terminal of zero thickness where it is absent,
+    // instead of a wildcard. Same heightfield cost, fewer intervals and nodes.
+    bool absorbPinchOuts = true;
+    // Matching of the children's attribute sequences: the exact (optimal) search is
+    // used when the number of candidate match points is at most this; otherwise a
+    // polynomial heuristic (progressive pairwise LCS) is used.
+    uint32_t exactMaxMatchPoints = 4096;
+    uint32_t exactMaxLength = 48;   // sequences longer than this use the heuristic
+    HfEncodeOptions heightfields;   // codec choice for the stored heightfields
+};
+
+struct BuildStats {
+    // Structure
+    uint64_t columns = 0, voxels = 0;
+    uint64_t sbrRuns = 0;             // runs in the SBR
+    uint32_t maxRunsPerColumn = 0;
+    uint64_t distinctSequences = 0;   // distinct column attribute sequences
+    uint64_t nodes = 0, leaves = 0, emptyNodes = 0;
+    uint32_t depth = 0;               // deepest node (root = 0)
+    uint64_t intervals = 0, terminalIntervals = 0, wildcardIntervals = 0;
+    uint64_t heightfields = 0;        // heightfield records (non-inline tops)
+    uint64_t inlineTops = 0;          // tops stored inline in the interval (constant)
+    uint64_t heightfieldSamples = 0;  // samples over all stored heightfields
+    uint64_t paletteSize = 0;
+    // Matching (bottom-up merge)
+    uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0;
+    uint64_t matchedIntervals = 0;    // terminal intervals moved up (child copies)
+    uint64_t absorbedGaps = 0;        // gaps moved up as zero-thickness terminals
+    uint32_t longestMatchedSequence = 0;
+    // Bytes per part (in memory = on disk section payloads)
+    uint64_t treeBytes = 0, gstackBytes = 0, heightfieldDirBytes = 0, heightfieldDataBytes = 0,
+             paletteBytes = 0;
+    uint64_t rawHeightfieldBytes = 0;  // the same samples stored raw (16 or 32 bit)
+    uint64_t totalBytes = 0;           // sum of the parts above (= QuadStack::coreBytes)
+    // Time per phase (seconds) and memory
+    double secondsSbr = 0, secondsSequences = 0, secondsTree = 0, secondsEncode = 0,
+           secondsTotal = 0;
+    uint64_t peakMemoryBytes = 0;  // peak resident set of the process during the build
+    unsigned threads = 0;
+
+    double bitsPerVoxel() const { return voxels ? double(totalBytes) * 8.0 / double(voxels) : 0.0; }
+};
+
+// Builds a QuadStack from a dense volume (builds the SBR first).
+Expected<QuadStack> buildQuadStack(const VolumeView& volume, const BuildOptions& options = {},
+                                   BuildStats* stats = nullptr);
+// Builds from an existing SBR.
+Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options = {},
+                                   BuildStats* stats = nullptr);
+
+}  // namespace qs

@@ -1,0 +1,251 @@
+// QuadStack queries (paper §6.1): point sample (Alg. 2, with binary search over the
+// interval tops instead of a linear scan), column ("virtual borehole"), box decode.
+//
+// All queries walk the tree from the root keeping the rectangle of every node on the
+// path (path[depth]); a heightfield record names the depth of its owning node, whose
+// rectangle is its domain.
+#include <algorithm>
+#include <string>
+
+#include "qs/detail/parallel.h"
+#include "qs/quadstack.h"
+
+namespace qs {
+
+using layout::Rect;
+
+QuadStack QuadStack::fromArrays(const VolumeDesc& desc, std::vector<layout::Node> nodes,
+                                std::vector<layout::Interval> intervals,
+                                std::vector<layout::HeightfieldRecord> heightfields,
+                                std::vector<uint8_t> heightfieldData, std::vector<uint32_t> palette) {
+    struct Storage {
+        std::vector<layout::Node> nodes;
+        std::vector<layout::Interval> intervals;
+        std::vector<layout::HeightfieldRecord> heightfields;
+        std::vector<uint8_t> data;
+        std::vector<uint32_t> palette;
+    };
+    auto s = std::make_shared<Storage>();
+    s->nodes = std::move(nodes);
+    s->intervals = std::move(intervals);
+    s->heightfields = std::move(heightfields);
+    s->data = std::move(heightfieldData);
+    s->palette = std::move(palette);
+    QuadStackSections sec{s->nodes, s->intervals, s->heightfields, s->data, s->palette};
+    return fromSections(desc, sec, std::move(s));
+}
+
+QuadStack QuadStack::fromSections(const VolumeDesc& desc, const QuadStackSections& sections,
+                                  std::shared_ptr<const void> backing) {
+    QuadStack q;
+    q.mDesc = desc;
+    q.mSections = sections;
+    q.mBacking = std::move(backing);
+    return q;
+}
+
+uint64_t QuadStack::coreBytes() const {
+    return mSections.nodes.size_bytes() + mSections.intervals.size_bytes() + mSections.heightfields.size_bytes() +
+           mSections.heightfieldData.size_bytes() + mSections.palette.size_bytes();
+}
+
+inline uint32_t QuadStack::topAt(uint32_t interval, const Rect* path, uint32_t x, uint32_t y) const {
+    const uint32_t t = mSections.intervals[interval].top;
+    if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
+    const layout::HeightfieldRecord& rec = mSections.heightfields[t];
+    const Rect& r = path[rec.depth];
+    return heightfieldSample(rec, mSections.heightfieldData.data() + rec.offset, r.w, x - r.x0, y - r.y0);
+}
+
+uint32_t QuadStack::sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const {
+    Rect path[layout::kMaxDepth];
+    path[0] = {0, 0, mDesc.dims.w, mDesc.dims.h};
+    const layout::Node* nodes = mSections.nodes.data();
+    const layout::Interval* iv = mSections.intervals.data();
+    uint32_t node = 0;
+    for (uint32_t depth = 0;; ++depth) {
+        const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
+        // First interval whose top is above z.
+        uint32_t lo = b, hi = e;
+        while (lo < hi) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            if (topAt(mid, path, x, y) > z)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        if (lo < e && iv[lo].attr != layout::kWildcard) return mSections.palette[iv[lo].attr];
+        const uint32_t child = nodes[node].firstChild;
+        if (child == 0 || depth + 1 >= layout::kMaxDepth) return mDesc.nodata.value_or(0);  // invalid file
+        const uint32_t ci = layout::childIndexOf(path[depth], x, y);
+        path[depth + 1] = layout::childRect(path[depth], ci);
+        node = child + ci;
+    }
+}
+
+Expected<uint32_t> QuadStack::sample(uint32_t x, uint32_t y, uint32_t z) const {
+    const Dims& d = mDesc.dims;
+    if (x >= d.w || y >= d.h || z >= d.d)
+        return Status(ErrorCode::kOutOfRange, "voxel (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
+                                                  std::to_string(z) + ") is outside the volume " +
+                                                  std::to_string(d.w) + "x" + std::to_string(d.h) + "x" +
+                                                  std::to_string(d.d));
+    return sampleUnchecked(x, y, z);
+}
+
+void QuadStack::columnVisit(uint32_t node, uint32_t depth, Rect* path, uint32_t x, uint32_t y, uint32_t lo,
+                            uint32_t hi, std::vector<ColumnRun>& out) const {
+    const layout::Node* nodes = mSections.nodes.data();
+    const layout::Interval* iv = mSections.intervals.data();
+    const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
+    const uint32_t child = nodes[node].firstChild;
+    if (b == e) {  // no gstack here: everything is below
+        if (child == 0 || depth + 1 >= layout::kMaxDepth) return;
+        const uint32_t ci = layout::childIndexOf(path[depth], x, y);
+        path[depth + 1] = layout::childRect(path[depth], ci);
+        columnVisit(child + ci, depth + 1, path, x, y, lo, hi, out);
+        return;
+    }
+    // First interval whose top is above lo.
+    uint32_t first = b, last = e;
+    while (first < last) {
+        const uint32_t mid = first + (last - first) / 2;
+        if (topAt(mid, path, x, y) > lo)
+            last = mid;
+        else
+            first = mid + 1;
+    }
+    uint32_t bottom = lo;
+    for (uint32_t i = first; i < e && bottom < hi; ++i) {
+        const uint32_t top = std::min(topAt(i, path, x, y), hi);
+        if (top <= bottom) continue;  // zero thickness here (or out of order: skipped)
+        if (iv[i].attr != layout::kWildcard) {
+            const uint32_t value = mSections.palette[iv[i].attr];
+            if (!out.empty() && out.back().value == value && out.back().top == bottom)
+                out.back().top = top;
+            else
+                out.push_back({value, bottom, top});
+        } else if (child != 0 && depth + 1 < layout::kMaxDepth) {
+            const uint32_t ci = layout::childIndexOf(path[depth], x, y);
+            path[depth + 1] = layout::childRect(path[depth], ci);
+            columnVisit(child + ci, depth + 1, path, x, y, bottom, top, out);
+        }
+        bottom = top;
+    }
+}
+
+void QuadStack::columnRange(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std::vector<ColumnRun>& out) const {
+    out.clear();
+    Rect path[layout::kMaxDepth];
+    path[0] = {0, 0, mDesc.dims.w, mDesc.dims.h};
+    columnVisit(0, 0, path, x, y, z0, z1, out);
+}
+
+Status QuadStack::column(uint32_t x, uint32_t y, std::vector<ColumnRun>& out) const {
+    if (x >= mDesc.dims.w || y >= mDesc.dims.h)
+        return {ErrorCode::kOutOfRange, "column (" + std::to_string(x) + ", " + std::to_string(y) +
+                                            ") is outside the volume " + std::to_string(mDesc.dims.w) + "x" +
+                                            std::to_string(mDesc.dims.h)};
+    columnRange(x, y, 0, mDesc.dims.d, out);
+    return Status::ok();
+}
+
+namespace {
+
+template <typename T>
+void fillRow(const std::vector<std::vector<ColumnRun>>& runs, const Box& box, uint32_t y, uint8_t* out) {
+    const uint32_t bw = box.x1 - box.x0, bh = box.y1 - box.y0;
+    const uint64_t plane = uint64_t(bw) * bh;
+    T* base = reinterpret_cast<T*>(out) + uint64_t(y - box.y0) * bw;
+    for (uint32_t x = 0; x < bw; ++x) {
+        for (const ColumnRun& r : runs[x]) {
+            T* p = base + x + uint64_t(r.bottom - box.z0) * plane;
+            for (uint32_t z = r.bottom; z < r.top; ++z, p += plane) *p = T(r.value);
+        }
+    }
+}
+
+}  // namespace
+
+Status QuadStack::decodeBoxInto(const Box& box, void* out, size_t outBytes, unsigned threads) const {
+    const Dims& d = mDesc.dims;
+    if (box.x0 >= box.x1 || box.y0 >= box.y1 || box.z0 >= box.z1 || box.x1 > d.w || box.y1 > d.h || box.z1 > d.d)
+        return {ErrorCode::kOutOfRange, "box [" + std::to_string(box.x0) + "," + std::to_string(box.x1) + ")x[" +
+                                            std::to_string(box.y0) + "," + std::to_string(box.y1) + ")x[" +
+                                            std::to_string(box.z0) + "," + std::to_string(box.z1) +
+                                            ") is empty or outside the volume"};
+    const uint64_t need = box.dims().voxels() * attrBytes(mDesc.type);
+    if (outBytes < need)
+        return {ErrorCode::kInvalidArgument, "output buffer of " + std::to_string(outBytes) + " bytes, need " +
+                                                 std::to_string(need)};
+    auto* bytes = static_cast<uint8_t*>(out);
+    // Voxels not covered by any run (only in an invalid file) read as nodata or 0.
+    const uint32_t fillValue = mDesc.nodata.value_or(0);
+    const uint32_t rows = box.y1 - box.y0;
+    detail::parallelFor(rows, threads, [&](uint64_t r) {
+        const uint32_t y = box.y0 + uint32_t(r);
+        std::vector<std::vector<ColumnRun>> runs(box.x1 - box.x0);
+        for (uint32_t x = box.x0; x < box.x1; ++x) {
+            auto& v = runs[x - box.x0];
+            columnRange(x, y, box.z0, box.z1, v);
+            uint32_t covered = 0;
+            for (const auto& run : v) covered += run.top - run.bottom;
+            if (covered != box.z1 - box.z0) {  // fill the gaps of a damaged column
+                std::vector<ColumnRun> filled;
+                uint32_t z = box.z0;
+                for (const auto& run : v) {
+                    if (run.bottom > z) filled.push_back({fillValue, z, run.bottom});
+                    filled.push_back(run);
+                    z = run.top;
+                }
+                if (z < box.z1) filled.push_back({fillValue, z, box.z1});
+                v.swap(filled);
+            }
+        }
+        switch (mDesc.type) {
+            case AttrType::kU8: fillRow<uint8_t>(runs, box, y, bytes); break;
+            case AttrType::kU16: fillRow<uint16_t>(runs, box, y, bytes); break;
+            case AttrType::kU32: fillRow<uint32_t>(runs, box, y, bytes); break;
+        }
+    });
+    return Status::ok();
+}
+
+Expected<Volume> QuadStack::decodeBox(const Box& box, unsigned threads) const {
+    VolumeDesc desc = mDesc;
+    desc.dims = box.dims();
+    QS_ASSIGN_OR_RETURN(Volume v, Volume::create(desc));
+    QS_RETURN_IF_ERROR(decodeBoxInto(box, v.data(), v.byteSize(), threads));
+    return v;
+}
+
+Expected<Volume> QuadStack::decode(unsigned threads) const {
+    return decodeBox({0, 0, 0, mDesc.dims.w, mDesc.dims.h, mDesc.dims.d}, threads);
+}
+
+std::vector<Rect> QuadStack::nodeRects() const {
+    std::vector<Rect> rects(nodeCount());
+    if (rects.empty()) return rects;
+    rects[0] = {0, 0, mDesc.dims.w, mDesc.dims.h};
+    for (uint64_t i = 0; i < rects.size(); ++i) {
+        const uint32_t c = mSections.nodes[i].firstChild;
+        if (!c) continue;
+        const uint32_t n = layout::childCount(rects[i]);
+        for (uint32_t k = 0; k < n && c + k < rects.size(); ++k) rects[c + k] = layout::childRect(rects[i], k);
+    }
+    return rects;
+}
+
+std::vector<uint32_t> QuadStack::nodeDepths() const {
+    std::vector<uint32_t> depth(nodeCount(), 0);
+    const auto rects = nodeRects();
+    for (uint64_t i = 0; i < depth.size(); ++i) {
+        const uint32_t c = mSections.nodes[i].firstChild;
+        if (!c) continue;
+        const uint32_t n = layout::childCount(rects[i]);
+        for (uint32_t k = 0; k < n && c + k < depth.size(); ++k) depth[c + k] = depth[i] + 1;
+    }
+    return depth;
+}
+
+}  // namespace qs

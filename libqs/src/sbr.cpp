@@ -1,0 +1,206 @@
+// Stack-Based Representation (paper §4): per-column run-length encoding along z.
+//
+// The builder consumes z-slabs and scans each xy plane row by row (contiguous
+// memory), keeping one "current attribute" per column; a change of value closes a run.
+// Closed runs are appended to per-row-block buffers as (column, attribute, top) in z
+// order, and finish() scatters them by column with a counting sort, which preserves the
+// bottom-up order. Everything is O(voxels) and parallel over row blocks.
+#include "qs/sbr.h"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+#include "qs/detail/parallel.h"
+
+namespace qs {
+
+namespace {
+
+template <typename T>
+inline uint32_t load(const uint8_t* p, uint64_t i) {
+    T v;
+    std::memcpy(&v, p + i * sizeof(T), sizeof(T));
+    return v;
+}
+
+}  // namespace
+
+struct SbrBuilder::Impl {
+    struct Entry {
+        uint32_t column;  // index within the block
+        uint32_t attr;
+        uint32_t top;
+    };
+    VolumeDesc desc;
+    SbrOptions options;
+    uint32_t zFed = 0;
+    uint32_t rowsPerBlock = 1;
+    uint32_t numBlocks = 0;
+    std::vector<uint32_t> current;  // attribute of the open run, per column
+    std::vector<std::vector<Entry>> blocks;
+
+    template <typename T>
+    void scan(const uint8_t* data, uint32_t nz) {
+        const uint32_t w = desc.dims.w, h = desc.dims.h;
+        const uint64_t plane = uint64_t(w) * h;
+        detail::parallelFor(numBlocks, options.threads, [&](uint64_t b) {
+            const uint32_t y0 = uint32_t(b) * rowsPerBlock;
+            const uint32_t y1 = std::min(h, y0 + rowsPerBlock);
+            const uint64_t colBase = uint64_t(y0) * w;
+            auto& out = blocks[b];
+            for (uint32_t z = 0; z < nz; ++z) {
+                const uint32_t zAbs = zFed + z;
+                for (uint32_t y = y0; y < y1; ++y) {
+                    const uint64_t rowCol = uint64_t(y) * w;
+                    const uint8_t* row = data + (uint64_t(z) * plane + rowCol) * sizeof(T);
+                    uint32_t* cur = current.data() + rowCol;
+                    if (zAbs == 0) {
+                        for (uint32_t x = 0; x < w; ++x) cur[x] = load<T>(row, x);
+                        continue;
+                    }
+                    for (uint32_t x = 0; x < w; ++x) {
+                        const uint32_t v = load<T>(row, x);
+                        if (v != cur[x]) {
+                            out.push_back({uint32_t(rowCol + x - colBase), cur[x], zAbs});
+                            cur[x] = v;
+                        }
+                    }
+                }
+            }
+        });
+    }
+};
+
+SbrBuilder::SbrBuilder(const VolumeDesc& desc, SbrOptions options) : mImpl(std::make_unique<Impl>()) {
+    mImpl->desc = desc;
+    mImpl->options = options;
+    const uint32_t h = std::max<uint32_t>(desc.dims.h, 1);
+    const uint32_t wantBlocks = std::min<uint32_t>(h, 16 * detail::resolveThreads(options.threads));
+    mImpl->rowsPerBlock = (h + wantBlocks - 1) / wantBlocks;
+    mImpl->numBlocks = (h + mImpl->rowsPerBlock - 1) / mImpl->rowsPerBlock;
+}
+
+SbrBuilder::~SbrBuilder() = default;
+
+Status SbrBuilder::addSlab(const void* data, uint32_t nz) {
+    Impl& m = *mImpl;
+    if (m.zFed == 0 && m.current.empty()) {
+        QS_RETURN_IF_ERROR(checkDims(m.desc.dims, m.desc.type));
+        try {
+            m.current.assign(size_t(m.desc.dims.columns()), 0);
+            m.blocks.resize(m.numBlocks);
+        } catch (const std::bad_alloc&) {
+            return {ErrorCode::kOutOfMemory, "cannot allocate SBR column state"};
+        }
+    }
+    if (uint64_t(m.zFed) + nz > m.desc.dims.d)
+        return {ErrorCode::kInvalidArgument, "SBR builder fed " + std::to_string(uint64_t(m.zFed) + nz) +
+                                                 " planes, volume depth is " + std::to_string(m.desc.dims.d)};
+    const auto* p = static_cast<const uint8_t*>(data);
+    try {
+        switch (m.desc.type) {
+            case AttrType::kU8: m.scan<uint8_t>(p, nz); break;
+            case AttrType::kU16: m.scan<uint16_t>(p, nz); break;
+            case AttrType::kU32: m.scan<uint32_t>(p, nz); break;
+        }
+    } catch (const std::bad_alloc&) {
+        return {ErrorCode::kOutOfMemory, "out of memory while building the SBR"};
+    }
+    m.zFed += nz;
+    return Status::ok();
+}
+
+Expected<Sbr> SbrBuilder::finish() {
+    Impl& m = *mImpl;
+    if (m.zFed != m.desc.dims.d)
+        return Status(ErrorCode::kInvalidArgument, "SBR builder got " + std::to_string(m.zFed) + " of " +
+                                                       std::to_string(m.desc.dims.d) + " planes");
+    const uint32_t w = m.desc.dims.w, h = m.desc.dims.h, d = m.desc.dims.d;
+    const uint64_t columns = m.desc.dims.columns();
+    Sbr sbr;
+    sbr.mDesc = m.desc;
+    try {
+        sbr.mColStart.assign(columns + 1, 0);
+        // Count runs per column: closed runs plus the final open one.
+        detail::parallelFor(m.numBlocks, m.options.threads, [&](uint64_t b) {
+            const uint64_t colBase = uint64_t(b) * m.rowsPerBlock * w;
+            const uint64_t colEnd = std::min<uint64_t>(columns, colBase + uint64_t(m.rowsPerBlock) * w);
+            for (uint64_t c = colBase; c < colEnd; ++c) sbr.mColStart[c + 1] = 1;
+            for (const auto& e : m.blocks[b]) ++sbr.mColStart[colBase + e.column + 1];
+        });
+        for (uint64_t c = 0; c < columns; ++c) sbr.mColStart[c + 1] += sbr.mColStart[c];
+        const uint64_t total = sbr.mColStart[columns];
+        sbr.mAttr.resize(total);
+        sbr.mTop.resize(total);
+        detail::parallelFor(m.numBlocks, m.options.threads, [&](uint64_t b) {
+            const uint64_t colBase = uint64_t(b) * m.rowsPerBlock * w;
+            const uint64_t colEnd = std::min<uint64_t>(columns, colBase + uint64_t(m.rowsPerBlock) * w);
+            std::vector<uint64_t> cursor(sbr.mColStart.begin() + colBase, sbr.mColStart.begin() + colEnd);
+            for (const auto& e : m.blocks[b]) {
+                const uint64_t pos = cursor[e.column]++;
+                sbr.mAttr[pos] = e.attr;
+                sbr.mTop[pos] = e.top;
+            }
+            std::vector<Impl::Entry>().swap(m.blocks[b]);
+            for (uint64_t c = colBase; c < colEnd; ++c) {
+                const uint64_t pos = cursor[c - colBase];
+                sbr.mAttr[pos] = m.current[c];
+                sbr.mTop[pos] = d;
+            }
+        });
+    } catch (const std::bad_alloc&) {
+        return Status(ErrorCode::kOutOfMemory, "out of memory while finishing the SBR");
+    }
+    (void)h;
+    std::vector<uint32_t>().swap(m.current);
+    return sbr;
+}
+
+Expected<Sbr> buildSbr(const VolumeView& volume, const SbrOptions& options) {
+    if (!volume.data()) return Status(ErrorCode::kInvalidArgument, "volume has no data");
+    SbrBuilder builder(volume.desc(), options);
+    QS_RETURN_IF_ERROR(builder.addSlab(volume.data(), volume.dims().d));
+    return builder.finish();
+}
+
+uint32_t Sbr::maxRuns() const {
+    uint32_t m = 0;
+    for (uint64_t c = 0; c + 1 < mColStart.size(); ++c) m = std::max(m, runCount(c));
+    return m;
+}
+
+uint32_t Sbr::sample(uint32_t x, uint32_t y, uint32_t z) const {
+    const uint64_t c = columnIndex(x, y);
+    const uint32_t* b = mTop.data() + mColStart[c];
+    const uint32_t* e = mTop.data() + mColStart[c + 1];
+    const uint32_t* it = std::upper_bound(b, e, z);
+    return mAttr[size_t(it - mTop.data())];
+}
+
+uint64_t Sbr::compactBytes() const {
+    const uint64_t runs = totalRuns();
+    const uint64_t offsetBytes = runs < (uint64_t(1) << 32) ? 4 : 8;
+    const uint64_t topBytes = mDesc.dims.d <= 0xFFFF ? 2 : 4;
+    return (mDesc.dims.columns() + 1) * offsetBytes + runs * (attrBytes(mDesc.type) + topBytes);
+}
+
+uint64_t Sbr::memoryBytes() const {
+    return mColStart.size() * sizeof(uint64_t) + (mAttr.size() + mTop.size()) * sizeof(uint32_t);
+}
+
+Expected<Volume> Sbr::decode() const {
+    QS_ASSIGN_OR_RETURN(Volume v, Volume::create(mDesc));
+    const uint32_t w = mDesc.dims.w;
+    const uint64_t plane = mDesc.dims.columns();
+    for (uint64_t c = 0; c < plane; ++c) {
+        uint32_t z = 0;
+        for (uint64_t r = mColStart[c]; r < mColStart[c + 1]; ++r) {
+            for (; z < mTop[r]; ++z) v.set(uint64_t(z) * plane + c, mAttr[r]);
+        }
+    }
+    (void)w;
+    return v;
+}
+
+}  // namespace qs
