@@ -12,24 +12,27 @@ set(QS_SOURCES
   src/build.cpp
   src/query.cpp
   src/validate.cpp
+  src/io.cpp
+  src/source.cpp
+  src/summary.cpp
 )
 if(QS_SHARED)
-  add_library(qs SHARED ${QS_SOURCES})
+  add_library(quadstack SHARED ${QS_SOURCES})
 else()
-  add_library(qs STATIC ${QS_SOURCES})
+  add_library(quadstack STATIC ${QS_SOURCES})
 endif()
-add_library(QuadStack::qs ALIAS qs)
-set_target_properties(qs PROPERTIES OUTPUT_NAME quadstack VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+add_library(QuadStack::qs ALIAS quadstack)
+set_target_properties(quadstack PROPERTIES OUTPUT_NAME quadstack VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   EXPORT_NAME qs)
-target_include_directories(qs PUBLIC
+target_include_directories(quadstack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(qs PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH>)
-target_compile_features(qs PUBLIC cxx_std_20)
-qs_apply_options(qs)
+target_link_libraries(quadstack PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH>)
+target_compile_features(quadstack PUBLIC cxx_std_20)
+qs_apply_options(quadstack)
 
-install(TARGETS qs EXPORT QuadStackTargets
+install(TARGETS quadstack EXPORT QuadStackTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -506,6 +506,7 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
     st.columns = dims.columns();
     st.voxels = dims.voxels();
     st.sbrRuns = sbr.totalRuns();
+    st.maxRunsPerColumn = sbr.maxRuns();
 
     try {
         // Palette and sequence ids.

@@ -44,6 +44,16 @@ QuadStack QuadStack::fromSections(const VolumeDesc& desc, const QuadStackSection
     return q;
 }
 
+void QuadStack::setMipmaps(std::vector<uint8_t> bytes) {
+    if (bytes.empty()) {
+        mOwnedMipmaps.reset();
+        mSections.mipmaps = {};
+        return;
+    }
+    mOwnedMipmaps = std::make_shared<const std::vector<uint8_t>>(std::move(bytes));
+    mSections.mipmaps = *mOwnedMipmaps;
+}
+
 uint64_t QuadStack::coreBytes() const {
     return mSections.nodes.size_bytes() + mSections.intervals.size_bytes() + mSections.heightfields.size_bytes() +
            mSections.heightfieldData.size_bytes() + mSections.palette.size_bytes();

@@ -47,6 +47,7 @@ struct QuadStackSections {
     std::span<const layout::HeightfieldRecord> heightfields;  // numHeightfields + 1
     std::span<const uint8_t> heightfieldData;            // payloads
     std::span<const uint32_t> palette;                   // palette index -> value
+    std::span<const uint8_t> mipmaps;                    // optional min–max mipmaps (MIPS)
 };
 
 class QuadStack {
@@ -73,6 +74,8 @@ public:
     void setAttributes(AttributeTable table) { mAttributes = std::move(table); }
     void setGeoref(std::optional<Georeference> g) { mGeoref = std::move(g); }
     void setMetadata(std::string json) { mMetadata = std::move(json); }
+    // Attaches a min–max mipmap section (see qs/mipmap.h); empty to drop it.
+    void setMipmaps(std::vector<uint8_t> bytes);
 
     // --- Queries (paper Alg. 2 with binary search over interval tops) -------------
     // Value of voxel (x, y, z). Precondition: inside dims. O(log n + log m).
@@ -119,6 +122,7 @@ private:
     VolumeDesc mDesc;
     QuadStackSections mSections;
     std::shared_ptr<const void> mBacking;
+    std::shared_ptr<const std::vector<uint8_t>> mOwnedMipmaps;
     AttributeTable mAttributes;
     std::optional<Georeference> mGeoref;
     std::string mMetadata;
@@ -185,6 +189,10 @@ struct BuildStats {
 
     double bitsPerVoxel() const { return voxels ? double(totalBytes) * 8.0 / double(voxels) : 0.0; }
 };
+
+// The structural part of BuildStats (counts and bytes per part, no timings) computed
+// from any QuadStack, e.g. one read from a file.
+BuildStats summarize(const QuadStack& qs);
 
 // Builds a QuadStack from a dense volume (builds the SBR first).
 Expected<QuadStack> buildQuadStack(const VolumeView& volume, const BuildOptions& options = {},

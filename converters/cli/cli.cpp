@@ -1,0 +1,93 @@
+#include "cli.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+namespace qs::cli {
+
+namespace {
+
+// A slab source over a mapped QuadStack: decodes boxes of planes on demand.
+class QuadStackSlabSource final : public SlabSource {
+public:
+    explicit QuadStackSlabSource(std::shared_ptr<const QuadStack> q) : mQs(std::move(q)) {}
+    const VolumeDesc& desc() const override { return mQs->desc(); }
+    Status read(uint32_t z0, uint32_t nz, void* out) override {
+        const Dims& d = mQs->dims();
+        const Box box{0, 0, z0, d.w, d.h, z0 + nz};
+        return mQs->decodeBoxInto(box, out, size_t(box.dims().voxels() * attrBytes(mQs->type())));
+    }
+
+private:
+    std::shared_ptr<const QuadStack> mQs;
+};
+
+}  // namespace
+
+void RawInputOptions::add(CLI::App* cmd) {
+    cmd->add_option("--dims", dims, "Raw input dimensions W H D (voxels), when there is no sidecar")->expected(3);
+    cmd->add_option("--type", type, "Raw input attribute type: u8, u16 or u32");
+    cmd->add_option("--nodata", nodata, "Raw input nodata value");
+}
+
+std::string extensionOf(const std::string& path) {
+    std::string e = std::filesystem::path(path).extension().string();
+    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return e;
+}
+
+void addThreads(CLI::App* cmd, unsigned& threads) {
+    cmd->add_option("--threads", threads, "Worker threads (0: all cores)")->default_val(0);
+}
+
+std::string humanBytes(uint64_t b) {
+    char buf[64];
+    if (b < 10000)
+        std::snprintf(buf, sizeof buf, "%llu B", (unsigned long long)b);
+    else if (b < 10000000)
+        std::snprintf(buf, sizeof buf, "%.1f KB", b / 1e3);
+    else if (b < 10000000000ull)
+        std::snprintf(buf, sizeof buf, "%.2f MB", b / 1e6);
+    else
+        std::snprintf(buf, sizeof buf, "%.2f GB", b / 1e9);
+    return buf;
+}
+
+QuadStack openQuadStack(const std::string& path, bool verify) {
+    ReadOptions ro;
+    ro.verifyChecksums = verify;
+    return unwrap(readFile(path, ro));
+}
+
+VolumeInput openVolume(const std::string& path, const RawInputOptions& raw) {
+    VolumeInput in;
+    const std::string ext = extensionOf(path);
+    if (!std::filesystem::exists(path)) fail("input '" + path + "' does not exist");
+    if (ext == ".qs") {
+        in.quadstack = std::make_shared<const QuadStack>(openQuadStack(path));
+        in.source = std::make_unique<QuadStackSlabSource>(in.quadstack);
+        in.format = "qs";
+        return in;
+    }
+    // Raw: the options win over the sidecar; one of the two must give dims and type.
+    convert::RawSidecar sc;
+    const std::string sidecar = convert::sidecarPathFor(path);
+    const bool haveSidecar = std::filesystem::exists(sidecar);
+    if (haveSidecar) sc = unwrap(convert::readSidecar(sidecar));
+    if (!raw.dims.empty()) {
+        if (raw.dims.size() != 3) fail("--dims needs three values W H D");
+        sc.desc.dims = {raw.dims[0], raw.dims[1], raw.dims[2]};
+    }
+    if (!raw.type.empty()) sc.desc.type = unwrap(parseAttrType(raw.type));
+    if (raw.nodata) sc.desc.nodata = raw.nodata;
+    if (!haveSidecar && (raw.dims.empty() || raw.type.empty()))
+        fail("raw input '" + path + "' has no sidecar (" + sidecar + "): give --dims W H D and --type u8|u16|u32");
+    check(checkDims(sc.desc.dims, sc.desc.type));
+    in.source = unwrap(convert::RawFileSource::open(path, sc.desc));
+    in.sidecar = sc;
+    in.format = "raw";
+    return in;
+}
+
+}  // namespace qs::cli

@@ -1,0 +1,74 @@
+// qs command-line tool — shared helpers of the subcommands.
+//
+// Every subcommand lives in its own cmd_*.cpp and registers itself on the CLI11 app
+// (main.cpp lists them). A failing command throws CliError, which main turns into one
+// line on stderr and the exit code (2: bad input or usage; 1: a check that failed).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "qs/convert/raw.h"
+#include "qs/qs.h"
+
+namespace qs::cli {
+
+inline constexpr int kExitFailedCheck = 1;
+inline constexpr int kExitBadInput = 2;
+
+class CliError : public std::runtime_error {
+public:
+    CliError(int code, const std::string& msg) : std::runtime_error(msg), mCode(code) {}
+    int code() const { return mCode; }
+
+private:
+    int mCode;
+};
+
+[[noreturn]] inline void fail(const std::string& message, int code = kExitBadInput) { throw CliError(code, message); }
+[[noreturn]] inline void fail(const Status& s, int code = kExitBadInput) { throw CliError(code, s.message()); }
+inline void check(const Status& s) {
+    if (!s) fail(s);
+}
+template <typename T>
+T unwrap(Expected<T> e) {
+    if (!e) fail(e.status());
+    return std::move(e).value();
+}
+
+// Options that describe a raw input when there is no sidecar.
+struct RawInputOptions {
+    std::vector<uint32_t> dims;  // W H D
+    std::string type;            // u8|u16|u32
+    std::optional<uint32_t> nodata;
+    void add(CLI::App* cmd);
+};
+
+// An input volume of any supported kind, as a slab source plus what came with it.
+struct VolumeInput {
+    std::unique_ptr<SlabSource> source;
+    std::optional<convert::RawSidecar> sidecar;  // raw inputs
+    std::shared_ptr<const QuadStack> quadstack;  // .qs inputs
+    std::string format;                          // "raw", "qs", ...
+};
+
+// Lower-case extension of a path including the dot ("" when none).
+std::string extensionOf(const std::string& path);
+
+// Opens IN for reading as a volume: .qs (decoded on the fly), raw (+ sidecar or the
+// raw options), and the converters' other formats.
+VolumeInput openVolume(const std::string& path, const RawInputOptions& raw);
+
+// Opens a .qs file (mapped; checksums verified).
+QuadStack openQuadStack(const std::string& path, bool verify = true);
+
+// Adds --threads to a command.
+void addThreads(CLI::App* cmd, unsigned& threads);
+
+// Formats bytes as "1.23 MB".
+std::string humanBytes(uint64_t bytes);
+
+}  // namespace qs::cli

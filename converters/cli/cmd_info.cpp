@@ -1,0 +1,94 @@
+// qs info FILE: header, sections and their share of the file, structure, bpv.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "report.h"
+
+namespace qs::cli {
+
+namespace {
+
+struct InfoArgs {
+    std::string file;
+    bool json = false;
+};
+
+void run(const InfoArgs& a) {
+    if (extensionOf(a.file) != ".qs") {
+        // A volume: print what it is and its SBR size.
+        VolumeInput in = openVolume(a.file, {});
+        const auto& d = in.source->desc();
+        std::cout << a.file << ": " << in.format << " volume " << d.dims.w << "x" << d.dims.h << "x" << d.dims.d << " "
+                  << attrTypeName(d.type) << ", " << humanBytes(d.dims.voxels() * attrBytes(d.type)) << "\n";
+        return;
+    }
+    FileInfo fi;
+    ReadOptions ro;
+    QuadStack q = unwrap(readFile(a.file, ro, &fi));
+    const BuildStats st = summarize(q);
+    const Dims& d = q.dims();
+    const uint64_t voxels = d.voxels();
+    if (a.json) {
+        nlohmann::json j;
+        j["file"] = a.file;
+        j["format_version"] = std::to_string(fi.major) + "." + std::to_string(fi.minor);
+        j["file_bytes"] = fi.fileSize;
+        j["dims"] = {d.w, d.h, d.d};
+        j["type"] = std::string(attrTypeName(q.type()));
+        j["nodata"] = q.nodata() ? nlohmann::json(*q.nodata()) : nlohmann::json(nullptr);
+        j["voxels"] = voxels;
+        j["bpv_file"] = double(fi.fileSize) * 8.0 / double(voxels);
+        j["bpv_memory"] = st.bitsPerVoxel();
+        nlohmann::json secs = nlohmann::json::array();
+        for (const auto& s : fi.sections)
+            secs.push_back({{"id", sectionName(s.id)},
+                            {"required", bool(s.flags & kSectionFlagRequired)},
+                            {"offset", s.offset},
+                            {"size", s.size},
+                            {"share", double(s.size) / double(fi.fileSize)},
+                            {"checksum", s.checksum}});
+        j["sections"] = secs;
+        j["structure"] = buildStatsJson(st);
+        j["attributes"] = q.attributes().size();
+        j["georeferenced"] = q.georef().has_value();
+        if (!q.metadata().empty()) {
+            auto m = nlohmann::json::parse(q.metadata(), nullptr, false);
+            j["metadata"] = m.is_discarded() ? nlohmann::json(q.metadata()) : m;
+        }
+        std::cout << j.dump(2) << "\n";
+        return;
+    }
+    std::cout << a.file << ": QuadStack format " << fi.major << "." << fi.minor << ", " << humanBytes(fi.fileSize)
+              << "\n"
+              << "volume: " << d.w << "x" << d.h << "x" << d.d << " " << attrTypeName(q.type()) << ", " << voxels
+              << " voxels, nodata " << (q.nodata() ? std::to_string(*q.nodata()) : std::string("none")) << "\n";
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "size: %s bpv on disk, %s bpv in memory (dense %u bpv: %.1fx smaller)\n",
+                  formatBpv(fi.fileSize, voxels).c_str(), formatBpv(st.totalBytes, voxels).c_str(),
+                  unsigned(attrBytes(q.type()) * 8), double(voxels * attrBytes(q.type())) / double(fi.fileSize));
+    std::cout << buf << "sections:\n";
+    for (const auto& s : fi.sections) {
+        std::snprintf(buf, sizeof buf, "  %-4s %-8s offset %10llu  size %12llu  %5.1f%%\n", sectionName(s.id).c_str(),
+                      (s.flags & kSectionFlagRequired) ? "required" : "optional", (unsigned long long)s.offset,
+                      (unsigned long long)s.size, 100.0 * double(s.size) / double(fi.fileSize));
+        std::cout << buf;
+    }
+    printBuildStats(std::cout, st);
+    if (!q.attributes().empty()) std::cout << "attributes: " << q.attributes().size() << " described\n";
+    if (!q.metadata().empty()) std::cout << "metadata: " << q.metadata() << "\n";
+}
+
+}  // namespace
+
+void registerInfo(CLI::App& app) {
+    auto a = std::make_shared<InfoArgs>();
+    CLI::App* cmd = app.add_subcommand("info", "Describe a .qs file: header, sections, structure, bpv");
+    cmd->add_option("FILE", a->file, "A .qs file (or a volume)")->required();
+    cmd->add_flag("--json", a->json, "Print JSON");
+    cmd->callback([a] { run(*a); });
+}
+
+}  // namespace qs::cli

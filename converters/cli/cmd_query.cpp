@@ -1,0 +1,72 @@
+// qs sample FILE X Y Z and qs column FILE X Y (voxel coordinates).
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+
+namespace qs::cli {
+
+namespace {
+
+struct SampleArgs {
+    std::string file;
+    std::vector<uint32_t> xyz;
+};
+
+struct ColumnArgs {
+    std::string file;
+    uint32_t x = 0, y = 0;
+    bool json = false;
+};
+
+std::string valueName(const QuadStack& q, uint32_t v) {
+    const AttributeInfo* a = q.attributes().find(v);
+    return a && !a->name.empty() ? a->name : "";
+}
+
+}  // namespace
+
+void registerQuery(CLI::App& app) {
+    auto s = std::make_shared<SampleArgs>();
+    CLI::App* cmd = app.add_subcommand("sample", "Print the value of voxel (X, Y, Z)");
+    cmd->add_option("FILE", s->file, "A .qs file")->required();
+    cmd->add_option("XYZ", s->xyz, "Voxel coordinates X Y Z (several triples allowed)")->required();
+    cmd->callback([s] {
+        if (s->xyz.size() % 3) fail("sample needs coordinates in triples X Y Z");
+        QuadStack q = openQuadStack(s->file);
+        for (size_t i = 0; i < s->xyz.size(); i += 3) {
+            const uint32_t v = unwrap(q.sample(s->xyz[i], s->xyz[i + 1], s->xyz[i + 2]));
+            std::cout << v;
+            const std::string n = valueName(q, v);
+            if (!n.empty()) std::cout << " " << n;
+            std::cout << "\n";
+        }
+    });
+
+    auto c = std::make_shared<ColumnArgs>();
+    CLI::App* col = app.add_subcommand("column", "Print the runs of column (X, Y), bottom-up");
+    col->add_option("FILE", c->file, "A .qs file")->required();
+    col->add_option("X", c->x, "Column x (voxels)")->required();
+    col->add_option("Y", c->y, "Column y (voxels)")->required();
+    col->add_flag("--json", c->json, "Print JSON");
+    col->callback([c] {
+        QuadStack q = openQuadStack(c->file);
+        std::vector<ColumnRun> runs;
+        check(q.column(c->x, c->y, runs));
+        if (c->json) {
+            nlohmann::json j = nlohmann::json::array();
+            for (const auto& r : runs)
+                j.push_back({{"value", r.value}, {"bottom", r.bottom}, {"top", r.top}, {"name", valueName(q, r.value)}});
+            std::cout << nlohmann::json{{"x", c->x}, {"y", c->y}, {"runs", j}}.dump(2) << "\n";
+            return;
+        }
+        std::cout << "value  bottom     top  thickness  name\n";
+        for (const auto& r : runs) {
+            char buf[96];
+            std::snprintf(buf, sizeof buf, "%5u %7u %7u %10u  ", r.value, r.bottom, r.top, r.top - r.bottom);
+            std::cout << buf << valueName(q, r.value) << "\n";
+        }
+    });
+}
+
+}  // namespace qs::cli

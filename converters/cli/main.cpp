@@ -1,0 +1,31 @@
+// qs — the QuadStack command-line tool.
+#include <iostream>
+
+#include "cli.h"
+
+namespace qs::cli {
+void registerConvert(CLI::App& app);
+void registerInfo(CLI::App& app);
+void registerQuery(CLI::App& app);
+void registerDecode(CLI::App& app);
+void registerValidate(CLI::App& app);
+}  // namespace qs::cli
+
+int main(int argc, char** argv) {
+    using namespace qs::cli;
+    CLI::App app{"qs: QuadStack, compact and directly renderable layered volumes"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("qs ") + qs::kVersionString);
+    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate}) reg(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::cerr << "qs: error: " << e.what() << "\n(run 'qs --help' or 'qs COMMAND --help')\n";
+        return kExitBadInput;
+    } catch (const CliError& e) {
+        std::cerr << "qs: error: " << e.what() << "\n";
+        return e.code();
+    }
+    return 0;
+}

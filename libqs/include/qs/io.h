@@ -1,0 +1,104 @@
+// QuadStack — the .qs file: reading (zero-copy from a mapping) and writing (atomic).
+//
+// The normative description is format-spec/quadstack-format.md (version 1.0). A file
+// is a 64-byte header, a section directory (32 bytes per section) and 64-byte aligned
+// sections. The required sections hold the arrays of layout.h verbatim, so a reader maps
+// the file and queries run on the mapped bytes without any parse step.
+//
+//   | Magic + Header | Section_Directory | pad | section 0 | pad | section 1 | ...
+//   |    64 bytes    |  32 bytes × n     |     |           |     |           |
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "qs/quadstack.h"
+#include "qs/status.h"
+
+namespace qs {
+
+inline constexpr uint16_t kFormatMajor = 1;
+inline constexpr uint16_t kFormatMinor = 0;
+inline constexpr uint8_t kMagic[8] = {0x89, 'Q', 'S', 'T', 'K', 0x0D, 0x0A, 0x1A};
+inline constexpr uint32_t kHeaderSize = 64;
+inline constexpr uint32_t kDirectoryEntrySize = 32;
+inline constexpr uint32_t kSectionAlignment = 64;
+
+// Section identifiers: four ASCII characters read as a little-endian u32.
+constexpr uint32_t sectionId(const char (&s)[5]) {
+    return uint32_t(uint8_t(s[0])) | uint32_t(uint8_t(s[1])) << 8 | uint32_t(uint8_t(s[2])) << 16 |
+           uint32_t(uint8_t(s[3])) << 24;
+}
+inline constexpr uint32_t kSectionTree = sectionId("TREE");        // required
+inline constexpr uint32_t kSectionGstacks = sectionId("GSTK");     // required
+inline constexpr uint32_t kSectionHfDirectory = sectionId("HDIR"); // required
+inline constexpr uint32_t kSectionHfData = sectionId("HDAT");      // required
+inline constexpr uint32_t kSectionPalette = sectionId("PALT");     // required
+inline constexpr uint32_t kSectionMipmaps = sectionId("MIPS");     // optional
+inline constexpr uint32_t kSectionAttributes = sectionId("ATTR");  // optional
+inline constexpr uint32_t kSectionGeoref = sectionId("GEOR");      // optional
+inline constexpr uint32_t kSectionMetadata = sectionId("META");    // optional
+
+inline constexpr uint32_t kSectionFlagRequired = 1u;  // Section_Flags bit 0
+
+std::string sectionName(uint32_t id);  // "TREE", or "0x12345678" when not printable
+
+struct ReadOptions {
+    bool verifyChecksums = true;   // XXH64 of every section (the header is always checked)
+    bool checkInvariant = false;   // also run validateInvariant (O(columns × m))
+    uint64_t maxBytes = uint64_t(1) << 40;  // largest file accepted
+    uint64_t maxNodes = uint64_t(1) << 31;
+    uint64_t maxColumns = uint64_t(1) << 36;  // w × h
+    uint32_t maxDepth = 1u << 30;            // d
+};
+
+// One section directory entry as read from a file.
+struct SectionInfo {
+    uint32_t id = 0;
+    uint32_t flags = 0;
+    uint64_t offset = 0;
+    uint64_t size = 0;
+    uint64_t checksum = 0;
+};
+
+struct FileInfo {
+    uint16_t major = 0, minor = 0;
+    uint64_t fileSize = 0;
+    std::vector<SectionInfo> sections;
+};
+
+// Opens and maps a file. The QuadStack keeps the mapping alive; queries read it in place.
+Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options = {},
+                             FileInfo* info = nullptr);
+// Reads from memory. When `keepAlive` owns `bytes` and they are 8-byte aligned they are
+// used in place; otherwise they are copied.
+Expected<QuadStack> readMemory(std::span<const uint8_t> bytes, const ReadOptions& options = {},
+                               FileInfo* info = nullptr, std::shared_ptr<const void> keepAlive = {});
+
+struct WriteOptions {
+    // Extra optional sections to write verbatim (e.g. for tests of unknown sections).
+    struct ExtraSection {
+        uint32_t id;
+        uint32_t flags;
+        std::vector<uint8_t> bytes;
+    };
+    std::vector<ExtraSection> extraSections;
+    bool writeMipmaps = true;  // write the MIPS section when the QuadStack has one
+};
+
+// The bytes of a .qs file. Deterministic: the same QuadStack gives the same bytes.
+Expected<std::vector<uint8_t>> serialize(const QuadStack& qs, const WriteOptions& options = {});
+
+// Writes atomically: to a temporary file in the target's folder, fsync, rename over the
+// target, fsync the folder. An interrupted write leaves any older file intact.
+Status writeFile(const QuadStack& qs, const std::string& path, const WriteOptions& options = {});
+
+// Writes arbitrary bytes atomically (same protocol); used by every writer in the project.
+Status writeFileAtomic(const std::string& path, std::span<const uint8_t> bytes);
+
+// XXH64 (seed 0) of bytes: the checksum of the format.
+uint64_t checksum64(std::span<const uint8_t> bytes);
+
+}  // namespace qs

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# QuadStack: one entry point for setting up, building, demonstrating, testing and
+# benchmarking. On Debian 12 as root it installs what is missing with apt-get.
+#
+#   ./quadstack.sh demo     build, then run the main job on the embedded default dataset
+#   ./quadstack.sh test     build, then run every test (ctest, in parallel)
+#   ./quadstack.sh build    install what is missing, configure and build into build/
+#   ./quadstack.sh bench    build, then run the benchmark suite (see bench/README.md)
+set -euo pipefail
+cd "$(dirname "$(readlink -f "$0")")"
+
+BUILD_DIR=${QS_BUILD_DIR:-build}
+JOBS=${QS_JOBS:-$(nproc)}
+
+# Debian 12 packages the project builds and tests with.
+DEPS=(
+  cmake ninja-build g++ pkg-config git ca-certificates
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libzstd-dev liblzma-dev libxxhash-dev libtbb-dev nlohmann-json3-dev libcli11-dev
+  libpng-dev libopenexr-dev
+  libopenvdb-dev libopenvdb-tools libembree-dev
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev
+  libgeographiclib-dev geographiclib-tools libgdal-dev gdal-bin libnetcdf-dev netcdf-bin libproj-dev
+  libglfw3-dev libimgui-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth
+  clang libclang-rt-14-dev
+  python3-dev python3-venv python3-pip
+  zstd xz-utils
+)
+
+log() { printf '[quadstack] %s\n' "$*" >&2; }
+
+install_deps() {
+  local missing=() p
+  for p in "${DEPS[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  ((${#missing[@]})) || return 0
+  command -v apt-get >/dev/null || { log "missing packages (${missing[*]}) and no apt-get: install them by hand"; exit 1; }
+  local sudo=""
+  [ "$(id -u)" = 0 ] || sudo="sudo"
+  log "installing ${#missing[@]} missing packages: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+configure() {
+  if [ ! -f "$BUILD_DIR/build.ninja" ]; then
+    log "configuring into $BUILD_DIR/"
+    cmake -G Ninja -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release ${QS_CMAKE_ARGS:-} >/dev/null
+  fi
+}
+
+build() {
+  install_deps
+  configure
+  log "building ($JOBS jobs)"
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+}
+
+cmd=${1:-help}
+shift || true
+case "$cmd" in
+  build) build ;;
+  demo) build; "$BUILD_DIR/bin/qs" demo "$@" ;;
+  test)
+    build
+    log "running tests"
+    ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900 "$@"
+    ;;
+  bench) build; "$BUILD_DIR/bin/qs" bench "$@" ;;
+  help|-h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' ;;
+  *) log "unknown command '$cmd' (expected demo, test, build or bench)"; exit 2 ;;
+esac
