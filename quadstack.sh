@@ -24,7 +24,7 @@ DEPS=(
   libglfw3-dev libimgui-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth
   clang libclang-rt-14-dev
   python3-dev python3-venv python3-pip
-  zstd xz-utils
+  libssl-dev zstd xz-utils
 )
 
 log() { printf '[quadstack] %s\n' "$*" >&2; }
