@@ -80,3 +80,36 @@ inline Volume makeNoise(Dims dims, AttrType type, uint32_t values, uint64_t seed
 }
 
 }  // namespace qs::test
+
+namespace qs::test {
+
+// Columns with hundreds of runs: alternating values with random run lengths that are
+// correlated across neighbouring columns (so it stays "layered", only very thin).
+inline Volume makeManyRuns(Dims dims, AttrType type, uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    Volume v = Volume::create({dims, type, std::nullopt}).value();
+    std::vector<uint32_t> bounds;
+    uint32_t z = 0;
+    while (z < dims.d) {
+        z += 1 + uint32_t(rng() % 3);
+        bounds.push_back(z);
+    }
+    for (uint32_t y = 0; y < dims.h; ++y)
+        for (uint32_t x = 0; x < dims.w; ++x) {
+            const uint32_t shift = (x / 7 + y / 5) % 2;
+            size_t b = 0;
+            for (uint32_t k = 0; k < dims.d; ++k) {
+                while (b < bounds.size() && bounds[b] + shift <= k) ++b;
+                v.set(x, y, k, uint32_t(1 + (b % 3) + (b % 7 == 0 ? 3 : 0)));
+            }
+        }
+    return v;
+}
+
+inline Volume makeConstant(Dims dims, AttrType type, uint32_t value) {
+    Volume v = Volume::create({dims, type, std::nullopt}).value();
+    for (uint64_t i = 0; i < dims.voxels(); ++i) v.set(i, value);
+    return v;
+}
+
+}  // namespace qs::test

@@ -552,7 +552,6 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
             h->emitted = true;
             if (isConstant(h->data) && h->data[0] <= layout::kMaxInlineHeight) {
                 h->topWord = layout::kInlineTop | h->data[0];
-                ++st.inlineTops;
             } else {
                 h->topWord = uint32_t(stored.size());
                 stored.push_back(h);
@@ -580,7 +579,6 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
                 if (!h) {
                     if (d <= layout::kMaxInlineHeight) {
                         topWord = layout::kInlineTop | d;
-                        ++st.inlineTops;
                     } else {
                         if (topDRecord < 0) {
                             topDRecord = int64_t(stored.size());
@@ -593,6 +591,7 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
                     topWord = inlineOrRecord(h);
                 }
                 intervals.push_back({iv.attr, topWord});
+                if (topWord & layout::kInlineTop) ++st.inlineTops;
                 (iv.attr == layout::kWildcard ? st.wildcardIntervals : st.terminalIntervals)++;
             }
             if (order.size() > layout::kWildcard || intervals.size() > layout::kWildcard)

@@ -141,10 +141,12 @@ uint32_t countGaps(std::span<const std::span<const uint32_t>> seqs, const std::v
     return gaps;
 }
 
-Matching matchSequences(std::span<const std::span<const uint32_t>> seqs, const MatchOptions& options) {
+namespace {
+
+// The matching of the middle part (after trimming), positions relative to the spans.
+Matching matchCore(std::span<const std::span<const uint32_t>> seqs, const MatchOptions& options) {
     const size_t k = seqs.size();
     Matching empty;
-    if (k == 0) return empty;
     size_t maxLen = 0;
     for (auto s : seqs) {
         if (s.empty()) {
@@ -192,6 +194,49 @@ Matching matchSequences(std::span<const std::span<const uint32_t>> seqs, const M
     }
     std::sort(points.begin(), points.end());
     return exactMatch(seqs, points);
+}
+
+}  // namespace
+
+Matching matchSequences(std::span<const std::span<const uint32_t>> seqs, const MatchOptions& options) {
+    const size_t k = seqs.size();
+    if (k == 0) return {};
+    // A terminal that opens (or closes) every sequence belongs to an optimal matching
+    // and costs no gap: match common prefixes and suffixes directly, search the middle.
+    size_t minLen = SIZE_MAX;
+    for (auto s : seqs) minLen = std::min(minLen, s.size());
+    auto sameAt = [&](auto pos) {
+        const uint32_t a = seqs[0][pos(0)];
+        if (a == layout::kWildcard) return false;
+        for (size_t c = 1; c < k; ++c)
+            if (seqs[c][pos(c)] != a) return false;
+        return true;
+    };
+    size_t prefix = 0;
+    while (prefix < minLen && sameAt([&](size_t) { return prefix; })) ++prefix;
+    size_t suffix = 0;
+    while (prefix + suffix < minLen && sameAt([&](size_t c) { return seqs[c].size() - 1 - suffix; })) ++suffix;
+    std::array<std::span<const uint32_t>, 4> middle;
+    for (size_t c = 0; c < k; ++c) middle[c] = seqs[c].subspan(prefix, seqs[c].size() - prefix - suffix);
+    Matching core = matchCore(std::span(middle.data(), k), options);
+    Matching result;
+    result.exact = core.exact;
+    for (size_t i = 0; i < prefix; ++i) {
+        Point p{};
+        for (size_t c = 0; c < k; ++c) p[c] = uint32_t(i);
+        result.matches.push_back(p);
+    }
+    for (Point p : core.matches) {
+        for (size_t c = 0; c < k; ++c) p[c] += uint32_t(prefix);
+        result.matches.push_back(p);
+    }
+    for (size_t i = suffix; i-- > 0;) {
+        Point p{};
+        for (size_t c = 0; c < k; ++c) p[c] = uint32_t(seqs[c].size() - 1 - i);
+        result.matches.push_back(p);
+    }
+    result.gaps = core.gaps;
+    return result;
 }
 
 }  // namespace qs::detail

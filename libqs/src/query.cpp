@@ -177,13 +177,21 @@ void fillRow(const std::vector<std::vector<ColumnRun>>& runs, const Box& box, ui
 
 }  // namespace
 
-Status QuadStack::decodeBoxInto(const Box& box, void* out, size_t outBytes, unsigned threads) const {
-    const Dims& d = mDesc.dims;
+namespace {
+
+Status checkBox(const Box& box, const Dims& d) {
     if (box.x0 >= box.x1 || box.y0 >= box.y1 || box.z0 >= box.z1 || box.x1 > d.w || box.y1 > d.h || box.z1 > d.d)
         return {ErrorCode::kOutOfRange, "box [" + std::to_string(box.x0) + "," + std::to_string(box.x1) + ")x[" +
                                             std::to_string(box.y0) + "," + std::to_string(box.y1) + ")x[" +
                                             std::to_string(box.z0) + "," + std::to_string(box.z1) +
                                             ") is empty or outside the volume"};
+    return Status::ok();
+}
+
+}  // namespace
+
+Status QuadStack::decodeBoxInto(const Box& box, void* out, size_t outBytes, unsigned threads) const {
+    QS_RETURN_IF_ERROR(checkBox(box, mDesc.dims));
     const uint64_t need = box.dims().voxels() * attrBytes(mDesc.type);
     if (outBytes < need)
         return {ErrorCode::kInvalidArgument, "output buffer of " + std::to_string(outBytes) + " bytes, need " +
@@ -222,6 +230,7 @@ Status QuadStack::decodeBoxInto(const Box& box, void* out, size_t outBytes, unsi
 }
 
 Expected<Volume> QuadStack::decodeBox(const Box& box, unsigned threads) const {
+    QS_RETURN_IF_ERROR(checkBox(box, mDesc.dims));
     VolumeDesc desc = mDesc;
     desc.dims = box.dims();
     QS_ASSIGN_OR_RETURN(Volume v, Volume::create(desc));

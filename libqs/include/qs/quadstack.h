@@ -153,7 +153,7 @@ struct BuildOptions {
     // Matching of the children's attribute sequences: the exact (optimal) search is
     // used when the number of candidate match points is at most this; otherwise a
     // polynomial heuristic (progressive pairwise LCS) is used.
-    uint32_t exactMaxMatchPoints = 4096;
+    uint32_t exactMaxMatchPoints = 512;
     uint32_t exactMaxLength = 48;   // sequences longer than this use the heuristic
     HfEncodeOptions heightfields;   // codec choice for the stored heightfields
 };

@@ -10,7 +10,9 @@
 // coordinate: each state is keyed by the positions of all sequences, not by window
 // lengths (which collide), and its cost is O(P^2) for P match points. Layered data has
 // P ≈ m; when P or m exceed the limits, a polynomial heuristic (progressive pairwise
-// LCS, O(k · m^2)) is used instead and the result is flagged.
+// LCS, O(k · m^2)) is used instead and the result is flagged. Common prefixes and
+// suffixes are matched first: a terminal that opens every sequence is in an optimal
+// matching and adds no gap, so only the differing middle is searched.
 #pragma once
 
 #include <array>
@@ -21,7 +23,7 @@
 namespace qs::detail {
 
 struct MatchOptions {
-    uint32_t exactMaxMatchPoints = 4096;
+    uint32_t exactMaxMatchPoints = 512;
     uint32_t exactMaxLength = 48;
 };
 

@@ -1,0 +1,140 @@
+// Queries against the dense volume: point samples, columns, boxes; and the SBR itself.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "qs/qs.h"
+#include "test_support.h"
+
+namespace qs {
+namespace {
+
+TEST(Query, EveryVoxelOfSmallVolumes) {
+    for (AttrType t : {AttrType::kU8, AttrType::kU16, AttrType::kU32}) {
+        for (uint64_t seed = 1; seed <= 6; ++seed) {
+            test::LayeredParams p;
+            p.dims = {uint32_t(9 + seed * 3), uint32_t(5 + seed * 4), 23};
+            p.type = t;
+            p.seed = seed;
+            const Volume v = test::makeLayered(p);
+            const QuadStack q = buildQuadStack(v.view()).value();
+            for (uint32_t z = 0; z < p.dims.d; ++z)
+                for (uint32_t y = 0; y < p.dims.h; ++y)
+                    for (uint32_t x = 0; x < p.dims.w; ++x)
+                        ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z)) << x << "," << y << "," << z;
+        }
+    }
+}
+
+TEST(Query, MillionRandomVoxelsOfPaperSizedVolume) {
+    test::LayeredParams p;
+    p.dims = {256, 256, 128};
+    p.layers = 10;
+    p.materials = 10;
+    const Volume v = test::makeLayered(p);
+    const QuadStack q = buildQuadStack(v.view()).value();
+    std::mt19937_64 rng(4);
+    for (int i = 0; i < 1000000; ++i) {
+        const uint32_t x = rng() % 256, y = rng() % 256, z = rng() % 128;
+        ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z)) << x << "," << y << "," << z;
+    }
+}
+
+TEST(Query, ColumnsEqualDenseColumns) {
+    const Volume v = test::makeManyRuns({31, 17, 90}, AttrType::kU16, 8);
+    const QuadStack q = buildQuadStack(v.view()).value();
+    const Sbr sbr = buildSbr(v.view()).value();
+    std::vector<ColumnRun> runs;
+    for (uint32_t y = 0; y < 17; ++y)
+        for (uint32_t x = 0; x < 31; ++x) {
+            ASSERT_TRUE(q.column(x, y, runs));
+            const auto a = sbr.attrs(sbr.columnIndex(x, y));
+            const auto t = sbr.tops(sbr.columnIndex(x, y));
+            ASSERT_EQ(runs.size(), a.size());
+            uint32_t bottom = 0;
+            for (size_t i = 0; i < runs.size(); ++i) {
+                EXPECT_EQ(runs[i].value, a[i]);
+                EXPECT_EQ(runs[i].bottom, bottom);
+                EXPECT_EQ(runs[i].top, t[i]);
+                bottom = t[i];
+            }
+        }
+}
+
+TEST(Query, ColumnRangeClips) {
+    const Volume v = test::makeLayered({});
+    const QuadStack q = buildQuadStack(v.view()).value();
+    std::vector<ColumnRun> runs;
+    q.columnRange(5, 6, 7, 19, runs);
+    ASSERT_FALSE(runs.empty());
+    EXPECT_EQ(runs.front().bottom, 7u);
+    EXPECT_EQ(runs.back().top, 19u);
+    for (const auto& r : runs)
+        for (uint32_t z = r.bottom; z < r.top; ++z) EXPECT_EQ(r.value, v.at(5, 6, z));
+}
+
+TEST(Query, BoxesEqualDenseSubvolumes) {
+    test::LayeredParams p;
+    p.dims = {45, 38, 27};
+    p.type = AttrType::kU16;
+    const Volume v = test::makeLayered(p);
+    const QuadStack q = buildQuadStack(v.view()).value();
+    std::mt19937 rng(3);
+    for (int i = 0; i < 50; ++i) {
+        Box b;
+        b.x0 = rng() % 45, b.y0 = rng() % 38, b.z0 = rng() % 27;
+        b.x1 = b.x0 + 1 + rng() % (45 - b.x0), b.y1 = b.y0 + 1 + rng() % (38 - b.y0), b.z1 = b.z0 + 1 + rng() % (27 - b.z0);
+        const Volume sub = q.decodeBox(b, 1 + i % 2).value();
+        for (uint32_t z = b.z0; z < b.z1; ++z)
+            for (uint32_t y = b.y0; y < b.y1; ++y)
+                for (uint32_t x = b.x0; x < b.x1; ++x)
+                    ASSERT_EQ(sub.at(x - b.x0, y - b.y0, z - b.z0), v.at(x, y, z));
+    }
+}
+
+TEST(Query, OutOfRangeIsAnError) {
+    const QuadStack q = buildQuadStack(test::makeLayered({}).view()).value();
+    EXPECT_EQ(q.sample(32, 0, 0).status().code(), ErrorCode::kOutOfRange);
+    EXPECT_EQ(q.sample(0, 0, 32).status().code(), ErrorCode::kOutOfRange);
+    std::vector<ColumnRun> runs;
+    EXPECT_EQ(q.column(0, 99, runs).code(), ErrorCode::kOutOfRange);
+    EXPECT_EQ(q.decodeBox({0, 0, 0, 33, 1, 1}).status().code(), ErrorCode::kOutOfRange);
+    EXPECT_EQ(q.decodeBox({3, 0, 0, 3, 1, 1}).status().code(), ErrorCode::kOutOfRange);
+}
+
+TEST(Sbr, StreamingEqualsWholeVolume) {
+    const Volume v = test::makeManyRuns({23, 19, 57}, AttrType::kU32, 2);
+    const Sbr whole = buildSbr(v.view()).value();
+    for (uint32_t slab : {1u, 2u, 7u, 57u}) {
+        SbrBuilder b(v.desc(), SbrOptions{slab % 2 + 1});
+        const uint64_t plane = v.dims().columns() * 4;
+        for (uint32_t z = 0; z < 57; z += slab)
+            ASSERT_TRUE(b.addSlab(v.data() + plane * z, std::min(slab, 57 - z)));
+        const Sbr s = b.finish().value();
+        EXPECT_EQ(s.columnStarts(), whole.columnStarts());
+        EXPECT_EQ(s.attrArray(), whole.attrArray());
+        EXPECT_EQ(s.topArray(), whole.topArray());
+    }
+    EXPECT_FALSE(firstDifference(v.view(), whole.decode()->view()).has_value());
+    for (uint32_t z = 0; z < 57; ++z) EXPECT_EQ(whole.sample(4, 5, z), v.at(4, 5, z));
+}
+
+TEST(Sbr, FeedingErrors) {
+    const Volume v = test::makeLayered({});
+    SbrBuilder b(v.desc());
+    EXPECT_FALSE(b.finish());  // nothing fed
+    SbrBuilder c(v.desc());
+    const uint64_t plane = v.dims().columns();
+    ASSERT_TRUE(c.addSlab(v.data(), 30));
+    EXPECT_EQ(c.addSlab(v.data() + plane * 30, 3).code(), ErrorCode::kInvalidArgument);  // beyond d
+}
+
+TEST(Volume, DimsChecks) {
+    EXPECT_EQ(checkDims({0, 1, 1}, AttrType::kU8).code(), ErrorCode::kInvalidArgument);
+    EXPECT_EQ(checkDims({0xFFFFFFFFu, 0xFFFFFFFFu, 0xFFFFFFFFu}, AttrType::kU8).code(), ErrorCode::kDimsOverflow);
+    EXPECT_TRUE(checkDims({65536, 65536, 1024}, AttrType::kU8));  // 2^42 voxels: fine as dims
+    EXPECT_FALSE(Volume::fromBytes({{2, 2, 2}, AttrType::kU16, std::nullopt}, "abc", 3));
+}
+
+}  // namespace
+}  // namespace qs
