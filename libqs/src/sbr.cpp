@@ -116,7 +116,7 @@ Expected<Sbr> SbrBuilder::finish() {
     if (m.zFed != m.desc.dims.d)
         return Status(ErrorCode::kInvalidArgument, "SBR builder got " + std::to_string(m.zFed) + " of " +
                                                        std::to_string(m.desc.dims.d) + " planes");
-    const uint32_t w = m.desc.dims.w, h = m.desc.dims.h, d = m.desc.dims.d;
+    const uint32_t w = m.desc.dims.w, d = m.desc.dims.d;
     const uint64_t columns = m.desc.dims.columns();
     Sbr sbr;
     sbr.mDesc = m.desc;
@@ -152,16 +152,94 @@ Expected<Sbr> SbrBuilder::finish() {
     } catch (const std::bad_alloc&) {
         return Status(ErrorCode::kOutOfMemory, "out of memory while finishing the SBR");
     }
-    (void)h;
     std::vector<uint32_t>().swap(m.current);
     return sbr;
 }
 
+namespace {
+
+// Whole volume in memory: two passes (count runs per column, then fill them in place)
+// need no intermediate buffer, so peak memory is the SBR itself.
+template <typename T>
+Status buildDirect(const VolumeView& v, const SbrOptions& options, std::vector<uint64_t>& colStart,
+                   std::vector<uint32_t>& attr, std::vector<uint32_t>& top) {
+    const uint32_t w = v.dims().w, h = v.dims().h, d = v.dims().d;
+    const uint64_t plane = v.dims().columns();
+    const uint8_t* data = v.data();
+    const uint32_t blocks = std::min<uint32_t>(h, 16 * detail::resolveThreads(options.threads));
+    const uint32_t rowsPerBlock = (h + blocks - 1) / blocks;
+    colStart.assign(plane + 1, 0);
+    // Pass 1: runs per column (colStart[c + 1] holds the count of column c).
+    detail::parallelFor((h + rowsPerBlock - 1) / rowsPerBlock, options.threads, [&](uint64_t b) {
+        const uint32_t y0 = uint32_t(b) * rowsPerBlock, y1 = std::min(h, y0 + rowsPerBlock);
+        const uint64_t c0 = uint64_t(y0) * w, n = uint64_t(y1 - y0) * w;
+        std::vector<uint32_t> cur(n);
+        uint64_t* count = colStart.data() + c0 + 1;
+        for (uint64_t i = 0; i < n; ++i) {
+            cur[i] = load<T>(data, c0 + i);
+            count[i] = 1;
+        }
+        for (uint32_t z = 1; z < d; ++z) {
+            const uint64_t base = uint64_t(z) * plane + c0;
+            for (uint64_t i = 0; i < n; ++i) {
+                const uint32_t val = load<T>(data, base + i);
+                if (val != cur[i]) {
+                    cur[i] = val;
+                    ++count[i];
+                }
+            }
+        }
+    });
+    for (uint64_t c = 0; c < plane; ++c) colStart[c + 1] += colStart[c];
+    try {
+        attr.resize(colStart[plane]);
+        top.resize(colStart[plane]);
+    } catch (const std::bad_alloc&) {
+        return {ErrorCode::kOutOfMemory, "cannot allocate the SBR"};
+    }
+    // Pass 2: fill.
+    detail::parallelFor((h + rowsPerBlock - 1) / rowsPerBlock, options.threads, [&](uint64_t b) {
+        const uint32_t y0 = uint32_t(b) * rowsPerBlock, y1 = std::min(h, y0 + rowsPerBlock);
+        const uint64_t c0 = uint64_t(y0) * w, n = uint64_t(y1 - y0) * w;
+        std::vector<uint32_t> cur(n);
+        std::vector<uint64_t> cursor(colStart.begin() + c0, colStart.begin() + c0 + n);
+        for (uint64_t i = 0; i < n; ++i) cur[i] = load<T>(data, c0 + i);
+        for (uint32_t z = 1; z < d; ++z) {
+            const uint64_t base = uint64_t(z) * plane + c0;
+            for (uint64_t i = 0; i < n; ++i) {
+                const uint32_t val = load<T>(data, base + i);
+                if (val != cur[i]) {
+                    attr[cursor[i]] = cur[i];
+                    top[cursor[i]++] = z;
+                    cur[i] = val;
+                }
+            }
+        }
+        for (uint64_t i = 0; i < n; ++i) {
+            attr[cursor[i]] = cur[i];
+            top[cursor[i]] = d;
+        }
+    });
+    return Status::ok();
+}
+
+}  // namespace
+
 Expected<Sbr> buildSbr(const VolumeView& volume, const SbrOptions& options) {
     if (!volume.data()) return Status(ErrorCode::kInvalidArgument, "volume has no data");
-    SbrBuilder builder(volume.desc(), options);
-    QS_RETURN_IF_ERROR(builder.addSlab(volume.data(), volume.dims().d));
-    return builder.finish();
+    QS_RETURN_IF_ERROR(checkDims(volume.dims(), volume.type()));
+    Sbr sbr;
+    sbr.mDesc = volume.desc();
+    try {
+        switch (volume.type()) {
+            case AttrType::kU8: QS_RETURN_IF_ERROR(buildDirect<uint8_t>(volume, options, sbr.mColStart, sbr.mAttr, sbr.mTop)); break;
+            case AttrType::kU16: QS_RETURN_IF_ERROR(buildDirect<uint16_t>(volume, options, sbr.mColStart, sbr.mAttr, sbr.mTop)); break;
+            case AttrType::kU32: QS_RETURN_IF_ERROR(buildDirect<uint32_t>(volume, options, sbr.mColStart, sbr.mAttr, sbr.mTop)); break;
+        }
+    } catch (const std::bad_alloc&) {
+        return Status(ErrorCode::kOutOfMemory, "out of memory while building the SBR");
+    }
+    return sbr;
 }
 
 uint32_t Sbr::maxRuns() const {
@@ -191,7 +269,6 @@ uint64_t Sbr::memoryBytes() const {
 
 Expected<Volume> Sbr::decode() const {
     QS_ASSIGN_OR_RETURN(Volume v, Volume::create(mDesc));
-    const uint32_t w = mDesc.dims.w;
     const uint64_t plane = mDesc.dims.columns();
     for (uint64_t c = 0; c < plane; ++c) {
         uint32_t z = 0;
@@ -199,7 +276,6 @@ Expected<Volume> Sbr::decode() const {
             for (; z < mTop[r]; ++z) v.set(uint64_t(z) * plane + c, mAttr[r]);
         }
     }
-    (void)w;
     return v;
 }
 

@@ -59,6 +59,7 @@ public:
 
 private:
     friend class SbrBuilder;
+    friend Expected<Sbr> buildSbr(const VolumeView& volume, const SbrOptions& options);
     VolumeDesc mDesc;
     std::vector<uint64_t> mColStart;
     std::vector<uint32_t> mAttr;
@@ -86,7 +87,7 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
-// Builds the SBR of a whole volume in memory (one slab).
+// Builds the SBR of a whole volume in memory (two passes, no intermediate buffers).
 Expected<Sbr> buildSbr(const VolumeView& volume, const SbrOptions& options = {});
 
 }  // namespace qs
