@@ -19,6 +19,8 @@ add_executable(qs
   cli/cmd_query.cpp
   cli/cmd_decode.cpp
   cli/cmd_validate.cpp
+  cli/cmd_georef.cpp
+  cli/world.cpp
 )
 target_link_libraries(qs PRIVATE qsconvert CLI11::CLI11 nlohmann_json::nlohmann_json)
 qs_apply_options(qs)

@@ -15,6 +15,7 @@ set(QS_SOURCES
   src/io.cpp
   src/source.cpp
   src/summary.cpp
+  src/geo.cpp
 )
 if(QS_SHARED)
   add_library(quadstack SHARED ${QS_SOURCES})
@@ -28,7 +29,12 @@ target_include_directories(quadstack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(quadstack PUBLIC Threads::Threads PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH>)
+list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
+find_package(GeographicLib REQUIRED)
+find_package(PROJ REQUIRED CONFIG)
+target_link_libraries(quadstack PUBLIC Threads::Threads
+  PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH> $<BUILD_INTERFACE:PROJ::proj> ${GeographicLib_LIBRARIES})
+target_include_directories(quadstack PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_compile_features(quadstack PUBLIC cxx_std_20)
 qs_apply_options(quadstack)
 

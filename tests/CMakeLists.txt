@@ -19,3 +19,9 @@ add_test(NAME consumer_find_package
 set_tests_properties(consumer_find_package PROPERTIES LABELS install)
 
 add_subdirectory(cli)
+
+add_executable(qs_geo_tests geo/test_geo.cpp)
+target_include_directories(qs_geo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(qs_geo_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
+qs_apply_options(qs_geo_tests)
+gtest_discover_tests(qs_geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "world.h"
 
 namespace qs::cli {
 
@@ -11,6 +12,7 @@ namespace {
 struct SampleArgs {
     std::string file;
     std::vector<uint32_t> xyz;
+    std::vector<double> world, lonlat;
 };
 
 struct ColumnArgs {
@@ -30,10 +32,29 @@ void registerQuery(CLI::App& app) {
     auto s = std::make_shared<SampleArgs>();
     CLI::App* cmd = app.add_subcommand("sample", "Print the value of voxel (X, Y, Z)");
     cmd->add_option("FILE", s->file, "A .qs file")->required();
-    cmd->add_option("XYZ", s->xyz, "Voxel coordinates X Y Z (several triples allowed)")->required();
+    cmd->add_option("XYZ", s->xyz, "Voxel coordinates X Y Z (several triples allowed)");
+    cmd->add_option("--world", s->world, "A point X Y Z in the file's CRS (its units and vertical)")->expected(3);
+    cmd->add_option("--lonlat", s->lonlat, "A point LON LAT (degrees, WGS84) and ELEV (the CRS's vertical)")
+        ->expected(3);
     cmd->callback([s] {
-        if (s->xyz.size() % 3) fail("sample needs coordinates in triples X Y Z");
         QuadStack q = openQuadStack(s->file);
+        if (!s->world.empty() || !s->lonlat.empty()) {
+            const Georeference& g = requireGeoref(q);
+            Vec3 p{};
+            if (!s->world.empty()) {
+                p = {s->world[0], s->world[1], s->world[2]};
+            } else {
+                p = unwrap(requireGeoTransform(q).fromGeographic({s->lonlat[0], s->lonlat[1], s->lonlat[2]}));
+            }
+            const auto ijk = unwrap(crsToVoxelIndex(g, q.dims(), p));
+            const uint32_t v = q.sampleUnchecked(ijk[0], ijk[1], ijk[2]);
+            std::cout << v;
+            const std::string n = valueName(q, v);
+            if (!n.empty()) std::cout << " " << n;
+            std::cout << " (voxel " << ijk[0] << " " << ijk[1] << " " << ijk[2] << ")\n";
+            return;
+        }
+        if (s->xyz.empty() || s->xyz.size() % 3) fail("sample needs voxel coordinates in triples X Y Z, or --world / --lonlat");
         for (size_t i = 0; i < s->xyz.size(); i += 3) {
             const uint32_t v = unwrap(q.sample(s->xyz[i], s->xyz[i + 1], s->xyz[i + 2]));
             std::cout << v;

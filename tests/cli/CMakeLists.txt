@@ -56,3 +56,33 @@ qs_cli_fail(bad_triple "triples" ${D}/none ${QS} sample ${D}/layered.qs 1 2)
 add_test(NAME cli_validate_garbage COMMAND ${CMAKE_COMMAND} "-DCMD=${QS};validate;${D}/notqs.qs" -DRC=1 -DREGEX=INVALID
          -P ${EXPECT})
 set_tests_properties(cli_validate_garbage PROPERTIES LABELS cli FIXTURES_REQUIRED "cli_data;cli_bad")
+
+# Georeferencing and world-coordinate queries.
+add_test(NAME cli_geo_copy COMMAND ${CMAKE_COMMAND} -E copy ${D}/layered.qs ${D}/geo.qs)
+add_test(NAME cli_geo_set COMMAND ${QS} georef ${D}/geo.qs --epsg 28992 --origin 120000 480000 -12 --spacing 100 100 0.5
+         --datum NAP)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/points.csv "id,x,y\nA,120150,480250\nB,0,0\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad.wkt "PROJCS[\"broken\"\n")
+set_tests_properties(cli_geo_copy PROPERTIES FIXTURES_SETUP cli_geo_a FIXTURES_REQUIRED cli_data)
+set_tests_properties(cli_geo_set PROPERTIES FIXTURES_SETUP cli_geo FIXTURES_REQUIRED cli_geo_a
+                     PASS_REGULAR_EXPRESSION "updated the georeference")
+function(qs_geo_test name rc regex)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=${rc} "-DREGEX=${regex}" -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;geo" FIXTURES_REQUIRED cli_geo)
+endfunction()
+qs_geo_test(georef_show 0 "EPSG:28992, Amersfoort / RD New.*datum NAP" ${QS} georef ${D}/geo.qs)
+qs_geo_test(georef_none 0 "no georeference" ${QS} georef ${D}/layered.qs)
+qs_geo_test(sample_world 0 "voxel 1 2 3" ${QS} sample ${D}/geo.qs --world 120150 480250 -10.4)
+qs_geo_test(sample_lonlat 0 "voxel 1 2 3" ${QS} sample ${D}/geo.qs --lonlat 4.8762 52.3092 -10.4)
+qs_geo_test(borehole_table 0 "voxel column \\(1, 2\\), elevation in NAP" ${QS} borehole ${D}/geo.qs --world 120150 480250)
+qs_geo_test(borehole_json 0 "\"intervals\"" ${QS} borehole ${D}/geo.qs --world 120150 480250 --json)
+qs_geo_test(borehole_csv 0 "id,x,y,value,name,top_elevation,bottom_elevation,thickness" ${QS} borehole ${D}/geo.qs
+            --world 120150 480250 --csv)
+qs_geo_test(borehole_batch 0 "B,0.000,0.000,,,,,.*warning: point B: .*outside" ${QS} borehole ${D}/geo.qs --points
+            ${CMAKE_CURRENT_BINARY_DIR}/points.csv --csv)
+qs_geo_test(borehole_outside 2 "outside the model's footprint" ${QS} borehole ${D}/geo.qs --world 0 0)
+qs_geo_test(sample_world_outside 2 "outside the model" ${QS} sample ${D}/geo.qs --world 120150 480250 100)
+qs_geo_test(sample_world_nogeoref 2 "no georeference" ${QS} sample ${D}/layered.qs --world 1 2 3)
+qs_geo_test(georef_bad_wkt 2 "malformed WKT" ${QS} georef ${D}/geo.qs --wkt ${CMAKE_CURRENT_BINARY_DIR}/bad.wkt)
+qs_geo_test(georef_bad_epsg 2 "unknown CRS EPSG:999999" ${QS} georef ${D}/geo.qs --epsg 999999)
+qs_geo_test(georef_bad_spacing 2 "positive" ${QS} georef ${D}/geo.qs --spacing 0 1 1)

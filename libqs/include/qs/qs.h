@@ -3,6 +3,7 @@
 
 #include "qs/attributes.h"
 #include "qs/codec.h"
+#include "qs/geo.h"
 #include "qs/georef.h"
 #include "qs/io.h"
 #include "qs/layout.h"

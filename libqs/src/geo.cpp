@@ -1,0 +1,403 @@
+// World coordinates (DESIGN §6): the affine voxel <-> CRS map, CRS interpretation
+// (EPSG codes natively, WKT through PROJ's parser), and geographic conversions with
+// GeographicLib (UTM/UPS, Transverse Mercator, local ENU) or PROJ for other CRSs.
+#include "qs/geo.h"
+
+#include <GeographicLib/Geocentric.hpp>
+#include <GeographicLib/LocalCartesian.hpp>
+#include <GeographicLib/TransverseMercator.hpp>
+#include <GeographicLib/UTMUPS.hpp>
+#include <proj.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <string>
+
+namespace qs {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr uint32_t kWgs84Datum = 6326;
+
+std::string fmt(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+// RAII for PROJ objects.
+struct PjDeleter {
+    void operator()(PJ* p) const {
+        if (p) proj_destroy(p);
+    }
+};
+using PjPtr = std::unique_ptr<PJ, PjDeleter>;
+struct CtxDeleter {
+    void operator()(PJ_CONTEXT* c) const {
+        if (c) proj_context_destroy(c);
+    }
+};
+using CtxPtr = std::unique_ptr<PJ_CONTEXT, CtxDeleter>;
+
+// EPSG codes GeographicLib handles without any parsing.
+bool describeEpsg(uint32_t code, CrsDescription& d) {
+    if (code == 4326) {
+        d.kind = CrsKind::kGeographic;
+        d.name = "WGS 84";
+    } else if ((code >= 32601 && code <= 32660) || (code >= 32701 && code <= 32760)) {
+        d.kind = CrsKind::kUtmUps;
+        d.zone = int(code % 100);
+        d.north = code < 32700;
+        d.name = "WGS 84 / UTM zone " + std::to_string(d.zone) + (d.north ? "N" : "S");
+    } else if (code == 32661 || code == 32761) {
+        d.kind = CrsKind::kUtmUps;
+        d.zone = 0;
+        d.north = code == 32661;
+        d.name = std::string("WGS 84 / UPS ") + (d.north ? "North" : "South");
+    } else {
+        return false;
+    }
+    d.backend = "GeographicLib";
+    return true;
+}
+
+uint32_t idCode(const PJ* obj) {
+    const char* auth = proj_get_id_auth_name(obj, 0);
+    const char* code = proj_get_id_code(obj, 0);
+    if (!auth || !code || std::strcmp(auth, "EPSG") != 0) return 0;
+    return uint32_t(std::strtoul(code, nullptr, 10));
+}
+
+// WGS 84 by EPSG id, or by the name PROJ gives a datum read from WKT without an ID.
+bool isWgs84(const PJ* datum) {
+    if (idCode(datum) == kWgs84Datum) return true;
+    const char* n = proj_get_name(datum);
+    if (!n) return false;
+    const std::string name(n);
+    return name.rfind("World Geodetic System 1984", 0) == 0 || name == "WGS_1984" || name == "WGS 84";
+}
+
+std::string projError(PJ_CONTEXT* ctx) {
+    const int e = proj_context_errno(ctx);
+    const char* s = e ? proj_context_errno_string(ctx, e) : nullptr;
+    return s ? s : "not a coordinate reference system";
+}
+
+// Parameter of a conversion by EPSG parameter code, in degrees (angles) or metres.
+bool param(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, double& out) {
+    const int n = proj_coordoperation_get_param_count(ctx, op);
+    for (int i = 0; i < n; ++i) {
+        const char *name = nullptr, *auth = nullptr, *code = nullptr, *valueString = nullptr, *unitName = nullptr,
+                   *unitAuth = nullptr, *unitCode = nullptr, *unitCategory = nullptr;
+        double value = 0, factor = 1;
+        if (!proj_coordoperation_get_param(ctx, op, i, &name, &auth, &code, &value, &valueString, &factor, &unitName,
+                                           &unitAuth, &unitCode, &unitCategory))
+            continue;
+        if (code && std::strcmp(code, epsgCode) == 0) {
+            const bool angle = unitCategory && std::strcmp(unitCategory, "angular") == 0;
+            out = angle ? value * factor * kDeg : value * factor;
+            return true;
+        }
+    }
+    return false;
+}
+
+// Interprets a PROJ CRS object. Fills d; returns kUnsupported when PROJ itself cannot
+// help (checked later, when a transform is built).
+Status describePj(PJ_CONTEXT* ctx, PJ* crs, CrsDescription& d) {
+    PjPtr horizontal;
+    if (proj_get_type(crs) == PJ_TYPE_COMPOUND_CRS) {
+        horizontal.reset(proj_crs_get_sub_crs(ctx, crs, 0));
+        if (horizontal) crs = horizontal.get();
+    }
+    const char* name = proj_get_name(crs);
+    d.name = name ? name : "unnamed CRS";
+    if (describeEpsg(idCode(crs), d)) return Status::ok();
+    d.kind = CrsKind::kProj;
+    d.backend = "PROJ";
+    PjPtr datum(proj_crs_get_datum_forced(ctx, crs));
+    const bool wgs84 = datum && isWgs84(datum.get());
+    const PJ_TYPE type = proj_get_type(crs);
+    if ((type == PJ_TYPE_GEOGRAPHIC_2D_CRS || type == PJ_TYPE_GEOGRAPHIC_3D_CRS) && wgs84) {
+        d.kind = CrsKind::kGeographic;
+        d.backend = "GeographicLib";
+        return Status::ok();
+    }
+    if (type != PJ_TYPE_PROJECTED_CRS || !wgs84) return Status::ok();
+    PjPtr op(proj_crs_get_coordoperation(ctx, crs));
+    if (!op) return Status::ok();
+    const char *mname = nullptr, *mauth = nullptr, *mcode = nullptr;
+    if (!proj_coordoperation_get_method_info(ctx, op.get(), &mname, &mauth, &mcode) || !mcode) return Status::ok();
+    PjPtr ell(proj_get_ellipsoid(ctx, crs));
+    double a = 0, b = 0, invf = 0;
+    int computed = 0;
+    if (ell && proj_ellipsoid_get_parameters(ctx, ell.get(), &a, &b, &computed, &invf) && a > 0) {
+        d.a = a;
+        d.f = invf > 0 ? 1.0 / invf : 0.0;
+    }
+    if (std::strcmp(mcode, "9807") == 0) {  // Transverse Mercator
+        if (param(ctx, op.get(), "8801", d.lat0) && param(ctx, op.get(), "8802", d.lon0) &&
+            param(ctx, op.get(), "8805", d.k0) && param(ctx, op.get(), "8806", d.falseEasting) &&
+            param(ctx, op.get(), "8807", d.falseNorthing)) {
+            d.kind = CrsKind::kTransverseMercator;
+            d.backend = "GeographicLib";
+        }
+    } else if (std::strcmp(mcode, "9837") == 0) {  // geographic/topocentric: local ENU
+        if (param(ctx, op.get(), "8834", d.lat0) && param(ctx, op.get(), "8835", d.lon0) &&
+            param(ctx, op.get(), "8836", d.h0)) {
+            d.kind = CrsKind::kLocalEnu;
+            d.backend = "GeographicLib";
+        }
+    }
+    return Status::ok();
+}
+
+Expected<PjPtr> createCrs(PJ_CONTEXT* ctx, const Georeference& g) {
+    if (!g.wkt.empty()) {
+        PjPtr crs(proj_create(ctx, g.wkt.c_str()));
+        if (!crs || !proj_is_crs(crs.get()))
+            return Status(ErrorCode::kParseError, "malformed WKT: " + projError(ctx));
+        return crs;
+    }
+    const std::string code = "EPSG:" + std::to_string(g.epsg);
+    PjPtr crs(proj_create(ctx, code.c_str()));
+    if (!crs || !proj_is_crs(crs.get()))
+        return Status(ErrorCode::kUnsupported, "unknown CRS " + code + " (" + projError(ctx) + ")");
+    return crs;
+}
+
+CtxPtr newContext() {
+    CtxPtr ctx(proj_context_create());
+    proj_log_level(ctx.get(), PJ_LOG_NONE);
+    return ctx;
+}
+
+// A 3x3 inverse of the linear part of the voxel -> CRS map.
+bool invert3(const std::array<double, 16>& m, std::array<double, 9>& inv) {
+    const double a = m[0], b = m[1], c = m[2], d = m[4], e = m[5], f = m[6], g = m[8], h = m[9], i = m[10];
+    const double det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g);
+    const double scale = std::abs(a) + std::abs(b) + std::abs(c) + std::abs(d) + std::abs(e) + std::abs(f) +
+                         std::abs(g) + std::abs(h) + std::abs(i);
+    if (!(std::abs(det) > 1e-12 * scale * scale * scale)) return false;
+    inv = {(e * i - f * h) / det, (c * h - b * i) / det, (b * f - c * e) / det,
+           (f * g - d * i) / det, (a * i - c * g) / det, (c * d - a * f) / det,
+           (d * h - e * g) / det, (b * g - a * h) / det, (a * e - b * d) / det};
+    return true;
+}
+
+}  // namespace
+
+Vec3 voxelToCrs(const Georeference& g, const Vec3& v) {
+    const auto& m = g.voxelToCrs;
+    return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2] + m[3], m[4] * v[0] + m[5] * v[1] + m[6] * v[2] + m[7],
+            m[8] * v[0] + m[9] * v[1] + m[10] * v[2] + m[11]};
+}
+
+Expected<Vec3> crsToVoxel(const Georeference& g, const Vec3& p) {
+    const auto& m = g.voxelToCrs;
+    if (m[12] != 0 || m[13] != 0 || m[14] != 0 || m[15] != 1)
+        return Status(ErrorCode::kInvalidArgument, "voxel-to-CRS matrix is not affine (last row must be 0 0 0 1)");
+    std::array<double, 9> inv;
+    if (!invert3(m, inv)) return Status(ErrorCode::kInvalidArgument, "voxel-to-CRS matrix is singular");
+    const double x = p[0] - m[3], y = p[1] - m[7], z = p[2] - m[11];
+    return Vec3{inv[0] * x + inv[1] * y + inv[2] * z, inv[3] * x + inv[4] * y + inv[5] * z,
+                inv[6] * x + inv[7] * y + inv[8] * z};
+}
+
+Expected<std::array<uint32_t, 3>> crsToVoxelIndex(const Georeference& g, const Dims& dims, const Vec3& p) {
+    QS_ASSIGN_OR_RETURN(Vec3 v, crsToVoxel(g, p));
+    const double fx = std::floor(v[0]), fy = std::floor(v[1]), fz = std::floor(v[2]);
+    if (!(fx >= 0 && fy >= 0 && fz >= 0 && fx < dims.w && fy < dims.h && fz < dims.d))
+        return Status(ErrorCode::kOutOfRange, "point (" + fmt(p[0]) + ", " + fmt(p[1]) + ", " + fmt(p[2]) +
+                                                  ") is outside the model: it maps to voxel (" + fmt(v[0]) + ", " +
+                                                  fmt(v[1]) + ", " + fmt(v[2]) + "), the model is " +
+                                                  std::to_string(dims.w) + "x" + std::to_string(dims.h) + "x" +
+                                                  std::to_string(dims.d));
+    return std::array<uint32_t, 3>{uint32_t(fx), uint32_t(fy), uint32_t(fz)};
+}
+
+Expected<CrsDescription> describeCrs(const Georeference& g) {
+    CrsDescription d;
+    if (g.epsg == 0 && g.wkt.empty()) return d;
+    if (g.wkt.empty() && describeEpsg(g.epsg, d)) return d;
+    CtxPtr ctx = newContext();
+    QS_ASSIGN_OR_RETURN(PjPtr crs, createCrs(ctx.get(), g));
+    QS_RETURN_IF_ERROR(describePj(ctx.get(), crs.get(), d));
+    return d;
+}
+
+Status checkWkt(const std::string& wkt) {
+    Georeference g;
+    g.wkt = wkt;
+    CtxPtr ctx = newContext();
+    auto crs = createCrs(ctx.get(), g);
+    return crs ? Status::ok() : crs.status();
+}
+
+struct GeoTransform::Impl {
+    CrsDescription crs;
+    CtxPtr ctx;
+    PjPtr toCrs;  // PROJ: geographic (lon, lat) -> CRS (easting, northing)
+    std::unique_ptr<GeographicLib::TransverseMercator> tm;
+    double tmNorthingOfOrigin = 0;
+    std::unique_ptr<GeographicLib::LocalCartesian> enu;
+};
+
+GeoTransform::GeoTransform() : mImpl(std::make_unique<Impl>()) {}
+GeoTransform::GeoTransform(GeoTransform&&) noexcept = default;
+GeoTransform& GeoTransform::operator=(GeoTransform&&) noexcept = default;
+GeoTransform::~GeoTransform() = default;
+
+const CrsDescription& GeoTransform::crs() const { return mImpl->crs; }
+
+Expected<GeoTransform> GeoTransform::create(const Georeference& g) {
+    GeoTransform t;
+    Impl& m = *t.mImpl;
+    QS_ASSIGN_OR_RETURN(m.crs, describeCrs(g));
+    try {
+        switch (m.crs.kind) {
+            case CrsKind::kNone:
+                return Status(ErrorCode::kInvalidArgument,
+                              "the file declares no CRS (set one with 'qs georef FILE --epsg N' or --wkt)");
+            case CrsKind::kTransverseMercator: {
+                m.tm = std::make_unique<GeographicLib::TransverseMercator>(m.crs.a, m.crs.f, m.crs.k0);
+                double x0, y0;
+                m.tm->Forward(m.crs.lon0, m.crs.lat0, m.crs.lon0, x0, y0);
+                m.tmNorthingOfOrigin = y0;
+                break;
+            }
+            case CrsKind::kLocalEnu:
+                m.enu = std::make_unique<GeographicLib::LocalCartesian>(
+                    m.crs.lat0, m.crs.lon0, m.crs.h0, GeographicLib::Geocentric(m.crs.a, m.crs.f));
+                break;
+            case CrsKind::kProj: {
+                m.ctx = newContext();
+                QS_ASSIGN_OR_RETURN(PjPtr crs, createCrs(m.ctx.get(), g));
+                PjPtr geo(proj_create(m.ctx.get(), "EPSG:4326"));
+                PjPtr op(proj_create_crs_to_crs_from_pj(m.ctx.get(), geo.get(), crs.get(), nullptr, nullptr));
+                if (op) m.toCrs.reset(proj_normalize_for_visualization(m.ctx.get(), op.get()));
+                if (!m.toCrs)
+                    return Status(ErrorCode::kUnsupported,
+                                  "CRS '" + m.crs.name + "' cannot be converted to or from longitude/latitude (" +
+                                      projError(m.ctx.get()) + "); coordinates in the file's own CRS work");
+                break;
+            }
+            default: break;
+        }
+    } catch (const std::exception& e) {
+        return Status(ErrorCode::kInvalidArgument, "CRS '" + m.crs.name + "': " + e.what());
+    }
+    return t;
+}
+
+Expected<Vec3> GeoTransform::fromGeographic(const GeoPoint& p) const {
+    const Impl& m = *mImpl;
+    if (!(std::abs(p.lat) <= 90) || !std::isfinite(p.lon))
+        return Status(ErrorCode::kOutOfRange, "latitude " + fmt(p.lat) + " / longitude " + fmt(p.lon) + " out of range");
+    try {
+        switch (m.crs.kind) {
+            case CrsKind::kGeographic: return Vec3{p.lon, p.lat, p.height};
+            case CrsKind::kUtmUps: {
+                int zone;
+                bool north;
+                double x, y;
+                GeographicLib::UTMUPS::Forward(p.lat, p.lon, zone, north, x, y, m.crs.zone);
+                if (north != m.crs.north) {
+                    int zoneOut;
+                    GeographicLib::UTMUPS::Transfer(zone, north, x, y, m.crs.zone, m.crs.north, x, y, zoneOut);
+                }
+                return Vec3{x, y, p.height};
+            }
+            case CrsKind::kTransverseMercator: {
+                double x, y;
+                m.tm->Forward(m.crs.lon0, p.lat, p.lon, x, y);
+                return Vec3{x + m.crs.falseEasting, y - m.tmNorthingOfOrigin + m.crs.falseNorthing, p.height};
+            }
+            case CrsKind::kLocalEnu: {
+                double x, y, z;
+                m.enu->Forward(p.lat, p.lon, p.height, x, y, z);
+                return Vec3{x, y, z};
+            }
+            case CrsKind::kProj: {
+                PJ_COORD c = proj_trans(m.toCrs.get(), PJ_FWD, proj_coord(p.lon, p.lat, 0, 0));
+                if (!std::isfinite(c.xy.x) || !std::isfinite(c.xy.y))
+                    return Status(ErrorCode::kOutOfRange, "PROJ cannot project (" + fmt(p.lon) + ", " + fmt(p.lat) +
+                                                              ") into '" + m.crs.name + "'");
+                return Vec3{c.xy.x, c.xy.y, p.height};
+            }
+            case CrsKind::kNone: break;
+        }
+    } catch (const std::exception& e) {
+        return Status(ErrorCode::kOutOfRange, "(" + fmt(p.lon) + ", " + fmt(p.lat) + ") in '" + m.crs.name +
+                                                  "': " + e.what());
+    }
+    return Status(ErrorCode::kInvalidArgument, "no CRS");
+}
+
+Expected<GeoPoint> GeoTransform::toGeographic(const Vec3& q) const {
+    const Impl& m = *mImpl;
+    try {
+        switch (m.crs.kind) {
+            case CrsKind::kGeographic: return GeoPoint{q[0], q[1], q[2]};
+            case CrsKind::kUtmUps: {
+                double lat, lon;
+                GeographicLib::UTMUPS::Reverse(m.crs.zone, m.crs.north, q[0], q[1], lat, lon);
+                return GeoPoint{lon, lat, q[2]};
+            }
+            case CrsKind::kTransverseMercator: {
+                double lat, lon;
+                m.tm->Reverse(m.crs.lon0, q[0] - m.crs.falseEasting,
+                              q[1] - m.crs.falseNorthing + m.tmNorthingOfOrigin, lat, lon);
+                return GeoPoint{lon, lat, q[2]};
+            }
+            case CrsKind::kLocalEnu: {
+                double lat, lon, h;
+                m.enu->Reverse(q[0], q[1], q[2], lat, lon, h);
+                return GeoPoint{lon, lat, h};
+            }
+            case CrsKind::kProj: {
+                PJ_COORD c = proj_trans(m.toCrs.get(), PJ_INV, proj_coord(q[0], q[1], 0, 0));
+                if (!std::isfinite(c.lp.lam) || !std::isfinite(c.lp.phi))
+                    return Status(ErrorCode::kOutOfRange, "PROJ cannot unproject (" + fmt(q[0]) + ", " + fmt(q[1]) +
+                                                              ") from '" + m.crs.name + "'");
+                return GeoPoint{c.lp.lam, c.lp.phi, q[2]};
+            }
+            case CrsKind::kNone: break;
+        }
+    } catch (const std::exception& e) {
+        return Status(ErrorCode::kOutOfRange, "(" + fmt(q[0]) + ", " + fmt(q[1]) + ") in '" + m.crs.name +
+                                                  "': " + e.what());
+    }
+    return Status(ErrorCode::kInvalidArgument, "no CRS");
+}
+
+Expected<std::vector<WorldInterval>> boreholeAt(const QuadStack& q, double x, double y,
+                                                std::array<uint32_t, 2>* column) {
+    if (!q.georef()) return Status(ErrorCode::kInvalidArgument, "the QuadStack has no georeference");
+    const Georeference& g = *q.georef();
+    // The column is looked up at the z of the model's bottom face: any elevation works.
+    const Vec3 base = voxelToCrs(g, {0, 0, 0});
+    QS_ASSIGN_OR_RETURN(Vec3 v, crsToVoxel(g, {x, y, base[2]}));
+    const double fi = std::floor(v[0]), fj = std::floor(v[1]);
+    if (!(fi >= 0 && fj >= 0 && fi < q.dims().w && fj < q.dims().h))
+        return Status(ErrorCode::kOutOfRange,
+                      "point (" + fmt(x) + ", " + fmt(y) + ") is outside the model's footprint (it maps to voxel column (" +
+                          fmt(v[0]) + ", " + fmt(v[1]) + "), the model has " + std::to_string(q.dims().w) + "x" +
+                          std::to_string(q.dims().h) + " columns)");
+    const uint32_t i = uint32_t(fi), j = uint32_t(fj);
+    if (column) *column = {i, j};
+    std::vector<ColumnRun> runs;
+    QS_RETURN_IF_ERROR(q.column(i, j, runs));
+    std::vector<WorldInterval> out;
+    out.reserve(runs.size());
+    for (auto it = runs.rbegin(); it != runs.rend(); ++it) {
+        const double zt = voxelToCrs(g, {i + 0.5, j + 0.5, double(it->top)})[2];
+        const double zb = voxelToCrs(g, {i + 0.5, j + 0.5, double(it->bottom)})[2];
+        out.push_back({it->value, zt, zb, std::abs(zt - zb)});
+    }
+    return out;
+}
+
+}  // namespace qs
