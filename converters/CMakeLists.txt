@@ -1,14 +1,35 @@
 # Converters: raw volumes (+ JSON sidecar), the baseline representations, and the qs CLI.
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(GDAL CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(netCDF CONFIG REQUIRED)
 
 add_library(qsconvert STATIC
   raw/raw.cpp
+  common/atomic_file.cpp
 )
 add_library(QuadStack::convert ALIAS qsconvert)
 target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(qsconvert PUBLIC QuadStack::qs PRIVATE nlohmann_json::nlohmann_json)
 qs_apply_options(qsconvert)
+
+# GIS outputs: surface grids (ESRI ASCII, GeoTIFF via GDAL, OpenEXR) and unit meshes
+# (CGAL; mesh.cpp is the only translation unit that includes CGAL).
+add_library(qsgis STATIC
+  gis/grid.cpp
+  gis/mesh.cpp
+)
+target_link_libraries(qsgis PUBLIC qsconvert PRIVATE GDAL::GDAL OpenEXR::OpenEXR CGAL::CGAL)
+qs_apply_options(qsgis)
+
+# NetCDF (CF) voxel models in and out.
+add_library(qsnetcdf STATIC
+  netcdf/netcdf.cpp
+)
+target_link_libraries(qsnetcdf PUBLIC qsconvert PRIVATE netCDF::netcdf nlohmann_json::nlohmann_json)
+qs_apply_options(qsnetcdf)
 
 add_executable(qs
   cli/main.cpp
@@ -20,8 +41,10 @@ add_executable(qs
   cli/cmd_decode.cpp
   cli/cmd_validate.cpp
   cli/cmd_georef.cpp
+  cli/cmd_surface.cpp
+  cli/netcdf_cli.cpp
   cli/world.cpp
 )
-target_link_libraries(qs PRIVATE qsconvert CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(qs PRIVATE qsconvert qsgis qsnetcdf CLI11::CLI11 nlohmann_json::nlohmann_json)
 qs_apply_options(qs)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,6 +16,7 @@ set(QS_SOURCES
   src/source.cpp
   src/summary.cpp
   src/geo.cpp
+  src/surface.cpp
 )
 if(QS_SHARED)
   add_library(quadstack SHARED ${QS_SOURCES})

@@ -1,4 +1,5 @@
 #include "cli.h"
+#include "netcdf_cli.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -29,6 +30,7 @@ void RawInputOptions::add(CLI::App* cmd) {
     cmd->add_option("--dims", dims, "Raw input dimensions W H D (voxels), when there is no sidecar")->expected(3);
     cmd->add_option("--type", type, "Raw input attribute type: u8, u16 or u32");
     cmd->add_option("--nodata", nodata, "Raw input nodata value");
+    cmd->add_option("--var", variable, "NetCDF input: the 3D variable to read (default: the only one)");
 }
 
 std::string extensionOf(const std::string& path) {
@@ -70,6 +72,7 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw) {
         in.format = "qs";
         return in;
     }
+    if (ext == ".nc") return openNetcdf(path, raw.variable);
     // Raw: the options win over the sidecar; one of the two must give dims and type.
     convert::RawSidecar sc;
     const std::string sidecar = convert::sidecarPathFor(path);

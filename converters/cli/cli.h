@@ -44,6 +44,7 @@ struct RawInputOptions {
     std::vector<uint32_t> dims;  // W H D
     std::string type;            // u8|u16|u32
     std::optional<uint32_t> nodata;
+    std::string variable;  // NetCDF inputs: the 3D variable to read (--var)
     void add(CLI::App* cmd);
 };
 
@@ -53,6 +54,8 @@ struct VolumeInput {
     std::optional<convert::RawSidecar> sidecar;  // raw inputs
     std::shared_ptr<const QuadStack> quadstack;  // .qs inputs
     std::string format;                          // "raw", "qs", ...
+    std::optional<Georeference> georef;          // inputs that carry one (.nc)
+    std::string layoutJson;                      // how the input lays out its data (.nc), kept in the metadata
 };
 
 // Lower-case extension of a path including the dot ("" when none).

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "netcdf_cli.h"
 #include "report.h"
 
 namespace qs::cli {
@@ -58,6 +59,7 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
         m["source"]["generator_version"] = in.sidecar->generatorVersion;
     }
     if (in.sidecar) m["voxel_size"] = in.sidecar->voxelSize;
+    if (!in.layoutJson.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
     m["build"] = {{"merge", o.merge},
                   {"absorb_pinch_outs", o.absorbPinchOuts},
                   {"codec", a.codec},
@@ -82,6 +84,7 @@ void run(const ConvertArgs& a) {
         st.secondsSbr = sbrSeconds;
         st.secondsTotal += sbrSeconds;
         if (in.sidecar) q.setAttributes(in.sidecar->attributes);
+        if (in.georef) q.setGeoref(in.georef);
         if (in.quadstack) {
             q.setAttributes(in.quadstack->attributes());
             q.setGeoref(in.quadstack->georef());
@@ -109,7 +112,8 @@ void run(const ConvertArgs& a) {
         std::cout << "wrote " << a.out << " (" << humanBytes(v.byteSize()) << ") and " << a.out << ".json\n";
         return;
     }
-    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs or .raw)");
+    if (outExt == ".nc") return writeNetcdfOutput(in, a.out);
+    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw or .nc)");
 }
 
 }  // namespace
@@ -117,8 +121,8 @@ void run(const ConvertArgs& a) {
 void registerConvert(CLI::App& app) {
     auto a = std::make_shared<ConvertArgs>();
     CLI::App* cmd = app.add_subcommand("convert", "Convert between raw (+JSON sidecar) and .qs");
-    cmd->add_option("IN", a->in, "Input: .qs, or raw with a sidecar IN.json (or --dims/--type)")->required();
-    cmd->add_option("OUT", a->out, "Output: .qs, or .raw (a .raw.json sidecar is written beside it)")->required();
+    cmd->add_option("IN", a->in, "Input: .qs, .nc (CF NetCDF, --var), or raw with a sidecar IN.json (or --dims/--type)")->required();
+    cmd->add_option("OUT", a->out, "Output: .qs, .nc (NetCDF-4), or .raw (a .raw.json sidecar is written beside it)")->required();
     a->raw.add(cmd);
     cmd->add_flag("-v,--verbose", a->verbose, "Print build statistics");
     addThreads(cmd, a->threads);

@@ -10,6 +10,7 @@ void registerQuery(CLI::App& app);
 void registerDecode(CLI::App& app);
 void registerValidate(CLI::App& app);
 void registerGeoref(CLI::App& app);
+void registerSurface(CLI::App& app);
 }  // namespace qs::cli
 
 int main(int argc, char** argv) {
@@ -17,7 +18,8 @@ int main(int argc, char** argv) {
     CLI::App app{"qs: QuadStack, compact and directly renderable layered volumes"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("qs ") + qs::kVersionString);
-    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref}) reg(app);
+    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref,
+                     registerSurface}) reg(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

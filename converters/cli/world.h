@@ -19,4 +19,8 @@ GeoTransform requireGeoTransform(const QuadStack& q);
 // Name of the unit of a value from the attribute table ("" when none).
 std::string unitName(const QuadStack& q, uint32_t value);
 
+// The attribute value named by `text`: a number, or a unit name from the attribute
+// table (exact, else case-insensitive). A CliError lists the known names otherwise.
+uint32_t resolveUnit(const QuadStack& q, const std::string& text);
+
 }  // namespace qs::cli

@@ -11,5 +11,6 @@
 #include "qs/sbr.h"
 #include "qs/source.h"
 #include "qs/status.h"
+#include "qs/surface.h"
 #include "qs/version.h"
 #include "qs/volume.h"

@@ -1,0 +1,366 @@
+// Unit meshes with CGAL: Surface_mesh, Surface_mesh_simplification (edge collapse with a
+// placement and cost that bound the vertical error against the true surface samples),
+// and CGAL's polygon mesh I/O. The contract is in qs/convert/mesh.h. CGAL stays in this
+// translation unit.
+//
+// The mesh is built and simplified in voxel space (x = i + 1/2, y = j + 1/2, z = voxel
+// height), where every vertex position identifies its column exactly, and mapped to the
+// CRS only when written: the map is affine, so heights interpolated over a triangle map
+// to the heights interpolated over the mapped triangle.
+#include "qs/convert/mesh.h"
+
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/Surface_mesh_simplification/Policies/Edge_collapse/Edge_profile.h>
+#include <CGAL/Surface_mesh_simplification/edge_collapse.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "qs/convert/atomic_file.h"
+#include "qs/geo.h"
+
+namespace qs::convert {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Vertex = Mesh::Vertex_index;
+using Halfedge = Mesh::Halfedge_index;
+namespace SMS = CGAL::Surface_mesh_simplification;
+
+constexpr double kInsideTolerance = 1e-9;  // barycentric slack: samples on shared edges count
+
+double orient2d(const Point& a, const Point& b, const Point& c) {
+    return (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+}
+
+// The extent's heights looked up by a vertex position (x = i + 1/2, y = j + 1/2).
+struct Samples {
+    const UnitExtent& ext;
+    uint64_t column(const Point& p) const { return ext.index(uint32_t(p.x()), uint32_t(p.y())); }
+    double bottomAt(const Point& p) const { return double(ext.bottom[column(p)]); }
+};
+
+struct Triangle {
+    std::array<Point, 3> p;
+};
+
+// Vertical error of triangles over the column centres they cover: calls
+// visit(column, errTop, errBottom) for each covered centre (first triangle wins).
+// Returns false as soon as visit does.
+template <typename Visit>
+bool forCoveredSamples(const Samples& s, const std::vector<Triangle>& tris, bool withBottom, Visit&& visit) {
+    double minX = INFINITY, minY = INFINITY, maxX = -INFINITY, maxY = -INFINITY;
+    for (const Triangle& t : tris)
+        for (const Point& p : t.p) {
+            minX = std::min(minX, p.x()), maxX = std::max(maxX, p.x());
+            minY = std::min(minY, p.y()), maxY = std::max(maxY, p.y());
+        }
+    const int64_t i0 = int64_t(std::ceil(minX - 0.5)), i1 = int64_t(std::floor(maxX - 0.5));
+    const int64_t j0 = int64_t(std::ceil(minY - 0.5)), j1 = int64_t(std::floor(maxY - 0.5));
+    for (int64_t j = j0; j <= j1; ++j)
+        for (int64_t i = i0; i <= i1; ++i) {
+            const Point q(double(i) + 0.5, double(j) + 0.5, 0);
+            for (const Triangle& t : tris) {
+                const double area = orient2d(t.p[0], t.p[1], t.p[2]);
+                const double l0 = orient2d(q, t.p[1], t.p[2]) / area;
+                const double l1 = orient2d(t.p[0], q, t.p[2]) / area;
+                const double l2 = 1.0 - l0 - l1;
+                if (l0 < -kInsideTolerance || l1 < -kInsideTolerance || l2 < -kInsideTolerance) continue;
+                const uint64_t c = s.ext.index(uint32_t(i), uint32_t(j));
+                if (!s.ext.runs[c]) {
+                    if (!visit(c, INFINITY, INFINITY)) return false;
+                    break;
+                }
+                const double zt = l0 * t.p[0].z() + l1 * t.p[1].z() + l2 * t.p[2].z();
+                double eb = 0;
+                if (withBottom) {
+                    const double zb =
+                        l0 * s.bottomAt(t.p[0]) + l1 * s.bottomAt(t.p[1]) + l2 * s.bottomAt(t.p[2]);
+                    eb = std::abs(zb - double(s.ext.bottom[c]));
+                }
+                if (!visit(c, std::abs(zt - double(s.ext.top[c])), eb)) return false;
+                break;
+            }
+        }
+    return true;
+}
+
+// Error of removing vertex r by collapsing it onto its neighbour k (k keeps its
+// position); nullopt when the collapse would change the footprint, fold a triangle in
+// plan view or exceed the bound.
+class CollapseCheck {
+public:
+    CollapseCheck(const Samples& s, double bound, bool solid) : mS(s), mBound(bound), mSolid(solid) {}
+
+    std::optional<double> evaluate(const Mesh& m, Vertex r, Vertex k) const {
+        const Point& pr = m.point(r);
+        const Point& pk = m.point(k);
+        if (m.is_border(r)) {
+            // Only along a straight border segment, onto one of its two border neighbours.
+            if (mSolid) return std::nullopt;
+            std::optional<Vertex> in, out;
+            int borders = 0;
+            for (Halfedge h : CGAL::halfedges_around_target(r, m)) {
+                if (m.is_border(h)) in = m.source(h), ++borders;
+                if (m.is_border(m.opposite(h))) out = m.source(h), ++borders;
+            }
+            if (borders != 2 || !in || !out) return std::nullopt;
+            const Vertex other = *in == k ? *out : *out == k ? *in : Vertex();
+            if (other == Vertex()) return std::nullopt;
+            const Point& pu = m.point(other);
+            const double cross = orient2d(pr, pk, pu);
+            const double dot = (pk.x() - pr.x()) * (pu.x() - pr.x()) + (pk.y() - pr.y()) * (pu.y() - pr.y());
+            if (cross != 0.0 || !(dot < 0.0)) return std::nullopt;
+        }
+        mTris.clear();
+        for (Halfedge h : CGAL::halfedges_around_target(r, m)) {
+            if (m.is_border(h)) continue;
+            // Face of h: (source(h) -> r -> next) in order; k in it means it vanishes.
+            const Halfedge n = m.next(h);
+            const Vertex a = m.source(h), c = m.target(n);
+            if (a == k || c == k) continue;
+            Triangle t{{m.point(a), pk, m.point(c)}};
+            if (!(orient2d(t.p[0], t.p[1], t.p[2]) > 0.0)) return std::nullopt;
+            mTris.push_back(t);
+        }
+        if (mTris.empty()) return std::nullopt;
+        double worst = 0;
+        const bool ok = forCoveredSamples(mS, mTris, mSolid, [&](uint64_t, double et, double eb) {
+            worst = std::max({worst, et, eb});
+            return worst <= mBound;
+        });
+        if (!ok) return std::nullopt;
+        return worst;
+    }
+
+    // The last placement decision, reused by the cost of the same edge.
+    struct Decision {
+        Vertex v0, v1;
+        double error;
+    };
+    mutable Decision last{Vertex(), Vertex(), 0};
+
+private:
+    const Samples& mS;
+    double mBound;
+    bool mSolid;
+    mutable std::vector<Triangle> mTris;
+};
+
+// Placement: keep one endpoint where it is (half-edge collapse), the one whose removal
+// of the other endpoint costs less; none when neither direction keeps the bound.
+struct KeepEndpointPlacement {
+    const CollapseCheck* check;
+    template <typename Profile>
+    boost::optional<typename Profile::Point> operator()(const Profile& p) const {
+        const Mesh& m = p.surface_mesh();
+        const std::optional<double> removeV0 = check->evaluate(m, p.v0(), p.v1());
+        const std::optional<double> removeV1 = check->evaluate(m, p.v1(), p.v0());
+        if (!removeV0 && !removeV1) return boost::none;
+        const bool keepV1 = removeV0 && (!removeV1 || *removeV0 <= *removeV1);
+        check->last = {p.v0(), p.v1(), keepV1 ? *removeV0 : *removeV1};
+        return keepV1 ? p.p1() : p.p0();
+    }
+};
+
+// Cost: the error of the collapse (so the flattest parts go first), shorter edges first
+// among equal errors.
+struct ErrorCost {
+    const CollapseCheck* check;
+    template <typename Profile>
+    boost::optional<typename Profile::FT> operator()(const Profile& p,
+                                                     const boost::optional<typename Profile::Point>& placement) const {
+        if (!placement) return boost::none;
+        double error;
+        if (check->last.v0 == p.v0() && check->last.v1 == p.v1()) {
+            error = check->last.error;
+        } else {
+            const bool keepV1 = *placement == p.p1();
+            const auto e = keepV1 ? check->evaluate(p.surface_mesh(), p.v0(), p.v1())
+                                  : check->evaluate(p.surface_mesh(), p.v1(), p.v0());
+            if (!e) return boost::none;
+            error = *e;
+        }
+        return error + 1e-9 * CGAL::squared_distance(p.p0(), p.p1());
+    }
+};
+
+// The bound is enforced by the placement, which refuses every collapse beyond it; the
+// simplification runs until no edge can be collapsed.
+struct UntilNoCollapse {
+    template <typename Profile>
+    bool operator()(const double&, const Profile&, std::size_t, std::size_t) const {
+        return false;
+    }
+};
+
+// Full-resolution mesh of the top: vertices at present column centres, two triangles per
+// cell of four present columns; a centre shared by exactly two diagonal cells is split.
+Mesh buildTopMesh(const UnitExtent& ext, uint64_t& split, uint64_t& uncovered) {
+    const uint32_t w = ext.width, h = ext.height;
+    auto present = [&](int64_t i, int64_t j) {
+        return i >= 0 && j >= 0 && i < int64_t(w) && j < int64_t(h) && ext.runs[ext.index(uint32_t(i), uint32_t(j))];
+    };
+    // Cell (i, j) spans column centres i..i+1, j..j+1.
+    auto cell = [&](int64_t i, int64_t j) {
+        return present(i, j) && present(i + 1, j) && present(i, j + 1) && present(i + 1, j + 1);
+    };
+    Mesh m;
+    std::vector<std::array<Vertex, 2>> vid(size_t(w) * h, {Vertex(), Vertex()});
+    split = uncovered = 0;
+    // Copy of column (i, j)'s vertex used by a cell in the row above it (dj = 0) or below
+    // it (dj = -1).
+    auto vertexFor = [&](uint32_t i, uint32_t j, int dj) {
+        const bool ne = cell(i, j), nw = cell(int64_t(i) - 1, j), sw = cell(int64_t(i) - 1, int64_t(j) - 1),
+                   se = cell(i, int64_t(j) - 1);
+        const bool splitHere = (ne && sw && !nw && !se) || (nw && se && !ne && !sw);
+        // With a split, the cells of the lower row (dj = -1) use the second copy.
+        const int copy = splitHere && dj < 0 ? 1 : 0;
+        Vertex& v = vid[ext.index(i, j)][size_t(copy)];
+        if (v == Vertex()) {
+            v = m.add_vertex(Point(i + 0.5, j + 0.5, double(ext.top[ext.index(i, j)])));
+            if (copy == 1) ++split;
+        }
+        return v;
+    };
+    for (uint32_t j = 0; j + 1 < h; ++j)
+        for (uint32_t i = 0; i + 1 < w; ++i) {
+            if (!cell(i, j)) continue;
+            const Vertex a = vertexFor(i, j, 0), b = vertexFor(i + 1, j, 0), c = vertexFor(i + 1, j + 1, -1),
+                         d = vertexFor(i, j + 1, -1);
+            const double zac = std::abs(m.point(a).z() - m.point(c).z()), zbd = std::abs(m.point(b).z() - m.point(d).z());
+            if (zac <= zbd) {
+                m.add_face(a, b, c);
+                m.add_face(a, c, d);
+            } else {
+                m.add_face(a, b, d);
+                m.add_face(b, c, d);
+            }
+        }
+    for (uint32_t j = 0; j < h; ++j)
+        for (uint32_t i = 0; i < w; ++i)
+            if (present(i, j) && vid[ext.index(i, j)][0] == Vertex()) ++uncovered;
+    return m;
+}
+
+double measuredError(const Mesh& m, const Samples& s, bool solid) {
+    double worst = 0;
+    std::vector<Triangle> one(1);
+    for (auto f : m.faces()) {
+        const Halfedge h = m.halfedge(f);
+        one[0] = {{m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h)))}};
+        forCoveredSamples(s, one, solid, [&](uint64_t, double et, double eb) {
+            worst = std::max({worst, et, eb});
+            return true;
+        });
+    }
+    return worst;
+}
+
+double determinant3(const Georeference& g) {
+    const auto& a = g.voxelToCrs;
+    return a[0] * (a[5] * a[10] - a[6] * a[9]) - a[1] * (a[4] * a[10] - a[6] * a[8]) +
+           a[2] * (a[4] * a[9] - a[5] * a[8]);
+}
+
+}  // namespace
+
+Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& extent, const Georeference* georef,
+                                  const MeshOptions& options) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (ext != ".ply" && ext != ".obj" && ext != ".off")
+        return Status(ErrorCode::kInvalidArgument,
+                      "unsupported mesh format '" + ext + "' for '" + path + "' (expected .ply, .obj or .off)");
+    if (!(options.maxError >= 0) || !std::isfinite(options.maxError))
+        return Status(ErrorCode::kInvalidArgument, "the maximum error must be a finite number >= 0");
+    // Voxel units of the bound: the CRS length of one voxel step along k.
+    double zScale = 1.0;
+    if (georef) {
+        const auto& a = georef->voxelToCrs;
+        zScale = std::sqrt(a[2] * a[2] + a[6] * a[6] + a[10] * a[10]);
+        if (!(zScale > 0)) return Status(ErrorCode::kInvalidArgument, "the georeference has a zero vertical spacing");
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    MeshStats st;
+    Mesh m = buildTopMesh(extent, st.splitVertices, st.uncoveredColumns);
+    if (m.number_of_faces() == 0)
+        return Status(ErrorCode::kInvalidArgument,
+                      "the unit has no cell of four neighbouring columns: there is no surface to mesh");
+    const Samples samples{extent};
+    st.verticesBefore = m.number_of_vertices();
+    st.facesBefore = m.number_of_faces();
+    if (options.solid) {  // the full-resolution solid: two copies plus two wall triangles per border edge
+        const auto borders = std::count_if(m.halfedges().begin(), m.halfedges().end(),
+                                           [&](Halfedge h) { return m.is_border(h); });
+        st.verticesBefore *= 2;
+        st.facesBefore = 2 * st.facesBefore + 2 * uint64_t(borders);
+    }
+    if (options.maxError > 0) {
+        const CollapseCheck check(samples, options.maxError / zScale, options.solid);
+        SMS::edge_collapse(m, UntilNoCollapse(),
+                           CGAL::parameters::get_cost(ErrorCost{&check}).get_placement(KeepEndpointPlacement{&check}));
+        m.collect_garbage();
+    }
+    st.maxError = measuredError(m, samples, options.solid) * zScale;
+
+    // Output mesh in world coordinates (top, then bottom and walls for a solid).
+    const bool flip = georef && determinant3(*georef) < 0;
+    auto world = [&](double x, double y, double z) {
+        if (!georef) return Point(x, y, z);
+        const Vec3 p = voxelToCrs(*georef, {x, y, z});
+        return Point(p[0], p[1], p[2]);
+    };
+    Mesh out;
+    std::vector<Vertex> top(m.number_of_vertices()), bottom;
+    for (Vertex v : m.vertices()) {
+        const Point& p = m.point(v);
+        top[v.idx()] = out.add_vertex(world(p.x(), p.y(), p.z()));
+    }
+    if (options.solid) {
+        bottom.resize(m.number_of_vertices());
+        for (Vertex v : m.vertices()) {
+            const Point& p = m.point(v);
+            bottom[v.idx()] = out.add_vertex(world(p.x(), p.y(), samples.bottomAt(p)));
+        }
+    }
+    bool ok = true;
+    auto face = [&](Vertex a, Vertex b, Vertex c) {
+        const auto f = flip ? out.add_face(a, c, b) : out.add_face(a, b, c);
+        ok = ok && f != Mesh::null_face();
+    };
+    for (auto f : m.faces()) {
+        const Halfedge h = m.halfedge(f);
+        const Vertex a = m.source(h), b = m.target(h), c = m.target(m.next(h));
+        face(top[a.idx()], top[b.idx()], top[c.idx()]);
+        if (options.solid) face(bottom[a.idx()], bottom[c.idx()], bottom[b.idx()]);
+    }
+    if (options.solid)
+        for (Halfedge hb : m.halfedges()) {
+            if (!m.is_border(hb)) continue;
+            // The face's halfedge runs a -> b with the unit on its left; the wall faces right.
+            const Vertex a = m.target(hb), b = m.source(hb);
+            face(top[a.idx()], bottom[a.idx()], bottom[b.idx()]);
+            face(top[a.idx()], bottom[b.idx()], top[b.idx()]);
+        }
+    if (!ok) return Status(ErrorCode::kInvalidArgument, "the mesh of the unit is not a 2-manifold (internal error)");
+    st.verticesAfter = out.number_of_vertices();
+    st.facesAfter = out.number_of_faces();
+    st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    QS_ASSIGN_OR_RETURN(AtomicOutput file, AtomicOutput::create(path));
+    if (!CGAL::IO::write_polygon_mesh(file.path(), out, CGAL::parameters::stream_precision(17)))
+        return Status(ErrorCode::kIoError, "CGAL cannot write the mesh to '" + path + "'");
+    QS_RETURN_IF_ERROR(file.commit());
+    return st;
+}
+
+}  // namespace qs::convert

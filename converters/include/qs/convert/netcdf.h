@@ -1,0 +1,85 @@
+// QuadStack converters — CF-style NetCDF voxel models (e.g. GeoTOP) in and out, through
+// the netCDF C library.
+//
+// Import: one 3D variable of class values (integers, or floats holding integers) whose
+// dimensions are the x, y and z axes in any order, e.g. (z, y, x) as in GeoTOP or
+// (x, y, z). An axis is recognised by its coordinate variable's `axis` attribute, else
+// its `standard_name` (projection_x/y_coordinate, longitude, latitude, height, depth,
+// altitude, ...), else a `positive` attribute (z), else the dimension's name (x, y, z,
+// lon, lat, depth, ...). Coordinate values are cell centres and must be uniformly
+// spaced; they give the georeference: origin = corner of the first cell, spacing =
+// |step|. Axes may run in either direction: voxels are reordered so that x and y grow
+// with the CRS and z points up (for z `positive = "down"` the georeference is a depth
+// axis). The CRS comes from the variable named by `grid_mapping` (else a variable "crs"):
+// `epsg_code` (a number or "EPSG:n") and `spatial_ref` / `crs_wkt` (kept verbatim).
+// `_FillValue` (else `missing_value`, else the netCDF default fill for non-byte types)
+// and NaN become nodata; `scale_factor` / `add_offset` are applied; every other value
+// must be a non-negative integer. The attribute type (u8/u16/u32) is the smallest that
+// holds the values and the nodata value (the fill value when it is a non-negative
+// integer, else the type's maximum). `flag_values` / `flag_meanings` become the
+// attribute table.
+//
+// Export writes NetCDF-4: the variable with its coordinate variables (cell centres),
+// CF attributes, a `crs` grid-mapping variable and `_FillValue`. Given the layout
+// recorded at import (NetcdfLayout::json, kept in the .qs metadata) it writes the same
+// variable name, type, dimension names and order, axis directions and fill value back.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "qs/attributes.h"
+#include "qs/georef.h"
+#include "qs/source.h"
+#include "qs/status.h"
+
+namespace qs::convert {
+
+struct NetcdfImportOptions {
+    std::string variable;  // the variable to read; empty: the only 3D variable
+};
+
+// A NetCDF variable delivered as z-slabs (two passes over the file: open() scans the
+// values to choose the type and nodata and to check them; read() converts).
+class NetcdfSource final : public SlabSource {
+public:
+    // kNotFound: no such variable; kInvalidArgument: not 3D, axes not recognised,
+    // non-uniform coordinates, values that are not non-negative integers; kIoError:
+    // the file cannot be read. Messages name the variable and its dimensions.
+    static Expected<std::unique_ptr<NetcdfSource>> open(const std::string& path,
+                                                        const NetcdfImportOptions& options = {});
+    ~NetcdfSource() override;
+
+    const VolumeDesc& desc() const override;
+    Status read(uint32_t z0, uint32_t nz, void* out) override;
+
+    const std::optional<Georeference>& georef() const;  // none without coordinate variables
+    const AttributeTable& attributes() const;           // from flag_values / flag_meanings
+    // The layout of the variable in the file as JSON (variable, dimensions, axis
+    // directions, type, fill value, attributes), for writeNetcdf.
+    const std::string& layoutJson() const;
+    // Things the import decided that the user may want to know (one line each).
+    const std::vector<std::string>& notes() const;
+
+private:
+    NetcdfSource();
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+struct NetcdfWriteOptions {
+    std::string layoutJson;   // NetcdfSource::layoutJson of the original; empty: CF defaults
+    std::string variable = "class";  // variable name without a layout
+    int deflateLevel = 4;     // 0..9
+};
+
+// Writes `source` as a NetCDF-4 file at `path` (atomically). Without a layout: variable
+// `options.variable` of the attribute type (ubyte/ushort/uint), dimensions (z, y, x)
+// ascending, _FillValue = the nodata value. kUnsupported when the georeference is
+// rotated or tilted (CF coordinate variables cannot express it).
+Status writeNetcdf(const std::string& path, SlabSource& source, const std::optional<Georeference>& georef,
+                   const AttributeTable& attributes, const NetcdfWriteOptions& options = {});
+
+}  // namespace qs::convert

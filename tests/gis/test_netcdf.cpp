@@ -1,0 +1,243 @@
+// NetCDF import of GeoTOP-like models (written here with the netCDF C API), export and
+// round trip, and the errors for variables that are not voxel models.
+#include <gtest/gtest.h>
+#include <netcdf.h>
+
+
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "geotop_like.h"
+#include "qs/convert/netcdf.h"
+#include "qs/qs.h"
+#include "temp_files.h"
+
+namespace qs {
+namespace {
+
+namespace fs = std::filesystem;
+using convert::NetcdfSource;
+
+using test::tempPath;
+
+struct NcCase {
+    const char* name;
+    test::GeotopParams params;
+};
+
+test::GeotopParams geotop(bool zyx, bool yDescending, bool depth, nc_type type, bool fill) {
+    test::GeotopParams p;
+    p.zyx = zyx, p.yDescending = yDescending, p.depthAxis = depth, p.type = type, p.fill = fill;
+    return p;
+}
+
+class NetcdfImport : public ::testing::TestWithParam<NcCase> {};
+
+// Every voxel, the nodata value, the georeference and the unit names.
+void expectModel(const Volume& v, const NetcdfSource& src, const test::GeotopParams& p) {
+    ASSERT_EQ(v.dims(), (Dims{p.nx, p.ny, p.nz}));
+    const VolumeView view = v.view();
+    const std::optional<uint32_t> nodata = src.desc().nodata;
+    EXPECT_EQ(nodata.has_value(), p.fill);
+    for (uint32_t k = 0; k < p.nz; ++k)
+        for (uint32_t y = 0; y < p.ny; ++y)
+            for (uint32_t x = 0; x < p.nx; ++x) {
+                const int want = test::geotopLithok(x, y, k, p);
+                if (want < 0)
+                    ASSERT_EQ(view.at(x, y, k), *nodata) << x << " " << y << " " << k;
+                else
+                    ASSERT_EQ(view.at(x, y, k), uint32_t(want)) << x << " " << y << " " << k;
+            }
+    ASSERT_TRUE(src.georef().has_value());
+    const Georeference& g = *src.georef();
+    EXPECT_EQ(g.epsg, 28992u);
+    EXPECT_EQ(g.linearUnit, "metre");
+    const Georeference want = p.depthAxis
+        ? Georeference::fromOriginSpacing({test::kGeotopX0, test::kGeotopY0, -test::kGeotopZ0},
+                                          {test::kGeotopDx, test::kGeotopDy, test::kGeotopDz}, 0, VerticalAxis::kDown)
+        : Georeference::fromOriginSpacing({test::kGeotopX0, test::kGeotopY0, test::kGeotopZ0},
+                                          {test::kGeotopDx, test::kGeotopDy, test::kGeotopDz});
+    for (int i = 0; i < 16; ++i) EXPECT_NEAR(g.voxelToCrs[size_t(i)], want.voxelToCrs[size_t(i)], 1e-9) << i;
+    EXPECT_EQ(g.vertical, want.vertical);
+    const AttributeTable& t = src.attributes();
+    ASSERT_EQ(t.size(), 5u);
+    EXPECT_EQ(t.find(1)->name, "veen");
+    EXPECT_EQ(t.find(6)->name, "matig_grof_zand");
+}
+
+TEST_P(NetcdfImport, VoxelsNodataGeoreferenceAndRoundTrip) {
+    const test::GeotopParams& p = GetParam().params;
+    const std::string in = tempPath(std::string(GetParam().name) + ".nc");
+    ASSERT_EQ(test::writeGeotopLike(in, p), "");
+    auto src = NetcdfSource::open(in, {"lithok"});
+    ASSERT_TRUE(src) << src.status().message();
+    EXPECT_EQ((*src)->desc().type, AttrType::kU8);
+    Volume v = readAll(**src).value();
+    expectModel(v, **src, p);
+
+    // Through a QuadStack: lossless.
+    QuadStack q = buildQuadStack(v.view()).value();
+    Volume back = q.decode().value();
+    ASSERT_EQ(std::memcmp(back.data(), v.data(), v.byteSize()), 0);
+
+    // Export in the recorded layout, read it with the netCDF API, import it again.
+    const std::string out = tempPath(std::string(GetParam().name) + "_back.nc");
+    MemorySlabSource mem(back.view());
+    convert::NetcdfWriteOptions wo;
+    wo.layoutJson = (*src)->layoutJson();
+    ASSERT_TRUE(convert::writeNetcdf(out, mem, (*src)->georef(), (*src)->attributes(), wo));
+    int a = -1, b = -1;
+    ASSERT_EQ(nc_open(in.c_str(), NC_NOWRITE, &a), NC_NOERR);
+    ASSERT_EQ(nc_open(out.c_str(), NC_NOWRITE, &b), NC_NOERR);
+    for (const char* name : {"lithok", p.dimNames[0], p.dimNames[1], p.dimNames[2]}) {
+        int va, vb, na, nb, da[3], db[3];
+        nc_type ta, tb;
+        ASSERT_EQ(nc_inq_varid(a, name, &va), NC_NOERR);
+        ASSERT_EQ(nc_inq_varid(b, name, &vb), NC_NOERR) << name;
+        ASSERT_EQ(nc_inq_var(a, va, nullptr, &ta, &na, da, nullptr), NC_NOERR);
+        ASSERT_EQ(nc_inq_var(b, vb, nullptr, &tb, &nb, db, nullptr), NC_NOERR);
+        EXPECT_EQ(ta, tb) << name;
+        ASSERT_EQ(na, nb) << name;
+        size_t len = 1;
+        for (int d = 0; d < na; ++d) {
+            char an[NC_MAX_NAME + 1], bn[NC_MAX_NAME + 1];
+            size_t la, lb;
+            nc_inq_dim(a, da[d], an, &la);
+            nc_inq_dim(b, db[d], bn, &lb);
+            EXPECT_STREQ(an, bn) << name;
+            EXPECT_EQ(la, lb) << name;
+            len *= la;
+        }
+        std::vector<double> xa(len), xb(len);
+        ASSERT_EQ(nc_get_var_double(a, va, xa.data()), NC_NOERR);
+        ASSERT_EQ(nc_get_var_double(b, vb, xb.data()), NC_NOERR);
+        for (size_t i = 0; i < len; ++i) ASSERT_NEAR(xa[i], xb[i], 1e-9) << name << " at " << i;
+        if (std::string(name) == "lithok" && p.fill) {
+            double fa = 0, fb = 0;
+            ASSERT_EQ(nc_get_att_double(a, va, "_FillValue", &fa), NC_NOERR);
+            ASSERT_EQ(nc_get_att_double(b, vb, "_FillValue", &fb), NC_NOERR);
+            EXPECT_EQ(fa, fb);
+        }
+    }
+    int crs, epsg = 0;
+    ASSERT_EQ(nc_inq_varid(b, "crs", &crs), NC_NOERR);
+    EXPECT_EQ(nc_get_att_int(b, crs, "epsg_code", &epsg), NC_NOERR);
+    EXPECT_EQ(epsg, 28992);
+    nc_close(a);
+    nc_close(b);
+    auto again = NetcdfSource::open(out, {"lithok"});
+    ASSERT_TRUE(again) << again.status().message();
+    Volume v2 = readAll(**again).value();
+    expectModel(v2, **again, p);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Layouts, NetcdfImport,
+    ::testing::Values(NcCase{"geotop", geotop(true, true, false, NC_FLOAT, true)},
+                      NcCase{"xyz_order", geotop(false, true, false, NC_FLOAT, true)},
+                      NcCase{"y_ascending", geotop(true, false, false, NC_DOUBLE, true)},
+                      NcCase{"depth_axis", geotop(true, true, true, NC_FLOAT, true)},
+                      NcCase{"ubyte_no_fill", geotop(true, true, false, NC_UBYTE, false)},
+                      NcCase{"short_xyz_depth", geotop(false, false, true, NC_SHORT, true)}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+TEST(Netcdf, StratNeedsSixteenBitsAndNamesItsType) {
+    const std::string in = tempPath("strat.nc");
+    test::GeotopParams p;
+    ASSERT_EQ(test::writeGeotopLike(in, p), "");
+    auto src = NetcdfSource::open(in, {"strat"});
+    ASSERT_TRUE(src) << src.status().message();
+    EXPECT_EQ((*src)->desc().type, AttrType::kU16);
+    EXPECT_EQ((*src)->desc().nodata, std::optional<uint32_t>(0xFFFF));  // fill -127 is not a class value
+    Volume v = readAll(**src).value();
+    for (uint32_t k = 0; k < p.nz; ++k)
+        for (uint32_t y = 0; y < p.ny; ++y)
+            for (uint32_t x = 0; x < p.nx; ++x) {
+                const int want = test::geotopStrat(x, y, k, p);
+                ASSERT_EQ(v.view().at(x, y, k), want < 0 ? 0xFFFFu : uint32_t(want));
+            }
+    const auto layout = nlohmann::json::parse((*src)->layoutJson());
+    EXPECT_EQ(layout["variable"], "strat");
+    EXPECT_EQ(layout["type"], "float");
+    EXPECT_EQ(layout["dimensions"], (std::vector<std::string>{"z", "y", "x"}));
+}
+
+TEST(Netcdf, WritesCfDefaultsWithoutALayout) {
+    Volume v = Volume::create({{5, 4, 3}, AttrType::kU16, 9}).value();
+    for (uint64_t i = 0; i < v.dims().voxels(); ++i) v.set(i, uint32_t(i % 7 == 0 ? 9 : 300 + i % 3));
+    Georeference g = Georeference::fromOriginSpacing({10, 20, 30}, {2, 3, 4});
+    g.epsg = 32631;
+    AttributeTable t;
+    t.set({300, "sand stone", {1, 2, 3, 255}, {}});
+    const std::string out = tempPath("defaults.nc");
+    MemorySlabSource mem(v.view());
+    ASSERT_TRUE(convert::writeNetcdf(out, mem, g, t));
+    auto src = NetcdfSource::open(out);  // the only 3D variable
+    ASSERT_TRUE(src) << src.status().message();
+    EXPECT_EQ((*src)->desc().type, AttrType::kU16);
+    EXPECT_EQ((*src)->desc().nodata, std::optional<uint32_t>(9));
+    Volume back = readAll(**src).value();
+    ASSERT_EQ(std::memcmp(back.data(), v.data(), v.byteSize()), 0);
+    EXPECT_EQ((*src)->georef()->epsg, 32631u);
+    for (int i = 0; i < 16; ++i) EXPECT_NEAR((*src)->georef()->voxelToCrs[size_t(i)], g.voxelToCrs[size_t(i)], 1e-12);
+    EXPECT_EQ((*src)->attributes().find(300)->name, "sand_stone");
+    Georeference rotated = Georeference::fromOriginSpacing({0, 0, 0}, {1, 1, 1}, 30.0);
+    EXPECT_EQ(convert::writeNetcdf(tempPath("rotated.nc"), mem, rotated, t).code(), ErrorCode::kUnsupported);
+    EXPECT_FALSE(fs::exists(tempPath("rotated.nc")));
+}
+
+struct BadCase {
+    const char* name;
+    test::GeotopParams params;
+    const char* variable;
+    ErrorCode code;
+    const char* message;
+};
+
+class NetcdfErrors : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(NetcdfErrors, OneClearMessage) {
+    const BadCase& c = GetParam();
+    const std::string in = tempPath(std::string(c.name) + ".nc");
+    ASSERT_EQ(test::writeGeotopLike(in, c.params), "");
+    auto src = NetcdfSource::open(in, {c.variable});
+    ASSERT_FALSE(src);
+    EXPECT_EQ(src.status().code(), c.code);
+    EXPECT_NE(src.status().message().find(c.message), std::string::npos) << src.status().message();
+    EXPECT_EQ(src.status().message().find('\n'), std::string::npos);
+}
+
+test::GeotopParams withDims(std::array<const char*, 3> names) {
+    test::GeotopParams p;
+    p.dimNames = names;
+    return p;
+}
+test::GeotopParams nonUniform() {
+    test::GeotopParams p;
+    p.nonUniformX = true;
+    return p;
+}
+test::GeotopParams nonIntegral() {
+    test::GeotopParams p;
+    p.nonIntegral = true;
+    return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Bad, NetcdfErrors,
+    ::testing::Values(
+        BadCase{"missing", {}, "lithoklasse", ErrorCode::kNotFound,
+                "variable 'lithoklasse' not found in"},
+        BadCase{"not3d", {}, "mask", ErrorCode::kInvalidArgument, "variable 'mask' has 2 dimensions (y, x); expected 3"},
+        BadCase{"ambiguous", {}, "", ErrorCode::kInvalidArgument, "has 2 3D variables (lithok, strat)"},
+        BadCase{"unknown_axes", withDims({"a", "b", "c"}), "lithok", ErrorCode::kInvalidArgument,
+                "cannot tell the axis order of variable 'lithok' (c, b, a): dimension 'c' is not x, y or z"},
+        BadCase{"non_uniform", nonUniform(), "lithok", ErrorCode::kInvalidArgument,
+                "coordinate variable 'x' of variable 'lithok' is not uniformly spaced"},
+        BadCase{"non_integral", nonIntegral(), "lithok", ErrorCode::kInvalidArgument,
+                "variable 'lithok' holds the non-integral value 2.5 at (z="}),
+    [](const auto& info) { return std::string(info.param.name); });
+
+}  // namespace
+}  // namespace qs
