@@ -1,1 +1,8 @@
 # bench
+find_package(benchmark REQUIRED)
+
+# Layer surfaces from the tree vs a dense decode; mesh sizes before/after simplification.
+add_executable(qs_bench_surface bench_surface.cpp)
+target_include_directories(qs_bench_surface PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::benchmark)
+qs_apply_options(qs_bench_surface)

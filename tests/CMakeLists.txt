@@ -1,5 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The GIS tests (gis/, cli/) read their outputs back with the libraries that wrote them.
+find_package(GDAL CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(netCDF CONFIG REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 # Unit tests: one binary per module folder keeps builds incremental.
 add_executable(qs_core_tests
@@ -28,11 +34,6 @@ gtest_discover_tests(qs_geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)
 
 # Layer surfaces, grids, meshes and NetCDF (libqs surface query and converters/gis, netcdf).
 # test_mesh.cpp is the only test file that includes CGAL.
-find_package(GDAL CONFIG REQUIRED)
-find_package(OpenEXR CONFIG REQUIRED)
-find_package(CGAL REQUIRED)
-find_package(netCDF CONFIG REQUIRED)
-find_package(nlohmann_json REQUIRED)
 add_executable(qs_gis_tests
   gis/test_surface.cpp
   gis/test_grid.cpp

@@ -53,101 +53,115 @@ struct Triangle {
     std::array<Point, 3> p;
 };
 
-// Vertical error of triangles over the column centres they cover: calls
-// visit(column, errTop, errBottom) for each covered centre (first triangle wins).
-// Returns false as soon as visit does.
+// Calls visit(column, errTop, errBottom) for each column centre covered by a triangle
+// (a centre on an edge shared by two triangles is visited twice; the maximum is the
+// same), with the vertical error of the triangle there. Stops when visit returns false.
 template <typename Visit>
-bool forCoveredSamples(const Samples& s, const std::vector<Triangle>& tris, bool withBottom, Visit&& visit) {
-    double minX = INFINITY, minY = INFINITY, maxX = -INFINITY, maxY = -INFINITY;
-    for (const Triangle& t : tris)
-        for (const Point& p : t.p) {
-            minX = std::min(minX, p.x()), maxX = std::max(maxX, p.x());
-            minY = std::min(minY, p.y()), maxY = std::max(maxY, p.y());
-        }
+bool forCoveredSamples(const Samples& s, const Triangle& t, bool withBottom, Visit&& visit) {
+    const double minX = std::min({t.p[0].x(), t.p[1].x(), t.p[2].x()});
+    const double maxX = std::max({t.p[0].x(), t.p[1].x(), t.p[2].x()});
+    const double minY = std::min({t.p[0].y(), t.p[1].y(), t.p[2].y()});
+    const double maxY = std::max({t.p[0].y(), t.p[1].y(), t.p[2].y()});
     const int64_t i0 = int64_t(std::ceil(minX - 0.5)), i1 = int64_t(std::floor(maxX - 0.5));
     const int64_t j0 = int64_t(std::ceil(minY - 0.5)), j1 = int64_t(std::floor(maxY - 0.5));
+    const double area = orient2d(t.p[0], t.p[1], t.p[2]);
+    const double b0 = withBottom ? s.bottomAt(t.p[0]) : 0, b1 = withBottom ? s.bottomAt(t.p[1]) : 0,
+                 b2 = withBottom ? s.bottomAt(t.p[2]) : 0;
     for (int64_t j = j0; j <= j1; ++j)
         for (int64_t i = i0; i <= i1; ++i) {
             const Point q(double(i) + 0.5, double(j) + 0.5, 0);
-            for (const Triangle& t : tris) {
-                const double area = orient2d(t.p[0], t.p[1], t.p[2]);
-                const double l0 = orient2d(q, t.p[1], t.p[2]) / area;
-                const double l1 = orient2d(t.p[0], q, t.p[2]) / area;
-                const double l2 = 1.0 - l0 - l1;
-                if (l0 < -kInsideTolerance || l1 < -kInsideTolerance || l2 < -kInsideTolerance) continue;
-                const uint64_t c = s.ext.index(uint32_t(i), uint32_t(j));
-                if (!s.ext.runs[c]) {
-                    if (!visit(c, INFINITY, INFINITY)) return false;
-                    break;
-                }
-                const double zt = l0 * t.p[0].z() + l1 * t.p[1].z() + l2 * t.p[2].z();
-                double eb = 0;
-                if (withBottom) {
-                    const double zb =
-                        l0 * s.bottomAt(t.p[0]) + l1 * s.bottomAt(t.p[1]) + l2 * s.bottomAt(t.p[2]);
-                    eb = std::abs(zb - double(s.ext.bottom[c]));
-                }
-                if (!visit(c, std::abs(zt - double(s.ext.top[c])), eb)) return false;
-                break;
+            const double l0 = orient2d(q, t.p[1], t.p[2]) / area;
+            const double l1 = orient2d(t.p[0], q, t.p[2]) / area;
+            const double l2 = 1.0 - l0 - l1;
+            if (l0 < -kInsideTolerance || l1 < -kInsideTolerance || l2 < -kInsideTolerance) continue;
+            const uint64_t c = s.ext.index(uint32_t(i), uint32_t(j));
+            if (!s.ext.runs[c]) {  // cannot happen while the footprint is kept; refuse anyway
+                if (!visit(c, INFINITY, INFINITY)) return false;
+                continue;
             }
+            const double et = std::abs(l0 * t.p[0].z() + l1 * t.p[1].z() + l2 * t.p[2].z() - double(s.ext.top[c]));
+            const double eb = withBottom ? std::abs(l0 * b0 + l1 * b1 + l2 * b2 - double(s.ext.bottom[c])) : 0.0;
+            if (!visit(c, et, eb)) return false;
         }
     return true;
 }
 
-// Error of removing vertex r by collapsing it onto its neighbour k (k keeps its
-// position); nullopt when the collapse would change the footprint, fold a triangle in
-// plan view or exceed the bound.
+// Removal of vertex r by collapsing it onto its neighbour k (k keeps its position).
+//   fan():   the triangles that replace r's star, or false when the collapse would change
+//            the footprint or fold a triangle in plan view. O(star).
+//   local(): the vertical error at r's own column centre (a lower bound of the exact error,
+//            the cost CGAL orders the collapses by). O(star).
+//   exact(): the maximum vertical error over every column centre under the new triangles,
+//            or nullopt beyond the bound. O(area of the star).
 class CollapseCheck {
 public:
     CollapseCheck(const Samples& s, double bound, bool solid) : mS(s), mBound(bound), mSolid(solid) {}
 
-    std::optional<double> evaluate(const Mesh& m, Vertex r, Vertex k) const {
+    bool fan(const Mesh& m, Vertex r, Vertex k, std::vector<Triangle>& tris) const {
         const Point& pr = m.point(r);
         const Point& pk = m.point(k);
         if (m.is_border(r)) {
             // Only along a straight border segment, onto one of its two border neighbours.
-            if (mSolid) return std::nullopt;
+            if (mSolid) return false;
             std::optional<Vertex> in, out;
             int borders = 0;
             for (Halfedge h : CGAL::halfedges_around_target(r, m)) {
                 if (m.is_border(h)) in = m.source(h), ++borders;
                 if (m.is_border(m.opposite(h))) out = m.source(h), ++borders;
             }
-            if (borders != 2 || !in || !out) return std::nullopt;
+            if (borders != 2 || !in || !out) return false;
             const Vertex other = *in == k ? *out : *out == k ? *in : Vertex();
-            if (other == Vertex()) return std::nullopt;
+            if (other == Vertex()) return false;
             const Point& pu = m.point(other);
-            const double cross = orient2d(pr, pk, pu);
             const double dot = (pk.x() - pr.x()) * (pu.x() - pr.x()) + (pk.y() - pr.y()) * (pu.y() - pr.y());
-            if (cross != 0.0 || !(dot < 0.0)) return std::nullopt;
+            if (orient2d(pr, pk, pu) != 0.0 || !(dot < 0.0)) return false;
         }
-        mTris.clear();
+        tris.clear();
         for (Halfedge h : CGAL::halfedges_around_target(r, m)) {
             if (m.is_border(h)) continue;
             // Face of h: (source(h) -> r -> next) in order; k in it means it vanishes.
-            const Halfedge n = m.next(h);
-            const Vertex a = m.source(h), c = m.target(n);
+            const Vertex a = m.source(h), c = m.target(m.next(h));
             if (a == k || c == k) continue;
             Triangle t{{m.point(a), pk, m.point(c)}};
-            if (!(orient2d(t.p[0], t.p[1], t.p[2]) > 0.0)) return std::nullopt;
-            mTris.push_back(t);
+            if (!(orient2d(t.p[0], t.p[1], t.p[2]) > 0.0)) return false;
+            tris.push_back(t);
         }
-        if (mTris.empty()) return std::nullopt;
-        double worst = 0;
-        const bool ok = forCoveredSamples(mS, mTris, mSolid, [&](uint64_t, double et, double eb) {
-            worst = std::max({worst, et, eb});
-            return worst <= mBound;
-        });
-        if (!ok) return std::nullopt;
+        return !tris.empty();
+    }
+
+    std::optional<double> local(const Mesh& m, Vertex r, Vertex k) const {
+        if (!fan(m, r, k, mTris)) return std::nullopt;
+        const Point& pr = m.point(r);
+        double worst = INFINITY;  // r not under the fan: only on a border, where exact() decides
+        for (const Triangle& t : mTris) {
+            const double area = orient2d(t.p[0], t.p[1], t.p[2]);
+            const double l0 = orient2d(pr, t.p[1], t.p[2]) / area, l1 = orient2d(t.p[0], pr, t.p[2]) / area;
+            const double l2 = 1.0 - l0 - l1;
+            if (l0 < -kInsideTolerance || l1 < -kInsideTolerance || l2 < -kInsideTolerance) continue;
+            double e = std::abs(l0 * t.p[0].z() + l1 * t.p[1].z() + l2 * t.p[2].z() - pr.z());
+            if (mSolid)
+                e = std::max(e, std::abs(l0 * mS.bottomAt(t.p[0]) + l1 * mS.bottomAt(t.p[1]) +
+                                         l2 * mS.bottomAt(t.p[2]) - mS.bottomAt(pr)));
+            worst = e;
+            break;
+        }
+        if (worst == INFINITY) worst = 0;  // r on a straight border: the fan's edge passes through it
+        if (worst > mBound) return std::nullopt;
         return worst;
     }
 
-    // The last placement decision, reused by the cost of the same edge.
-    struct Decision {
-        Vertex v0, v1;
-        double error;
-    };
-    mutable Decision last{Vertex(), Vertex(), 0};
+    std::optional<double> exact(const Mesh& m, Vertex r, Vertex k) const {
+        if (!fan(m, r, k, mTris)) return std::nullopt;
+        double worst = 0;
+        for (const Triangle& t : mTris) {
+            const bool ok = forCoveredSamples(mS, t, mSolid, [&](uint64_t, double et, double eb) {
+                worst = std::max({worst, et, eb});
+                return worst <= mBound;
+            });
+            if (!ok) return std::nullopt;
+        }
+        return worst;
+    }
 
 private:
     const Samples& mS;
@@ -157,45 +171,56 @@ private:
 };
 
 // Placement: keep one endpoint where it is (half-edge collapse), the one whose removal
-// of the other endpoint costs less; none when neither direction keeps the bound.
+// of the other endpoint has the smaller local error; none when neither direction is
+// possible.
 struct KeepEndpointPlacement {
     const CollapseCheck* check;
     template <typename Profile>
     boost::optional<typename Profile::Point> operator()(const Profile& p) const {
         const Mesh& m = p.surface_mesh();
-        const std::optional<double> removeV0 = check->evaluate(m, p.v0(), p.v1());
-        const std::optional<double> removeV1 = check->evaluate(m, p.v1(), p.v0());
+        const std::optional<double> removeV0 = check->local(m, p.v0(), p.v1());
+        const std::optional<double> removeV1 = check->local(m, p.v1(), p.v0());
         if (!removeV0 && !removeV1) return boost::none;
         const bool keepV1 = removeV0 && (!removeV1 || *removeV0 <= *removeV1);
-        check->last = {p.v0(), p.v1(), keepV1 ? *removeV0 : *removeV1};
         return keepV1 ? p.p1() : p.p0();
     }
 };
 
-// Cost: the error of the collapse (so the flattest parts go first), shorter edges first
-// among equal errors.
-struct ErrorCost {
+// Cost: the local error of the collapse (the flattest places go first), shorter edges
+// first among equal errors. Called whenever an edge's neighbourhood changed.
+struct LocalErrorCost {
     const CollapseCheck* check;
     template <typename Profile>
     boost::optional<typename Profile::FT> operator()(const Profile& p,
                                                      const boost::optional<typename Profile::Point>& placement) const {
         if (!placement) return boost::none;
-        double error;
-        if (check->last.v0 == p.v0() && check->last.v1 == p.v1()) {
-            error = check->last.error;
-        } else {
-            const bool keepV1 = *placement == p.p1();
-            const auto e = keepV1 ? check->evaluate(p.surface_mesh(), p.v0(), p.v1())
-                                  : check->evaluate(p.surface_mesh(), p.v1(), p.v0());
-            if (!e) return boost::none;
-            error = *e;
-        }
-        return error + 1e-9 * CGAL::squared_distance(p.p0(), p.p1());
+        const bool keepV1 = *placement == p.p1();
+        const auto e = keepV1 ? check->local(p.surface_mesh(), p.v0(), p.v1())
+                              : check->local(p.surface_mesh(), p.v1(), p.v0());
+        if (!e) return boost::none;
+        return *e + 1e-9 * CGAL::squared_distance(p.p0(), p.p1());
     }
 };
 
-// The bound is enforced by the placement, which refuses every collapse beyond it; the
-// simplification runs until no edge can be collapsed.
+// The bound: CGAL calls the filter once, just before collapsing an edge, with the
+// placement computed on the current mesh; it lets the collapse through only when every
+// column centre under the changed triangles stays within the bound.
+struct ExactErrorFilter {
+    const CollapseCheck* check;
+    template <typename Profile>
+    boost::optional<typename Profile::Point> operator()(const Profile& p,
+                                                        boost::optional<typename Profile::Point> placement) const {
+        if (!placement) return boost::none;
+        const bool keepV1 = *placement == p.p1();
+        const auto e = keepV1 ? check->exact(p.surface_mesh(), p.v0(), p.v1())
+                              : check->exact(p.surface_mesh(), p.v1(), p.v0());
+        if (!e) return boost::none;
+        return placement;
+    }
+};
+
+// The bound is enforced by the filter; the simplification runs until no edge can be
+// collapsed.
 struct UntilNoCollapse {
     template <typename Profile>
     bool operator()(const double&, const Profile&, std::size_t, std::size_t) const {
@@ -254,11 +279,10 @@ Mesh buildTopMesh(const UnitExtent& ext, uint64_t& split, uint64_t& uncovered) {
 
 double measuredError(const Mesh& m, const Samples& s, bool solid) {
     double worst = 0;
-    std::vector<Triangle> one(1);
     for (auto f : m.faces()) {
         const Halfedge h = m.halfedge(f);
-        one[0] = {{m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h)))}};
-        forCoveredSamples(s, one, solid, [&](uint64_t, double et, double eb) {
+        const Triangle t{{m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h)))}};
+        forCoveredSamples(s, t, solid, [&](uint64_t, double et, double eb) {
             worst = std::max({worst, et, eb});
             return true;
         });
@@ -308,7 +332,9 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
     if (options.maxError > 0) {
         const CollapseCheck check(samples, options.maxError / zScale, options.solid);
         SMS::edge_collapse(m, UntilNoCollapse(),
-                           CGAL::parameters::get_cost(ErrorCost{&check}).get_placement(KeepEndpointPlacement{&check}));
+                           CGAL::parameters::get_cost(LocalErrorCost{&check})
+                               .get_placement(KeepEndpointPlacement{&check})
+                               .filter(ExactErrorFilter{&check}));
         m.collect_garbage();
     }
     st.maxError = measuredError(m, samples, options.solid) * zScale;

@@ -86,3 +86,93 @@ qs_geo_test(sample_world_nogeoref 2 "no georeference" ${QS} sample ${D}/layered.
 qs_geo_test(georef_bad_wkt 2 "malformed WKT" ${QS} georef ${D}/geo.qs --wkt ${CMAKE_CURRENT_BINARY_DIR}/bad.wkt)
 qs_geo_test(georef_bad_epsg 2 "unknown CRS EPSG:999999" ${QS} georef ${D}/geo.qs --epsg 999999)
 qs_geo_test(georef_bad_spacing 2 "positive" ${QS} georef ${D}/geo.qs --spacing 0 1 1)
+
+# Layer surfaces and meshes (qs surface, qs mesh) on the georeferenced fixture.
+add_test(NAME cli_gis_rot_copy COMMAND ${CMAKE_COMMAND} -E copy ${D}/geo.qs ${D}/rot.qs)
+add_test(NAME cli_gis_rot_set COMMAND ${QS} georef ${D}/rot.qs --rotation 30)
+set_tests_properties(cli_gis_rot_copy PROPERTIES FIXTURES_SETUP cli_rot_a FIXTURES_REQUIRED cli_geo)
+set_tests_properties(cli_gis_rot_set PROPERTIES FIXTURES_SETUP cli_rot FIXTURES_REQUIRED cli_rot_a)
+function(qs_gis_test name rc regex)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=${rc} "-DREGEX=${regex}" -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED "cli_geo;cli_rot")
+endfunction()
+function(qs_gis_fail name regex output)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=2 "-DREGEX=${regex}" -DNOFILE=${output}
+           -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED "cli_geo;cli_rot")
+endfunction()
+qs_gis_test(surface_help 0 "--which" ${QS} surface --help)
+qs_gis_test(surface_asc 0 "wrote .*top_1.asc: top of unit 1 \\(unit one\\), 37x29 columns.*EPSG:28992, z = elevation \\(NAP\\)"
+            ${QS} surface ${D}/geo.qs --attr 1 -o ${D}/top_1.asc)
+qs_gis_test(surface_tif_by_name 0 "bottom of unit 1 \\(unit one\\)" ${QS} surface ${D}/geo.qs --attr "unit one"
+            --which bottom -o ${D}/bottom_1.tif)
+qs_gis_test(surface_exr_upper 0 "wrote .*top_1.exr" ${QS} surface ${D}/geo.qs --attr 1 --occurrence upper
+            -o ${D}/top_1.exr)
+qs_gis_test(surface_voxel_units 0 "voxel units" ${QS} surface ${D}/layered.qs --attr 1 -o ${D}/voxel_top.asc)
+qs_gis_test(surface_rotated_tif 0 "wrote .*rot.tif" ${QS} surface ${D}/rot.qs --attr 1 -o ${D}/rot.tif)
+qs_gis_fail(surface_rotated_asc "cannot hold a rotated grid.*GeoTIFF" ${D}/rot.asc
+            ${QS} surface ${D}/rot.qs --attr 1 -o ${D}/rot.asc)
+qs_gis_fail(surface_bad_name "no unit named 'nosuch' in the attribute table: unit one \\(1\\)" ${D}/bad_name.asc
+            ${QS} surface ${D}/geo.qs --attr nosuch -o ${D}/bad_name.asc)
+qs_gis_fail(surface_absent "unit 200 does not occur" ${D}/absent.asc ${QS} surface ${D}/geo.qs --attr 200
+            -o ${D}/absent.asc)
+qs_gis_fail(surface_bad_format "unsupported grid format '.png'" ${D}/top.png ${QS} surface ${D}/geo.qs --attr 1
+            -o ${D}/top.png)
+qs_gis_fail(surface_bad_which "--which must be top or bottom" ${D}/which.asc ${QS} surface ${D}/geo.qs --attr 1
+            --which middle -o ${D}/which.asc)
+qs_gis_test(mesh_help 0 "--max-error" ${QS} mesh --help)
+qs_gis_test(mesh_ply 0 "wrote .*top_1.ply: top of unit 1.*triangles \\(full resolution" ${QS} mesh ${D}/geo.qs
+            --attr 1 -o ${D}/top_1.ply)
+qs_gis_test(mesh_obj_simplified 0 "max vertical error [0-9.e-]+ \\(bound 0.5\\)" ${QS} mesh ${D}/geo.qs --attr 1
+            --max-error 0.5 -o ${D}/top_1.obj)
+qs_gis_test(mesh_off_solid 0 "wrote .*solid_1.off: solid of unit 1" ${QS} mesh ${D}/geo.qs --attr 1 --solid
+            --max-error 0.25 -o ${D}/solid_1.off)
+qs_gis_fail(mesh_bad_format "unsupported mesh format '.stl'" ${D}/top.stl ${QS} mesh ${D}/geo.qs --attr 1
+            -o ${D}/top.stl)
+qs_gis_fail(mesh_bad_error "finite number >= 0" ${D}/neg.ply ${QS} mesh ${D}/geo.qs --attr 1 --max-error -1
+            -o ${D}/neg.ply)
+
+# NetCDF voxel models (GeoTOP-like, written by qs_make_netcdf): import, export, round trip, errors.
+add_executable(qs_make_netcdf make_netcdf.cpp)
+target_include_directories(qs_make_netcdf PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(qs_make_netcdf PRIVATE netCDF::netcdf)
+add_test(NAME cli_nc_make COMMAND qs_make_netcdf ${D})
+add_test(NAME cli_nc_import COMMAND ${QS} convert ${D}/geotop.nc ${D}/geotop.qs --var lithok)
+add_test(NAME cli_nc_export COMMAND ${QS} convert ${D}/geotop.qs ${D}/geotop_back.nc)
+add_test(NAME cli_nc_reimport COMMAND ${QS} convert ${D}/geotop_back.nc ${D}/geotop_again.qs --var lithok)
+add_test(NAME cli_nc_decode1 COMMAND ${QS} decode ${D}/geotop.qs ${D}/geotop1.raw)
+add_test(NAME cli_nc_decode2 COMMAND ${QS} decode ${D}/geotop_again.qs ${D}/geotop2.raw)
+add_test(NAME cli_nc_roundtrip COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/geotop1.raw ${D}/geotop2.raw)
+set_tests_properties(cli_nc_make PROPERTIES FIXTURES_SETUP cli_nc_files FIXTURES_REQUIRED cli_dir)
+set_tests_properties(cli_nc_import PROPERTIES FIXTURES_SETUP cli_nc FIXTURES_REQUIRED cli_nc_files
+                     PASS_REGULAR_EXPRESSION "wrote .*geotop.qs: 12x9x20 u8")
+set_tests_properties(cli_nc_export PROPERTIES FIXTURES_SETUP cli_nc_back FIXTURES_REQUIRED cli_nc
+                     PASS_REGULAR_EXPRESSION "wrote .*geotop_back.nc: 12x9x20 \\(the layout of the original")
+set_tests_properties(cli_nc_reimport PROPERTIES FIXTURES_SETUP cli_nc_again FIXTURES_REQUIRED cli_nc_back)
+set_tests_properties(cli_nc_decode1 cli_nc_decode2 PROPERTIES FIXTURES_SETUP cli_nc_raw
+                     FIXTURES_REQUIRED "cli_nc;cli_nc_again")
+set_tests_properties(cli_nc_roundtrip PROPERTIES FIXTURES_REQUIRED cli_nc_raw)
+set_tests_properties(cli_nc_make cli_nc_import cli_nc_export cli_nc_reimport cli_nc_decode1 cli_nc_decode2
+                     cli_nc_roundtrip PROPERTIES LABELS "cli;gis")
+function(qs_nc_test name rc regex)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=${rc} "-DREGEX=${regex}" -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED cli_nc)
+endfunction()
+function(qs_nc_fail name regex output)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=2 "-DREGEX=${regex}" -DNOFILE=${output}
+           -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED cli_nc)
+endfunction()
+qs_nc_test(nc_georef 0 "EPSG:28992.*origin \\(corner of voxel 0,0,0\\): 120000.000 480000.000 -10.000.*spacing: 100.000 100.000 0.500"
+           ${QS} georef ${D}/geotop.qs)
+qs_nc_test(nc_surface_by_name 0 "top of unit 2 \\(klei\\).*EPSG:28992" ${QS} surface ${D}/geotop.qs --attr klei
+           -o ${D}/geotop_klei.tif)
+qs_nc_test(nc_borehole 0 "veen" ${QS} borehole ${D}/geotop.qs --world 120150 480250)
+qs_nc_fail(nc_missing_var "variable 'nope' not found in .*\\(3D variables: lithok, strat\\)" ${D}/nc_missing.qs
+           ${QS} convert ${D}/geotop.nc ${D}/nc_missing.qs --var nope)
+qs_nc_fail(nc_not_3d "variable 'mask' has 2 dimensions \\(y, x\\); expected 3" ${D}/nc_mask.qs
+           ${QS} convert ${D}/geotop.nc ${D}/nc_mask.qs --var mask)
+qs_nc_fail(nc_ambiguous "has 2 3D variables \\(lithok, strat\\): choose one with --var" ${D}/nc_ambiguous.qs
+           ${QS} convert ${D}/geotop.nc ${D}/nc_ambiguous.qs)
+qs_nc_fail(nc_unknown_axes "cannot tell the axis order of variable 'lithok' \\(c, b, a\\)" ${D}/nc_axes.qs
+           ${QS} convert ${D}/badaxes.nc ${D}/nc_axes.qs --var lithok)
