@@ -45,7 +45,15 @@ void BM_LayerSurface(benchmark::State& state) {
         benchmark::Counter(double(f.q.dims().columns()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// The dense route: decode the whole volume, then scan each column for the unit's top.
+// The dense route, its lower bound: decode the whole volume (argument: threads, 0 = all).
+void BM_DenseDecode(benchmark::State& state) {
+    const Fixture& f = Fixture::get();
+    for (auto _ : state) benchmark::DoNotOptimize(f.q.decode(unsigned(state.range(0))).value());
+    state.counters["columns/s"] =
+        benchmark::Counter(double(f.q.dims().columns()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The whole dense route: decode, then scan each column for the unit's top.
 void BM_DenseDecodeThenScan(benchmark::State& state) {
     const Fixture& f = Fixture::get();
     const qs::Dims d = f.q.dims();
@@ -82,7 +90,8 @@ void BM_Mesh(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_LayerSurface)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DenseDecodeThenScan)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DenseDecode)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DenseDecodeThenScan)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Mesh)
     ->Args({0, 0})
     ->Args({1, 0})

@@ -57,6 +57,20 @@ UnitExtent referenceExtent(const Sbr& sbr, uint32_t value, Occurrence occ) {
     return ref;
 }
 
+// A grid against the reference: present exactly where the unit is, z(column) there.
+template <typename Z>
+void expectGrid(const SurfaceGrid& grid, const UnitExtent& want, Z&& z) {
+    ASSERT_EQ(grid.width, want.width);
+    ASSERT_EQ(grid.height, want.height);
+    for (uint32_t y = 0; y < want.height; ++y)
+        for (uint32_t x = 0; x < want.width; ++x) {
+            const uint64_t c = want.index(x, y);
+            ASSERT_EQ(grid.present(x, y), want.runs[c] != 0) << x << " " << y;
+            if (!want.runs[c]) continue;
+            ASSERT_DOUBLE_EQ(grid.at(x, y), z(c)) << x << " " << y;
+        }
+}
+
 class SurfaceTest : public ::testing::TestWithParam<SurfaceCase> {};
 
 TEST_P(SurfaceTest, EqualsSbrRunsForEveryValueAndOccurrence) {
@@ -85,19 +99,10 @@ TEST_P(SurfaceTest, EqualsSbrRunsForEveryValueAndOccurrence) {
             }
         }
         // The grids: NaN exactly where absent, heights as doubles.
-        SurfaceGrid top = layerSurface(q, value, SurfaceSide::kTop).value();
-        SurfaceGrid bottom = layerSurface(q, value, SurfaceSide::kBottom).value();
-        UnitExtent want = referenceExtent(sbr, value, Occurrence::kEnvelope);
-        for (uint32_t y = 0; y < want.height; ++y)
-            for (uint32_t x = 0; x < want.width; ++x) {
-                const uint64_t c = want.index(x, y);
-                ASSERT_EQ(top.present(x, y), want.runs[c] != 0);
-                ASSERT_EQ(bottom.present(x, y), want.runs[c] != 0);
-                if (want.runs[c]) {
-                    EXPECT_EQ(top.at(x, y), double(want.top[c]));
-                    EXPECT_EQ(bottom.at(x, y), double(want.bottom[c]));
-                }
-            }
+        const UnitExtent want = referenceExtent(sbr, value, Occurrence::kEnvelope);
+        expectGrid(layerSurface(q, value, SurfaceSide::kTop).value(), want, [&](uint64_t c) { return want.top[c]; });
+        expectGrid(layerSurface(q, value, SurfaceSide::kBottom).value(), want,
+                   [&](uint64_t c) { return want.bottom[c]; });
     }
     EXPECT_TRUE(sawRepeated) << "every case repeats a material in some column";
 }
@@ -144,16 +149,10 @@ TEST(Surface, WorldCoordinatesGoThroughTheGeoreference) {
         Georeference g = Georeference::fromOriginSpacing({120000, 480000, -30}, {100, 50, 0.5}, 15.0, axis);
         q.setGeoref(g);
         const uint32_t value = sbr.attrs(0)[0];
-        SurfaceGrid top = layerSurfaceWorld(q, value, SurfaceSide::kTop).value();
-        UnitExtent want = referenceExtent(sbr, value, Occurrence::kEnvelope);
-        for (uint32_t y = 0; y < want.height; ++y)
-            for (uint32_t x = 0; x < want.width; ++x) {
-                const uint64_t c = want.index(x, y);
-                ASSERT_EQ(top.present(x, y), want.runs[c] != 0);
-                if (!want.runs[c]) continue;
-                const double z = axis == VerticalAxis::kUp ? -30 + 0.5 * want.top[c] : -30 - 0.5 * want.top[c];
-                EXPECT_DOUBLE_EQ(top.at(x, y), z);
-            }
+        const UnitExtent want = referenceExtent(sbr, value, Occurrence::kEnvelope);
+        expectGrid(layerSurfaceWorld(q, value, SurfaceSide::kTop).value(), want, [&](uint64_t c) {
+            return axis == VerticalAxis::kUp ? -30 + 0.5 * want.top[c] : -30 - 0.5 * want.top[c];
+        });
         const auto gt = columnGeotransform(g).value();
         const Vec3 corner = voxelToCrs(g, {3, 5, 0});
         EXPECT_NEAR(gt[0] + 3 * gt[1] + 5 * gt[2], corner[0], 1e-9);
