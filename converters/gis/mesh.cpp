@@ -230,7 +230,7 @@ struct UntilNoCollapse {
 
 // Full-resolution mesh of the top: vertices at present column centres, two triangles per
 // cell of four present columns; a centre shared by exactly two diagonal cells is split.
-Mesh buildTopMesh(const UnitExtent& ext, uint64_t& split, uint64_t& uncovered) {
+Mesh buildTopMesh(const UnitExtent& ext, uint64_t& split, uint64_t& uncovered, uint64_t& failed) {
     const uint32_t w = ext.width, h = ext.height;
     auto present = [&](int64_t i, int64_t j) {
         return i >= 0 && j >= 0 && i < int64_t(w) && j < int64_t(h) && ext.runs[ext.index(uint32_t(i), uint32_t(j))];
@@ -241,7 +241,7 @@ Mesh buildTopMesh(const UnitExtent& ext, uint64_t& split, uint64_t& uncovered) {
     };
     Mesh m;
     std::vector<std::array<Vertex, 2>> vid(size_t(w) * h, {Vertex(), Vertex()});
-    split = uncovered = 0;
+    split = uncovered = failed = 0;
     // Copy of column (i, j)'s vertex used by a cell in the row above it (dj = 0) or below
     // it (dj = -1).
     auto vertexFor = [&](uint32_t i, uint32_t j, int dj) {
@@ -263,13 +263,11 @@ Mesh buildTopMesh(const UnitExtent& ext, uint64_t& split, uint64_t& uncovered) {
             const Vertex a = vertexFor(i, j, 0), b = vertexFor(i + 1, j, 0), c = vertexFor(i + 1, j + 1, -1),
                          d = vertexFor(i, j + 1, -1);
             const double zac = std::abs(m.point(a).z() - m.point(c).z()), zbd = std::abs(m.point(b).z() - m.point(d).z());
-            if (zac <= zbd) {
-                m.add_face(a, b, c);
-                m.add_face(a, c, d);
-            } else {
-                m.add_face(a, b, d);
-                m.add_face(b, c, d);
-            }
+            const std::array<std::array<Vertex, 3>, 2> tris =
+                zac <= zbd ? std::array<std::array<Vertex, 3>, 2>{{{a, b, c}, {a, c, d}}}
+                           : std::array<std::array<Vertex, 3>, 2>{{{a, b, d}, {b, c, d}}};
+            for (const auto& t : tris)
+                if (m.add_face(t[0], t[1], t[2]) == Mesh::null_face()) ++failed;
         }
     for (uint32_t j = 0; j < h; ++j)
         for (uint32_t i = 0; i < w; ++i)
@@ -316,7 +314,10 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
     }
     const auto t0 = std::chrono::steady_clock::now();
     MeshStats st;
-    Mesh m = buildTopMesh(extent, st.splitVertices, st.uncoveredColumns);
+    uint64_t failed = 0;
+    Mesh m = buildTopMesh(extent, st.splitVertices, st.uncoveredColumns, failed);
+    if (failed)
+        return Status(ErrorCode::kInvalidArgument, "the mesh of the unit is not a 2-manifold (internal error)");
     if (m.number_of_faces() == 0)
         return Status(ErrorCode::kInvalidArgument,
                       "the unit has no cell of four neighbouring columns: there is no surface to mesh");

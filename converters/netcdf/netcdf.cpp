@@ -208,6 +208,7 @@ struct NetcdfSource::Impl {
     std::array<bool, 3> reversed{};  // per axis: file index runs against the voxel index
     bool depth = false;
     std::optional<double> fill, missing;
+    bool sawNaN = false;  // NaN marks nodata in the data
     double scale = 1.0, offset = 0.0;
     VolumeDesc desc;
     std::optional<Georeference> georef;
@@ -442,6 +443,7 @@ Status NetcdfSource::Impl::scanValues() {
     QS_RETURN_IF_ERROR(forPlanes(0, depthVoxels, [&](uint32_t, uint32_t, uint32_t, double raw, const size_t* f) {
         if (isNodata(raw)) {
             anyNodata = true;
+            sawNaN |= std::isnan(raw);
             return Status::ok();
         }
         uint32_t v;
@@ -572,8 +574,11 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
                                                  {"_FillValue", "missing_value", "scale_factor", "add_offset",
                                                   "flag_values", "flag_meanings", "grid_mapping"})},
                    {"coordinates", coordinates}};
+    // How nodata is written back: the _FillValue, else NaN when the data used NaN.
     if (auto f = numberAttribute(m.nc, m.var, "_FillValue"))
         layout["fill_value"] = std::isnan((*f)[0]) ? json("NaN") : json((*f)[0]);
+    else if (m.sawNaN)
+        layout["fill_value"] = "NaN";
     if (m.scale != 1.0 || m.offset != 0.0) layout["packing"] = {m.scale, m.offset};
     if (!crsJson.is_null()) layout["crs"] = crsJson;
     m.layout = layout.dump();

@@ -8,6 +8,7 @@
 #include <netcdf.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@ struct GeotopParams {
     bool depthAxis = false;    // z is a depth (positive = "down") instead of an elevation
     nc_type type = NC_FLOAT;   // of lithok and strat (ushort for strat when ubyte)
     bool fill = true;          // _FillValue = -127 above the surface; false: no nodata at all
+    bool nanNodata = false;    // with fill: NaN above the surface and no _FillValue attribute
     bool nonUniformX = false;  // break the x spacing
     bool nonIntegral = false;  // one lithok value 2.5
     std::array<const char*, 3> dimNames{"x", "y", "z"};
@@ -72,7 +74,7 @@ inline std::string writeGeotopLike(const std::string& path, const GeotopParams& 
         return nc_put_att_text(nc, var, name, value.size(), value.c_str());
     };
     const int epsg = 28992;
-    const double fill = kGeotopFill;
+    const double fill = p.nanNodata ? std::nan("") : kGeotopFill;
     const float flagValues[] = {1, 2, 3, 5, 6};
     const bool named = std::string(p.dimNames[0]) == "x";
     if ((rc = text(vx, "standard_name", named ? "projection_x_coordinate" : "band")) || (rc = text(vx, "units", "m")) ||
@@ -86,7 +88,7 @@ inline std::string writeGeotopLike(const std::string& path, const GeotopParams& 
         (rc = text(lithok, "flag_meanings", "veen klei kleiig_zand fijn_zand matig_grof_zand")) ||
         (rc = text(strat, "long_name", "stratigrafische eenheid")) || (rc = text(strat, "grid_mapping", "crs")))
         return bad("attributes");
-    if (p.fill && ((rc = nc_put_att_double(nc, lithok, "_FillValue", p.type, 1, &fill)) ||
+    if (p.fill && !p.nanNodata && ((rc = nc_put_att_double(nc, lithok, "_FillValue", p.type, 1, &fill)) ||
                    (rc = nc_put_att_double(nc, strat, "_FillValue", p.type, 1, &fill))))
         return bad("fill");
     if ((rc = nc_enddef(nc))) return bad("enddef");

@@ -5,6 +5,7 @@
 
 
 #include <cstring>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -26,9 +27,9 @@ struct NcCase {
     test::GeotopParams params;
 };
 
-test::GeotopParams geotop(bool zyx, bool yDescending, bool depth, nc_type type, bool fill) {
+test::GeotopParams geotop(bool zyx, bool yDescending, bool depth, nc_type type, bool fill, bool nan = false) {
     test::GeotopParams p;
-    p.zyx = zyx, p.yDescending = yDescending, p.depthAxis = depth, p.type = type, p.fill = fill;
+    p.zyx = zyx, p.yDescending = yDescending, p.depthAxis = depth, p.type = type, p.fill = fill, p.nanNodata = nan;
     return p;
 }
 
@@ -112,8 +113,12 @@ TEST_P(NetcdfImport, VoxelsNodataGeoreferenceAndRoundTrip) {
         std::vector<double> xa(len), xb(len);
         ASSERT_EQ(nc_get_var_double(a, va, xa.data()), NC_NOERR);
         ASSERT_EQ(nc_get_var_double(b, vb, xb.data()), NC_NOERR);
-        for (size_t i = 0; i < len; ++i) ASSERT_NEAR(xa[i], xb[i], 1e-9) << name << " at " << i;
-        if (std::string(name) == "lithok" && p.fill) {
+        for (size_t i = 0; i < len; ++i) {
+            ASSERT_EQ(std::isnan(xa[i]), std::isnan(xb[i])) << name << " at " << i;
+            if (std::isnan(xa[i])) continue;
+            ASSERT_NEAR(xa[i], xb[i], 1e-9) << name << " at " << i;
+        }
+        if (std::string(name) == "lithok" && p.fill && !p.nanNodata) {
             double fa = 0, fb = 0;
             ASSERT_EQ(nc_get_att_double(a, va, "_FillValue", &fa), NC_NOERR);
             ASSERT_EQ(nc_get_att_double(b, vb, "_FillValue", &fb), NC_NOERR);
@@ -139,7 +144,8 @@ INSTANTIATE_TEST_SUITE_P(
                       NcCase{"y_ascending", geotop(true, false, false, NC_DOUBLE, true)},
                       NcCase{"depth_axis", geotop(true, true, true, NC_FLOAT, true)},
                       NcCase{"ubyte_no_fill", geotop(true, true, false, NC_UBYTE, false)},
-                      NcCase{"short_xyz_depth", geotop(false, false, true, NC_SHORT, true)}),
+                      NcCase{"short_xyz_depth", geotop(false, false, true, NC_SHORT, true)},
+                      NcCase{"nan_nodata", geotop(true, true, false, NC_FLOAT, true, true)}),
     [](const auto& info) { return std::string(info.param.name); });
 
 TEST(Netcdf, StratNeedsSixteenBitsAndNamesItsType) {
