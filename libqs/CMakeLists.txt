@@ -9,6 +9,10 @@ set(QS_SOURCES
   src/sbr.cpp
   src/matching.cpp
   src/codec.cpp
+  src/block_codec.cpp
+  src/lossy.cpp
+  src/mipmap.cpp
+  src/inspect.cpp
   src/build.cpp
   src/query.cpp
   src/validate.cpp

@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -19,7 +20,10 @@ struct ConvertArgs {
     unsigned threads = 0;
     bool noMerge = false, noAbsorb = false;
     std::string codec = "auto";
-    uint32_t block = 8;
+    uint32_t block = 0;  // 0: per heightfield, the smallest
+    uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
+    bool noMipmaps = false;
+    uint32_t mipFirstLevel = MipmapOptions{}.firstLevel;
 };
 
 // Creation time: SOURCE_DATE_EPOCH when set (reproducible output), else now.
@@ -42,8 +46,13 @@ BuildOptions buildOptionsFrom(const ConvertArgs& a) {
         o.heightfields.codec = CodecChoice::kBlock;
     else if (a.codec != "auto")
         fail("--codec must be auto, raw or block (got '" + a.codec + "')");
-    if (a.block != 4 && a.block != 8 && a.block != 16) fail("--block must be 4, 8 or 16");
+    if (a.block != 0 && a.block != 4 && a.block != 8 && a.block != 16) fail("--block must be 4, 8 or 16");
+    if (a.block && a.codec == "raw") fail("--block applies to the block codec, not to --codec raw");
     o.heightfields.blockSize = a.block;
+    o.lossy.maxError = a.maxError;
+    o.lossy.minThickness = a.minThickness;
+    o.lossy.attrTolerance = a.attrTolerance;
+    if (a.mipFirstLevel > 32) fail("--mip-first-level must be at most 32");
     return o;
 }
 
@@ -61,7 +70,11 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
     m["build"] = {{"merge", o.merge},
                   {"absorb_pinch_outs", o.absorbPinchOuts},
                   {"codec", a.codec},
-                  {"block", o.heightfields.blockSize},
+                  {"block", o.heightfields.blockSize ? nlohmann::json(o.heightfields.blockSize) : nlohmann::json("auto")},
+                  {"max_error", o.lossy.maxError},
+                  {"min_thickness", o.lossy.minThickness},
+                  {"attr_tolerance", o.lossy.attrTolerance},
+                  {"mipmaps", a.noMipmaps ? nlohmann::json(false) : nlohmann::json({{"first_level", a.mipFirstLevel}})},
                   {"exact_max_match_points", o.exactMaxMatchPoints},
                   {"exact_max_length", o.exactMaxLength}};
     return m.dump();
@@ -87,15 +100,26 @@ void run(const ConvertArgs& a) {
             q.setGeoref(in.quadstack->georef());
         }
         q.setMetadata(buildMetadata(a, opt, in));
+        if (!a.noMipmaps) {
+            MipmapOptions mo;
+            mo.firstLevel = a.mipFirstLevel;
+            mo.threads = a.threads;
+            q.setMipmaps(unwrap(buildMipmaps(q, mo)));
+            st.mipmapBytes = q.sections().mipmaps.size();
+        }
         check(writeFile(q, a.out));
+        const uint64_t fileBytes = std::filesystem::file_size(a.out);
         if (a.verbose) {
             printBuildStats(std::cout, st);
             std::cout << "sbr: " << sbr.totalRuns() << " runs, " << humanBytes(sbr.compactBytes()) << " compact ("
                       << formatBpv(sbr.compactBytes(), st.voxels) << " bpv)\n";
+            printSizeBreakdown(std::cout, unwrap(sizeBreakdown(q)), fileBytes, st.voxels);
         }
         std::cout << "wrote " << a.out << ": " << q.dims().w << "x" << q.dims().h << "x" << q.dims().d << " "
-                  << attrTypeName(q.type()) << ", " << humanBytes(st.totalBytes) << " ("
-                  << formatBpv(st.totalBytes, st.voxels) << " bpv)\n";
+                  << attrTypeName(q.type()) << ", " << humanBytes(fileBytes) << " (" << formatBpv(fileBytes, st.voxels)
+                  << " bpv; core sections " << formatBpv(st.totalBytes, st.voxels) << " bpv"
+                  << (st.mipmapBytes ? ", mipmaps " + formatBpv(st.mipmapBytes, st.voxels) + " bpv" : std::string())
+                  << ")" << (st.lossy.lossy ? ", lossy" : "") << "\n";
         return;
     }
     if (outExt == ".raw" || outExt == ".bin" || outExt.empty()) {
@@ -124,8 +148,23 @@ void registerConvert(CLI::App& app) {
     addThreads(cmd, a->threads);
     cmd->add_flag("--no-merge", a->noMerge, "Skip the bottom-up merge (subdivision only)");
     cmd->add_flag("--no-absorb", a->noAbsorb, "Do not absorb pinch-outs as zero-thickness intervals");
-    cmd->add_option("--codec", a->codec, "Heightfield codec: auto, raw or block")->default_val("auto");
-    cmd->add_option("--block", a->block, "Block size of the block codec: 4, 8 or 16")->default_val(8);
+    cmd->add_option("--codec", a->codec, "Heightfield codec: auto (per heightfield the smallest), raw or block")
+        ->default_val("auto");
+    cmd->add_option("--block", a->block,
+                    "Block size of the block codec: 4, 8 or 16 (default: per heightfield the smallest)");
+    cmd->add_option("--max-error", a->maxError,
+                    "Lossy heights: move every layer top by at most E voxels (tops stay ordered; 0: lossless)")
+        ->default_val(0);
+    cmd->add_option("--min-thickness", a->minThickness,
+                    "Lossy: fold runs thinner than T voxels into their neighbours (0: off)")
+        ->default_val(0);
+    cmd->add_option("--attr-tolerance", a->attrTolerance,
+                    "Lossy: merge attribute values within A of each other, for quantised scalar fields (0: off)")
+        ->default_val(0);
+    cmd->add_flag("--no-mipmaps", a->noMipmaps, "Do not store the min-max mipmaps (readers can build them on load)");
+    cmd->add_option("--mip-first-level", a->mipFirstLevel,
+                    "log2 of the footprint of the finest mipmap level (1: 2x2, 2: 4x4, ...)")
+        ->default_val(MipmapOptions{}.firstLevel);
     cmd->callback([a] { run(*a); });
 }
 

@@ -1,4 +1,5 @@
 // qs info FILE: header, sections and their share of the file, structure, bpv.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -28,7 +29,11 @@ void run(const InfoArgs& a) {
     FileInfo fi;
     ReadOptions ro;
     QuadStack q = unwrap(readFile(a.file, ro, &fi));
-    const BuildStats st = summarize(q);
+    const SizeBreakdown breakdown = unwrap(sizeBreakdown(q));
+    BuildStats st = summarize(q);
+    std::copy(std::begin(breakdown.codecCount), std::end(breakdown.codecCount), st.codecCount);
+    std::copy(std::begin(breakdown.blockSizeCount), std::end(breakdown.blockSizeCount), st.blockSizeCount);
+    st.mipmapBytes = breakdown.mipmaps;
     const Dims& d = q.dims();
     const uint64_t voxels = d.voxels();
     if (a.json) {
@@ -52,6 +57,7 @@ void run(const InfoArgs& a) {
                             {"checksum", s.checksum}});
         j["sections"] = secs;
         j["structure"] = buildStatsJson(st);
+        j["breakdown"] = sizeBreakdownJson(breakdown);
         j["attributes"] = q.attributes().size();
         j["georeferenced"] = q.georef().has_value();
         if (!q.metadata().empty()) {
@@ -77,6 +83,7 @@ void run(const InfoArgs& a) {
         std::cout << buf;
     }
     printBuildStats(std::cout, st);
+    printSizeBreakdown(std::cout, breakdown, fi.fileSize, voxels);
     if (!q.attributes().empty()) std::cout << "attributes: " << q.attributes().size() << " described\n";
     if (!q.metadata().empty()) std::cout << "metadata: " << q.metadata() << "\n";
 }

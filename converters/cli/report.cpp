@@ -1,5 +1,6 @@
 #include "report.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "cli.h"
@@ -11,6 +12,17 @@ std::string formatBpv(uint64_t bytes, uint64_t voxels) {
     std::snprintf(buf, sizeof buf, "%.4f", voxels ? double(bytes) * 8.0 / double(voxels) : 0.0);
     return buf;
 }
+
+namespace {
+
+std::string psnrText(double psnr) {
+    if (std::isinf(psnr)) return "inf";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", psnr);
+    return buf;
+}
+
+}  // namespace
 
 void printBuildStats(std::ostream& os, const BuildStats& st) {
     auto pct = [&](uint64_t b) {
@@ -31,19 +43,46 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
         os << "matching: " << st.mergesExact << " exact, " << st.mergesHeuristic << " heuristic, "
            << st.mergesWithoutMatch << " without match; " << st.matchedIntervals << " intervals moved up, "
            << st.absorbedGaps << " pinch-outs absorbed\n";
+    if (st.heightfields) {
+        os << "codecs: " << st.codecCount[uint8_t(layout::HfCodec::kBlock)] << " block (4x4 " << st.blockSizeCount[2]
+           << ", 8x8 " << st.blockSizeCount[3] << ", 16x16 " << st.blockSizeCount[4] << "), "
+           << st.codecCount[uint8_t(layout::HfCodec::kRaw16)] << " raw16, "
+           << st.codecCount[uint8_t(layout::HfCodec::kRaw32)] << " raw32, "
+           << st.codecCount[uint8_t(layout::HfCodec::kConstant)] << " constant; "
+           << formatBpv(st.heightfieldDataBytes, st.heightfieldSamples) << " bits per height\n";
+    }
+    if (st.lossy.lossy || st.lossy.runsBefore) {
+        const LossyReport& l = st.lossy;
+        char buf[512];
+        std::snprintf(buf, sizeof buf,
+                      "lossy: %llu voxels changed (%.4f%%); voxel error max %u, mean %.4f (%llu unmatched); height "
+                      "error max %u, mean %.4f over %llu tops; value error max %u, RMSE %.4f, PSNR %s dB; runs %llu -> "
+                      "%llu (%llu folded), values %llu -> %llu\n",
+                      (unsigned long long)l.changedVoxels, 100.0 * l.changedFraction, l.maxVoxelError, l.meanVoxelError,
+                      (unsigned long long)l.unmatchedVoxels, l.maxHeightError, l.meanHeightError,
+                      (unsigned long long)l.quantisedTops, l.maxValueError, l.rmse,
+                      psnrText(l.psnr).c_str(), (unsigned long long)l.runsBefore,
+                      (unsigned long long)l.runsAfter, (unsigned long long)l.foldedRuns,
+                      (unsigned long long)l.valuesBefore, (unsigned long long)l.valuesAfter);
+        os << buf;
+    }
     os << "bytes: tree " << humanBytes(st.treeBytes) << " " << pct(st.treeBytes) << ", gstacks "
        << humanBytes(st.gstackBytes) << " " << pct(st.gstackBytes) << ", heightfield directory "
        << humanBytes(st.heightfieldDirBytes) << " " << pct(st.heightfieldDirBytes) << ", heightfield data "
        << humanBytes(st.heightfieldDataBytes) << " " << pct(st.heightfieldDataBytes) << ", palette "
        << humanBytes(st.paletteBytes) << " " << pct(st.paletteBytes) << "\n"
        << "total: " << humanBytes(st.totalBytes) << " = " << formatBpv(st.totalBytes, st.voxels) << " bpv\n";
+    if (st.mipmapBytes)
+        os << "mipmaps: " << humanBytes(st.mipmapBytes) << " = " << formatBpv(st.mipmapBytes, st.voxels)
+           << " bpv (optional section)\n";
     if (st.secondsTotal > 0) {
         char buf[256];
         std::snprintf(buf, sizeof buf,
-                      "time: %.3f s total (sbr %.3f, sequences %.3f, tree %.3f, encode %.3f), %.1f M voxels/s on %u "
-                      "threads; peak memory %s\n",
-                      st.secondsTotal, st.secondsSbr, st.secondsSequences, st.secondsTree, st.secondsEncode,
-                      st.voxels / st.secondsTotal / 1e6, st.threads, humanBytes(st.peakMemoryBytes).c_str());
+                      "time: %.3f s total (sbr %.3f, lossy %.3f, sequences %.3f, tree %.3f, encode %.3f), %.1f M "
+                      "voxels/s on %u threads; peak memory %s\n",
+                      st.secondsTotal, st.secondsSbr, st.secondsLossy, st.secondsSequences, st.secondsTree,
+                      st.secondsEncode, st.voxels / st.secondsTotal / 1e6, st.threads,
+                      humanBytes(st.peakMemoryBytes).c_str());
         os << buf;
     }
 }
@@ -61,6 +100,32 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
             {"heightfield_samples", st.heightfieldSamples},
             {"raw_heightfield_bytes", st.rawHeightfieldBytes},
             {"palette_size", st.paletteSize},
+            {"codecs",
+             {{"constant", st.codecCount[1]},
+              {"raw16", st.codecCount[2]},
+              {"raw32", st.codecCount[3]},
+              {"block", st.codecCount[4]},
+              {"block_4", st.blockSizeCount[2]},
+              {"block_8", st.blockSizeCount[3]},
+              {"block_16", st.blockSizeCount[4]}}},
+            {"mipmap_bytes", st.mipmapBytes},
+            {"lossy",
+             {{"lossy", st.lossy.lossy},
+              {"changed_voxels", st.lossy.changedVoxels},
+              {"changed_fraction", st.lossy.changedFraction},
+              {"max_voxel_error", st.lossy.maxVoxelError},
+              {"mean_voxel_error", st.lossy.meanVoxelError},
+              {"unmatched_voxels", st.lossy.unmatchedVoxels},
+              {"max_height_error", st.lossy.maxHeightError},
+              {"mean_height_error", st.lossy.meanHeightError},
+              {"max_value_error", st.lossy.maxValueError},
+              {"rmse", st.lossy.rmse},
+              {"psnr", std::isinf(st.lossy.psnr) ? nlohmann::json(nullptr) : nlohmann::json(st.lossy.psnr)},
+              {"runs_before", st.lossy.runsBefore},
+              {"runs_after", st.lossy.runsAfter},
+              {"folded_runs", st.lossy.foldedRuns},
+              {"values_before", st.lossy.valuesBefore},
+              {"values_after", st.lossy.valuesAfter}}},
             {"bytes",
              {{"tree", st.treeBytes},
               {"gstacks", st.gstackBytes},
@@ -78,11 +143,67 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
             {"seconds",
              {{"total", st.secondsTotal},
               {"sbr", st.secondsSbr},
+              {"lossy", st.secondsLossy},
               {"sequences", st.secondsSequences},
               {"tree", st.secondsTree},
               {"encode", st.secondsEncode}}},
             {"peak_memory_bytes", st.peakMemoryBytes},
             {"threads", st.threads}};
+}
+
+void printSizeBreakdown(std::ostream& os, const SizeBreakdown& b, uint64_t fileBytes, uint64_t voxels) {
+    const uint64_t total = b.total();
+    char buf[256];
+    auto row = [&](const char* name, uint64_t bytes, const std::string& detail) {
+        std::snprintf(buf, sizeof buf, "  %-22s %12llu  %6.2f%%  %s\n", name, (unsigned long long)bytes,
+                      total ? 100.0 * double(bytes) / double(total) : 0.0, detail.c_str());
+        os << buf;
+    };
+    auto pctOf = [](uint64_t part, uint64_t whole) {
+        char p[32];
+        std::snprintf(p, sizeof p, "%.1f%%", whole ? 100.0 * double(part) / double(whole) : 0.0);
+        return std::string(p);
+    };
+    os << "memory breakdown (paper Table 2), bytes and share of the total:\n";
+    row("tree + attributes", b.treeAndAttributes(),
+        "tree " + std::to_string(b.tree) + ", gstacks " + std::to_string(b.gstacks) + ", palette " +
+            std::to_string(b.palette));
+    std::snprintf(buf, sizeof buf, "  %-22s %12llu           %llu samples at %s bits\n", "heightfields raw",
+                  (unsigned long long)b.heightfieldsRaw, (unsigned long long)b.samples,
+                  b.samples ? std::to_string(b.heightfieldsRaw * 8 / b.samples).c_str() : "0");
+    os << buf;
+    row("heightfields stored", b.heightfieldsCompressed(),
+        formatBpv(b.payloads, b.samples) + " bits/height, " + pctOf(b.heightfieldsCompressed(), b.heightfieldsRaw) +
+            " of raw: directory " + std::to_string(b.directory) + ", block headers " + std::to_string(b.blockHeaders) +
+            " (" + pctOf(b.blockHeaders, b.payloads) + " of the payloads), anchors " + std::to_string(b.blockAnchors) +
+            ", residuals " + std::to_string(b.blockResiduals) + ", raw samples " + std::to_string(b.rawSamples) +
+            ", padding " + std::to_string(b.padding));
+    row("mipmaps", b.mipmaps, b.mipmaps ? std::string("optional section") : std::string("absent (built on load)"));
+    row("total", total, formatBpv(total, voxels) + " bpv");
+    if (fileBytes)
+        os << "  file " << fileBytes << " bytes = " << formatBpv(fileBytes, voxels)
+           << " bpv (with header, directory, alignment and descriptive sections)\n";
+}
+
+nlohmann::json sizeBreakdownJson(const SizeBreakdown& b) {
+    return {{"tree_and_attributes", b.treeAndAttributes()},
+            {"tree", b.tree},
+            {"gstacks", b.gstacks},
+            {"palette", b.palette},
+            {"heightfield_samples", b.samples},
+            {"heightfields_raw", b.heightfieldsRaw},
+            {"heightfields_stored", b.heightfieldsCompressed()},
+            {"heightfield_directory", b.directory},
+            {"block_headers", b.blockHeaders},
+            {"block_anchors", b.blockAnchors},
+            {"block_residuals", b.blockResiduals},
+            {"raw_samples", b.rawSamples},
+            {"padding", b.padding},
+            {"blocks", b.blocks},
+            {"blocks_bilinear", b.blocksBilinear},
+            {"blocks_flat", b.blocksFlat},
+            {"mipmaps", b.mipmaps},
+            {"total", b.total()}};
 }
 
 }  // namespace qs::cli

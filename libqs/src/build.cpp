@@ -496,6 +496,27 @@ Expected<QuadStack> buildQuadStack(const VolumeView& volume, const BuildOptions&
 }
 
 Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, BuildStats* stats) {
+    if (options.lossy.active()) {
+        // Lossy: transform the SBR (qs/lossy.h), then build it exactly; heights then lie
+        // on the quantiser's grid, which the block codec exploits.
+        const auto tLossy = Clock::now();
+        LossyReport report;
+        QS_ASSIGN_OR_RETURN(Sbr transformed, applyLossy(sbr, options.lossy, &report, options.threads));
+        BuildOptions exact = options;
+        exact.lossy = {};
+        if (options.lossy.maxError) {
+            exact.heightfields.quantStep = uint32_t(std::min<uint64_t>(2 * uint64_t(options.lossy.maxError) + 1, UINT32_MAX));
+            exact.heightfields.quantTop = sbr.dims().d;
+        }
+        const double secondsLossy = secondsSince(tLossy);
+        auto result = buildQuadStack(transformed, exact, stats);
+        if (result && stats) {
+            stats->lossy = report;
+            stats->secondsLossy = secondsLossy;
+            stats->secondsTotal += secondsLossy;
+        }
+        return result;
+    }
     const auto t0 = Clock::now();
     const Dims dims = sbr.dims();
     QS_RETURN_IF_ERROR(checkDims(dims, sbr.type()));
@@ -624,6 +645,8 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         for (size_t i = 0; i < stored.size(); ++i) {
             records[i].offset = data.size();
             data.insert(data.end(), payloads[i].begin(), payloads[i].end());
+            ++st.codecCount[std::min<uint32_t>(records[i].codec, 4)];
+            if (records[i].codec == uint8_t(layout::HfCodec::kBlock)) ++st.blockSizeCount[records[i].param];
             if (stored[i]) {
                 st.heightfieldSamples += stored[i]->owner->rect.area();
                 st.rawHeightfieldBytes += stored[i]->owner->rect.area() * rawBytesPerSample;

@@ -164,6 +164,34 @@ Expected<Sbr> buildSbr(const VolumeView& volume, const SbrOptions& options) {
     return builder.finish();
 }
 
+Expected<Sbr> Sbr::fromArrays(const VolumeDesc& desc, std::vector<uint64_t> columnStarts, std::vector<uint32_t> attrs,
+                              std::vector<uint32_t> tops, bool allowEmptyRuns) {
+    QS_RETURN_IF_ERROR(checkDims(desc.dims, desc.type));
+    const uint64_t columns = desc.dims.columns();
+    auto bad = [](const std::string& what) { return Status(ErrorCode::kInvalidArgument, "SBR arrays: " + what); };
+    if (columnStarts.size() != columns + 1 || columnStarts[0] != 0 || attrs.size() != tops.size() ||
+        columnStarts[columns] != attrs.size())
+        return bad("sizes do not match " + std::to_string(columns) + " columns");
+    const uint32_t maxValue = uint32_t(attrMaxValue(desc.type));
+    for (uint64_t c = 0; c < columns; ++c) {
+        const uint64_t b = columnStarts[c], e = columnStarts[c + 1];
+        if (e <= b || e > attrs.size()) return bad("column " + std::to_string(c) + " has no runs");
+        if (tops[e - 1] != desc.dims.d) return bad("column " + std::to_string(c) + " does not end at d");
+        for (uint64_t r = b; r < e; ++r) {
+            if (attrs[r] > maxValue) return bad("column " + std::to_string(c) + ": value does not fit the type");
+            if (r > b && (tops[r] < tops[r - 1] + (allowEmptyRuns ? 0 : 1) || attrs[r] == attrs[r - 1]))
+                return bad("column " + std::to_string(c) + ": runs are empty, unordered or not maximal");
+        }
+        if (tops[b] == 0 && !allowEmptyRuns) return bad("column " + std::to_string(c) + ": empty first run");
+    }
+    Sbr sbr;
+    sbr.mDesc = desc;
+    sbr.mColStart = std::move(columnStarts);
+    sbr.mAttr = std::move(attrs);
+    sbr.mTop = std::move(tops);
+    return sbr;
+}
+
 uint32_t Sbr::maxRuns() const {
     uint32_t m = 0;
     for (uint64_t c = 0; c + 1 < mColStart.size(); ++c) m = std::max(m, runCount(c));

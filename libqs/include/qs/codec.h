@@ -1,9 +1,17 @@
-// QuadStack — heightfield codecs (paper §5.4).
+// QuadStack — heightfield codecs (paper §5.4; format-spec/codec-block.md).
 //
 // A heightfield is a w × h grid of heights (row-major, x fastest) in [0, 2^32). A codec
 // turns it into a HeightfieldRecord (codec id, parameter, base value) plus a payload in
 // the heightfield data section. Every codec gives random access to one height in O(1)
-// (heightfieldSample), decodes a whole field, and states a worst-case payload size.
+// (heightfieldSample), decodes a whole field or a rectangle, and states a worst-case
+// payload size.
+//
+//   constant  every sample equals `base`; no payload
+//   raw16     base + u16 per sample
+//   raw32     u32 per sample
+//   block     blocks of 4×4, 8×8 or 16×16 samples, per block the better of two predictors
+//             (block minimum; bilinear from anchors on the block corners), a bit width
+//             and the residuals bit-packed in Morton order (qs/detail/block_codec.h)
 //
 // Decoders are safe on untrusted input once validateHeightfield() has accepted the
 // payload; the file reader runs it on every heightfield when it loads a file.
@@ -14,49 +22,84 @@
 #include <span>
 #include <vector>
 
+#include "qs/detail/block_codec.h"
 #include "qs/layout.h"
 #include "qs/status.h"
 
 namespace qs {
 
 enum class CodecChoice : uint8_t {
-    kAuto = 0,   // per heightfield, the smallest of the lossless codecs
+    kAuto = 0,   // per heightfield, the smallest of raw and block (every block size allowed)
     kRaw = 1,    // raw16 where the range fits 16 bits, else raw32
     kBlock = 2,  // the block codec
 };
 
 struct HfEncodeOptions {
     CodecChoice codec = CodecChoice::kAuto;
-    uint32_t blockSize = 8;  // block codec: 4, 8 or 16
+    // Block size of the block codec: 4, 8 or 16 samples; 0 lets the encoder pick the one
+    // that gives the smallest payload for each heightfield.
+    uint32_t blockSize = 0;
+    // Quantisation grid of lossy builds: when every height lies on the grid
+    // {k · quantStep : k · quantStep < quantTop} ∪ {quantTop}, the block codec stores grid
+    // indices instead of heights (log2(quantStep) bits fewer per residual). Heights off
+    // the grid are stored exactly. quantStep = 1 disables it.
+    uint32_t quantStep = 1;
+    uint32_t quantTop = UINT32_MAX;
 };
 
 // Appends the payload of `heights` (w * h values) to `out` (padded to a multiple of 4
 // bytes) and fills `rec` (codec, param, base; `offset` is set to the payload's offset
-// in `out`, `depth` and `flags` are left to the caller).
+// in `out`, `depth` and `flags` are left to the caller). A constant field always uses
+// the constant codec. Fails with kInvalidArgument when the sizes do not match or an
+// option is out of range, kLimitExceeded when a forced block payload would exceed the
+// codec's 2^32-word addressing.
 Status encodeHeightfield(std::span<const uint32_t> heights, uint32_t w, uint32_t h,
                          const HfEncodeOptions& options, layout::HeightfieldRecord& rec,
                          std::vector<uint8_t>& out);
 
-// Worst-case payload size in bytes of any codec for a w × h heightfield.
+// Worst-case payload size in bytes of any codec (any option) for a w × h heightfield.
 uint64_t heightfieldEncodeBound(uint32_t w, uint32_t h);
 
 // Checks that `size` payload bytes are a well-formed encoding of a w × h heightfield
-// under `rec` (known codec, exact size, internal offsets in range). Never reads outside
-// [payload, payload + size).
+// under `rec` (known codec and parameter, exact size, every internal offset, bit width
+// and field in range, reserved bits zero). Never reads outside [payload, payload + size).
+// After it returns ok, heightfieldSample() on any lx < w, ly < h reads only inside the
+// payload.
 Status validateHeightfield(const layout::HeightfieldRecord& rec, const uint8_t* payload,
                            uint64_t size, uint32_t w, uint32_t h);
 
-// Decodes the whole heightfield into out (w * h values). Validates first.
+// Decodes the whole heightfield into out (w * h values, row-major). Validates first.
 Status decodeHeightfield(const layout::HeightfieldRecord& rec, const uint8_t* payload,
                          uint64_t size, uint32_t w, uint32_t h, std::span<uint32_t> out);
 
-namespace detail {
-uint32_t blockSample(const layout::HeightfieldRecord& rec, const uint8_t* payload,
-                     uint32_t w, uint32_t lx, uint32_t ly);
-}  // namespace detail
+// Decodes the rectangle `r` (local coordinates, inside [0, w) × [0, h)) into out
+// (r.w * r.h values, row-major). Validates first.
+Status decodeHeightfieldRect(const layout::HeightfieldRecord& rec, const uint8_t* payload,
+                             uint64_t size, uint32_t w, uint32_t h, const layout::Rect& r,
+                             std::span<uint32_t> out);
+
+// Where the bytes of one payload go (for the size breakdown of `qs info` and the
+// benchmarks). Fields that do not apply to a codec are 0.
+struct HeightfieldPayloadStats {
+    uint64_t samples = 0;
+    uint64_t totalBytes = 0;     // the payload
+    uint64_t headerBytes = 0;    // block: fixed header + group records (offset + block descriptors)
+    uint64_t anchorBytes = 0;    // block: the bilinear anchor grid
+    uint64_t residualBytes = 0;  // block: packed residuals incl. per-group padding; raw: samples
+    uint64_t guardBytes = 0;     // block: the trailing guard; raw16: padding to 4 bytes
+    uint64_t blocks = 0, blocksBilinear = 0, blocksFlat = 0;  // block: counts (flat: width 0)
+};
+
+// Statistics of a payload that validateHeightfield() accepts (validates first).
+Expected<HeightfieldPayloadStats> analyzeHeightfield(const layout::HeightfieldRecord& rec,
+                                                     const uint8_t* payload, uint64_t size,
+                                                     uint32_t w, uint32_t h);
+
+// Name of a codec id ("constant", "raw16", "raw32", "block"; "unknown" otherwise).
+const char* codecName(uint8_t codec);
 
 // Random access to the height at local column (lx, ly) of a validated heightfield of
-// width w. Precondition: lx < w, ly < h.
+// width w. Precondition: lx < w, ly < h. Two to four dependent reads; no allocation.
 inline uint32_t heightfieldSample(const layout::HeightfieldRecord& rec, const uint8_t* payload,
                                   uint32_t w, uint32_t lx, uint32_t ly) {
     const uint64_t i = uint64_t(ly) * w + lx;

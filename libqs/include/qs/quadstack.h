@@ -18,6 +18,7 @@
 #include "qs/codec.h"
 #include "qs/georef.h"
 #include "qs/layout.h"
+#include "qs/lossy.h"
 #include "qs/sbr.h"
 #include "qs/status.h"
 #include "qs/volume.h"
@@ -156,6 +157,10 @@ struct BuildOptions {
     uint32_t exactMaxMatchPoints = 4096;
     uint32_t exactMaxLength = 48;   // sequences longer than this use the heuristic
     HfEncodeOptions heightfields;   // codec choice for the stored heightfields
+    // Lossy transforms of the SBR before the build (qs/lossy.h); all 0: lossless. With
+    // maxError > 0 the block codec stores quantisation indices (heightfields.quant* are
+    // set by the build).
+    LossyOptions lossy;
 };
 
 struct BuildStats {
@@ -181,6 +186,15 @@ struct BuildStats {
              paletteBytes = 0;
     uint64_t rawHeightfieldBytes = 0;  // the same samples stored raw (16 or 32 bit)
     uint64_t totalBytes = 0;           // sum of the parts above (= QuadStack::coreBytes)
+    // Stored heightfields per codec id (index = layout::HfCodec value; 0 unused) and, for
+    // the block codec, per block size (index = log2 of the block size, 2..4).
+    uint64_t codecCount[5] = {};
+    uint64_t blockSizeCount[5] = {};
+    uint64_t mipmapBytes = 0;          // the optional MIPS section, when the caller builds it
+    // Lossy builds: what the transforms did, measured against the input (lossy.lossy
+    // is false for a lossless build).
+    LossyReport lossy;
+    double secondsLossy = 0;
     // Time per phase (seconds) and memory
     double secondsSbr = 0, secondsSequences = 0, secondsTree = 0, secondsEncode = 0,
            secondsTotal = 0;

@@ -52,6 +52,17 @@ public:
     // Writes the dense volume back (bit-exact).
     Expected<Volume> decode() const;
 
+    // Wraps arrays that form a well-formed SBR of `desc`: columnStarts has columns() + 1
+    // non-decreasing entries from 0 to the run count, every column has at least one run,
+    // tops strictly increase within a column and end at d, adjacent runs differ in
+    // attribute and every attribute fits the type. With allowEmptyRuns, tops need only
+    // be non-decreasing: runs of zero thickness keep a column's attribute sequence where a
+    // lossy transform closed a run (qs/lossy.h); sample() and decode() skip them. Fails
+    // with kInvalidArgument naming the first column that breaks a rule.
+    static Expected<Sbr> fromArrays(const VolumeDesc& desc, std::vector<uint64_t> columnStarts,
+                                    std::vector<uint32_t> attrs, std::vector<uint32_t> tops,
+                                    bool allowEmptyRuns = false);
+
     // Raw arrays (column start offsets has columns()+1 entries).
     const std::vector<uint64_t>& columnStarts() const { return mColStart; }
     const std::vector<uint32_t>& attrArray() const { return mAttr; }

@@ -1,0 +1,86 @@
+// QuadStack — min–max mipmaps of the heightfields (paper §6.2, after Tevs et al. 2008):
+// the optional MIPS section (format-spec/mipmaps.md).
+//
+// For every heightfield record, levels l = First_Level .. L of per-texel (min, max) of the
+// heights, where texel (i, j) of level l covers the columns
+// [i·2^l, min((i+1)·2^l, w)) × [j·2^l, min((j+1)·2^l, h)) of the heightfield's domain
+// (any w × h, not only powers of two) and level L is 1 × 1. Level 0 would be the
+// heightfield itself, which a ray caster reads through heightfieldSample(). The section
+// is a flat array of little-endian u32 words, used in place by the CPU ray caster and
+// uploaded unchanged as a std430 uint[] buffer:
+//
+//   | header 4 words | directory: 4 words per record | per record: level table, levels |
+//
+// A file without the section is complete; ensureMipmaps() builds it after loading.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "qs/quadstack.h"
+#include "qs/status.h"
+
+namespace qs {
+
+inline constexpr uint32_t kMipmapVersion = 1;
+inline constexpr uint32_t kMipmapHeaderWords = 4;
+inline constexpr uint32_t kMipmapEntryWords = 4;
+
+struct MipmapOptions {
+    // log2 of the footprint of the finest stored level (0: the heights themselves, 1: 2×2,
+    // 2: 4×4, ...). Finer levels skip more of a ray's heightfield tests and cost more:
+    // about (4/3) / 4^firstLevel texels per height.
+    uint32_t firstLevel = 2;
+    unsigned threads = 0;  // 0: all cores
+};
+
+// The bytes of the MIPS section of q. Fails when a heightfield does not decode (q should
+// have passed validateStructure) or when the section would exceed 2^32 words.
+Expected<std::vector<uint8_t>> buildMipmaps(const QuadStack& q, const MipmapOptions& options = {});
+
+// Attaches mipmaps to q when it has none (e.g. after reading a file written without them).
+Status ensureMipmaps(QuadStack& q, const MipmapOptions& options = {});
+
+struct MinMax {
+    uint32_t min = 0, max = 0;
+    bool operator==(const MinMax&) const = default;
+};
+
+// Read access to a validated MIPS section. Holds a view of q's section: q must outlive it.
+class MipmapView {
+public:
+    struct Level {
+        uint32_t log2Footprint = 0;  // texels cover 2^log2Footprint × 2^log2Footprint columns
+        uint32_t width = 0, height = 0;
+    };
+
+    // Validates q's MIPS section against q's heightfields (directory size, per record the
+    // level count for its domain, value format, offsets, exact section size, reserved
+    // words zero) so that every accessor below reads inside it. kNotFound without one.
+    static Expected<MipmapView> open(const QuadStack& q);
+
+    uint32_t recordCount() const { return uint32_t(mDims.size()); }
+    // 0 for a constant or unreferenced heightfield (no levels stored).
+    uint32_t levelCount(uint32_t record) const { return entry(record, 1) & 0xFFu; }
+    uint32_t firstLevel(uint32_t record) const { return (entry(record, 1) >> 8) & 0xFFu; }
+    // Precondition: k < levelCount(record).
+    Level level(uint32_t record, uint32_t k) const;
+    // Precondition: k < levelCount(record), tx < level(record, k).width, ty < ... height.
+    MinMax texel(uint32_t record, uint32_t k, uint32_t tx, uint32_t ty) const;
+    std::span<const uint8_t> bytes() const { return mBytes; }
+
+private:
+    uint32_t word(uint64_t i) const;
+    uint32_t entry(uint32_t record, uint32_t field) const {
+        return word(kMipmapHeaderWords + uint64_t(record) * kMipmapEntryWords + field);
+    }
+    std::span<const uint8_t> mBytes;
+    std::vector<std::pair<uint32_t, uint32_t>> mDims;  // domain w, h per record
+};
+
+// Checks that every texel of q's mipmaps equals the min and max over its footprint of
+// the decoded heightfield (O(samples)); kCorrupt naming the first wrong texel.
+Status verifyMipmaps(const QuadStack& q);
+
+}  // namespace qs
