@@ -235,9 +235,12 @@ Expected<MipmapView> MipmapView::open(const QuadStack& q) {
                 return corrupt(at + "level " + std::to_string(k) + " offset is " + std::to_string(m.word(cursor + k)) +
                                ", expected " + std::to_string(levelAt));
             const uint32_t l = first + k;
-            levelAt += levelWords(uint64_t(shiftCeil(domains[i].w, l)) * shiftCeil(domains[i].h, l), valueBytes);
+            const uint64_t texels = uint64_t(shiftCeil(domains[i].w, l)) * shiftCeil(domains[i].h, l);
+            levelAt += levelWords(texels, valueBytes);
             if (levelAt > nWords)
                 return Status(ErrorCode::kTruncated, "section MIPS: " + at + "level " + std::to_string(k) + " past the end");
+            if (valueBytes == 1 && texels % 2 && (m.word(levelAt - 1) >> 16))
+                return corrupt(at + "padding after level " + std::to_string(k) + " is not zero");
         }
         cursor = levelAt;
     }
