@@ -1,1 +1,2 @@
-# bench
+# Benchmarks: micro-benchmarks of the hot paths (micro/).
+add_subdirectory(micro)

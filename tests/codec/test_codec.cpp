@@ -241,6 +241,29 @@ TEST(BlockLayout, RankMatchesMortonEnumeration) {
     }
 }
 
+// The example of format-spec/codec-block.md, kept forever: the encoder's output for this
+// field and block size must not change without a new version of the codec.
+TEST(BlockLayout, GoldenPayload) {
+    const uint32_t w = 8, h = 6;
+    std::vector<uint32_t> f(w * h);
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) f[y * w + x] = 1000 + 37 * x + 23 * y + (5 * x + 3 * y) % 3;
+    const uint32_t golden[] = {0x000126C9, 0x00000006, 0x00000009, 0x00000002, 0x00100002, 0x0000000C, 0x400D002A,
+                               0x00000010, 0xA00E002D, 0xE4152C00, 0x9CEC2F22, 0x00017884, 0x22EE22EE, 0x39040100,
+                               0x040100E4, 0x0000E439, 0xC02ACC62, 0x65120094, 0x00B62710, 0x00000000, 0x00000000};
+    HfEncodeOptions o;
+    o.codec = CodecChoice::kBlock;
+    o.blockSize = 4;
+    const Encoded e = encode(f, w, h, o);
+    EXPECT_EQ(e.rec.codec, 4);
+    EXPECT_EQ(e.rec.param, 2);
+    EXPECT_EQ(e.rec.base, 1000u);
+    ASSERT_EQ(e.payload.size(), sizeof golden);
+    for (size_t i = 0; i < std::size(golden); ++i) EXPECT_EQ(detail::loadLe32(e.payload.data() + 4 * i), golden[i]) << "word " << i;
+    EXPECT_EQ(heightfieldSample(e.rec, e.payload.data(), w, 5, 1), 1209u);
+    EXPECT_EQ(heightfieldSample(e.rec, e.payload.data(), w, 6, 5), 1337u);
+}
+
 TEST(BlockLayout, BoundCoversTheWorstCase) {
     // 32-bit noise needs 32-bit residuals: the largest payloads the block codec makes.
     for (const Shape s : {Shape{1, 1}, Shape{3, 70}, Shape{33, 33}, Shape{200, 5}}) {

@@ -3,6 +3,7 @@
 // absent, and hostile sections are rejected.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <random>
 #include <string>
 
@@ -80,6 +81,35 @@ TEST_P(MipmapTest, TexelsAreTheMinMaxOfTheirFootprint) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Volumes, MipmapTest, ::testing::Combine(::testing::Range(0, 5), ::testing::Values(0u, 1u, 2u, 3u)));
+
+// The example of format-spec/mipmaps.md: one 5 × 3 heightfield (the top of the lower of two
+// layers), first level 1.
+TEST(Mipmap, GoldenSection) {
+    const uint32_t heights[3][5] = {{10, 12, 11, 15, 20}, {11, 13, 14, 16, 22}, {9, 10, 18, 17, 30}};
+    Volume v = Volume::create({{5, 3, 40}, AttrType::kU8, std::nullopt}).value();
+    for (uint32_t y = 0; y < 3; ++y)
+        for (uint32_t x = 0; x < 5; ++x)
+            for (uint32_t z = 0; z < 40; ++z) v.set(x, y, z, z < heights[y][x] ? 1 : 2);
+    QuadStack q = buildQuadStack(v.view()).value();
+    ASSERT_EQ(q.heightfieldCount(), 1u);
+    MipmapOptions mo;
+    mo.firstLevel = 1;
+    const std::vector<uint8_t> bytes = buildMipmaps(q, mo).value();
+    const uint32_t golden[] = {0x00000001, 0x00000001, 0x00000000, 0x00000000, 0x00000008, 0x00010103,
+                               0x00000009, 0x00000000, 0x0000000B, 0x0000000E, 0x0000000F, 0x07020401,
+                               0x01000D0B, 0x15150908, 0x150B0900, 0x00001500};
+    ASSERT_EQ(bytes.size(), sizeof golden);
+    for (size_t i = 0; i < std::size(golden); ++i) {
+        uint32_t w;
+        std::memcpy(&w, bytes.data() + 4 * i, 4);
+        EXPECT_EQ(w, golden[i]) << "word " << i;
+    }
+    q.setMipmaps(bytes);
+    auto view = MipmapView::open(q);
+    ASSERT_TRUE(view);
+    EXPECT_EQ(view->texel(0, 0, 2, 0), (MinMax{20, 22}));
+    EXPECT_EQ(view->texel(0, 2, 0, 0), (MinMax{9, 30}));
+}
 
 TEST(Mipmap, FileRoundTripAndBuildOnLoad) {
     const Volume v = test::makeLayered({{40, 23, 31}, AttrType::kU16, 6, 5, true, true, true, 2});
