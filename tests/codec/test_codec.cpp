@@ -36,6 +36,15 @@ struct Encoded {
     std::vector<uint8_t> payload;
 };
 
+HfEncodeOptions blockOptions(uint32_t blockSize, uint32_t step = 1, uint32_t top = UINT32_MAX) {
+    HfEncodeOptions o;
+    o.codec = CodecChoice::kBlock;
+    o.blockSize = blockSize;
+    o.quantStep = step;
+    o.quantTop = top;
+    return o;
+}
+
 Encoded encode(const std::vector<uint32_t>& f, uint32_t w, uint32_t h, const HfEncodeOptions& o) {
     Encoded e;
     Status st = encodeHeightfield(f, w, h, o, e.rec, e.payload);
@@ -181,23 +190,22 @@ TEST_P(QuantisedTest, GridIndicesRoundTrip) {
     auto f = test::makeField(FieldKind::kSmooth, w, h, 5);
     for (uint32_t& v : f) v = std::min(v / step * step, top);
     f[0] = top;
-    for (uint32_t bs : {4u, 8u, 16u}) {
-        HfEncodeOptions o;
-        o.codec = CodecChoice::kBlock;
-        o.blockSize = bs;
-        o.quantStep = step;
-        o.quantTop = top;
-        const Encoded q = encode(f, w, h, o);
+    auto expectExact = [&](const Encoded& q) {
         std::vector<uint32_t> out(f.size());
         ASSERT_TRUE(decodeHeightfield(q.rec, q.payload.data(), q.payload.size(), w, h, out));
         EXPECT_EQ(out, f);
         for (uint32_t y = 0; y < h; ++y)
-            for (uint32_t x = 0; x < w; ++x) { ASSERT_EQ(heightfieldSample(q.rec, q.payload.data(), w, x, y), f[size_t(y) * w + x]); }
+            for (uint32_t x = 0; x < w; ++x) {
+                ASSERT_EQ(heightfieldSample(q.rec, q.payload.data(), w, x, y), f[size_t(y) * w + x]);
+            }
+    };
+    for (uint32_t bs : {4u, 8u, 16u}) {
+        const Encoded q = encode(f, w, h, blockOptions(bs, step, top));
+        expectExact(q);
         // Grid indices never cost more than the heights themselves, but for the two header
         // words that hold the grid.
-        o.quantStep = 1;
         if (q.rec.codec == uint8_t(layout::HfCodec::kBlock)) {
-            EXPECT_LE(q.payload.size(), encode(f, w, h, o).payload.size() + 4 * detail::kBlockQuantWords);
+            EXPECT_LE(q.payload.size(), encode(f, w, h, blockOptions(bs)).payload.size() + 4 * detail::kBlockQuantWords);
         }
         for (size_t n = 0; n < q.payload.size(); ++n) {
             std::vector<uint8_t> prefix(q.payload.begin(), q.payload.begin() + n);
@@ -207,14 +215,7 @@ TEST_P(QuantisedTest, GridIndicesRoundTrip) {
     // One height off the grid: stored exactly anyway.
     if (f.size() > 1) {
         f[1] = f[1] + 1 == top ? f[1] + 2 : f[1] + 1;
-        HfEncodeOptions o;
-        o.codec = CodecChoice::kBlock;
-        o.quantStep = step;
-        o.quantTop = top;
-        const Encoded q = encode(f, w, h, o);
-        std::vector<uint32_t> out(f.size());
-        ASSERT_TRUE(decodeHeightfield(q.rec, q.payload.data(), q.payload.size(), w, h, out));
-        EXPECT_EQ(out, f);
+        expectExact(encode(f, w, h, blockOptions(0, step, top)));
     }
 }
 
@@ -251,10 +252,7 @@ TEST(BlockLayout, GoldenPayload) {
     const uint32_t golden[] = {0x000126C9, 0x00000006, 0x00000009, 0x00000002, 0x00100002, 0x0000000C, 0x400D002A,
                                0x00000010, 0xA00E002D, 0xE4152C00, 0x9CEC2F22, 0x00017884, 0x22EE22EE, 0x39040100,
                                0x040100E4, 0x0000E439, 0xC02ACC62, 0x65120094, 0x00B62710, 0x00000000, 0x00000000};
-    HfEncodeOptions o;
-    o.codec = CodecChoice::kBlock;
-    o.blockSize = 4;
-    const Encoded e = encode(f, w, h, o);
+    const Encoded e = encode(f, w, h, blockOptions(4));
     EXPECT_EQ(e.rec.codec, 4);
     EXPECT_EQ(e.rec.param, 2);
     EXPECT_EQ(e.rec.base, 1000u);
@@ -269,10 +267,7 @@ TEST(BlockLayout, BoundCoversTheWorstCase) {
     for (const Shape s : {Shape{1, 1}, Shape{3, 70}, Shape{33, 33}, Shape{200, 5}}) {
         const auto f = test::makeField(FieldKind::kFull32, s.w, s.h, 3);
         for (uint32_t bs : {4u, 8u, 16u}) {
-            HfEncodeOptions o;
-            o.codec = CodecChoice::kBlock;
-            o.blockSize = bs;
-            const Encoded e = encode(f, s.w, s.h, o);
+            const Encoded e = encode(f, s.w, s.h, blockOptions(bs));
             EXPECT_LE(e.payload.size(), detail::blockEncodeBound(s.w, s.h, e.rec.param ? e.rec.param : 2));
             EXPECT_LE(e.payload.size(), heightfieldEncodeBound(s.w, s.h));
         }
@@ -308,10 +303,7 @@ TEST(BlockLayout, RejectsBadArguments) {
 TEST(BlockLayout, StatsAddUpToThePayload) {
     const auto f = test::makeField(FieldKind::kSmooth, 64, 64, 1);
     for (uint32_t bs : {4u, 8u, 16u}) {
-        HfEncodeOptions o;
-        o.codec = CodecChoice::kBlock;
-        o.blockSize = bs;
-        const Encoded e = encode(f, 64, 64, o);
+        const Encoded e = encode(f, 64, 64, blockOptions(bs));
         auto st = analyzeHeightfield(e.rec, e.payload.data(), e.payload.size(), 64, 64);
         ASSERT_TRUE(st);
         EXPECT_EQ(st->headerBytes + st->anchorBytes + st->residualBytes + st->guardBytes, e.payload.size());
