@@ -222,9 +222,9 @@ void codecArgs(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_RandomAccess)->Apply(codecArgs);
 BENCHMARK(BM_PointQuery)->Apply(codecArgs);
-BENCHMARK(BM_DecodeHeightfields)->Apply(codecArgs)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Build)->ArgsProduct({{0, 1}, {0, 4, 6}})->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_BuildMipmaps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodeHeightfields)->Apply(codecArgs)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Build)->ArgsProduct({{0, 1}, {0, 4, 6}})->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_BuildMipmaps)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
