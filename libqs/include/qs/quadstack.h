@@ -154,7 +154,7 @@ struct BuildOptions {
     // Matching of the children's attribute sequences: the exact (optimal) search is
     // used when the number of candidate match points is at most this; otherwise a
     // polynomial heuristic (progressive pairwise LCS) is used.
-    uint32_t exactMaxMatchPoints = 4096;
+    uint32_t exactMaxMatchPoints = 512;
     uint32_t exactMaxLength = 48;   // sequences longer than this use the heuristic
     HfEncodeOptions heightfields;   // codec choice for the stored heightfields
     // Lossy transforms of the SBR before the build (qs/lossy.h); all 0: lossless. With
