@@ -32,6 +32,8 @@ std::vector<Volume> testVolumes() {
     vs.push_back(test::makeLayered({{21, 34, 40}, AttrType::kU32, 7, 4, true, false, true, 5}));
     vs.push_back(test::makeLayered({{70, 1, 33}, AttrType::kU8, 5, 5, true, true, false, 8}));
     vs.push_back(test::makeNoise({17, 9, 13}, AttrType::kU8, 3, 5));
+    vs.push_back(test::makeManyRuns({23, 19, 300}, AttrType::kU16, 4));
+    vs.push_back(test::makeConstant({13, 17, 5}, AttrType::kU8, 9));
     return vs;
 }
 

@@ -22,9 +22,11 @@ Volume layeredSmall() { return test::makeLayered({{9, 7, 12}, AttrType::kU16, 4,
 Volume layeredNoAir() { return test::makeLayered({{37, 29, 24}, AttrType::kU8, 8, 6, true, false, false, 11}); }
 Volume layeredU32() { return test::makeLayered({{21, 34, 40}, AttrType::kU32, 7, 4, true, true, true, 5}); }
 Volume noise() { return test::makeNoise({17, 9, 13}, AttrType::kU8, 3, 5); }
+Volume manyRuns() { return test::makeManyRuns({20, 15, 200}, AttrType::kU8, 4); }
 
 const VolumeCase kVolumes[] = {{"layeredU8", layeredU8},       {"layeredU16", layeredU16}, {"layeredSmall", layeredSmall},
-                               {"layeredNoAir", layeredNoAir}, {"layeredU32", layeredU32}, {"noise", noise}};
+                               {"layeredNoAir", layeredNoAir}, {"layeredU32", layeredU32}, {"noise", noise},
+                               {"manyRuns", manyRuns}};
 
 // Measured against the input, voxel by voxel: the distance along z to the nearest input
 // voxel holding the new value (the definition in qs/lossy.h).
