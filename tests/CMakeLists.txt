@@ -45,3 +45,5 @@ target_link_libraries(qs_gis_tests PRIVATE QuadStack::qs qsgis qsnetcdf GDAL::GD
   netCDF::netcdf nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_gis_tests)
 gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
+
+add_subdirectory(codec)
