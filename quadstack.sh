@@ -18,7 +18,7 @@ DEPS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libzstd-dev liblzma-dev libxxhash-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libpng-dev libopenexr-dev
-  libopenvdb-dev libopenvdb-tools libembree-dev
+  libopenvdb-dev libopenvdb-tools libboost-iostreams-dev libembree-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libgeographiclib-dev geographiclib-tools libgdal-dev gdal-bin libnetcdf-dev netcdf-bin libproj-dev
   libglfw3-dev libimgui-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth

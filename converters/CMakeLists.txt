@@ -1,13 +1,30 @@
-# Converters: raw volumes (+ JSON sidecar), the baseline representations, and the qs CLI.
+# Converters: raw volumes (+ JSON sidecar), .vdb files, the baseline representations
+# behind one interface (qs/convert/representation.h), and the qs CLI.
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
+# OpenVDB's own find module (Debian libopenvdb-dev) sets up TBB, Blosc, Boost and friends.
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
 
 add_library(qsconvert STATIC
   raw/raw.cpp
+  baselines/representation.cpp
+  baselines/baseline_file.cpp
+  baselines/dense.cpp
+  baselines/sbr.cpp
+  baselines/octree.cpp
+  baselines/block444.cpp
+  baselines/archive.cpp
+  baselines/quadstack.cpp
+  baselines/openvdb.cpp  # the only translation unit that includes OpenVDB
 )
 add_library(QuadStack::convert ALIAS qsconvert)
-target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(qsconvert PUBLIC QuadStack::qs PRIVATE nlohmann_json::nlohmann_json)
+target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
+target_link_libraries(qsconvert PUBLIC QuadStack::qs
+  PRIVATE nlohmann_json::nlohmann_json OpenVDB::openvdb PkgConfig::ZSTD PkgConfig::LZMA)
 qs_apply_options(qsconvert)
 
 add_executable(qs
@@ -15,6 +32,7 @@ add_executable(qs
   cli/cli.cpp
   cli/report.cpp
   cli/cmd_convert.cpp
+  cli/convert_formats.cpp
   cli/cmd_info.cpp
   cli/cmd_query.cpp
   cli/cmd_decode.cpp

@@ -15,4 +15,5 @@ add_test(NAME consumer_find_package
          COMMAND ${CMAKE_COMMAND} -DBIN=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS install)
 
+add_subdirectory(baselines)
 add_subdirectory(cli)

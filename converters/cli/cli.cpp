@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "convert_formats.h"
+
 namespace qs::cli {
 
 namespace {
@@ -60,7 +62,7 @@ QuadStack openQuadStack(const std::string& path, bool verify) {
     return unwrap(readFile(path, ro));
 }
 
-VolumeInput openVolume(const std::string& path, const RawInputOptions& raw) {
+VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb) {
     VolumeInput in;
     const std::string ext = extensionOf(path);
     if (!std::filesystem::exists(path)) fail("input '" + path + "' does not exist");
@@ -70,6 +72,7 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw) {
         in.format = "qs";
         return in;
     }
+    if (openOtherFormat(path, raw, vdb, in)) return in;
     // Raw: the options win over the sidecar; one of the two must give dims and type.
     convert::RawSidecar sc;
     const std::string sidecar = convert::sidecarPathFor(path);

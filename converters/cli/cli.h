@@ -12,6 +12,7 @@
 #include <string>
 
 #include "qs/convert/raw.h"
+#include "qs/convert/vdb.h"
 #include "qs/qs.h"
 
 namespace qs::cli {
@@ -47,20 +48,33 @@ struct RawInputOptions {
     void add(CLI::App* cmd);
 };
 
+// Options that pick and map the grid of a .vdb input (--grid also names the grid of a
+// .vdb output). See qs/convert/vdb.h for the mappings.
+struct VdbOptions {
+    std::string grid;                  // --grid NAME
+    std::string quantize;              // --quantize LO:HI | auto
+    std::optional<uint32_t> inactive;  // --inactive VALUE
+    void add(CLI::App* cmd);
+    // The reader's options; the attribute type of a quantized grid is --type.
+    convert::VdbReadOptions readOptions(const RawInputOptions& raw) const;
+};
+
 // An input volume of any supported kind, as a slab source plus what came with it.
 struct VolumeInput {
     std::unique_ptr<SlabSource> source;
-    std::optional<convert::RawSidecar> sidecar;  // raw inputs
+    std::optional<convert::RawSidecar> sidecar;  // raw inputs (dims, type, voxel size of others)
     std::shared_ptr<const QuadStack> quadstack;  // .qs inputs
-    std::string format;                          // "raw", "qs", ...
+    std::optional<convert::VdbVolumeInfo> vdb;   // .vdb inputs
+    std::string format;                          // "raw", "qs", "vdb", or a baseline's name
 };
 
 // Lower-case extension of a path including the dot ("" when none).
 std::string extensionOf(const std::string& path);
 
-// Opens IN for reading as a volume: .qs (decoded on the fly), raw (+ sidecar or the
-// raw options), and the converters' other formats.
-VolumeInput openVolume(const std::string& path, const RawInputOptions& raw);
+// Opens IN for reading as a volume: .qs (decoded on the fly), .vdb (one grid, see
+// VdbOptions), a baseline file written by `qs convert --to` (recognised by its magic
+// bytes), else raw (+ sidecar or the raw options).
+VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb = {});
 
 // Opens a .qs file (mapped; checksums verified).
 QuadStack openQuadStack(const std::string& path, bool verify = true);

@@ -1,4 +1,5 @@
-// qs convert IN OUT: between raw (+ JSON sidecar) and .qs, in every direction.
+// qs convert IN OUT: between raw (+ JSON sidecar), .qs and .vdb, in every direction, and
+// to the baseline representation files (--to; see convert_formats.cpp).
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -6,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "convert_formats.h"
 #include "report.h"
 
 namespace qs::cli {
@@ -15,6 +17,7 @@ namespace {
 struct ConvertArgs {
     std::string in, out;
     RawInputOptions raw;
+    FormatOptions formats;
     bool verbose = false;
     unsigned threads = 0;
     bool noMerge = false, noAbsorb = false;
@@ -68,7 +71,8 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
 }
 
 void run(const ConvertArgs& a) {
-    VolumeInput in = openVolume(a.in, a.raw);
+    VolumeInput in = openVolume(a.in, a.raw, a.formats.vdb);
+    if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     const std::string outExt = extensionOf(a.out);
     if (outExt == ".qs") {
         const BuildOptions opt = buildOptionsFrom(a);
@@ -109,17 +113,19 @@ void run(const ConvertArgs& a) {
         std::cout << "wrote " << a.out << " (" << humanBytes(v.byteSize()) << ") and " << a.out << ".json\n";
         return;
     }
-    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs or .raw)");
+    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw or .vdb, or --to NAME)");
 }
 
 }  // namespace
 
 void registerConvert(CLI::App& app) {
     auto a = std::make_shared<ConvertArgs>();
-    CLI::App* cmd = app.add_subcommand("convert", "Convert between raw (+JSON sidecar) and .qs");
-    cmd->add_option("IN", a->in, "Input: .qs, or raw with a sidecar IN.json (or --dims/--type)")->required();
-    cmd->add_option("OUT", a->out, "Output: .qs, or .raw (a .raw.json sidecar is written beside it)")->required();
+    CLI::App* cmd = app.add_subcommand("convert", "Convert between raw (+JSON sidecar), .qs and .vdb; write baselines (--to)");
+    cmd->add_option("IN", a->in, "Input: .qs, .vdb, a baseline file, or raw with a sidecar IN.json (or --dims/--type)")
+        ->required();
+    cmd->add_option("OUT", a->out, "Output: .qs, .vdb, or .raw (a .raw.json sidecar is written beside it)")->required();
     a->raw.add(cmd);
+    addFormatOptions(cmd, a->formats);
     cmd->add_flag("-v,--verbose", a->verbose, "Print build statistics");
     addThreads(cmd, a->threads);
     cmd->add_flag("--no-merge", a->noMerge, "Skip the bottom-up merge (subdivision only)");

@@ -56,3 +56,80 @@ qs_cli_fail(bad_triple "triples" ${D}/none ${QS} sample ${D}/layered.qs 1 2)
 add_test(NAME cli_validate_garbage COMMAND ${CMAKE_COMMAND} "-DCMD=${QS};validate;${D}/notqs.qs" -DRC=1 -DREGEX=INVALID
          -P ${EXPECT})
 set_tests_properties(cli_validate_garbage PROPERTIES LABELS cli FIXTURES_REQUIRED "cli_data;cli_bad")
+
+# --- .vdb in and out, and the baseline representation files (--to) -------------------
+find_program(VDB_PRINT vdb_print REQUIRED)  # OpenVDB's own tool (Debian libopenvdb-tools)
+add_test(NAME cli_vdb_testdata COMMAND qs_make_vdb_testdata ${D})  # files written by OpenVDB's API
+set_tests_properties(cli_vdb_testdata PROPERTIES FIXTURES_SETUP cli_vdb FIXTURES_REQUIRED cli_dir)
+
+# qs_cli_step(NAME FIXTURE REQUIRED REGEX COMMAND...): a step that later tests build on.
+function(qs_cli_step name fixture required regex)
+  add_test(NAME cli_${name} COMMAND ${ARGN})
+  set_tests_properties(cli_${name} PROPERTIES LABELS cli FIXTURES_SETUP ${fixture} FIXTURES_REQUIRED "${required}"
+                       PASS_REGULAR_EXPRESSION "${regex}")
+endfunction()
+# qs_cli_same(NAME A B REQUIRED): files A and B are byte for byte equal.
+function(qs_cli_same name a b required)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} -E compare_files ${a} ${b})
+  set_tests_properties(cli_${name} PROPERTIES LABELS cli FIXTURES_REQUIRED "${required}")
+endfunction()
+
+# We write a .vdb; OpenVDB's vdb_print reads it back with the grid's name, type and active
+# voxel count: the 6983 non-zero voxels of layered.raw (background 0).
+qs_cli_step(vdb_write cli_vdb_out cli_data "grid 'attribute' \\(Int32Grid\\) 37x29x24 u8, 6983 active voxels"
+            ${QS} convert ${D}/layered.raw ${D}/layered.vdb)
+add_test(NAME cli_vdb_print COMMAND ${VDB_PRINT} -l ${D}/layered.vdb)
+set_tests_properties(cli_vdb_print PROPERTIES LABELS cli FIXTURES_REQUIRED cli_vdb_out PASS_REGULAR_EXPRESSION
+  "Name: attribute.*Type: Tree_int32_5_4_3.*Background value: 0.*Number of active voxels: +6,983\n")
+qs_cli_step(vdb_write_named cli_vdb_named cli_data "grid 'strata'" ${QS} convert ${D}/layered.qs ${D}/named.vdb --grid strata)
+add_test(NAME cli_vdb_print_named COMMAND ${VDB_PRINT} ${D}/named.vdb)
+set_tests_properties(cli_vdb_print_named PROPERTIES LABELS cli FIXTURES_REQUIRED cli_vdb_named
+                     PASS_REGULAR_EXPRESSION "strata +int32 ")
+
+# Round trips through .vdb, compared byte for byte with the input.
+qs_cli_step(vdb_to_raw cli_vdb_raw cli_vdb_out "wrote" ${QS} convert ${D}/layered.vdb ${D}/from_vdb.raw)
+qs_cli_same(vdb_raw_same ${D}/layered.raw ${D}/from_vdb.raw cli_vdb_raw)
+qs_cli_step(vdb_to_qs cli_vdb_qs cli_vdb_out "wrote" ${QS} convert ${D}/layered.vdb ${D}/from_vdb.qs)
+qs_cli_step(vdb_qs_decode cli_vdb_qs_raw cli_vdb_qs "wrote" ${QS} decode ${D}/from_vdb.qs ${D}/from_vdb_qs.raw)
+qs_cli_same(vdb_qs_same ${D}/layered.raw ${D}/from_vdb_qs.raw cli_vdb_qs_raw)
+qs_cli_step(qs_to_vdb cli_qs_vdb cli_data "6983 active voxels" ${QS} convert ${D}/layered.qs ${D}/from_qs.vdb)
+qs_cli_step(qs_vdb_back cli_qs_vdb_raw cli_qs_vdb "wrote" ${QS} convert ${D}/from_qs.vdb ${D}/from_qs_vdb.raw)
+qs_cli_same(qs_vdb_same ${D}/layered.raw ${D}/from_qs_vdb.raw cli_qs_vdb_raw)
+
+# A .vdb written by OpenVDB's API: the first integer grid (after a float grid), its
+# active bounding box as the extent; through .qs and back out to .vdb.
+qs_cli_step(api_vdb_to_qs cli_api_qs "cli_vdb" "wrote .*23x17x16 u8" ${QS} convert ${D}/grids.vdb ${D}/grids.qs)
+qs_cli_step(api_qs_to_vdb cli_api_vdb cli_api_qs "grid 'attribute'" ${QS} convert ${D}/grids.qs ${D}/grids_back.vdb)
+add_test(NAME cli_api_vdb_print COMMAND ${VDB_PRINT} ${D}/grids_back.vdb)
+set_tests_properties(cli_api_vdb_print PROPERTIES LABELS cli FIXTURES_REQUIRED cli_api_vdb
+                     PASS_REGULAR_EXPRESSION "attribute +int32 ")
+qs_cli_step(api_vdb_quantize cli_api_float "cli_vdb" "wrote .*11x7x9 u8"
+            ${QS} convert ${D}/floats.vdb ${D}/floats.qs --quantize 0:1 --type u8)
+qs_cli_step(api_vdb_grid cli_api_grid "cli_vdb" "wrote .*density.raw \\(1386 B\\)"  # 11x7x9 u16
+            ${QS} convert ${D}/grids.vdb ${D}/density.raw --grid density --quantize auto)
+
+# Every baseline file: written with --to, read back as an input, equal to the input.
+foreach(rep dense sbr octree block444 zstd xz openvdb)
+  qs_cli_step(to_${rep} cli_to_${rep} cli_data "wrote .*layered.${rep}: .*bpv on disk"
+              ${QS} convert ${D}/layered.raw ${D}/layered.${rep} --to ${rep})
+  qs_cli_step(from_${rep} cli_from_${rep} cli_to_${rep} "wrote" ${QS} convert ${D}/layered.${rep} ${D}/from_${rep}.raw)
+  qs_cli_same(${rep}_same ${D}/layered.raw ${D}/from_${rep}.raw cli_from_${rep})
+endforeach()
+qs_cli_test(info_baseline 0 "octree volume 37x29x24 u8" ${QS} info ${D}/layered.octree)
+set_tests_properties(cli_info_baseline PROPERTIES FIXTURES_REQUIRED "cli_data;cli_to_octree")
+
+# Unsupported inputs: one line naming the grid or the problem, exit code 2.
+qs_cli_fail(vdb_vectors "grid 'velocity' is of type vec3s" ${D}/v.qs ${QS} convert ${D}/vectors.vdb ${D}/v.qs)
+qs_cli_fail(vdb_float "grid 'density' holds float values.*--quantize" ${D}/f.qs ${QS} convert ${D}/floats.vdb ${D}/f.qs)
+qs_cli_fail(vdb_no_grid "no grid named 'nope' \\(grids: 'density' \\(float\\), 'strata' \\(int32\\)"
+            ${D}/n.qs ${QS} convert ${D}/grids.vdb ${D}/n.qs --grid nope)
+qs_cli_fail(vdb_negative "grid 'signed' holds values in \\[-3, 4\\]" ${D}/s.qs ${QS} convert ${D}/negative.vdb ${D}/s.qs)
+qs_cli_fail(vdb_empty "grid 'nothing' has no active voxels" ${D}/e.qs ${QS} convert ${D}/empty.vdb ${D}/e.qs)
+qs_cli_fail(vdb_bad_quantize "--quantize must be LO:HI" ${D}/q.qs ${QS} convert ${D}/floats.vdb ${D}/q.qs --quantize 1)
+qs_cli_fail(vdb_not_vdb "notqs.vdb" ${D}/nv.qs ${QS} convert ${D}/notqs.vdb ${D}/nv.qs)
+qs_cli_fail(to_unknown "unknown representation 'pyramid'" ${D}/p.bin ${QS} convert ${D}/layered.raw ${D}/p.bin --to pyramid)
+qs_cli_fail(to_quadstack "write a .qs file instead" ${D}/p.bin ${QS} convert ${D}/layered.raw ${D}/p.bin --to quadstack)
+set_tests_properties(cli_vdb_vectors cli_vdb_float cli_vdb_no_grid cli_vdb_negative cli_vdb_empty cli_vdb_bad_quantize
+                     PROPERTIES FIXTURES_REQUIRED "cli_data;cli_bad;cli_vdb")
+add_test(NAME cli_bad_notvdb COMMAND ${CMAKE_COMMAND} -E copy ${D}/layered.raw.json ${D}/notqs.vdb)
+set_tests_properties(cli_bad_notvdb PROPERTIES FIXTURES_SETUP cli_bad FIXTURES_REQUIRED cli_data)

@@ -1,0 +1,213 @@
+// The baseline file formats: the 4×4×4 block codec's modes, the common header's checks,
+// and the payload validators of sbr / octree / block444 on hand-damaged files.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "baseline_file.h"
+#include "block444.h"
+#include "qs/convert/representation.h"
+#include "qs/io.h"
+#include "test_support.h"
+
+namespace qs::convert {
+namespace {
+
+namespace b4 = detail::block444;
+
+using Block = uint32_t[b4::kBlockVoxels];
+
+struct Coded {
+    uint8_t header;
+    std::vector<uint8_t> payload;
+};
+
+Coded encode(const Block& v, AttrType t) {
+    Coded c;
+    c.header = b4::encodeBlock(v, t, c.payload);
+    EXPECT_EQ(c.payload.size(), b4::sizeTable(t).size[c.header]) << "header 0x" << std::hex << int(c.header);
+    c.payload.resize(c.payload.size() + b4::kPadBytes, 0);
+    return c;
+}
+
+void expectRoundTrip(const Block& v, AttrType t, const Coded& c) {
+    uint32_t back[b4::kBlockVoxels];
+    b4::decodeBlock(c.header, c.payload.data(), t, back);
+    for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
+        ASSERT_EQ(back[i], v[i]) << "decode, value " << i << ", header 0x" << std::hex << int(c.header);
+        ASSERT_EQ(b4::sampleBlock(c.header, c.payload.data(), t, i), v[i]) << "sample, value " << i;
+    }
+}
+
+class Block444Test : public ::testing::TestWithParam<AttrType> {};
+
+TEST_P(Block444Test, EachModeWinsWhereItShould) {
+    const AttrType t = GetParam();
+    const uint32_t m = uint32_t(attrMaxValue(t));
+    struct Case {
+        const char* what;
+        b4::Mode mode;
+        uint32_t (*value)(uint32_t i, uint32_t max);
+    };
+    const Case cases[] = {
+        {"small constant (inline)", b4::Mode::kConstant, [](uint32_t, uint32_t) { return 5u; }},
+        {"large constant", b4::Mode::kConstant, [](uint32_t, uint32_t mx) { return mx; }},
+        {"noise", b4::Mode::kMinDelta, [](uint32_t i, uint32_t) { return (i * 37u + 11u) % 13u; }},
+        {"plane", b4::Mode::kGradient,
+         [](uint32_t i, uint32_t) { return 9u + 3u * (i & 3) + 5u * ((i >> 2) & 3) + 7u * (i >> 4); }},
+        {"two layers, boundary at z = 2", b4::Mode::kHaar, [](uint32_t i, uint32_t mx) { return i >> 4 < 2 ? 0u : mx; }},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        Block v;
+        for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) v[i] = c.value(i, m);
+        const Coded coded = encode(v, t);
+        EXPECT_EQ(b4::modeOf(coded.header), c.mode);
+        expectRoundTrip(v, t, coded);
+    }
+    Block small;
+    for (uint32_t& x : small) x = 5;
+    EXPECT_EQ(encode(small, t).payload.size(), b4::kPadBytes) << "a small constant takes no payload";
+}
+
+TEST_P(Block444Test, RandomBlocksRoundTrip) {
+    const AttrType t = GetParam();
+    const uint64_t m = attrMaxValue(t);
+    std::mt19937_64 rng(uint64_t(t) * 1000 + 1);
+    std::array<int, 4> used{};
+    for (int n = 0; n < 4000; ++n) {
+        Block v;
+        const int kind = n % 5;
+        const uint64_t a = rng() % (m + 1), b = rng() % (m + 1);
+        const uint32_t split = uint32_t(rng() % 64);
+        const int64_t gx = int64_t(rng() % 9) - 4, gy = int64_t(rng() % 9) - 4, gz = int64_t(rng() % 9) - 4;
+        const uint64_t amp = uint64_t(1) << (rng() % (8 * attrBytes(t)));
+        for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
+            int64_t x = 0;
+            switch (kind) {
+                case 0: x = int64_t(rng() % (m + 1)); break;                  // full-range noise
+                case 1: x = int64_t(i < split ? a : b); break;                // two values, any boundary
+                case 2:                                                        // plane + small noise
+                    x = int64_t(a) + gx * int64_t(i & 3) + gy * int64_t((i >> 2) & 3) + gz * int64_t(i >> 4) +
+                        int64_t(rng() % 3);
+                    break;
+                case 3: x = int64_t(rng() % 2 ? 0 : m); break;                // extremes
+                default: x = int64_t(a) + int64_t(rng() % amp); break;        // noise of any amplitude
+            }
+            v[i] = uint32_t(std::clamp<int64_t>(x, 0, int64_t(m)));
+        }
+        const Coded c = encode(v, t);
+        ++used[size_t(b4::modeOf(c.header))];
+        expectRoundTrip(v, t, c);
+        if (HasFatalFailure()) return;
+    }
+    for (int mode = 0; mode < 4; ++mode) EXPECT_GT(used[size_t(mode)], 0) << "mode " << mode << " never chosen";
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, Block444Test, ::testing::Values(AttrType::kU8, AttrType::kU16, AttrType::kU32),
+                         [](const auto& info) { return std::string(attrTypeName(info.param)); });
+
+// --- files -----------------------------------------------------------------------------
+
+std::vector<uint8_t> fileOf(const std::string& name, const Volume& v) {
+    auto rep = makeRepresentation(name).value();
+    EXPECT_TRUE(rep->build(v.view()));
+    return rep->serialize().value();
+}
+
+Status loadAs(const std::string& name, std::span<const uint8_t> bytes) {
+    return makeRepresentation(name).value()->load(bytes);
+}
+
+// Writes `value` (little-endian, `size` bytes) at payload offset `at` and fixes the
+// checksum, so that the payload validator is what must catch the damage.
+std::vector<uint8_t> patched(std::vector<uint8_t> f, size_t at, uint64_t value, size_t size) {
+    std::memcpy(f.data() + detail::kBaselineHeaderSize + at, &value, size);
+    const uint64_t sum = checksum64(std::span(f).subspan(detail::kBaselineHeaderSize));
+    std::memcpy(f.data() + 48, &sum, 8);
+    return f;
+}
+
+Volume smallLayered() {
+    test::LayeredParams p;
+    p.dims = {13, 11, 10};
+    return test::makeLayered(p);
+}
+
+TEST(BaselineFile, HeaderChecks) {
+    const Volume v = smallLayered();
+    const std::vector<uint8_t> f = fileOf("sbr", v);
+    ASSERT_TRUE(loadAs("sbr", f));
+    auto with = [&](size_t at, uint8_t value) {
+        std::vector<uint8_t> g = f;
+        g[at] = value;
+        return g;
+    };
+    EXPECT_EQ(loadAs("sbr", with(1, 'X')).code(), ErrorCode::kBadMagic);
+    EXPECT_EQ(loadAs("dense", f).code(), ErrorCode::kBadMagic);  // another kind
+    EXPECT_EQ(loadAs("sbr", with(8, 2)).code(), ErrorCode::kUnsupportedVersion);
+    EXPECT_TRUE(loadAs("sbr", with(10, 7))) << "a newer minor version is readable";
+    EXPECT_EQ(loadAs("sbr", with(16, 3)).code(), ErrorCode::kCorrupt);   // Attr_Type
+    EXPECT_EQ(loadAs("sbr", with(17, 2)).code(), ErrorCode::kCorrupt);   // reserved flag bit
+    EXPECT_EQ(loadAs("sbr", with(60, 1)).code(), ErrorCode::kCorrupt);   // reserved
+    EXPECT_EQ(loadAs("sbr", with(20, 0)).code(), ErrorCode::kCorrupt);   // width 0 (13 -> 0)
+    EXPECT_EQ(loadAs("sbr", with(f.size() - 1, f.back() ^ 1)).code(), ErrorCode::kChecksumMismatch);
+    std::vector<uint8_t> longer = f;
+    longer.push_back(0);
+    EXPECT_EQ(loadAs("sbr", longer).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("sbr", std::span(f.data(), f.size() - 1)).code(), ErrorCode::kTruncated);
+}
+
+TEST(BaselineFile, NodataIsKept) {
+    Volume v = smallLayered();
+    v.setNodata(0);
+    for (std::string_view name : representationNames()) {
+        if (name == "openvdb" || name == "quadstack") continue;
+        auto rep = makeRepresentation(name).value();
+        ASSERT_TRUE(rep->build(v.view()));
+        auto back = makeRepresentation(name).value();
+        ASSERT_TRUE(back->load(rep->serialize().value()));
+        EXPECT_EQ(back->desc().nodata, std::optional<uint32_t>(0)) << name;
+    }
+}
+
+TEST(BaselineFile, PayloadValidators) {
+    const Volume v = smallLayered();
+    // sbr: Column_Offsets[1] = 0 (not increasing); a top beyond d.
+    const std::vector<uint8_t> sbr = fileOf("sbr", v);
+    EXPECT_EQ(loadAs("sbr", patched(sbr, 16 + 4, 0, 4)).code(), ErrorCode::kCorrupt);
+    // octree: a root word with tag 3; an inner root pointing past the nodes.
+    const std::vector<uint8_t> oct = fileOf("octree", v);
+    ASSERT_TRUE(loadAs("octree", oct));
+    EXPECT_EQ(loadAs("octree", patched(oct, 4, 0xC0000000u, 4)).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("octree", patched(oct, 4, 0x40000000u | 0x3FFFFFF8u, 4)).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("octree", patched(oct, 0, 9, 1)).code(), ErrorCode::kCorrupt);  // Root_Shift
+    // block444: an invalid header byte (min delta with k = 0), a wrong group offset.
+    const std::vector<uint8_t> b444 = fileOf("block444", v);
+    ASSERT_TRUE(loadAs("block444", b444));
+    EXPECT_EQ(loadAs("block444", patched(b444, 16, 0x40, 1)).code(), ErrorCode::kCorrupt);
+    const uint64_t blocks = 4 * 3 * 3;
+    const size_t groupOffsets = (16 + blocks + 7) / 8 * 8;
+    EXPECT_EQ(loadAs("block444", patched(b444, groupOffsets + 4, 0x00FFFFFF, 4)).code(), ErrorCode::kCorrupt);
+    // zstd: not a frame.
+    const std::vector<uint8_t> z = fileOf("zstd", v);
+    EXPECT_EQ(loadAs("zstd", patched(z, 0, 0, 4)).code(), ErrorCode::kCorrupt);
+}
+
+TEST(Octree, BricksOnlyWhereSmaller) {
+    // One odd voxel in a constant 16³ volume: subdividing down to it (3 child blocks of
+    // 32 bytes) beats any brick; full-range noise is stored as bricks (about 1 byte per
+    // voxel plus the 8 words of the root block).
+    Volume one = Volume::create({{16, 16, 16}, AttrType::kU8, std::nullopt}).value();
+    one.set(5, 6, 7, 200);
+    auto a = makeRepresentation("octree").value();
+    ASSERT_TRUE(a->build(one.view()));
+    EXPECT_LE(a->memoryBytes(), 32u + 8u + 4u * 32u);
+    const Volume noise = test::makeNoise({16, 16, 16}, AttrType::kU8, 200, 3);
+    auto b = makeRepresentation("octree").value();
+    ASSERT_TRUE(b->build(noise.view()));
+    EXPECT_LE(b->memoryBytes(), 32u + 4u * 200u + 32u + 16u * 16u * 16u);
+}
+
+}  // namespace
+}  // namespace qs::convert
