@@ -24,13 +24,11 @@ enum class Codec { kZstd, kXz };
 // Called with consecutive planes [zFirst, zFirst + nz) of the decoded volume.
 using PlaneSink = std::function<void(const uint8_t* planes, uint32_t zFirst, uint32_t nz)>;
 
-class ArchiveRepresentation final : public Representation {
+class ArchiveRepresentation final : public PayloadRepresentation {
 public:
     ArchiveRepresentation(Codec c, const RepresentationOptions& o)
-        : Representation(c == Codec::kZstd ? "zstd" : "xz", o), mCodec(c) {}
+        : PayloadRepresentation(c == Codec::kZstd ? "zstd" : "xz", c == Codec::kZstd ? kKindZstd : kKindXz, o), mCodec(c) {}
 
-    uint64_t memoryBytes() const override { return mCompressed.size(); }
-    Expected<std::vector<uint8_t>> serialize() const override { return makeBaselineFile(kind(), desc(), mCompressed); }
     bool supportsRandomAccess() const override { return false; }
 
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override {
@@ -47,11 +45,10 @@ protected:
         return mCodec == Codec::kZstd ? compressZstd(v) : compressXz(v);
     }
 
-    Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) override {
-        QS_ASSIGN_OR_RETURN(BaselineFile f, parseBaselineFile(bytes, kind()));
-        const uint64_t expected = f.desc.dims.voxels() * attrBytes(f.desc.type);
+    Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
+        const uint64_t expected = desc.dims.voxels() * attrBytes(desc.type);
         if (mCodec == Codec::kZstd) {
-            const unsigned long long size = ZSTD_getFrameContentSize(f.payload.data(), f.payload.size());
+            const unsigned long long size = ZSTD_getFrameContentSize(payload.data(), payload.size());
             if (size == ZSTD_CONTENTSIZE_ERROR)
                 return {ErrorCode::kCorrupt, "ZSTD payload: not a zstd frame"};
             if (size != ZSTD_CONTENTSIZE_UNKNOWN && size != expected)
@@ -59,11 +56,10 @@ protected:
                                                  " is not the volume's " + std::to_string(expected) + " bytes"};
         } else {
             static constexpr uint8_t kXzMagic[6] = {0xFD, '7', 'z', 'X', 'Z', 0x00};
-            if (f.payload.size() < 6 || std::memcmp(f.payload.data(), kXzMagic, 6) != 0)
+            if (payload.size() < 6 || std::memcmp(payload.data(), kXzMagic, 6) != 0)
                 return {ErrorCode::kCorrupt, "XZ__ payload: not an .xz stream"};
         }
-        mCompressed.assign(f.payload.begin(), f.payload.end());
-        desc = f.desc;
+        mPayload.assign(payload.begin(), payload.end());
         return Status::ok();
     }
 
@@ -77,8 +73,6 @@ protected:
     }
 
 private:
-    uint32_t kind() const { return mCodec == Codec::kZstd ? kKindZstd : kKindXz; }
-
     Status compressZstd(const VolumeView& v) {
         ZSTD_CCtx* cctx = ZSTD_createCCtx();
         if (!cctx) return {ErrorCode::kOutOfMemory, "cannot create a zstd context"};
@@ -92,7 +86,7 @@ private:
         if (ZSTD_isError(n)) return {ErrorCode::kIoError, std::string("zstd compression failed: ") + ZSTD_getErrorName(n)};
         out.resize(n);
         out.shrink_to_fit();
-        mCompressed = std::move(out);
+        mPayload = std::move(out);
         return Status::ok();
     }
 
@@ -109,7 +103,7 @@ private:
         if (r != LZMA_OK) return {ErrorCode::kIoError, "xz compression failed (liblzma error " + std::to_string(int(r)) + ")"};
         out.resize(pos);
         out.shrink_to_fit();
-        mCompressed = std::move(out);
+        mPayload = std::move(out);
         return Status::ok();
     }
 
@@ -139,7 +133,7 @@ private:
                       const PlaneSink& sink) const {
         std::unique_ptr<ZSTD_DCtx, size_t (*)(ZSTD_DCtx*)> dctx(ZSTD_createDCtx(), ZSTD_freeDCtx);
         if (!dctx) return {ErrorCode::kOutOfMemory, "cannot create a zstd context"};
-        ZSTD_inBuffer in{mCompressed.data(), mCompressed.size(), 0};
+        ZSTD_inBuffer in{mPayload.data(), mPayload.size(), 0};
         uint64_t decoded = 0;
         for (uint32_t z = 0; z < zEnd;) {
             const uint32_t nz = std::min(perSlab, zEnd - z);
@@ -165,8 +159,8 @@ private:
         if (lzma_stream_decoder(&strm, UINT64_MAX, 0) != LZMA_OK)
             return {ErrorCode::kOutOfMemory, "cannot create an xz decoder"};
         std::unique_ptr<lzma_stream, void (*)(lzma_stream*)> guard(&strm, lzma_end);
-        strm.next_in = mCompressed.data();
-        strm.avail_in = mCompressed.size();
+        strm.next_in = mPayload.data();
+        strm.avail_in = mPayload.size();
         uint64_t decoded = 0;
         for (uint32_t z = 0; z < zEnd;) {
             const uint32_t nz = std::min(perSlab, zEnd - z);
@@ -187,7 +181,6 @@ private:
     }
 
     Codec mCodec;
-    std::vector<uint8_t> mCompressed;
 };
 
 }  // namespace

@@ -1,7 +1,6 @@
 // The common baseline file header (baseline_file.h).
 #include "baseline_file.h"
 
-#include <cstdio>
 #include <cstring>
 
 #include "qs/detail/bytes.h"
@@ -10,42 +9,25 @@
 namespace qs::convert::detail {
 
 using qs::detail::ByteReader;
-using qs::detail::ByteWriter;
-
-std::string kindName(uint32_t kind) {
-    std::string s;
-    for (int i = 0; i < 4; ++i) {
-        const char c = char((kind >> (8 * i)) & 0xFF);
-        if (c < 0x20 || c > 0x7E) {
-            char buf[16];
-            std::snprintf(buf, sizeof buf, "0x%08x", kind);
-            return buf;
-        }
-        s.push_back(c);
-    }
-    return s;
-}
 
 std::vector<uint8_t> makeBaselineFile(uint32_t kind, const VolumeDesc& desc, std::span<const uint8_t> payload) {
-    std::vector<uint8_t> out;
-    out.reserve(kBaselineHeaderSize + payload.size());
-    ByteWriter w(out);
-    w.bytes(kBaselineMagic, 8);
-    w.u16(kBaselineMajor);
-    w.u16(kBaselineMinor);
-    w.u32(kind);
-    w.u8(uint8_t(attrBytes(desc.type)));
-    w.u8(desc.nodata ? 1 : 0);
-    w.u16(0);
-    w.u32(desc.dims.w);
-    w.u32(desc.dims.h);
-    w.u32(desc.dims.d);
-    w.u32(desc.nodata.value_or(0));
-    w.u32(0);
-    w.u64(payload.size());
-    w.u64(checksum64(payload));
-    w.u64(0);
-    w.bytes(payload.data(), payload.size());
+    // Fields at the offsets of the table in baseline_file.h; reserved bytes stay zero.
+    std::vector<uint8_t> out(kBaselineHeaderSize + payload.size(), 0);
+    uint8_t* h = out.data();
+    auto put = [&](size_t offset, auto value) { std::memcpy(h + offset, &value, sizeof value); };
+    std::memcpy(h, kBaselineMagic, 8);
+    put(8, kBaselineMajor);
+    put(10, kBaselineMinor);
+    put(12, kind);
+    put(16, uint8_t(attrBytes(desc.type)));
+    put(17, uint8_t(desc.nodata ? 1 : 0));
+    put(20, desc.dims.w);
+    put(24, desc.dims.h);
+    put(28, desc.dims.d);
+    put(32, desc.nodata.value_or(0));
+    put(40, uint64_t(payload.size()));
+    put(48, checksum64(payload));
+    if (!payload.empty()) std::memcpy(h + kBaselineHeaderSize, payload.data(), payload.size());
     return out;
 }
 
@@ -57,7 +39,7 @@ uint32_t peekBaselineKind(std::span<const uint8_t> head) {
 }
 
 Expected<BaselineFile> parseBaselineFile(std::span<const uint8_t> bytes, uint32_t expectedKind) {
-    const std::string want = kindName(expectedKind);
+    const std::string want = sectionName(expectedKind);
     if (bytes.size() < 8 || std::memcmp(bytes.data(), kBaselineMagic, 8) != 0)
         return Status(ErrorCode::kBadMagic, "not a QuadStack baseline file (magic bytes at offset 0 do not match)");
     ByteReader r(bytes.first(std::min<size_t>(bytes.size(), kBaselineHeaderSize)), "baseline header");
@@ -72,7 +54,7 @@ Expected<BaselineFile> parseBaselineFile(std::span<const uint8_t> bytes, uint32_
     QS_RETURN_IF_ERROR(r.u16(f.minor, "Version_Minor"));
     QS_RETURN_IF_ERROR(r.u32(f.kind, "Kind"));
     if (f.kind != expectedKind)
-        return Status(ErrorCode::kBadMagic, "baseline file of kind '" + kindName(f.kind) + "', expected '" + want + "'");
+        return Status(ErrorCode::kBadMagic, "baseline file of kind '" + sectionName(f.kind) + "', expected '" + want + "'");
     if (major > kBaselineMajor)
         return Status(ErrorCode::kUnsupportedVersion, "baseline file version " + std::to_string(major) + "." +
                                                           std::to_string(f.minor) + " is newer than this reader (" +

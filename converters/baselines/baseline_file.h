@@ -37,6 +37,8 @@
 #include <string>
 #include <vector>
 
+#include "qs/convert/representation.h"
+#include "qs/io.h"
 #include "qs/status.h"
 #include "qs/volume.h"
 
@@ -47,20 +49,14 @@ inline constexpr uint16_t kBaselineMajor = 1;
 inline constexpr uint16_t kBaselineMinor = 0;
 inline constexpr uint32_t kBaselineHeaderSize = 64;
 
-// Kind tags: four ASCII characters read as a little-endian u32.
-constexpr uint32_t baselineKind(const char (&s)[5]) {
-    return uint32_t(uint8_t(s[0])) | uint32_t(uint8_t(s[1])) << 8 | uint32_t(uint8_t(s[2])) << 16 |
-           uint32_t(uint8_t(s[3])) << 24;
-}
-inline constexpr uint32_t kKindDense = baselineKind("DENS");
-inline constexpr uint32_t kKindSbr = baselineKind("SBR_");
-inline constexpr uint32_t kKindOctree = baselineKind("OCTR");
-inline constexpr uint32_t kKindBlock444 = baselineKind("B444");
-inline constexpr uint32_t kKindZstd = baselineKind("ZSTD");
-inline constexpr uint32_t kKindXz = baselineKind("XZ__");
-
-// "DENS", or "0x12345678" when not printable.
-std::string kindName(uint32_t kind);
+// Kind tags: four ASCII characters read as a little-endian u32 (like .qs section ids;
+// qs::sectionName prints them).
+inline constexpr uint32_t kKindDense = sectionId("DENS");
+inline constexpr uint32_t kKindSbr = sectionId("SBR_");
+inline constexpr uint32_t kKindOctree = sectionId("OCTR");
+inline constexpr uint32_t kKindBlock444 = sectionId("B444");
+inline constexpr uint32_t kKindZstd = sectionId("ZSTD");
+inline constexpr uint32_t kKindXz = sectionId("XZ__");
 
 // Header + payload, ready to be written.
 std::vector<uint8_t> makeBaselineFile(uint32_t kind, const VolumeDesc& desc, std::span<const uint8_t> payload);
@@ -77,5 +73,33 @@ Expected<BaselineFile> parseBaselineFile(std::span<const uint8_t> bytes, uint32_
 
 // The kind of a baseline file from its first 16 bytes, or 0 when the magic differs.
 uint32_t peekBaselineKind(std::span<const uint8_t> head);
+
+// A representation whose in-memory layout is one byte array, written verbatim as the
+// payload of its baseline file: memory = payload, file = header + payload.
+class PayloadRepresentation : public Representation {
+public:
+    uint64_t memoryBytes() const override { return mPayload.size(); }
+    Expected<std::vector<uint8_t>> serialize() const override { return makeBaselineFile(mKind, desc(), mPayload); }
+
+protected:
+    PayloadRepresentation(std::string name, uint32_t kind, const RepresentationOptions& options)
+        : Representation(std::move(name), options), mKind(kind) {}
+
+    // Validates the payload of a file whose header describes `desc` and, when it is
+    // valid, takes it (into mPayload); else leaves the content unchanged.
+    virtual Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) = 0;
+
+    Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) final {
+        QS_ASSIGN_OR_RETURN(BaselineFile f, parseBaselineFile(bytes, mKind));
+        QS_RETURN_IF_ERROR(adoptPayload(f.payload, f.desc));
+        desc = f.desc;
+        return Status::ok();
+    }
+
+    std::vector<uint8_t> mPayload;
+
+private:
+    uint32_t mKind;
+};
 
 }  // namespace qs::convert::detail

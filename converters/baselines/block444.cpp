@@ -353,14 +353,10 @@ BlockLayout layoutFor(const Dims& d, uint64_t dataSize) {
     return l;
 }
 
-class Block444Representation final : public Representation {
+class Block444Representation final : public PayloadRepresentation {
 public:
-    explicit Block444Representation(const RepresentationOptions& o) : Representation("block444", o) {}
+    explicit Block444Representation(const RepresentationOptions& o) : PayloadRepresentation("block444", kKindBlock444, o) {}
 
-    uint64_t memoryBytes() const override { return mPayload.size(); }
-    Expected<std::vector<uint8_t>> serialize() const override {
-        return makeBaselineFile(kKindBlock444, desc(), mPayload);
-    }
     bool supportsRandomAccess() const override { return true; }
 
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override {
@@ -373,9 +369,8 @@ protected:
         return withValueType(v.type(), [&](auto t) { return buildTyped<decltype(t)>(v); });
     }
 
-    Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) override {
-        QS_ASSIGN_OR_RETURN(BaselineFile f, parseBaselineFile(bytes, kKindBlock444));
-        qs::detail::ByteReader r(f.payload, "B444 payload");
+    Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
+        qs::detail::ByteReader r(payload, "B444 payload");
         uint64_t blocks = 0;
         uint8_t offsetBytes = 0;
         QS_RETURN_IF_ERROR(r.u64(blocks, "Num_Blocks"));
@@ -385,22 +380,22 @@ protected:
             QS_RETURN_IF_ERROR(r.u8(z, "Reserved"));
             if (z) return r.error("Reserved", "must be zero");
         }
-        BlockLayout l = layoutFor(f.desc.dims, 0);
+        BlockLayout l = layoutFor(desc.dims, 0);
         auto bad = [](const std::string& m) { return Status(ErrorCode::kCorrupt, "B444 payload: " + m); };
         if (blocks != l.blocks) return bad("Num_Blocks " + std::to_string(blocks) + " is not " + std::to_string(l.blocks));
         if (offsetBytes != 4 && offsetBytes != 8) return bad("Offset_Bytes " + std::to_string(offsetBytes) + " is not 4 or 8");
         const uint64_t offsetsEnd = l.groupOffsets + (l.groups + 1) * offsetBytes;
-        if (f.payload.size() < offsetsEnd) return bad("payload too short for its headers and group offsets");
-        const uint8_t* p = f.payload.data();
+        if (payload.size() < offsetsEnd) return bad("payload too short for its headers and group offsets");
+        const uint8_t* p = payload.data();
         const uint64_t dataSize = offsetBytes == 4 ? loadLe<uint32_t>(p + l.groupOffsets + 4 * l.groups)
                                                    : loadLe<uint64_t>(p + l.groupOffsets + 8 * l.groups);
-        if (dataSize > f.payload.size()) return bad("Block_Data_Size " + std::to_string(dataSize) + " exceeds the payload");
-        l = layoutFor(f.desc.dims, dataSize);
+        if (dataSize > payload.size()) return bad("Block_Data_Size " + std::to_string(dataSize) + " exceeds the payload");
+        l = layoutFor(desc.dims, dataSize);
         if (offsetBytes != l.offsetBytes)
             return bad("Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(l.offsetBytes));
-        if (f.payload.size() != l.total)
-            return bad("payload is " + std::to_string(f.payload.size()) + " bytes, expected " + std::to_string(l.total));
-        const SizeTable& sizes = sizeTable(f.desc.type);
+        if (payload.size() != l.total)
+            return bad("payload is " + std::to_string(payload.size()) + " bytes, expected " + std::to_string(l.total));
+        const SizeTable& sizes = sizeTable(desc.type);
         uint64_t pos = 0;
         for (uint64_t g = 0; g < l.groups; ++g) {
             const uint64_t start = offsetBytes == 4 ? loadLe<uint32_t>(p + l.groupOffsets + 4 * g)
@@ -418,8 +413,7 @@ protected:
         if (pos != dataSize) return bad("the blocks end at " + std::to_string(pos) + ", Block_Data_Size is " + std::to_string(dataSize));
         for (uint64_t i = 0; i < kPadBytes; ++i)
             if (p[l.data + dataSize + i]) return bad("the padding after Block_Data is not zero");
-        adopt(std::vector<uint8_t>(f.payload.begin(), f.payload.end()), f.desc.dims, f.desc.type);
-        desc = f.desc;
+        adopt(std::vector<uint8_t>(payload.begin(), payload.end()), desc.dims, desc.type);
         return Status::ok();
     }
 
@@ -538,7 +532,6 @@ private:
         mSizes = &sizeTable(type);
     }
 
-    std::vector<uint8_t> mPayload;
     BlockLayout mL;
     uint64_t mNbx = 0, mNby = 0;
     const uint8_t* mHeaders = nullptr;

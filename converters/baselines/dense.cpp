@@ -9,23 +9,21 @@ namespace qs::convert::detail {
 
 namespace {
 
-class DenseRepresentation final : public Representation {
+class DenseRepresentation final : public PayloadRepresentation {
 public:
-    explicit DenseRepresentation(const RepresentationOptions& o) : Representation("dense", o) {}
+    explicit DenseRepresentation(const RepresentationOptions& o) : PayloadRepresentation("dense", kKindDense, o) {}
 
-    uint64_t memoryBytes() const override { return mData.size(); }
-    Expected<std::vector<uint8_t>> serialize() const override { return makeBaselineFile(kKindDense, desc(), mData); }
     bool supportsRandomAccess() const override { return true; }
 
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override {
         const Dims& d = dims();
-        return loadValue(mData.data(), (uint64_t(z) * d.h + y) * d.w + x, mValueBytes);
+        return loadValue(mPayload.data(), (uint64_t(z) * d.h + y) * d.w + x, mValueBytes);
     }
 
 protected:
     Status doBuild(const VolumeView& v) override {
         try {
-            mData.assign(v.data(), v.data() + v.byteSize());
+            mPayload.assign(v.data(), v.data() + v.byteSize());
         } catch (const std::bad_alloc&) {
             return {ErrorCode::kOutOfMemory, "cannot allocate " + std::to_string(v.byteSize()) + " bytes"};
         }
@@ -33,29 +31,26 @@ protected:
         return Status::ok();
     }
 
-    Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) override {
-        QS_ASSIGN_OR_RETURN(BaselineFile f, parseBaselineFile(bytes, kKindDense));
-        const uint64_t need = f.desc.dims.voxels() * attrBytes(f.desc.type);
-        if (f.payload.size() != need)
-            return {ErrorCode::kCorrupt, "DENS file: payload is " + std::to_string(f.payload.size()) + " bytes, " +
-                                             std::to_string(f.desc.dims.w) + "x" + std::to_string(f.desc.dims.h) + "x" +
-                                             std::to_string(f.desc.dims.d) + " values need " + std::to_string(need)};
-        mData.assign(f.payload.begin(), f.payload.end());
-        mValueBytes = attrBytes(f.desc.type);
-        desc = f.desc;
+    Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
+        const uint64_t need = desc.dims.voxels() * attrBytes(desc.type);
+        if (payload.size() != need)
+            return {ErrorCode::kCorrupt, "DENS file: payload is " + std::to_string(payload.size()) + " bytes, " +
+                                             std::to_string(desc.dims.w) + "x" + std::to_string(desc.dims.h) + "x" +
+                                             std::to_string(desc.dims.d) + " values need " + std::to_string(need)};
+        mPayload.assign(payload.begin(), payload.end());
+        mValueBytes = attrBytes(desc.type);
         return Status::ok();
     }
 
     Status doDecodeBox(const Box& box, void* out) const override {
         const Dims& d = dims();
         parallelOverZ(box, options().threads, [&](uint32_t zLo, uint32_t zHi) {
-            copyBoxPlanes(mData.data(), d.w, d.h, 0, mValueBytes, box, zLo, zHi, static_cast<uint8_t*>(out));
+            copyBoxPlanes(mPayload.data(), d.w, d.h, 0, mValueBytes, box, zLo, zHi, static_cast<uint8_t*>(out));
         });
         return Status::ok();
     }
 
 private:
-    std::vector<uint8_t> mData;
     size_t mValueBytes = 1;
 };
 

@@ -16,8 +16,8 @@
 // Children are found by index, never by pointer: the tree is a flat array of 8-word
 // child blocks written in post-order (every block before its parent's), so loading is
 // one validation pass and no relinking. Values are palette indices (the palette is the
-// sorted distinct values); brick elements are 1, 2 or 4 bytes, the fewest that hold a
-// palette index. A non-homogeneous node of side <= 8 becomes a brick when its brick is
+// sorted distinct values); brick elements are packed in 1, 2, 4, 8, 16 or 32 bits, the
+// fewest powers of two that hold a palette index (element i at bit i·bits, LSB first). A non-homogeneous node of side <= 8 becomes a brick when its brick is
 // no larger than its subtree (8 words per inner node plus its descendants), decided
 // bottom-up by comparing the two byte counts.
 //
@@ -25,7 +25,8 @@
 //
 //   offset size                     field
 //   0      1                        Root_Shift    ceil(log2(max(w, h, d)))
-//   1      1                        Elem_Bytes    1, 2 or 4 (the fewest for Palette_Size)
+//   1      1                        Elem_Bits     1, 2, 4, 8, 16 or 32 (the fewest for
+//                                                 Palette_Size)
 //   2      2                        Reserved      zero
 //   4      4                        Root_Word     the root node
 //   8      4                        Palette_Size  >= 1
@@ -34,7 +35,7 @@
 //   24     8                        Brick_Elems   elements in Bricks, a multiple of 8
 //   32     Palette_Size × 4         Palette       strictly increasing values
 //   ..     Node_Count × 4           Nodes
-//   ..     Brick_Elems × Elem_Bytes Bricks
+//   ..     Brick_Elems × Elem_Bits / 8  Bricks
 //   ..     zero padding to a multiple of 8
 //
 // Memory = file payload.
@@ -64,23 +65,40 @@ uint32_t rootShiftFor(const Dims& d) {
     const uint32_t m = std::max({d.w, d.h, d.d});
     return m <= 1 ? 0 : bitWidth(uint64_t(m) - 1);
 }
-uint32_t elemBytesFor(uint64_t paletteSize) { return paletteSize <= 256 ? 1 : paletteSize <= 65536 ? 2 : 4; }
+uint32_t elemBitsFor(uint64_t paletteSize) {
+    uint32_t bits = 1;
+    while (bits < 32 && (uint64_t(1) << bits) < paletteSize) bits *= 2;
+    return bits;
+}
+
+// Element i of a brick pool packed at `bits` per element.
+inline uint32_t elemAt(const uint8_t* p, uint64_t i, uint32_t bits) {
+    switch (bits) {
+        case 32: return loadLe<uint32_t>(p + 4 * i);
+        case 16: return loadLe<uint16_t>(p + 2 * i);
+        case 8: return p[i];
+        default: {
+            const uint64_t bit = i * bits;
+            return (p[bit >> 3] >> (bit & 7)) & ((1u << bits) - 1);
+        }
+    }
+}
 
 struct OctreeLayout {
     uint64_t palette = 32, nodes = 0, bricks = 0, total = 0;
 };
-OctreeLayout layoutFor(uint64_t paletteSize, uint64_t nodeCount, uint64_t brickElems, uint32_t elemBytes) {
+OctreeLayout layoutFor(uint64_t paletteSize, uint64_t nodeCount, uint64_t brickElems, uint32_t elemBits) {
     OctreeLayout l;
     l.nodes = l.palette + 4 * paletteSize;
     l.bricks = l.nodes + 4 * nodeCount;
-    l.total = (l.bricks + brickElems * elemBytes + 7) & ~uint64_t(7);
+    l.total = (l.bricks + brickElems * elemBits / 8 + 7) & ~uint64_t(7);
     return l;
 }
 
 // Output of a (sub)tree build: post-order node words and brick elements.
 struct Out {
     std::vector<uint32_t> nodes;
-    std::vector<uint8_t> bricks;  // elements of elemBytes each
+    std::vector<uint32_t> bricks;  // palette indices, packed when the payload is written
 };
 
 // A node result: its word (relative to its Out) or "entirely outside the volume".
@@ -117,13 +135,13 @@ public:
                 mSubRes[k] = node(mSubs[k], sx * side, sy * side, sz * side, splitShift);
             });
             for (const Out& s : mSubs)
-                if (s.nodes.size() > kPayloadMask || s.bricks.size() / mElemBytes / 8 > kPayloadMask) mOverflow = true;
+                if (s.nodes.size() > kPayloadMask || s.bricks.size() / 8 > kPayloadMask) mOverflow = true;
             if (!mOverflow) root = upper(out, 0, 0, 0, mRootShift);
         }
-        if (mOverflow || out.nodes.size() > kPayloadMask || out.bricks.size() / mElemBytes / 8 > kPayloadMask)
+        if (mOverflow || out.nodes.size() > kPayloadMask || out.bricks.size() / 8 > kPayloadMask)
             return {ErrorCode::kLimitExceeded, "octree exceeds 2^30 node words or 2^33 brick elements"};
-        const uint64_t brickElems = out.bricks.size() / mElemBytes;
-        const OctreeLayout l = layoutFor(mPalette.size(), out.nodes.size(), brickElems, mElemBytes);
+        const uint64_t brickElems = out.bricks.size();
+        const OctreeLayout l = layoutFor(mPalette.size(), out.nodes.size(), brickElems, mElemBits);
         try {
             payload.assign(size_t(l.total), 0);
         } catch (const std::bad_alloc&) {
@@ -131,14 +149,24 @@ public:
         }
         uint8_t* p = payload.data();
         p[0] = uint8_t(mRootShift);
-        p[1] = uint8_t(mElemBytes);
+        p[1] = uint8_t(mElemBits);
         storeLe<uint32_t>(p + 4, root.word);
         storeLe<uint32_t>(p + 8, uint32_t(mPalette.size()));
         storeLe<uint64_t>(p + 16, out.nodes.size());
         storeLe<uint64_t>(p + 24, brickElems);
         std::memcpy(p + l.palette, mPalette.data(), 4 * mPalette.size());
         std::memcpy(p + l.nodes, out.nodes.data(), 4 * out.nodes.size());
-        std::memcpy(p + l.bricks, out.bricks.data(), out.bricks.size());
+        for (uint64_t i = 0; i < brickElems; ++i) {
+            const uint32_t e = out.bricks[i];
+            switch (mElemBits) {
+                case 32: storeLe<uint32_t>(p + l.bricks + 4 * i, e); break;
+                case 16: storeLe<uint16_t>(p + l.bricks + 2 * i, uint16_t(e)); break;
+                default: {
+                    const uint64_t bit = i * mElemBits;
+                    p[l.bricks + (bit >> 3)] |= uint8_t(e << (bit & 7));
+                }
+            }
+        }
         return Status::ok();
     }
 
@@ -185,7 +213,7 @@ private:
             mMap.reserve(mPalette.size());
             for (uint32_t i = 0; i < mPalette.size(); ++i) mMap.emplace(mPalette[i], i);
         }
-        mElemBytes = elemBytesFor(mPalette.size());
+        mElemBits = elemBitsFor(mPalette.size());
         return Status::ok();
     }
 
@@ -244,8 +272,8 @@ private:
 
     Res relocate(Out& out, Out& sub, Res r) {
         const uint64_t nodeBase = out.nodes.size();
-        const uint64_t brickBase = out.bricks.size() / mElemBytes / 8;
-        if (nodeBase + sub.nodes.size() > kPayloadMask || brickBase + sub.bricks.size() / mElemBytes / 8 > kPayloadMask) {
+        const uint64_t brickBase = out.bricks.size() / 8;
+        if (nodeBase + sub.nodes.size() > kPayloadMask || brickBase + sub.bricks.size() / 8 > kPayloadMask) {
             mOverflow = true;
             return r;
         }
@@ -305,7 +333,7 @@ private:
             level[0][i] = cell[i] == kOutside ? Cell{1, false, 0, 0} : Cell{0, false, cell[i], 0};
         for (uint32_t k = 1; k <= shift; ++k) {
             const uint32_t n = s >> k, m = n * 2;
-            const uint64_t brickCost = (uint64_t(1) << (3 * k)) * mElemBytes;
+            const uint64_t brickCost = (uint64_t(1) << (3 * k)) * mElemBits / 8;
             for (uint32_t lz = 0; lz < n; ++lz)
                 for (uint32_t ly = 0; ly < n; ++ly)
                     for (uint32_t lx = 0; lx < n; ++lx) {
@@ -343,14 +371,12 @@ private:
         if (c.kind == 1) return makeWord(kTagConst, 0);
         if (c.brick) {
             const uint32_t s = 1u << shift, side = 1u << k;
-            const uint32_t offset = uint32_t(out.bricks.size() / mElemBytes / 8);
+            const uint32_t offset = uint32_t(out.bricks.size() / 8);
             for (uint32_t z = 0; z < side; ++z)
                 for (uint32_t y = 0; y < side; ++y)
                     for (uint32_t x = 0; x < side; ++x) {
                         const uint32_t e = cell[((lz * side + z) * s + ly * side + y) * s + lx * side + x];
-                        const uint32_t v = e == kOutside ? 0 : e;
-                        const uint8_t* b = reinterpret_cast<const uint8_t*>(&v);
-                        out.bricks.insert(out.bricks.end(), b, b + mElemBytes);
+                        out.bricks.push_back(e == kOutside ? 0 : e);
                     }
             return makeWord(kTagBrick, offset);
         }
@@ -368,7 +394,7 @@ private:
     uint32_t mRootShift = 0, mSplitShift = 0;
     uint64_t mSubsPerAxis = 0;
     std::vector<uint32_t> mPalette;
-    uint32_t mElemBytes = 1;
+    uint32_t mElemBits = 1;
     std::vector<uint32_t> mLut;
     std::unordered_map<uint32_t, uint32_t> mMap;
     std::vector<Out> mSubs;
@@ -376,14 +402,10 @@ private:
     bool mOverflow = false;
 };
 
-class OctreeRepresentation final : public Representation {
+class OctreeRepresentation final : public PayloadRepresentation {
 public:
-    explicit OctreeRepresentation(const RepresentationOptions& o) : Representation("octree", o) {}
+    explicit OctreeRepresentation(const RepresentationOptions& o) : PayloadRepresentation("octree", kKindOctree, o) {}
 
-    uint64_t memoryBytes() const override { return mPayload.size(); }
-    Expected<std::vector<uint8_t>> serialize() const override {
-        return makeBaselineFile(kKindOctree, desc(), mPayload);
-    }
     bool supportsRandomAccess() const override { return true; }
 
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override {
@@ -396,7 +418,7 @@ public:
         if (tagOf(w) == kTagConst) return loadLe<uint32_t>(mPalette + 4 * uint64_t(payloadOf(w)));
         const uint32_t m = (1u << s) - 1;
         const uint64_t e = uint64_t(payloadOf(w)) * 8 + ((((z & m) << s) | (y & m)) << s | (x & m));
-        return loadLe<uint32_t>(mPalette + 4 * uint64_t(loadValue(mBricks, e, mElemBytes)));
+        return loadLe<uint32_t>(mPalette + 4 * uint64_t(elemAt(mBricks, e, mElemBits)));
     }
 
 protected:
@@ -410,11 +432,9 @@ protected:
         return Status::ok();
     }
 
-    Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) override {
-        QS_ASSIGN_OR_RETURN(BaselineFile f, parseBaselineFile(bytes, kKindOctree));
-        QS_RETURN_IF_ERROR(validate(f));
-        adopt(std::vector<uint8_t>(f.payload.begin(), f.payload.end()));
-        desc = f.desc;
+    Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
+        QS_RETURN_IF_ERROR(validate(payload, desc));
+        adopt(std::vector<uint8_t>(payload.begin(), payload.end()));
         return Status::ok();
     }
 
@@ -458,7 +478,7 @@ private:
                 for (uint64_t y = ay; y < by; ++y)
                     for (uint64_t x = ax; x < bx; ++x) {
                         const uint64_t e = base + (((z - z0) << shift | (y - y0)) << shift | (x - x0));
-                        at(x, y, z) = T(loadLe<uint32_t>(mPalette + 4 * uint64_t(loadValue(mBricks, e, mElemBytes))));
+                        at(x, y, z) = T(loadLe<uint32_t>(mPalette + 4 * uint64_t(elemAt(mBricks, e, mElemBits))));
                     }
             return;
         }
@@ -468,14 +488,14 @@ private:
                     y0 + (uint64_t((o >> 1) & 1) << h), z0 + (uint64_t(o >> 2) << h), h, clip, box, out);
     }
 
-    static Status validate(const BaselineFile& f) {
-        qs::detail::ByteReader r(f.payload, "OCTR payload");
-        uint8_t rootShift = 0, elemBytes = 0;
+    static Status validate(std::span<const uint8_t> payload, const VolumeDesc& desc) {
+        qs::detail::ByteReader r(payload, "OCTR payload");
+        uint8_t rootShift = 0, elemBits = 0;
         uint16_t res16 = 0;
         uint32_t root = 0, paletteSize = 0, res32 = 0;
         uint64_t nodeCount = 0, brickElems = 0;
         QS_RETURN_IF_ERROR(r.u8(rootShift, "Root_Shift"));
-        QS_RETURN_IF_ERROR(r.u8(elemBytes, "Elem_Bytes"));
+        QS_RETURN_IF_ERROR(r.u8(elemBits, "Elem_Bits"));
         QS_RETURN_IF_ERROR(r.u16(res16, "Reserved"));
         QS_RETURN_IF_ERROR(r.u32(root, "Root_Word"));
         QS_RETURN_IF_ERROR(r.u32(paletteSize, "Palette_Size"));
@@ -484,26 +504,26 @@ private:
         QS_RETURN_IF_ERROR(r.u64(brickElems, "Brick_Elems"));
         auto bad = [](const std::string& m) { return Status(ErrorCode::kCorrupt, "OCTR payload: " + m); };
         if (res16 || res32) return bad("reserved fields are not zero");
-        if (rootShift != rootShiftFor(f.desc.dims))
-            return bad("Root_Shift " + std::to_string(rootShift) + " is not " + std::to_string(rootShiftFor(f.desc.dims)));
+        if (rootShift != rootShiftFor(desc.dims))
+            return bad("Root_Shift " + std::to_string(rootShift) + " is not " + std::to_string(rootShiftFor(desc.dims)));
         if (paletteSize == 0 || paletteSize > kPayloadMask) return bad("Palette_Size " + std::to_string(paletteSize) + " is out of range");
-        if (elemBytes != elemBytesFor(paletteSize))
-            return bad("Elem_Bytes " + std::to_string(elemBytes) + " does not match Palette_Size " + std::to_string(paletteSize));
+        if (elemBits != elemBitsFor(paletteSize))
+            return bad("Elem_Bits " + std::to_string(elemBits) + " does not match Palette_Size " + std::to_string(paletteSize));
         if (nodeCount % 8 || brickElems % 8 || nodeCount > kPayloadMask + uint64_t(1) || brickElems / 8 > kPayloadMask + uint64_t(1))
             return bad("Node_Count " + std::to_string(nodeCount) + " or Brick_Elems " + std::to_string(brickElems) +
                        " is not a multiple of 8 in range");
-        const OctreeLayout l = layoutFor(paletteSize, nodeCount, brickElems, elemBytes);
-        if (f.payload.size() != l.total)
-            return bad("payload is " + std::to_string(f.payload.size()) + " bytes, expected " + std::to_string(l.total));
-        const uint8_t* p = f.payload.data();
+        const OctreeLayout l = layoutFor(paletteSize, nodeCount, brickElems, elemBits);
+        if (payload.size() != l.total)
+            return bad("payload is " + std::to_string(payload.size()) + " bytes, expected " + std::to_string(l.total));
+        const uint8_t* p = payload.data();
         for (uint32_t i = 0; i < paletteSize; ++i) {
             const uint32_t v = loadLe<uint32_t>(p + l.palette + 4 * uint64_t(i));
-            if (v > attrMaxValue(f.desc.type) || (i && v <= loadLe<uint32_t>(p + l.palette + 4 * uint64_t(i - 1))))
+            if (v > attrMaxValue(desc.type) || (i && v <= loadLe<uint32_t>(p + l.palette + 4 * uint64_t(i - 1))))
                 return bad("Palette[" + std::to_string(i) + "] = " + std::to_string(v) +
                            " is not increasing within the attribute type");
         }
         for (uint64_t e = 0; e < brickElems; ++e)
-            if (loadValue(p + l.bricks, e, elemBytes) >= paletteSize)
+            if (elemAt(p + l.bricks, e, elemBits) >= paletteSize)
                 return bad("brick element " + std::to_string(e) + " is not a palette index");
         // Walk the tree: every child block inside Nodes and reached once, inner nodes only
         // above side 1, bricks only at sides 2..8 and inside Bricks, constants in the palette.
@@ -534,16 +554,15 @@ private:
         mPayload = std::move(payload);
         const uint8_t* p = mPayload.data();
         mRootShift = p[0];
-        mElemBytes = p[1];
+        mElemBits = p[1];
         mRoot = loadLe<uint32_t>(p + 4);
-        const OctreeLayout l = layoutFor(loadLe<uint32_t>(p + 8), loadLe<uint64_t>(p + 16), loadLe<uint64_t>(p + 24), mElemBytes);
+        const OctreeLayout l = layoutFor(loadLe<uint32_t>(p + 8), loadLe<uint64_t>(p + 16), loadLe<uint64_t>(p + 24), mElemBits);
         mPalette = p + l.palette;
         mNodes = p + l.nodes;
         mBricks = p + l.bricks;
     }
 
-    std::vector<uint8_t> mPayload;
-    uint32_t mRootShift = 0, mElemBytes = 1, mRoot = 0;
+    uint32_t mRootShift = 0, mElemBits = 1, mRoot = 0;
     const uint8_t* mPalette = nullptr;
     const uint8_t* mNodes = nullptr;
     const uint8_t* mBricks = nullptr;

@@ -166,7 +166,7 @@ Expected<std::string> identifyRepresentation(std::span<const uint8_t> head) {
         case kKindXz: return std::string("xz");
         default:
             return Status(ErrorCode::kBadMagic,
-                          "baseline file of unknown kind '" + kindName(peekBaselineKind(head)) + "'");
+                          "baseline file of unknown kind '" + sectionName(peekBaselineKind(head)) + "'");
     }
     return Status(ErrorCode::kBadMagic, "not a representation file (neither .qs, .vdb nor a baseline header)");
 }

@@ -35,14 +35,10 @@ namespace {
 
 inline uint64_t align8(uint64_t v) { return (v + 7) & ~uint64_t(7); }
 
-class SbrRepresentation final : public Representation {
+class SbrRepresentation final : public PayloadRepresentation {
 public:
-    explicit SbrRepresentation(const RepresentationOptions& o) : Representation("sbr", o) {}
+    explicit SbrRepresentation(const RepresentationOptions& o) : PayloadRepresentation("sbr", kKindSbr, o) {}
 
-    uint64_t memoryBytes() const override { return mPayload.size(); }
-    Expected<std::vector<uint8_t>> serialize() const override {
-        return makeBaselineFile(kKindSbr, desc(), mPayload);
-    }
     bool supportsRandomAccess() const override { return true; }
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override {
         return mSample(*this, uint64_t(y) * dims().w + x, z);
@@ -76,9 +72,8 @@ protected:
         return Status::ok();
     }
 
-    Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) override {
-        QS_ASSIGN_OR_RETURN(BaselineFile f, parseBaselineFile(bytes, kKindSbr));
-        qs::detail::ByteReader r(f.payload, "SBR_ payload");
+    Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
+        qs::detail::ByteReader r(payload, "SBR_ payload");
         uint64_t runs = 0;
         uint8_t offsetBytes = 0, topBytes = 0;
         QS_RETURN_IF_ERROR(r.u64(runs, "Num_Runs"));
@@ -89,19 +84,19 @@ protected:
             QS_RETURN_IF_ERROR(r.u8(z, "Reserved"));
             if (z) return r.error("Reserved", "must be zero");
         }
-        const Dims& d = f.desc.dims;
+        const Dims& d = desc.dims;
         const uint64_t columns = d.columns();
-        if (runs < columns || runs > f.payload.size())
+        if (runs < columns || runs > payload.size())
             return r.error("Num_Runs", std::to_string(runs) + " is not in [" + std::to_string(columns) + ", payload size]");
-        Layout l = layoutFor(columns, runs, d.d, attrBytes(f.desc.type));
+        Layout l = layoutFor(columns, runs, d.d, attrBytes(desc.type));
         if (offsetBytes != l.offsetBytes || topBytes != l.topBytes)
             return r.error("Offset_Bytes", "widths " + std::to_string(offsetBytes) + "/" + std::to_string(topBytes) +
                                                " are not the canonical " + std::to_string(l.offsetBytes) + "/" +
                                                std::to_string(l.topBytes) + " for these dims and runs");
-        if (f.payload.size() != l.total)
-            return {ErrorCode::kCorrupt, "SBR_ payload is " + std::to_string(f.payload.size()) + " bytes, expected " +
+        if (payload.size() != l.total)
+            return {ErrorCode::kCorrupt, "SBR_ payload is " + std::to_string(payload.size()) + " bytes, expected " +
                                              std::to_string(l.total) + " for " + std::to_string(runs) + " runs"};
-        const uint8_t* p = f.payload.data();
+        const uint8_t* p = payload.data();
         uint64_t prev = loadWidth(p + l.offsets, l.offsetBytes);
         if (prev != 0) return {ErrorCode::kCorrupt, "SBR_ payload: Column_Offsets[0] is not 0"};
         for (uint64_t c = 0; c < columns; ++c) {
@@ -122,8 +117,7 @@ protected:
             prev = next;
         }
         if (prev != runs) return {ErrorCode::kCorrupt, "SBR_ payload: Column_Offsets does not end at Num_Runs"};
-        adopt(std::vector<uint8_t>(f.payload.begin(), f.payload.end()), l);
-        desc = f.desc;
+        adopt(std::vector<uint8_t>(payload.begin(), payload.end()), l);
         return Status::ok();
     }
 
@@ -229,7 +223,6 @@ private:
         mSample = pick(l);
     }
 
-    std::vector<uint8_t> mPayload;
     Layout mL;
     const uint8_t* mOffsets = nullptr;
     const uint8_t* mAttrs = nullptr;

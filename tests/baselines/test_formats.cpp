@@ -195,9 +195,9 @@ TEST(BaselineFile, PayloadValidators) {
 }
 
 TEST(Octree, BricksOnlyWhereSmaller) {
-    // One odd voxel in a constant 16³ volume: subdividing down to it (3 child blocks of
-    // 32 bytes) beats any brick; full-range noise is stored as bricks (about 1 byte per
-    // voxel plus the 8 words of the root block).
+    // One odd voxel in a constant 16³ volume: two child blocks of 32 bytes down to a 4³
+    // brick of 1-bit elements beat one 8³ brick; 200-value noise is stored as bricks (one
+    // byte per voxel plus the 8 words of the root block).
     Volume one = Volume::create({{16, 16, 16}, AttrType::kU8, std::nullopt}).value();
     one.set(5, 6, 7, 200);
     auto a = makeRepresentation("octree").value();
