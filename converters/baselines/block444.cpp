@@ -181,10 +181,13 @@ bool fitPlane(const uint32_t (&v)[kBlockVoxels], AttrType t, Plane& p) {
     return p.k <= 8 * a;
 }
 
-inline int64_t planeAt(const uint8_t* payload, size_t a, uint32_t i) {
-    const int64_t base = getSigned(payload, 2 * a);
-    const int64_t gx = getSigned(payload + 2 * a, a), gy = getSigned(payload + 3 * a, a), gz = getSigned(payload + 4 * a, a);
-    return base + gx * int64_t(i & 3) + gy * int64_t((i >> 2) & 3) + gz * int64_t(i >> 4);
+// The plane's prediction at value i; wrapping (unsigned) arithmetic, so that a damaged
+// payload gives a wrong value, never undefined behaviour.
+inline uint64_t planeAt(const uint8_t* payload, size_t a, uint32_t i) {
+    const uint64_t base = uint64_t(getSigned(payload, 2 * a));
+    const uint64_t gx = uint64_t(getSigned(payload + 2 * a, a)), gy = uint64_t(getSigned(payload + 3 * a, a)),
+                   gz = uint64_t(getSigned(payload + 4 * a, a));
+    return base + gx * (i & 3) + gy * ((i >> 2) & 3) + gz * (i >> 4);
 }
 
 SizeTable makeSizeTable(AttrType t) {
@@ -279,7 +282,7 @@ void decodeBlock(uint8_t header, const uint8_t* p, AttrType t, uint32_t (&v)[kBl
         }
         case Mode::kGradient:
             for (uint32_t i = 0; i < kBlockVoxels; ++i)
-                v[i] = uint32_t(planeAt(p, a, i) + int64_t(readBits(p + 5 * a, uint64_t(i) * param, param)));
+                v[i] = uint32_t(planeAt(p, a, i) + readBits(p + 5 * a, uint64_t(i) * param, param));
             return;
         case Mode::kHaar: {
             const uint32_t w1 = haarWidth(t, param >> 3), w2 = haarWidth(t, param & 7);
@@ -307,7 +310,7 @@ uint32_t sampleBlock(uint8_t header, const uint8_t* p, AttrType t, uint32_t i) {
     switch (modeOf(header)) {
         case Mode::kConstant: return param < kInlineConstants ? param : uint32_t(getValue(p, a));
         case Mode::kMinDelta: return uint32_t(getValue(p, a)) + uint32_t(readBits(p + a, uint64_t(i) * param, param));
-        case Mode::kGradient: return uint32_t(planeAt(p, a, i) + int64_t(readBits(p + 5 * a, uint64_t(i) * param, param)));
+        case Mode::kGradient: return uint32_t(planeAt(p, a, i) + readBits(p + 5 * a, uint64_t(i) * param, param));
         case Mode::kHaar: {
             const uint32_t w1 = haarWidth(t, param >> 3), w2 = haarWidth(t, param & 7);
             const uint8_t* bits = p + a;

@@ -29,7 +29,9 @@ private:
 
 void RawInputOptions::add(CLI::App* cmd) {
     cmd->add_option("--dims", dims, "Raw input dimensions W H D (voxels), when there is no sidecar")->expected(3);
-    cmd->add_option("--type", type, "Raw input attribute type: u8, u16 or u32");
+    cmd->add_option("--type", type,
+                    "Attribute type u8, u16 or u32: of a raw input, or of a .vdb grid's values (quantized: default "
+                    "u16; integer: default the smallest that holds them)");
     cmd->add_option("--nodata", nodata, "Raw input nodata value");
 }
 

@@ -94,6 +94,8 @@ convert::VdbReadOptions VdbOptions::readOptions(const RawInputOptions& raw) cons
 
 bool openOtherFormat(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb, VolumeInput& in) {
     const std::string kind = extensionOf(path) == ".vdb" ? "openvdb" : sniffRepresentation(path);
+    if (kind != "openvdb" && (!vdb.quantize.empty() || vdb.inactive))
+        fail("--quantize and --inactive apply to .vdb inputs, and '" + path + "' is not one");
     if (kind.empty()) return false;
     if (kind == "openvdb") {
         convert::VdbVolumeInfo info;

@@ -4,7 +4,7 @@
 // median batch, per query). Prints a table; checks every answer against the volume.
 //
 //   qs_measure_baselines --dims 256 256 128 --layers 10 [--seed 1] [--reps 5]
-//                        [--queries 1000000] [--only octree,sbr] [--csv]
+//                        [--queries 1000000] [--only octree,sbr] [--csv] [--write OUT.raw]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "qs/convert/raw.h"
 #include "qs/convert/representation.h"
 #include "test_support.h"
 
@@ -31,7 +32,7 @@ int main(int argc, char** argv) {
     std::vector<uint32_t> dims{256, 256, 128};
     uint32_t layers = 10, reps = 5, queries = 1000000;
     uint64_t seed = 1;
-    std::string only;
+    std::string only, write;
     bool csv = false;
     app.add_option("--dims", dims, "W H D")->expected(3);
     app.add_option("--layers", layers, "Layers of the generated volume");
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
     app.add_option("--queries", queries, "Random point queries per representation");
     app.add_option("--only", only, "Comma-separated representation names (default: all)");
     app.add_flag("--csv", csv, "Print CSV instead of a table");
+    app.add_option("--write", write, "Also write the volume as raw + sidecar (for qs convert -v, qs info)");
     CLI11_PARSE(app, argc, argv);
 
     qs::test::LayeredParams p;
@@ -48,6 +50,16 @@ int main(int argc, char** argv) {
     p.seed = seed;
     const qs::Volume v = qs::test::makeLayered(p);
     const qs::Dims d = v.dims();
+    if (!write.empty()) {
+        qs::convert::RawSidecar sc;
+        sc.desc = v.desc();
+        qs::Status st = qs::convert::writeRaw(write, v.view());
+        if (st) st = qs::convert::writeSidecar(write + ".json", sc);
+        if (!st) {
+            std::fprintf(stderr, "%s\n", st.toString().c_str());
+            return 2;
+        }
+    }
     const double voxels = double(d.voxels());
 
     // The same random voxels for every representation, and the answers they must give.

@@ -127,6 +127,8 @@ qs_cli_fail(vdb_negative "grid 'signed' holds values in \\[-3, 4\\]" ${D}/s.qs $
 qs_cli_fail(vdb_empty "grid 'nothing' has no active voxels" ${D}/e.qs ${QS} convert ${D}/empty.vdb ${D}/e.qs)
 qs_cli_fail(vdb_bad_quantize "--quantize must be LO:HI" ${D}/q.qs ${QS} convert ${D}/floats.vdb ${D}/q.qs --quantize 1)
 qs_cli_fail(vdb_not_vdb "notqs.vdb" ${D}/nv.qs ${QS} convert ${D}/notqs.vdb ${D}/nv.qs)
+qs_cli_fail(quantize_raw "--quantize and --inactive apply to .vdb inputs" ${D}/qr.qs
+            ${QS} convert ${D}/layered.raw ${D}/qr.qs --quantize auto)
 qs_cli_fail(to_unknown "unknown representation 'pyramid'" ${D}/p.bin ${QS} convert ${D}/layered.raw ${D}/p.bin --to pyramid)
 qs_cli_fail(to_quadstack "write a .qs file instead" ${D}/p.bin ${QS} convert ${D}/layered.raw ${D}/p.bin --to quadstack)
 set_tests_properties(cli_vdb_vectors cli_vdb_float cli_vdb_no_grid cli_vdb_negative cli_vdb_empty cli_vdb_bad_quantize
