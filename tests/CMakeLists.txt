@@ -4,6 +4,9 @@ include(GoogleTest)
 # Unit tests: one binary per module folder keeps builds incremental.
 add_executable(qs_core_tests
   core/test_core.cpp
+  core/test_build.cpp
+  core/test_matching.cpp
+  core/test_query.cpp
 )
 target_include_directories(qs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qs_core_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
@@ -17,3 +20,9 @@ set_tests_properties(consumer_find_package PROPERTIES LABELS install)
 
 add_subdirectory(baselines)
 add_subdirectory(cli)
+
+add_executable(qs_geo_tests geo/test_geo.cpp)
+target_include_directories(qs_geo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(qs_geo_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
+qs_apply_options(qs_geo_tests)
+gtest_discover_tests(qs_geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)
