@@ -37,7 +37,8 @@
 namespace qs::convert {
 
 struct RepresentationOptions {
-    unsigned threads = 0;       // worker threads of builds and box decodes (0: all cores)
+    unsigned threads = 0;       // worker threads of builds and box decodes (0: all cores; OpenVDB's
+                                // own tools run on TBB's default arena)
     BuildOptions quadstack;     // "quadstack": build options (its threads field is replaced by `threads`)
     int zstdLevel = 19;         // "zstd": compression level
     uint32_t xzPreset = 9;      // "xz": liblzma preset (0..9)
