@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "convert_formats.h"
+
 namespace qs::cli {
 
 namespace {
@@ -28,7 +30,9 @@ private:
 
 void RawInputOptions::add(CLI::App* cmd) {
     cmd->add_option("--dims", dims, "Raw input dimensions W H D (voxels), when there is no sidecar")->expected(3);
-    cmd->add_option("--type", type, "Raw input attribute type: u8, u16 or u32");
+    cmd->add_option("--type", type,
+                    "Attribute type u8, u16 or u32: of a raw input, or of a .vdb grid's values (quantized: default "
+                    "u16; integer: default the smallest that holds them)");
     cmd->add_option("--nodata", nodata, "Raw input nodata value");
     cmd->add_option("--var", variable, "NetCDF input: the 3D variable to read (default: the only one)");
 }
@@ -62,7 +66,7 @@ QuadStack openQuadStack(const std::string& path, bool verify) {
     return unwrap(readFile(path, ro));
 }
 
-VolumeInput openVolume(const std::string& path, const RawInputOptions& raw) {
+VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb) {
     VolumeInput in;
     const std::string ext = extensionOf(path);
     if (!std::filesystem::exists(path)) fail("input '" + path + "' does not exist");
@@ -73,6 +77,7 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw) {
         return in;
     }
     if (ext == ".nc") return openNetcdf(path, raw.variable);
+    if (openOtherFormat(path, raw, vdb, in)) return in;
     // Raw: the options win over the sidecar; one of the two must give dims and type.
     convert::RawSidecar sc;
     const std::string sidecar = convert::sidecarPathFor(path);

@@ -1,4 +1,5 @@
-// qs convert IN OUT: between raw (+ JSON sidecar) and .qs, in every direction.
+// qs convert IN OUT: between raw (+ JSON sidecar), .qs and .vdb, in every direction, and
+// to the baseline representation files (--to; see convert_formats.cpp).
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
@@ -8,6 +9,7 @@
 
 #include "cli.h"
 #include "netcdf_cli.h"
+#include "convert_formats.h"
 #include "report.h"
 
 namespace qs::cli {
@@ -17,6 +19,7 @@ namespace {
 struct ConvertArgs {
     std::string in, out;
     RawInputOptions raw;
+    FormatOptions formats;
     bool verbose = false;
     unsigned threads = 0;
     bool noMerge = false, noAbsorb = false;
@@ -83,7 +86,8 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
 }
 
 void run(const ConvertArgs& a) {
-    VolumeInput in = openVolume(a.in, a.raw);
+    VolumeInput in = openVolume(a.in, a.raw, a.formats.vdb);
+    if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     const std::string outExt = extensionOf(a.out);
     if (outExt == ".qs") {
         const BuildOptions opt = buildOptionsFrom(a);
@@ -137,17 +141,23 @@ void run(const ConvertArgs& a) {
         return;
     }
     if (outExt == ".nc") return writeNetcdfOutput(in, a.out);
-    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw or .nc)");
+    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw, .vdb or .nc, or --to NAME)");
 }
 
 }  // namespace
 
 void registerConvert(CLI::App& app) {
     auto a = std::make_shared<ConvertArgs>();
-    CLI::App* cmd = app.add_subcommand("convert", "Convert between raw (+JSON sidecar) and .qs");
-    cmd->add_option("IN", a->in, "Input: .qs, .nc (CF NetCDF, --var), or raw with a sidecar IN.json (or --dims/--type)")->required();
-    cmd->add_option("OUT", a->out, "Output: .qs, .nc (NetCDF-4), or .raw (a .raw.json sidecar is written beside it)")->required();
+    CLI::App* cmd = app.add_subcommand(
+        "convert", "Convert between raw (+JSON sidecar), .qs, .vdb and .nc; write baselines (--to)");
+    cmd->add_option("IN", a->in,
+                    "Input: .qs, .vdb, .nc (CF NetCDF, --var), a baseline file, or raw with a sidecar IN.json (or "
+                    "--dims/--type)")
+        ->required();
+    cmd->add_option("OUT", a->out, "Output: .qs, .vdb, .nc (NetCDF-4), or .raw (a .raw.json sidecar is written beside it)")
+        ->required();
     a->raw.add(cmd);
+    addFormatOptions(cmd, a->formats);
     cmd->add_flag("-v,--verbose", a->verbose, "Print build statistics");
     addThreads(cmd, a->threads);
     cmd->add_flag("--no-merge", a->noMerge, "Skip the bottom-up merge (subdivision only)");
