@@ -19,7 +19,8 @@ add_executable(qs
   cli/cmd_query.cpp
   cli/cmd_decode.cpp
   cli/cmd_validate.cpp
+  cli/cmd_gen.cpp
 )
-target_link_libraries(qs PRIVATE qsconvert CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(qs PRIVATE qsconvert qsgen CLI11::CLI11 nlohmann_json::nlohmann_json)
 qs_apply_options(qs)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

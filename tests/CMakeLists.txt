@@ -10,6 +10,16 @@ target_link_libraries(qs_core_tests PRIVATE QuadStack::qs GTest::gtest GTest::gt
 qs_apply_options(qs_core_tests)
 gtest_discover_tests(qs_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+find_package(OpenSSL REQUIRED)
+find_package(PNG REQUIRED)
+add_executable(qs_gen_tests
+  gen/test_gen.cpp
+)
+target_link_libraries(qs_gen_tests PRIVATE QuadStack::gen qsconvert OpenSSL::Crypto PNG::PNG GTest::gtest GTest::gtest_main)
+target_compile_definitions(qs_gen_tests PRIVATE QS_GEN_SHA_TABLE="${PROJECT_SOURCE_DIR}/datasets-gen/sha256.txt")
+qs_apply_options(qs_gen_tests)
+gtest_discover_tests(qs_gen_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gen)
+
 # find_package(QuadStack) from a separate project.
 add_test(NAME consumer_find_package
          COMMAND ${CMAKE_COMMAND} -DBIN=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)

@@ -9,6 +9,7 @@ void registerInfo(CLI::App& app);
 void registerQuery(CLI::App& app);
 void registerDecode(CLI::App& app);
 void registerValidate(CLI::App& app);
+void registerGen(CLI::App& app);
 }  // namespace qs::cli
 
 int main(int argc, char** argv) {
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
     CLI::App app{"qs: QuadStack, compact and directly renderable layered volumes"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("qs ") + qs::kVersionString);
-    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate}) reg(app);
+    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGen}) reg(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -182,6 +183,83 @@ Status RawFileSource::read(uint32_t z0, uint32_t nz, void* out) {
 
 Status writeRaw(const std::string& path, const VolumeView& v) {
     return writeFileAtomic(path, std::span(v.data(), v.byteSize())).withContext("writing '" + path + "': ");
+}
+
+namespace {
+
+// A file written under a temporary name and renamed over its target on commit; removed
+// if destroyed uncommitted.
+class AtomicFile {
+public:
+    ~AtomicFile() {
+        if (mFd >= 0) ::close(mFd);
+        if (!mTmp.empty()) ::unlink(mTmp.c_str());
+    }
+    Status open(const std::string& path) {
+        namespace fs = std::filesystem;
+        const fs::path target(path);
+        mDir = target.has_parent_path() ? target.parent_path().string() : std::string(".");
+        std::string name = (fs::path(mDir) / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
+        mFd = ::mkstemp(name.data());
+        if (mFd < 0) return error("cannot create a temporary file in '" + mDir + "'");
+        mTmp = name;
+        mPath = path;
+        return Status::ok();
+    }
+    Status write(const uint8_t* p, uint64_t n) {
+        while (n) {
+            const ssize_t k = ::write(mFd, p, size_t(std::min<uint64_t>(n, 1 << 30)));
+            if (k < 0 && errno == EINTR) continue;
+            if (k <= 0) return error("cannot write '" + mTmp + "'");
+            p += k, n -= uint64_t(k);
+        }
+        return Status::ok();
+    }
+    Status commit() {
+        if (::fchmod(mFd, 0644) != 0 || ::fsync(mFd) != 0) return error("cannot fsync '" + mTmp + "'");
+        const int fd = mFd;
+        mFd = -1;
+        if (::close(fd) != 0) return error("cannot close '" + mTmp + "'");
+        if (::rename(mTmp.c_str(), mPath.c_str()) != 0) return error("cannot rename '" + mTmp + "' to '" + mPath + "'");
+        mTmp.clear();
+        const int dfd = ::open(mDir.c_str(), O_RDONLY | O_DIRECTORY);
+        if (dfd >= 0) {
+            ::fsync(dfd);
+            ::close(dfd);
+        }
+        return Status::ok();
+    }
+
+private:
+    static Status error(const std::string& what) { return {ErrorCode::kIoError, what + ": " + std::strerror(errno)}; }
+    int mFd = -1;
+    std::string mTmp, mPath, mDir;
+};
+
+}  // namespace
+
+Status writeRaw(const std::string& path, SlabSource& source, uint64_t slabBytes, const SlabObserver& observer) {
+    const VolumeDesc desc = source.desc();
+    QS_RETURN_IF_ERROR(checkDims(desc.dims, desc.type));
+    const uint32_t planes = slabPlanesFor(desc, slabBytes);
+    const uint64_t planeBytes = desc.dims.columns() * attrBytes(desc.type);
+    std::vector<uint8_t> buf;
+    try {
+        buf.resize(size_t(planeBytes * planes));
+    } catch (const std::bad_alloc&) {
+        return Status(ErrorCode::kOutOfMemory, "cannot allocate a slab buffer of " + std::to_string(planeBytes * planes) +
+                                                   " bytes");
+    }
+    const std::string context = "writing '" + path + "': ";
+    AtomicFile file;
+    QS_RETURN_IF_ERROR(file.open(path).withContext(context));
+    for (uint32_t z = 0; z < desc.dims.d; z += planes) {
+        const uint32_t nz = std::min(planes, desc.dims.d - z);
+        QS_RETURN_IF_ERROR(source.read(z, nz, buf.data()).withContext(context));
+        QS_RETURN_IF_ERROR(file.write(buf.data(), planeBytes * nz).withContext(context));
+        if (observer) QS_RETURN_IF_ERROR(observer(buf.data(), nz).withContext(context));
+    }
+    return file.commit().withContext(context);
 }
 
 }  // namespace qs::convert

@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -59,5 +60,17 @@ private:
 
 // Writes a dense volume as raw bytes, atomically.
 Status writeRaw(const std::string& path, const VolumeView& volume);
+
+// Called with every slab a streaming write has written: nz planes of the volume's type.
+using SlabObserver = std::function<Status(const void* data, uint32_t nz)>;
+
+// Streams a source to a raw file slab by slab (slabs of about slabBytes, see
+// slabPlanesFor), so memory is one slab whatever the volume's size. Atomic like
+// writeFileAtomic: the bytes go to a temporary file in the target's folder, which is
+// fsync'ed and renamed over the target only when complete; on any error it is removed.
+// `observer`, when set, sees each slab after it is written (e.g. to build an SBR in
+// the same pass); an error it returns aborts the write.
+Status writeRaw(const std::string& path, SlabSource& source, uint64_t slabBytes = uint64_t(64) << 20,
+                const SlabObserver& observer = {});
 
 }  // namespace qs::convert
