@@ -8,7 +8,7 @@ QS=${1:?usage: make_sha256.sh path/to/qs}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "# SHA-256 of generated volumes (raw bytes): family scale-or-WxHxD seed type sha256"
-echo "# $("$QS" --version), generator $(grep -o 'qsgen-[0-9]*' "$(dirname "$0")/include/qs/gen/gen.h")"
+echo "# $("$QS" --version), generator $(grep -o 'qsgen-[0-9]*' "$(dirname "$0")/include/qs/gen/generate.h")"
 entry() {  # family size seed type
   local size=(--scale "$2")
   [[ $2 == *x*x* ]] && size=(--dims ${2//x/ })

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
-#include "qs/gen/gen.h"
+#include "qs/gen/generate.h"
 #include "report.h"
 
 namespace qs::cli {

@@ -19,7 +19,7 @@
 #include <string_view>
 #include <vector>
 
-#include "qs/gen/gen.h"
+#include "qs/gen/generate.h"
 
 namespace qs::gen::detail {
 

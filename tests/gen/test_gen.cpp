@@ -13,7 +13,7 @@
 #include <sstream>
 
 #include "qs/convert/raw.h"
-#include "qs/gen/gen.h"
+#include "qs/gen/generate.h"
 #include "qs/qs.h"
 
 namespace qs::gen {
