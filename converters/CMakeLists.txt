@@ -63,7 +63,9 @@ add_executable(qs
   cli/cmd_surface.cpp
   cli/netcdf_cli.cpp
   cli/world.cpp
+  cli/cmd_gen.cpp
+  cli/cmd_demo.cpp
 )
-target_link_libraries(qs PRIVATE qsconvert qsgis qsnetcdf CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(qs PRIVATE qsconvert qsgis qsnetcdf qsgen CLI11::CLI11 nlohmann_json::nlohmann_json)
 qs_apply_options(qs)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -65,7 +65,7 @@ void run(const DemoArgs& a) {
     BuildStats st;
     QuadStack built = unwrap(buildQuadStack(v.view(), bo, &st));
     const gen::FamilyInfo info = unwrap(gen::familyInfo(a.family));
-    built.setAttributes(gen::attributeTable(info));
+    built.setAttributes(info.attributes);
 
     std::filesystem::create_directories(a.out);
     const std::string path = (std::filesystem::path(a.out) / (a.family + ".qs")).string();

@@ -11,6 +11,8 @@ void registerDecode(CLI::App& app);
 void registerValidate(CLI::App& app);
 void registerGeoref(CLI::App& app);
 void registerSurface(CLI::App& app);
+void registerGen(CLI::App& app);
+void registerDemo(CLI::App& app);
 }  // namespace qs::cli
 
 int main(int argc, char** argv) {
@@ -19,7 +21,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("qs ") + qs::kVersionString);
     for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref,
-                     registerSurface}) reg(app);
+                     registerSurface, registerGen, registerDemo})
+        reg(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
