@@ -13,7 +13,7 @@ endif()
 option(QS_BUILD_TESTS "Build the tests" ON)
 option(QS_BUILD_BENCH "Build the benchmarks" ON)
 option(QS_BUILD_RENDERER "Build the OpenGL renderer and viewer" ON)
-option(QS_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+option(QS_BUILD_FUZZERS "Build libFuzzer targets (where clang++ and its libFuzzer runtime are installed)" ON)
 set(QS_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")

@@ -16,3 +16,5 @@ add_test(NAME consumer_find_package
 set_tests_properties(consumer_find_package PROPERTIES LABELS install)
 
 add_subdirectory(cli)
+add_subdirectory(format)
+add_subdirectory(fuzz)

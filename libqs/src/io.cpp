@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -24,6 +25,10 @@ using detail::ByteWriter;
 namespace {
 
 constexpr uint32_t kHeaderFlagNodata = 1u;
+// Header_Flags and Section_Flags: bits 0..15 are defined or unused (a reader ignores an
+// unused bit, so a minor version may give it a meaning old readers can skip); bits
+// 16..31 are reserved and must be zero.
+constexpr uint32_t kReservedFlagBits = 0xFFFF0000u;
 constexpr uint32_t kMaxSections = 1024;
 
 uint64_t align64(uint64_t v) { return (v + kSectionAlignment - 1) / kSectionAlignment * kSectionAlignment; }
@@ -59,7 +64,9 @@ std::vector<uint8_t> encodeAttributes(const AttributeTable& table) {
     return out;
 }
 
-Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttributeTable& table) {
+// allowTrailing: the file is of a newer minor version, which may append fields.
+Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttrType type, bool allowTrailing,
+                        AttributeTable& table) {
     ByteReader r(bytes, "section ATTR", offset);
     uint32_t count = 0;
     QS_RETURN_IF_ERROR(r.u32(count, "Entry_Count"));
@@ -69,6 +76,8 @@ Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, Attribu
     for (uint32_t i = 0; i < count; ++i) {
         AttributeInfo e;
         QS_RETURN_IF_ERROR(r.u32(e.value, "Value"));
+        if (e.value > attrMaxValue(type))
+            return r.error("Value", "value " + std::to_string(e.value) + " does not fit the attribute type");
         for (auto& c : e.rgba) QS_RETURN_IF_ERROR(r.u8(c, "RGBA"));
         QS_RETURN_IF_ERROR(r.string(e.name, "Name"));
         uint32_t props = 0;
@@ -85,7 +94,7 @@ Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, Attribu
             return r.error("Value", "entries are not strictly ascending by value");
         entries.push_back(std::move(e));
     }
-    if (r.remaining()) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
+    if (r.remaining() && !allowTrailing) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
     table = AttributeTable(std::move(entries));
     return Status::ok();
 }
@@ -103,9 +112,13 @@ std::vector<uint8_t> encodeGeoref(const Georeference& g) {
     return out;
 }
 
-Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, Georeference& g) {
+Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, bool allowTrailing, Georeference& g) {
     ByteReader r(bytes, "section GEOR", offset);
     for (double& v : g.voxelToCrs) QS_RETURN_IF_ERROR(r.f64(v, "Voxel_To_Crs"));
+    for (double v : g.voxelToCrs)
+        if (!std::isfinite(v)) return Status(ErrorCode::kCorrupt, "section GEOR: Voxel_To_Crs has a non-finite entry");
+    if (g.voxelToCrs[12] != 0 || g.voxelToCrs[13] != 0 || g.voxelToCrs[14] != 0 || g.voxelToCrs[15] != 1)
+        return Status(ErrorCode::kCorrupt, "section GEOR: the last row of Voxel_To_Crs is not (0, 0, 0, 1)");
     QS_RETURN_IF_ERROR(r.u32(g.epsg, "Epsg_Code"));
     uint8_t vertical = 0, reserved[3];
     QS_RETURN_IF_ERROR(r.u8(vertical, "Vertical_Axis"));
@@ -116,8 +129,16 @@ Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, Georeferenc
     QS_RETURN_IF_ERROR(r.string(g.wkt, "Wkt"));
     QS_RETURN_IF_ERROR(r.string(g.verticalDatum, "Vertical_Datum"));
     QS_RETURN_IF_ERROR(r.string(g.linearUnit, "Linear_Unit"));
-    if (r.remaining()) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
+    if (r.remaining() && !allowTrailing) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
     return Status::ok();
+}
+
+// Header_Checksum: XXH64 (seed 0) of header bytes [0, 56) followed by the directory
+// [64, dirEnd); the checksum field itself is not covered.
+uint64_t headerChecksum64(const uint8_t* file, uint64_t dirEnd) {
+    std::vector<uint8_t> covered(file, file + 56);  // at most 56 + 1024 * 32 bytes
+    covered.insert(covered.end(), file + kHeaderSize, file + dirEnd);
+    return XXH64(covered.data(), covered.size(), 0);
 }
 
 struct Mapping {
@@ -207,13 +228,7 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
         w.u64(sections[i].bytes.size());
         w.u64(checksum64(sections[i].bytes));
     }
-    // Header checksum: XXH64 of header bytes [0, 56) followed by the directory.
-    XXH64_state_t* st = XXH64_createState();
-    XXH64_reset(st, 0);
-    XXH64_update(st, out.data(), 56);
-    XXH64_update(st, out.data() + kHeaderSize, size_t(dirEnd - kHeaderSize));
-    const uint64_t hc = XXH64_digest(st);
-    XXH64_freeState(st);
+    const uint64_t hc = headerChecksum64(out.data(), dirEnd);
     std::memcpy(out.data() + 56, &hc, 8);
     for (size_t i = 0; i < sections.size(); ++i) {
         out.resize(size_t(offsets[i]), 0);
@@ -272,15 +287,22 @@ Status writeFile(const QuadStack& q, const std::string& path, const WriteOptions
 
 namespace {
 
+std::string num(uint64_t v) { return std::to_string(v); }
+
+// The reading procedure of format-spec/quadstack-format.md §11.1: the steps run in the
+// order of the spec, so a file with one defect gives the error code the spec names.
 Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
                           std::shared_ptr<const void> backing) {
     auto err = [](ErrorCode c, const std::string& m) { return Status(c, m); };
-    if (file.size() > opt.maxBytes)
-        return err(ErrorCode::kLimitExceeded, "file of " + std::to_string(file.size()) + " bytes exceeds the limit of " +
-                                                  std::to_string(opt.maxBytes));
-    if (file.size() < 8 || std::memcmp(file.data(), kMagic, 8) != 0)
+    const uint64_t size = file.size();
+    if (size > opt.maxBytes)
+        return err(ErrorCode::kLimitExceeded, "file of " + num(size) + " bytes exceeds the limit of " + num(opt.maxBytes));
+    // Step 1: magic, over the bytes that exist (a short prefix of a valid file is truncated, not foreign).
+    if (size > 0 && std::memcmp(file.data(), kMagic, size_t(std::min<uint64_t>(size, 8))) != 0)
         return err(ErrorCode::kBadMagic, "not a QuadStack file (magic bytes at offset 0 do not match)");
-    ByteReader r(file.first(std::min<size_t>(file.size(), kHeaderSize)), "header");
+    if (size < kHeaderSize)
+        return err(ErrorCode::kTruncated, "file of " + num(size) + " bytes is shorter than the 64-byte header");
+    ByteReader r(file.first(kHeaderSize), "header");
     uint8_t magic[8];
     for (auto& b : magic) QS_RETURN_IF_ERROR(r.u8(b, "Magic_Number"));
     uint16_t major = 0, minor = 0;
@@ -290,11 +312,6 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
     uint64_t dirOffset = 0, fileSize = 0, headerChecksum = 0;
     QS_RETURN_IF_ERROR(r.u16(major, "Version_Major"));
     QS_RETURN_IF_ERROR(r.u16(minor, "Version_Minor"));
-    if (major > kFormatMajor)
-        return err(ErrorCode::kUnsupportedVersion, "file format version " + std::to_string(major) + "." +
-                                                       std::to_string(minor) + " is newer than this reader (" +
-                                                       std::to_string(kFormatMajor) + ".x)");
-    if (major == 0) return err(ErrorCode::kCorrupt, "header field Version_Major at offset 8 is 0");
     QS_RETURN_IF_ERROR(r.u32(flags, "Header_Flags"));
     QS_RETURN_IF_ERROR(r.u32(dims.w, "Width"));
     QS_RETURN_IF_ERROR(r.u32(dims.h, "Height"));
@@ -306,49 +323,63 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
     QS_RETURN_IF_ERROR(r.u64(dirOffset, "Directory_Offset"));
     QS_RETURN_IF_ERROR(r.u64(fileSize, "File_Size"));
     QS_RETURN_IF_ERROR(r.u64(headerChecksum, "Header_Checksum"));
-    if (fileSize > file.size())
-        return err(ErrorCode::kTruncated, "file is " + std::to_string(file.size()) + " bytes, header declares " +
-                                              std::to_string(fileSize));
-    if (fileSize < file.size())
-        return err(ErrorCode::kCorrupt, "file is " + std::to_string(file.size()) + " bytes, header declares only " +
-                                            std::to_string(fileSize));
-    if (flags & ~kHeaderFlagNodata)
+    // Step 2: version. Another major version may lay out everything after offset 12 differently.
+    if (major != kFormatMajor)
+        return err(ErrorCode::kUnsupportedVersion, "file format version " + num(major) + "." + num(minor) +
+                                                       " is not supported by this reader (" + num(kFormatMajor) +
+                                                       ".x)");
+    // Step 3: the directory and the header checksum that covers it.
+    if (count > kMaxSections)
+        return err(ErrorCode::kLimitExceeded, "header field Section_Count at offset 36 is " + num(count) +
+                                                  " (at most " + num(kMaxSections) + ")");
+    const uint64_t dirEnd = kHeaderSize + uint64_t(kDirectoryEntrySize) * count;
+    if (dirEnd > size)
+        return err(ErrorCode::kTruncated, "section directory of " + num(count) + " entries ends at " + num(dirEnd) +
+                                              ", past the end of the file (" + num(size) + " bytes)");
+    if (headerChecksum64(file.data(), dirEnd) != headerChecksum)
+        return err(ErrorCode::kChecksumMismatch, "header field Header_Checksum at offset 56 does not match the header "
+                                                 "and section directory");
+    // Step 4: header fields.
+    if (fileSize > size)
+        return err(ErrorCode::kTruncated, "file is " + num(size) + " bytes, header field File_Size declares " +
+                                              num(fileSize));
+    if (fileSize < size)
+        return err(ErrorCode::kCorrupt, "file is " + num(size) + " bytes, header field File_Size declares only " +
+                                            num(fileSize));
+    if (dirOffset != kHeaderSize)
+        return err(ErrorCode::kCorrupt, "header field Directory_Offset at offset 40 is " + num(dirOffset) +
+                                            " (expected 64)");
+    if (flags & kReservedFlagBits)
         return err(ErrorCode::kCorrupt, "header field Header_Flags at offset 12 has reserved bits set");
     if (type != 1 && type != 2 && type != 4)
-        return err(ErrorCode::kCorrupt, "header field Attribute_Type at offset 28 is " + std::to_string(type) +
+        return err(ErrorCode::kCorrupt, "header field Attribute_Type at offset 28 is " + num(type) +
                                             " (expected 1, 2 or 4)");
     if (res[0] | res[1] | res[2]) return err(ErrorCode::kCorrupt, "header reserved bytes 29..31 are not zero");
-    if (dirOffset != kHeaderSize)
-        return err(ErrorCode::kCorrupt, "header field Directory_Offset at offset 40 is " + std::to_string(dirOffset) +
-                                            " (expected 64)");
-    if (count > kMaxSections)
-        return err(ErrorCode::kLimitExceeded, "header field Section_Count is " + std::to_string(count) +
-                                                  " (at most " + std::to_string(kMaxSections) + ")");
-    const uint64_t dirEnd = kHeaderSize + uint64_t(kDirectoryEntrySize) * count;
-    if (dirEnd > file.size())
-        return err(ErrorCode::kTruncated, "section directory of " + std::to_string(count) + " entries ends at " +
-                                              std::to_string(dirEnd) + ", past the end of the file");
-    {
-        XXH64_state_t* st = XXH64_createState();
-        XXH64_reset(st, 0);
-        XXH64_update(st, file.data(), 56);
-        XXH64_update(st, file.data() + kHeaderSize, size_t(dirEnd - kHeaderSize));
-        const uint64_t hc = XXH64_digest(st);
-        XXH64_freeState(st);
-        if (hc != headerChecksum) return err(ErrorCode::kChecksumMismatch, "header/directory checksum does not match");
-    }
+    const bool hasNodata = flags & kHeaderFlagNodata;
+    if (!hasNodata && nodata != 0)
+        return err(ErrorCode::kCorrupt, "header field Nodata_Value at offset 32 is " + num(nodata) +
+                                            " but Has_Nodata is clear (expected 0)");
+    if (hasNodata && nodata > attrMaxValue(AttrType(type)))
+        return err(ErrorCode::kCorrupt, "header field Nodata_Value at offset 32 is " + num(nodata) +
+                                            ", which does not fit the attribute type");
+    // Step 5: dimensions.
+    if (dims.w == 0 || dims.h == 0 || dims.d == 0)
+        return err(ErrorCode::kCorrupt, "header dimensions " + num(dims.w) + "x" + num(dims.h) + "x" + num(dims.d) +
+                                            " have a zero extent");
     Status dimsOk = checkDims(dims, AttrType(type));
     if (!dimsOk) return dimsOk.withContext("header: ");
     if (dims.columns() > opt.maxColumns || dims.d > opt.maxDepth)
-        return err(ErrorCode::kLimitExceeded, "dimensions " + std::to_string(dims.w) + "x" + std::to_string(dims.h) +
-                                                  "x" + std::to_string(dims.d) + " exceed the reader's limits");
+        return err(ErrorCode::kLimitExceeded, "dimensions " + num(dims.w) + "x" + num(dims.h) + "x" + num(dims.d) +
+                                                  " exceed the reader's limits");
 
+    // Step 6: directory entries, each at the first 64-aligned offset after the previous one.
     FileInfo fi;
     fi.major = major;
     fi.minor = minor;
-    fi.fileSize = file.size();
+    fi.fileSize = size;
     ByteReader dr(file.subspan(kHeaderSize, size_t(dirEnd - kHeaderSize)), "section directory", kHeaderSize);
     std::set<uint32_t> ids;
+    uint64_t end = dirEnd;
     for (uint32_t i = 0; i < count; ++i) {
         SectionInfo s;
         QS_RETURN_IF_ERROR(dr.u32(s.id, "Section_Id"));
@@ -356,56 +387,63 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
         QS_RETURN_IF_ERROR(dr.u64(s.offset, "Section_Offset"));
         QS_RETURN_IF_ERROR(dr.u64(s.size, "Section_Size"));
         QS_RETURN_IF_ERROR(dr.u64(s.checksum, "Section_Checksum"));
-        const std::string where = "section " + std::to_string(i) + " (" + sectionName(s.id) + ")";
-        if (s.flags & ~kSectionFlagRequired) return err(ErrorCode::kCorrupt, where + ": reserved flag bits set");
-        if (s.offset % kSectionAlignment || s.offset < dirEnd)
-            return err(ErrorCode::kCorrupt, where + ": offset " + std::to_string(s.offset) +
-                                                " is not 64-aligned after the directory");
-        if (s.offset > file.size() || s.size > file.size() - s.offset)
-            return err(ErrorCode::kTruncated, where + ": bytes [" + std::to_string(s.offset) + ", " +
-                                                  std::to_string(s.offset + s.size) + ") run past the end of the file (" +
-                                                  std::to_string(file.size()) + " bytes)");
-        if (!ids.insert(s.id).second) return err(ErrorCode::kCorrupt, where + ": duplicate section id");
+        const std::string where = "directory entry " + num(i) + " (" + sectionName(s.id) + ") at offset " +
+                                  num(kHeaderSize + uint64_t(kDirectoryEntrySize) * i);
+        if (s.flags & kReservedFlagBits) return err(ErrorCode::kCorrupt, where + ": reserved Section_Flags bits set");
+        if (s.offset != align64(end))
+            return err(ErrorCode::kCorrupt, where + ": Section_Offset is " + num(s.offset) + ", expected " +
+                                                num(align64(end)));
+        if (s.offset > size || s.size > size - s.offset)
+            return err(ErrorCode::kTruncated, where + ": bytes [" + num(s.offset) + ", " + num(s.offset + s.size) +
+                                                  ") run past the end of the file (" + num(size) + " bytes)");
+        if (!ids.insert(s.id).second) return err(ErrorCode::kCorrupt, where + ": duplicate Section_Id");
         if (!isKnown(s.id) && (s.flags & kSectionFlagRequired))
             return err(ErrorCode::kUnknownRequiredSection, where + ": unknown section marked required");
+        end = s.offset + s.size;
         fi.sections.push_back(s);
     }
-    // Sections must not overlap.
+    if (end != size)
+        return err(ErrorCode::kCorrupt, "the last section ends at " + num(end) + ", the file at " + num(size));
+    // Step 7: padding is zero, so every byte of a file is either checksummed or checked.
     {
-        auto sorted = fi.sections;
-        std::sort(sorted.begin(), sorted.end(), [](auto& a, auto& b) { return a.offset < b.offset; });
-        for (size_t i = 1; i < sorted.size(); ++i)
-            if (sorted[i - 1].offset + sorted[i - 1].size > sorted[i].offset)
-                return err(ErrorCode::kCorrupt, "sections " + sectionName(sorted[i - 1].id) + " and " +
-                                                    sectionName(sorted[i].id) + " overlap");
+        uint64_t pos = dirEnd;
+        for (const auto& s : fi.sections) {
+            for (uint64_t p = pos; p < s.offset; ++p)
+                if (file[size_t(p)] != 0)
+                    return err(ErrorCode::kCorrupt, "padding byte at offset " + num(p) + " before section " +
+                                                        sectionName(s.id) + " is not zero");
+            pos = s.offset + s.size;
+        }
     }
+    // Step 8: section checksums, including sections this reader skips.
     if (opt.verifyChecksums)
         for (const auto& s : fi.sections)
             if (checksum64(file.subspan(size_t(s.offset), size_t(s.size))) != s.checksum)
                 return err(ErrorCode::kChecksumMismatch, "section " + sectionName(s.id) + " at offset " +
-                                                             std::to_string(s.offset) + ": checksum does not match");
+                                                             num(s.offset) + ": checksum does not match");
 
+    // Step 9: the required sections and their record sizes.
     auto find = [&](uint32_t id) -> const SectionInfo* {
         for (const auto& s : fi.sections)
             if (s.id == id) return &s;
         return nullptr;
     };
-    QuadStackSections sec;
     auto need = [&](uint32_t id, size_t record, const SectionInfo*& out) -> Status {
         out = find(id);
         if (!out) return {ErrorCode::kCorrupt, "required section " + sectionName(id) + " is missing"};
         if (out->size % record)
-            return {ErrorCode::kCorrupt, "section " + sectionName(id) + " size " + std::to_string(out->size) +
-                                             " is not a multiple of its " + std::to_string(record) + "-byte records"};
+            return {ErrorCode::kCorrupt, "section " + sectionName(id) + " size " + num(out->size) +
+                                             " is not a multiple of " + num(record) + " bytes"};
         return Status::ok();
     };
     const SectionInfo *tree, *gst, *hdir, *hdat, *palt;
     QS_RETURN_IF_ERROR(need(kSectionTree, sizeof(layout::Node), tree));
     QS_RETURN_IF_ERROR(need(kSectionGstacks, sizeof(layout::Interval), gst));
     QS_RETURN_IF_ERROR(need(kSectionHfDirectory, sizeof(layout::HeightfieldRecord), hdir));
-    QS_RETURN_IF_ERROR(need(kSectionHfData, 1, hdat));
+    QS_RETURN_IF_ERROR(need(kSectionHfData, 4, hdat));
     QS_RETURN_IF_ERROR(need(kSectionPalette, 4, palt));
     const uint8_t* base = file.data();
+    QuadStackSections sec;
     sec.nodes = {reinterpret_cast<const layout::Node*>(base + tree->offset), size_t(tree->size / sizeof(layout::Node))};
     sec.intervals = {reinterpret_cast<const layout::Interval*>(base + gst->offset),
                      size_t(gst->size / sizeof(layout::Interval))};
@@ -415,21 +453,27 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
     sec.palette = {reinterpret_cast<const uint32_t*>(base + palt->offset), size_t(palt->size / 4)};
     if (const SectionInfo* mips = find(kSectionMipmaps)) sec.mipmaps = {base + mips->offset, size_t(mips->size)};
 
-    VolumeDesc desc{dims, AttrType(type), (flags & kHeaderFlagNodata) ? std::optional<uint32_t>(nodata) : std::nullopt};
+    // Step 10: structure (everything a query relies on for memory safety).
+    VolumeDesc desc{dims, AttrType(type), hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt};
     QuadStack q = QuadStack::fromSections(desc, sec, std::move(backing));
+    QS_RETURN_IF_ERROR(validateStructure(q, opt.maxNodes));
+    // Step 11: the optional sections this reader knows. A file of a newer minor version
+    // may append fields to them, which this reader skips.
+    const bool newerMinor = minor > kFormatMinor;
     if (const SectionInfo* a = find(kSectionAttributes)) {
         AttributeTable t;
-        QS_RETURN_IF_ERROR(decodeAttributes(file.subspan(size_t(a->offset), size_t(a->size)), a->offset, t));
+        QS_RETURN_IF_ERROR(decodeAttributes(file.subspan(size_t(a->offset), size_t(a->size)), a->offset,
+                                            AttrType(type), newerMinor, t));
         q.setAttributes(std::move(t));
     }
     if (const SectionInfo* g = find(kSectionGeoref)) {
         Georeference geo;
-        QS_RETURN_IF_ERROR(decodeGeoref(file.subspan(size_t(g->offset), size_t(g->size)), g->offset, geo));
+        QS_RETURN_IF_ERROR(decodeGeoref(file.subspan(size_t(g->offset), size_t(g->size)), g->offset, newerMinor, geo));
         q.setGeoref(std::move(geo));
     }
     if (const SectionInfo* m = find(kSectionMetadata))
         q.setMetadata(std::string(reinterpret_cast<const char*>(base + m->offset), size_t(m->size)));
-    QS_RETURN_IF_ERROR(validateStructure(q, opt.maxNodes));
+    // Step 12 (full validation): the invariant at every column.
     if (opt.checkInvariant) QS_RETURN_IF_ERROR(validateInvariant(q));
     if (info) *info = std::move(fi);
     return q;

@@ -1,4 +1,5 @@
-// Structural and invariant validation of a QuadStack (DESIGN §1, format-spec §9).
+// Structural and invariant validation of a QuadStack (DESIGN §1; format-spec/quadstack-format.md
+// §11.2 "Structural checks" and §10 "The invariant").
 #include <algorithm>
 #include <mutex>
 #include <string>
@@ -32,7 +33,7 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
     if (numNodes > maxNodes)
         return {ErrorCode::kLimitExceeded,
                 "tree has " + std::to_string(numNodes) + " nodes, limit is " + std::to_string(maxNodes)};
-    if (numNodes >= layout::kWildcard) return corrupt("tree has 2^32 nodes or more");
+    if (numNodes >= layout::kWildcard) return corrupt("tree has 2^32 - 1 nodes or more");
     const layout::Node& sentinel = s.nodes[numNodes];
     if (sentinel.firstChild != 0 || sentinel.firstInterval != s.intervals.size())
         return corrupt("tree sentinel must be {0, " + std::to_string(s.intervals.size()) + "}, found {" +
@@ -49,32 +50,45 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
         if (i > 0 && s.palette[i] <= s.palette[i - 1])
             return corrupt("palette is not strictly ascending at entry " + std::to_string(i));
     }
-    // Heightfield directory.
-    for (uint64_t i = 0; i < numHf; ++i) {
+    // Heightfield directory (the sentinel's offset is the data size, a multiple of 4).
+    for (uint64_t i = 0; i <= numHf; ++i) {
         const auto& r = s.heightfields[i];
         if (r.flags != 0) return corrupt("heightfield " + std::to_string(i) + ": reserved flags are not zero");
         if (r.offset % 4) return corrupt("heightfield " + std::to_string(i) + ": payload offset is not 4-aligned");
-        if (s.heightfields[i + 1].offset < r.offset)
+        if (i < numHf && s.heightfields[i + 1].offset < r.offset)
             return corrupt("heightfield " + std::to_string(i) + ": payload offsets decrease");
     }
-    if (s.heightfields[numHf].offset != s.heightfieldData.size())
-        return corrupt("heightfield directory sentinel offset " + std::to_string(s.heightfields[numHf].offset) +
+    if (s.heightfields[0].offset != 0)
+        return corrupt("heightfield 0: payload offset " + std::to_string(s.heightfields[0].offset) +
+                       " (the payloads start at 0)");
+    const auto& hfSentinel = s.heightfields[numHf];
+    if (hfSentinel.codec | hfSentinel.depth | hfSentinel.param | hfSentinel.base)
+        return corrupt("heightfield directory sentinel: Codec, Depth, Param and Base must be zero");
+    if (hfSentinel.offset != s.heightfieldData.size())
+        return corrupt("heightfield directory sentinel offset " + std::to_string(hfSentinel.offset) +
                        " differs from the data size " + std::to_string(s.heightfieldData.size()));
 
     // Depth-first walk: every node reached exactly once through forward child links.
+    // The stack holds at most 3 entries per level, and each node's rectangle travels
+    // with it, so the walk needs one byte per node and four per heightfield.
+    struct Entry {
+        uint32_t node, depth;
+        Rect rect;
+    };
     std::vector<uint8_t> seen(numNodes, 0);
     std::vector<uint32_t> owner(numHf, UINT32_MAX);
-    std::vector<std::pair<uint32_t, uint32_t>> stack{{0u, 0u}};  // (node, depth)
-    std::vector<Rect> rect(numNodes);
-    rect[0] = {0, 0, dims.w, dims.h};
+    std::vector<Entry> stack{{0u, 0u, Rect{0, 0, dims.w, dims.h}}};
     uint32_t path[layout::kMaxDepth];
+    Rect pathRect[layout::kMaxDepth];
     seen[0] = 1;
     while (!stack.empty()) {
-        const auto [n, depth] = stack.back();
+        const Entry cur = stack.back();
         stack.pop_back();
+        const uint32_t n = cur.node, depth = cur.depth;
+        const Rect& r = cur.rect;
         path[depth] = n;
+        pathRect[depth] = r;
         const layout::Node& node = s.nodes[n];
-        const Rect& r = rect[n];
         const bool leaf = node.firstChild == 0;
         if (!leaf) {
             const uint32_t nc = layout::childCount(r);
@@ -86,13 +100,13 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
                 return corrupt("node " + std::to_string(n) + ": children " + std::to_string(node.firstChild) + ".." +
                                std::to_string(uint64_t(node.firstChild) + nc - 1) + " exceed the " +
                                std::to_string(numNodes) + " nodes");
+            // Unreachable for a valid rectangle (each level halves it, so depth <= 32).
             if (depth + 1 >= layout::kMaxDepth) return corrupt("tree deeper than the maximum depth");
             for (uint32_t k = nc; k-- > 0;) {
                 const uint32_t c = node.firstChild + k;
                 if (seen[c]) return {ErrorCode::kTreeCycle, "node " + std::to_string(c) + " is reached twice"};
                 seen[c] = 1;
-                rect[c] = layout::childRect(r, k);
-                stack.emplace_back(c, depth + 1);
+                stack.push_back({c, depth + 1, layout::childRect(r, k)});
             }
         }
         for (uint32_t i = node.firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
@@ -113,19 +127,28 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
                                " refers to heightfield " + std::to_string(iv.top) + " owned at depth " +
                                std::to_string(hr.depth));
             const uint32_t own = path[hr.depth];
-            if (owner[iv.top] == UINT32_MAX) {
-                owner[iv.top] = own;
-                const Rect& orr = rect[own];
-                const uint64_t off = hr.offset, size = s.heightfields[iv.top + 1].offset - hr.offset;
-                Status st = validateHeightfield(hr, s.heightfieldData.data() + off, size, orr.w, orr.h);
-                if (!st) return st.withContext("heightfield " + std::to_string(iv.top) + " over " + rectString(orr) + ": ");
-            } else if (owner[iv.top] != own) {
+            if (owner[iv.top] == own) continue;
+            if (owner[iv.top] != UINT32_MAX)
                 return corrupt("heightfield " + std::to_string(iv.top) + " is referenced from two different subtrees");
-            }
+            owner[iv.top] = own;
+            const Rect& orr = pathRect[hr.depth];
+            const uint8_t* payload = s.heightfieldData.data() + hr.offset;
+            const uint64_t size = s.heightfields[iv.top + 1].offset - hr.offset;
+            const std::string where = "heightfield " + std::to_string(iv.top) + " over " + rectString(orr) + ": ";
+            Status st = validateHeightfield(hr, payload, size, orr.w, orr.h);
+            if (!st) return st.withContext(where);
+            const auto codec = static_cast<layout::HfCodec>(hr.codec);
+            if (codec != layout::HfCodec::kBlock && hr.param != 0)
+                return corrupt(where + "Param must be 0 for codec " + std::to_string(hr.codec));
+            // raw16 with an odd sample count ends with two padding bytes, which must be zero.
+            if (codec == layout::HfCodec::kRaw16 && orr.area() % 2 && (payload[size - 1] | payload[size - 2]))
+                return corrupt(where + "raw16 padding bytes are not zero");
         }
     }
     for (uint64_t i = 0; i < numNodes; ++i)
         if (!seen[i]) return corrupt("node " + std::to_string(i) + " is not reachable from the root");
+    for (uint64_t i = 0; i < numHf; ++i)
+        if (owner[i] == UINT32_MAX) return corrupt("heightfield " + std::to_string(i) + " is not referenced");
     return Status::ok();
 }
 

@@ -56,3 +56,20 @@ qs_cli_fail(bad_triple "triples" ${D}/none ${QS} sample ${D}/layered.qs 1 2)
 add_test(NAME cli_validate_garbage COMMAND ${CMAKE_COMMAND} "-DCMD=${QS};validate;${D}/notqs.qs" -DRC=1 -DREGEX=INVALID
          -P ${EXPECT})
 set_tests_properties(cli_validate_garbage PROPERTIES LABELS cli FIXTURES_REQUIRED "cli_data;cli_bad")
+
+# qs validate and qs info on the golden files of format-spec/vectors.
+set(V ${PROJECT_SOURCE_DIR}/format-spec/vectors)
+function(qs_vector_test name rc regex)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=${rc} "-DREGEX=${regex}" -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;format")
+endfunction()
+qs_vector_test(validate_vector 0 "OK" ${QS} validate ${V}/layered_37x29x24_u8_optional.qs)
+qs_vector_test(validate_vector_minor_1_1 0 "OK" ${QS} validate ${V}/minor_1_1_extensions_20x12x10_u8.qs)
+qs_vector_test(validate_vector_tree_cycle 1 "INVALID: tree-cycle \\(11\\)" ${QS} validate ${V}/invalid/tree_cycle_self.qs)
+qs_vector_test(validate_vector_tops 1 "INVALID: invariant-violation \\(10\\): column" ${QS} validate
+               ${V}/invalid/tops_decreasing.qs)
+qs_vector_test(validate_vector_checksum 1 "INVALID: checksum-mismatch \\(6\\)" ${QS} validate
+               ${V}/invalid/section_checksum_mismatch.qs)
+qs_vector_test(validate_vector_truncated 1 "INVALID: truncated \\(5\\)" ${QS} validate ${V}/invalid/truncated_section.qs)
+qs_vector_test(info_vector_json 0 "\"id\": \"GEOR\"" ${QS} info --json ${V}/layered_37x29x24_u8_optional.qs)
+qs_vector_test(info_vector_unknown_section 0 "XTRA optional" ${QS} info ${V}/unknown_optional_section_16x16x16_u8.qs)

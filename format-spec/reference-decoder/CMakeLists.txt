@@ -1,0 +1,34 @@
+# The reference decoder: plain C++ and xxHash, written from the specification alone
+# (it neither includes nor links libqs).
+add_executable(qs_ref_decode qs_ref_decode.cpp)
+target_link_libraries(qs_ref_decode PRIVATE PkgConfig::XXHASH)
+qs_apply_options(qs_ref_decode)
+
+if(QS_BUILD_TESTS)
+  # One test per vector: a valid one must decode to the bytes libqs decodes and to the
+  # manifest's SHA-256; an invalid one must be rejected with the manifest's error code.
+  set(vec ${PROJECT_SOURCE_DIR}/format-spec/vectors)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/decoded)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vec}/MANIFEST ${vec}/invalid/MANIFEST)
+  file(STRINGS ${vec}/MANIFEST valid REGEX "^[^#]")
+  foreach(line IN LISTS valid)
+    if(NOT line MATCHES "^([^ ]+)\\.qs [0-9]+ [0-9]+ [0-9]+ u[0-9]+ ([0-9a-f]+) ")
+      message(FATAL_ERROR "bad line in ${vec}/MANIFEST: ${line}")
+    endif()
+    add_test(NAME refdec_${CMAKE_MATCH_1}
+             COMMAND ${CMAKE_COMMAND} -DREF=$<TARGET_FILE:qs_ref_decode> -DQS=$<TARGET_FILE:qs>
+                     -DIN=${vec}/${CMAKE_MATCH_1}.qs -DSHA256=${CMAKE_MATCH_2} -DOUT=${out}/${CMAKE_MATCH_1}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vector.cmake)
+    set_tests_properties(refdec_${CMAKE_MATCH_1} PROPERTIES LABELS format)
+  endforeach()
+  file(STRINGS ${vec}/invalid/MANIFEST invalid REGEX "^[^#]")
+  foreach(line IN LISTS invalid)
+    if(NOT line MATCHES "^([^ ]+)\\.qs ([0-9]+) ")
+      message(FATAL_ERROR "bad line in ${vec}/invalid/MANIFEST: ${line}")
+    endif()
+    add_test(NAME refdec_invalid_${CMAKE_MATCH_1}
+             COMMAND ${CMAKE_COMMAND} -DREF=$<TARGET_FILE:qs_ref_decode> -DIN=${vec}/invalid/${CMAKE_MATCH_1}.qs
+                     -DCODE=${CMAKE_MATCH_2} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vector.cmake)
+    set_tests_properties(refdec_invalid_${CMAKE_MATCH_1} PROPERTIES LABELS format)
+  endforeach()
+endif()

@@ -1,0 +1,577 @@
+// qs_ref_decode: the reference decoder of the QuadStack file format, version 1.0.
+//
+// Written from format-spec/quadstack-format.md alone: it includes nothing of libqs and
+// uses only the C++ standard library and xxHash (for the checksums). It favours being
+// obviously right over being fast: every heightfield is decoded whole, then every column
+// is decoded by the column algorithm of §9.2, checking the invariant of §10 on the way.
+//
+//   qs_ref_decode FILE.qs OUT.raw   decodes to a dense raw volume: x fastest, then y,
+//                                   then z; values little-endian, 1, 2 or 4 bytes
+//   qs_ref_decode FILE.qs           validates only
+//
+// Exit status 0 on success. A file the spec says to reject prints
+// "error CODE NAME: message" (CODE from §12) on stderr and exits with status 1; a usage
+// or I/O problem exits with status 2.
+//
+// Heightfield codecs are one function each (kCodecs): adding a codec is adding one
+// function that checks and decodes a payload.
+#include <xxhash.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+// --- errors (§12) ---------------------------------------------------------------------
+
+enum Code : int {
+    kBadMagic = 3,
+    kUnsupportedVersion = 4,
+    kTruncated = 5,
+    kChecksumMismatch = 6,
+    kCorrupt = 7,
+    kLimitExceeded = 8,
+    kUnknownRequiredSection = 9,
+    kInvariantViolation = 10,
+    kTreeCycle = 11,
+    kUnknownCodec = 12,
+    kDimsOverflow = 16,
+};
+
+const char* codeName(int c) {
+    switch (c) {
+        case kBadMagic: return "bad-magic";
+        case kUnsupportedVersion: return "unsupported-version";
+        case kTruncated: return "truncated";
+        case kChecksumMismatch: return "checksum-mismatch";
+        case kCorrupt: return "corrupt";
+        case kLimitExceeded: return "limit-exceeded";
+        case kUnknownRequiredSection: return "unknown-required-section";
+        case kInvariantViolation: return "invariant-violation";
+        case kTreeCycle: return "tree-cycle";
+        case kUnknownCodec: return "unknown-codec";
+        case kDimsOverflow: return "dims-overflow";
+    }
+    return "?";
+}
+
+struct Reject {
+    int code;
+    std::string message;
+};
+
+[[noreturn]] void reject(int code, const std::string& message) { throw Reject{code, message}; }
+
+std::string str(uint64_t v) { return std::to_string(v); }
+
+// --- little-endian fields (§2) ----------------------------------------------------------
+
+using Bytes = std::vector<uint8_t>;
+
+uint64_t le(const uint8_t* p, int n) {
+    uint64_t v = 0;
+    for (int i = n - 1; i >= 0; --i) v = v << 8 | p[i];
+    return v;
+}
+
+// Sequential reader over one optional section (§6.6, §6.7): a fixed-size field past the
+// end is "truncated", a length or count that cannot fit is "corrupt".
+struct Cursor {
+    const uint8_t* p;
+    uint64_t size, pos = 0;
+    const char* section;
+
+    uint64_t left() const { return size - pos; }
+    uint64_t get(int n, const char* field) {
+        if (uint64_t(n) > left()) reject(kTruncated, std::string(section) + " field " + field + " runs past the end");
+        const uint64_t v = le(p + pos, n);
+        pos += uint64_t(n);
+        return v;
+    }
+    std::string text(const char* field) {
+        const uint64_t n = get(4, field);
+        if (n > left()) reject(kCorrupt, std::string(section) + " field " + field + " is longer than the section");
+        std::string s(reinterpret_cast<const char*>(p + pos), size_t(n));
+        pos += n;
+        return s;
+    }
+};
+
+// --- constants of §4 and §5 --------------------------------------------------------------
+
+constexpr uint8_t kMagic[8] = {0x89, 'Q', 'S', 'T', 'K', 0x0D, 0x0A, 0x1A};
+constexpr uint64_t kHeaderBytes = 64, kEntryBytes = 32, kMaxSections = 1024;
+constexpr uint32_t kReservedFlags = 0xFFFF0000u;  // bits 16..31 of Header_Flags / Section_Flags
+constexpr uint32_t kRequired = 1u;
+constexpr uint32_t kWildcard = 0xFFFFFFFFu, kInline = 0x80000000u;
+
+constexpr uint32_t id(const char (&s)[5]) {
+    return uint32_t(uint8_t(s[0])) | uint32_t(uint8_t(s[1])) << 8 | uint32_t(uint8_t(s[2])) << 16 |
+           uint32_t(uint8_t(s[3])) << 24;
+}
+const std::set<uint32_t> kKnownSections = {id("TREE"), id("GSTK"), id("HDIR"), id("HDAT"), id("PALT"),
+                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META")};
+
+std::string idText(uint32_t v) {
+    std::string s;
+    for (int i = 0; i < 4; ++i) s += char(v >> (8 * i));
+    return "'" + s + "'";
+}
+
+uint64_t align64(uint64_t v) { return (v + 63) / 64 * 64; }
+
+// --- the decoded parts --------------------------------------------------------------------
+
+struct Rect {
+    uint32_t x0, y0, w, h;
+};
+
+// Children of a rectangle (§8.1): order (low x, low y), (high x, low y), (low x, high y),
+// (high x, high y); an axis of length 1 is not split; the low half takes ceil(n / 2).
+std::vector<Rect> children(const Rect& r) {
+    std::vector<Rect> xs, out;
+    const uint32_t wl = (r.w + 1) / 2, hl = (r.h + 1) / 2;
+    std::vector<std::pair<uint32_t, uint32_t>> xr = {{r.x0, r.w}}, yr = {{r.y0, r.h}};
+    if (r.w > 1) xr = {{r.x0, wl}, {r.x0 + wl, r.w - wl}};
+    if (r.h > 1) yr = {{r.y0, hl}, {r.y0 + hl, r.h - hl}};
+    if (xr.size() * yr.size() == 1) return out;
+    for (auto [y, h] : yr)
+        for (auto [x, w] : xr) out.push_back({x, y, w, h});
+    return out;
+}
+
+struct HfRecord {
+    uint8_t codec, depth, param, flags;
+    uint32_t base;
+    uint64_t offset;
+};
+
+// A codec checks that `size` payload bytes are a valid w x h heightfield under `rec` and
+// decodes it into out (w * h heights, row-major), or rejects the file.
+using Codec = void (*)(const HfRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w, uint32_t h,
+                       std::vector<uint32_t>& out);
+
+void needSize(uint64_t size, uint64_t want, const char* codec) {
+    if (size != want)
+        reject(kCorrupt, std::string(codec) + " payload is " + str(size) + " bytes, needs " + str(want));
+}
+void needParamZero(const HfRecord& rec, const char* codec) {
+    if (rec.param != 0) reject(kCorrupt, std::string(codec) + " heightfield with Param " + str(rec.param));
+}
+
+// Codec 1 (§7.2): every height is Base; no payload.
+void decodeConstant(const HfRecord& rec, const uint8_t*, uint64_t size, uint32_t w, uint32_t h,
+                    std::vector<uint32_t>& out) {
+    needSize(size, 0, "constant");
+    needParamZero(rec, "constant");
+    out.assign(uint64_t(w) * h, rec.base);
+}
+
+// Codec 2 (§7.3): Base + u16 per column, padded with zeros to a multiple of 4 bytes.
+void decodeRaw16(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
+                 std::vector<uint32_t>& out) {
+    const uint64_t n = uint64_t(w) * h;
+    needSize(size, (2 * n + 3) / 4 * 4, "raw16");
+    needParamZero(rec, "raw16");
+    out.resize(n);
+    for (uint64_t i = 0; i < n; ++i) {
+        const uint64_t v = uint64_t(rec.base) + le(p + 2 * i, 2);
+        if (v > 0xFFFFFFFFu) reject(kCorrupt, "raw16 height " + str(v) + " exceeds 2^32 - 1");
+        out[i] = uint32_t(v);
+    }
+    for (uint64_t i = 2 * n; i < size; ++i)
+        if (p[i]) reject(kCorrupt, "raw16 padding is not zero");
+}
+
+// Codec 3 (§7.4): u32 per column; Base must be 0.
+void decodeRaw32(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
+                 std::vector<uint32_t>& out) {
+    const uint64_t n = uint64_t(w) * h;
+    if (rec.base != 0) reject(kCorrupt, "raw32 heightfield with Base " + str(rec.base));
+    needSize(size, 4 * n, "raw32");
+    needParamZero(rec, "raw32");
+    out.resize(n);
+    for (uint64_t i = 0; i < n; ++i) out[i] = uint32_t(le(p + 4 * i, 4));
+}
+
+// Index = Codec id. Codec 4 (block, format-spec/codec-block.md) is not implemented here
+// yet, so it is rejected as unknown, as §7 allows for a codec a reader lacks.
+const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32};
+
+struct File {
+    Bytes bytes;
+    uint16_t minor = 0;
+    uint32_t w = 0, h = 0, d = 0, typeBytes = 0;
+    bool hasNodata = false;
+    uint32_t nodata = 0;
+    struct Section {
+        uint32_t id, flags;
+        uint64_t offset, size;
+    };
+    std::vector<Section> sections;
+    // Required sections, as arrays.
+    std::vector<std::pair<uint32_t, uint32_t>> nodes;      // (First_Child, First_Interval), with sentinel
+    std::vector<std::pair<uint32_t, uint32_t>> intervals;  // (Attr, Top)
+    std::vector<HfRecord> records;                         // with sentinel
+    const uint8_t* hdat = nullptr;
+    uint64_t hdatSize = 0;
+    std::vector<uint32_t> palette;
+    // Per heightfield: its rectangle and decoded heights (filled by the structural walk).
+    std::vector<Rect> hfRect;
+    std::vector<std::vector<uint32_t>> heights;
+
+    const Section* find(uint32_t sid) const {
+        for (const Section& s : sections)
+            if (s.id == sid) return &s;
+        return nullptr;
+    }
+    const uint8_t* at(uint64_t off) const { return bytes.data() + off; }
+};
+
+// --- §11.1 steps 1-10: header, directory, padding, checksums, required sections ---------------
+
+void readContainer(File& f) {
+    const Bytes& b = f.bytes;
+    const uint64_t size = b.size();
+    if (std::memcmp(b.data(), kMagic, size_t(std::min<uint64_t>(size, 8))) != 0) reject(kBadMagic, "magic");
+    if (size < kHeaderBytes) reject(kTruncated, "file shorter than the header");
+    const uint16_t major = uint16_t(le(f.at(8), 2));
+    f.minor = uint16_t(le(f.at(10), 2));
+    if (major != 1) reject(kUnsupportedVersion, "Version_Major " + str(major));
+    const uint64_t count = le(f.at(36), 4);
+    if (count > kMaxSections) reject(kLimitExceeded, "Section_Count " + str(count));
+    const uint64_t dirEnd = kHeaderBytes + kEntryBytes * count;
+    if (dirEnd > size) reject(kTruncated, "directory runs past the end");
+    Bytes covered(b.begin(), b.begin() + 56);
+    covered.insert(covered.end(), b.begin() + kHeaderBytes, b.begin() + std::ptrdiff_t(dirEnd));
+    if (XXH64(covered.data(), covered.size(), 0) != le(f.at(56), 8)) reject(kChecksumMismatch, "Header_Checksum");
+
+    const uint64_t fileSize = le(f.at(48), 8);
+    if (fileSize > size) reject(kTruncated, "File_Size " + str(fileSize) + " > " + str(size));
+    if (fileSize < size) reject(kCorrupt, "File_Size " + str(fileSize) + " < " + str(size));
+    if (le(f.at(40), 8) != kHeaderBytes) reject(kCorrupt, "Directory_Offset");
+    const uint32_t flags = uint32_t(le(f.at(12), 4));
+    if (flags & kReservedFlags) reject(kCorrupt, "reserved Header_Flags bits");
+    f.typeBytes = b[28];
+    if (f.typeBytes != 1 && f.typeBytes != 2 && f.typeBytes != 4) reject(kCorrupt, "Attribute_Type");
+    if (b[29] | b[30] | b[31]) reject(kCorrupt, "reserved header bytes");
+    const uint64_t maxValue = f.typeBytes == 4 ? 0xFFFFFFFFu : (1u << (8 * f.typeBytes)) - 1;
+    f.hasNodata = flags & 1u;
+    f.nodata = uint32_t(le(f.at(32), 4));
+    if (!f.hasNodata && f.nodata != 0) reject(kCorrupt, "Nodata_Value without Has_Nodata");
+    if (f.nodata > maxValue) reject(kCorrupt, "Nodata_Value does not fit the type");
+    f.w = uint32_t(le(f.at(16), 4));
+    f.h = uint32_t(le(f.at(20), 4));
+    f.d = uint32_t(le(f.at(24), 4));
+    if (!f.w || !f.h || !f.d) reject(kCorrupt, "a zero dimension");
+    // w * h * d * Attribute_Type must be below 2^63 (w * h and d * Attribute_Type fit 64 bits).
+    const uint64_t columns = uint64_t(f.w) * f.h, perColumn = uint64_t(f.d) * f.typeBytes;
+    if (columns > ((uint64_t(1) << 63) - 1) / perColumn) reject(kDimsOverflow, "dimensions overflow");
+
+    uint64_t end = dirEnd;
+    std::set<uint32_t> seen;
+    for (uint64_t i = 0; i < count; ++i) {
+        const uint8_t* e = f.at(kHeaderBytes + kEntryBytes * i);
+        File::Section s{uint32_t(le(e, 4)), uint32_t(le(e + 4, 4)), le(e + 8, 8), le(e + 16, 8)};
+        const std::string where = "section " + idText(s.id);
+        if (s.flags & kReservedFlags) reject(kCorrupt, where + ": reserved Section_Flags bits");
+        if (s.offset != align64(end)) reject(kCorrupt, where + ": Section_Offset is not canonical");
+        if (s.size > size - s.offset) reject(kTruncated, where + ": runs past the end");
+        if (!seen.insert(s.id).second) reject(kCorrupt, where + ": duplicate");
+        if (!kKnownSections.count(s.id) && (s.flags & kRequired)) reject(kUnknownRequiredSection, where);
+        end = s.offset + s.size;
+        f.sections.push_back(s);
+    }
+    if (end != size) reject(kCorrupt, "bytes after the last section");
+    uint64_t pos = dirEnd;
+    for (const File::Section& s : f.sections) {
+        for (uint64_t p = pos; p < s.offset; ++p)
+            if (b[p]) reject(kCorrupt, "non-zero padding at " + str(p));
+        pos = s.offset + s.size;
+    }
+    for (uint64_t i = 0; i < count; ++i) {
+        const File::Section& s = f.sections[i];
+        if (XXH64(f.at(s.offset), s.size, 0) != le(f.at(kHeaderBytes + kEntryBytes * i + 24), 8))
+            reject(kChecksumMismatch, "section " + idText(s.id));
+    }
+
+    auto required = [&](const char (&name)[5], uint64_t record) -> const File::Section& {
+        const File::Section* s = f.find(id(name));
+        if (!s) reject(kCorrupt, std::string("missing section ") + name);
+        if (s->size % record) reject(kCorrupt, std::string("section ") + name + " size");
+        return *s;
+    };
+    const auto& tree = required("TREE", 8);
+    const auto& gstk = required("GSTK", 8);
+    const auto& hdir = required("HDIR", 16);
+    const auto& hdat = required("HDAT", 4);
+    const auto& palt = required("PALT", 4);
+    for (uint64_t i = 0; i < tree.size / 8; ++i)
+        f.nodes.emplace_back(uint32_t(le(f.at(tree.offset + 8 * i), 4)), uint32_t(le(f.at(tree.offset + 8 * i + 4), 4)));
+    for (uint64_t i = 0; i < gstk.size / 8; ++i)
+        f.intervals.emplace_back(uint32_t(le(f.at(gstk.offset + 8 * i), 4)),
+                                 uint32_t(le(f.at(gstk.offset + 8 * i + 4), 4)));
+    for (uint64_t i = 0; i < hdir.size / 16; ++i) {
+        const uint8_t* r = f.at(hdir.offset + 16 * i);
+        f.records.push_back({r[0], r[1], r[2], r[3], uint32_t(le(r + 4, 4)), le(r + 8, 8)});
+    }
+    f.hdat = f.at(hdat.offset);
+    f.hdatSize = hdat.size;
+    for (uint64_t i = 0; i < palt.size / 4; ++i) f.palette.push_back(uint32_t(le(f.at(palt.offset + 4 * i), 4)));
+}
+
+// --- §11.2: structural checks ---------------------------------------------------------------
+
+void checkStructure(File& f) {
+    if (f.nodes.size() < 2) reject(kCorrupt, "no root node");
+    if (f.records.empty()) reject(kCorrupt, "no heightfield sentinel");
+    const uint64_t numNodes = f.nodes.size() - 1, numHf = f.records.size() - 1;
+    if (numNodes >= kWildcard) reject(kCorrupt, "too many nodes");
+    if (f.nodes[numNodes] != std::make_pair(0u, uint32_t(f.intervals.size())) ||
+        f.intervals.size() >= (uint64_t(1) << 32))
+        reject(kCorrupt, "tree sentinel");
+    if (f.nodes[0].second != 0) reject(kCorrupt, "root First_Interval");
+    for (uint64_t n = 0; n < numNodes; ++n)
+        if (f.nodes[n + 1].second < f.nodes[n].second) reject(kCorrupt, "First_Interval decreases");
+    const uint64_t maxValue = f.typeBytes == 4 ? 0xFFFFFFFFu : (1u << (8 * f.typeBytes)) - 1;
+    for (size_t i = 0; i < f.palette.size(); ++i) {
+        if (f.palette[i] > maxValue) reject(kCorrupt, "palette value does not fit the type");
+        if (i && f.palette[i] <= f.palette[i - 1]) reject(kCorrupt, "palette not ascending");
+    }
+    for (uint64_t i = 0; i <= numHf; ++i) {
+        const HfRecord& r = f.records[i];
+        if (r.flags) reject(kCorrupt, "heightfield Flags");
+        if (r.offset % 4) reject(kCorrupt, "heightfield Offset alignment");
+        if (i < numHf && f.records[i + 1].offset < r.offset) reject(kCorrupt, "heightfield offsets decrease");
+    }
+    if (f.records[0].offset != 0) reject(kCorrupt, "first heightfield Offset is not 0");
+    const HfRecord& s = f.records[numHf];
+    if (s.codec || s.depth || s.param || s.base || s.offset != f.hdatSize) reject(kCorrupt, "heightfield sentinel");
+
+    // Depth-first, pre-order, children in index order (§11.2, S6).
+    f.hfRect.assign(numHf, Rect{0, 0, 0, 0});
+    f.heights.assign(numHf, {});
+    std::vector<bool> reached(numNodes, false);
+    std::vector<int64_t> owner(numHf, -1);
+    struct Item {
+        uint32_t node;
+        std::vector<uint32_t> path;  // the nodes from the root to here
+        std::vector<Rect> rects;
+    };
+    std::vector<Item> stack{{0, {0}, {Rect{0, 0, f.w, f.h}}}};
+    reached[0] = true;
+    while (!stack.empty()) {
+        Item it = std::move(stack.back());
+        stack.pop_back();
+        const uint32_t n = it.node;
+        const Rect r = it.rects.back();
+        const uint32_t depth = uint32_t(it.path.size() - 1);
+        const uint32_t first = f.nodes[n].first;
+        const bool leaf = first == 0;
+        if (!leaf) {
+            const std::vector<Rect> kids = children(r);
+            if (kids.empty()) reject(kCorrupt, "a 1 x 1 node with children");
+            if (first <= n) reject(kTreeCycle, "child link does not point forward");
+            if (uint64_t(first) + kids.size() > numNodes) reject(kCorrupt, "children out of range");
+            for (uint32_t k = 0; k < kids.size(); ++k) {
+                if (reached[first + k]) reject(kTreeCycle, "node reached twice");
+                reached[first + k] = true;
+            }
+            for (uint32_t k = uint32_t(kids.size()); k-- > 0;) {
+                Item c{first + k, it.path, it.rects};
+                c.path.push_back(first + k);
+                c.rects.push_back(kids[k]);
+                stack.push_back(std::move(c));
+            }
+        }
+        for (uint32_t i = f.nodes[n].second; i < f.nodes[n + 1].second; ++i) {
+            const auto [attr, top] = f.intervals[i];
+            if (attr == kWildcard) {
+                if (leaf) reject(kCorrupt, "wildcard in a leaf");
+            } else if (attr >= f.palette.size()) {
+                reject(kCorrupt, "Attr outside the palette");
+            }
+            if (top & kInline) continue;
+            if (top >= numHf) reject(kCorrupt, "Top outside the heightfield directory");
+            const HfRecord& rec = f.records[top];
+            if (rec.depth > depth) reject(kCorrupt, "heightfield Depth below the referencing node");
+            const uint32_t own = it.path[rec.depth];
+            if (owner[top] == own) continue;
+            if (owner[top] >= 0) reject(kCorrupt, "heightfield owned by two nodes");
+            owner[top] = own;
+            const Rect dom = it.rects[rec.depth];
+            if (rec.codec >= std::size(kCodecs) || !kCodecs[rec.codec])
+                reject(kUnknownCodec, "heightfield codec " + str(rec.codec));
+            kCodecs[rec.codec](rec, f.hdat + rec.offset, f.records[top + 1].offset - rec.offset, dom.w, dom.h,
+                               f.heights[top]);
+            f.hfRect[top] = dom;
+        }
+    }
+    for (uint64_t n = 0; n < numNodes; ++n)
+        if (!reached[n]) reject(kCorrupt, "unreachable node");
+    for (uint64_t i = 0; i < numHf; ++i)
+        if (owner[i] < 0) reject(kCorrupt, "unreferenced heightfield");
+}
+
+// --- §6.6, §6.7: the optional sections this decoder knows --------------------------------------
+
+void checkOptional(const File& f) {
+    const bool newerMinor = f.minor > 0;  // a 1.x file with x > 0 may append fields
+    const uint64_t maxValue = f.typeBytes == 4 ? 0xFFFFFFFFu : (1u << (8 * f.typeBytes)) - 1;
+    if (const File::Section* s = f.find(id("ATTR"))) {
+        Cursor c{f.at(s->offset), s->size, 0, "ATTR"};
+        const uint64_t count = c.get(4, "Entry_Count");
+        if (count * 16 > c.left()) reject(kCorrupt, "ATTR Entry_Count cannot fit");
+        int64_t previous = -1;
+        for (uint64_t i = 0; i < count; ++i) {
+            const uint64_t value = c.get(4, "Value");
+            if (value > maxValue) reject(kCorrupt, "ATTR Value does not fit the type");
+            c.get(4, "RGBA");
+            c.text("Name");
+            const uint64_t props = c.get(4, "Property_Count");
+            if (props * 8 > c.left()) reject(kCorrupt, "ATTR Property_Count cannot fit");
+            for (uint64_t p = 0; p < props; ++p) {
+                c.text("Property_Key");
+                c.text("Property_Value");
+            }
+            if (int64_t(value) <= previous) reject(kCorrupt, "ATTR values not ascending");
+            previous = int64_t(value);
+        }
+        if (c.left() && !newerMinor) reject(kCorrupt, "ATTR trailing bytes");
+    }
+    if (const File::Section* s = f.find(id("GEOR"))) {
+        Cursor c{f.at(s->offset), s->size, 0, "GEOR"};
+        double m[16];
+        for (double& v : m) {
+            const uint64_t bits = c.get(8, "Voxel_To_Crs");
+            std::memcpy(&v, &bits, 8);
+        }
+        for (double v : m)
+            if (!std::isfinite(v)) reject(kCorrupt, "GEOR matrix entry not finite");
+        if (m[12] != 0 || m[13] != 0 || m[14] != 0 || m[15] != 1) reject(kCorrupt, "GEOR last row");
+        c.get(4, "Epsg_Code");
+        const uint64_t vertical = c.get(1, "Vertical_Axis");
+        const uint64_t reserved = c.get(3, "Reserved");
+        if (vertical > 1) reject(kCorrupt, "GEOR Vertical_Axis");
+        if (reserved) reject(kCorrupt, "GEOR reserved bytes");
+        c.text("Wkt");
+        c.text("Vertical_Datum");
+        c.text("Linear_Unit");
+        if (c.left() && !newerMinor) reject(kCorrupt, "GEOR trailing bytes");
+    }
+}
+
+// --- §9.2 column decoding with the invariant of §10 ----------------------------------------
+
+struct ColumnDecoder {
+    const File& f;
+    uint32_t x, y;
+    std::vector<uint32_t> values;  // the column, z = 0 .. d-1
+    std::vector<Rect> path;        // rectangles from the root to the current node
+
+    uint32_t top(uint32_t t) const {
+        if (t & kInline) return t & ~kInline;
+        const Rect& r = f.hfRect[t];
+        return f.heights[t][uint64_t(y - r.y0) * r.w + (x - r.x0)];
+    }
+
+    // Fills [lo, hi) from node n (§9.2), checking that its tops never decrease and reach hi.
+    void fill(uint32_t n, uint32_t lo, uint32_t hi) {
+        const uint32_t b = f.nodes[n].second, e = f.nodes[n + 1].second;
+        if (b == e) return descend(n, lo, hi);
+        uint32_t bottom = 0;
+        for (uint32_t i = b; i < e; ++i) {
+            const uint32_t t = top(f.intervals[i].second);
+            if (t > f.d) reject(kInvariantViolation, "a top above d");
+            if (t < bottom) reject(kInvariantViolation, "tops decrease");
+            const uint32_t z0 = std::max(bottom, lo), z1 = std::min(t, hi);
+            if (z0 < z1) {
+                if (f.intervals[i].first == kWildcard)
+                    descend(n, z0, z1);
+                else
+                    std::fill(values.begin() + z0, values.begin() + z1, f.palette[f.intervals[i].first]);
+            }
+            bottom = t;
+        }
+        if (bottom < hi) reject(kInvariantViolation, "the column is not covered up to " + str(hi));
+        if (path.size() == 1 && bottom != f.d) reject(kInvariantViolation, "the root does not end at d");
+    }
+    void descend(uint32_t n, uint32_t lo, uint32_t hi) {
+        if (f.nodes[n].first == 0) reject(kInvariantViolation, "nothing resolves [" + str(lo) + ", " + str(hi) + ")");
+        const std::vector<Rect> kids = children(path.back());
+        for (uint32_t k = 0; k < kids.size(); ++k) {
+            const Rect& c = kids[k];
+            if (x - c.x0 < c.w && y - c.y0 < c.h) {
+                path.push_back(c);
+                fill(f.nodes[n].first + k, lo, hi);
+                path.pop_back();
+                return;
+            }
+        }
+    }
+};
+
+Bytes decodeVolume(const File& f) {
+    const uint64_t voxels = uint64_t(f.w) * f.h * f.d;
+    if (voxels * f.typeBytes > (uint64_t(1) << 32)) reject(kLimitExceeded, "volume larger than 4 GiB");
+    Bytes out(size_t(voxels * f.typeBytes));
+    ColumnDecoder col{f, 0, 0, std::vector<uint32_t>(f.d), {}};
+    for (uint32_t y = 0; y < f.h; ++y)
+        for (uint32_t x = 0; x < f.w; ++x) {
+            col.x = x;
+            col.y = y;
+            col.path = {Rect{0, 0, f.w, f.h}};
+            col.fill(0, 0, f.d);
+            for (uint32_t z = 0; z < f.d; ++z) {
+                const uint64_t i = (uint64_t(z) * f.h + y) * f.w + x;
+                for (uint32_t k = 0; k < f.typeBytes; ++k) out[size_t(i * f.typeBytes + k)] = uint8_t(col.values[z] >> (8 * k));
+            }
+        }
+    return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || argc > 3 || argv[1][0] == '-') {
+        std::cerr << "usage: qs_ref_decode FILE.qs [OUT.raw]\n";
+        return 2;
+    }
+    File f;
+    {
+        std::ifstream in(argv[1], std::ios::binary);
+        if (!in) {
+            std::cerr << "cannot open " << argv[1] << "\n";
+            return 2;
+        }
+        f.bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    try {
+        readContainer(f);
+        checkStructure(f);
+        checkOptional(f);
+        const Bytes volume = decodeVolume(f);
+        if (argc == 3) {
+            std::ofstream out(argv[2], std::ios::binary);
+            out.write(reinterpret_cast<const char*>(volume.data()), std::streamsize(volume.size()));
+            if (!out) {
+                std::cerr << "cannot write " << argv[2] << "\n";
+                return 2;
+            }
+        }
+        std::cout << "ok " << f.w << "x" << f.h << "x" << f.d << " u" << 8 * f.typeBytes << "\n";
+        return 0;
+    } catch (const Reject& r) {
+        std::cerr << "error " << r.code << " " << codeName(r.code) << ": " << r.message << "\n";
+        return 1;
+    }
+}

@@ -1,0 +1,36 @@
+# Format tests: the golden vectors of format-spec/vectors, the specification's example
+# dump and error code table, and the reader's robustness on damaged files.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+set(qs_format_defs QS_VECTOR_DIR="${PROJECT_SOURCE_DIR}/format-spec/vectors"
+                   QS_SPEC_PATH="${PROJECT_SOURCE_DIR}/format-spec/quadstack-format.md")
+
+add_executable(qs_format_tests test_vectors.cpp test_robustness.cpp test_spec.cpp)
+target_compile_definitions(qs_format_tests PRIVATE ${qs_format_defs})
+target_link_libraries(qs_format_tests PRIVATE QuadStack::qs OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+qs_apply_options(qs_format_tests)
+gtest_discover_tests(qs_format_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS format)
+
+# The vector and robustness tests once more under AddressSanitizer and
+# UndefinedBehaviorSanitizer, inside this (Release) build: the libqs sources are compiled
+# into the test executable with the sanitizers (at -O1, without debug info, to keep the
+# extra compile time small). Taking the sources, include paths and link libraries from
+# the quadstack target keeps this in step with libqs/CMakeLists.txt.
+option(QS_FORMAT_SANITIZED_TESTS "Build and run the format tests under ASan + UBSan" ON)
+if(QS_FORMAT_SANITIZED_TESTS)
+  get_target_property(qs_sources quadstack SOURCES)
+  get_target_property(qs_source_dir quadstack SOURCE_DIR)
+  get_target_property(qs_includes quadstack INCLUDE_DIRECTORIES)
+  get_target_property(qs_libraries quadstack LINK_LIBRARIES)
+  list(TRANSFORM qs_sources PREPEND ${qs_source_dir}/)
+  add_executable(qs_format_asan_tests ${qs_sources} test_vectors.cpp test_robustness.cpp)
+  target_include_directories(qs_format_asan_tests PRIVATE ${qs_includes})
+  target_compile_definitions(qs_format_asan_tests PRIVATE ${qs_format_defs})
+  target_link_libraries(qs_format_asan_tests PRIVATE ${qs_libraries} OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+  target_compile_features(qs_format_asan_tests PRIVATE cxx_std_20)
+  qs_apply_options(qs_format_asan_tests)
+  target_compile_options(qs_format_asan_tests PRIVATE -O1 -g0 -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(qs_format_asan_tests PRIVATE -fsanitize=address,undefined)
+  gtest_discover_tests(qs_format_asan_tests TEST_PREFIX sanitized. DISCOVERY_TIMEOUT 120
+                       PROPERTIES LABELS "format;sanitize" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1")
+endif()

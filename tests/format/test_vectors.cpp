@@ -1,0 +1,119 @@
+// The golden files of format-spec/vectors: every valid vector loads (mapped and from
+// memory), passes full validation and decodes to the manifest's SHA-256; every invalid
+// vector is rejected with the manifest's error code, by the load checks or, for
+// invariant violations, by full validation only.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "qs/qs.h"
+#include "vectors.h"
+
+namespace qs {
+namespace {
+
+using test::InvalidVector;
+using test::ValidVector;
+
+class ValidVectorTest : public ::testing::TestWithParam<ValidVector> {};
+
+TEST_P(ValidVectorTest, DecodesToManifestHash) {
+    const ValidVector& v = GetParam();
+    const std::string path = test::kVectorDir + "/" + v.file;
+    ReadOptions ro;
+    ro.checkInvariant = true;
+    FileInfo info;
+    auto q = readFile(path, ro, &info);
+    ASSERT_TRUE(q) << q.status().toString();
+    EXPECT_EQ(q->dims(), (Dims{v.w, v.h, v.d}));
+    EXPECT_EQ(attrTypeName(q->type()), v.type);
+    EXPECT_TRUE(validateInvariant(*q));
+    auto volume = q->decode();
+    ASSERT_TRUE(volume) << volume.status().toString();
+    EXPECT_EQ(test::sha256Hex(volume->data(), volume->byteSize()), v.sha256);
+
+    // The same bytes from memory (copied: a std::vector is not kept alive) decode alike.
+    const auto bytes = test::readBytes(path);
+    auto fromMemory = readMemory(bytes, ro);
+    ASSERT_TRUE(fromMemory) << fromMemory.status().toString();
+    EXPECT_EQ(fromMemory->decode().value(), *volume);
+    EXPECT_EQ(info.fileSize, bytes.size());
+}
+
+// The writer is deterministic and writes exactly what a reader reads: a vector holding
+// only sections libqs knows, at version 1.0, is re-serialised to the same bytes.
+TEST_P(ValidVectorTest, ReserialisesToSameBytes) {
+    const ValidVector& v = GetParam();
+    const auto bytes = test::readBytes(test::kVectorDir + "/" + v.file);
+    FileInfo info;
+    auto q = readMemory(bytes, {}, &info);
+    ASSERT_TRUE(q) << q.status().toString();
+    const uint32_t known[] = {kSectionTree,    kSectionGstacks,    kSectionHfDirectory,
+                              kSectionHfData,  kSectionPalette,    kSectionMipmaps,
+                              kSectionAttributes, kSectionGeoref,  kSectionMetadata};
+    bool onlyKnown = info.minor == 0;
+    for (const SectionInfo& s : info.sections) onlyKnown &= std::find(std::begin(known), std::end(known), s.id) != std::end(known);
+    auto again = serialize(*q);
+    ASSERT_TRUE(again) << again.status().toString();
+    if (onlyKnown) {
+        EXPECT_EQ(*again, bytes);
+        return;
+    }
+    // Content a 1.0 writer does not write (unknown sections, newer fields) is dropped; the
+    // volume stays the same.
+    auto back = readMemory(*again);
+    ASSERT_TRUE(back) << back.status().toString();
+    EXPECT_LT(again->size(), bytes.size());
+    EXPECT_EQ(back->decode().value(), q->decode().value());
+}
+
+class InvalidVectorTest : public ::testing::TestWithParam<InvalidVector> {};
+
+TEST_P(InvalidVectorTest, RejectedWithManifestCode) {
+    const InvalidVector& v = GetParam();
+    const std::string path = test::kVectorDir + "/invalid/" + v.file;
+    ReadOptions full;
+    full.checkInvariant = true;
+    auto q = readFile(path, full);
+    ASSERT_FALSE(q) << v.file << " was accepted";
+    EXPECT_EQ(int(q.status().code()), v.code) << q.status().toString();
+    EXPECT_EQ(errorCodeName(q.status().code()), v.codeName);
+    EXPECT_FALSE(q.status().message().empty());
+
+    auto fromMemory = readMemory(test::readBytes(path), full);
+    ASSERT_FALSE(fromMemory);
+    EXPECT_EQ(int(fromMemory.status().code()), v.code) << fromMemory.status().toString();
+}
+
+// Load checks and full validation split as the spec says (section 11): an invariant
+// violation loads without full validation, and fails validateInvariant; every other
+// defect is found by the load checks, also without section checksums.
+TEST_P(InvalidVectorTest, FoundByTheRightChecks) {
+    const InvalidVector& v = GetParam();
+    const auto bytes = test::readBytes(test::kVectorDir + "/invalid/" + v.file);
+    ReadOptions load;
+    load.verifyChecksums = v.code == int(ErrorCode::kChecksumMismatch);
+    auto q = readMemory(bytes, load);
+    if (v.code == int(ErrorCode::kInvariantViolation)) {
+        ASSERT_TRUE(q) << q.status().toString();
+        EXPECT_EQ(validateInvariant(*q).code(), ErrorCode::kInvariantViolation);
+        return;
+    }
+    ASSERT_FALSE(q);
+    EXPECT_EQ(int(q.status().code()), v.code) << q.status().toString();
+}
+
+std::string validName(const ::testing::TestParamInfo<ValidVector>& i) { return test::stem(i.param.file); }
+std::string invalidName(const ::testing::TestParamInfo<InvalidVector>& i) { return test::stem(i.param.file); }
+
+INSTANTIATE_TEST_SUITE_P(Vectors, ValidVectorTest, ::testing::ValuesIn(test::validVectors()), validName);
+INSTANTIATE_TEST_SUITE_P(Vectors, InvalidVectorTest, ::testing::ValuesIn(test::invalidVectors()), invalidName);
+
+TEST(Vectors, ManifestsAreComplete) {
+    EXPECT_GE(test::validVectors().size(), 10u);
+    EXPECT_GE(test::invalidVectors().size(), 60u);
+    for (const auto& v : test::validVectors()) EXPECT_EQ(v.sha256.size(), 64u) << v.file;
+}
+
+}  // namespace
+}  // namespace qs

@@ -1,0 +1,87 @@
+// The test vectors of format-spec/vectors as test parameters: the two manifests parsed,
+// file reading and the SHA-256 of a decoded volume.
+#pragma once
+
+#include <openssl/evp.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <ostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace qs::test {
+
+inline const std::string kVectorDir = QS_VECTOR_DIR;  // set by tests/format/CMakeLists.txt
+
+struct ValidVector {
+    std::string file;
+    uint32_t w = 0, h = 0, d = 0;
+    std::string type;
+    std::string sha256;
+};
+
+struct InvalidVector {
+    std::string file;
+    int code = 0;
+    std::string codeName;
+};
+
+inline std::vector<std::string> manifestLines(const std::string& path) {
+    std::ifstream in(path);
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);)
+        if (!line.empty() && line[0] != '#') lines.push_back(line);
+    return lines;
+}
+
+inline std::vector<ValidVector> validVectors() {
+    std::vector<ValidVector> out;
+    for (const std::string& line : manifestLines(kVectorDir + "/MANIFEST")) {
+        std::istringstream s(line);
+        ValidVector v;
+        s >> v.file >> v.w >> v.h >> v.d >> v.type >> v.sha256;
+        out.push_back(v);
+    }
+    return out;
+}
+
+inline std::vector<InvalidVector> invalidVectors() {
+    std::vector<InvalidVector> out;
+    for (const std::string& line : manifestLines(kVectorDir + "/invalid/MANIFEST")) {
+        std::istringstream s(line);
+        InvalidVector v;
+        s >> v.file >> v.code >> v.codeName;
+        out.push_back(v);
+    }
+    return out;
+}
+
+inline std::vector<uint8_t> readBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+
+inline std::string sha256Hex(const uint8_t* data, size_t size) {
+    unsigned char md[EVP_MAX_MD_SIZE];
+    unsigned int len = 0;
+    if (EVP_Digest(data, size, md, &len, EVP_sha256(), nullptr) != 1) return "EVP_Digest failed";
+    std::string hex;
+    for (unsigned i = 0; i < len; ++i) {
+        char buf[3];
+        std::snprintf(buf, sizeof buf, "%02x", md[i]);
+        hex += buf;
+    }
+    return hex;
+}
+
+// Test parameters print as their file names (also in the names CTest gives the tests).
+inline void PrintTo(const ValidVector& v, std::ostream* os) { *os << v.file; }
+inline void PrintTo(const InvalidVector& v, std::ostream* os) { *os << v.file; }
+
+// Test names from file names: "tiny_3x2x4_u8.qs" -> "tiny_3x2x4_u8".
+inline std::string stem(const std::string& file) { return file.substr(0, file.rfind('.')); }
+
+}  // namespace qs::test
