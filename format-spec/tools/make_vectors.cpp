@@ -13,8 +13,6 @@
 // unless the defect is about the layout or a checksum. Before writing, every file is
 // checked against libqs: valid ones load with full validation and decode to the source
 // volume, invalid ones fail with the stated code.
-#include <openssl/evp.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +24,7 @@
 #include "file_model.h"
 #include "hexdump.h"
 #include "qs/qs.h"
+#include "sha256.h"
 #include "volumes.h"
 
 namespace qs::vectors {
@@ -33,19 +32,6 @@ namespace qs::vectors {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string sha256Hex(const uint8_t* data, size_t size) {
-    unsigned char md[EVP_MAX_MD_SIZE];
-    unsigned int len = 0;
-    if (EVP_Digest(data, size, md, &len, EVP_sha256(), nullptr) != 1) throw std::runtime_error("EVP_Digest failed");
-    std::string hex;
-    char buf[3];
-    for (unsigned i = 0; i < len; ++i) {
-        std::snprintf(buf, sizeof buf, "%02x", md[i]);
-        hex += buf;
-    }
-    return hex;
-}
 
 void writeBytes(const fs::path& path, const Bytes& bytes) {
     Status s = writeFileAtomic(path.string(), bytes);
@@ -642,8 +628,10 @@ int writeAll(const fs::path& dir) {
         checkValid(v);
         writeBytes(dir / v.name, v.bytes);
         const Dims& d = v.volume.dims();
+        const std::string hash = sha256Hex(v.volume.data(), v.volume.byteSize());
+        if (hash.empty()) throw std::runtime_error("SHA-256 failed");
         manifest << v.name << ' ' << d.w << ' ' << d.h << ' ' << d.d << ' ' << attrTypeName(v.volume.type()) << ' '
-                 << sha256Hex(v.volume.data(), v.volume.byteSize()) << ' ' << v.description << '\n';
+                 << hash << ' ' << v.description << '\n';
     }
     const std::string m = manifest.str();
     writeBytes(dir / "MANIFEST", Bytes(m.begin(), m.end()));

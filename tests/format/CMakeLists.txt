@@ -1,11 +1,13 @@
 # Format tests: the golden vectors of format-spec/vectors, the specification's example
-# dump and error code table, and the reader's robustness on damaged files.
+# dump and error code table, the reader's robustness on damaged files, and bit-exact,
+# deterministic write/read round trips.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 set(qs_format_defs QS_VECTOR_DIR="${PROJECT_SOURCE_DIR}/format-spec/vectors"
                    QS_SPEC_PATH="${PROJECT_SOURCE_DIR}/format-spec/quadstack-format.md")
 
-add_executable(qs_format_tests test_vectors.cpp test_robustness.cpp test_spec.cpp)
+add_executable(qs_format_tests test_vectors.cpp test_robustness.cpp test_spec.cpp test_roundtrip.cpp)
 target_compile_definitions(qs_format_tests PRIVATE ${qs_format_defs})
+target_include_directories(qs_format_tests PRIVATE ${PROJECT_SOURCE_DIR}/format-spec/tools ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(qs_format_tests PRIVATE QuadStack::qs OpenSSL::Crypto GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_format_tests)
 gtest_discover_tests(qs_format_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS format)
@@ -23,7 +25,7 @@ if(QS_FORMAT_SANITIZED_TESTS)
   get_target_property(qs_libraries quadstack LINK_LIBRARIES)
   list(TRANSFORM qs_sources PREPEND ${qs_source_dir}/)
   add_executable(qs_format_asan_tests ${qs_sources} test_vectors.cpp test_robustness.cpp)
-  target_include_directories(qs_format_asan_tests PRIVATE ${qs_includes})
+  target_include_directories(qs_format_asan_tests PRIVATE ${qs_includes} ${PROJECT_SOURCE_DIR}/format-spec/tools)
   target_compile_definitions(qs_format_asan_tests PRIVATE ${qs_format_defs})
   target_link_libraries(qs_format_asan_tests PRIVATE ${qs_libraries} OpenSSL::Crypto GTest::gtest GTest::gtest_main)
   target_compile_features(qs_format_asan_tests PRIVATE cxx_std_20)

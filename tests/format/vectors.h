@@ -2,15 +2,14 @@
 // file reading and the SHA-256 of a decoded volume.
 #pragma once
 
-#include <openssl/evp.h>
-
 #include <cstdint>
-#include <cstdio>
 #include <fstream>
 #include <ostream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "sha256.h"
 
 namespace qs::test {
 
@@ -64,18 +63,7 @@ inline std::vector<uint8_t> readBytes(const std::string& path) {
     return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), {});
 }
 
-inline std::string sha256Hex(const uint8_t* data, size_t size) {
-    unsigned char md[EVP_MAX_MD_SIZE];
-    unsigned int len = 0;
-    if (EVP_Digest(data, size, md, &len, EVP_sha256(), nullptr) != 1) return "EVP_Digest failed";
-    std::string hex;
-    for (unsigned i = 0; i < len; ++i) {
-        char buf[3];
-        std::snprintf(buf, sizeof buf, "%02x", md[i]);
-        hex += buf;
-    }
-    return hex;
-}
+using vectors::sha256Hex;  // format-spec/tools/sha256.h
 
 // Test parameters print as their file names (also in the names CTest gives the tests).
 inline void PrintTo(const ValidVector& v, std::ostream* os) { *os << v.file; }
