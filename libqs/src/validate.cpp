@@ -134,15 +134,16 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
             const Rect& orr = pathRect[hr.depth];
             const uint8_t* payload = s.heightfieldData.data() + hr.offset;
             const uint64_t size = s.heightfields[iv.top + 1].offset - hr.offset;
-            const std::string where = "heightfield " + std::to_string(iv.top) + " over " + rectString(orr) + ": ";
+            // Messages are built only on failure: this runs once per heightfield.
+            auto where = [&] { return "heightfield " + std::to_string(iv.top) + " over " + rectString(orr) + ": "; };
             Status st = validateHeightfield(hr, payload, size, orr.w, orr.h);
-            if (!st) return st.withContext(where);
+            if (!st) return st.withContext(where());
             const auto codec = static_cast<layout::HfCodec>(hr.codec);
             if (codec != layout::HfCodec::kBlock && hr.param != 0)
-                return corrupt(where + "Param must be 0 for codec " + std::to_string(hr.codec));
+                return corrupt(where() + "Param must be 0 for codec " + std::to_string(hr.codec));
             // raw16 with an odd sample count ends with two padding bytes, which must be zero.
             if (codec == layout::HfCodec::kRaw16 && orr.area() % 2 && (payload[size - 1] | payload[size - 2]))
-                return corrupt(where + "raw16 padding bytes are not zero");
+                return corrupt(where() + "raw16 padding bytes are not zero");
         }
     }
     for (uint64_t i = 0; i < numNodes; ++i)

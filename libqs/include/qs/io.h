@@ -45,13 +45,18 @@ inline constexpr uint32_t kSectionFlagRequired = 1u;  // Section_Flags bit 0
 
 std::string sectionName(uint32_t id);  // "TREE", or "0x12345678" when not printable
 
+// Options of readFile/readMemory. The limits are the reader limits of the spec's §13;
+// exceeding one gives kLimitExceeded.
 struct ReadOptions {
-    bool verifyChecksums = true;   // XXH64 of every section (the header is always checked)
-    bool checkInvariant = false;   // also run validateInvariant (O(columns × m))
-    uint64_t maxBytes = uint64_t(1) << 40;  // largest file accepted
-    uint64_t maxNodes = uint64_t(1) << 31;
-    uint64_t maxColumns = uint64_t(1) << 36;  // w × h
-    uint32_t maxDepth = 1u << 30;            // d
+    // Section checksums (XXH64, spec §14). The header checksum is always verified. With
+    // false, a damaged section can load, but the structural checks still make every query
+    // memory-safe (spec §11.4): turn off only for files that are trusted.
+    bool verifyChecksums = true;
+    bool checkInvariant = false;   // also full validation: validateInvariant, O(columns × m)
+    uint64_t maxBytes = uint64_t(1) << 40;    // largest file accepted (bytes)
+    uint64_t maxNodes = uint64_t(1) << 31;    // most quadtree nodes
+    uint64_t maxColumns = uint64_t(1) << 36;  // most columns, Width × Height
+    uint32_t maxDepth = 1u << 30;             // largest Depth (voxels)
 };
 
 // One section directory entry as read from a file.
@@ -69,11 +74,17 @@ struct FileInfo {
     std::vector<SectionInfo> sections;
 };
 
-// Opens and maps a file. The QuadStack keeps the mapping alive; queries read it in place.
+// Opens and maps a file and runs the load checks of the spec's §11.1 in their order (and
+// full validation when options.checkInvariant). The QuadStack keeps the mapping alive;
+// queries read it in place. Safe on untrusted files: a file is rejected with the numbered
+// code of the first check that fails (spec §12; kIoError when it cannot be opened or
+// mapped) and a message naming the field and its offset; working memory stays
+// proportional to the file's size. `info`, when given, receives the header's version and
+// the section directory of a file that loaded.
 Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options = {},
                              FileInfo* info = nullptr);
-// Reads from memory. When `keepAlive` owns `bytes` and they are 8-byte aligned they are
-// used in place; otherwise they are copied.
+// The same checks on bytes in memory. When `keepAlive` owns `bytes` and they are 8-byte
+// aligned they are used in place; otherwise they are copied.
 Expected<QuadStack> readMemory(std::span<const uint8_t> bytes, const ReadOptions& options = {},
                                FileInfo* info = nullptr, std::shared_ptr<const void> keepAlive = {});
 
