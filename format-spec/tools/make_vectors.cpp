@@ -121,6 +121,22 @@ std::vector<Valid> validVectors() {
         add("tiny_3x2x4_u8.qs", "the annotated example of the specification (section 17)", v, bytesOf(build(v)));
     }
     {
+        // libqs writes constant tops below 2^31 inline; codec 1 (constant) is still valid
+        // for them: the tiny file with its inline top 4 moved into a constant record.
+        Volume v = tinyVolume();
+        FileModel m = parseModel(out.front().bytes);
+        Bytes& hdir = m.get(kSectionHfDirectory).bytes;
+        Bytes rec(16, 0);
+        rec[0] = uint8_t(layout::HfCodec::kConstant);
+        wr32(rec, 4, 4);                              // Base: the height
+        wr64(rec, 8, rd64(hdir, hdir.size() - 8));    // Offset: the end of the data (no payload)
+        const uint32_t index = uint32_t(hdir.size() / 16 - 1);
+        hdir.insert(hdir.end() - 16, rec.begin(), rec.end());
+        wr32(m.get(kSectionGstacks).bytes, 2 * 8 + 4, index);  // interval 2 (value 2, top 4)
+        add("constant_codec_3x2x4_u8.qs", "the example with a top stored as codec 1 (constant) instead of inline", v,
+            emit(m));
+    }
+    {
         Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
         QuadStack q = build(v);
         q.setAttributes(sampleAttributes(AttrType::kU8));

@@ -10,7 +10,9 @@ target_compile_definitions(qs_format_tests PRIVATE ${qs_format_defs})
 target_include_directories(qs_format_tests PRIVATE ${PROJECT_SOURCE_DIR}/format-spec/tools ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(qs_format_tests PRIVATE QuadStack::qs OpenSSL::Crypto GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_format_tests)
-gtest_discover_tests(qs_format_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS format)
+# The tests are parameterised by the vector manifests, read at run time: list them when
+# ctest runs (PRE_TEST), so that a new vector is a new test without a rebuild.
+gtest_discover_tests(qs_format_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS format)
 
 # The vector and robustness tests once more under AddressSanitizer and
 # UndefinedBehaviorSanitizer, inside this (Release) build: the libqs sources are compiled
@@ -33,6 +35,6 @@ if(QS_FORMAT_SANITIZED_TESTS)
   target_compile_options(qs_format_asan_tests PRIVATE -O1 -g0 -fsanitize=address,undefined
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(qs_format_asan_tests PRIVATE -fsanitize=address,undefined)
-  gtest_discover_tests(qs_format_asan_tests TEST_PREFIX sanitized. DISCOVERY_TIMEOUT 120
+  gtest_discover_tests(qs_format_asan_tests TEST_PREFIX sanitized. DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
                        PROPERTIES LABELS "format;sanitize" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1")
 endif()
