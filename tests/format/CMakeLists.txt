@@ -17,19 +17,15 @@ gtest_discover_tests(qs_format_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 6
 # The vector and robustness tests once more under AddressSanitizer and
 # UndefinedBehaviorSanitizer, inside this (Release) build: the libqs sources are compiled
 # into the test executable with the sanitizers (at -O1, without debug info, to keep the
-# extra compile time small). Taking the sources, include paths and link libraries from
-# the quadstack target keeps this in step with libqs/CMakeLists.txt.
+# extra compile time small). libqs_sources.cmake takes the sources, include paths and
+# link libraries from the quadstack target.
 option(QS_FORMAT_SANITIZED_TESTS "Build and run the format tests under ASan + UBSan" ON)
 if(QS_FORMAT_SANITIZED_TESTS)
-  get_target_property(qs_sources quadstack SOURCES)
-  get_target_property(qs_source_dir quadstack SOURCE_DIR)
-  get_target_property(qs_includes quadstack INCLUDE_DIRECTORIES)
-  get_target_property(qs_libraries quadstack LINK_LIBRARIES)
-  list(TRANSFORM qs_sources PREPEND ${qs_source_dir}/)
-  add_executable(qs_format_asan_tests ${qs_sources} test_vectors.cpp test_robustness.cpp)
-  target_include_directories(qs_format_asan_tests PRIVATE ${qs_includes} ${PROJECT_SOURCE_DIR}/format-spec/tools)
+  include(libqs_sources.cmake)
+  add_executable(qs_format_asan_tests ${QS_LIBQS_SOURCES} test_vectors.cpp test_robustness.cpp)
+  target_include_directories(qs_format_asan_tests PRIVATE ${QS_LIBQS_INCLUDES} ${PROJECT_SOURCE_DIR}/format-spec/tools)
   target_compile_definitions(qs_format_asan_tests PRIVATE ${qs_format_defs})
-  target_link_libraries(qs_format_asan_tests PRIVATE ${qs_libraries} OpenSSL::Crypto GTest::gtest GTest::gtest_main)
+  target_link_libraries(qs_format_asan_tests PRIVATE ${QS_LIBQS_LINK} OpenSSL::Crypto GTest::gtest GTest::gtest_main)
   target_compile_features(qs_format_asan_tests PRIVATE cxx_std_20)
   qs_apply_options(qs_format_asan_tests)
   target_compile_options(qs_format_asan_tests PRIVATE -O1 -g0 -fsanitize=address,undefined

@@ -15,16 +15,14 @@ if(NOT QS_CLANGXX OR NOT EXISTS "${qs_rt_dir}/libclang_rt.fuzzer-${CMAKE_SYSTEM_
   return()
 endif()
 
+include(${PROJECT_SOURCE_DIR}/tests/format/libqs_sources.cmake)
 set(flags -std=c++20 -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-          -fno-omit-frame-pointer -I${PROJECT_SOURCE_DIR}/libqs/include -I${PROJECT_BINARY_DIR}/libqs/include)
-foreach(dir IN LISTS XXHASH_INCLUDE_DIRS)
+          -fno-omit-frame-pointer)
+foreach(dir IN LISTS QS_LIBQS_INCLUDES)
   list(APPEND flags -I${dir})
 endforeach()
-get_target_property(qs_sources quadstack SOURCES)
-get_target_property(qs_source_dir quadstack SOURCE_DIR)
-list(TRANSFORM qs_sources PREPEND ${qs_source_dir}/)
 set(objects)
-foreach(src IN LISTS qs_sources ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_reader.cpp)
+foreach(src IN LISTS QS_LIBQS_SOURCES ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_reader.cpp)
   get_filename_component(name ${src} NAME_WE)
   set(obj ${CMAKE_CURRENT_BINARY_DIR}/clang/${name}.o)
   add_custom_command(OUTPUT ${obj}
@@ -35,7 +33,7 @@ foreach(src IN LISTS qs_sources ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_reader.cp
 endforeach()
 set(fuzzer ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/qs_fuzz_reader)
 add_custom_command(OUTPUT ${fuzzer}
-                   COMMAND ${QS_CLANGXX} -fsanitize=fuzzer,address,undefined ${objects} ${XXHASH_LINK_LIBRARIES}
+                   COMMAND ${QS_CLANGXX} -fsanitize=fuzzer,address,undefined ${objects} ${QS_LIBQS_LINK_FILES}
                            -pthread -o ${fuzzer}
                    DEPENDS ${objects} COMMENT "Linking qs_fuzz_reader (clang++)" VERBATIM)
 add_custom_target(qs_fuzz_reader ALL DEPENDS ${fuzzer})

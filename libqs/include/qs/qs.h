@@ -3,6 +3,7 @@
 
 #include "qs/attributes.h"
 #include "qs/codec.h"
+#include "qs/geo.h"
 #include "qs/georef.h"
 #include "qs/io.h"
 #include "qs/layout.h"
@@ -10,5 +11,6 @@
 #include "qs/sbr.h"
 #include "qs/source.h"
 #include "qs/status.h"
+#include "qs/surface.h"
 #include "qs/version.h"
 #include "qs/volume.h"
