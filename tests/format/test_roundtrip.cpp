@@ -3,6 +3,8 @@
 // thread count of the build (format-spec/quadstack-format.md §1.2).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "qs/qs.h"
 #include "test_support.h"
 
@@ -56,6 +58,7 @@ TEST(RoundTrip, WriteMapDecodeIsBitExactAndDeterministic) {
         EXPECT_EQ(serialize(*mapped).value(), bytes);
         EXPECT_EQ(serialize(buildQuadStack(c.volume.view(), two).value()).value(), bytes);
     }
+    std::remove(path.c_str());
 }
 
 }  // namespace
