@@ -1,7 +1,7 @@
 # libqs compiled once more into a test executable: the sanitizer build of tests/format and
 # the fuzzer of tests/fuzz. Taken from the quadstack target, so that new sources follow.
 # Sets:
-#   QS_LIBQS_SOURCES     absolute paths of the target's sources
+#   QS_LIBQS_SOURCES     absolute paths of the target's sources that the file code needs
 #   QS_LIBQS_INCLUDES    its include directories in the build tree
 #   QS_LIBQS_LINK        what it links (targets and files), for target_link_libraries
 #   QS_LIBQS_LINK_FILES  the same as files and flags, for a hand-written link command
@@ -12,6 +12,10 @@ find_package(PROJ CONFIG REQUIRED)
 
 get_target_property(QS_LIBQS_SOURCES quadstack SOURCES)
 get_target_property(qs_source_dir quadstack SOURCE_DIR)
+# What reading, querying and writing files never calls (the build, the SBR, geodesy,
+# layer surfaces) is left out to keep the extra compile time small; any other source,
+# including one added later, is compiled in.
+list(FILTER QS_LIBQS_SOURCES EXCLUDE REGEX "^src/(build|matching|sbr|source|geo|surface)\\.cpp$")
 list(TRANSFORM QS_LIBQS_SOURCES PREPEND ${qs_source_dir}/)
 
 # $<BUILD_INTERFACE:x> -> x; other generator expressions (install interface) dropped.
