@@ -15,9 +15,9 @@ qs_apply_options(qs_format_tests)
 gtest_discover_tests(qs_format_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS format)
 
 # The vector and robustness tests once more under AddressSanitizer and
-# UndefinedBehaviorSanitizer, inside this (Release) build: the libqs sources that file code
-# uses are compiled into the test executable with the sanitizers (at -O1, without debug info, to keep the
-# extra compile time small). libqs_sources.cmake takes the sources, include paths and
+# UndefinedBehaviorSanitizer, inside this (Release) build: the libqs sources that file
+# code uses are compiled into the test executable with the sanitizers (at -O1, without
+# debug info, to keep the extra compile time small). libqs_sources.cmake takes the sources, include paths and
 # link libraries from the quadstack target.
 option(QS_FORMAT_SANITIZED_TESTS "Build and run the format tests under ASan + UBSan" ON)
 if(QS_FORMAT_SANITIZED_TESTS)
