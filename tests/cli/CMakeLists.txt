@@ -276,3 +276,19 @@ qs_cli_fail(gen_bad_type "unknown attribute type" ${D}/gen_bad.raw ${QS} gen str
 qs_cli_fail(gen_bad_dims "at least 1" ${D}/gen_bad.raw ${QS} gen strata ${D}/gen_bad.raw --dims 8 0 8)
 qs_cli_fail(gen_bad_output "unsupported output format" ${D}/gen_bad.xyz ${QS} gen strata ${D}/gen_bad.xyz --scale 0.1)
 qs_cli_fail(gen_no_family "missing FAMILY" ${D}/none ${QS} gen)
+# qs validate and qs info on the golden files of format-spec/vectors.
+set(V ${PROJECT_SOURCE_DIR}/format-spec/vectors)
+function(qs_vector_test name rc regex)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=${rc} "-DREGEX=${regex}" -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;format")
+endfunction()
+qs_vector_test(validate_vector 0 "OK" ${QS} validate ${V}/layered_37x29x24_u8_optional.qs)
+qs_vector_test(validate_vector_minor_1_1 0 "OK" ${QS} validate ${V}/minor_1_1_extensions_20x12x10_u8.qs)
+qs_vector_test(validate_vector_tree_cycle 1 "INVALID: tree-cycle \\(11\\)" ${QS} validate ${V}/invalid/tree_cycle_self.qs)
+qs_vector_test(validate_vector_tops 1 "INVALID: invariant-violation \\(10\\): column" ${QS} validate
+               ${V}/invalid/tops_decreasing.qs)
+qs_vector_test(validate_vector_checksum 1 "INVALID: checksum-mismatch \\(6\\)" ${QS} validate
+               ${V}/invalid/section_checksum_mismatch.qs)
+qs_vector_test(validate_vector_truncated 1 "INVALID: truncated \\(5\\)" ${QS} validate ${V}/invalid/truncated_section.qs)
+qs_vector_test(info_vector_json 0 "\"id\": \"GEOR\"" ${QS} info --json ${V}/layered_37x29x24_u8_optional.qs)
+qs_vector_test(info_vector_unknown_section 0 "XTRA optional" ${QS} info ${V}/unknown_optional_section_16x16x16_u8.qs)
