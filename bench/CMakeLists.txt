@@ -8,3 +8,4 @@ target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::be
 qs_apply_options(qs_bench_surface)
 
 add_subdirectory(micro)
+add_subdirectory(render)

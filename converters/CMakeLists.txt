@@ -27,6 +27,9 @@ add_library(qsconvert STATIC
   baselines/openvdb.cpp  # the only translation unit that includes OpenVDB
 )
 add_library(QuadStack::convert ALIAS qsconvert)
+# The baselines' ray casters share libqs's float arithmetic (qs/detail/render_kernel.h).
+set_source_files_properties(baselines/dense.cpp baselines/octree.cpp baselines/block444.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
 target_link_libraries(qsconvert PUBLIC QuadStack::qs
@@ -41,6 +44,20 @@ add_library(qsgis STATIC
 )
 target_link_libraries(qsgis PUBLIC qsconvert PRIVATE GDAL::GDAL OpenEXR::OpenEXR CGAL::CGAL)
 qs_apply_options(qsgis)
+
+# Rendering outside libqs: PNG (libpng) and OpenEXR images, transfer functions from JSON,
+# and the Embree B-rep baseline (embree.cpp is the only translation unit that includes Embree).
+find_package(PNG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
+add_library(qsrender STATIC
+  render/image_io.cpp
+  render/tf_json.cpp
+  render/embree.cpp
+)
+target_link_libraries(qsrender PUBLIC qsconvert
+  PRIVATE PNG::PNG OpenEXR::OpenEXR nlohmann_json::nlohmann_json embree)
+set_source_files_properties(render/embree.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+qs_apply_options(qsrender)
 
 # NetCDF (CF) voxel models in and out.
 add_library(qsnetcdf STATIC
@@ -65,7 +82,8 @@ add_executable(qs
   cli/world.cpp
   cli/cmd_gen.cpp
   cli/cmd_demo.cpp
+  cli/cmd_render.cpp
 )
-target_link_libraries(qs PRIVATE qsconvert qsgis qsnetcdf qsgen CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(qs PRIVATE qsconvert qsrender qsgis qsnetcdf qsgen CLI11::CLI11 nlohmann_json::nlohmann_json)
 qs_apply_options(qs)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

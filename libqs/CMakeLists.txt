@@ -21,7 +21,12 @@ set(QS_SOURCES
   src/summary.cpp
   src/geo.cpp
   src/surface.cpp
+  src/render.cpp
+  src/render_quadstack.cpp
 )
+# The ray casters and the baselines' must evaluate the same float expressions the same
+# way (qs/detail/render_kernel.h): no contraction into fused multiply-adds.
+set_source_files_properties(src/render.cpp src/render_quadstack.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 if(QS_SHARED)
   add_library(quadstack SHARED ${QS_SOURCES})
 else()

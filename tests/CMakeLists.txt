@@ -58,5 +58,6 @@ qs_apply_options(qs_gis_tests)
 gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
 
 add_subdirectory(codec)
+add_subdirectory(render)
 add_subdirectory(format)
 add_subdirectory(fuzz)

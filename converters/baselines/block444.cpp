@@ -19,6 +19,10 @@
 //   zero padding to a multiple of 8
 //
 // Memory = file payload.
+//
+// Ray casting (qs/render.h): a DDA over the 4 × 4 × 4 blocks (crossings of the planes at
+// multiples of 4); a constant block is one run piece, any other block is decoded once per
+// ray visit and walked with the voxel DDA.
 #include "block444.h"
 
 #include <algorithm>
@@ -27,6 +31,7 @@
 #include "baseline_file.h"
 #include "baselines.h"
 #include "qs/detail/bytes.h"
+#include "qs/detail/render_kernel.h"
 
 namespace qs::convert::detail {
 
@@ -367,9 +372,20 @@ public:
         return sampleBlock(mHeaders[b], blockData(b), mType, (x & 3) | (y & 3) << 2 | (z & 3) << 4);
     }
 
+    bool supportsRendering() const override { return true; }
+
 protected:
     Status doBuild(const VolumeView& v) override {
         return withValueType(v.type(), [&](auto t) { return buildTyped<decltype(t)>(v); });
+    }
+
+    Status doRender(const RenderSettings& s, Image& out) const override {
+        using namespace qs::detail::render;
+        const ValueTexels texels(s.tf, mType == AttrType::kU32 ? 0 : uint32_t(1) << (8 * attrBytes(mType)));
+        renderFrame(s, dims(), out, [&](const Ray& r, const RayRange& rr, const Box& clip, auto& sink) {
+            cast(r, rr, clip, texels, sink);
+        });
+        return Status::ok();
     }
 
     Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
@@ -448,6 +464,50 @@ protected:
     }
 
 private:
+    template <typename Sink>
+    void cast(const qs::detail::render::Ray& r, const qs::detail::render::RayRange& rr, const Box& clip,
+              const qs::detail::render::ValueTexels& texels, Sink& sink) const {
+        using namespace qs::detail::render;
+        const int64_t c0[3] = {clip.x0, clip.y0, clip.z0}, c1[3] = {clip.x1, clip.y1, clip.z1};
+        int64_t b[3], blo[3], bhi[3];
+        float next[3];
+        for (int a = 0; a < 3; ++a) {
+            blo[a] = c0[a] >> 2, bhi[a] = ((c1[a] - 1) >> 2) + 1;
+            b[a] = std::clamp(slabAfter(r, a, rr.tIn), c0[a], c1[a] - 1) >> 2;
+            next[a] = planeT(r, a, 4 * (b[a] + (r.pos[a] ? 1 : 0)));
+        }
+        uint32_t vals[kBlockVoxels];
+        float t = rr.tIn;
+        for (;;) {
+            const float te = std::min(std::min(next[0], next[1]), std::min(next[2], rr.tOut));
+            if (te > t) {
+                const uint64_t bi = (uint64_t(b[2]) * mNby + uint64_t(b[1])) * mNbx + uint64_t(b[0]);
+                const uint8_t header = mHeaders[bi];
+                if (modeOf(header) == Mode::kConstant) {
+                    const uint32_t v = sampleBlock(header, blockData(bi), mType, 0);
+                    if (sink.add(v, texels(v), t, te, [&] {
+                            return voxelEntryAxis(r, slabAfter(r, 0, t), slabAfter(r, 1, t), slabAfter(r, 2, t), t);
+                        }))
+                        return;
+                } else {
+                    decodeBlock(header, blockData(bi), mType, vals);
+                    int64_t v0[3], v1[3];
+                    for (int a = 0; a < 3; ++a) v0[a] = std::max(4 * b[a], c0[a]), v1[a] = std::min(4 * b[a] + 4, c1[a]);
+                    const bool finished = voxelDda(
+                        r, v0, v1, t, te, sink,
+                        [&](int64_t x, int64_t y, int64_t z) { return vals[(x & 3) | (y & 3) << 2 | (z & 3) << 4]; }, texels);
+                    if (finished) return;
+                }
+            }
+            if (te >= rr.tOut) return;
+            const int a = next[0] == te ? 0 : next[1] == te ? 1 : 2;
+            b[a] += r.pos[a] ? 1 : -1;
+            if (b[a] < blo[a] || b[a] >= bhi[a]) return;
+            next[a] = planeT(r, a, 4 * (b[a] + (r.pos[a] ? 1 : 0)));
+            t = te;
+        }
+    }
+
     static std::string hex(uint8_t v) {
         static const char* k = "0123456789abcdef";
         return {k[v >> 4], k[v & 15]};

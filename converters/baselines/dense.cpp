@@ -1,9 +1,14 @@
 // Baseline "dense": the voxel grid itself in its native type (u8, u16 or u32).
 //
+// Its ray caster is the 3D DDA of Amanatides & Woo (1987) over the grid
+// (qs::detail::render::voxelDda): every voxel along the ray is visited, without any
+// empty-space skipping — the reference the others are compared with.
+//
 // Payload (after the baseline header, Kind "DENS"): w·h·d values of Attr_Type bytes,
 // x fastest, then y, then z, little-endian. Memory = file payload.
 #include "baseline_file.h"
 #include "baselines.h"
+#include "qs/detail/render_kernel.h"
 
 namespace qs::convert::detail {
 
@@ -39,6 +44,28 @@ protected:
                                              std::to_string(desc.dims.d) + " values need " + std::to_string(need)};
         mPayload.assign(payload.begin(), payload.end());
         mValueBytes = attrBytes(desc.type);
+        return Status::ok();
+    }
+
+    bool supportsRendering() const override { return true; }
+
+    Status doRender(const RenderSettings& s, Image& out) const override {
+        using namespace qs::detail::render;
+        const Dims& d = dims();
+        withValueType(desc().type, [&](auto tv) {
+            using T = decltype(tv);
+            const ValueTexels texels(s.tf, sizeof(T) <= 2 ? uint32_t(1) << (8 * sizeof(T)) : 0);
+            const uint8_t* grid = mPayload.data();
+            renderFrame(s, d, out, [&](const Ray& r, const RayRange& rr, const Box& clip, auto& sink) {
+                const int64_t b0[3] = {clip.x0, clip.y0, clip.z0}, b1[3] = {clip.x1, clip.y1, clip.z1};
+                voxelDda(
+                    r, b0, b1, rr.tIn, rr.tOut, sink,
+                    [&](int64_t x, int64_t y, int64_t z) {
+                        return uint32_t(loadLe<T>(grid + ((uint64_t(z) * d.h + uint64_t(y)) * d.w + uint64_t(x)) * sizeof(T)));
+                    },
+                    texels);
+            });
+        });
         return Status::ok();
     }
 

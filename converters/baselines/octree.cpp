@@ -39,6 +39,12 @@
 //   ..     zero padding to a multiple of 8
 //
 // Memory = file payload.
+//
+// Ray casting (qs/render.h): a top-down traversal that keeps the path of cubes from the
+// root; a constant node is one run piece from the ray's entry to its exit, a brick is
+// walked with the voxel DDA, and after a leaf the traversal goes up to the first cube
+// that still contains the ray and down again into the child it enters. Children are
+// chosen by comparing the crossings of the cube's mid-planes, like every other boundary.
 #include <algorithm>
 #include <unordered_map>
 #include <unordered_set>
@@ -46,6 +52,7 @@
 #include "baseline_file.h"
 #include "baselines.h"
 #include "qs/detail/bytes.h"
+#include "qs/detail/render_kernel.h"
 
 namespace qs::convert::detail {
 
@@ -421,7 +428,20 @@ public:
         return loadLe<uint32_t>(mPalette + 4 * uint64_t(elemAt(mBricks, e, mElemBits)));
     }
 
+    bool supportsRendering() const override { return true; }
+
 protected:
+    Status doRender(const RenderSettings& s, Image& out) const override {
+        using namespace qs::detail::render;
+        const uint32_t paletteSize = loadLe<uint32_t>(mPayload.data() + 8);
+        std::vector<TfTexel> texels(paletteSize);
+        for (uint32_t i = 0; i < paletteSize; ++i) texels[i] = makeTexel(s.tf.lookup(loadLe<uint32_t>(mPalette + 4 * uint64_t(i))));
+        renderFrame(s, dims(), out, [&](const Ray& r, const RayRange& rr, const Box& clip, auto& sink) {
+            cast(r, rr, clip, texels, sink);
+        });
+        return Status::ok();
+    }
+
     Status doBuild(const VolumeView& v) override {
         std::vector<uint8_t> payload;
         QS_RETURN_IF_ERROR(withValueType(v.type(), [&](auto t) {
@@ -451,6 +471,71 @@ protected:
     }
 
 private:
+    template <typename Sink>
+    void cast(const qs::detail::render::Ray& r, const qs::detail::render::RayRange& rr, const Box& clip,
+              const std::vector<qs::detail::render::TfTexel>& texels, Sink& sink) const {
+        using namespace qs::detail::render;
+        struct Level {
+            uint32_t word;
+            int64_t org[3];  // cube origin; side 2^(Root_Shift - depth)
+        };
+        Level lv[34];
+        int k = 0;
+        lv[0] = {mRoot, {0, 0, 0}};
+        const int64_t c0[3] = {clip.x0, clip.y0, clip.z0}, c1[3] = {clip.x1, clip.y1, clip.z1};
+        float t = rr.tIn;
+        auto shiftOf = [&](int level) { return uint32_t(mRootShift) - uint32_t(level); };
+        auto inside = [&](int level) {
+            const int64_t side = int64_t(1) << shiftOf(level);
+            for (int a = 0; a < 3; ++a)
+                if (!insideAfter(r, a, lv[level].org[a], lv[level].org[a] + side, t)) return false;
+            return true;
+        };
+        for (;;) {
+            const Level& L = lv[k];
+            const uint32_t shift = shiftOf(k), tag = tagOf(L.word);
+            if (tag == kTagInner) {  // into the child the ray is in just after t
+                const int64_t half = int64_t(1) << (shift - 1);
+                Level& c = lv[k + 1];
+                uint32_t o = 0;
+                for (int a = 0; a < 3; ++a) {
+                    const float tm = planeT(r, a, L.org[a] + half);
+                    const bool high = r.pos[a] ? tm <= t : tm > t;
+                    o |= uint32_t(high) << a;
+                    c.org[a] = L.org[a] + (high ? half : 0);
+                }
+                c.word = loadLe<uint32_t>(mNodes + 4 * (uint64_t(payloadOf(L.word)) + o));
+                ++k;
+                continue;
+            }
+            const int64_t side = int64_t(1) << shift;
+            float tExit = rr.tOut;
+            for (int a = 0; a < 3; ++a) tExit = std::min(tExit, rangeExit(r, a, L.org[a], L.org[a] + side));
+            if (tag == kTagConst) {
+                const uint32_t key = payloadOf(L.word);
+                if (sink.add(key, texels[key], t, tExit, [&] {
+                        return voxelEntryAxis(r, slabAfter(r, 0, t), slabAfter(r, 1, t), slabAfter(r, 2, t), t);
+                    }))
+                    return;
+            } else {
+                int64_t b0[3], b1[3];
+                for (int a = 0; a < 3; ++a) b0[a] = std::max(L.org[a], c0[a]), b1[a] = std::min(L.org[a] + side, c1[a]);
+                const uint64_t base = uint64_t(payloadOf(L.word)) * 8;
+                const bool finished = voxelDda(
+                    r, b0, b1, t, tExit, sink,
+                    [&](int64_t x, int64_t y, int64_t z) {
+                        const uint64_t lx = uint64_t(x - L.org[0]), ly = uint64_t(y - L.org[1]), lz = uint64_t(z - L.org[2]);
+                        return elemAt(mBricks, base + (((lz << shift) | ly) << shift | lx), mElemBits);
+                    },
+                    [&](uint32_t key) { return texels[key]; });
+                if (finished) return;
+            }
+            t = tExit;
+            if (!(t < rr.tOut)) return;
+            while (k > 0 && !inside(k)) --k;
+        }
+    }
+
     // Writes the part of node `w` (cube at (x0, y0, z0), side 2^shift) inside `clip` into
     // `out`, laid out as `box`.
     template <typename T>

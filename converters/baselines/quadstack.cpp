@@ -1,8 +1,13 @@
 // Representation "quadstack": libqs itself (paper §5) behind the common interface, so the
 // benchmark measures it exactly like the baselines. Memory = the core sections (tree,
 // gstacks, heightfield directory and data, palette) plus optional mipmaps; file = .qs.
+// Rendering is libqs's QuadStackRenderer on the sections in place; it is created on the
+// first render() (building mipmaps when the QuadStack has none).
+#include <mutex>
+
 #include "baselines.h"
 #include "qs/io.h"
+#include "qs/render.h"
 
 namespace qs::convert::detail {
 
@@ -16,26 +21,32 @@ public:
     Expected<std::vector<uint8_t>> serialize() const override { return qs::serialize(mQs); }
     bool supportsRandomAccess() const override { return true; }
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override { return mQs.sampleUnchecked(x, y, z); }
+    bool supportsRendering() const override { return true; }
+    uint64_t renderMemoryBytes() const override {
+        std::lock_guard<std::mutex> lock(mRendererMutex);
+        return memoryBytes() + (mRenderer ? mRenderer->ownedMipmapBytes() : 0);
+    }
 
 protected:
     Status doBuild(const VolumeView& v) override {
         BuildOptions o = options().quadstack;
         o.threads = options().threads;
-        QS_ASSIGN_OR_RETURN(mQs, buildQuadStack(v, o));
+        QS_ASSIGN_OR_RETURN(QuadStack q, buildQuadStack(v, o));
+        adopt(std::move(q));
         return Status::ok();
     }
 
     Status doLoad(std::span<const uint8_t> bytes, VolumeDesc& desc) override {
         QS_ASSIGN_OR_RETURN(QuadStack q, readMemory(bytes));
         desc = q.desc();
-        mQs = std::move(q);
+        adopt(std::move(q));
         return Status::ok();
     }
 
     Status doLoadFile(const std::string& path, VolumeDesc& desc) override {
         QS_ASSIGN_OR_RETURN(QuadStack q, readFile(path));
         desc = q.desc();
-        mQs = std::move(q);
+        adopt(std::move(q));
         return Status::ok();
     }
 
@@ -43,8 +54,29 @@ protected:
         return mQs.decodeBoxInto(box, out, size_t(box.dims().voxels() * attrBytes(mQs.type())), options().threads);
     }
 
+    Status doRender(const RenderSettings& s, Image& out) const override {
+        const QuadStackRenderer* r = nullptr;
+        {
+            std::lock_guard<std::mutex> lock(mRendererMutex);
+            if (!mRenderer) {
+                QS_ASSIGN_OR_RETURN(QuadStackRenderer created, QuadStackRenderer::create(mQs, options().threads));
+                mRenderer = std::make_unique<QuadStackRenderer>(std::move(created));
+            }
+            r = mRenderer.get();
+        }
+        return r->renderInto(s, out);
+    }
+
 private:
+    void adopt(QuadStack q) {
+        std::lock_guard<std::mutex> lock(mRendererMutex);
+        mRenderer.reset();  // it views the QuadStack being replaced
+        mQs = std::move(q);
+    }
+
     QuadStack mQs;
+    mutable std::mutex mRendererMutex;
+    mutable std::unique_ptr<QuadStackRenderer> mRenderer;
 };
 
 }  // namespace

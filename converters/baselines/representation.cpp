@@ -128,6 +128,23 @@ Expected<Volume> Representation::decode() const {
     return decodeBox(Box{0, 0, 0, d.w, d.h, d.d});
 }
 
+Expected<Representation::RenderResult> Representation::render(const RenderSettings& settings) const {
+    if (!mHasData) return Status(ErrorCode::kInvalidArgument, mName + ": no data (not built or loaded)");
+    if (!supportsRendering()) return Status(ErrorCode::kUnsupported, mName + " has no ray caster");
+    QS_RETURN_IF_ERROR(checkRenderSettings(settings, mDesc.dims));
+    RenderResult r;
+    const auto t0 = std::chrono::steady_clock::now();
+    Status s = doRender(settings, r.image);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!s) return s.withContext("rendering " + mName + ": ");
+    r.seconds = std::chrono::duration<double>(t1 - t0).count();
+    return r;
+}
+
+Status Representation::doRender(const RenderSettings&, Image&) const {
+    return {ErrorCode::kUnsupported, mName + " has no ray caster"};
+}
+
 std::span<const std::string_view> representationNames() {
     static constexpr std::array<std::string_view, 8> kNames = {"dense",   "sbr",  "octree", "block444",
                                                                "openvdb", "zstd", "xz",     "quadstack"};

@@ -292,3 +292,60 @@ qs_vector_test(validate_vector_checksum 1 "INVALID: checksum-mismatch \\(6\\)" $
 qs_vector_test(validate_vector_truncated 1 "INVALID: truncated \\(5\\)" ${QS} validate ${V}/invalid/truncated_section.qs)
 qs_vector_test(info_vector_json 0 "\"id\": \"GEOR\"" ${QS} info --json ${V}/layered_37x29x24_u8_optional.qs)
 qs_vector_test(info_vector_unknown_section 0 "XTRA optional" ${QS} info ${V}/unknown_optional_section_16x16x16_u8.qs)
+
+# qs render: direct rendering to PNG and OpenEXR, every ray caster; bad sizes, views, modes,
+# transfer functions and clip boxes give one line and exit code 2, and no image.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tf.json
+  "{\"background\": [1, 1, 1, 1], \"attributes\": [{\"value\": 1, \"color\": \"#ff0000\", \"opacity\": 0.3}]}\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_tf.json "{\"attributes\": [{\"value\": 1, \"opacity\": 3}]}\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/broken_tf.json "{\"attributes\": [\n")
+set(TFD ${CMAKE_CURRENT_BINARY_DIR})
+qs_cli_test(render_help 0 "--camera TEXT +AZIMUTH,ELEVATION,DISTANCE.*--repr TEXT=quadstack" ${QS} render --help)
+qs_cli_test(render_png 0 "wrote .*render.png: 96x64 surface, view 0, quadstack on the CPU .*M rays/s, [0-9.]+% of pixels"
+            ${QS} render ${D}/layered.qs -o ${D}/render.png --size 96x64)
+qs_cli_test(render_exr 0 "wrote .*render.exr: 96x64 composite, view 4, quadstack"
+            ${QS} render ${D}/layered.qs -o ${D}/render.exr --size 96x64 --view 4 --mode composite --tf ${TFD}/tf.json
+            --hide 2 --opacity 3=0.5 --clip 2,2,2,30,25,20 --threads 1)
+qs_cli_test(render_camera 0 "camera 10,20,0.8, quadstack .*median of 2" ${QS} render ${D}/layered.qs
+            -o ${D}/render_camera.png --size 64x48 --camera 10,20,0.8 --fov 30 --frames 2)
+qs_cli_test(render_raw_dense 0 "dense on the CPU" ${QS} render ${D}/layered.raw -o ${D}/render_dense.png --size 96x64
+            --repr dense --view 2)
+qs_cli_test(render_octree 0 "octree on the CPU" ${QS} render ${D}/layered.qs -o ${D}/render_octree.png --size 96x64
+            --repr octree --mode composite)
+qs_cli_test(render_block444 0 "block444 on the CPU" ${QS} render ${D}/layered.qs -o ${D}/render_block444.png
+            --size 96x64 --repr block444)
+qs_cli_test(render_embree 0 "embree on the CPU" ${QS} render ${D}/layered.qs -o ${D}/render_embree.png --size 96x64
+            --repr embree --view 1)
+qs_cli_fail(render_bad_size "^qs: error: --size must be WIDTHxHEIGHT" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --size 96by64)
+qs_cli_fail(render_zero_size "^qs: error: --size must be WIDTHxHEIGHT" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --size 0x64)
+qs_cli_fail(render_bad_view "^qs: error: --view must be 0..4 \\(got 7\\)" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --view 7)
+qs_cli_fail(render_view_and_camera "give --view or --camera, not both" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --view 1 --camera 1,2,3)
+qs_cli_fail(render_bad_camera "--camera must be AZIMUTH,ELEVATION,DISTANCE" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --camera 1,2)
+qs_cli_fail(render_bad_mode "^qs: error: unknown render mode 'xray' \\(expected surface or composite\\)" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --mode xray)
+qs_cli_fail(render_bad_tf "^qs: error: .*bad_tf.json: attributes\\[0\\].opacity: must be a number in \\[0, 1\\]"
+            ${D}/bad_render.png ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --tf ${TFD}/bad_tf.json)
+qs_cli_fail(render_broken_tf "^qs: error: .*broken_tf.json: not valid JSON" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --tf ${TFD}/broken_tf.json)
+qs_cli_fail(render_missing_tf "cannot open transfer function" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --tf ${TFD}/nope.json)
+qs_cli_fail(render_bad_hide "--hide: 'x' is not an attribute value" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --hide 1,x)
+qs_cli_fail(render_bad_opacity "--opacity: '3=2' is not VALUE=OPACITY" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --opacity 3=2)
+qs_cli_fail(render_bad_clip "clip box .* is empty or not inside the volume 37x29x24" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --clip 0,0,0,40,10,10)
+qs_cli_fail(render_bad_format "unsupported image format '.jpg'" ${D}/bad_render.jpg
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.jpg)
+qs_cli_fail(render_bad_repr "unknown --repr 'vtk'" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --repr vtk)
+qs_cli_fail(render_bad_backend "unknown backend 'gl'" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --backend gl)
+qs_cli_fail(render_embree_composite "--repr embree renders --mode surface only" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --repr embree --mode composite)
+qs_cli_fail(render_missing_input "does not exist" ${D}/bad_render.png ${QS} render ${D}/nope.qs -o ${D}/bad_render.png)

@@ -11,6 +11,7 @@
 #include "qs/lossy.h"
 #include "qs/mipmap.h"
 #include "qs/quadstack.h"
+#include "qs/render.h"
 #include "qs/sbr.h"
 #include "qs/source.h"
 #include "qs/status.h"

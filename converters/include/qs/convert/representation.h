@@ -16,9 +16,10 @@
 //
 // A representation is built from a dense volume (build() times it), reports its size in
 // memory and as a file, writes that file atomically (save) and reads it back with full
-// validation (load / readRepresentation), answers point samples and decodes boxes.
-// Ray casting is not part of this interface yet; the renderer adds it as another
-// virtual next to the queries.
+// validation (load / readRepresentation), answers point samples and decodes boxes, and —
+// dense, octree, block444 and quadstack — ray casts images (render()) with the image
+// formation of qs/render.h: same camera, transfer function and integration, so images of
+// different representations of one volume can be compared pixel for pixel.
 //
 // Thread safety: the const queries may be called from several threads at once.
 #pragma once
@@ -31,6 +32,7 @@
 #include <vector>
 
 #include "qs/quadstack.h"
+#include "qs/render.h"
 #include "qs/status.h"
 #include "qs/volume.h"
 
@@ -105,6 +107,25 @@ public:
     Expected<Volume> decodeBox(const Box& box) const;
     Expected<Volume> decode() const;
 
+    // --- Rendering (qs/render.h) -----------------------------------------------------
+    // Whether render() is offered: dense (3D DDA, Amanatides–Woo), octree (top-down
+    // traversal, homogeneous nodes in one step), block444 (DDA over blocks, constant
+    // blocks in one step) and quadstack (libqs's QuadStackRenderer).
+    virtual bool supportsRendering() const { return false; }
+    struct RenderResult {
+        Image image;
+        double seconds = 0;  // wall time of the frame (steady clock), per-frame setup included
+    };
+    // Ray casts one frame of settings.width × settings.height pixels with its camera,
+    // mode (surface / composite), transfer function (by attribute value), clip box,
+    // background and threads (0: all cores), and times it. Errors: kInvalidArgument
+    // without data or for bad settings (checkRenderSettings), kUnsupported where
+    // supportsRendering() is false. Thread safe like the queries.
+    Expected<RenderResult> render(const RenderSettings& settings) const;
+    // Bytes held while rendering: memoryBytes() plus acceleration data a ray caster adds
+    // (quadstack: mipmaps it had to build because the file had none).
+    virtual uint64_t renderMemoryBytes() const { return memoryBytes(); }
+
 protected:
     Representation(std::string name, const RepresentationOptions& options)
         : mName(std::move(name)), mOptions(options) {}
@@ -119,6 +140,8 @@ protected:
     virtual Status doLoadFile(const std::string& path, VolumeDesc& desc);
     // Decode a box already checked against dims() and the output size.
     virtual Status doDecodeBox(const Box& box, void* out) const = 0;
+    // Render a frame with settings already checked against dims(). Default: kUnsupported.
+    virtual Status doRender(const RenderSettings& settings, Image& out) const;
 
 private:
     std::string mName;

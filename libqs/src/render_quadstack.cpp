@@ -1,0 +1,475 @@
+// The CPU reference ray caster of QuadStack (paper §6.2 and §7.1: the ray is solved at the
+// gstack level, then the interval level, then the heightfield level, with min–max
+// mipmaps after Tevs et al. 2008). It runs on the sections in place — tree, gstack
+// table, heightfield directory and payloads, palette, MIPS — and never decodes a volume.
+// The algorithm is written down in qs/render.h ("The QuadStack traversal"); this file is
+// its reference implementation and is kept portable to GLSL 4.5: per ray a fixed-size
+// path of levels and a fixed-size stack of column frames, no allocation, no recursion,
+// 32-bit integers and floats except for slab indices (int64 here, int in GLSL with the
+// same range checks).
+#include <algorithm>
+#include <cstring>
+
+#include "qs/detail/render_kernel.h"
+#include "qs/mipmap.h"
+#include "qs/render.h"
+
+namespace qs {
+
+namespace {
+
+using namespace detail::render;
+using layout::Rect;
+
+constexpr uint32_t kMaxLevels = 34;    // real and virtual depth <= 32 for 32-bit dims
+constexpr uint32_t kColumnRegion = 4;      // regions of at most 4 × 4 columns are walked column by column
+constexpr uint32_t kLevelWalkRegion = 16;  // ... and up to 16 × 16 when one gstack level decides them
+constexpr uint32_t kNoLevel = 0xFFFFFFFFu;
+constexpr float kSlabMargin = 1.0f / 64.0f;  // voxels; the z of a crossing is off by far less
+
+inline uint32_t ceilLog2(uint32_t n) { return n <= 1 ? 0 : 32u - uint32_t(__builtin_clz(n - 1)); }
+
+// One level of the traversal's path.
+// Over a region, gstack level j is *exact* when the ray's part in the region lies in one
+// wildcard of that level in every column: the whole part is resolved below, and the
+// analysis and the column walks can start at level j + 1. A subregion's ray part is a
+// sub-range of its parent's, so exactness passes down to children.
+struct Level {
+    Rect rect;
+    uint32_t node = 0;        // the deepest real node whose rectangle contains rect
+    uint32_t exact = 0;       // leading exact gstack levels, from the parent's analysis
+    uint32_t childExact = 0;  // the same as this region's own analysis found it
+};
+
+enum class Verdict : uint8_t { kEmpty, kCovered, kRefine };
+struct Analysis {
+    Verdict verdict = Verdict::kEmpty;
+    uint32_t attr = 0;   // kCovered: palette index
+    uint32_t exact = 0;  // leading exact levels over the region
+    // kRefine: when the region holds only terminals lo..hi of exact level `walkLevel`
+    // (kNoLevel otherwise), its columns can be walked at that level alone.
+    uint32_t walkLevel = kNoLevel, walkLo = 0, walkHi = 0;
+};
+
+// The last results for a few heightfield records, during one region analysis or one column
+// walk: wildcard chains share heightfields between levels (a gap's top is its parent's
+// interval's top), so the same record is often asked for again at the next level.
+template <typename V>
+struct HfCache {
+    static constexpr uint32_t kSize = 8;
+    uint32_t key[kSize] = {UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX};
+    V value[kSize];
+};
+
+// The frame-constant part: section pointers, mipmaps, texels per palette index.
+class Caster {
+public:
+    Caster(const QuadStack& q, std::span<const uint8_t> mips, const RenderSettings& s, const Box& clip)
+        : mNodes(q.sections().nodes.data()),
+          mIv(q.sections().intervals.data()),
+          mHfs(q.sections().heightfields.data()),
+          mHdata(q.sections().heightfieldData.data()),
+          mMips(mips.data()),
+          mDims(q.dims()),
+          mClip(clip),
+          mSurface(s.mode == RenderMode::kSurface) {
+        const auto palette = q.sections().palette;
+        mTexels.reserve(palette.size());
+        for (uint32_t v : palette) mTexels.push_back(makeTexel(s.tf.lookup(v)));
+    }
+
+    template <typename Sink>
+    void cast(const Ray& r, const RayRange& rr, Sink& sink) const;
+
+private:
+    uint32_t word(uint64_t i) const {
+        uint32_t v;
+        std::memcpy(&v, mMips + 4 * i, 4);
+        return v;
+    }
+
+    // Exact top of interval i at column (x, y).
+    uint32_t topAt(uint32_t i, const Level* lv, uint32_t x, uint32_t y, HfCache<uint32_t>& cache) const {
+        const uint32_t t = mIv[i].top;
+        if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
+        const uint32_t slot = t % HfCache<uint32_t>::kSize;
+        if (cache.key[slot] == t) return cache.value[slot];
+        const layout::HeightfieldRecord& rec = mHfs[t];
+        const Rect& dom = lv[rec.depth].rect;
+        cache.key[slot] = t;
+        return cache.value[slot] = heightfieldSample(rec, mHdata + rec.offset, dom.w, x - dom.x0, y - dom.y0);
+    }
+
+    // Bounds of the top of interval i over the columns of R, from the mipmaps: the level
+    // whose texels are at least R's size, so R overlaps at most 2 × 2 of them.
+    MinMax topRange(uint32_t i, const Level* lv, const Rect& R, HfCache<MinMax>& cache) const {
+        const uint32_t t = mIv[i].top;
+        if (t & layout::kInlineTop) {
+            const uint32_t h = t & layout::kMaxInlineHeight;
+            return {h, h};
+        }
+        const uint32_t slot = t % HfCache<MinMax>::kSize;
+        if (cache.key[slot] == t) return cache.value[slot];
+        cache.key[slot] = t;
+        return cache.value[slot] = mipRange(t, lv, R);
+    }
+
+    MinMax mipRange(uint32_t t, const Level* lv, const Rect& R) const {
+        const layout::HeightfieldRecord& rec = mHfs[t];
+        if (rec.codec == uint8_t(layout::HfCodec::kConstant)) return {rec.base, rec.base};
+        const Rect& dom = lv[rec.depth].rect;
+        const uint64_t e = kMipmapHeaderWords + uint64_t(t) * kMipmapEntryWords;
+        const uint32_t info = word(e + 1), base = word(e + 2);
+        const uint32_t levels = info & 0xFFu, first = (info >> 8) & 0xFFu, valueBytes = (info >> 16) & 0xFFu;
+        if (levels == 0) return {0, mDims.d};  // no levels for a referenced field: only in a damaged file
+        const uint32_t k = std::min(std::max(ceilLog2(std::max(R.w, R.h)), first) - first, levels - 1);
+        const uint32_t l = first + k;
+        const uint64_t at = word(uint64_t(word(e)) + k);
+        const uint64_t levelW = (uint64_t(dom.w) + (uint64_t(1) << l) - 1) >> l;
+        const uint64_t lx = R.x0 - dom.x0, ly = R.y0 - dom.y0;
+        const uint64_t tx0 = lx >> l, tx1 = (lx + R.w - 1) >> l, ty0 = ly >> l, ty1 = (ly + R.h - 1) >> l;
+        uint32_t mn = UINT32_MAX, mx = 0;
+        for (uint64_t ty = ty0; ty <= ty1; ++ty)
+            for (uint64_t tx = tx0; tx <= tx1; ++tx) {
+                const uint64_t n = ty * levelW + tx;
+                uint32_t a, b;
+                if (valueBytes == 1) {
+                    const uint32_t half = word(at + n / 2) >> (16 * (n % 2));
+                    a = half & 0xFFu, b = (half >> 8) & 0xFFu;
+                } else if (valueBytes == 2) {
+                    const uint32_t v = word(at + n);
+                    a = v & 0xFFFFu, b = v >> 16;
+                } else {
+                    a = word(at + 2 * n), b = word(at + 2 * n + 1);
+                }
+                mn = std::min(mn, a), mx = std::max(mx, b);
+            }
+        return {mn + base, mx + base};
+    }
+
+    Analysis analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, float a, float b) const;
+    // The intervals a column walk may meet at its first level (all when hi < lo).
+    struct Span {
+        uint32_t lo = 1, hi = 0;
+    };
+    template <typename Sink>
+    bool walkColumns(const Ray& r, const Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a, float b,
+                     Sink& sink) const;
+    template <typename Sink>
+    bool walkColumn(const Ray& r, const Level* lv, uint32_t D, uint32_t j0, Span span, uint32_t x, uint32_t y,
+                    float a, float b, Sink& sink) const;
+
+    const layout::Node* mNodes;
+    const layout::Interval* mIv;
+    const layout::HeightfieldRecord* mHfs;
+    const uint8_t* mHdata;
+    const uint8_t* mMips;
+    Dims mDims;
+    Box mClip;
+    bool mSurface;
+    std::vector<TfTexel> mTexels;
+};
+
+Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, float a, float b) const {
+    const Rect& R = lv[k].rect;
+    // The ray's slabs over (a, b), widened by a margin far above float rounding instead of
+    // being corrected crossing by crossing: a wider window only makes the verdict more
+    // cautious (EMPTY and COVERED are proved for a superset).
+    const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
+    int64_t wLo = std::max<int64_t>(int64_t(std::floor(std::max(std::min(za, zb) - kSlabMargin, -1.0f))), mClip.z0);
+    int64_t wHi = std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, 2e9f))),
+                                    int64_t(mClip.z1) - 1);
+    HfCache<MinMax> ranges;
+    Analysis out;
+    out.exact = lv[k].exact;
+    const uint32_t last = std::min(k, D);
+    // While every level above is exact the window is exactly the ray's slab range; after
+    // a level that narrowed it to a wildcard's bounds it is only a superset (safe for
+    // EMPTY and REFINE, not for COVERED).
+    bool certain = true;
+    for (uint32_t j = lv[k].exact; j <= last; ++j) {
+        const uint32_t n = lv[j].node;
+        const uint32_t ib = mNodes[n].firstInterval, ie = mNodes[n + 1].firstInterval;
+        const bool refinable = j == k && mNodes[n].firstChild != 0;
+        if (ib == ie) {  // everything here is resolved below
+            if (certain) out.exact = j + 1;
+            if (j == last) {
+                out.verdict = refinable ? Verdict::kRefine : Verdict::kEmpty;
+                return out;
+            }
+            continue;
+        }
+        // The first interval whose top can be above the window's lowest slab.
+        uint32_t lo = ib, hi = ie;
+        while (lo < hi) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            if (int64_t(topRange(mid, lv, R, ranges).max) > wLo)
+                hi = mid;
+            else
+                lo = mid + 1;
+        }
+        if (lo == ie) return out;  // nothing reaches the window (only in a damaged tree)
+        MinMax below = lo > ib ? topRange(lo - 1, lv, R, ranges) : MinMax{0, 0};
+        // A region that one level decides (only terminals touched, the levels above exact)
+        // and that is small enough is walked at that level alone, so it pays to learn the
+        // whole touched range; otherwise the first shown terminal settles it.
+        const bool levelWalk = certain && R.w <= kLevelWalkRegion && R.h <= kLevelWalkRegion;
+        uint32_t touched = 0;
+        bool wildcard = false, shown = false, firstCovers = false;
+        int64_t nLo = INT64_MAX, nHi = INT64_MIN;
+        for (uint32_t i = lo; i < ie; ++i) {
+            if (int64_t(below.min) > wHi) break;  // this interval and all above start above the window
+            const MinMax top = topRange(i, lv, R, ranges);
+            ++touched;
+            const bool covers = int64_t(below.max) <= wLo && int64_t(top.min) > wHi;
+            if (touched == 1) firstCovers = covers;
+            const uint32_t attr = mIv[i].attr;
+            if (attr == layout::kWildcard) {
+                wildcard = true;
+                if (shown) break;  // no level walk
+                nLo = std::min(nLo, std::max<int64_t>(wLo, below.min));
+                nHi = std::max(nHi, std::min<int64_t>(wHi, int64_t(top.max) - 1));
+            } else if (mTexels[attr].k != 0.0f) {
+                shown = true;
+                if (wildcard || !levelWalk || (touched == 1 && covers)) break;
+            }
+            below = top;
+        }
+        if (shown) {
+            if (certain && touched == 1 && firstCovers && !mSurface) {
+                out.verdict = Verdict::kCovered;
+                out.attr = mIv[lo].attr;
+            } else {
+                out.verdict = Verdict::kRefine;
+                // Only terminals of this level, exactly below the levels above: the region
+                // can be walked column by column at this level alone.
+                if (levelWalk && !wildcard) out.walkLevel = j, out.walkLo = lo, out.walkHi = lo + touched - 1;
+            }
+            return out;
+        }
+        if (!wildcard) return out;  // only hidden terminals: empty
+        const bool wildcardCovers = touched == 1 && firstCovers;
+        certain = certain && touched == 1 && wildcardCovers;
+        if (certain) out.exact = j + 1;
+        if (j == last) {
+            out.verdict = refinable ? Verdict::kRefine : Verdict::kEmpty;
+            return out;
+        }
+        wLo = nLo, wHi = nHi;
+    }
+    return out;
+}
+
+template <typename Sink>
+bool Caster::walkColumn(const Ray& r, const Level* lv, uint32_t D, uint32_t j0, Span span, uint32_t x, uint32_t y,
+                        float a, float b, Sink& sink) const {
+    struct Frame {
+        uint32_t j, i, ib, ie;
+        float p0, pb;    // start of interval i's piece, end of the level's range
+        uint32_t known;  // the height that ends interval i's piece, when the search sampled it
+        bool hasKnown;
+    };
+    Frame st[kMaxLevels];
+    int sp = -1;
+    HfCache<uint32_t> samples;
+    const bool up = r.pos[2];
+    // Opens level j for the range [pa, pb): the interval the ray is in just after pa.
+    auto open = [&](uint32_t j, float pa, float pb) {
+        while (j <= D && mNodes[lv[j].node].firstInterval == mNodes[lv[j].node + 1].firstInterval) ++j;
+        if (j > D) return;
+        const uint32_t n = lv[j].node;
+        const uint32_t ib = mNodes[n].firstInterval, ie = mNodes[n + 1].firstInterval;
+        const int64_t s = std::clamp<int64_t>(slabAfter(r, 2, pa), mClip.z0, int64_t(mClip.z1) - 1);
+        uint32_t lo = ib, hi = ie;
+        if (j == j0 && span.lo <= span.hi) lo = span.lo, hi = span.hi;  // the last candidate needs no test
+        uint32_t hiTop = 0, loBottom = 0;  // tops of the last hi and of lo - 1, once sampled
+        bool hiKnown = false, loKnown = false;
+        while (lo < hi) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            const uint32_t top = topAt(mid, lv, x, y, samples);
+            if (int64_t(top) > s)
+                hi = mid, hiTop = top, hiKnown = true;
+            else
+                lo = mid + 1, loBottom = top, loKnown = true;
+        }
+        if (lo == ie) return;
+        st[++sp] = {j, lo, ib, ie, pa, pb, up ? hiTop : loBottom, up ? hiKnown : loKnown};
+    };
+    open(j0, a, b);
+    while (sp >= 0) {
+        Frame& f = st[sp];
+        const uint32_t j = f.j, i = f.i;
+        const float p0 = f.p0;
+        float p1;
+        bool lastPiece;
+        if (up) {
+            p1 = std::min(f.pb, planeT(r, 2, f.hasKnown ? f.known : topAt(i, lv, x, y, samples)));
+            lastPiece = !(p1 < f.pb) || i + 1 == f.ie;
+        } else {
+            p1 = i > f.ib ? std::min(f.pb, planeT(r, 2, f.hasKnown ? f.known : topAt(i - 1, lv, x, y, samples))) : f.pb;
+            lastPiece = !(p1 < f.pb) || i == f.ib;
+        }
+        f.hasKnown = false;
+        if (lastPiece) {
+            --sp;
+        } else {
+            f.i = up ? i + 1 : i - 1;
+            f.p0 = std::max(p0, p1);
+        }
+        if (!(p1 > p0)) continue;
+        const uint32_t attr = mIv[i].attr;
+        if (attr != layout::kWildcard) {
+            if (sink.add(attr, mTexels[attr], p0, p1, [&] { return columnEntryAxis(r, x, y, p0); })) return true;
+        } else if (j < D && sp + 1 < int(kMaxLevels)) {
+            open(j + 1, p0, p1);
+        }
+    }
+    return false;
+}
+
+template <typename Sink>
+bool Caster::walkColumns(const Ray& r, const Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a,
+                         float b, Sink& sink) const {
+    const Rect& R = lv[k].rect;
+    int64_t c[2] = {std::clamp<int64_t>(slabAfter(r, 0, a), R.x0, int64_t(R.x0) + R.w - 1),
+                    std::clamp<int64_t>(slabAfter(r, 1, a), R.y0, int64_t(R.y0) + R.h - 1)};
+    float t = a;
+    for (;;) {
+        const float ex = slabExit(r, 0, c[0]), ey = slabExit(r, 1, c[1]);
+        const float te = std::min(std::min(ex, ey), b);
+        if (te > t && walkColumn(r, lv, D, j0, span, uint32_t(c[0]), uint32_t(c[1]), t, te, sink)) return true;
+        if (te >= b) return false;
+        const int axis = ex == te ? 0 : 1;
+        c[axis] += r.pos[axis] ? 1 : -1;
+        if (c[0] < R.x0 || c[0] >= int64_t(R.x0) + R.w || c[1] < R.y0 || c[1] >= int64_t(R.y0) + R.h) return false;
+        t = te;
+    }
+}
+
+template <typename Sink>
+void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
+    Level lv[kMaxLevels];
+    lv[0].rect = {0, 0, mDims.w, mDims.h};
+    uint32_t k = 0, D = 0;
+    float t = rr.tIn;
+    const float tOut = rr.tOut;
+    auto inside = [&](const Rect& R, float at) {
+        return insideAfter(r, 0, R.x0, int64_t(R.x0) + R.w, at) && insideAfter(r, 1, R.y0, int64_t(R.y0) + R.h, at);
+    };
+    // Level k + 1 := the child of lv[k] that contains the ray just after t.
+    auto descend = [&] {
+        const Rect& P = lv[k].rect;
+        uint32_t ix = 0, iy = 0;
+        if (P.w > 1) {
+            const float tx = planeT(r, 0, int64_t(P.x0) + (P.w + 1) / 2);
+            ix = r.pos[0] ? tx <= t : tx > t;
+        }
+        if (P.h > 1) {
+            const float ty = planeT(r, 1, int64_t(P.y0) + (P.h + 1) / 2);
+            iy = r.pos[1] ? ty <= t : ty > t;
+        }
+        const uint32_t ci = iy * (P.w > 1 ? 2 : 1) + ix;
+        Level& c = lv[k + 1];
+        c.rect = layout::childRect(P, ci);
+        const uint32_t firstChild = mNodes[lv[k].node].firstChild;
+        if (k == D && firstChild != 0) {
+            c.node = firstChild + ci;
+            D = k + 1;
+        } else {
+            c.node = lv[k].node;
+        }
+        c.exact = lv[k].childExact;
+        ++k;
+    };
+    // The entry column first, exactly: where the ray meets something shown at once (a solid
+    // side or bottom of the volume) this settles it without analysing the regions above.
+    {
+        const uint32_t cx = uint32_t(std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1));
+        const uint32_t cy = uint32_t(std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1));
+        uint32_t d = 0;
+        for (uint32_t c; d + 1 < kMaxLevels && (c = mNodes[lv[d].node].firstChild) != 0; ++d) {
+            const uint32_t ci = layout::childIndexOf(lv[d].rect, cx, cy);
+            lv[d + 1].rect = layout::childRect(lv[d].rect, ci);
+            lv[d + 1].node = c + ci;
+        }
+        const float tc = std::min(std::min(slabExit(r, 0, cx), slabExit(r, 1, cy)), tOut);
+        if (walkColumn(r, lv, d, 0, Span{}, cx, cy, t, tc, sink)) return;
+        t = tc;
+        if (!(t < tOut)) return;
+    }
+    for (;;) {
+        const Rect& R = lv[k].rect;
+        const float tExit = std::min(std::min(rangeExit(r, 0, R.x0, int64_t(R.x0) + R.w),
+                                              rangeExit(r, 1, R.y0, int64_t(R.y0) + R.h)),
+                                     tOut);
+        const Analysis an = analyse(r, lv, k, D, t, tExit);
+        lv[k].childExact = an.exact;
+        if (an.verdict == Verdict::kRefine) {
+            const bool levelWalk = an.walkLevel != kNoLevel && R.w <= kLevelWalkRegion && R.h <= kLevelWalkRegion;
+            const bool realChildren = k == D && mNodes[lv[k].node].firstChild != 0;
+            const bool small = R.w <= kColumnRegion && R.h <= kColumnRegion;
+            if (!levelWalk && (!small || realChildren) && k + 1 < kMaxLevels && (R.w > 1 || R.h > 1)) {
+                descend();
+                continue;
+            }
+            Span span;
+            uint32_t j0 = an.exact;
+            if (levelWalk) j0 = an.walkLevel, span = {an.walkLo, an.walkHi};
+            if (walkColumns(r, lv, k, D, j0, span, t, tExit, sink)) return;
+        } else if (an.verdict == Verdict::kCovered) {
+            if (sink.add(an.attr, mTexels[an.attr], t, tExit, [] { return kNoAxis; })) return;
+        }
+        // Advance past R: up to the level that contains the rest of the ray, then into its child.
+        t = tExit;
+        if (!(t < tOut)) return;
+        while (k > 0 && !inside(lv[k].rect, t)) --k;
+        D = std::min(D, k);
+        if (!inside(lv[k].rect, t) || k + 1 >= kMaxLevels) return;
+        descend();
+    }
+}
+
+}  // namespace
+
+Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, unsigned threads) {
+    QuadStackRenderer r;
+    r.mQs = &q;
+    if (q.sections().mipmaps.empty()) {
+        MipmapOptions o;
+        o.threads = threads;
+        QS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, buildMipmaps(q, o));
+        r.mOwnedMips = std::make_shared<const std::vector<uint8_t>>(std::move(bytes));
+        r.mMips = *r.mOwnedMips;
+    } else {
+        QS_RETURN_IF_ERROR(MipmapView::open(q).status().withContext("rendering needs valid mipmaps: "));
+        r.mMips = q.sections().mipmaps;
+    }
+    return r;
+}
+
+uint64_t QuadStackRenderer::ownedMipmapBytes() const { return mOwnedMips ? mOwnedMips->size() : 0; }
+
+std::span<const uint8_t> QuadStackRenderer::mipmaps() const { return mMips; }
+
+Status QuadStackRenderer::renderInto(const RenderSettings& s, Image& out) const {
+    QS_RETURN_IF_ERROR(checkRenderSettings(s, mQs->dims()));
+    const Box clip = clipBoxOf(s, mQs->dims());
+    const Caster caster(*mQs, mMips, s, clip);
+    detail::render::renderFrame(s, mQs->dims(), out, [&](const Ray& r, const RayRange& rr, const Box&, auto& sink) {
+        caster.cast(r, rr, sink);
+    });
+    return Status::ok();
+}
+
+Expected<Image> QuadStackRenderer::render(const RenderSettings& s) const {
+    Image img;
+    QS_RETURN_IF_ERROR(renderInto(s, img));
+    return img;
+}
+
+Expected<Image> renderQuadStack(const QuadStack& q, const RenderSettings& s) {
+    QS_ASSIGN_OR_RETURN(QuadStackRenderer r, QuadStackRenderer::create(q, s.threads));
+    return r.render(s);
+}
+
+}  // namespace qs

@@ -1,0 +1,52 @@
+// Shared fixtures of the rendering tests: small volumes of every dataset family (and of
+// the other attribute types), their representations built once per process, the render
+// settings that the comparisons sweep, and an image comparison.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "qs/convert/representation.h"
+#include "qs/gen/generate.h"
+#include "qs/qs.h"
+#include "test_support.h"
+
+namespace qs::test {
+
+// One test volume: a dataset family at a small scale, or a layered volume of test_support.h.
+struct RenderCase {
+    std::string name;
+    Volume volume;
+    TransferFunction tf;  // the default one of the volume (attribute table and nodata)
+};
+
+// Case names: every family of qs::gen, then "layered_u16" and "layered_u32".
+std::vector<std::string> renderCaseNames();
+// The case (built on first use, kept for the process).
+const RenderCase& renderCase(const std::string& name);
+// A representation of the case (built on first use, kept for the process).
+const convert::Representation& renderRepresentation(const std::string& caseName, const std::string& repr);
+
+// A settings sweep: the five standard views × both modes, plus variants with layers hidden,
+// an opacity override and a clip box.
+struct RenderVariant {
+    std::string label;
+    RenderSettings settings;
+};
+std::vector<RenderVariant> renderVariants(const RenderCase& c, uint32_t width = 96, uint32_t height = 64);
+
+struct ImageDiff {
+    uint64_t pixels = 0;       // pixels whose colour or depth differ beyond the tolerance
+    float maxColour = 0;       // largest colour difference (any channel)
+    std::string first;         // where the first one is, for the message
+};
+// Compares colour (per channel, tolerance `colourTol`) and depth (exactly when
+// depthTol is 0; +inf must match +inf).
+ImageDiff compareImages(const Image& a, const Image& b, float colourTol, float depthTol);
+
+}  // namespace qs::test
