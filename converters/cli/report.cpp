@@ -42,7 +42,7 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
     if (st.mergesExact + st.mergesHeuristic + st.mergesWithoutMatch)
         os << "matching: " << st.mergesExact << " exact, " << st.mergesHeuristic << " heuristic, "
            << st.mergesWithoutMatch << " without match; " << st.matchedIntervals << " intervals moved up, "
-           << st.absorbedGaps << " pinch-outs absorbed\n";
+           << st.absorbedGaps << " pinch-outs absorbed, " << st.collapsedNodes << " nodes collapsed into leaves\n";
     if (st.heightfields) {
         os << "codecs: " << st.codecCount[uint8_t(layout::HfCodec::kBlock)] << " block (4x4 " << st.blockSizeCount[2]
            << ", 8x8 " << st.blockSizeCount[3] << ", 16x16 " << st.blockSizeCount[4] << "), "
@@ -139,7 +139,8 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
               {"heuristic", st.mergesHeuristic},
               {"without_match", st.mergesWithoutMatch},
               {"moved_up", st.matchedIntervals},
-              {"absorbed", st.absorbedGaps}}},
+              {"absorbed", st.absorbedGaps},
+              {"collapsed", st.collapsedNodes}}},
             {"seconds",
              {{"total", st.secondsTotal},
               {"sbr", st.secondsSbr},

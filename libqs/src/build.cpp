@@ -18,6 +18,7 @@
 // 5. Nodes are laid out breadth-first with contiguous children, heightfields are encoded
 //    (codec.cpp) in first-reference order: the output does not depend on thread count.
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstring>
 #include <deque>
@@ -68,13 +69,19 @@ struct BuildHf {
     bool emitted = false;
 };
 
+constexpr uint32_t kNoRun = UINT32_MAX;
+
+// An interval's top is one of: a built heightfield (hf), the tops of SBR run `run` of the
+// columns of the leaf that holds the interval (no copy is made: a leaf's own tops are
+// read from the SBR when they are packed or encoded), or d (neither).
 struct BInterval {
-    uint32_t attr;  // palette index or kWildcard
-    BuildHf* hf;    // nullptr: the top is d (the top of the whole column)
+    uint32_t attr;             // palette index or kWildcard
+    uint32_t run = kNoRun;     // leaf intervals: index of the run in the leaf's sequence
+    BuildHf* hf = nullptr;
 };
 
 struct BNode {
-    Rect rect;
+    Rect rect{};
     uint32_t depth = 0;
     uint32_t nChildren = 0;
     std::array<BNode*, 4> child{};
@@ -84,7 +91,7 @@ struct BNode {
 struct Arena {
     std::deque<BNode> nodes;
     std::deque<BuildHf> hfs;
-    uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0, matched = 0, absorbed = 0;
+    uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0, matched = 0, absorbed = 0, collapsed = 0;
     uint32_t longestMatched = 0;
 
     BNode* newNode(const Rect& r, uint32_t depth) {
@@ -121,19 +128,9 @@ void makeAlias(BuildHf* h, BuildHf* target) {
 // Value source for one child's quadrant when packing a parent heightfield.
 struct Source {
     const BuildHf* hf = nullptr;  // samples over the child's rect, or
-    uint32_t constant = 0;        // a constant when hf is null
+    uint32_t run = kNoRun;        // the child (a leaf)'s SBR run, or
+    uint32_t constant = 0;        // a constant
 };
-
-void packQuadrant(BuildHf* dst, const Rect& parent, const Rect& child, const Source& src) {
-    for (uint32_t y = 0; y < child.h; ++y) {
-        uint32_t* out = dst->data.data() + size_t(child.y0 - parent.y0 + y) * parent.w + (child.x0 - parent.x0);
-        if (src.hf) {
-            std::memcpy(out, src.hf->data.data() + size_t(y) * child.w, child.w * sizeof(uint32_t));
-        } else {
-            std::fill(out, out + child.w, src.constant);
-        }
-    }
-}
 
 class Builder {
 public:
@@ -173,6 +170,8 @@ public:
 
 private:
     static constexpr uint32_t kParallelDepth = 3;
+    // Largest node (columns) for which a collapse into one leaf is considered.
+    static constexpr uint64_t kCollapseMaxArea = 1024;
 
     struct Result {
         int64_t uniform = -1;  // the common sequence id, or -1
@@ -208,6 +207,32 @@ private:
         return {-1, node};
     }
 
+    // Copies a child's quadrant of values into a parent's samples (parent.w × parent.h).
+    void packQuadrant(uint32_t* dst, const Rect& parent, const Rect& child, const Source& src) const {
+        for (uint32_t y = 0; y < child.h; ++y) {
+            uint32_t* out = dst + size_t(child.y0 - parent.y0 + y) * parent.w + (child.x0 - parent.x0);
+            if (src.hf) {
+                std::memcpy(out, src.hf->data.data() + size_t(y) * child.w, child.w * sizeof(uint32_t));
+            } else if (src.run != kNoRun) {
+                for (uint32_t x = 0; x < child.w; ++x)
+                    out[x] = mSbr.tops(mSbr.columnIndex(child.x0 + x, child.y0 + y))[src.run];
+            } else {
+                std::fill(out, out + child.w, src.constant);
+            }
+        }
+    }
+
+public:
+    // The tops of SBR run `run` over a leaf's rectangle.
+    std::vector<uint32_t> leafTops(const Rect& r, uint32_t run) const {
+        std::vector<uint32_t> v(size_t(r.area()));
+        for (uint32_t y = 0; y < r.h; ++y)
+            for (uint32_t x = 0; x < r.w; ++x)
+                v[size_t(y) * r.w + x] = mSbr.tops(mSbr.columnIndex(r.x0 + x, r.y0 + y))[run];
+        return v;
+    }
+
+private:
     uint32_t paletteIndex(uint32_t value) const {
         if (!mLut.empty()) return mLut[value];
         return uint32_t(std::lower_bound(mPalette.begin(), mPalette.end(), value) - mPalette.begin());
@@ -221,14 +246,8 @@ private:
         leaf->gstack.resize(m);
         for (uint32_t k = 0; k < m; ++k) {
             leaf->gstack[k].attr = paletteIndex(attrs[k]);
-            leaf->gstack[k].hf = k + 1 < m ? arena.newHf(leaf) : nullptr;
+            leaf->gstack[k].run = k + 1 < m ? k : kNoRun;  // the last run ends at d
         }
-        for (uint32_t y = 0; y < r.h; ++y)
-            for (uint32_t x = 0; x < r.w; ++x) {
-                const auto tops = mSbr.tops(mSbr.columnIndex(r.x0 + x, r.y0 + y));
-                const size_t i = size_t(y) * r.w + x;
-                for (uint32_t k = 0; k + 1 < m; ++k) leaf->gstack[k].hf->data[i] = tops[k];
-            }
         return leaf;
     }
 
@@ -242,6 +261,7 @@ private:
         std::array<uint32_t, 4> pos{};   // terminal: child position or kAbsent
         std::array<uint32_t, 4> from{};  // both: child positions consumed before this slot
         std::array<uint32_t, 4> to{};    // wildcard: end of the gap
+        bool absorbed = false;           // a pinch-out gap moved up as a terminal
     };
 
     // Bottom-up merge of node's children (Alg. 1 generalised to 2 or 4 children).
@@ -260,19 +280,27 @@ private:
         }
         detail::Matching m = detail::matchSequences(std::span(seqs.data(), k), mMatch);
         (m.exact ? arena.mergesExact : arena.mergesHeuristic)++;
+        std::vector<Slot> slots = planSlots(node, m);
+        if (collapseIfCheaper(node, std::span(seqs.data(), k), slots, arena)) return;
         if (m.matches.empty()) {
             ++arena.mergesWithoutMatch;
             return;
         }
         arena.matched += m.matches.size() * k;
         arena.longestMatched = std::max<uint32_t>(arena.longestMatched, uint32_t(m.matches.size()));
+        applySlots(node, slots, arena);
+    }
 
-        // Slots: matched terminals, and the gaps between them as wildcards, except that
-        // a gap holding one and the same terminal in every child that has anything there
-        // (a pinch-out: the layer is absent in the others) moves up as a terminal of zero
-        // thickness where absent. Its heightfield is the one the wildcard would have had,
-        // so this only removes intervals (and often whole children).
+    // Slots: matched terminals, and the gaps between them as wildcards, except that a gap
+    // holding one and the same terminal in every child that has anything there (a
+    // pinch-out: the layer is absent in the others) moves up as a terminal of zero
+    // thickness where absent. Its heightfield is the one the wildcard would have had, so
+    // this only removes intervals (and often whole children).
+    std::vector<Slot> planSlots(const BNode* node, const detail::Matching& m) const {
+        const uint32_t k = node->nChildren;
         std::vector<Slot> slots;
+        if (m.matches.empty()) return slots;
+
         std::array<uint32_t, 4> cursor{};
         const size_t nm = m.matches.size();
         for (size_t j = 0; j <= nm; ++j) {
@@ -297,8 +325,8 @@ private:
                     t.from[c] = gap.from[c];
                     t.pos[c] = gap.to[c] > gap.from[c] ? gap.from[c] : kAbsent;
                 }
+                t.absorbed = true;
                 slots.push_back(t);
-                ++arena.absorbed;
             } else if (any) {
                 slots.push_back(gap);
             }
@@ -313,46 +341,195 @@ private:
                 slots.push_back(t);
             }
         }
+        return slots;
+    }
 
+    // The top of child c's interval i as a packing source.
+    Source topOf(const BNode* node, uint32_t c, uint32_t i) const {
+        const BInterval& iv = node->child[c]->gstack[i];
+        Source src;
+        src.hf = resolve(iv.hf);
+        src.run = src.hf ? kNoRun : iv.run;
+        src.constant = mSbr.dims().d;
+        return src;
+    }
+
+    // Source of a slot's top in child c: a wildcard ends at the top of the last interval
+    // of its gap; a terminal at its own top, or where absent at the top of what lies
+    // below it (0 when nothing does).
+    Source slotSource(const BNode* node, const Slot& slot, uint32_t c) const {
+        const uint32_t i = slot.wildcard ? slot.to[c] : slot.pos[c] != kAbsent ? slot.pos[c] + 1 : slot.from[c];
+        if (i > 0) return topOf(node, c, i - 1);
+        Source zero;
+        zero.constant = 0;
+        return zero;
+    }
+
+    static bool isTopD(const Source& s, uint32_t d) { return !s.hf && s.run == kNoRun && s.constant == d; }
+
+    // Estimated stored bytes of a heightfield with these samples: 0 when constant (an
+    // inline top), else its directory record plus the smaller of raw and a block-codec
+    // estimate (per 4×4 block, the bits of its range).
+    static uint64_t estimateHfBytes(const uint32_t* v, const Rect& r) {
+        const uint64_t n = r.area();
+        const auto [mn, mx] = std::minmax_element(v, v + n);
+        if (*mn == *mx && *mn <= layout::kMaxInlineHeight) return 0;
+        const uint64_t raw = uint64_t(*mx) - *mn <= 0xFFFF ? (2 * n + 3) / 4 * 4 : 4 * n;
+        uint64_t block = 20;
+        for (uint32_t by = 0; by < r.h; by += 4)
+            for (uint32_t bx = 0; bx < r.w; bx += 4) {
+                uint32_t lo = UINT32_MAX, hi = 0, cells = 0;
+                for (uint32_t y = by; y < std::min(r.h, by + 4); ++y)
+                    for (uint32_t x = bx; x < std::min(r.w, bx + 4); ++x, ++cells) {
+                        lo = std::min(lo, v[size_t(y) * r.w + x]);
+                        hi = std::max(hi, v[size_t(y) * r.w + x]);
+                    }
+                block += (uint64_t(cells) * std::bit_width(hi - lo) + 7) / 8 + 3;
+            }
+        return sizeof(layout::HeightfieldRecord) + std::min(raw, block);
+    }
+
+    // Estimated bytes of child c's interval i's top when it stays in the child.
+    uint64_t childTopBytes(const BNode* node, uint32_t c, uint32_t i, std::vector<uint32_t>& scratch) const {
+        const BNode* ch = node->child[c];
+        const Source src = topOf(node, c, i);
+        if (isTopD(src, mSbr.dims().d)) return 0;
+        scratch.resize(size_t(ch->rect.area()));
+        packQuadrant(scratch.data(), ch->rect, ch->rect, src);
+        return estimateHfBytes(scratch.data(), ch->rect);
+    }
+
+    // When every child is a leaf, a single leaf holding a common supersequence of their
+    // attribute sequences (each symbol of zero thickness where a child lacks it) is an
+    // alternative to the merge's partial gstacks: it removes the children and their
+    // intervals at the cost of heightfields over the whole node. The cheaper of the two,
+    // by the estimates above, is kept.
+    bool collapseIfCheaper(BNode* node, std::span<const std::span<const uint32_t>> seqs,
+                           const std::vector<Slot>& slots, Arena& arena) {
+        const uint32_t k = node->nChildren;
         const Rect& pr = node->rect;
+        if (!mOptions.collapseLeaves || pr.area() > kCollapseMaxArea) return false;
+        size_t longest = 0;
+        for (uint32_t c = 0; c < k; ++c) {
+            const BNode* ch = node->child[c];
+            if (ch->nChildren) return false;
+            for (const BInterval& iv : ch->gstack)
+                if (iv.attr == layout::kWildcard) return false;
+            longest = std::max(longest, ch->gstack.size());
+        }
+        const detail::Supersequence sup = detail::supersequence(seqs);
+        const size_t r = sup.symbols.size();
+        if (r > 2 * longest + 8) return false;
+        const uint32_t d = mSbr.dims().d;
+        std::vector<uint32_t> scratch(size_t(pr.area())), childScratch;
+
+        // Cost of the merge as planned (slots), parent and children.
+        uint64_t mergeCost = 0;
+        bool childrenRemain = slots.empty();
+        for (const Slot& slot : slots) {
+            mergeCost += sizeof(layout::Interval);
+            bool allTopD = true;
+            for (uint32_t c = 0; c < k; ++c) {
+                const Source src = slotSource(node, slot, c);
+                allTopD &= isTopD(src, d);
+                packQuadrant(scratch.data(), pr, node->child[c]->rect, src);
+            }
+            if (!allTopD) mergeCost += estimateHfBytes(scratch.data(), pr);
+            if (slot.wildcard)
+                for (uint32_t c = 0; c < k; ++c)
+                    for (uint32_t i = slot.from[c]; i < slot.to[c]; ++i) {
+                        childrenRemain = true;
+                        mergeCost += sizeof(layout::Interval);
+                        if (i + 1 < slot.to[c]) mergeCost += childTopBytes(node, c, i, childScratch);
+                    }
+        }
+        if (slots.empty())
+            for (uint32_t c = 0; c < k; ++c)
+                for (uint32_t i = 0; i < node->child[c]->gstack.size(); ++i)
+                    mergeCost += sizeof(layout::Interval) + childTopBytes(node, c, i, childScratch);
+        if (childrenRemain) mergeCost += k * sizeof(layout::Node);
+
+        // Cost of the collapsed leaf. For symbol j and child c: the child's interval
+        // there, or the last one below it (zero thickness), or the bottom.
+        std::vector<std::array<Source, 4>> sources(r);
+        std::vector<uint8_t> topD(r, 1);
+        uint64_t collapseCost = r * sizeof(layout::Interval);
+        for (uint32_t c = 0; c < k; ++c) {
+            const auto& map = sup.map[c];
+            size_t i = 0;
+            for (size_t j = 0; j < r; ++j) {
+                while (i < map.size() && map[i] <= j) ++i;  // intervals at or below j
+                Source src;
+                if (i > 0) {
+                    src = topOf(node, c, uint32_t(i - 1));
+                } else {
+                    src.constant = 0;
+                }
+                sources[j][c] = src;
+                topD[j] &= isTopD(src, d) ? 1 : 0;
+            }
+        }
+        for (size_t j = 0; j < r && collapseCost < mergeCost; ++j) {
+            if (topD[j]) continue;
+            for (uint32_t c = 0; c < k; ++c) packQuadrant(scratch.data(), pr, node->child[c]->rect, sources[j][c]);
+            collapseCost += estimateHfBytes(scratch.data(), pr);
+        }
+        if (collapseCost >= mergeCost) return false;
+
+        std::vector<BInterval> gstack(r);
+        for (size_t j = 0; j < r; ++j) {
+            gstack[j].attr = sup.symbols[j];
+            if (topD[j]) continue;
+            BuildHf* top = arena.newHf(node);
+            for (uint32_t c = 0; c < k; ++c) packQuadrant(top->data.data(), pr, node->child[c]->rect, sources[j][c]);
+            gstack[j].hf = top;
+        }
+        for (uint32_t c = 0; c < k; ++c)
+            for (BInterval& iv : node->child[c]->gstack)
+                if (iv.hf) std::vector<uint32_t>().swap(iv.hf->data);  // nothing else refers to it
+        node->gstack = std::move(gstack);
+        node->nChildren = 0;
+        ++arena.collapsed;
+        return true;
+    }
+
+    void applySlots(BNode* node, const std::vector<Slot>& slots, Arena& arena) {
+        const uint32_t k = node->nChildren;
+        const Rect& pr = node->rect;
+        for (const Slot& slot : slots) arena.absorbed += slot.absorbed ? 1 : 0;
         const uint32_t d = mSbr.dims().d;
         std::vector<std::pair<BuildHf*, BuildHf*>> aliases;  // (child hf, parent hf)
-        // The top of child c's interval i as a packing source (nullptr hf: top d).
-        auto topOf = [&](uint32_t c, uint32_t i) {
-            Source src;
-            src.hf = resolve(node->child[c]->gstack[i].hf);
-            src.constant = d;
-            return src;
-        };
+        std::vector<std::pair<BInterval*, BuildHf*>> retarget;  // leaf intervals -> parent hf
         for (const Slot& slot : slots) {
             std::array<Source, 4> src;
             bool allTopD = true;
             for (uint32_t c = 0; c < k; ++c) {
-                // A wildcard ends at the top of the last interval of its gap; a terminal at
-                // its own top, or where absent at the top of what lies below (0 if nothing).
-                const uint32_t i = slot.wildcard ? slot.to[c] : slot.pos[c] != kAbsent ? slot.pos[c] + 1 : slot.from[c];
-                if (i > 0) {
-                    src[c] = topOf(c, i - 1);
-                } else {
-                    src[c].constant = 0;
-                }
-                allTopD &= !src[c].hf && src[c].constant == d;
+                src[c] = slotSource(node, slot, c);
+                allTopD &= isTopD(src[c], d);
             }
             BuildHf* top = nullptr;
             if (!allTopD) {
                 top = arena.newHf(node);
-                for (uint32_t c = 0; c < k; ++c) packQuadrant(top, pr, node->child[c]->rect, src[c]);
+                for (uint32_t c = 0; c < k; ++c) packQuadrant(top->data.data(), pr, node->child[c]->rect, src[c]);
                 // The child intervals whose tops are this one's now refer to it.
                 for (uint32_t c = 0; c < k; ++c) {
                     if (slot.wildcard ? slot.to[c] > slot.from[c] : slot.pos[c] != kAbsent) {
                         const uint32_t i = slot.wildcard ? slot.to[c] - 1 : slot.pos[c];
-                        aliases.emplace_back(node->child[c]->gstack[i].hf, top);
+                        BInterval& iv = node->child[c]->gstack[i];
+                        if (iv.hf)
+                            aliases.emplace_back(iv.hf, top);
+                        else
+                            retarget.emplace_back(&iv, top);
                     }
                 }
             }
-            node->gstack.push_back({slot.wildcard ? layout::kWildcard : slot.attr, top});
+            node->gstack.push_back({slot.wildcard ? layout::kWildcard : slot.attr, kNoRun, top});
         }
         for (auto [from, to] : aliases) makeAlias(from, to);
+        for (auto [iv, to] : retarget) {
+            iv->hf = to;
+            iv->run = kNoRun;
+        }
 
         // Remove the moved intervals from the children: they become partial gstacks.
         bool childrenEmpty = true;
@@ -556,6 +733,7 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
             st.mergesWithoutMatch += a.mergesWithoutMatch;
             st.matchedIntervals += a.matched;
             st.absorbedGaps += a.absorbed;
+            st.collapsedNodes += a.collapsed;
             st.longestMatchedSequence = std::max(st.longestMatchedSequence, a.longestMatched);
         }
         st.secondsTree = secondsSince(tTree);
@@ -565,19 +743,30 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         std::vector<const BNode*> order{root};
         std::vector<layout::Node> nodes;
         std::vector<layout::Interval> intervals;
-        std::vector<BuildHf*> stored;
-        std::vector<uint32_t> storedDepth;
+        // A stored heightfield: a built one, or a leaf's own tops copied from the SBR.
+        struct Stored {
+            const std::vector<uint32_t>* data = nullptr;  // nullptr: the shared top-d record
+            std::vector<uint32_t> own;
+            Rect rect{};
+            uint32_t depth = 0;
+        };
+        std::vector<Stored> stored;
         const uint32_t d = dims.d;
+        auto inlineOrStore = [&](std::vector<uint32_t>* values, std::vector<uint32_t> own, const BNode* owner) {
+            const std::vector<uint32_t>& v = values ? *values : own;
+            if (isConstant(v) && v[0] <= layout::kMaxInlineHeight) return layout::kInlineTop | v[0];
+            Stored e;
+            e.rect = owner->rect;
+            e.depth = owner->depth;
+            e.own = std::move(own);
+            e.data = values;
+            stored.push_back(std::move(e));
+            return uint32_t(stored.size() - 1);
+        };
         auto inlineOrRecord = [&](BuildHf* h) -> uint32_t {
             if (h->emitted) return h->topWord;
             h->emitted = true;
-            if (isConstant(h->data) && h->data[0] <= layout::kMaxInlineHeight) {
-                h->topWord = layout::kInlineTop | h->data[0];
-            } else {
-                h->topWord = uint32_t(stored.size());
-                stored.push_back(h);
-                storedDepth.push_back(h->owner->depth);
-            }
+            h->topWord = inlineOrStore(&h->data, {}, h->owner);
             return h->topWord;
         };
         // A top at d that cannot be inlined (d >= 2^31) is one shared constant record.
@@ -597,14 +786,15 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
             for (const BInterval& iv : n->gstack) {
                 uint32_t topWord;
                 BuildHf* h = resolve(iv.hf);
-                if (!h) {
+                if (!h && iv.run != kNoRun) {
+                    topWord = inlineOrStore(nullptr, builder.leafTops(n->rect, iv.run), n);
+                } else if (!h) {
                     if (d <= layout::kMaxInlineHeight) {
                         topWord = layout::kInlineTop | d;
                     } else {
                         if (topDRecord < 0) {
                             topDRecord = int64_t(stored.size());
-                            stored.push_back(nullptr);
-                            storedDepth.push_back(0);
+                            stored.emplace_back();
                         }
                         topWord = uint32_t(topDRecord);
                     }
@@ -626,14 +816,16 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         std::vector<Status> errors(stored.size());
         detail::parallelFor(stored.size(), options.threads, [&](uint64_t i) {
             layout::HeightfieldRecord& r = records[i];
-            if (!stored[i]) {
+            const Stored& e = stored[i];
+            if (!e.data && e.own.empty()) {
                 r = {uint8_t(layout::HfCodec::kConstant), 0, 0, 0, d, 0};
                 return;
             }
-            const Rect& rr = stored[i]->owner->rect;
-            errors[i] = encodeHeightfield(stored[i]->data, rr.w, rr.h, options.heightfields, r, payloads[i]);
-            r.depth = uint8_t(storedDepth[i]);
+            errors[i] = encodeHeightfield(e.data ? *e.data : e.own, e.rect.w, e.rect.h, options.heightfields, r,
+                                          payloads[i]);
+            r.depth = uint8_t(e.depth);
             r.flags = 0;
+            std::vector<uint32_t>().swap(stored[i].own);
         });
         for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
         std::vector<uint8_t> data;
@@ -646,9 +838,9 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
             data.insert(data.end(), payloads[i].begin(), payloads[i].end());
             ++st.codecCount[std::min<uint32_t>(records[i].codec, 4)];
             if (records[i].codec == uint8_t(layout::HfCodec::kBlock)) ++st.blockSizeCount[records[i].param];
-            if (stored[i]) {
-                st.heightfieldSamples += stored[i]->owner->rect.area();
-                st.rawHeightfieldBytes += stored[i]->owner->rect.area() * rawBytesPerSample;
+            if (stored[i].rect.w) {
+                st.heightfieldSamples += stored[i].rect.area();
+                st.rawHeightfieldBytes += stored[i].rect.area() * rawBytesPerSample;
             }
         }
         records.back() = {0, 0, 0, 0, 0, data.size()};

@@ -240,3 +240,46 @@ Matching matchSequences(std::span<const std::span<const uint32_t>> seqs, const M
 }
 
 }  // namespace qs::detail
+
+namespace qs::detail {
+
+Supersequence supersequence(std::span<const std::span<const uint32_t>> seqs) {
+    const size_t k = seqs.size();
+    Supersequence out;
+    if (k == 0) return out;
+    std::array<size_t, 4> order{0, 1, 2, 3};
+    std::stable_sort(order.begin(), order.begin() + k,
+                     [&](size_t a, size_t b) { return seqs[a].size() > seqs[b].size(); });
+    out.symbols.assign(seqs[order[0]].begin(), seqs[order[0]].end());
+    out.map[order[0]].resize(out.symbols.size());
+    for (uint32_t i = 0; i < out.symbols.size(); ++i) out.map[order[0]][i] = i;
+    for (size_t n = 1; n < k; ++n) {
+        const size_t c = order[n];
+        const auto pairs = lcsPairs(out.symbols, seqs[c]);
+        std::vector<uint32_t> merged, fromOld(out.symbols.size()), fromNew(seqs[c].size());
+        size_t i = 0, j = 0;
+        auto flush = [&](size_t iEnd, size_t jEnd) {  // unmatched: the old ones first
+            for (; i < iEnd; ++i) {
+                fromOld[i] = uint32_t(merged.size());
+                merged.push_back(out.symbols[i]);
+            }
+            for (; j < jEnd; ++j) {
+                fromNew[j] = uint32_t(merged.size());
+                merged.push_back(seqs[c][j]);
+            }
+        };
+        for (auto [pi, pj] : pairs) {
+            flush(pi, pj);
+            fromOld[i++] = fromNew[j++] = uint32_t(merged.size());
+            merged.push_back(out.symbols[pi]);
+        }
+        flush(out.symbols.size(), seqs[c].size());
+        for (size_t done = 0; done < n; ++done)
+            for (uint32_t& m : out.map[order[done]]) m = fromOld[m];
+        out.map[c] = std::move(fromNew);
+        out.symbols = std::move(merged);
+    }
+    return out;
+}
+
+}  // namespace qs::detail

@@ -199,7 +199,9 @@ TEST(Build, AbsorbingPinchOutsCollapsesTheTree) {
             }
     BuildStats with, without;
     BuildOptions a, b;
+    a.collapseLeaves = false;
     b.absorbPinchOuts = false;
+    b.collapseLeaves = false;
     auto qa = buildQuadStack(v.view(), a, &with).value();
     auto qb = buildQuadStack(v.view(), b, &without).value();
     EXPECT_EQ(with.nodes, 1u);
@@ -208,6 +210,31 @@ TEST(Build, AbsorbingPinchOutsCollapsesTheTree) {
     EXPECT_LT(with.totalBytes, without.totalBytes);
     EXPECT_FALSE(firstDifference(v.view(), qa.decode()->view()).has_value());
     EXPECT_FALSE(firstDifference(v.view(), qb.decode()->view()).has_value());
+}
+
+TEST(Build, CollapsingLeavesKeepsTheCheaperTree) {
+    // Lenses of two different materials in a checkerboard of 2x2 cells: the gaps differ
+    // ([2] against [4]), so absorption cannot help, but one leaf [1, 2, 4, 3] with zero
+    // thicknesses can.
+    Volume v = Volume::create({{32, 32, 20}, AttrType::kU8, std::nullopt}).value();
+    for (uint32_t y = 0; y < 32; ++y)
+        for (uint32_t x = 0; x < 32; ++x)
+            for (uint32_t z = 0; z < 20; ++z) {
+                const uint32_t lens = ((x / 2 + y / 2) % 2) ? 2 : 4;
+                v.set(x, y, z, z < 6 ? 1 : z < 9 + (x % 3) ? lens : 3);
+            }
+    BuildOptions on, off;
+    off.collapseLeaves = false;
+    BuildStats a, b;
+    auto qa = buildQuadStack(v.view(), on, &a).value();
+    auto qb = buildQuadStack(v.view(), off, &b).value();
+    EXPECT_GT(a.collapsedNodes, 0u);
+    EXPECT_EQ(b.collapsedNodes, 0u);
+    EXPECT_LT(a.nodes, b.nodes);
+    EXPECT_LT(a.totalBytes, b.totalBytes);
+    EXPECT_FALSE(firstDifference(v.view(), qa.decode()->view()).has_value());
+    EXPECT_FALSE(firstDifference(v.view(), qb.decode()->view()).has_value());
+    EXPECT_TRUE(validateInvariant(qa));
 }
 
 }  // namespace

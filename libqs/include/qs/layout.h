@@ -23,6 +23,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 namespace qs::layout {
 
@@ -71,13 +72,16 @@ struct HeightfieldRecord {
 };
 static_assert(sizeof(HeightfieldRecord) == 16 && offsetof(HeightfieldRecord, offset) == 8);
 
-// Axis-aligned rectangle of columns [x0, x0 + w) × [y0, y0 + h).
+// Axis-aligned rectangle of columns [x0, x0 + w) × [y0, y0 + h). A trivial aggregate
+// (like the records above): `Rect r{}` is zero, `Rect r;` is uninitialised, which keeps
+// the per-query path arrays free.
 struct Rect {
-    uint32_t x0 = 0, y0 = 0, w = 0, h = 0;
+    uint32_t x0, y0, w, h;
     uint64_t area() const { return uint64_t(w) * h; }
     bool contains(uint32_t x, uint32_t y) const { return x - x0 < w && y - y0 < h; }
     bool operator==(const Rect&) const = default;
 };
+static_assert(std::is_trivial_v<Rect>);
 
 // Number of children of a node with rectangle r that is split (2 or 4; 0 for 1×1).
 inline constexpr uint32_t childCount(const Rect& r) {
@@ -91,7 +95,7 @@ inline constexpr Rect childRect(const Rect& r, uint32_t i) {
     const uint32_t hl = r.h > 1 ? (r.h + 1) / 2 : r.h;
     const uint32_t nx = r.w > 1 ? 2 : 1;
     const uint32_t ix = i % nx, iy = i / nx;
-    Rect c;
+    Rect c{};
     c.x0 = r.x0 + (ix ? wl : 0);
     c.w = ix ? r.w - wl : wl;
     c.y0 = r.y0 + (iy ? hl : 0);

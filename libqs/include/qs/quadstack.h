@@ -151,6 +151,11 @@ struct BuildOptions {
     // onlapping unit) moves up as a terminal of zero thickness where it is absent,
     // instead of a wildcard. Same heightfield cost, fewer intervals and nodes.
     bool absorbPinchOuts = true;
+    // When all children of a node are leaves, also consider one leaf with a common
+    // supersequence of their sequences (zero thickness where a child lacks a symbol)
+    // and keep whichever is estimated smaller. Helps volumes whose columns differ in
+    // many small ways (particles, lenses); exact either way.
+    bool collapseLeaves = true;
     // Matching of the children's attribute sequences: the exact (optimal) search is
     // used when the number of candidate match points is at most this; otherwise a
     // polynomial heuristic (progressive pairwise LCS) is used.
@@ -180,6 +185,7 @@ struct BuildStats {
     uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0;
     uint64_t matchedIntervals = 0;    // terminal intervals moved up (child copies)
     uint64_t absorbedGaps = 0;        // gaps moved up as zero-thickness terminals
+    uint64_t collapsedNodes = 0;      // nodes whose leaf children were collapsed into them
     uint32_t longestMatchedSequence = 0;
     // Bytes per part (in memory = on disk section payloads)
     uint64_t treeBytes = 0, gstackBytes = 0, heightfieldDirBytes = 0, heightfieldDataBytes = 0,

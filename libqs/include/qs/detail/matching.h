@@ -43,3 +43,18 @@ uint32_t countGaps(std::span<const std::span<const uint32_t>> seqs,
                    const std::vector<std::array<uint32_t, 4>>& matches);
 
 }  // namespace qs::detail
+
+namespace qs::detail {
+
+// A common supersequence of k terminal-only sequences (the dual of the matching: every
+// symbol of every sequence is kept) and, per sequence, where each of its symbols lands.
+struct Supersequence {
+    std::vector<uint32_t> symbols;
+    std::array<std::vector<uint32_t>, 4> map;  // map[c][i]: index in symbols of seqs[c][i]
+};
+
+// Progressive pairwise merging along LCS alignments (the longest sequence first):
+// polynomial, not always the shortest common supersequence.
+Supersequence supersequence(std::span<const std::span<const uint32_t>> seqs);
+
+}  // namespace qs::detail
