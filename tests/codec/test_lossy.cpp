@@ -84,9 +84,12 @@ struct Built {
     Volume decoded;
 };
 
-Built build(const Volume& v, const LossyOptions& lossy, CodecChoice codec = CodecChoice::kAuto) {
+// collapse: the cost-based collapse of leaf children depends on the heights, so a test
+// that compares the lossy tree with the lossless one node for node turns it off.
+Built build(const Volume& v, const LossyOptions& lossy, CodecChoice codec = CodecChoice::kAuto, bool collapse = true) {
     BuildOptions o;
     o.lossy = lossy;
+    o.collapseLeaves = collapse;
     o.heightfields.codec = codec;
     Built b;
     auto q = buildQuadStack(v.view(), o, &b.stats);
@@ -132,8 +135,8 @@ class HeightErrorTest : public ::testing::TestWithParam<Param> {};
 TEST_P(HeightErrorTest, BoundHoldsAtEverySampleAndVoxel) {
     const auto [vi, E] = GetParam();
     const Volume v = kVolumes[vi].make();
-    const Built exact = build(v, {});
-    const Built lossy = build(v, {E, 0, 0});
+    const Built exact = build(v, {}, CodecChoice::kAuto, false);
+    const Built lossy = build(v, {E, 0, 0}, CodecChoice::kAuto, false);
     // The tree is the lossless one: only heights changed.
     const auto& a = exact.q.sections();
     const auto& b = lossy.q.sections();
@@ -174,6 +177,12 @@ TEST_P(HeightErrorTest, BoundHoldsAtEverySampleAndVoxel) {
     ASSERT_TRUE(back) << back.status().toString();
     EXPECT_FALSE(firstDifference(lossy.decoded.view(), back->decode().value().view()).has_value());
     EXPECT_TRUE(verifyMipmaps(*back));
+    // With the collapse on (the default), the tree may differ; the voxel bound holds.
+    const Built collapsed = build(v, {E, 0, 0});
+    const Measured mc = measure(v, collapsed.decoded);
+    EXPECT_LE(mc.maxVoxelError, E);
+    EXPECT_EQ(mc.unmatched, 0u);
+    expectReportMatches(collapsed.stats.lossy, mc, v);
 }
 
 INSTANTIATE_TEST_SUITE_P(Volumes, HeightErrorTest,
