@@ -3,7 +3,7 @@
 # benchmarking. On Debian 12 as root it installs what is missing with apt-get.
 #
 #   ./quadstack.sh demo     build, then run the main job on the embedded default dataset
-#   ./quadstack.sh test     build, then run every test (ctest, in parallel)
+#   ./quadstack.sh test     set up .venv (Python bindings), build, then run every test (ctest, in parallel)
 #   ./quadstack.sh build    install what is missing, configure and build into build/
 #   ./quadstack.sh bench    build, then run the benchmark suite (see bench/README.md)
 set -euo pipefail
@@ -11,6 +11,8 @@ cd "$(dirname "$(readlink -f "$0")")"
 
 BUILD_DIR=${QS_BUILD_DIR:-build}
 JOBS=${QS_JOBS:-$(nproc)}
+# Python environment for the bindings' build and tests (python/requirements-dev.txt).
+VENV=${QS_VENV:-.venv}
 
 # Debian 12 packages the project builds and tests with.
 DEPS=(
@@ -43,10 +45,35 @@ install_deps() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
 
+# Creates $VENV with python/requirements-dev.txt (nanobind, scikit-build-core, numpy,
+# pytest, pandas, xarray from PyPI); quiet and quick when it is already there. The
+# interpreter is Debian's python3 (python3-dev/-venv in DEPS) unless QS_PYTHON names one.
+setup_python() {
+  local py=${QS_PYTHON:-} req=python/requirements-dev.txt
+  [ -n "$py" ] || { [ -x /usr/bin/python3 ] && py=/usr/bin/python3 || py=python3; }
+  if [ ! -x "$VENV/bin/python" ]; then
+    log "creating the Python environment $VENV/ ($py)"
+    "$py" -m venv "$VENV"
+  fi
+  if ! cmp -s "$req" "$VENV/.quadstack-requirements"; then
+    log "installing the Python packages of $req into $VENV/"
+    "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$req"
+    cp "$req" "$VENV/.quadstack-requirements"
+  fi
+}
+
 configure() {
+  local args=()
+  # With the environment there, the build finds nanobind in it (QS_BUILD_PYTHON=AUTO).
+  local py=""
+  [ -x "$VENV/bin/python" ] && py="$(cd "$VENV" && pwd)/bin/python"
+  [ -n "$py" ] && args+=("-DPython_EXECUTABLE=$py")
   if [ ! -f "$BUILD_DIR/build.ninja" ]; then
     log "configuring into $BUILD_DIR/"
-    cmake -G Ninja -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release ${QS_CMAKE_ARGS:-} >/dev/null
+    cmake -G Ninja -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release ${QS_CMAKE_ARGS:-} "${args[@]}" >/dev/null
+  elif [ -n "$py" ] && ! grep -qx "Python_EXECUTABLE:[A-Z]*=$py" "$BUILD_DIR/CMakeCache.txt"; then
+    log "reconfiguring $BUILD_DIR/ for the Python bindings ($py)"
+    cmake -S . -B "$BUILD_DIR" "${args[@]}" >/dev/null
   fi
 }
 
@@ -63,6 +90,8 @@ case "$cmd" in
   build) build ;;
   demo) build; "$BUILD_DIR/bin/qs" demo "$@" ;;
   test)
+    install_deps
+    setup_python
     build
     log "running tests"
     ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900 "$@"

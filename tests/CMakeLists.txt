@@ -60,3 +60,21 @@ gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
 add_subdirectory(codec)
 add_subdirectory(format)
 add_subdirectory(fuzz)
+
+# Python bindings (python/, QS_BUILD_PYTHON): every pytest file is one ctest test so that
+# they run in parallel; the package is imported from the build tree, the CLI comes from
+# $QS_CLI. python_wheel checks the packaging path: `pip wheel ./python`, installed into
+# a temporary folder and imported from there.
+if(QS_PYTHON_BUILT)
+  file(GLOB qs_pytest_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+  set(qs_pytest_env "PYTHONPATH=${QS_PYTHON_PACKAGE_DIR}" "QS_CLI=$<TARGET_FILE:qs>" "PYTHONDONTWRITEBYTECODE=1")
+  foreach(f ${qs_pytest_files})
+    get_filename_component(n "${f}" NAME_WE)
+    add_test(NAME python_${n} COMMAND ${QS_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+             --rootdir ${PROJECT_SOURCE_DIR}/python ${f} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python_${n} PROPERTIES LABELS python ENVIRONMENT "${qs_pytest_env}")
+  endforeach()
+  add_test(NAME python_wheel COMMAND ${QS_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/python/tests/wheel_check.py
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_wheel)
+  set_tests_properties(python_wheel PROPERTIES LABELS "python;packaging" TIMEOUT 900)
+endif()

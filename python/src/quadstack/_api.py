@@ -1,0 +1,747 @@
+"""The QuadStack class and the functions that make one (numpy in, numpy out).
+
+Axis conventions. A QuadStack is indexed like the numpy array it came from in the
+default ``axis_order="zyx"``: ``qs[z, y, x]``, shape ``(d, h, w)``, x fastest in memory,
+z the layering axis pointing up (z = 0 is the bottom). Point lists are different: every
+(N, 3) array of points, in every frame, holds ``(x, y, z)`` columns (voxel indices, CRS
+X/Y/Z, or longitude/latitude/height), so ``qs.sample(p)`` equals
+``a[p[:, 2], p[:, 1], p[:, 0]]``.
+
+Frames (``coords=``): ``"voxel"`` continuous voxel coordinates (a point lies in the voxel
+whose unit cube contains it; integer points are voxel indices), ``"world"`` the
+georeference's CRS, ``"lonlat"`` WGS84 longitude/latitude in degrees and the CRS's
+vertical for the height.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import os
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+from ._core import Attribute, Georeference
+from ._errors import DtypeError, InvalidArgumentError, NotFoundError, OutOfRangeError, UnsupportedError
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    import xarray
+
+__all__ = ["QuadStack", "Surface", "from_array", "from_bytes", "open"]
+
+Coords = Literal["voxel", "world", "lonlat"]
+GeorefLike = Union[Georeference, Mapping[str, Any], None]
+AttributesLike = Union[
+    Sequence[Union[Attribute, Mapping[str, Any]]], Mapping[int, Union[str, Attribute, Mapping[str, Any]]], None
+]
+
+_DTYPES = {np.dtype(np.uint8), np.dtype(np.uint16), np.dtype(np.uint32)}
+
+
+# --- argument conversion ---------------------------------------------------------------
+
+
+def _axis_permutation(axis_order: str) -> tuple[int, int, int]:
+    """The transpose that turns an array in ``axis_order`` into (z, y, x)."""
+    order = str(axis_order).lower()
+    if sorted(order) != ["x", "y", "z"]:
+        raise InvalidArgumentError(f"axis_order must be a permutation of 'xyz', e.g. 'zyx' or 'xyz' (got {axis_order!r})")
+    return order.index("z"), order.index("y"), order.index("x")
+
+
+def _as_georef(g: GeorefLike) -> Georeference | None:
+    """A Georeference from a Georeference, None, or a dict with either ``voxel_to_crs`` or
+    ``origin`` + ``spacing`` (+ ``rotation``), and optionally ``epsg``, ``wkt``,
+    ``vertical``, ``vertical_datum``, ``linear_unit``."""
+    if g is None or isinstance(g, Georeference):
+        return g
+    if not isinstance(g, Mapping):
+        raise InvalidArgumentError(f"georef must be a quadstack.Georeference, a dict or None (got {type(g).__name__})")
+    d = dict(g)
+    known = {"voxel_to_crs", "origin", "spacing", "rotation", "epsg", "wkt", "vertical", "vertical_datum", "linear_unit"}
+    unknown = set(d) - known
+    if unknown:
+        raise InvalidArgumentError(f"unknown georef keys {sorted(unknown)} (known: {sorted(known)})")
+    common = {k: d[k] for k in ("epsg", "wkt", "vertical", "vertical_datum") if k in d and d[k] is not None}
+    if "origin" in d or "spacing" in d:
+        if "voxel_to_crs" in d:
+            raise InvalidArgumentError("georef takes voxel_to_crs or origin + spacing, not both")
+        if "origin" not in d or "spacing" not in d:
+            raise InvalidArgumentError("georef needs both origin and spacing")
+        out = Georeference.from_origin_spacing(
+            tuple(map(float, d["origin"])), tuple(map(float, d["spacing"])), float(d.get("rotation", 0.0)), **common
+        )
+    else:
+        m = d.get("voxel_to_crs")
+        out = Georeference(
+            None if m is None else np.ascontiguousarray(m, dtype=np.float64).reshape(4, 4), **common
+        )
+    if d.get("linear_unit") is not None:
+        out.linear_unit = str(d["linear_unit"])
+    return out
+
+
+def _as_attribute(value: int | None, a: Any) -> Attribute:
+    if isinstance(a, Attribute):
+        if value is not None and a.value != value:
+            raise InvalidArgumentError(f"attribute for value {value} says value={a.value}")
+        return a
+    if isinstance(a, str):
+        if value is None:
+            raise InvalidArgumentError("a bare name needs its value: pass attributes as {value: name}")
+        return Attribute(value, a)
+    if isinstance(a, Mapping):
+        d = dict(a)
+        if value is not None:
+            d.setdefault("value", value)
+        unknown = set(d) - {"value", "name", "rgba", "properties"}
+        if unknown or "value" not in d:
+            raise InvalidArgumentError(f"an attribute dict has keys value, name, rgba, properties (got {sorted(d)})")
+        rgba = d.get("rgba")
+        return Attribute(int(d["value"]), str(d.get("name", "")), None if rgba is None else tuple(rgba), d.get("properties"))
+    raise InvalidArgumentError(f"cannot make an attribute from {type(a).__name__}")
+
+
+def _as_attributes(attrs: AttributesLike) -> list[Attribute]:
+    """Attribute entries from a list of Attribute / dict, or a {value: name | Attribute | dict} mapping."""
+    if attrs is None:
+        return []
+    if isinstance(attrs, Mapping):
+        return [_as_attribute(int(v), a) for v, a in attrs.items()]
+    return [_as_attribute(None, a) for a in attrs]
+
+
+def _dtype_error(dtype: np.dtype) -> DtypeError:
+    return DtypeError(
+        f"cannot take a {dtype} array: QuadStack stores uint8, uint16 or uint32 values; convert it "
+        f"(e.g. a.astype(np.uint16) for non-negative integers) or pass quantize=STEP or (OFFSET, STEP) for a scalar field"
+    )
+
+
+def _quantize(a: np.ndarray, quantize: Any, nodata: int | None) -> tuple[np.ndarray, int | None, dict[str, float]]:
+    """Values round((a - offset) / step) in the smallest unsigned dtype that holds them;
+    NaN and infinities become nodata (the dtype's maximum unless given)."""
+    if np.ndim(quantize) == 0:
+        offset, step = 0.0, float(quantize)
+    else:
+        if len(quantize) != 2:
+            raise InvalidArgumentError(f"quantize must be STEP or (OFFSET, STEP) (got {quantize!r})")
+        offset, step = float(quantize[0]), float(quantize[1])
+    if not (step > 0 and np.isfinite(step) and np.isfinite(offset)):
+        raise InvalidArgumentError(f"quantize needs a finite offset and a positive step (got offset {offset}, step {step})")
+    q = np.rint((a.astype(np.float64, copy=False) - offset) / step)
+    finite = np.isfinite(q)
+    has_missing = not bool(finite.all())
+    if not finite.any():
+        raise InvalidArgumentError("quantize: the array holds no finite value")
+    lo, hi = float(q[finite].min()), float(q[finite].max())
+    if lo < 0:
+        raise InvalidArgumentError(
+            f"quantize: values go down to {offset + lo * step:g}, below the offset {offset:g}: choose offset <= the minimum"
+        )
+    need = hi + (1 if has_missing and nodata is None else 0)
+    if nodata is not None:
+        need = max(need, nodata)
+    for dt in (np.uint8, np.uint16, np.uint32):
+        if need <= np.iinfo(dt).max:
+            break
+    else:
+        raise InvalidArgumentError(f"quantize: {hi:.0f} levels do not fit 32 bits; use a larger step")
+    if has_missing and nodata is None:
+        nodata = int(np.iinfo(dt).max)
+    out = np.where(finite, q, nodata if nodata is not None else 0).astype(dt)
+    return out, nodata, {"add_offset": offset, "scale_factor": step}
+
+
+def _creation_time() -> str:
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    t = (
+        datetime.datetime.fromtimestamp(int(epoch), datetime.timezone.utc)
+        if epoch
+        else datetime.datetime.now(datetime.timezone.utc)
+    )
+    return t.strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+# --- construction ------------------------------------------------------------------------
+
+
+def from_array(
+    a: npt.ArrayLike,
+    *,
+    axis_order: str = "zyx",
+    codec: Literal["auto", "raw", "block"] = "auto",
+    max_error: int = 0,
+    nodata: int | None = None,
+    georef: GeorefLike = None,
+    attributes: AttributesLike = None,
+    block_size: int | None = None,
+    min_thickness: int = 0,
+    attr_tolerance: int = 0,
+    merge: bool = True,
+    quantize: float | tuple[float, float] | None = None,
+    mipmaps: bool = True,
+    threads: int = 0,
+    metadata: Mapping[str, Any] | None = None,
+) -> QuadStack:
+    """Builds a QuadStack from a 3D numpy array.
+
+    Args:
+        a: a 3D array of uint8, uint16 or uint32 values, C or Fortran order. It is used in
+            place when it already is in QuadStack's layout (x fastest): a C-order array with
+            ``axis_order="zyx"`` or a Fortran-order array with ``axis_order="xyz"``;
+            otherwise it is copied once into that layout. Float (or other) arrays need
+            ``quantize``.
+        axis_order: which axis of ``a`` is x, y and z, slowest first: ``"zyx"`` means
+            ``a[z, y, x]``, ``"xyz"`` means ``a[x, y, z]``. z is the layering axis, up.
+        codec: heightfield codec, ``"auto"`` (per heightfield the smallest), ``"raw"`` or
+            ``"block"``.
+        max_error: lossy heights: every layer top moves by at most this many voxels (tops
+            stay ordered); 0 is lossless (bit-exact).
+        nodata: the value meaning "no data" (kept as is, reported).
+        georef: a :class:`Georeference`, or a dict (see :attr:`QuadStack.georef`).
+        attributes: the attribute table: a list of :class:`Attribute` or dicts, or a
+            ``{value: name}`` mapping.
+        block_size: block size of the block codec (4, 8 or 16; None: per heightfield).
+        min_thickness: lossy: runs thinner than this many voxels fold into neighbours.
+        attr_tolerance: lossy: merge attribute values within this distance.
+        merge: the bottom-up merge of common intervals (off: subdivision only).
+        quantize: for a scalar field (e.g. float densities): ``STEP`` or ``(OFFSET, STEP)``;
+            values become ``round((a - OFFSET) / STEP)`` in the smallest unsigned dtype
+            that holds them, NaN becomes nodata; the pair is stored in the metadata
+            (``quantize.add_offset``, ``quantize.scale_factor``).
+        mipmaps: store the min-max mipmaps (as ``qs convert`` does by default).
+        threads: worker threads, 0 for all cores. The GIL is released during the build.
+        metadata: extra keys for the JSON metadata section.
+
+    Raises:
+        InvalidArgumentError: not 3D, empty, a bad option (a ValueError).
+        DtypeError: a dtype QuadStack cannot take (also a TypeError).
+    """
+    arr = np.asarray(a)
+    if arr.ndim != 3:
+        raise InvalidArgumentError(f"from_array needs a 3D array, got {arr.ndim}D with shape {arr.shape}")
+    if arr.size == 0:
+        raise InvalidArgumentError(f"from_array needs a non-empty array, got shape {arr.shape}")
+    perm = _axis_permutation(axis_order)
+    source_dtype = str(arr.dtype)
+    quant = None
+    if quantize is not None:
+        if arr.dtype.kind not in "biuf":
+            raise _dtype_error(arr.dtype)
+        arr, nodata, quant = _quantize(arr, quantize, nodata)
+    elif arr.dtype.newbyteorder("=") not in _DTYPES:
+        raise _dtype_error(arr.dtype)
+    elif not arr.dtype.isnative:
+        arr = arr.astype(arr.dtype.newbyteorder("="))
+    zyx = arr.transpose(perm)
+    if not zyx.flags.c_contiguous:
+        zyx = np.ascontiguousarray(zyx)
+    core = _core.Core.build(
+        zyx,
+        codec=codec,
+        block_size=block_size or 0,
+        max_error=max_error,
+        min_thickness=min_thickness,
+        attr_tolerance=attr_tolerance,
+        merge=merge,
+        nodata=nodata,
+        mipmaps=mipmaps,
+        threads=threads,
+    )
+    meta: dict[str, Any] = {
+        "creator": f"quadstack-python {_core.__version__}",
+        "created": _creation_time(),
+        "source": {"format": "numpy", "dtype": source_dtype, "axis_order": axis_order},
+        "build": {
+            "merge": merge,
+            "codec": codec,
+            "block": block_size or "auto",
+            "max_error": max_error,
+            "min_thickness": min_thickness,
+            "attr_tolerance": attr_tolerance,
+            "mipmaps": mipmaps,
+        },
+    }
+    if quant is not None:
+        meta["quantize"] = quant
+    if metadata:
+        meta.update(metadata)
+    q = QuadStack(core)
+    q.metadata = meta
+    if attributes is not None:
+        q.attributes = attributes
+    if georef is not None:
+        q.georef = georef
+    return q
+
+
+def open(path: str | os.PathLike[str], verify: bool = True, *, check_invariant: bool = False) -> QuadStack:  # noqa: A001
+    """Opens a .qs file by mapping it: queries read the mapped bytes in place (no parse
+    step, no copy). ``verify`` checks the section checksums (turn off only for trusted
+    files: the structural checks that make queries memory-safe always run);
+    ``check_invariant`` also runs the full layering validation (O(columns x layers)).
+
+    Raises an :class:`IoError` when the file cannot be opened or mapped, and an
+    :class:`InvalidFileError` subclass naming the field when its content is rejected."""
+    return QuadStack(_core.Core.open(os.fspath(path), verify, check_invariant))
+
+
+def from_bytes(data: bytes, verify: bool = True, *, check_invariant: bool = False) -> QuadStack:
+    """A QuadStack from the bytes of a .qs file (as :meth:`QuadStack.to_bytes` returns)."""
+    return QuadStack(_core.Core.from_bytes(bytes(data), verify, check_invariant))
+
+
+# --- the QuadStack -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A layer surface: the top or bottom of one unit over the column grid.
+
+    Attributes:
+        z: (h, w) float64 heights, row j = voxel y, column i = voxel x; NaN where the unit
+            is absent. Voxel heights (integers in [0, d]) with ``coords="voxel"``, CRS Z
+            at the column centres with ``coords="world"``.
+        geotransform: GDAL geotransform of the grid (corner of column (i, j) at
+            X = gt[0] + i*gt[1] + j*gt[2], Y = gt[3] + i*gt[4] + j*gt[5]); None without a
+            georeference.
+        value: the unit's voxel value; name: its name in the attribute table ("" if none).
+        which: "top" or "bottom"; coords: "voxel" or "world".
+        epsg, wkt: the CRS (0 / "" when none).
+    """
+
+    z: np.ndarray
+    geotransform: tuple[float, float, float, float, float, float] | None
+    value: int
+    name: str
+    which: str
+    coords: str
+    epsg: int
+    wkt: str
+
+
+class QuadStack:
+    """A layered volume stored as a QuadStack (Graciano et al. 2020): a quadtree over the
+    x/y plane whose nodes hold stacks of intervals with compressed heightfields.
+
+    Make one with :func:`from_array`, :func:`open`, :func:`from_bytes` or
+    :func:`from_xarray`. It behaves like a read-only 3D array of shape ``(d, h, w)``
+    indexed ``qs[z, y, x]`` (see :meth:`__getitem__`), answers point, column and surface
+    queries, and writes .qs files that the ``qs`` command-line tool reads. Queries are
+    thread-safe and release the GIL.
+    """
+
+    __slots__ = ("_core", "__weakref__")
+
+    def __init__(self, core: _core.Core) -> None:
+        """Wraps a compiled QuadStack; use :func:`from_array` or :func:`open` instead."""
+        if not isinstance(core, _core.Core):
+            raise InvalidArgumentError("QuadStack() wraps a compiled core; use quadstack.from_array or quadstack.open")
+        self._core = core
+
+    # --- description ---
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(d, h, w)``: the voxel counts along z, y and x (numpy order)."""
+        w, h, d = self._core.dims
+        return d, h, w
+
+    @property
+    def ndim(self) -> int:
+        """Always 3."""
+        return 3
+
+    @property
+    def size(self) -> int:
+        """Number of voxels."""
+        d, h, w = self.shape
+        return d * h * w
+
+    @property
+    def dtype(self) -> np.dtype:
+        """numpy dtype of the values: uint8, uint16 or uint32."""
+        return np.dtype(self._core.dtype)
+
+    @property
+    def nbytes(self) -> int:
+        """Bytes of the core sections (tree, gstacks, heightfields, palette): what the
+        QuadStack occupies and what :attr:`bpv` measures. The optional min-max mipmaps are
+        counted separately (``stats["mipmap_bytes"]``)."""
+        return int(self._core.core_bytes)
+
+    @property
+    def bpv(self) -> float:
+        """Bits per voxel of the core sections."""
+        return 8.0 * self.nbytes / self.size
+
+    @property
+    def nodata(self) -> int | None:
+        """The nodata value, or None."""
+        return self._core.nodata
+
+    @property
+    def stats(self) -> dict[str, Any]:
+        """Build statistics with the keys of ``qs info --json``'s "structure": structure
+        counts, bytes per part, bpv, codecs, matching, lossy report, seconds per phase.
+        For a QuadStack read from a file only the structural fields are filled."""
+        return self._core.stats()
+
+    @property
+    def attributes(self) -> list[Attribute]:
+        """The attribute table (a copy, sorted by value); assign a list of
+        :class:`Attribute` / dicts or a ``{value: name}`` mapping to change it."""
+        return self._core.attributes
+
+    @attributes.setter
+    def attributes(self, attrs: AttributesLike) -> None:
+        self._core.attributes = _as_attributes(attrs)
+
+    @property
+    def georef(self) -> Georeference | None:
+        """The georeference (a copy), or None. Assign a :class:`Georeference`, a dict with
+        ``voxel_to_crs`` (4x4) or ``origin`` + ``spacing`` (+ ``rotation``) and optionally
+        ``epsg``, ``wkt``, ``vertical`` ("up"/"down"), ``vertical_datum``,
+        ``linear_unit``; or None to remove it."""
+        return self._core.georef
+
+    @georef.setter
+    def georef(self, g: GeorefLike) -> None:
+        self._core.georef = _as_georef(g)
+
+    @property
+    def metadata(self) -> Any:
+        """The JSON metadata section, parsed (a str when it is not JSON; None when empty).
+        Assign a dict (or a JSON string) to replace it."""
+        text = self._core.metadata
+        if not text:
+            return None
+        try:
+            return json.loads(text)
+        except ValueError:
+            return text
+
+    @metadata.setter
+    def metadata(self, m: Any) -> None:
+        self._core.metadata = "" if m is None else m if isinstance(m, str) else json.dumps(m)
+
+    @property
+    def quantization(self) -> tuple[float, float] | None:
+        """``(add_offset, scale_factor)`` of a QuadStack built with ``quantize``, else None:
+        a value v stands for ``add_offset + v * scale_factor``."""
+        m = self.metadata
+        q = m.get("quantize") if isinstance(m, dict) else None
+        if not isinstance(q, dict):
+            return None
+        return float(q.get("add_offset", 0.0)), float(q.get("scale_factor", 1.0))
+
+    def __repr__(self) -> str:
+        d, h, w = self.shape
+        g = self.georef
+        crs = "" if g is None else f", crs=EPSG:{g.epsg}" if g.epsg else ", georeferenced"
+        return f"<QuadStack shape=({d}, {h}, {w}) dtype={self.dtype} bpv={self.bpv:.4f}{crs}>"
+
+    def __len__(self) -> int:
+        return self.shape[0]
+
+    # --- files ---
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Writes a .qs file atomically (a temporary file in the same folder, fsync,
+        rename): an interrupted save leaves any older file intact."""
+        self._core.save(os.fspath(path))
+
+    def to_bytes(self) -> bytes:
+        """The bytes of the .qs file (deterministic)."""
+        return self._core.to_bytes()
+
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        return from_bytes, (self.to_bytes(),)
+
+    def validate(self, invariant: bool = True) -> None:
+        """Runs libqs's structural checks and, with ``invariant``, the layering invariant
+        at every column; raises the matching :class:`InvalidFileError` on failure."""
+        self._core.validate(invariant)
+
+    # --- dense access ---
+
+    def to_array(self, axis_order: str = "zyx", *, threads: int = 0, dequantize: bool = False) -> np.ndarray:
+        """Decodes the whole volume. The result is C-contiguous in ``axis_order="zyx"``
+        (shape ``(d, h, w)``); other orders are transposed views of it. With
+        ``dequantize`` a quantised QuadStack gives float64 ``add_offset + v * scale_factor``
+        with NaN for nodata."""
+        d, h, w = self.shape
+        out = np.empty((d, h, w), dtype=self.dtype)
+        self._core.decode_box_into((0, 0, 0), (w, h, d), out, threads)
+        if dequantize:
+            out = self._dequantize(out)
+        zyx = _axis_permutation(axis_order)
+        # Inverse of the permutation axis_order -> zyx.
+        return out.transpose(np.argsort(zyx)) if zyx != (0, 1, 2) else out
+
+    def _dequantize(self, values: np.ndarray) -> np.ndarray:
+        q = self.quantization
+        if q is None:
+            raise InvalidArgumentError("dequantize: this QuadStack was not built with quantize")
+        f = q[0] + values.astype(np.float64) * q[1]
+        if self.nodata is not None:
+            f[values == self.nodata] = np.nan
+        return f
+
+    def __array__(self, dtype: npt.DTypeLike | None = None, copy: bool | None = None) -> np.ndarray:
+        a = self.to_array()
+        return a if dtype is None else a.astype(dtype, copy=False)
+
+    def __getitem__(self, key: Any) -> np.ndarray | np.generic:
+        """Box decode: ``qs[z0:z1, y0:y1, x0:x1]`` is the same array as numpy's slice of
+        the dense volume. Integers (negative ones count from the end), slices with any
+        step (negative too) and ``...`` are supported; only the bounding box of the
+        selection is decoded. Integer arrays, booleans and ``None`` are not (use
+        :meth:`sample` for point lists) and raise an IndexError."""
+        if not isinstance(key, tuple):
+            key = (key,)
+        if sum(k is Ellipsis for k in key) > 1:
+            raise IndexError("an index can only have a single ellipsis ('...')")
+        if any(k is Ellipsis for k in key):
+            i = next(n for n, k in enumerate(key) if k is Ellipsis)
+            key = key[:i] + (slice(None),) * (3 - (len(key) - 1)) + key[i + 1 :]
+        if len(key) > 3:
+            raise IndexError(f"too many indices for a 3D QuadStack: {len(key)} were given")
+        key = key + (slice(None),) * (3 - len(key))
+        ranges: list[range] = []
+        drop: list[bool] = []
+        for axis, (k, n) in enumerate(zip(key, self.shape)):
+            if isinstance(k, slice):
+                ranges.append(range(*k.indices(n)))
+                drop.append(False)
+            elif isinstance(k, (int, np.integer)) and not isinstance(k, (bool, np.bool_)):
+                i = int(k)
+                if not -n <= i < n:
+                    raise OutOfRangeError(f"index {i} is out of bounds for axis {axis} ({'zyx'[axis]}) with size {n}")
+                i %= n
+                ranges.append(range(i, i + 1))
+                drop.append(True)
+            else:
+                raise IndexError(
+                    "QuadStack indices are integers, slices and '...'; "
+                    f"got {type(k).__name__} for axis {axis} (use qs.sample(points) for point lists)"
+                )
+        shape = tuple(len(r) for r in ranges)
+        if 0 in shape:
+            out = np.empty(shape, dtype=self.dtype)
+        else:
+            lo = [min(r) for r in ranges]
+            hi = [max(r) + 1 for r in ranges]
+            box = np.empty(tuple(h - l for l, h in zip(lo, hi)), dtype=self.dtype)
+            self._core.decode_box_into((lo[2], lo[1], lo[0]), (hi[2], hi[1], hi[0]), box, 0)
+            # Within the box a positive step starts at 0, a negative one at the box's end.
+            view = tuple(
+                slice(None, None, r.step) if r.step > 0 else slice(h - l - 1, None, r.step)
+                for r, l, h in zip(ranges, lo, hi)
+            )
+            out = box[view]
+            if out.size * 2 < box.size:  # do not keep a much larger decoded box alive
+                out = out.copy()
+        return out[tuple(0 if d else slice(None) for d in drop)]
+
+    # --- point and column queries ---
+
+    def sample(
+        self,
+        points: npt.ArrayLike,
+        coords: Coords = "voxel",
+        *,
+        outside: int | None = None,
+        threads: int = 0,
+    ) -> np.ndarray:
+        """Values at points.
+
+        Args:
+            points: an array of shape (..., 3) holding (x, y, z) per point in the frame
+                ``coords`` (integer voxel indices, or continuous coordinates).
+            coords: "voxel", "world" (the georeference's CRS) or "lonlat" (WGS84 degrees
+                and the CRS's vertical).
+            outside: value for points outside the volume; None raises an
+                :class:`OutOfRangeError` naming the first such point.
+            threads: worker threads, 0 for all cores.
+
+        Returns an array of shape ``points.shape[:-1]`` and the QuadStack's dtype. The
+        loop runs in C++ with the GIL released.
+        """
+        pts = np.asarray(points)
+        if pts.ndim == 0 or pts.shape[-1] != 3:
+            raise InvalidArgumentError(f"points must have shape (..., 3) with (x, y, z) per point (got shape {pts.shape})")
+        lead = pts.shape[:-1]
+        flat = pts.reshape(-1, 3)
+        out = np.empty(flat.shape[0], dtype=self.dtype)
+        fill = self._fill_value(outside)
+        if coords == "voxel":
+            if flat.dtype.kind in "iu":
+                idx = np.ascontiguousarray(flat, dtype=np.int64)
+            elif flat.dtype.kind == "f":
+                f = np.floor(flat)
+                with np.errstate(invalid="ignore"):
+                    bad = ~(np.abs(f) < 2.0**40)  # NaN, infinities and far-outside points
+                if bad.any():
+                    f = np.where(bad, -1.0, f)
+                idx = np.ascontiguousarray(f, dtype=np.int64)
+            else:
+                raise DtypeError(f"voxel points must be integers or floats (got {flat.dtype})")
+            self._core.sample_voxel(idx, out, fill, threads)
+        elif coords in ("world", "lonlat"):
+            if flat.dtype.kind not in "iuf":
+                raise DtypeError(f"{coords} points must be numbers (got {flat.dtype})")
+            p = np.ascontiguousarray(flat, dtype=np.float64)
+            (self._core.sample_world if coords == "world" else self._core.sample_lonlat)(p, out, fill, threads)
+        else:
+            raise InvalidArgumentError(f"coords must be 'voxel', 'world' or 'lonlat' (got {coords!r})")
+        return out.reshape(lead)
+
+    def _fill_value(self, outside: int | None) -> int | None:
+        if outside is None:
+            return None
+        v = int(outside)
+        if not 0 <= v <= np.iinfo(self.dtype).max:
+            raise InvalidArgumentError(f"outside={outside} does not fit {self.dtype}")
+        return v
+
+    def borehole(
+        self, x: float, y: float, coords: Coords = "voxel", *, frame: bool | None = None
+    ) -> np.ndarray | pandas.DataFrame:
+        """The column under (x, y), top-down (a virtual borehole).
+
+        ``coords="voxel"``: column indices (floats are floored), heights in voxels (z up).
+        ``"world"``: CRS X/Y, heights in the CRS's vertical (elevation, or depth when the
+        georeference's vertical is "down"). ``"lonlat"``: WGS84 degrees, CRS heights.
+
+        Returns one record per run with fields ``unit`` (the voxel value), ``top``,
+        ``bottom``, ``thickness`` and ``name`` (from the attribute table, "" if none): a
+        pandas DataFrame when ``frame`` is True, or when it is None and pandas is
+        installed; a numpy structured array otherwise. The DataFrame's ``attrs["column"]``
+        holds the voxel column (i, j).
+        """
+        if coords == "voxel":
+            d, h, w = self.shape
+            fx, fy = np.floor(float(x)), np.floor(float(y))
+            if not (0 <= fx < w and 0 <= fy < h):
+                raise OutOfRangeError(f"column ({x}, {y}) is outside the volume ({w}x{h} columns)")
+            i, j = int(fx), int(fy)
+            values, bottoms, tops = self._core.column(i, j)
+            values, bottoms, tops = values[::-1], bottoms[::-1].astype(np.float64), tops[::-1].astype(np.float64)
+            thick = tops - bottoms
+        elif coords in ("world", "lonlat"):
+            if coords == "lonlat":
+                crs = self.lonlat_to_world(np.array([[x, y, 0.0]]))[0]
+                x, y = crs[0], crs[1]
+            values, tops, bottoms, thick, (i, j) = self._core.borehole(float(x), float(y))
+        else:
+            raise InvalidArgumentError(f"coords must be 'voxel', 'world' or 'lonlat' (got {coords!r})")
+        names = {a.value: a.name for a in self.attributes}
+        name_list = [names.get(int(v), "") for v in values]
+        width = max([1] + [len(n) for n in name_list])
+        rec = np.empty(
+            len(values),
+            dtype=[("unit", np.uint32), ("top", np.float64), ("bottom", np.float64), ("thickness", np.float64), ("name", f"U{width}")],
+        )
+        rec["unit"], rec["top"], rec["bottom"], rec["thickness"], rec["name"] = values, tops, bottoms, thick, name_list
+        if frame is False:
+            return rec
+        try:
+            import pandas as pd
+        except ImportError:
+            if frame:
+                raise
+            return rec
+        df = pd.DataFrame({k: rec[k] for k in ("unit", "top", "bottom", "thickness")})
+        df["name"] = name_list
+        df.attrs["column"] = (int(i), int(j))
+        return df
+
+    def lonlat_to_world(self, points: npt.ArrayLike) -> np.ndarray:
+        """(..., 3) WGS84 (lon, lat, height) to CRS (X, Y, Z) through the georeference's CRS
+        (GeographicLib or PROJ, see qs/geo.h); heights pass through for projected CRSs."""
+        return self._convert(points, self._core.lonlat_to_crs)
+
+    def world_to_lonlat(self, points: npt.ArrayLike) -> np.ndarray:
+        """(..., 3) CRS (X, Y, Z) to WGS84 (lon, lat, height)."""
+        return self._convert(points, self._core.crs_to_lonlat)
+
+    @staticmethod
+    def _convert(points: npt.ArrayLike, fn: Any) -> np.ndarray:
+        p = np.asarray(points, dtype=np.float64)
+        if p.ndim == 0 or p.shape[-1] != 3:
+            raise InvalidArgumentError(f"points must have shape (..., 3) (got shape {p.shape})")
+        flat = np.ascontiguousarray(p.reshape(-1, 3))
+        out = np.empty_like(flat)
+        fn(flat, out)
+        return out.reshape(p.shape)
+
+    def unit_value(self, unit: int | str) -> int:
+        """The voxel value of a unit given as a value or as a name in the attribute table
+        (exact, else case-insensitive); NotFoundError lists the known names."""
+        if isinstance(unit, (int, np.integer)) and not isinstance(unit, bool):
+            return int(unit)
+        text = str(unit)
+        attrs = self.attributes
+        for a in attrs:
+            if a.name == text:
+                return a.value
+        for a in attrs:
+            if a.name.lower() == text.lower():
+                return a.value
+        known = ", ".join(f"{a.name} ({a.value})" for a in attrs if a.name) or "the table has no names"
+        raise NotFoundError(f"no unit named {text!r} in the attribute table: {known}")
+
+    def surface(
+        self,
+        attr: int | str,
+        which: Literal["top", "bottom"] = "top",
+        *,
+        occurrence: Literal["envelope", "upper", "lower"] = "envelope",
+        coords: Literal["voxel", "world"] = "voxel",
+    ) -> Surface:
+        """The top (or bottom) surface of unit ``attr`` (a value or a unit name), read from
+        the tree and heightfields without a dense decode.
+
+        ``occurrence`` picks the runs of a unit that occurs several times in a column:
+        "envelope" (top of the uppermost run, bottom of the lowermost), "upper" or
+        "lower". ``coords="world"`` gives CRS Z at the column centres. Returns a
+        :class:`Surface` with the (h, w) grid and the geotransform."""
+        if coords not in ("voxel", "world"):
+            raise InvalidArgumentError(f"coords must be 'voxel' or 'world' (got {coords!r})")
+        value = self.unit_value(attr)
+        z = self._core.surface(value, which, occurrence, coords == "world")
+        g = self.georef
+        gt = None
+        if g is not None:
+            try:
+                gt = g.geotransform()
+            except UnsupportedError:
+                gt = None
+        names = {a.value: a.name for a in self.attributes}
+        return Surface(
+            z=z,
+            geotransform=gt,
+            value=value,
+            name=names.get(value, ""),
+            which=which,
+            coords=coords,
+            epsg=g.epsg if g is not None else 0,
+            wkt=g.wkt if g is not None else "",
+        )
+
+    def to_xarray(self, *, threads: int = 0) -> xarray.DataArray:
+        """The volume as an xarray.DataArray with dims ("z", "y", "x"), voxel-centre
+        coordinates in CRS units when the georeference is axis-aligned, and the CRS as
+        rioxarray/CF expect it (a ``spatial_ref`` coordinate with ``crs_wkt`` and
+        ``spatial_ref``, ``epsg``, ``grid_mapping``); units as CF ``flag_values`` /
+        ``flag_meanings``. Needs xarray."""
+        from ._xarray import to_xarray
+
+        return to_xarray(self, threads=threads)
