@@ -79,6 +79,7 @@ configure() {
 
 build() {
   install_deps
+  [ -z "${WITH_PYTHON:-}" ] || setup_python
   configure
   log "building ($JOBS jobs)"
   cmake --build "$BUILD_DIR" -j "$JOBS"
@@ -90,9 +91,7 @@ case "$cmd" in
   build) build ;;
   demo) build; "$BUILD_DIR/bin/qs" demo "$@" ;;
   test)
-    install_deps
-    setup_python
-    build
+    WITH_PYTHON=1 build
     log "running tests"
     ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900 "$@"
     ;;

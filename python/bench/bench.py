@@ -62,9 +62,15 @@ def main() -> int:
             lambda: subprocess.run([args.cli, "convert", str(raw), str(t / "cli.qs")], check=True, capture_output=True, env=env),
             args.repeats,
         )
+        startup = median_seconds(lambda: subprocess.run([args.cli, "--version"], check=True, capture_output=True), args.repeats)
+        verbose = subprocess.run([args.cli, "convert", "-v", str(raw), str(t / "cli.qs")], check=True, capture_output=True,
+                                 text=True, env=env).stdout
+        cli_build = float(re.search(r"time: ([\d.]+) s total", verbose).group(1))
         build = median_seconds(lambda: quadstack.from_array(a), args.repeats)
         build_save = median_seconds(lambda: quadstack.from_array(a).save(t / "py.qs"), args.repeats)
         print(f"qs convert (read raw, build, mipmaps, write): {convert * 1e3:8.1f} ms  {voxels / convert / 1e6:7.1f} M voxels/s")
+        print(f"  of which process start (qs --version):       {startup * 1e3:8.1f} ms; build as qs convert -v reports it "
+              f"(SBR to encode, no mipmaps): {cli_build * 1e3:.1f} ms")
         print(f"from_array (build, mipmaps):                  {build * 1e3:8.1f} ms  {voxels / build / 1e6:7.1f} M voxels/s")
         print(f"from_array + save:                            {build_save * 1e3:8.1f} ms  {voxels / build_save / 1e6:7.1f} M voxels/s")
         print(f"ratio from_array+save / qs convert: {build_save / convert:.3f}")

@@ -25,7 +25,6 @@ def layered(shape=(24, 29, 37), dtype=np.uint8, layers=6, seed=1, air=True) -> n
     vol = np.zeros(shape, dtype=dtype)
     top = fault.copy()
     k = np.arange(d)[:, None, None]
-    below = np.full((h, w), 0.0)
     fill_value = None
     for _ in range(layers):
         value = int(rng.integers(1, 6)) * scale + (7 if scale > 1000 else 0)

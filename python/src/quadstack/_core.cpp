@@ -572,11 +572,13 @@ std::tuple<U32Array, F64Array, F64Array, F64Array, std::array<uint32_t, 2>> bore
 F64Array surface(const Core& c, uint32_t value, const std::string& which, const std::string& occurrence, bool world) {
     const qs::SurfaceSide side = parseSide(which);
     const qs::Occurrence occ = parseOccurrence(occurrence);
-    if (world) c.georef();
+    std::optional<qs::Georeference> georef;
+    if (world) georef = c.georef();  // a copy: the GIL is released below
     qs::SurfaceGrid g;
     {
         nb::gil_scoped_release release;
-        g = unwrap(world ? qs::layerSurfaceWorld(c.q, value, side, occ) : qs::layerSurface(c.q, value, side, occ));
+        const qs::UnitExtent extent = unwrap(qs::unitExtent(c.q, value, occ));
+        g = unwrap(qs::surfaceGrid(extent, side, georef ? &*georef : nullptr));
     }
     return vectorToNumpy(std::move(g.z), {g.height, g.width});
 }
@@ -785,8 +787,9 @@ NB_MODULE(_core, m) {
         .def(
             "save",
             [](const Core& c, const std::string& path) {
+                const qs::QuadStack snapshot = c.q;  // shares the sections; the GIL is released below
                 nb::gil_scoped_release release;
-                check(qs::writeFile(c.q, path));
+                check(qs::writeFile(snapshot, path));
             },
             "path"_a, "Writes a .qs file atomically (temporary file, fsync, rename).")
         .def(
