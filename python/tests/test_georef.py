@@ -30,6 +30,7 @@ def test_georef_round_trip(tmp_path, utm):
     np.testing.assert_array_equal(r.georef.voxel_to_crs, g.voxel_to_crs)
     assert (r.georef.epsg, r.georef.vertical, r.georef.vertical_datum, r.georef.linear_unit) == (32631, "up", "EGM96", "metre")
     assert pickle.loads(pickle.dumps(g)) == g
+    assert g != "EPSG:32631" and not (q.attributes[0] == 1)
     r.georef = None
     assert r.georef is None
 

@@ -13,7 +13,7 @@
 Errors from the library are :class:`QuadStackError` subclasses, one per error code.
 """
 
-from ._core import FORMAT_VERSION, Attribute, Georeference, __version__
+from ._core import FORMAT_VERSION, VERSION, Attribute, Georeference
 from ._errors import (
     BadMagicError,
     ChecksumMismatchError,
@@ -39,6 +39,8 @@ from ._errors import (
 )
 from ._api import QuadStack, Surface, from_array, from_bytes, open  # noqa: A004
 from ._xarray import from_xarray
+
+__version__: str = VERSION
 
 __all__ = [
     "FORMAT_VERSION",

@@ -255,7 +255,7 @@ def from_array(
         threads=threads,
     )
     meta: dict[str, Any] = {
-        "creator": f"quadstack-python {_core.__version__}",
+        "creator": f"quadstack-python {_core.VERSION}",
         "created": _creation_time(),
         "source": {"format": "numpy", "dtype": source_dtype, "axis_order": axis_order},
         "build": {
@@ -632,8 +632,9 @@ class QuadStack:
             if not (0 <= fx < w and 0 <= fy < h):
                 raise OutOfRangeError(f"column ({x}, {y}) is outside the volume ({w}x{h} columns)")
             i, j = int(fx), int(fy)
-            values, bottoms, tops = self._core.column(i, j)
-            values, bottoms, tops = values[::-1], bottoms[::-1].astype(np.float64), tops[::-1].astype(np.float64)
+            up_values, up_bottoms, up_tops = self._core.column(i, j)  # bottom-up voxel heights
+            values = up_values[::-1]
+            bottoms, tops = up_bottoms[::-1].astype(np.float64), up_tops[::-1].astype(np.float64)
             thick = tops - bottoms
         elif coords in ("world", "lonlat"):
             if coords == "lonlat":

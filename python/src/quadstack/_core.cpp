@@ -625,6 +625,12 @@ F64Array mapPoints(const Points& pts, Fn&& fn) {
     return vectorToNumpy(std::move(out), {n, 3});
 }
 
+// a == other for objects of the same bound type, false for anything else.
+template <typename T>
+bool equals(const T& a, nb::handle other) {
+    return nb::isinstance<T>(other) && a == nb::cast<const T&>(other);
+}
+
 std::string georefRepr(const qs::Georeference& g) {
     std::string s = "Georeference(";
     s += g.epsg ? "epsg=" + std::to_string(g.epsg) : std::string("epsg=None");
@@ -643,7 +649,7 @@ std::string georefRepr(const qs::Georeference& g) {
 NB_MODULE(_core, m) {
     m.doc() = "Compiled core of the quadstack package (nanobind over libqs). Use the `quadstack` package instead.";
     nb::register_exception_translator(translateStatusError);
-    m.attr("__version__") = qs::kVersionString;
+    m.attr("VERSION") = qs::kVersionString;
     m.attr("FORMAT_VERSION") = std::to_string(qs::kFormatMajor) + "." + std::to_string(qs::kFormatMinor);
     m.def("error_code_name", [](int code) { return std::string(qs::errorCodeName(qs::ErrorCode(code))); }, "code"_a,
           "Short stable name of a libqs error code, e.g. 'checksum-mismatch' for 6.");
@@ -667,7 +673,7 @@ NB_MODULE(_core, m) {
         .def_rw("name", &qs::AttributeInfo::name, "UTF-8 display name.")
         .def_rw("rgba", &qs::AttributeInfo::rgba, "sRGB colour and opacity, 0..255 each.")
         .def_prop_rw("properties", &propertiesDict, &setProperties, "Free key/value properties (str -> str).")
-        .def("__eq__", [](const qs::AttributeInfo& a, const qs::AttributeInfo& b) { return a == b; })
+        .def("__eq__", &equals<qs::AttributeInfo>, "other"_a)
         .def("__repr__", [](const qs::AttributeInfo& a) {
             return "Attribute(value=" + std::to_string(a.value) + ", name='" + a.name + "', rgba=(" +
                    std::to_string(a.rgba[0]) + ", " + std::to_string(a.rgba[1]) + ", " + std::to_string(a.rgba[2]) +
@@ -744,7 +750,7 @@ NB_MODULE(_core, m) {
             },
             "GDAL geotransform of the column grid: the corner (i, j) is at X = gt[0] + i*gt[1] + j*gt[2], "
             "Y = gt[3] + i*gt[4] + j*gt[5] (row j = voxel y). UnsupportedError when X/Y depend on k.")
-        .def("__eq__", [](const qs::Georeference& a, const qs::Georeference& b) { return a == b; })
+        .def("__eq__", &equals<qs::Georeference>, "other"_a)
         .def("__repr__", &georefRepr)
         .def("__getstate__",
              [](const qs::Georeference& g) {

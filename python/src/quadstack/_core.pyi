@@ -9,6 +9,8 @@ import numpy
 from numpy.typing import NDArray
 
 
+VERSION: str = '1.0.0'
+
 FORMAT_VERSION: str = '1.0'
 
 def error_code_name(code: int) -> str:
@@ -54,7 +56,7 @@ class Attribute:
     @properties.setter
     def properties(self, arg: dict, /) -> None: ...
 
-    def __eq__(self, arg: Attribute, /) -> bool: ...
+    def __eq__(self, other: object) -> bool: ...
 
     def __repr__(self) -> str: ...
 
@@ -131,7 +133,7 @@ class Georeference:
         GDAL geotransform of the column grid: the corner (i, j) is at X = gt[0] + i*gt[1] + j*gt[2], Y = gt[3] + i*gt[4] + j*gt[5] (row j = voxel y). UnsupportedError when X/Y depend on k.
         """
 
-    def __eq__(self, arg: Georeference, /) -> bool: ...
+    def __eq__(self, other: object) -> bool: ...
 
     def __repr__(self) -> str: ...
 
