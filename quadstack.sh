@@ -96,6 +96,6 @@ case "$cmd" in
     ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900 "$@"
     ;;
   bench) build; "$BUILD_DIR/bin/qs" bench "$@" ;;
-  help|-h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' ;;
+  help|-h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//' ;;
   *) log "unknown command '$cmd' (expected demo, test, build or bench)"; exit 2 ;;
 esac
