@@ -8,3 +8,8 @@ target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::be
 qs_apply_options(qs_bench_surface)
 
 add_subdirectory(micro)
+
+# Core figures of the library (bpv, build vs SBR, point and column queries).
+add_executable(qs_bench_core core/bench_core.cpp)
+target_link_libraries(qs_bench_core PRIVATE QuadStack::qs qsgen)
+qs_apply_options(qs_bench_core)
