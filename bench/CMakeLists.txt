@@ -9,3 +9,8 @@ qs_apply_options(qs_bench_surface)
 
 add_subdirectory(micro)
 add_subdirectory(render)
+
+# Core figures of the library (bpv, build vs SBR, point and column queries).
+add_executable(qs_bench_core core/bench_core.cpp)
+target_link_libraries(qs_bench_core PRIVATE QuadStack::qs qsgen)
+qs_apply_options(qs_bench_core)
