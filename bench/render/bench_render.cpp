@@ -22,6 +22,7 @@
 #include "qs/convert/embree.h"
 #include "qs/convert/render_io.h"
 #include "qs/convert/representation.h"
+#include "qs/detail/parallel.h"
 #include "qs/gen/generate.h"
 #include "qs/qs.h"
 
