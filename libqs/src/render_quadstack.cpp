@@ -22,8 +22,11 @@ using namespace detail::render;
 using layout::Rect;
 
 constexpr uint32_t kMaxLevels = 34;    // real and virtual depth <= 32 for 32-bit dims
-constexpr uint32_t kColumnRegion = 4;      // regions of at most 4 × 4 columns are walked column by column
-constexpr uint32_t kLevelWalkRegion = 16;  // ... and up to 16 × 16 when one gstack level decides them
+// Regions of at most 16 × 16 columns are walked column by column (from the deciding level
+// when one gstack level decides them): below that size, analysing the children costs more
+// than the empty space it can prove (measured on the battery family, composite mode).
+constexpr uint32_t kColumnRegion = 16;
+constexpr uint32_t kLevelWalkRegion = kColumnRegion;
 constexpr uint32_t kNoLevel = 0xFFFFFFFFu;
 constexpr float kSlabMargin = 1.0f / 64.0f;  // voxels; the z of a crossing is off by far less
 
@@ -153,8 +156,18 @@ private:
         uint32_t lo = 1, hi = 0;
     };
     template <typename Sink>
-    bool walkColumns(const Ray& r, const Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a, float b,
+    bool walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a, float b,
                      Sink& sink) const;
+    // Fills lv[d + 1 ..] with the real nodes below lv[d] that contain column (x, y); returns
+    // the depth of the leaf reached.
+    uint32_t pathToLeaf(Level* lv, uint32_t d, uint32_t x, uint32_t y) const {
+        for (uint32_t c; d + 1 < kMaxLevels && (c = mNodes[lv[d].node].firstChild) != 0; ++d) {
+            const uint32_t ci = layout::childIndexOf(lv[d].rect, x, y);
+            lv[d + 1].rect = layout::childRect(lv[d].rect, ci);
+            lv[d + 1].node = c + ci;
+        }
+        return d;
+    }
     template <typename Sink>
     bool walkColumn(const Ray& r, const Level* lv, uint32_t D, uint32_t j0, Span span, uint32_t x, uint32_t y,
                     float a, float b, Sink& sink) const;
@@ -328,16 +341,22 @@ bool Caster::walkColumn(const Ray& r, const Level* lv, uint32_t D, uint32_t j0, 
 }
 
 template <typename Sink>
-bool Caster::walkColumns(const Ray& r, const Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a,
+bool Caster::walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a,
                          float b, Sink& sink) const {
     const Rect& R = lv[k].rect;
+    // A region above the leaves is walked with each column's own path below it.
+    const bool ownPaths = k == D && mNodes[lv[k].node].firstChild != 0;
     int64_t c[2] = {std::clamp<int64_t>(slabAfter(r, 0, a), R.x0, int64_t(R.x0) + R.w - 1),
                     std::clamp<int64_t>(slabAfter(r, 1, a), R.y0, int64_t(R.y0) + R.h - 1)};
     float t = a;
     for (;;) {
         const float ex = slabExit(r, 0, c[0]), ey = slabExit(r, 1, c[1]);
         const float te = std::min(std::min(ex, ey), b);
-        if (te > t && walkColumn(r, lv, D, j0, span, uint32_t(c[0]), uint32_t(c[1]), t, te, sink)) return true;
+        if (te > t) {
+            const uint32_t cx = uint32_t(c[0]), cy = uint32_t(c[1]);
+            const uint32_t Dc = ownPaths ? pathToLeaf(lv, k, cx, cy) : D;
+            if (walkColumn(r, lv, Dc, j0, span, cx, cy, t, te, sink)) return true;
+        }
         if (te >= b) return false;
         const int axis = ex == te ? 0 : 1;
         c[axis] += r.pos[axis] ? 1 : -1;
@@ -386,12 +405,7 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
     {
         const uint32_t cx = uint32_t(std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1));
         const uint32_t cy = uint32_t(std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1));
-        uint32_t d = 0;
-        for (uint32_t c; d + 1 < kMaxLevels && (c = mNodes[lv[d].node].firstChild) != 0; ++d) {
-            const uint32_t ci = layout::childIndexOf(lv[d].rect, cx, cy);
-            lv[d + 1].rect = layout::childRect(lv[d].rect, ci);
-            lv[d + 1].node = c + ci;
-        }
+        const uint32_t d = pathToLeaf(lv, 0, cx, cy);
         const float tc = std::min(std::min(slabExit(r, 0, cx), slabExit(r, 1, cy)), tOut);
         if (walkColumn(r, lv, d, 0, Span{}, cx, cy, t, tc, sink)) return;
         t = tc;
@@ -406,9 +420,8 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
         lv[k].childExact = an.exact;
         if (an.verdict == Verdict::kRefine) {
             const bool levelWalk = an.walkLevel != kNoLevel && R.w <= kLevelWalkRegion && R.h <= kLevelWalkRegion;
-            const bool realChildren = k == D && mNodes[lv[k].node].firstChild != 0;
             const bool small = R.w <= kColumnRegion && R.h <= kColumnRegion;
-            if (!levelWalk && (!small || realChildren) && k + 1 < kMaxLevels && (R.w > 1 || R.h > 1)) {
+            if (!levelWalk && !small && k + 1 < kMaxLevels) {
                 descend();
                 continue;
             }

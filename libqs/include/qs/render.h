@@ -90,11 +90,12 @@
 // 1. R = lv[k].rect; tExit = min(R's x and y exit crossings, tOut). Analyse R over
 //    (t, tExit) (below).
 // 2. EMPTY: skip R. COVERED(a), composite mode only: one run [t, tExit] of value a.
-//    REFINE: if one gstack level decides R (walkLevel) and R is at most 16 × 16, or if R
-//    is at or below a real leaf and at most 4 × 4, walk R's columns (3) from that level
-//    (else from the first non-exact level); otherwise descend: k + 1 = the child of R
-//    that holds the ray just after t (a real node when lv[k] is a real node with
-//    children), and go to 1.
+//    REFINE: if R is at most 16 × 16, walk R's columns (3) from the level that decides
+//    R (walkLevel, when one does) or else from the first non-exact level; when R is a
+//    real node with children, each column is walked with its own path of real nodes
+//    down to its leaf (below 16 × 16 the analyses of further descents cost more than
+//    they skip). Otherwise descend: k + 1 = the child of R that holds the ray just after
+//    t (a real node when lv[k] is a real node with children), and go to 1.
 // 3. Column walk: a 2D DDA over the region's columns; in each column the path's gstacks
 //    are walked from level j0 down like the column query (query.cpp), intervals in ray
 //    order (bottom-up when dir.z > 0, else top-down). The interval holding the ray just

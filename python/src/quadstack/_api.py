@@ -737,6 +737,70 @@ class QuadStack:
             wkt=g.wkt if g is not None else "",
         )
 
+    def render(
+        self,
+        size: tuple[int, int] = (1280, 720),
+        *,
+        view: int | None = None,
+        camera: tuple[float, float, float] | None = None,
+        fov: float = 40.0,
+        mode: Literal["surface", "composite"] = "surface",
+        hide: Sequence[int | str] = (),
+        opacity: Mapping[int | str, float] | None = None,
+        colors: Mapping[int | str, tuple[float, float, float]] | None = None,
+        visible: Mapping[int | str, bool] | None = None,
+        clip: tuple[Sequence[int], Sequence[int]] | None = None,
+        background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+        depth: bool = False,
+        threads: int = 0,
+    ) -> npt.NDArray[np.float32] | tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+        """Ray casts one frame directly from the compressed sections on the CPU (the
+        image ``qs render`` writes; no voxel decode), with the GIL released.
+
+        ``size`` is ``(width, height)`` in pixels. The camera is one of the five standard
+        views (``view=0..4``, default 0) or an orbit ``camera=(azimuth, elevation,
+        distance)`` around the volume's centre (degrees from +x towards +y, degrees above
+        the xy plane, multiples of the distance at which the volume just fits ``fov``, the
+        vertical field of view in degrees). ``mode`` is "surface" (first shown voxel,
+        shaded by its face) or "composite" (front-to-back emission-absorption). The
+        transfer function is the attribute table's (colour, and opacity per voxel of path
+        length from its alpha) with overrides by value or unit name: ``colors`` (RGB in
+        0..1), ``visible``, ``hide`` and ``opacity`` (0..1). ``clip=(lo, hi)`` keeps the
+        voxels ``lo <= (x, y, z) < hi``. ``background`` is straight RGBA in 0..1.
+
+        Returns the (height, width, 4) float32 premultiplied RGBA image, row 0 at the top;
+        with ``depth=True`` also the (height, width) float32 distance from the eye in voxel
+        units (inf where the ray shows nothing)."""
+        if len(size) != 2:
+            raise InvalidArgumentError(f"size must be (width, height) (got {size!r})")
+        width, height = (int(v) for v in size)
+        if width < 1 or height < 1:
+            raise InvalidArgumentError(f"size must be positive (got {size!r})")
+        box = None
+        if clip is not None:
+            lo, hi = clip
+            if len(lo) != 3 or len(hi) != 3:
+                raise InvalidArgumentError("clip must be ((x0, y0, z0), (x1, y1, z1))")
+            if min(*lo, *hi) < 0:
+                raise InvalidArgumentError(f"clip bounds must be non-negative (got {clip!r})")
+            box = tuple(int(v) for v in (*lo, *hi))
+        rgba, z = self._core.render(
+            width,
+            height,
+            view=view,
+            camera=None if camera is None else tuple(float(v) for v in camera),
+            fov=float(fov),
+            mode=mode,
+            hide=[self.unit_value(v) for v in hide],
+            opacity={self.unit_value(k): float(v) for k, v in (opacity or {}).items()},
+            colors={self.unit_value(k): tuple(float(c) for c in v) for k, v in (colors or {}).items()},
+            visible={self.unit_value(k): bool(v) for k, v in (visible or {}).items()},
+            clip=box,
+            background=tuple(float(v) for v in background),
+            threads=threads,
+        )
+        return (rgba, z) if depth else rgba
+
     def to_xarray(self, *, threads: int = 0) -> xarray.DataArray:
         """The volume as an xarray.DataArray with dims ("z", "y", "x"), voxel-centre
         coordinates in CRS units when the georeference is axis-aligned, and the CRS as
