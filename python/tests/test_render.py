@@ -111,7 +111,7 @@ def test_same_image_as_the_cli(qs_render, cli, tmp_path, mode, view):
 
 
 def test_transfer_function_overrides(qs_render):
-    present = [int(v) for v in np.unique(qs_render[:, :, :]) if v != 0]
+    present = [int(v) for v in np.unique(qs_render[:, :, :])]  # 0 too: there is no nodata
     _, z = qs_render.render((40, 30), depth=True)
     # Nothing shown: every ray misses.
     rgba, z_none = qs_render.render((40, 30), hide=present, depth=True)

@@ -2,7 +2,7 @@
 Compiled core of the quadstack package (nanobind over libqs). Use the `quadstack` package instead.
 """
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Annotated
 
 import numpy
@@ -236,6 +236,11 @@ class Core:
     def borehole(self, x: float, y: float) -> tuple[NDArray[numpy.uint32], NDArray[numpy.float64], NDArray[numpy.float64], NDArray[numpy.float64], list[int]]:
         """
         The column under CRS point (x, y), top-down: (values, tops, bottoms, thicknesses, (i, j)).
+        """
+
+    def render(self, width: int, height: int, view: int | None = None, camera: Sequence[float] | None = None, fov: float = 40.0, mode: str = 'surface', hide: Sequence[int] = [], opacity: Mapping[int, float] = {}, colors: Mapping[int, Sequence[float]] = {}, visible: Mapping[int, bool] = {}, clip: Sequence[int] | None = None, background: Sequence[float] = [0.0, 0.0, 0.0, 0.0], threads: int = 0) -> tuple[NDArray[numpy.float32], NDArray[numpy.float32]]:
+        """
+        Ray casts a frame on the CPU from the sections (qs/render.h): ((h, w, 4) float32 premultiplied RGBA, (h, w) float32 depth in voxel units, inf where nothing is shown); the GIL is released.
         """
 
     def surface(self, value: int, which: str = 'top', occurrence: str = 'envelope', world: bool = False) -> NDArray[numpy.float64]:
