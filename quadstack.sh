@@ -5,7 +5,7 @@
 #   ./quadstack.sh demo     build, then run the main job on the embedded default dataset
 #   ./quadstack.sh test     build, then run every test (ctest, in parallel)
 #   ./quadstack.sh build    install what is missing, configure and build into build/
-#   ./quadstack.sh bench    build, then run the benchmark suite (see bench/README.md)
+#   ./quadstack.sh bench    build, then run the benchmark suite [--quick|--paper] (bench/README.md)
 set -euo pipefail
 cd "$(dirname "$(readlink -f "$0")")"
 
@@ -67,7 +67,12 @@ case "$cmd" in
     log "running tests"
     ctest --test-dir "$BUILD_DIR" -j "$JOBS" --output-on-failure --timeout 900 "$@"
     ;;
-  bench) build; "$BUILD_DIR/bin/qs" bench "$@" ;;
+  bench)
+    build
+    # matplotlib for the plots, in a virtual environment of its own under the build folder.
+    py=$(bench/plots/venv.sh "$BUILD_DIR/bench-venv") || { log "no Python with matplotlib: plots skipped"; py=""; }
+    QS_BENCH_PYTHON=$py "$BUILD_DIR/bin/qs" bench "$@"
+    ;;
   help|-h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' ;;
   *) log "unknown command '$cmd' (expected demo, test, build or bench)"; exit 2 ;;
 esac

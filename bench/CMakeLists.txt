@@ -1,10 +1,37 @@
-# Benchmarks: micro-benchmarks of the hot paths (micro/) and the stand-alone measurement programs.
-find_package(benchmark REQUIRED)
+# Benchmarks: the suite behind `qs bench` (the qsbench library, always built: the CLI links
+# it), the micro-benchmarks of the hot paths (micro/) and the stand-alone programs.
+find_package(nlohmann_json REQUIRED)
+find_package(TBB REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB QUIET)  # only for its version in the machine line
 
-# Layer surfaces from the tree vs a dense decode; mesh sizes before/after simplification.
-add_executable(qs_bench_surface bench_surface.cpp)
-target_include_directories(qs_bench_surface PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::benchmark)
-qs_apply_options(qs_bench_surface)
+add_library(qsbench STATIC
+  src/harness.cpp
+  src/child.cpp
+  src/measure.cpp
+  src/machine.cpp
+  src/output.cpp
+  src/report.cpp
+)
+add_library(QuadStack::bench ALIAS qsbench)
+target_include_directories(qsbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(qsbench PUBLIC qsconvert PRIVATE qsgen nlohmann_json::nlohmann_json TBB::tbb
+  PkgConfig::ZSTD PkgConfig::LZMA)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _qs_bt)
+set_source_files_properties(src/machine.cpp PROPERTIES COMPILE_DEFINITIONS
+  "QS_BENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";QS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";QS_BENCH_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_qs_bt}}\";QS_BENCH_OPENVDB_VERSION=\"${OpenVDB_VERSION}\"")
+qs_apply_options(qsbench)
 
-add_subdirectory(micro)
+if(QS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+
+  # Layer surfaces from the tree vs a dense decode; mesh sizes before/after simplification.
+  add_executable(qs_bench_surface bench_surface.cpp)
+  target_include_directories(qs_bench_surface PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::benchmark)
+  qs_apply_options(qs_bench_surface)
+
+  add_subdirectory(micro)
+endif()

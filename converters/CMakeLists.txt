@@ -65,7 +65,10 @@ add_executable(qs
   cli/world.cpp
   cli/cmd_gen.cpp
   cli/cmd_demo.cpp
+  cli/cmd_bench.cpp
 )
-target_link_libraries(qs PRIVATE qsconvert qsgis qsnetcdf qsgen CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(qs PRIVATE qsconvert qsgis qsnetcdf qsgen qsbench CLI11::CLI11 nlohmann_json::nlohmann_json)
+set_source_files_properties(cli/cmd_bench.cpp PROPERTIES COMPILE_DEFINITIONS
+  "QS_BENCH_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/plot_results.py\"")
 qs_apply_options(qs)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -60,3 +60,20 @@ gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
 add_subdirectory(codec)
 add_subdirectory(format)
 add_subdirectory(fuzz)
+
+# The benchmark suite (qs bench): usage errors, a tiny complete run (every output file,
+# no timing checked), and the deterministic sizes of the --quick datasets against the
+# committed bench/results/quick-sizes.csv: a commit that changes a size must update it.
+set(QS_BENCH_OUT ${CMAKE_CURRENT_BINARY_DIR}/bench)
+add_test(NAME bench_help COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;bench;--help" -DRC=0 "-DREGEX=--paper"
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_bad_family COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:qs>;bench;--families;nope;--out;${QS_BENCH_OUT}/bad" -DRC=2
+         "-DREGEX=unknown dataset family 'nope'" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_tiny_run COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:qs>;bench;--scale;0.0625;--families;strata,wing;--builds;1;--queries;5000;--columns;64;--decodes;1;--no-plots;--out;${QS_BENCH_OUT}/tiny"
+         -DRC=0 "-DREGEX=wrote .*report.md" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_quick_sizes COMMAND qs bench --quick --compare ${PROJECT_SOURCE_DIR}/bench/results/quick-sizes.csv
+         --out ${QS_BENCH_OUT}/quick-sizes)
+set_tests_properties(bench_help bench_bad_family bench_tiny_run bench_quick_sizes PROPERTIES LABELS bench)
+set_tests_properties(bench_quick_sizes PROPERTIES PASS_REGULAR_EXPRESSION "sizes match" TIMEOUT 600)

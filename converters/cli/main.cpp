@@ -13,6 +13,7 @@ void registerGeoref(CLI::App& app);
 void registerSurface(CLI::App& app);
 void registerGen(CLI::App& app);
 void registerDemo(CLI::App& app);
+void registerBench(CLI::App& app);
 }  // namespace qs::cli
 
 int main(int argc, char** argv) {
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("qs ") + qs::kVersionString);
     for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref,
-                     registerSurface, registerGen, registerDemo})
+                     registerSurface, registerGen, registerDemo, registerBench})
         reg(app);
     try {
         app.parse(argc, argv);

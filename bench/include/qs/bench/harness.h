@@ -1,0 +1,158 @@
+// QuadStack benchmark suite — the paper's Table 1 (Graciano et al. 2020, §7.2–7.3) on the
+// synthetic families of datasets-gen, every representation of qs/convert/representation.h
+// measured in one run on one machine (DESIGN §9: targets are ratios within a run).
+//
+// For each dataset (family at a scale, seed 1, u8) and each variant (a representation
+// with its options; QuadStack once per codec setting) the harness measures:
+//   sizes      bytes in memory and of the file, as bits per voxel and as a ratio to dense
+//   build      wall time of Representation::build() over `reps` builds (median, min, max)
+//              and the peak resident memory of each build (see below)
+//   queries    random and coherent point queries (ns per query, the same points for every
+//              variant), column queries (a 1 × 1 × d box decode per column; QuadStack also
+//              its run query QuadStack::column()), full decode throughput
+//   checks     lossless variants decode bit for bit to the input and every point query
+//              answers the decoded value; lossy variants report their voxel error
+//              against the input (qs::compareSbr)
+// Rendering (ms/frame, M rays/s) is not measured: the Representation interface has no
+// ray cast yet, and the suite never fills those columns with anything else.
+//
+// Isolation: every build and every variant's queries run in a child process (fork). A
+// child inherits the dataset copy-on-write, so the parent's memory stays out of its
+// accounting; a child that crashes costs its variant, not the run; and libraries with a
+// global thread pool (OpenVDB's TBB) start fresh in each child, because the parent never
+// uses them.
+//
+// Peak memory of a build: the child releases free heap pages (malloc_trim), reads its
+// resident set R0 (/proc/self/statm), resets its high-water mark to R0 (writing 5 to
+// /proc/self/clear_refs), builds and exits; the parent reads the child's high-water mark
+// H from wait4(). The build's own memory is H − R0; its peak is input + (H − R0), the
+// input being the dense volume the child inherited and had resident at R0.
+//
+// This is library code: it never prints; progress goes to the caller's callback.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "qs/convert/representation.h"
+#include "qs/status.h"
+#include "qs/volume.h"
+
+namespace qs::bench {
+
+// A representation with fixed options: one row group of the tables.
+struct Variant {
+    std::string name;            // "octree", "quadstack-e1"
+    std::string representation;  // makeRepresentation() name
+    convert::RepresentationOptions options;
+    bool lossy = false;           // decode() differs from the input by design
+    uint32_t maxError = 0;        // lossy height error bound E (voxels)
+    std::string description;      // one line for the report
+};
+
+// Every variant, in table order: dense, sbr, octree, block444, openvdb, zstd (-19), xz
+// (-9), quadstack-raw (raw heightfields), quadstack (block codec, automatic choice per
+// heightfield), quadstack-e1 and quadstack-e2 (lossy, |h' − h| <= 1 or 2 voxels).
+std::vector<Variant> standardVariants();
+
+struct BenchOptions {
+    std::string mode = "quick";  // "quick", "paper" or "custom": recorded in the results
+    double scale = 0.25;         // dataset scale (qs::gen::GenParams::scale)
+    uint64_t seed = 1;           // dataset seed
+    std::vector<std::string> families;  // empty: every family (qs::gen::familyNames())
+    std::vector<std::string> variants;  // empty: every standard variant
+    uint32_t reps = 5;               // timed builds per variant (>= 1; the tables want >= 5)
+    uint64_t pointQueries = 1 << 20;  // per kind (random, coherent)
+    uint32_t columnQueries = 1 << 14;  // random columns per variant
+    uint32_t decodeReps = 3;          // full decodes per variant (median)
+    uint32_t threads = 0;             // build and full-decode threads (0: all cores)
+    bool sizesOnly = false;           // one build per variant, sizes and errors only
+    // Called with one line per step (no trailing newline), from the parent and from
+    // the children (the children's lines are about their own step).
+    std::function<void(const std::string&)> progress;
+};
+
+// One measured value: a row of results.csv.
+struct Row {
+    std::string dataset;         // family name
+    std::string representation;  // variant name ("" for per-dataset rows such as "voxels")
+    std::string metric;          // e.g. "build_s", "file_bpv", "point_random_ns"
+    double value = 0;            // the median where several samples were taken
+    std::string unit;            // "s", "bytes", "bpv", "ns", "Mvoxel/s", ...
+    uint32_t samples = 1;        // samples behind `value`
+    std::optional<double> min, max;  // over the samples, where there are several
+};
+
+// The machine and build that produced the numbers.
+struct MachineInfo {
+    std::string cpu;        // /proc/cpuinfo model name
+    unsigned cores = 0;     // hardware threads online
+    uint64_t memoryBytes = 0;
+    std::string compiler;   // compiler id and version
+    std::string buildType, buildFlags;
+    std::string libraries;  // "zstd 1.5.4, liblzma 5.4.1, OpenVDB 10.0.1, ..."
+    std::string gitCommit;  // commit of the source tree (+ "-dirty" when modified)
+    std::string date;       // ISO 8601, UTC, when the run started
+    std::string loadAverage;  // /proc/loadavg at the start (other work on the machine)
+    std::string os;         // uname
+    std::string line() const;  // one-line summary for reports
+};
+
+// Collects what can be known about this machine and build (never fails; unknown fields
+// are "unknown").
+MachineInfo machineInfo();
+
+// Per-dataset facts for the tables' head rows.
+struct DatasetInfo {
+    std::string name;
+    Dims dims;
+    uint64_t voxels = 0;
+    uint32_t maxRuns = 0;        // the paper's "Max Layers": most runs in a column
+    double meanRuns = 0;
+    uint64_t distinctSequences = 0;
+    double seconds = 0;          // wall time spent on the dataset
+};
+
+struct Results {
+    BenchOptions options;
+    MachineInfo machine;
+    std::vector<Variant> variants;
+    std::vector<DatasetInfo> datasets;
+    std::vector<Row> rows;
+    std::vector<std::string> failures;  // "dataset/variant: message"; the run goes on
+    double seconds = 0;                 // wall time of the whole run
+
+    // The row (dataset, representation, metric), if measured.
+    const Row* find(const std::string& dataset, const std::string& representation, const std::string& metric) const;
+};
+
+// Runs the suite. Fails only on bad options (unknown family or variant, reps == 0) or
+// when a dataset cannot be generated; a variant that fails is listed in failures and
+// the run goes on.
+Expected<Results> run(const BenchOptions& options);
+
+// --- Output (bench/src/output.cpp, report.cpp) ---------------------------------------
+
+// results.csv (a row per dataset × representation × metric after a header; the machine
+// as leading '#' lines) and results.json (options, machine, variants, datasets, rows,
+// failures). Written atomically.
+Status writeCsv(const Results& r, const std::string& path);
+Status writeJson(const Results& r, const std::string& path);
+
+// The deterministic part: dataset, dims, representation, memory and file bytes, and
+// for lossy variants the changed voxels and the largest voxel error. Sorted as run.
+std::string sizesCsv(const Results& r);
+
+// Compares sizesCsv(r) with a committed sizes file: "" when equal, else a description of
+// every difference (rows changed, missing, added). kIoError when the file cannot be read.
+Expected<std::string> compareSizes(const Results& r, const std::string& committedPath);
+
+// report.md: the paper's Table 1 layout (datasets as columns), the §9 targets as ratios,
+// QuadStack's Table 2 breakdown, the lossy settings and the machine line. `plots` lists
+// the PNG files (relative to the report) to link.
+std::string reportMarkdown(const Results& r, const std::vector<std::string>& plots);
+
+}  // namespace qs::bench

@@ -1,0 +1,300 @@
+// QuadStack benchmark suite — report.md: the paper's Table 1 (datasets as columns, one
+// section per measure, the best of each dataset column in bold), the DESIGN §9 targets
+// as ratios measured in the same run, QuadStack's Table 2 breakdown and the lossy
+// settings.
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <sstream>
+
+#include "qs/bench/harness.h"
+
+namespace qs::bench {
+
+namespace {
+
+constexpr double kMB = 1e6;  // the paper's MB
+
+std::string fmt(const char* f, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+std::string seconds(double s) { return s < 0.01 ? fmt("%.4f", s) : s < 10 ? fmt("%.3f", s) : fmt("%.1f", s); }
+std::string megabytes(double bytes) {
+    const double mb = bytes / kMB;
+    return mb < 0.1 ? fmt("%.3f", mb) : mb < 10 ? fmt("%.2f", mb) : fmt("%.1f", mb);
+}
+std::string general(double v) { return v < 10 ? fmt("%.2f", v) : v < 1000 ? fmt("%.1f", v) : fmt("%.0f", v); }
+
+const Variant* findVariant(const Results& r, const std::string& name) {
+    for (const Variant& v : r.variants)
+        if (v.name == name) return &v;
+    return nullptr;
+}
+
+bool randomAccess(const Variant& v) { return v.representation != "zstd" && v.representation != "xz"; }
+
+// One section of Table 1: a row per variant, a cell per dataset. value() gives the
+// number a cell is ranked by (none: "—" or n/a); text() formats it. The best candidate of
+// each column (lowest, or highest with higherIsBetter) is bold.
+struct Section {
+    std::string title;
+    std::function<std::optional<double>(const std::string& ds, const Variant& v)> value;
+    std::function<std::string(const std::string& ds, const Variant& v, double value)> text;
+    std::function<bool(const Variant& v)> candidate;
+    bool higherIsBetter = false;
+};
+
+void writeSection(std::ostringstream& os, const Results& r, const Section& s) {
+    os << "| **" << s.title << "** |";
+    for (size_t i = 0; i < r.datasets.size(); ++i) os << " |";
+    os << "\n";
+    std::vector<const Variant*> best(r.datasets.size(), nullptr);
+    std::vector<double> bestValue(r.datasets.size(), 0);
+    for (size_t i = 0; i < r.datasets.size(); ++i)
+        for (const Variant& v : r.variants) {
+            if (!s.candidate(v)) continue;
+            const auto x = s.value(r.datasets[i].name, v);
+            if (!x) continue;
+            if (!best[i] || (s.higherIsBetter ? *x > bestValue[i] : *x < bestValue[i])) best[i] = &v, bestValue[i] = *x;
+        }
+    for (const Variant& v : r.variants) {
+        os << "| " << v.name << (v.lossy ? " †" : !randomAccess(v) ? " ‡" : "") << " |";
+        for (size_t i = 0; i < r.datasets.size(); ++i) {
+            const auto x = s.value(r.datasets[i].name, v);
+            if (!x)
+                os << " — |";
+            else if (best[i] == &v)
+                os << " **" << s.text(r.datasets[i].name, v, *x) << "** |";
+            else
+                os << " " << s.text(r.datasets[i].name, v, *x) << " |";
+        }
+        os << "\n";
+    }
+}
+
+}  // namespace
+
+std::string reportMarkdown(const Results& r, const std::vector<std::string>& plots) {
+    std::ostringstream os;
+    auto value = [&r](const std::string& metric) {
+        return [&r, metric](const std::string& ds, const Variant& v) -> std::optional<double> {
+            const Row* row = r.find(ds, v.name, metric);
+            return row ? std::optional<double>(row->value) : std::nullopt;
+        };
+    };
+    auto lossless = [](const Variant& v) { return !v.lossy; };
+    auto losslessRandom = [](const Variant& v) { return !v.lossy && randomAccess(v); };
+    const BenchOptions& o = r.options;
+
+    os << "# QuadStack benchmark (" << o.mode << ", scale " << fmt("%g", o.scale) << ")\n\n"
+       << "Machine: " << r.machine.line() << ".\n\n"
+       << "Synthetic look-alikes of the paper's datasets and worst cases (`qs gen`, seed " << o.seed
+       << ", u8), every representation measured in this one run. "
+       << (o.sizesOnly ? "Sizes only (no timings).\n\n"
+                       : "Times are medians: " + std::to_string(o.reps) + " builds per variant, each in its own process; " +
+                             std::to_string(o.pointQueries) + " point queries per kind in batches of 1000 (median batch); " +
+                             std::to_string(o.columnQueries) + " column queries in batches of 64 (median batch); " +
+                             std::to_string(o.decodeReps) + " full decodes. The run took " + seconds(r.seconds) +
+                             " s.\n\n");
+
+    // --- Table 1 ------------------------------------------------------------------------
+    os << "## Table 1: results per dataset\n\n|  |";
+    for (const DatasetInfo& d : r.datasets) os << " " << d.name << " |";
+    os << "\n|---|";
+    for (size_t i = 0; i < r.datasets.size(); ++i) os << "---:|";
+    os << "\n| Resolution |";
+    for (const DatasetInfo& d : r.datasets) os << " " << d.dims.w << " × " << d.dims.h << " × " << d.dims.d << " |";
+    os << "\n| Max layers (runs per column) |";
+    for (const DatasetInfo& d : r.datasets) os << " " << d.maxRuns << " |";
+    os << "\n| Mean runs per column |";
+    for (const DatasetInfo& d : r.datasets) os << " " << fmt("%.1f", d.meanRuns) << " |";
+    os << "\n";
+
+    auto denseBytes = [&r](const std::string& ds, const char* metric) {
+        const Row* row = r.find(ds, "dense", metric);
+        return row ? row->value : 0.0;
+    };
+    auto sizeText = [&](const char* bytesMetric) {
+        return [&r, &denseBytes, bytesMetric](const std::string& ds, const Variant& v, double bpvValue) {
+            const Row* b = r.find(ds, v.name, bytesMetric);
+            const double bytes = b ? b->value : 0, dense = denseBytes(ds, "memory_bytes");
+            std::string s = megabytes(bytes) + " / " + fmt(bpvValue < 0.1 ? "%.4f" : "%.3f", bpvValue);
+            if (dense > 0) s += " (" + fmt(bytes / dense < 0.1 ? "%.2f" : "%.1f", 100.0 * bytes / dense) + "%)";
+            return s;
+        };
+    };
+    auto plain = [](std::string (*f)(double)) {
+        return [f](const std::string&, const Variant&, double x) { return f(x); };
+    };
+    if (!o.sizesOnly)
+        writeSection(os, r,
+                     {"Construction time [s]", value("build_s"), plain(seconds),
+                      [](const Variant& v) { return !v.lossy && v.representation != "dense"; }});
+    writeSection(os, r, {"Memory size [MB / bpv (ratio to dense)]", value("memory_bpv"), sizeText("memory_bytes"),
+                         losslessRandom});
+    writeSection(os, r, {"File size [MB / bpv (ratio to dense)]", value("file_bpv"), sizeText("file_bytes"), lossless});
+    if (!o.sizesOnly) {
+        writeSection(os, r, {"Peak memory of the build [MB]", value("build_peak_bytes"),
+                             plain(megabytes), [](const Variant& v) { return !v.lossy && v.representation != "dense"; }});
+        writeSection(os, r, {"Point query, random [ns]", value("point_random_ns"), plain(general), losslessRandom});
+        writeSection(os, r, {"Point query, coherent [ns]", value("point_coherent_ns"), plain(general), losslessRandom});
+        writeSection(os, r, {"Column query, 1 × 1 × d box decode [M voxels/s]", value("column_decode_mvoxel_s"),
+                             plain(general), losslessRandom, true});
+        writeSection(os, r, {"Full decode [M voxels/s]", value("decode_mvoxel_s"), plain(general), lossless, true});
+        os << "| **Rendering [ms / frame]** |";
+        for (size_t i = 0; i < r.datasets.size(); ++i) os << " |";
+        os << "\n| (not measured: no ray casters in this build) |";
+        for (size_t i = 0; i < r.datasets.size(); ++i) os << " — |";
+        os << "\n";
+    }
+    os << "\n† lossy (not ranked); ‡ no random access (archival; not ranked for memory size or queries). Bold: the "
+          "best lossless candidate of each dataset column (for construction and peak memory, dense — a copy — is "
+          "not ranked). MB = 10^6 bytes; bpv = bits per voxel; ratios are to the dense u8 grid. Memory size is "
+          "what the representation holds to answer queries; the file is what `save()` writes (QuadStack without "
+          "its optional mipmaps: see the breakdown below).\n\n";
+
+    // --- DESIGN §9 targets ------------------------------------------------------------
+    const Variant* qsv = findVariant(r, "quadstack");
+    if (qsv) {
+        os << "## DESIGN §9 targets, as ratios in this run (variant `quadstack`)\n\n|  |";
+        for (const DatasetInfo& d : r.datasets) os << " " << d.name << " |";
+        os << "\n|---|";
+        for (size_t i = 0; i < r.datasets.size(); ++i) os << "---:|";
+        os << "\n";
+        auto get = [&r](const std::string& ds, const std::string& rep, const std::string& metric) -> std::optional<double> {
+            const Row* row = r.find(ds, rep, metric);
+            return row ? std::optional<double>(row->value) : std::nullopt;
+        };
+        auto line = [&](const std::string& title, const std::function<std::optional<std::pair<double, bool>>(const DatasetInfo&)>& f,
+                        const char* format) {
+            os << "| " << title << " |";
+            for (const DatasetInfo& d : r.datasets) {
+                const auto x = f(d);
+                if (!x)
+                    os << " — |";
+                else
+                    os << " " << fmt(format, x->first) << (x->second ? " ✓" : " ✗") << " |";
+            }
+            os << "\n";
+        };
+        line("file / smallest random-access baseline file (< 1)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+            const auto q = get(d.name, "quadstack", "file_bytes");
+            std::optional<double> best;
+            for (const char* b : {"sbr", "octree", "block444", "openvdb"})
+                if (const auto x = get(d.name, b, "file_bytes"); x && (!best || *x < *best)) best = x;
+            if (!q || !best) return std::nullopt;
+            return std::pair{*q / *best, *q < *best};
+        }, "%.2f");
+        line("memory / smallest random-access baseline memory (< 1)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+            const auto q = get(d.name, "quadstack", "memory_bytes");
+            std::optional<double> best;
+            for (const char* b : {"sbr", "octree", "block444", "openvdb"})
+                if (const auto x = get(d.name, b, "memory_bytes"); x && (!best || *x < *best)) best = x;
+            if (!q || !best) return std::nullopt;
+            return std::pair{*q / *best, *q < *best};
+        }, "%.2f");
+        line("file / zstd -19 file (≤ 2)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+            const auto q = get(d.name, "quadstack", "file_bytes"), z = get(d.name, "zstd", "file_bytes");
+            if (!q || !z) return std::nullopt;
+            return std::pair{*q / *z, *q <= 2 * *z};
+        }, "%.2f");
+        if (!o.sizesOnly) {
+            line("build M voxels/s (≥ 100)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                const auto x = get(d.name, "quadstack", "build_mvoxel_s");
+                if (!x) return std::nullopt;
+                return std::pair{*x, *x >= 100};
+            }, "%.0f");
+            line("build time / SBR build time (≤ 3)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                const auto q = get(d.name, "quadstack", "build_s"), s = get(d.name, "sbr", "build_s");
+                if (!q || !s) return std::nullopt;
+                return std::pair{*q / *s, *q <= 3 * *s};
+            }, "%.2f");
+            line("peak build memory / (input + 2 × memory size) (≤ 1)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                const auto p = get(d.name, "quadstack", "build_peak_bytes"), m = get(d.name, "quadstack", "memory_bytes");
+                if (!p || !m) return std::nullopt;
+                const double bound = double(d.voxels) + 2 * *m;  // u8 input
+                return std::pair{*p / bound, *p <= bound};
+            }, "%.2f");
+            line("random point query ns (≤ 150)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                const auto x = get(d.name, "quadstack", "point_random_ns");
+                if (!x) return std::nullopt;
+                return std::pair{*x, *x <= 150};
+            }, "%.0f");
+            line("column runs M voxels/s (≥ 10)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                const auto x = get(d.name, "quadstack", "column_runs_mvoxel_s");
+                if (!x) return std::nullopt;
+                return std::pair{*x, *x >= 10};
+            }, "%.0f");
+            line("column box decode M voxels/s (≥ 10)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                const auto x = get(d.name, "quadstack", "column_decode_mvoxel_s");
+                if (!x) return std::nullopt;
+                return std::pair{*x, *x >= 10};
+            }, "%.0f");
+        }
+        os << "\nThe point-query target is stated for a volume of about 100 M voxels; voxels per dataset:";
+        for (const DatasetInfo& d : r.datasets) os << " " << d.name << " " << fmt("%.1f M", double(d.voxels) / 1e6) << ";";
+        os << " the rendering targets wait for the ray casters.\n\n";
+
+        // --- Table 2 ---------------------------------------------------------------------
+        if (r.find(r.datasets.empty() ? "" : r.datasets[0].name, "quadstack", "qs_tree_attr_bytes")) {
+            os << "## QuadStack memory breakdown (the paper's Table 2, variant `quadstack`, mipmaps built)\n\n"
+               << "| dataset | tree + attributes [MB (%)] | heightfields [MB raw / stored (%)] | mipmaps [MB (%)] | total "
+                  "[MB / bpv] |\n|---|---:|---:|---:|---:|\n";
+            for (const DatasetInfo& d : r.datasets) {
+                const auto t = get(d.name, "quadstack", "qs_tree_attr_bytes"), hr = get(d.name, "quadstack", "qs_hf_raw_bytes"),
+                           hs = get(d.name, "quadstack", "qs_hf_stored_bytes"), m = get(d.name, "quadstack", "qs_mipmap_bytes");
+                if (!t || !hr || !hs || !m) continue;
+                const double total = *t + *hs + *m;
+                auto pct = [&](double x) { return fmt("%.0f%%", total > 0 ? 100.0 * x / total : 0.0); };
+                os << "| " << d.name << " | " << megabytes(*t) << " (" << pct(*t) << ") | " << megabytes(*hr) << " / "
+                   << megabytes(*hs) << " (" << pct(*hs) << ") | " << megabytes(*m) << " (" << pct(*m) << ") | "
+                   << megabytes(total) << " / " << fmt("%.3f", total * 8 / double(d.voxels)) << " |\n";
+            }
+            os << "\n";
+        }
+    }
+
+    // --- Lossy -------------------------------------------------------------------------
+    std::vector<const Variant*> family;
+    for (const char* n : {"quadstack", "quadstack-e1", "quadstack-e2"})
+        if (const Variant* v = findVariant(r, n)) family.push_back(v);
+    if (family.size() > 1) {
+        os << "## Lossy heights: size against error\n\nFile bpv; in brackets the largest voxel error (voxels along z) "
+              "and the share of voxels changed, measured by decoding and comparing with the input.\n\n| dataset |";
+        for (const Variant* v : family) os << " " << v->name << " |";
+        os << "\n|---|";
+        for (size_t i = 0; i < family.size(); ++i) os << "---:|";
+        os << "\n";
+        for (const DatasetInfo& d : r.datasets) {
+            os << "| " << d.name << " |";
+            for (const Variant* v : family) {
+                const Row* b = r.find(d.name, v->name, "file_bpv");
+                const Row* e = r.find(d.name, v->name, "max_voxel_error");
+                const Row* c = r.find(d.name, v->name, "changed_pct");
+                os << " " << (b ? fmt("%.4f", b->value) : "—");
+                if (e && c) os << " (" << fmt("%.0f", e->value) << ", " << fmt("%.2f%%", c->value) << ")";
+                os << " |";
+            }
+            os << "\n";
+        }
+        os << "\n";
+    }
+
+    if (!plots.empty()) {
+        os << "## Plots\n\n";
+        for (const std::string& p : plots) os << "![" << p << "](" << p << ")\n";
+        os << "\n";
+    }
+    if (!r.failures.empty()) {
+        os << "## Failures\n\n";
+        for (const std::string& f : r.failures) os << "- " << f << "\n";
+        os << "\n";
+    }
+    return os.str();
+}
+
+}  // namespace qs::bench

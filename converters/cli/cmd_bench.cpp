@@ -1,0 +1,168 @@
+// qs bench: the benchmark suite (bench/, qs::bench) — the paper's Table 1 on the
+// synthetic families, every representation in one run; results.csv, results.json,
+// report.md, sizes.csv and PNG plots in --out.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "cli.h"
+#include "qs/bench/harness.h"
+
+#ifndef QS_BENCH_PLOT_SCRIPT
+#define QS_BENCH_PLOT_SCRIPT ""
+#endif
+
+namespace qs::cli {
+
+namespace {
+
+struct BenchArgs {
+    bool quick = false, paper = false, sizesOnly = false, noPlots = false;
+    std::optional<double> scale;
+    std::vector<std::string> families, reps;
+    std::string out, compare, python, plotScript = QS_BENCH_PLOT_SCRIPT;
+    uint32_t builds = 5, columns = 1 << 14, decodes = 3;
+    uint64_t queries = 1 << 20, seed = 1;
+    unsigned threads = 0;
+};
+
+std::vector<std::string> splitCommas(const std::vector<std::string>& in) {
+    std::vector<std::string> out;
+    for (const std::string& s : in) {
+        std::stringstream ss(s);
+        for (std::string item; std::getline(ss, item, ',');)
+            if (!item.empty()) out.push_back(item);
+    }
+    return out;
+}
+
+std::string shellQuote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+// Runs the plotting script; returns the PNG files it wrote (names relative to dir).
+std::vector<std::string> makePlots(const BenchArgs& a, const std::string& dir) {
+    std::string python = a.python;
+    if (python.empty())
+        if (const char* env = std::getenv("QS_BENCH_PYTHON")) python = env;
+    if (python.empty()) python = "python3";
+    if (a.plotScript.empty() || !std::filesystem::exists(a.plotScript)) {
+        std::cerr << "qs bench: plots skipped: plotting script '" << a.plotScript << "' not found (--plot-script)\n";
+        return {};
+    }
+    const std::string cmd = shellQuote(python) + " " + shellQuote(a.plotScript) + " " +
+                            shellQuote(dir + "/results.json") + " " + shellQuote(dir);
+    std::vector<std::string> pngs;
+    FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) {
+        std::cerr << "qs bench: plots skipped: cannot run " << python << "\n";
+        return {};
+    }
+    char line[512];
+    while (std::fgets(line, sizeof line, p)) {
+        std::string s(line);
+        while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+        if (!s.empty()) pngs.push_back(s);
+    }
+    const int status = ::pclose(p);
+    if (status != 0) {
+        std::cerr << "qs bench: plots skipped: " << python
+                  << " failed (it needs matplotlib: ./quadstack.sh bench sets up a virtual environment, or pass "
+                     "--python PATH)\n";
+        return {};
+    }
+    return pngs;
+}
+
+void run(const BenchArgs& a) {
+    if (a.quick && a.paper) fail("--quick and --paper exclude each other");
+    bench::BenchOptions o;
+    o.mode = a.paper ? "paper" : a.scale ? "custom" : "quick";
+    o.scale = a.scale ? *a.scale : a.paper ? 1.0 : 0.25;
+    if (a.scale && (a.quick || a.paper)) fail("--scale replaces --quick and --paper");
+    o.seed = a.seed;
+    o.families = splitCommas(a.families);
+    o.variants = splitCommas(a.reps);
+    o.reps = a.builds;
+    o.pointQueries = a.queries;
+    o.columnQueries = a.columns;
+    o.decodeReps = a.decodes;
+    o.threads = a.threads;
+    o.sizesOnly = a.sizesOnly || !a.compare.empty();
+    if (o.reps == 0 || o.pointQueries == 0 || o.columnQueries == 0 || o.decodeReps == 0)
+        fail("--builds, --queries, --columns and --decodes must be at least 1");
+    o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+
+    const std::string dir = a.out.empty() ? "out/bench-" + o.mode : a.out;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) fail("cannot create the output folder '" + dir + "': " + ec.message());
+
+    const bench::Results r = unwrap(bench::run(o));
+    const std::string sizes = bench::sizesCsv(r);
+    check(writeFileAtomic(dir + "/sizes.csv", std::span(reinterpret_cast<const uint8_t*>(sizes.data()), sizes.size())));
+    std::cout << "wrote " << dir << "/sizes.csv\n";
+    int code = 0;
+    if (!a.compare.empty()) {
+        const std::string diff = unwrap(bench::compareSizes(r, a.compare));
+        if (!diff.empty()) {
+            std::cout << "sizes differ from " << a.compare << ":\n"
+                      << diff << "if the change is intended, update the file:\n  cp " << dir << "/sizes.csv "
+                      << a.compare << "\n";
+            code = kExitFailedCheck;
+        } else {
+            std::cout << "sizes match " << a.compare << "\n";
+        }
+    } else {
+        check(bench::writeCsv(r, dir + "/results.csv"));
+        check(bench::writeJson(r, dir + "/results.json"));
+        const std::vector<std::string> plots = a.noPlots ? std::vector<std::string>{} : makePlots(a, dir);
+        const std::string md = bench::reportMarkdown(r, plots);
+        check(writeFileAtomic(dir + "/report.md", std::span(reinterpret_cast<const uint8_t*>(md.data()), md.size())));
+        std::cout << "wrote " << dir << "/results.csv, results.json, report.md";
+        for (const std::string& p : plots) std::cout << ", " << p;
+        std::cout << "\n";
+    }
+    std::fprintf(stdout, "%zu datasets x %zu representations in %.1f s\n", r.datasets.size(), r.variants.size(),
+                 r.seconds);
+    for (const std::string& f : r.failures) std::cout << "FAILED: " << f << "\n";
+    if (!r.failures.empty()) code = kExitFailedCheck;
+    if (code) throw CliError(code, r.failures.empty() ? "sizes changed" : std::to_string(r.failures.size()) + " failures");
+}
+
+}  // namespace
+
+void registerBench(CLI::App& app) {
+    auto a = std::make_shared<BenchArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "bench", "Benchmark suite: every representation on the synthetic families, the paper's Table 1 (bench/README.md)");
+    cmd->add_flag("--quick", a->quick, "Datasets at scale 0.25 (the default)");
+    cmd->add_flag("--paper", a->paper, "Datasets at scale 1 (the paper's resolutions)");
+    cmd->add_option("--scale", a->scale, "Any other dataset scale")->check(CLI::PositiveNumber);
+    cmd->add_option("--families", a->families, "Dataset families, comma-separated (default: all; qs gen --list)");
+    cmd->add_option("--reps,--representations", a->reps,
+                    "Representations, comma-separated (default: all): dense, sbr, octree, block444, openvdb, zstd, "
+                    "xz, quadstack-raw, quadstack, quadstack-e1, quadstack-e2");
+    cmd->add_option("--builds", a->builds, "Timed builds per representation (median, min, max)")->capture_default_str();
+    cmd->add_option("--queries", a->queries, "Point queries per kind (random, coherent)")->capture_default_str();
+    cmd->add_option("--columns", a->columns, "Column queries per representation")->capture_default_str();
+    cmd->add_option("--decodes", a->decodes, "Full decodes per representation")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "Dataset seed")->capture_default_str();
+    cmd->add_option("--out", a->out, "Output folder (default: out/bench-quick, out/bench-paper)");
+    cmd->add_flag("--sizes-only", a->sizesOnly, "One build per representation: sizes (and lossy errors) only, no timings");
+    cmd->add_option("--compare", a->compare,
+                    "Sizes only, compared with a committed sizes file (bench/results/quick-sizes.csv); exit 1 when "
+                    "they differ");
+    cmd->add_flag("--no-plots", a->noPlots, "Do not draw the PNG plots");
+    cmd->add_option("--python", a->python, "Python with matplotlib for the plots (default: $QS_BENCH_PYTHON, python3)");
+    cmd->add_option("--plot-script", a->plotScript, "The plotting script")->capture_default_str();
+    addThreads(cmd, a->threads);
+    cmd->callback([a] { run(*a); });
+}
+
+}  // namespace qs::cli
