@@ -73,6 +73,17 @@ def save(fig, outdir, name, written):
     written.append(name)
 
 
+def two_panels(rows, datasets, variants, panels, title, outdir, name, written):
+    """Two grouped bar charts, one above the other, for two metrics."""
+    fig, axes = plt.subplots(2, 1, figsize=(15, 9), sharex=True)
+    for ax, (metric, label) in zip(axes, panels):
+        grouped_bars(ax, rows, datasets, variants, metric)
+        ax.set_ylabel(label)
+    axes[0].set_title(title, fontsize=10)
+    axes[0].legend(ncol=6, fontsize=8, loc="upper left")
+    save(fig, outdir, name, written)
+
+
 def main():
     if len(sys.argv) != 3:
         sys.stderr.write(__doc__)
@@ -82,13 +93,9 @@ def main():
     written = []
     sub = subtitle(res)
 
-    fig, axes = plt.subplots(2, 1, figsize=(15, 9), sharex=True)
-    for ax, metric, title in ((axes[0], "memory_bpv", "in memory"), (axes[1], "file_bpv", "file")):
-        grouped_bars(ax, rows, datasets, variants, metric)
-        ax.set_ylabel("bits per voxel (%s, log)" % title)
-    axes[0].set_title("Size per dataset and representation\n" + sub, fontsize=10)
-    axes[0].legend(ncol=6, fontsize=8, loc="upper left")
-    save(fig, outdir, "bpv.png", written)
+    two_panels(rows, datasets, variants,
+               (("memory_bpv", "bits per voxel in memory (log)"), ("file_bpv", "bits per voxel of the file (log)")),
+               "Size per dataset and representation\n" + sub, outdir, "bpv.png", written)
 
     if any(k[2] == "build_s" for k in rows):
         fig, ax = plt.subplots(figsize=(15, 5.5))
@@ -100,13 +107,11 @@ def main():
 
     if any(k[2] == "point_random_ns" for k in rows):
         queried = [v for v in variants if any((d, v, "point_random_ns") in rows for d in datasets)]
-        fig, axes = plt.subplots(2, 1, figsize=(15, 9), sharex=True)
-        for ax, metric, title in ((axes[0], "point_random_ns", "random"), (axes[1], "point_coherent_ns", "coherent")):
-            grouped_bars(ax, rows, datasets, queried, metric)
-            ax.set_ylabel("ns per %s point query (median batch, log)" % title)
-        axes[0].set_title("Point queries (the same points for every representation)\n" + sub, fontsize=10)
-        axes[0].legend(ncol=6, fontsize=8, loc="upper left")
-        save(fig, outdir, "query_ns.png", written)
+        two_panels(rows, datasets, queried,
+                   (("point_random_ns", "ns per random point query (log)"),
+                    ("point_coherent_ns", "ns per coherent point query (log)")),
+                   "Point queries (median batch; the same points for every representation)\n" + sub,
+                   outdir, "query_ns.png", written)
 
     lossy = [v for v in ("quadstack", "quadstack-e1", "quadstack-e2") if v in variants]
     if len(lossy) > 1:

@@ -88,7 +88,9 @@ void timedBuilds(const Variant& v, const DatasetInfo& ds, const VolumeView& inpu
                  Results& res) {
     std::vector<double> seconds, peaks, own;
     bool allReset = true;
-    for (uint32_t i = 0; i < o.reps; ++i) {
+    const bool archival = v.representation == "zstd" || v.representation == "xz";
+    const uint32_t reps = archival && o.archivalReps ? o.archivalReps : o.reps;
+    for (uint32_t i = 0; i < reps; ++i) {
         const detail::ChildResult c =
             detail::runInChild([&](std::string& out) { return detail::measureBuild(v, input, out); });
         std::vector<Row> rows;

@@ -3,6 +3,7 @@
 // measured by the same code; QuadStack variants add libqs's own statistics.
 #include <algorithm>
 #include <cstring>
+#include <functional>
 
 #include "child.h"
 #include "qs/inspect.h"
@@ -86,35 +87,39 @@ Status pointQueries(const Variant& v, const convert::Representation& rep, const 
     return Status::ok();
 }
 
-uint64_t columnSum(const VolumeView& v, uint32_t x, uint32_t y) {
-    uint64_t s = 0;
-    for (uint32_t z = 0; z < v.dims().d; ++z) s += v.at(x, y, z);
-    return s;
+// Times query(x, y, sum) over the shared columns (it adds the values of the column's d
+// voxels to sum), checks the sums against the decode and appends the time per column
+// (us) and the throughput (M voxels/s) as <prefix>_us and <prefix>_mvoxel_s.
+Status timeColumns(const Variant& v, const VolumeView& truth, const QuerySet& q, const std::string& prefix,
+                   const std::function<Status(uint32_t x, uint32_t y, uint64_t& sum)>& query, std::string& out) {
+    const uint32_t d = truth.dims().d;
+    uint64_t sum = 0, expected = 0;
+    for (size_t i = 0; i < q.colX.size(); ++i)
+        for (uint32_t z = 0; z < d; ++z) expected += truth.at(q.colX[i], q.colY[i], z);
+    Status failed;
+    const BatchTiming t = timeBatches(q.colX.size(), kColumnBatch, [&](uint64_t b, uint64_t e) {
+        for (uint64_t i = b; i < e; ++i)
+            if (Status s = query(q.colX[i], q.colY[i], sum); !s) failed = s;
+    });
+    QS_RETURN_IF_ERROR(failed);
+    if (sum != expected) return {ErrorCode::kCorrupt, v.name + ": " + prefix + " answers disagree with the decode"};
+    appendRow(out, prefix + "_us", t.median / 1e3, "us", t.batches, t.min / 1e3, t.max / 1e3);
+    appendRow(out, prefix + "_mvoxel_s", double(d) / t.median * 1e3, "Mvoxel/s", t.batches, double(d) / t.max * 1e3,
+              double(d) / t.min * 1e3);
+    return Status::ok();
 }
 
 // Column queries through the common interface: a 1 × 1 × d box decode per column.
 Status columnDecodes(const Variant& v, const convert::Representation& rep, const VolumeView& truth,
                      const QuerySet& q, std::string& out) {
     const uint32_t d = truth.dims().d;
-    const size_t a = attrBytes(truth.type());
-    std::vector<uint8_t> buf(size_t(d) * a);
-    uint64_t sum = 0, expected = 0;
-    for (size_t i = 0; i < q.colX.size(); ++i) expected += columnSum(truth, q.colX[i], q.colY[i]);
-    Status failed;
-    const BatchTiming t = timeBatches(q.colX.size(), kColumnBatch, [&](uint64_t b, uint64_t e) {
-        for (uint64_t i = b; i < e; ++i) {
-            const Box box{q.colX[i], q.colY[i], 0, q.colX[i] + 1, q.colY[i] + 1, d};
-            if (Status s = rep.decodeBoxInto(box, buf.data(), buf.size()); !s) failed = s;
-            const VolumeView col(buf.data(), VolumeDesc{Dims{1, 1, d}, truth.type(), {}});
-            for (uint32_t z = 0; z < d; ++z) sum += col.at(z);
-        }
-    });
-    QS_RETURN_IF_ERROR(failed);
-    if (sum != expected) return {ErrorCode::kCorrupt, v.name + ": column decodes disagree with the decode"};
-    appendRow(out, "column_decode_us", t.median / 1e3, "us", t.batches, t.min / 1e3, t.max / 1e3);
-    appendRow(out, "column_decode_mvoxel_s", double(d) / t.median * 1e3, "Mvoxel/s", t.batches,
-              double(d) / t.max * 1e3, double(d) / t.min * 1e3);
-    return Status::ok();
+    std::vector<uint8_t> buf(size_t(d) * attrBytes(truth.type()));
+    const VolumeView col(buf.data(), VolumeDesc{Dims{1, 1, d}, truth.type(), {}});
+    return timeColumns(v, truth, q, "column_decode", [&](uint32_t x, uint32_t y, uint64_t& sum) {
+        QS_RETURN_IF_ERROR(rep.decodeBoxInto(Box{x, y, 0, x + 1, y + 1, d}, buf.data(), buf.size()));
+        for (uint32_t z = 0; z < d; ++z) sum += col.at(z);
+        return Status::ok();
+    }, out);
 }
 
 // QuadStack's own column query (runs, the "virtual borehole"), its build statistics
@@ -145,23 +150,12 @@ Status quadstackExtras(const Variant& v, const VolumeView& input, const VolumeVi
     appendRow(out, "qs_mipmap_bytes", double(b.mipmaps), "bytes");
     appendRow(out, "qs_total_with_mipmaps_bpv", bpv(b.total(), input.dims().voxels()), "bpv");
 
-    const uint32_t d = truth.dims().d;
     std::vector<ColumnRun> runs;
-    uint64_t sum = 0, expected = 0;
-    for (size_t i = 0; i < q.colX.size(); ++i) expected += columnSum(truth, q.colX[i], q.colY[i]);
-    Status failed;
-    const BatchTiming t = timeBatches(q.colX.size(), kColumnBatch, [&](uint64_t b0, uint64_t e) {
-        for (uint64_t i = b0; i < e; ++i) {
-            if (Status s = qs.column(q.colX[i], q.colY[i], runs); !s) failed = s;
-            for (const ColumnRun& r : runs) sum += uint64_t(r.value) * (r.top - r.bottom);
-        }
-    });
-    QS_RETURN_IF_ERROR(failed);
-    if (sum != expected) return {ErrorCode::kCorrupt, v.name + ": column runs disagree with the decode"};
-    appendRow(out, "column_runs_us", t.median / 1e3, "us", t.batches, t.min / 1e3, t.max / 1e3);
-    appendRow(out, "column_runs_mvoxel_s", double(d) / t.median * 1e3, "Mvoxel/s", t.batches,
-              double(d) / t.max * 1e3, double(d) / t.min * 1e3);
-    return Status::ok();
+    return timeColumns(v, truth, q, "column_runs", [&](uint32_t x, uint32_t y, uint64_t& sum) {
+        QS_RETURN_IF_ERROR(qs.column(x, y, runs));
+        for (const ColumnRun& r : runs) sum += uint64_t(r.value) * (r.top - r.bottom);
+        return Status::ok();
+    }, out);
 }
 
 }  // namespace

@@ -50,7 +50,8 @@ Status writeCsv(const Results& r, const std::string& path) {
     std::ostringstream os;
     const MachineInfo& m = r.machine;
     os << "# qs bench " << r.options.mode << ": scale " << number(r.options.scale) << ", seed " << r.options.seed
-       << ", " << r.options.reps << " builds per variant, " << r.options.pointQueries << " point queries per kind, "
+       << ", " << r.options.reps << " builds per variant ("
+       << (r.options.archivalReps ? r.options.archivalReps : r.options.reps) << " of zstd and xz), " << r.options.pointQueries << " point queries per kind, "
        << r.options.columnQueries << " column queries\n"
        << "# machine: " << m.cpu << ", " << m.cores << " cores, " << m.memoryBytes << " bytes RAM, " << m.os << "\n"
        << "# build: " << m.compiler << ", " << m.buildType << " " << m.buildFlags << "\n"
@@ -74,6 +75,7 @@ Status writeJson(const Results& r, const std::string& path) {
                     {"scale", o.scale},
                     {"seed", o.seed},
                     {"reps", o.reps},
+                    {"archival_reps", o.archivalReps ? o.archivalReps : o.reps},
                     {"point_queries", o.pointQueries},
                     {"column_queries", o.columnQueries},
                     {"decode_reps", o.decodeReps},

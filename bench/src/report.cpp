@@ -95,7 +95,11 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
        << "Synthetic look-alikes of the paper's datasets and worst cases (`qs gen`, seed " << o.seed
        << ", u8), every representation measured in this one run. "
        << (o.sizesOnly ? "Sizes only (no timings).\n\n"
-                       : "Times are medians: " + std::to_string(o.reps) + " builds per variant, each in its own process; " +
+                       : "Times are medians: " + std::to_string(o.reps) + " builds per variant" +
+                             (o.archivalReps && o.archivalReps != o.reps
+                                  ? " (zstd and xz: " + std::to_string(o.archivalReps) + ")"
+                                  : std::string()) +
+                             ", each in its own process; " +
                              std::to_string(o.pointQueries) + " point queries per kind in batches of 1000 (median batch); " +
                              std::to_string(o.columnQueries) + " column queries in batches of 64 (median batch); " +
                              std::to_string(o.decodeReps) + " full decodes. The run took " + seconds(r.seconds) +
@@ -181,59 +185,48 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             }
             os << "\n";
         };
-        line("file / smallest random-access baseline file (< 1)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-            const auto q = get(d.name, "quadstack", "file_bytes");
-            std::optional<double> best;
-            for (const char* b : {"sbr", "octree", "block444", "openvdb"})
-                if (const auto x = get(d.name, b, "file_bytes"); x && (!best || *x < *best)) best = x;
-            if (!q || !best) return std::nullopt;
-            return std::pair{*q / *best, *q < *best};
-        }, "%.2f");
-        line("memory / smallest random-access baseline memory (< 1)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-            const auto q = get(d.name, "quadstack", "memory_bytes");
-            std::optional<double> best;
-            for (const char* b : {"sbr", "octree", "block444", "openvdb"})
-                if (const auto x = get(d.name, b, "memory_bytes"); x && (!best || *x < *best)) best = x;
-            if (!q || !best) return std::nullopt;
-            return std::pair{*q / *best, *q < *best};
-        }, "%.2f");
-        line("file / zstd -19 file (≤ 2)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-            const auto q = get(d.name, "quadstack", "file_bytes"), z = get(d.name, "zstd", "file_bytes");
-            if (!q || !z) return std::nullopt;
-            return std::pair{*q / *z, *q <= 2 * *z};
-        }, "%.2f");
-        if (!o.sizesOnly) {
-            line("build M voxels/s (≥ 100)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-                const auto x = get(d.name, "quadstack", "build_mvoxel_s");
+        using Check = std::optional<std::pair<double, bool>>;
+        // QuadStack's metric over the smallest of the random-access baselines' (< 1 passes).
+        auto vsBaselines = [&](const char* metric) {
+            return [&get, metric](const DatasetInfo& d) -> Check {
+                const auto q = get(d.name, "quadstack", metric);
+                std::optional<double> best;
+                for (const char* b : {"sbr", "octree", "block444", "openvdb"})
+                    if (const auto x = get(d.name, b, metric); x && (!best || *x < *best)) best = x;
+                if (!q || !best) return std::nullopt;
+                return std::pair{*q / *best, *q < *best};
+            };
+        };
+        // QuadStack's metric over another variant's, or over a fixed bound (ratio <= limit passes).
+        auto ratio = [&](const char* metric, const char* other, double limit) {
+            return [&get, metric, other, limit](const DatasetInfo& d) -> Check {
+                const auto q = get(d.name, "quadstack", metric), x = get(d.name, other, metric);
+                if (!q || !x) return std::nullopt;
+                return std::pair{*q / *x, *q <= limit * *x};
+            };
+        };
+        auto bound = [&](const char* metric, double limit, bool atLeast) {
+            return [&get, metric, limit, atLeast](const DatasetInfo& d) -> Check {
+                const auto x = get(d.name, "quadstack", metric);
                 if (!x) return std::nullopt;
-                return std::pair{*x, *x >= 100};
-            }, "%.0f");
-            line("build time / SBR build time (≤ 3)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-                const auto q = get(d.name, "quadstack", "build_s"), s = get(d.name, "sbr", "build_s");
-                if (!q || !s) return std::nullopt;
-                return std::pair{*q / *s, *q <= 3 * *s};
-            }, "%.2f");
-            line("peak build memory / (input + 2 × memory size) (≤ 1)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
+                return std::pair{*x, atLeast ? *x >= limit : *x <= limit};
+            };
+        };
+        line("file / smallest random-access baseline file (< 1)", vsBaselines("file_bytes"), "%.2f");
+        line("memory / smallest random-access baseline memory (< 1)", vsBaselines("memory_bytes"), "%.2f");
+        line("file / zstd -19 file (≤ 2)", ratio("file_bytes", "zstd", 2), "%.2f");
+        if (!o.sizesOnly) {
+            line("build M voxels/s (≥ 100)", bound("build_mvoxel_s", 100, true), "%.0f");
+            line("build time / SBR build time (≤ 3)", ratio("build_s", "sbr", 3), "%.2f");
+            line("peak build memory / (input + 2 × memory size) (≤ 1)", [&](const DatasetInfo& d) -> Check {
                 const auto p = get(d.name, "quadstack", "build_peak_bytes"), m = get(d.name, "quadstack", "memory_bytes");
                 if (!p || !m) return std::nullopt;
-                const double bound = double(d.voxels) + 2 * *m;  // u8 input
-                return std::pair{*p / bound, *p <= bound};
+                const double limit = double(d.voxels) + 2 * *m;  // u8 input
+                return std::pair{*p / limit, *p <= limit};
             }, "%.2f");
-            line("random point query ns (≤ 150)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-                const auto x = get(d.name, "quadstack", "point_random_ns");
-                if (!x) return std::nullopt;
-                return std::pair{*x, *x <= 150};
-            }, "%.0f");
-            line("column runs M voxels/s (≥ 10)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-                const auto x = get(d.name, "quadstack", "column_runs_mvoxel_s");
-                if (!x) return std::nullopt;
-                return std::pair{*x, *x >= 10};
-            }, "%.0f");
-            line("column box decode M voxels/s (≥ 10)", [&](const DatasetInfo& d) -> std::optional<std::pair<double, bool>> {
-                const auto x = get(d.name, "quadstack", "column_decode_mvoxel_s");
-                if (!x) return std::nullopt;
-                return std::pair{*x, *x >= 10};
-            }, "%.0f");
+            line("random point query ns (≤ 150)", bound("point_random_ns", 150, false), "%.0f");
+            line("column runs M voxels/s (≥ 10)", bound("column_runs_mvoxel_s", 10, true), "%.0f");
+            line("column box decode M voxels/s (≥ 10)", bound("column_decode_mvoxel_s", 10, true), "%.0f");
         }
         os << "\nThe point-query target is stated for a volume of about 100 M voxels; voxels per dataset:";
         for (const DatasetInfo& d : r.datasets) os << " " << d.name << " " << fmt("%.1f M", double(d.voxels) / 1e6) << ";";

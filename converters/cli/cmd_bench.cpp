@@ -24,7 +24,7 @@ struct BenchArgs {
     std::optional<double> scale;
     std::vector<std::string> families, reps;
     std::string out, compare, python, plotScript = QS_BENCH_PLOT_SCRIPT;
-    uint32_t builds = 5, columns = 1 << 14, decodes = 3;
+    uint32_t builds = 5, archivalBuilds = 0, columns = 1 << 14, decodes = 3;
     uint64_t queries = 1 << 20, seed = 1;
     unsigned threads = 0;
 };
@@ -89,6 +89,7 @@ void run(const BenchArgs& a) {
     o.families = splitCommas(a.families);
     o.variants = splitCommas(a.reps);
     o.reps = a.builds;
+    o.archivalReps = a.archivalBuilds;
     o.pointQueries = a.queries;
     o.columnQueries = a.columns;
     o.decodeReps = a.decodes;
@@ -149,6 +150,8 @@ void registerBench(CLI::App& app) {
                     "Representations, comma-separated (default: all): dense, sbr, octree, block444, openvdb, zstd, "
                     "xz, quadstack-raw, quadstack, quadstack-e1, quadstack-e2");
     cmd->add_option("--builds", a->builds, "Timed builds per representation (median, min, max)")->capture_default_str();
+    cmd->add_option("--archival-builds", a->archivalBuilds,
+                    "Timed builds of zstd and xz (default: --builds; they are by far the slowest)");
     cmd->add_option("--queries", a->queries, "Point queries per kind (random, coherent)")->capture_default_str();
     cmd->add_option("--columns", a->columns, "Column queries per representation")->capture_default_str();
     cmd->add_option("--decodes", a->decodes, "Full decodes per representation")->capture_default_str();

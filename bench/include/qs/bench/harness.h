@@ -65,6 +65,8 @@ struct BenchOptions {
     std::vector<std::string> families;  // empty: every family (qs::gen::familyNames())
     std::vector<std::string> variants;  // empty: every standard variant
     uint32_t reps = 5;               // timed builds per variant (>= 1; the tables want >= 5)
+    uint32_t archivalReps = 0;       // timed builds of zstd and xz (0: reps): their times are the
+                                     // slowest by far and not what the suite compares
     uint64_t pointQueries = 1 << 20;  // per kind (random, coherent)
     uint32_t columnQueries = 1 << 14;  // random columns per variant
     uint32_t decodeReps = 3;          // full decodes per variant (median)
