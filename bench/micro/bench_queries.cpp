@@ -91,7 +91,8 @@ void BM_ColumnDecode(benchmark::State& state) {
             state.SkipWithError("decode failed");
         benchmark::DoNotOptimize(out.data());
     }
-    state.counters["voxels/s"] = benchmark::Counter(double(d) * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["voxels/s"] =
+        benchmark::Counter(double(d) * double(state.iterations()), benchmark::Counter::kIsRate);
     state.SetLabel(kRandomAccess[state.range(0)]);
 }
 
@@ -106,7 +107,8 @@ void BM_ColumnRuns(benchmark::State& state) {
         if (!q.column(p[0], p[1], runs)) state.SkipWithError("column failed");
         benchmark::DoNotOptimize(runs.data());
     }
-    state.counters["voxels/s"] = benchmark::Counter(double(d) * double(state.iterations()), benchmark::Counter::kIsRate);
+    state.counters["voxels/s"] =
+        benchmark::Counter(double(d) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // A quarter of the column around its middle (a borehole interval).

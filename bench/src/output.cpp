@@ -51,7 +51,8 @@ Status writeCsv(const Results& r, const std::string& path) {
     const MachineInfo& m = r.machine;
     os << "# qs bench " << r.options.mode << ": scale " << number(r.options.scale) << ", seed " << r.options.seed
        << ", " << r.options.reps << " builds per variant ("
-       << (r.options.archivalReps ? r.options.archivalReps : r.options.reps) << " of zstd and xz), " << r.options.pointQueries << " point queries per kind, "
+       << (r.options.archivalReps ? r.options.archivalReps : r.options.reps) << " of zstd and xz), "
+       << r.options.pointQueries << " point queries per kind, "
        << r.options.columnQueries << " column queries\n"
        << "# machine: " << m.cpu << ", " << m.cores << " cores, " << m.memoryBytes << " bytes RAM, " << m.os << "\n"
        << "# build: " << m.compiler << ", " << m.buildType << " " << m.buildFlags << "\n"

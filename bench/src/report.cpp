@@ -100,7 +100,8 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
                                   ? " (zstd and xz: " + std::to_string(o.archivalReps) + ")"
                                   : std::string()) +
                              ", each in its own process; " +
-                             std::to_string(o.pointQueries) + " point queries per kind in batches of 1000 (median batch); " +
+                             std::to_string(o.pointQueries) +
+                             " point queries per kind in batches of 1000 (median batch); " +
                              std::to_string(o.columnQueries) + " column queries in batches of 64 (median batch); " +
                              std::to_string(o.decodeReps) + " full decodes. The run took " + seconds(r.seconds) +
                              " s.\n\n");
@@ -142,8 +143,8 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
                          losslessRandom});
     writeSection(os, r, {"File size [MB / bpv (ratio to dense)]", value("file_bpv"), sizeText("file_bytes"), lossless});
     if (!o.sizesOnly) {
-        writeSection(os, r, {"Peak memory of the build [MB]", value("build_peak_bytes"),
-                             plain(megabytes), [](const Variant& v) { return !v.lossy && v.representation != "dense"; }});
+        writeSection(os, r, {"Peak memory of the build [MB]", value("build_peak_bytes"), plain(megabytes),
+                             [](const Variant& v) { return !v.lossy && v.representation != "dense"; }});
         writeSection(os, r, {"Point query, random [ns]", value("point_random_ns"), plain(general), losslessRandom});
         writeSection(os, r, {"Point query, coherent [ns]", value("point_coherent_ns"), plain(general), losslessRandom});
         writeSection(os, r, {"Column query, 1 × 1 × d box decode [M voxels/s]", value("column_decode_mvoxel_s"),
@@ -169,11 +170,13 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
         os << "\n|---|";
         for (size_t i = 0; i < r.datasets.size(); ++i) os << "---:|";
         os << "\n";
-        auto get = [&r](const std::string& ds, const std::string& rep, const std::string& metric) -> std::optional<double> {
+        auto get = [&r](const std::string& ds, const std::string& rep,
+                        const std::string& metric) -> std::optional<double> {
             const Row* row = r.find(ds, rep, metric);
             return row ? std::optional<double>(row->value) : std::nullopt;
         };
-        auto line = [&](const std::string& title, const std::function<std::optional<std::pair<double, bool>>(const DatasetInfo&)>& f,
+        using Check = std::optional<std::pair<double, bool>>;  // (value, target met)
+        auto line = [&](const std::string& title, const std::function<Check(const DatasetInfo&)>& f,
                         const char* format) {
             os << "| " << title << " |";
             for (const DatasetInfo& d : r.datasets) {
@@ -185,7 +188,6 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             }
             os << "\n";
         };
-        using Check = std::optional<std::pair<double, bool>>;
         // QuadStack's metric over the smallest of the random-access baselines' (< 1 passes).
         auto vsBaselines = [&](const char* metric) {
             return [&get, metric](const DatasetInfo& d) -> Check {
@@ -219,7 +221,8 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             line("build M voxels/s (≥ 100)", bound("build_mvoxel_s", 100, true), "%.0f");
             line("build time / SBR build time (≤ 3)", ratio("build_s", "sbr", 3), "%.2f");
             line("peak build memory / (input + 2 × memory size) (≤ 1)", [&](const DatasetInfo& d) -> Check {
-                const auto p = get(d.name, "quadstack", "build_peak_bytes"), m = get(d.name, "quadstack", "memory_bytes");
+                const auto p = get(d.name, "quadstack", "build_peak_bytes");
+                const auto m = get(d.name, "quadstack", "memory_bytes");
                 if (!p || !m) return std::nullopt;
                 const double limit = double(d.voxels) + 2 * *m;  // u8 input
                 return std::pair{*p / limit, *p <= limit};
@@ -229,7 +232,8 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             line("column box decode M voxels/s (≥ 10)", bound("column_decode_mvoxel_s", 10, true), "%.0f");
         }
         os << "\nThe point-query target is stated for a volume of about 100 M voxels; voxels per dataset:";
-        for (const DatasetInfo& d : r.datasets) os << " " << d.name << " " << fmt("%.1f M", double(d.voxels) / 1e6) << ";";
+        for (const DatasetInfo& d : r.datasets)
+            os << " " << d.name << " " << fmt("%.1f M", double(d.voxels) / 1e6) << ";";
         os << " the rendering targets wait for the ray casters.\n\n";
 
         // --- Table 2 ---------------------------------------------------------------------
@@ -238,8 +242,10 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
                << "| dataset | tree + attributes [MB (%)] | heightfields [MB raw / stored (%)] | mipmaps [MB (%)] | total "
                   "[MB / bpv] |\n|---|---:|---:|---:|---:|\n";
             for (const DatasetInfo& d : r.datasets) {
-                const auto t = get(d.name, "quadstack", "qs_tree_attr_bytes"), hr = get(d.name, "quadstack", "qs_hf_raw_bytes"),
-                           hs = get(d.name, "quadstack", "qs_hf_stored_bytes"), m = get(d.name, "quadstack", "qs_mipmap_bytes");
+                const auto t = get(d.name, "quadstack", "qs_tree_attr_bytes");
+                const auto hr = get(d.name, "quadstack", "qs_hf_raw_bytes");
+                const auto hs = get(d.name, "quadstack", "qs_hf_stored_bytes");
+                const auto m = get(d.name, "quadstack", "qs_mipmap_bytes");
                 if (!t || !hr || !hs || !m) continue;
                 const double total = *t + *hs + *m;
                 auto pct = [&](double x) { return fmt("%.0f%%", total > 0 ? 100.0 * x / total : 0.0); };
