@@ -133,7 +133,8 @@ void run(const BenchArgs& a) {
                  r.seconds);
     for (const std::string& f : r.failures) std::cout << "FAILED: " << f << "\n";
     if (!r.failures.empty()) code = kExitFailedCheck;
-    if (code) throw CliError(code, r.failures.empty() ? "sizes changed" : std::to_string(r.failures.size()) + " failures");
+    if (code)
+        throw CliError(code, r.failures.empty() ? "sizes changed" : std::to_string(r.failures.size()) + " failures");
 }
 
 }  // namespace
@@ -141,7 +142,8 @@ void run(const BenchArgs& a) {
 void registerBench(CLI::App& app) {
     auto a = std::make_shared<BenchArgs>();
     CLI::App* cmd = app.add_subcommand(
-        "bench", "Benchmark suite: every representation on the synthetic families, the paper's Table 1 (bench/README.md)");
+        "bench",
+        "Benchmark suite: every representation on the synthetic families, the paper's Table 1 (bench/README.md)");
     cmd->add_flag("--quick", a->quick, "Datasets at scale 0.25 (the default)");
     cmd->add_flag("--paper", a->paper, "Datasets at scale 1 (the paper's resolutions)");
     cmd->add_option("--scale", a->scale, "Any other dataset scale")->check(CLI::PositiveNumber);
@@ -157,7 +159,8 @@ void registerBench(CLI::App& app) {
     cmd->add_option("--decodes", a->decodes, "Full decodes per representation")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Dataset seed")->capture_default_str();
     cmd->add_option("--out", a->out, "Output folder (default: out/bench-quick, out/bench-paper)");
-    cmd->add_flag("--sizes-only", a->sizesOnly, "One build per representation: sizes (and lossy errors) only, no timings");
+    cmd->add_flag("--sizes-only", a->sizesOnly,
+                  "One build per representation: sizes (and lossy errors) only, no timings");
     cmd->add_option("--compare", a->compare,
                     "Sizes only, compared with a committed sizes file (bench/results/quick-sizes.csv); exit 1 when "
                     "they differ");
