@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "qs/bench/harness.h"
+#include "qs/render.h"
 #include "qs/sbr.h"
 #include "qs/status.h"
 #include "qs/volume.h"
@@ -56,6 +57,7 @@ struct QuerySet {
     std::vector<uint32_t> rx, ry, rz;  // uniformly random voxels
     std::vector<uint32_t> cx, cy, cz;  // coherent: walks of kWalk unit steps along random directions
     std::vector<uint32_t> colX, colY;  // random columns
+    TransferFunction tf;               // the dataset's default transfer function (rendering rows)
     static constexpr uint32_t kWalk = 256;
 };
 QuerySet makeQueries(const Dims& dims, uint64_t points, uint32_t columns, uint64_t seed);
@@ -75,7 +77,7 @@ Status measureBuild(const Variant& v, const VolumeView& input, std::string& out)
 // Sizes (and, for lossy variants, the error): one build.
 Status measureSizes(const Variant& v, const VolumeView& input, const Sbr& inputSbr, std::string& out);
 // Everything but the timed builds: sizes, load, decode and its check, point and column
-// queries, QuadStack's build statistics and Table 2 breakdown.
+// queries, QuadStack's build statistics and Table 2 breakdown, and the rendering rows.
 Status measureQueries(const Variant& v, const VolumeView& input, const Sbr& inputSbr, const QuerySet& queries,
                       const BenchOptions& options, std::string& out);
 

@@ -232,9 +232,11 @@ Expected<Results> run(const BenchOptions& options) {
         addDatasetRow(res, family, "mean_runs_per_column", st.meanRunsPerColumn, "runs");
         addDatasetRow(res, family, "distinct_sequences", double(st.distinctSequences), "count");
         addDatasetRow(res, family, "layers", double(st.layers), "count");
-        const detail::QuerySet q = options.sizesOnly ? detail::QuerySet{}
-                                                     : detail::makeQueries(dims, options.pointQueries,
-                                                                           options.columnQueries, options.seed);
+        detail::QuerySet q = options.sizesOnly ? detail::QuerySet{}
+                                               : detail::makeQueries(dims, options.pointQueries,
+                                                                     options.columnQueries, options.seed);
+        QS_ASSIGN_OR_RETURN(gen::FamilyInfo info, gen::familyInfo(family));
+        q.tf = TransferFunction::fromAttributes(info.attributes, volume.desc().nodata);
         for (const Variant& v : res.variants) {
             const size_t failuresBefore = res.failures.size();
             say(family + " " + dimsText(dims) + " " + v.name + (options.sizesOnly ? ": sizes" : ": builds"));

@@ -158,6 +158,39 @@ Status quadstackExtras(const Variant& v, const VolumeView& input, const VolumeVi
     }, out);
 }
 
+// The five standard views in both modes on the loaded representation (options.threads):
+// render_<mode>_ms (median over the views, fastest and slowest) and render_<mode>_mrays_s.
+Status renderViews(const convert::Representation& rep, const QuerySet& q, const BenchOptions& options,
+                   std::string& out) {
+    // One untimed frame first: a ray caster may set up on its first frame (QuadStack builds
+    // mipmaps when the file has none).
+    RenderSettings warm;
+    warm.width = warm.height = 1;
+    warm.tf = q.tf;
+    QS_ASSIGN_OR_RETURN(warm.camera, standardView(rep.dims(), 0));
+    QS_RETURN_IF_ERROR(rep.render(warm).status());
+    for (RenderMode mode : {RenderMode::kSurface, RenderMode::kComposite}) {
+        RenderSettings s;
+        s.width = options.renderWidth, s.height = options.renderHeight;
+        s.mode = mode;
+        s.tf = q.tf;
+        s.threads = options.threads;
+        std::vector<double> ms;
+        for (uint32_t view = 0; view < kStandardViewCount; ++view) {
+            QS_ASSIGN_OR_RETURN(s.camera, standardView(rep.dims(), view));
+            QS_ASSIGN_OR_RETURN(convert::Representation::RenderResult r, rep.render(s));
+            ms.push_back(1e3 * r.seconds);
+        }
+        const auto [lo, hi] = std::minmax_element(ms.begin(), ms.end());
+        const double rays = double(s.width) * s.height / 1e6, med = median(ms);
+        const std::string m = std::string("render_") + renderModeName(mode);
+        appendRow(out, m + "_ms", med, "ms", uint32_t(ms.size()), *lo, *hi);
+        appendRow(out, m + "_mrays_s", rays / (med / 1e3), "Mrays/s", uint32_t(ms.size()), rays / (*hi / 1e3),
+                  rays / (*lo / 1e3));
+    }
+    return Status::ok();
+}
+
 }  // namespace
 
 Status measureBuild(const Variant& v, const VolumeView& input, std::string& out) {
@@ -224,6 +257,10 @@ Status measureQueries(const Variant& v, const VolumeView& input, const Sbr& inpu
         QS_RETURN_IF_ERROR(pointQueries(v, *loaded, decoded.view(), q.cx, q.cy, q.cz, "point_coherent_ns", out));
         say("column queries");
         QS_RETURN_IF_ERROR(columnDecodes(v, *loaded, decoded.view(), q, out));
+    }
+    if (options.renderWidth && options.renderHeight && loaded->supportsRendering()) {
+        say("rendering");
+        QS_RETURN_IF_ERROR(renderViews(*loaded, q, options, out));
     }
     if (v.representation == "quadstack") {
         say("build statistics, mipmaps, column runs");

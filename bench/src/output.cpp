@@ -83,7 +83,10 @@ Status writeJson(const Results& r, const std::string& path) {
                     {"threads", o.threads},
                     {"sizes_only", o.sizesOnly}};
     j["machine"] = machineJson(r.machine);
-    j["rendering"] = "not measured: the representations have no ray cast in this build";
+    j["rendering"] = o.renderWidth && o.renderHeight
+                         ? "CPU ray casters, " + std::to_string(o.renderWidth) + "x" + std::to_string(o.renderHeight) +
+                               ", the five standard views (qs/render.h), median over the views"
+                         : std::string("not measured (--render-size 0x0)");
     j["peak_memory_method"] =
         "each build in a forked child: malloc_trim, resident set R0 from /proc/self/statm, high-water mark reset "
         "to R0 via /proc/self/clear_refs; peak = input bytes + (wait4 ru_maxrss - R0)";

@@ -150,11 +150,18 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
         writeSection(os, r, {"Column query, 1 × 1 × d box decode [M voxels/s]", value("column_decode_mvoxel_s"),
                              plain(general), losslessRandom, true});
         writeSection(os, r, {"Full decode [M voxels/s]", value("decode_mvoxel_s"), plain(general), lossless, true});
-        os << "| **Rendering [ms / frame]** |";
-        for (size_t i = 0; i < r.datasets.size(); ++i) os << " |";
-        os << "\n| (not measured: no ray casters in this build) |";
-        for (size_t i = 0; i < r.datasets.size(); ++i) os << " — |";
-        os << "\n";
+        // ms/frame (M rays/s): the median over the five standard views.
+        auto frameText = [&r](const char* mode) {
+            return [&r, mode](const std::string& ds, const Variant& v, double ms) {
+                const Row* m = r.find(ds, v.name, std::string("render_") + mode + "_mrays_s");
+                return general(ms) + (m ? " (" + general(m->value) + ")" : std::string());
+            };
+        };
+        const std::string frame = std::to_string(o.renderWidth) + " × " + std::to_string(o.renderHeight);
+        writeSection(os, r, {"Rendering, surface mode, " + frame + " [ms / frame (M rays/s)]",
+                             value("render_surface_ms"), frameText("surface"), lossless});
+        writeSection(os, r, {"Rendering, composite mode, " + frame + " [ms / frame (M rays/s)]",
+                             value("render_composite_ms"), frameText("composite"), lossless});
     }
     os << "\n† lossy (not ranked); ‡ no random access (archival; not ranked for memory size or queries). Bold: the "
           "best lossless candidate of each dataset column (for construction and peak memory, dense — a copy — is "
@@ -234,7 +241,7 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
         os << "\nThe point-query target is stated for a volume of about 100 M voxels; voxels per dataset:";
         for (const DatasetInfo& d : r.datasets)
             os << " " << d.name << " " << fmt("%.1f M", double(d.voxels) / 1e6) << ";";
-        os << " the rendering targets wait for the ray casters.\n\n";
+        os << " rendering is the median over the five standard views (CPU ray casters, all threads).\n\n";
 
         // --- Table 2 ---------------------------------------------------------------------
         if (r.find(r.datasets.empty() ? "" : r.datasets[0].name, "quadstack", "qs_tree_attr_bytes")) {

@@ -22,6 +22,7 @@ namespace {
 struct BenchArgs {
     bool quick = false, paper = false, sizesOnly = false, noPlots = false;
     std::optional<double> scale;
+    std::string renderSize;
     std::vector<std::string> families, reps;
     std::string out, compare, python, plotScript = QS_BENCH_PLOT_SCRIPT;
     uint32_t builds = 5, archivalBuilds = 0, columns = 1 << 14, decodes = 3;
@@ -94,6 +95,14 @@ void run(const BenchArgs& a) {
     o.columnQueries = a.columns;
     o.decodeReps = a.decodes;
     o.threads = a.threads;
+    if (!a.renderSize.empty()) {
+        unsigned w = 0, h = 0;
+        char end = 0;
+        if (std::sscanf(a.renderSize.c_str(), "%ux%u%c", &w, &h, &end) != 2 || (w == 0) != (h == 0) ||
+            w > kMaxImageSide || h > kMaxImageSide)
+            fail("--render-size must be WIDTHxHEIGHT (0x0: no rendering), got '" + a.renderSize + "'");
+        o.renderWidth = w, o.renderHeight = h;
+    }
     o.sizesOnly = a.sizesOnly || !a.compare.empty();
     if (o.reps == 0 || o.pointQueries == 0 || o.columnQueries == 0 || o.decodeReps == 0)
         fail("--builds, --queries, --columns and --decodes must be at least 1");
@@ -158,6 +167,9 @@ void registerBench(CLI::App& app) {
     cmd->add_option("--columns", a->columns, "Column queries per representation")->capture_default_str();
     cmd->add_option("--decodes", a->decodes, "Full decodes per representation")->capture_default_str();
     cmd->add_option("--seed", a->seed, "Dataset seed")->capture_default_str();
+    cmd->add_option("--render-size", a->renderSize,
+                    "Frame size of the rendering rows, WIDTHxHEIGHT (five views, both modes; 0x0: none)")
+        ->default_val("320x180");
     cmd->add_option("--out", a->out, "Output folder (default: out/bench-quick, out/bench-paper)");
     cmd->add_flag("--sizes-only", a->sizesOnly,
                   "One build per representation: sizes (and lossy errors) only, no timings");

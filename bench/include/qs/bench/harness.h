@@ -13,8 +13,10 @@
 //   checks     lossless variants decode bit for bit to the input and every point query
 //              answers the decoded value; lossy variants report their voxel error
 //              against the input (qs::compareSbr)
-// Rendering (ms/frame, M rays/s) is not measured: the Representation interface has no
-// ray cast yet, and the suite never fills those columns with anything else.
+//   rendering  variants with a ray caster (Representation::render(): dense, octree,
+//              block444, quadstack) render the five standard views (qs/render.h) in
+//              surface and composite mode with the family's transfer function: ms/frame
+//              and M rays/s, the median over the views (and the fastest and slowest)
 //
 // Isolation: every build and every variant's queries run in a child process (fork). A
 // child inherits the dataset copy-on-write, so the parent's memory stays out of its
@@ -70,7 +72,8 @@ struct BenchOptions {
     uint64_t pointQueries = 1 << 20;  // per kind (random, coherent)
     uint32_t columnQueries = 1 << 14;  // random columns per variant
     uint32_t decodeReps = 3;          // full decodes per variant (median)
-    uint32_t threads = 0;             // build and full-decode threads (0: all cores)
+    uint32_t threads = 0;             // build, full-decode and render threads (0: all cores)
+    uint32_t renderWidth = 320, renderHeight = 180;  // frame size of the rendering rows (0: no rendering)
     bool sizesOnly = false;           // one build per variant, sizes and errors only
     // Called with one line per step (no trailing newline), from the parent and from
     // the children (the children's lines are about their own step).
