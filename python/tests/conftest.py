@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import os
+import sys
+import threading
+import time
 import shutil
 from pathlib import Path
 
@@ -70,3 +73,28 @@ def cli() -> str:
             return shutil.which("qs")  # type: ignore[return-value]
         pytest.skip("the qs CLI was not found (set QS_CLI)")
     return path
+
+
+def iterations_beside(work) -> int:
+    """Runs work() in a second thread and counts how often this thread ran pure Python
+    while work() was inside its call: about 0 if work() holds the GIL throughout."""
+    window: dict[str, float] = {}
+
+    def timed() -> None:
+        window["start"] = time.perf_counter()
+        work()
+        window["end"] = time.perf_counter()
+
+    old = sys.getswitchinterval()
+    sys.setswitchinterval(1e-4)
+    try:
+        stamps = []
+        t = threading.Thread(target=timed)
+        t.start()
+        while t.is_alive():
+            stamps.append(time.perf_counter())  # pure Python: runs only while this thread holds the GIL
+        t.join()
+    finally:
+        sys.setswitchinterval(old)
+    s = np.array(stamps)
+    return int(((s > window["start"]) & (s < window["end"])).sum())

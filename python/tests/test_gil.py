@@ -2,14 +2,10 @@
 
 from __future__ import annotations
 
-import sys
-import threading
-import time
-
 import numpy as np
 
 import quadstack
-from conftest import layered
+from conftest import iterations_beside, layered
 
 
 def test_sample_releases_the_gil():
@@ -20,27 +16,12 @@ def test_sample_releases_the_gil():
     pts = np.ascontiguousarray(
         np.column_stack([rng.integers(0, 128, n), rng.integers(0, 96, n), rng.integers(0, 64, n)]), dtype=np.int64
     )
-    window: dict[str, float] = {}
     result: dict[str, np.ndarray] = {}
 
     def work() -> None:
-        window["start"] = time.perf_counter()
         result["values"] = q.sample(pts, threads=1)
-        window["end"] = time.perf_counter()
 
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
-    try:
-        stamps = []
-        t = threading.Thread(target=work)
-        t.start()
-        while t.is_alive():
-            stamps.append(time.perf_counter())  # pure Python: runs only while this thread holds the GIL
-        t.join()
-    finally:
-        sys.setswitchinterval(old)
-    stamps_arr = np.array(stamps)
-    during = int(((stamps_arr > window["start"]) & (stamps_arr < window["end"])).sum())
+    during = iterations_beside(work)
     # With the GIL held for the whole call this thread could not run between start and end.
     assert during > 100, f"{during} iterations of the other thread during sample()"
     np.testing.assert_array_equal(result["values"], a[pts[:, 2], pts[:, 1], pts[:, 0]])

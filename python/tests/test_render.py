@@ -6,16 +6,13 @@ from __future__ import annotations
 
 import struct
 import subprocess
-import sys
-import threading
-import time
 import zlib
 
 import numpy as np
 import pytest
 
 import quadstack
-from conftest import layered
+from conftest import iterations_beside, layered
 
 
 def read_png_rgba(path) -> np.ndarray:
@@ -154,25 +151,6 @@ def test_bad_arguments(qs_render):
 
 def test_render_releases_the_gil():
     q = quadstack.from_array(layered((64, 96, 128), np.uint8, seed=21))
-    window: dict[str, float] = {}
-
-    def work() -> None:
-        window["start"] = time.perf_counter()
-        q.render((320, 180), view=4, mode="composite", threads=1)
-        window["end"] = time.perf_counter()
-
-    q.render((8, 8))  # the renderer (and its mipmaps) is made once, outside the window
-    old = sys.getswitchinterval()
-    sys.setswitchinterval(1e-4)
-    try:
-        stamps = []
-        t = threading.Thread(target=work)
-        t.start()
-        while t.is_alive():
-            stamps.append(time.perf_counter())  # pure Python: runs only while this thread holds the GIL
-        t.join()
-    finally:
-        sys.setswitchinterval(old)
-    s = np.array(stamps)
-    during = int(((s > window["start"]) & (s < window["end"])).sum())
+    q.render((8, 8))  # the renderer (and its mipmaps) is made once, outside the measured call
+    during = iterations_beside(lambda: q.render((320, 180), view=4, mode="composite", threads=1))
     assert during > 100, f"{during} iterations of the other thread during render()"
