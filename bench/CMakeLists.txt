@@ -34,6 +34,7 @@ if(QS_BUILD_BENCH)
   qs_apply_options(qs_bench_surface)
 
   add_subdirectory(micro)
+  add_subdirectory(render)
 
   # Core figures of the library (bpv, build vs SBR, point and column queries).
   add_executable(qs_bench_core core/bench_core.cpp)
