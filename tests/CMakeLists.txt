@@ -59,6 +59,9 @@ gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
 
 add_subdirectory(codec)
 add_subdirectory(render)
+if(QS_BUILD_RENDERER)
+  add_subdirectory(gl)
+endif()
 add_subdirectory(format)
 add_subdirectory(fuzz)
 

@@ -17,6 +17,9 @@
 #include "qs/convert/render_io.h"
 #include "qs/convert/representation.h"
 #include "qs/detail/parallel.h"
+#ifdef QS_HAVE_GL
+#include "qs/gl/headless.h"  // renderer/ (QS_BUILD_RENDERER)
+#endif
 
 namespace qs::cli {
 
@@ -107,7 +110,13 @@ void run(RenderArgs& a) {
     if (ext != ".png" && ext != ".exr") fail("unsupported image format '" + ext + "' for '" + a.out + "' (expected .png or .exr)");
     const auto [width, height] = parseSize(a.size);
     const RenderMode mode = unwrap(parseRenderMode(a.mode));
+#ifdef QS_HAVE_GL
+    if (a.backend != "cpu" && a.backend != "gl") fail("unknown backend '" + a.backend + "' (expected cpu or gl)");
+#else
     if (a.backend != "cpu") fail("unknown backend '" + a.backend + "' (this build renders with: cpu)");
+#endif
+    const bool gpu = a.backend == "gl";
+    if (gpu && a.repr != "quadstack" && a.repr != "dense") fail("--backend gl renders --repr quadstack or dense");
     static const std::vector<std::string> kReprs = {"quadstack", "dense", "octree", "block444", "embree"};
     if (std::find(kReprs.begin(), kReprs.end(), a.repr) == kReprs.end())
         fail("unknown --repr '" + a.repr + "' (expected quadstack, dense, octree, block444 or embree)");
@@ -160,6 +169,30 @@ void run(RenderArgs& a) {
     std::unique_ptr<convert::Representation> rep;
     std::unique_ptr<convert::EmbreeScene> scene;
     uint64_t memory = 0;
+    std::string where = "the CPU (" + std::to_string(detail::resolveThreads(a.threads)) + " threads";
+#ifdef QS_HAVE_GL
+    std::unique_ptr<gl::HeadlessRenderer> glr;
+    if (gpu) {
+        if (a.repr == "quadstack") {
+            if (!in.quadstack) {
+                BuildOptions o;
+                o.threads = a.threads;
+                in.quadstack = unwrap(buildQuadStack(*in.volume, o));
+            }
+            qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, a.threads)));
+            glr = unwrap(gl::HeadlessRenderer::forQuadStack(*in.quadstack, qsr->mipmaps()));
+        } else {
+            glr = unwrap(gl::HeadlessRenderer::forDense(denseOf(in, a.threads).view()));
+        }
+        memory = glr->deviceBytes();
+        where = "OpenGL (" + glr->description();
+        // Timed to completion on the GPU; read back once after the loop.
+        frame = [&] {
+            check(glr->renderFrame(s));
+            return Image{};
+        };
+    } else
+#endif
     if (a.repr == "quadstack") {
         if (!in.quadstack) {
             BuildOptions o;
@@ -188,15 +221,18 @@ void run(RenderArgs& a) {
         img = frame();
         ms.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
+#ifdef QS_HAVE_GL
+    if (glr) check(glr->readback(img));
+#endif
     check(convert::writeImage(a.out, img));
     uint64_t shown = 0;
     for (float z : img.depth) shown += std::isfinite(z);
     const double t = median(ms);
-    std::printf("wrote %s: %ux%u %s, %s, %s on the CPU (%u threads, %s held): %.1f ms/frame%s, %.2f M rays/s, %.1f%% of "
+    std::printf("wrote %s: %ux%u %s, %s, %s on %s, %s held): %.1f ms/frame%s, %.2f M rays/s, %.1f%% of "
                 "pixels show something\n",
                 a.out.c_str(), width, height, renderModeName(mode),
                 a.camera.empty() ? ("view " + std::to_string(a.view.value_or(0))).c_str() : ("camera " + a.camera).c_str(),
-                a.repr.c_str(), detail::resolveThreads(a.threads), humanBytes(memory).c_str(), t,
+                a.repr.c_str(), where.c_str(), humanBytes(memory).c_str(), t,
                 a.frames > 1 ? (" (median of " + std::to_string(a.frames) + ")").c_str() : "",
                 double(width) * height / (t * 1e3), 100.0 * double(shown) / double(img.depth.size()));
 }
@@ -219,7 +255,7 @@ void registerRender(CLI::App& app) {
     cmd->add_option("--fov", a->fov, "Vertical field of view (degrees)")->default_val(kDefaultFovY);
     cmd->add_option("--mode", a->mode, "surface (first shown voxel, shaded) or composite (front-to-back, translucent)")
         ->default_val("surface");
-    cmd->add_option("--backend", a->backend, "Where to render: cpu")->default_val("cpu");
+    cmd->add_option("--backend", a->backend, "Where to render: cpu, or gl (OpenGL 4.5 compute shaders, headless through EGL or an X display; --repr quadstack or dense)")->default_val("cpu");
     cmd->add_option("--repr", a->repr,
                     "Ray caster: quadstack (default, on the QuadStack), dense (3D DDA), octree, block444 (the "
                     "baselines, built from the volume), embree (B-rep baseline, surface mode)")

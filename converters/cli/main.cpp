@@ -14,6 +14,9 @@ void registerSurface(CLI::App& app);
 void registerGen(CLI::App& app);
 void registerDemo(CLI::App& app);
 void registerRender(CLI::App& app);
+#ifdef QS_HAVE_GL
+void registerView(CLI::App& app);  // renderer/ (QS_BUILD_RENDERER)
+#endif
 }  // namespace qs::cli
 
 int main(int argc, char** argv) {
@@ -24,6 +27,9 @@ int main(int argc, char** argv) {
     for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref,
                      registerSurface, registerGen, registerDemo, registerRender})
         reg(app);
+#ifdef QS_HAVE_GL
+    registerView(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,106 @@
+// QuadStack GL — GPU ray casters that compute the image of qs/render.h: the QuadStack ray
+// caster on the file's sections (tree, gstack table, heightfield directory and data,
+// MIPS) uploaded unchanged as shader storage buffers, and the dense-grid baseline (a 3D
+// texture walked by a voxel DDA). Both read the transfer function as a buffer of
+// {r, g, b, k} texels built with the CPU's detail::render::makeTexel, and write an RGBA32F
+// colour and an R32F depth texture that readback() turns into a qs::Image.
+//
+// Every call needs the GL 4.5 context current on which the caster was created.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "qs/quadstack.h"
+#include "qs/render.h"
+#include "qs/status.h"
+#include "qs/volume.h"
+
+namespace qs::gl {
+
+class RayCaster {
+public:
+    virtual ~RayCaster();
+    RayCaster(const RayCaster&) = delete;
+    RayCaster& operator=(const RayCaster&) = delete;
+
+    // Checks the settings (checkRenderSettings and the GL image size limit) and issues the
+    // frame: the compute dispatch into the caster's textures, resized to the settings'
+    // size. Returns without waiting for the GPU.
+    Status dispatch(const RenderSettings& settings);
+    // Waits for the last dispatched frame and copies it into `out` (resized).
+    Status readback(Image& out);
+    // dispatch() then readback().
+    Expected<Image> render(const RenderSettings& settings);
+    // Blocks until the GPU has finished every command issued (for timing).
+    void finish() const;
+
+    // GL names of the RGBA32F colour and R32F depth textures of the last frame (row 0 of
+    // the texture is the image's top row); 0 before the first dispatch.
+    uint32_t colourTexture() const { return mColour; }
+    uint32_t depthTexture() const { return mDepth; }
+    uint32_t width() const { return mWidth; }
+    uint32_t height() const { return mHeight; }
+    // Bytes of GPU buffers and textures this caster uploaded (the data it renders from).
+    uint64_t deviceBytes() const { return mDeviceBytes; }
+    const Dims& dims() const { return mDims; }
+
+protected:
+    RayCaster() = default;
+    // Per frame: the transfer function texels, in the table order the shader indexes.
+    virtual std::vector<float> texels(const TransferFunction& tf) const = 0;
+    // Per frame: binds the caster's data and sets its own uniforms.
+    virtual void bindData() const = 0;
+
+    Dims mDims;
+    uint32_t mProgram = 0;  // owned by the subclass's Program
+    uint64_t mDeviceBytes = 0;
+
+private:
+    Status ensureTargets(uint32_t width, uint32_t height);
+    uint32_t mColour = 0, mDepth = 0, mTexels = 0;
+    uint64_t mTexelBytes = 0;
+    uint32_t mWidth = 0, mHeight = 0;
+};
+
+// The QuadStack ray caster (qs/render.h "The QuadStack traversal", the GLSL port of
+// libqs/src/render_quadstack.cpp).
+class QuadStackGl final : public RayCaster {
+public:
+    // Uploads q's sections and `mips` (q's MIPS section or one built for it, e.g.
+    // QuadStackRenderer::mipmaps()). kLimitExceeded when a section exceeds
+    // GL_MAX_SHADER_STORAGE_BLOCK_SIZE (the message names the section, its size and the
+    // limit) or the volume's dimensions exceed 2^31 - 1; kUnsupported without a GL 4.5
+    // context. q must outlive the caster only during create (the sections are copied).
+    static Expected<std::unique_ptr<QuadStackGl>> create(const QuadStack& q, std::span<const uint8_t> mips);
+    ~QuadStackGl() override;
+
+private:
+    QuadStackGl() = default;
+    std::vector<float> texels(const TransferFunction& tf) const override;
+    void bindData() const override;
+    struct State;
+    std::unique_ptr<State> mState;
+};
+
+// The dense-grid baseline: a 3D texture of value indices (R8UI / R16UI / R32UI by the
+// number of distinct values) walked by the voxel DDA.
+class DenseGl final : public RayCaster {
+public:
+    // Uploads the volume. kLimitExceeded when a side exceeds GL_MAX_3D_TEXTURE_SIZE
+    // (named with both numbers).
+    static Expected<std::unique_ptr<DenseGl>> create(const VolumeView& volume);
+    ~DenseGl() override;
+
+private:
+    DenseGl() = default;
+    std::vector<float> texels(const TransferFunction& tf) const override;
+    void bindData() const override;
+    struct State;
+    std::unique_ptr<State> mState;
+};
+
+}  // namespace qs::gl

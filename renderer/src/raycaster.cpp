@@ -1,0 +1,295 @@
+// QuadStack GL — the ray casters' host side: uploads, per-frame uniforms, dispatch and
+// readback. The image formation is qs/render.h; the camera frame and the transfer
+// function texels are computed by the same inline code the CPU ray casters use
+// (qs/detail/render_kernel.h), so the shaders start from the CPU's numbers.
+#include "qs/gl/raycaster.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+
+#include "qs/detail/render_kernel.h"
+#include "qs/gl/context.h"
+#include "qs/gl/program.h"
+
+namespace qs::gl {
+
+namespace {
+
+namespace kr = qs::detail::render;
+
+std::string bytesText(uint64_t n) { return std::to_string(n) + " bytes"; }
+
+Status glStatus(const std::string& what) {
+    const GLenum e = glGetError();
+    if (e == GL_NO_ERROR) return Status::ok();
+    if (e == GL_OUT_OF_MEMORY) return {ErrorCode::kOutOfMemory, what + ": GL_OUT_OF_MEMORY"};
+    return {ErrorCode::kUnsupported, what + ": GL error 0x" + [e] {
+                char b[16];
+                std::snprintf(b, sizeof b, "%04X", e);
+                return std::string(b);
+            }()};
+}
+
+// A shader storage buffer holding `bytes` bytes of `data` (at least 16 bytes: GL buffers
+// cannot be empty). kLimitExceeded naming the section when it is above the GL limit.
+Expected<GLuint> storageBuffer(const char* section, const void* data, uint64_t bytes) {
+    GLint64 limit = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
+    if (bytes > uint64_t(limit))
+        return {ErrorCode::kLimitExceeded, std::string("the ") + section + " (" + bytesText(bytes) +
+                                               ") exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" + bytesText(uint64_t(limit)) +
+                                               ") of " + currentRendererString()};
+    std::vector<uint8_t> pad;
+    if (bytes < 16) {
+        pad.assign(16, 0);
+        if (bytes) std::memcpy(pad.data(), data, bytes);
+        data = pad.data();
+    }
+    GLuint b = 0;
+    glCreateBuffers(1, &b);
+    glNamedBufferStorage(b, GLsizeiptr(std::max<uint64_t>(bytes, 16)), data, 0);
+    const Status s = glStatus(std::string("uploading the ") + section + " (" + bytesText(bytes) + ")");
+    if (!s) {
+        glDeleteBuffers(1, &b);
+        return s;
+    }
+    return b;
+}
+
+std::vector<float> flatten(const std::vector<kr::TfTexel>& t) {
+    std::vector<float> out(std::max<size_t>(t.size(), 1) * 4, 0.0f);
+    for (size_t i = 0; i < t.size(); ++i) {
+        for (int c = 0; c < 3; ++c) out[4 * i + c] = t[i].rgb[c];
+        out[4 * i + 3] = t[i].k;
+    }
+    return out;
+}
+
+}  // namespace
+
+// --- RayCaster --------------------------------------------------------------------------
+
+RayCaster::~RayCaster() {
+    if (mColour) glDeleteTextures(1, &mColour);
+    if (mDepth) glDeleteTextures(1, &mDepth);
+    if (mTexels) glDeleteBuffers(1, &mTexels);
+}
+
+Status RayCaster::ensureTargets(uint32_t width, uint32_t height) {
+    if (mColour && width == mWidth && height == mHeight) return Status::ok();
+    GLint maxSide = 0;
+    glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSide);
+    if (width > uint32_t(maxSide) || height > uint32_t(maxSide))
+        return {ErrorCode::kLimitExceeded, "image " + std::to_string(width) + "x" + std::to_string(height) +
+                                               " exceeds GL_MAX_TEXTURE_SIZE (" + std::to_string(maxSide) + ")"};
+    if (mColour) glDeleteTextures(1, &mColour);
+    if (mDepth) glDeleteTextures(1, &mDepth);
+    glCreateTextures(GL_TEXTURE_2D, 1, &mColour);
+    glTextureStorage2D(mColour, 1, GL_RGBA32F, GLsizei(width), GLsizei(height));
+    glCreateTextures(GL_TEXTURE_2D, 1, &mDepth);
+    glTextureStorage2D(mDepth, 1, GL_R32F, GLsizei(width), GLsizei(height));
+    for (GLuint t : {mColour, mDepth}) {
+        glTextureParameteri(t, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTextureParameteri(t, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    }
+    mWidth = width;
+    mHeight = height;
+    return glStatus("allocating the " + std::to_string(width) + "x" + std::to_string(height) + " frame textures");
+}
+
+Status RayCaster::dispatch(const RenderSettings& s) {
+    QS_RETURN_IF_ERROR(checkRenderSettings(s, mDims));
+    QS_RETURN_IF_ERROR(ensureTargets(s.width, s.height));
+    const std::vector<float> tex = texels(s.tf);
+    const uint64_t bytes = tex.size() * sizeof(float);
+    if (!mTexels || bytes > mTexelBytes) {
+        if (mTexels) glDeleteBuffers(1, &mTexels);
+        glCreateBuffers(1, &mTexels);
+        glNamedBufferData(mTexels, GLsizeiptr(bytes), tex.data(), GL_DYNAMIC_DRAW);
+        mTexelBytes = bytes;
+    } else {
+        glNamedBufferSubData(mTexels, 0, GLsizeiptr(bytes), tex.data());
+    }
+    const kr::CameraFrame cf = kr::makeCameraFrame(s.camera, s.width, s.height);
+    const Box clip = kr::clipBoxOf(s, mDims);
+    const GLuint p = mProgram;
+    auto loc = [p](const char* n) { return glGetUniformLocation(p, n); };
+    glProgramUniform2ui(p, loc("uSize"), s.width, s.height);
+    glProgramUniform3fv(p, loc("uEye"), 1, cf.eye);
+    glProgramUniform3fv(p, loc("uF"), 1, cf.f);
+    glProgramUniform3fv(p, loc("uR"), 1, cf.r);
+    glProgramUniform3fv(p, loc("uU"), 1, cf.u);
+    glProgramUniform4f(p, loc("uScale"), cf.tanX, cf.tanY, cf.sxScale, cf.syScale);
+    glProgramUniform3i(p, loc("uClipLo"), GLint(clip.x0), GLint(clip.y0), GLint(clip.z0));
+    glProgramUniform3i(p, loc("uClipHi"), GLint(clip.x1), GLint(clip.y1), GLint(clip.z1));
+    glProgramUniform1ui(p, loc("uMode"), s.mode == RenderMode::kSurface ? 0u : 1u);
+    glProgramUniform4fv(p, loc("uBackground"), 1, s.background.data());
+    glUseProgram(p);
+    glBindImageTexture(0, mColour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    glBindImageTexture(1, mDepth, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mTexels);
+    bindData();
+    glDispatchCompute((s.width + 7) / 8, (s.height + 7) / 8, 1);
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+    return glStatus("dispatching the ray caster");
+}
+
+Status RayCaster::readback(Image& out) {
+    if (!mColour) return {ErrorCode::kInvalidArgument, "readback before the first dispatch"};
+    out.width = mWidth;
+    out.height = mHeight;
+    out.rgba.resize(size_t(mWidth) * mHeight * 4);
+    out.depth.resize(size_t(mWidth) * mHeight);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glGetTextureImage(mColour, 0, GL_RGBA, GL_FLOAT, GLsizei(out.rgba.size() * sizeof(float)), out.rgba.data());
+    glGetTextureImage(mDepth, 0, GL_RED, GL_FLOAT, GLsizei(out.depth.size() * sizeof(float)), out.depth.data());
+    return glStatus("reading the frame back");
+}
+
+Expected<Image> RayCaster::render(const RenderSettings& s) {
+    QS_RETURN_IF_ERROR(dispatch(s));
+    Image img;
+    QS_RETURN_IF_ERROR(readback(img));
+    return img;
+}
+
+void RayCaster::finish() const { glFinish(); }
+
+// --- QuadStackGl ----------------------------------------------------------------------
+
+struct QuadStackGl::State {
+    Program program;
+    GLuint buffers[5] = {0, 0, 0, 0, 0};  // tree, gstacks, heightfields, heightfield data, mips
+    std::vector<uint32_t> palette;
+    ~State() { glDeleteBuffers(5, buffers); }
+};
+
+QuadStackGl::~QuadStackGl() = default;
+
+Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, std::span<const uint8_t> mips) {
+    QS_RETURN_IF_ERROR(checkCurrentVersion());
+    const Dims& d = q.dims();
+    if (d.w > uint32_t(INT32_MAX) || d.h > uint32_t(INT32_MAX) || d.d > uint32_t(INT32_MAX))
+        return {ErrorCode::kLimitExceeded, "the GL ray caster takes dimensions below 2^31 (got " + std::to_string(d.w) +
+                                               "x" + std::to_string(d.h) + "x" + std::to_string(d.d) + ")"};
+    if (mips.empty()) return {ErrorCode::kInvalidArgument, "the GL ray caster needs the MIPS section (none given)"};
+    std::unique_ptr<QuadStackGl> r(new QuadStackGl());
+    r->mDims = d;
+    r->mState = std::make_unique<State>();
+    State& st = *r->mState;
+    QS_ASSIGN_OR_RETURN(st.program, compileEmbedded({"common.glsl", "heightfield.glsl", "quadstack.comp"}));
+    r->mProgram = st.program.id();
+    const QuadStackSections& s = q.sections();
+    struct Section {
+        const char* name;
+        const void* data;
+        uint64_t bytes;
+    };
+    const Section sections[5] = {
+        {"tree section", s.nodes.data(), s.nodes.size_bytes()},
+        {"gstack table", s.intervals.data(), s.intervals.size_bytes()},
+        {"heightfield directory", s.heightfields.data(), s.heightfields.size_bytes()},
+        {"heightfield data section", s.heightfieldData.data(), s.heightfieldData.size_bytes()},
+        {"MIPS section", mips.data(), mips.size_bytes()},
+    };
+    for (int i = 0; i < 5; ++i) {
+        QS_ASSIGN_OR_RETURN(st.buffers[i], storageBuffer(sections[i].name, sections[i].data, sections[i].bytes));
+        r->mDeviceBytes += sections[i].bytes;
+    }
+    st.palette.assign(s.palette.begin(), s.palette.end());
+    return r;
+}
+
+std::vector<float> QuadStackGl::texels(const TransferFunction& tf) const {
+    std::vector<kr::TfTexel> t;
+    t.reserve(mState->palette.size());
+    for (uint32_t v : mState->palette) t.push_back(kr::makeTexel(tf.lookup(v)));
+    return flatten(t);
+}
+
+void QuadStackGl::bindData() const {
+    for (GLuint i = 0; i < 5; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i + 1, mState->buffers[i]);
+    glProgramUniform3ui(mProgram, glGetUniformLocation(mProgram, "uDims"), mDims.w, mDims.h, mDims.d);
+}
+
+// --- DenseGl ----------------------------------------------------------------------------
+
+struct DenseGl::State {
+    Program program;
+    GLuint texture = 0;
+    std::vector<uint32_t> values;  // texture index -> attribute value
+    ~State() {
+        if (texture) glDeleteTextures(1, &texture);
+    }
+};
+
+DenseGl::~DenseGl() = default;
+
+Expected<std::unique_ptr<DenseGl>> DenseGl::create(const VolumeView& v) {
+    QS_RETURN_IF_ERROR(checkCurrentVersion());
+    const Dims& d = v.dims();
+    GLint maxSide = 0;
+    glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &maxSide);
+    if (d.w > uint32_t(maxSide) || d.h > uint32_t(maxSide) || d.d > uint32_t(maxSide))
+        return {ErrorCode::kLimitExceeded, "the volume " + std::to_string(d.w) + "x" + std::to_string(d.h) + "x" +
+                                               std::to_string(d.d) + " exceeds GL_MAX_3D_TEXTURE_SIZE (" +
+                                               std::to_string(maxSide) + ") of " + currentRendererString()};
+    std::unique_ptr<DenseGl> r(new DenseGl());
+    r->mDims = d;
+    r->mState = std::make_unique<State>();
+    State& st = *r->mState;
+    QS_ASSIGN_OR_RETURN(st.program, compileEmbedded({"common.glsl", "dense.comp"}));
+    r->mProgram = st.program.id();
+
+    // Distinct values, in increasing order, and the index of each.
+    const uint64_t n = d.voxels();
+    std::unordered_map<uint32_t, uint32_t> index;
+    for (uint64_t i = 0; i < n; ++i) index.emplace(v.at(i), 0u);
+    for (const auto& kv : index) st.values.push_back(kv.first);
+    std::sort(st.values.begin(), st.values.end());
+    for (uint32_t i = 0; i < st.values.size(); ++i) index[st.values[i]] = i;
+    const size_t count = st.values.size();
+    const GLenum internal = count <= 256 ? GL_R8UI : count <= 65536 ? GL_R16UI : GL_R32UI;
+    const GLenum type = count <= 256 ? GL_UNSIGNED_BYTE : count <= 65536 ? GL_UNSIGNED_SHORT : GL_UNSIGNED_INT;
+    const size_t texelBytes = count <= 256 ? 1 : count <= 65536 ? 2 : 4;
+    glCreateTextures(GL_TEXTURE_3D, 1, &st.texture);
+    glTextureStorage3D(st.texture, 1, internal, GLsizei(d.w), GLsizei(d.h), GLsizei(d.d));
+    glTextureParameteri(st.texture, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(st.texture, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    QS_RETURN_IF_ERROR(glStatus("allocating the dense 3D texture"));
+    // Slab by slab: the staging copy stays small.
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    const uint64_t slab = uint64_t(d.w) * d.h;
+    std::vector<uint8_t> staging(slab * texelBytes);
+    for (uint32_t z = 0; z < d.d; ++z) {
+        for (uint64_t i = 0; i < slab; ++i) {
+            const uint32_t idx = index.find(v.at(uint64_t(z) * slab + i))->second;
+            if (texelBytes == 1)
+                staging[i] = uint8_t(idx);
+            else if (texelBytes == 2)
+                std::memcpy(&staging[2 * i], &idx, 2);  // little-endian host
+            else
+                std::memcpy(&staging[4 * i], &idx, 4);
+        }
+        glTextureSubImage3D(st.texture, 0, 0, 0, GLint(z), GLsizei(d.w), GLsizei(d.h), 1, GL_RED_INTEGER, type,
+                            staging.data());
+    }
+    QS_RETURN_IF_ERROR(glStatus("uploading the dense 3D texture"));
+    r->mDeviceBytes = n * texelBytes;
+    return r;
+}
+
+std::vector<float> DenseGl::texels(const TransferFunction& tf) const {
+    std::vector<kr::TfTexel> t;
+    t.reserve(mState->values.size());
+    for (uint32_t v : mState->values) t.push_back(kr::makeTexel(tf.lookup(v)));
+    return flatten(t);
+}
+
+void DenseGl::bindData() const { glBindTextureUnit(0, mState->texture); }
+
+}  // namespace qs::gl

@@ -1,0 +1,245 @@
+// The OpenGL ray casters against the CPU reference (tests/render's fixtures: every
+// dataset family at a small scale and u16 / u32 volumes; the five standard views in both
+// modes, layers hidden, opacities overridden, a clip box, the eye inside), the dense GL
+// baseline against the QuadStack GL ray caster, and shader compile errors.
+//
+// Tolerance. The shaders evaluate the CPU's float expressions in the same order, but a
+// GLSL implementation need not round division, sqrt, exp2 and log2 as IEEE does (the
+// spec allows 2.5 ULP for division and 3 ULP for exp2). So a plane crossing can differ by
+// an ULP, which moves a run end by ~1e-6 of the ray length, and at an edge or a corner it
+// can let a ray see the neighbouring voxel. Hence: depth within kDepthTol (relative),
+// colour within kColourTol per channel, on all but kMaxOffPixels of the pixels of a frame.
+#include <gtest/gtest.h>
+
+#include <epoxy/gl.h>
+
+#include <cmath>
+
+#include "qs/gl/context.h"
+#include "qs/gl/program.h"
+#include "qs/gl/raycaster.h"
+#include "render_fixtures.h"
+
+namespace qs::test {
+namespace {
+
+constexpr float kColourTol = 2.0f / 255.0f;
+constexpr float kDepthTol = 1e-4f;       // relative to the depth
+constexpr double kMaxOffFraction = 0.005;  // of the pixels of a frame
+
+gl::Context& context() {
+    static std::unique_ptr<gl::Context> ctx = [] {
+        auto c = gl::Context::createHeadless();
+        if (!c) ADD_FAILURE() << c.status().message();
+        return c ? std::move(*c) : nullptr;
+    }();
+    if (!ctx) throw std::runtime_error("no GL context");
+    return *ctx;
+}
+
+struct GlCase {
+    QuadStack qs;
+    std::unique_ptr<QuadStackRenderer> cpu;
+    std::unique_ptr<gl::QuadStackGl> quadstack;
+    std::unique_ptr<gl::DenseGl> dense;
+};
+
+const GlCase& glCase(const std::string& name) {
+    context();  // first: the context outlives the cache (static destruction runs in reverse)
+    static std::map<std::string, std::unique_ptr<GlCase>> cache;
+    auto& slot = cache[name];
+    if (slot) return *slot;
+    slot = std::make_unique<GlCase>();
+    const RenderCase& c = renderCase(name);
+    slot->qs = buildQuadStack(c.volume).value();
+    slot->cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(slot->qs).value());
+    auto q = gl::QuadStackGl::create(slot->qs, slot->cpu->mipmaps());
+    EXPECT_TRUE(q) << q.status().message();
+    if (q) slot->quadstack = std::move(*q);
+    auto d = gl::DenseGl::create(c.volume.view());
+    EXPECT_TRUE(d) << d.status().message();
+    if (d) slot->dense = std::move(*d);
+    return *slot;
+}
+
+// Pixels that differ beyond the tolerance (colour per channel, depth relative).
+struct Off {
+    uint64_t pixels = 0;
+    float maxColour = 0;
+    std::string first;
+};
+Off compareTolerant(const Image& got, const Image& want) {
+    Off o;
+    for (uint32_t y = 0; y < want.height; ++y)
+        for (uint32_t x = 0; x < want.width; ++x) {
+            float worst = 0;
+            for (int c = 0; c < 4; ++c) worst = std::max(worst, std::fabs(got.pixel(x, y)[c] - want.pixel(x, y)[c]));
+            const float a = got.depthAt(x, y), b = want.depthAt(x, y);
+            const bool depthOk = (std::isinf(a) && std::isinf(b)) || std::fabs(a - b) <= kDepthTol * std::max(1.0f, b);
+            o.maxColour = std::max(o.maxColour, worst);
+            if (worst > kColourTol || !depthOk) {
+                if (!o.pixels)
+                    o.first = "(" + std::to_string(x) + ", " + std::to_string(y) + "): depth " + std::to_string(a) +
+                              " vs " + std::to_string(b) + ", colour difference " + std::to_string(worst);
+                ++o.pixels;
+            }
+        }
+    return o;
+}
+
+class GlMatch : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GlMatch, QuadStackGlEqualsCpu) {
+    const GlCase& g = glCase(GetParam());
+    ASSERT_TRUE(g.quadstack);
+    uint64_t shown = 0, off = 0;
+    for (const RenderVariant& v : renderVariants(renderCase(GetParam()))) {
+        auto want = g.cpu->render(v.settings);
+        auto got = g.quadstack->render(v.settings);
+        ASSERT_TRUE(want) << want.status().message();
+        ASSERT_TRUE(got) << got.status().message();
+        const Off o = compareTolerant(*got, *want);
+        EXPECT_LE(double(o.pixels), kMaxOffFraction * double(want->depth.size()))
+            << GetParam() << ", " << v.label << ": GL differs from the CPU in " << o.pixels << " pixels, first at "
+            << o.first;
+        off += o.pixels;
+        for (float z : want->depth) shown += std::isfinite(z);
+    }
+    if (GetParam() != "noise") {
+        EXPECT_GT(shown, 0u);
+    }
+    RecordProperty("off_pixels", std::to_string(off));
+}
+
+TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
+    const GlCase& g = glCase(GetParam());
+    ASSERT_TRUE(g.quadstack && g.dense);
+    for (const RenderVariant& v : renderVariants(renderCase(GetParam()))) {
+        auto a = g.quadstack->render(v.settings);
+        auto b = g.dense->render(v.settings);
+        ASSERT_TRUE(a) << a.status().message();
+        ASSERT_TRUE(b) << b.status().message();
+        const Off o = compareTolerant(*b, *a);
+        EXPECT_LE(double(o.pixels), kMaxOffFraction * double(a->depth.size()))
+            << GetParam() << ", " << v.label << ": dense GL differs from QuadStack GL in " << o.pixels
+            << " pixels, first at " << o.first;
+    }
+}
+
+// Every height of every heightfield through the shader's heightfieldSample (all codecs,
+// edge blocks, quantised fields) against the CPU's.
+TEST_P(GlMatch, HeightfieldSamplesEqualCpu) {
+    const GlCase& g = glCase(GetParam());
+    const QuadStackSections& sec = g.qs.sections();
+    // The domain of each record: the rectangle of a node that references it, at its depth.
+    const uint64_t records = g.qs.heightfieldCount();
+    std::vector<layout::Rect> domain(records, layout::Rect{0, 0, 0, 0});
+    struct Item {
+        layout::Rect rect;
+        uint32_t node;
+        uint32_t depth;
+    };
+    std::vector<Item> todo = {{{0, 0, g.qs.dims().w, g.qs.dims().h}, 0, 0}};
+    while (!todo.empty()) {
+        const Item it = todo.back();
+        todo.pop_back();
+        for (uint32_t i = sec.nodes[it.node].firstInterval; i < sec.nodes[it.node + 1].firstInterval; ++i) {
+            const uint32_t t = sec.intervals[i].top;
+            if (!(t & layout::kInlineTop) && sec.heightfields[t].depth == it.depth) domain[t] = it.rect;
+        }
+        if (const uint32_t c = sec.nodes[it.node].firstChild)
+            for (uint32_t k = 0; k < layout::childCount(it.rect); ++k)
+                todo.push_back({layout::childRect(it.rect, k), c + k, it.depth + 1});
+    }
+    std::vector<uint32_t> queries, want;  // record, w, lx, ly
+    for (uint32_t r = 0; r < records && queries.size() < 4 * 200000; ++r) {
+        const layout::Rect& d = domain[r];
+        const auto& rec = sec.heightfields[r];
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                queries.insert(queries.end(), {r, d.w, x, y});
+                want.push_back(heightfieldSample(rec, sec.heightfieldData.data() + rec.offset, d.w, x, y));
+            }
+    }
+    if (want.empty()) GTEST_SKIP() << "no heightfields";
+    const gl::ShaderSource probe{"probe.comp", R"(
+layout(std430, binding = 6) readonly buffer Queries { uvec4 query[]; };
+layout(std430, binding = 7) writeonly buffer Heights { uint height[]; };
+void main() {
+    const uint i = gl_WorkGroupID.x * 64u + gl_LocalInvocationIndex;  // common.glsl: 8 × 8 groups
+    if (i >= uint(query.length())) return;
+    const uvec4 q = query[i];
+    height[i] = heightfieldSample(hfRecord[q.x], q.y, q.z, q.w);
+}
+)"};
+    const std::vector<gl::ShaderSource> src = {gl::embeddedShader("common.glsl").value(),
+                                               gl::embeddedShader("heightfield.glsl").value(), probe};
+    auto prog = gl::compileCompute(src);
+    ASSERT_TRUE(prog) << prog.status().message();
+    GLuint b[4];
+    glCreateBuffers(4, b);
+    std::vector<uint8_t> data(sec.heightfieldData.begin(), sec.heightfieldData.end());
+    data.resize(data.size() + 16, 0);
+    glNamedBufferStorage(b[0], GLsizeiptr(sec.heightfields.size_bytes()), sec.heightfields.data(), 0);
+    glNamedBufferStorage(b[1], GLsizeiptr(data.size()), data.data(), 0);
+    glNamedBufferStorage(b[2], GLsizeiptr(queries.size() * 4), queries.data(), 0);
+    glNamedBufferStorage(b[3], GLsizeiptr(want.size() * 4), nullptr, GL_MAP_READ_BIT);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, b[0]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, b[1]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, b[2]);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, b[3]);
+    glUseProgram(prog->id());
+    glDispatchCompute(GLuint((want.size() + 63) / 64), 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    std::vector<uint32_t> got(want.size());
+    glGetNamedBufferSubData(b[3], 0, GLsizeiptr(got.size() * 4), got.data());
+    glDeleteBuffers(4, b);
+    uint64_t wrong = 0;
+    for (size_t i = 0; i < want.size(); ++i)
+        if (got[i] != want[i] && wrong++ < 5) {
+            const auto& rec = sec.heightfields[queries[4 * i]];
+            ADD_FAILURE() << "record " << queries[4 * i] << " (codec " << int(rec.codec) << ", param " << int(rec.param)
+                          << ", " << queries[4 * i + 1] << " wide) at (" << queries[4 * i + 2] << ", "
+                          << queries[4 * i + 3] << "): GL " << got[i] << ", CPU " << want[i];
+        }
+    EXPECT_EQ(wrong, 0u) << "of " << want.size() << " samples";
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, GlMatch, ::testing::ValuesIn(renderCaseNames()), [](const auto& info) {
+    std::string n = info.param;
+    for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    return n;
+});
+
+TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {
+    context();
+    const gl::ShaderSource common = gl::embeddedShader("common.glsl").value();
+    const gl::ShaderSource broken{"broken.comp", "void main() {\n    float x = 1.0;\n    x = undefinedFunction(x);\n}\n"};
+    const std::vector<gl::ShaderSource> sources = {common, broken};
+    auto p = gl::compileCompute(sources);
+    ASSERT_FALSE(p);
+    EXPECT_EQ(p.status().code(), ErrorCode::kInvalidArgument);
+    const std::string m = p.status().message();
+    EXPECT_NE(m.find("broken.comp:3"), std::string::npos) << m;  // the file and line of the error
+    EXPECT_NE(m.find("undefinedFunction"), std::string::npos) << m;  // the compiler's own words
+}
+
+TEST(GlShaders, EmbeddedShadersCompile) {
+    context();
+    for (const auto& names : std::vector<std::vector<std::string>>{{"common.glsl", "heightfield.glsl", "quadstack.comp"},
+                                                                   {"common.glsl", "dense.comp"}}) {
+        auto p = gl::compileEmbedded(names);
+        EXPECT_TRUE(p) << p.status().message();
+    }
+    EXPECT_FALSE(gl::embeddedShader("missing.comp"));
+}
+
+TEST(GlContext, DescribesItself) {
+    const std::string& d = context().description();
+    EXPECT_NE(d.find("4."), std::string::npos) << d;
+    EXPECT_FALSE(gl::parsePlatform("wayland"));
+}
+
+}  // namespace
+}  // namespace qs::test
