@@ -170,20 +170,19 @@ void run(RenderArgs& a) {
     std::unique_ptr<convert::EmbreeScene> scene;
     uint64_t memory = 0;
     std::string where = "the CPU (" + std::to_string(detail::resolveThreads(a.threads)) + " threads";
+    if (a.repr == "quadstack") {
+        if (!in.quadstack) {
+            BuildOptions o;
+            o.threads = a.threads;
+            in.quadstack = unwrap(buildQuadStack(*in.volume, o));
+        }
+        qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, a.threads)));
+    }
 #ifdef QS_HAVE_GL
     std::unique_ptr<gl::HeadlessRenderer> glr;
     if (gpu) {
-        if (a.repr == "quadstack") {
-            if (!in.quadstack) {
-                BuildOptions o;
-                o.threads = a.threads;
-                in.quadstack = unwrap(buildQuadStack(*in.volume, o));
-            }
-            qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, a.threads)));
-            glr = unwrap(gl::HeadlessRenderer::forQuadStack(*in.quadstack, qsr->mipmaps()));
-        } else {
-            glr = unwrap(gl::HeadlessRenderer::forDense(denseOf(in, a.threads).view()));
-        }
+        glr = a.repr == "quadstack" ? unwrap(gl::HeadlessRenderer::forQuadStack(*in.quadstack, qsr->mipmaps()))
+                                    : unwrap(gl::HeadlessRenderer::forDense(denseOf(in, a.threads).view()));
         memory = glr->deviceBytes();
         where = "OpenGL (" + glr->description();
         // Timed to completion on the GPU; read back once after the loop.
@@ -194,12 +193,6 @@ void run(RenderArgs& a) {
     } else
 #endif
     if (a.repr == "quadstack") {
-        if (!in.quadstack) {
-            BuildOptions o;
-            o.threads = a.threads;
-            in.quadstack = unwrap(buildQuadStack(*in.volume, o));
-        }
-        qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, a.threads)));
         memory = in.quadstack->coreBytes() + qsr->mipmaps().size();
         frame = [&] { return unwrap(qsr->render(s)); };
     } else if (a.repr == "embree") {

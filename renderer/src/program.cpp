@@ -48,21 +48,16 @@ std::string rewriteLog(const std::string& log, std::span<const ShaderSource> sou
     return out;
 }
 
-std::string shaderLog(GLuint shader) {
+// The info log of a shader or program object.
+std::string infoLog(GLuint id, void (*getIv)(GLuint, GLenum, GLint*), void (*getLog)(GLuint, GLsizei, GLsizei*, GLchar*)) {
     GLint n = 0;
-    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &n);
+    getIv(id, GL_INFO_LOG_LENGTH, &n);
     std::string s(size_t(std::max(n, 1)), '\0');
-    glGetShaderInfoLog(shader, n, nullptr, s.data());
+    getLog(id, n, nullptr, s.data());
     return s;
 }
-
-std::string programLog(GLuint program) {
-    GLint n = 0;
-    glGetProgramiv(program, GL_INFO_LOG_LENGTH, &n);
-    std::string s(size_t(std::max(n, 1)), '\0');
-    glGetProgramInfoLog(program, n, nullptr, s.data());
-    return s;
-}
+std::string shaderLog(GLuint shader) { return infoLog(shader, glGetShaderiv, glGetShaderInfoLog); }
+std::string programLog(GLuint program) { return infoLog(program, glGetProgramiv, glGetProgramInfoLog); }
 
 std::string namesOf(std::span<const ShaderSource> sources) {
     std::string s;
