@@ -15,6 +15,9 @@ void registerGen(CLI::App& app);
 void registerDemo(CLI::App& app);
 void registerRender(CLI::App& app);
 void registerBench(CLI::App& app);
+#ifdef QS_HAVE_GL
+void registerView(CLI::App& app);  // renderer/ (QS_BUILD_RENDERER)
+#endif
 }  // namespace qs::cli
 
 int main(int argc, char** argv) {
@@ -26,6 +29,9 @@ int main(int argc, char** argv) {
                      registerSurface, registerGen, registerDemo, registerRender,
                      registerBench})
         reg(app);
+#ifdef QS_HAVE_GL
+    registerView(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

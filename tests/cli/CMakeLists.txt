@@ -344,8 +344,8 @@ qs_cli_fail(render_bad_format "unsupported image format '.jpg'" ${D}/bad_render.
             ${QS} render ${D}/layered.qs -o ${D}/bad_render.jpg)
 qs_cli_fail(render_bad_repr "unknown --repr 'vtk'" ${D}/bad_render.png
             ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --repr vtk)
-qs_cli_fail(render_bad_backend "unknown backend 'gl'" ${D}/bad_render.png
-            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --backend gl)
+qs_cli_fail(render_bad_backend "unknown backend 'vulkan'" ${D}/bad_render.png
+            ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --backend vulkan)
 qs_cli_fail(render_embree_composite "--repr embree renders --mode surface only" ${D}/bad_render.png
             ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --repr embree --mode composite)
 qs_cli_fail(render_missing_input "does not exist" ${D}/bad_render.png ${QS} render ${D}/nope.qs -o ${D}/bad_render.png)
