@@ -203,9 +203,148 @@ void decodeRaw32(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t 
     for (uint64_t i = 0; i < n; ++i) out[i] = uint32_t(le(p + 4 * i, 4));
 }
 
-// Index = Codec id. Codec 4 (block, format-spec/codec-block.md) is not implemented here
-// yet, so it is rejected as unknown, as §7 allows for a codec a reader lacks.
-const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32};
+// Codec 4 (§7.5): the block codec of format-spec/codec-block.md, checked as its section
+// "Validation" says (the step numbers below are its list's) and decoded sample by sample
+// with "Decoding one sample".
+
+// The field of n bits (n <= 64) at bit offset `bit` of the payload: bit k of the payload is
+// bit k mod 32 of Word[k / 32], i.e. bit k mod 8 of byte k / 8 (words are little-endian).
+uint64_t field(const uint8_t* p, uint64_t bit, uint32_t n) {
+    uint64_t v = 0;
+    for (uint32_t i = 0; i < n; ++i) v |= uint64_t(p[(bit + i) / 8] >> ((bit + i) % 8) & 1u) << i;
+    return v;
+}
+
+uint64_t ceilDiv(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
+
+// Rank(u, v) of the cell (u, v) in a PW x PH block of 2^log2 x 2^log2 cells.
+uint64_t rank(uint32_t u, uint32_t v, uint32_t pw, uint32_t ph, uint32_t log2) {
+    auto clamp = [](int64_t a, int64_t hi) { return uint64_t(std::clamp<int64_t>(a, 0, hi)); };
+    uint64_t r = 0;
+    int64_t ox = 0, oy = 0;
+    for (int l = int(log2) - 1; l >= 0; --l) {
+        const int64_t s = int64_t(1) << l, a = (u >> l) & 1, b = (v >> l) & 1;
+        if (b) r += clamp(ph - oy, s) * clamp(pw - ox, 2 * s);
+        if (a) r += clamp(pw - ox, s) * clamp(ph - oy - b * s, s);
+        ox += a * s;
+        oy += b * s;
+    }
+    return r;
+}
+
+uint64_t morton(uint32_t u, uint32_t v) {
+    uint64_t m = 0;
+    for (int k = 0; k < 16; ++k) m |= uint64_t(u >> k & 1) << (2 * k) | uint64_t(v >> k & 1) << (2 * k + 1);
+    return m;
+}
+
+void decodeBlock(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
+                 std::vector<uint32_t>& out) {
+    auto bad = [](const std::string& m) { reject(kCorrupt, "block payload: " + m); };
+    auto word = [&](uint64_t i) { return uint32_t(le(p + 4 * i, 4)); };
+    // 1. Block size, payload size.
+    const uint32_t log2 = rec.param;
+    if (log2 < 2 || log2 > 4) bad("Block_Log2 (Param) " + str(log2));
+    if (size % 4) bad("size not a multiple of 4");
+    const uint64_t nWords = size / 4;
+    if (nWords < 5) bad("shorter than the header");
+    // 2. Layout_Info.
+    const uint32_t info = word(0);
+    const uint32_t baseBits = info & 63, widthBits = info >> 6 & 7, prefixBits = info >> 9 & 15,
+                   groupLog2 = info >> 13 & 7, anchors = info >> 16 & 1, quantized = info >> 17 & 1;
+    if (info >> 18) bad("reserved bits of Layout_Info");
+    if (baseBits > 32 || widthBits > 6 || prefixBits > 9 || groupLog2 > 4) bad("a field width out of range");
+    if (anchors && (baseBits < 1 || baseBits > 31 - 2 * log2)) bad("Base_Bits out of range for anchors");
+    const uint64_t headerWords = 5 + 2 * quantized;
+    if (nWords < headerWords) bad("shorter than the header");
+    // 3. Height, Step.
+    if (word(1) != h) bad("Height " + str(word(1)) + " for a domain of " + str(h) + " rows");
+    const uint64_t step = quantized ? word(5) : 1, topHeight = quantized ? word(6) : 0;
+    if (step == 0) bad("Step 0");
+    // 4. Strides and offsets.
+    const uint64_t B = uint64_t(1) << log2, bxCount = ceilDiv(w, B), byCount = ceilDiv(h, B);
+    const uint64_t G = uint64_t(1) << groupLog2, descBits = widthBits + anchors + baseBits + prefixBits;
+    const uint64_t groupStride = 1 + ceilDiv(G * descBits, 32), groupsPerRow = ceilDiv(bxCount, G);
+    const uint64_t groups = byCount * groupsPerRow;
+    if (groups > nWords) bad("more groups than words");
+    if (word(3) != groupsPerRow * groupStride) bad("Row_Stride");
+    if (word(4) != (groupStride | descBits << 16)) bad("Strides");
+    const uint64_t anchorOffset = headerWords + groups * groupStride;
+    if (word(2) != anchorOffset) bad("Anchor_Offset");
+    const uint64_t anchorCount = anchors ? (bxCount + 1) * (byCount + 1) : 0;
+    if (anchorCount > 32 * nWords) bad("the anchors cannot fit");
+    const uint64_t residualStart = anchorOffset + ceilDiv(anchorCount * baseBits, 32);
+    if (residualStart + 2 > nWords) bad("Residual_Start + 2 words past the payload");
+    // 5. Zero bits after the anchors.
+    for (uint64_t b = anchorOffset * 32 + anchorCount * baseBits; b < residualStart * 32; ++b)
+        if (field(p, b, 1)) bad("padding after the anchors");
+    // 6. Groups.
+    auto pw = [&](uint64_t bx) { return uint32_t(std::min<uint64_t>(B, w - bx * B)); };
+    auto ph = [&](uint64_t by) { return uint32_t(std::min<uint64_t>(B, h - by * B)); };
+    auto descriptor = [&](uint64_t rec0, uint64_t slot) { return field(p, (rec0 + 1) * 32 + slot * descBits, uint32_t(descBits)); };
+    uint64_t cursor = residualStart;
+    for (uint64_t by = 0; by < byCount; ++by)
+        for (uint64_t gx = 0; gx < groupsPerRow; ++gx) {
+            const uint64_t rec0 = headerWords + (by * groupsPerRow + gx) * groupStride;
+            if (word(rec0) != cursor) bad("Residual_Offset of group " + str(by * groupsPerRow + gx));
+            uint64_t prefix = 0, bits = 0;
+            for (uint64_t slot = 0; slot < G; ++slot) {
+                const uint64_t d = descriptor(rec0, slot), bx = gx * G + slot;
+                if (bx >= bxCount) {
+                    if (d) bad("a slot without a block is not zero");
+                    continue;
+                }
+                const uint64_t width = d & ((uint64_t(1) << widthBits) - 1);
+                if (width > 32) bad("Width " + str(width));
+                if (d >> (widthBits + anchors + baseBits) != prefix) bad("Prefix");
+                prefix += width;
+                bits += uint64_t(pw(bx)) * ph(by) * width;
+            }
+            for (uint64_t b = (rec0 + 1) * 32 + G * descBits; b < (rec0 + groupStride) * 32; ++b)
+                if (field(p, b, 1)) bad("padding of a group record");
+            const uint64_t end = cursor + ceilDiv(bits, 32);
+            if (end > nWords - 2) bad("residuals of group " + str(by * groupsPerRow + gx) + " past the payload");
+            for (uint64_t b = cursor * 32 + bits; b < end * 32; ++b)
+                if (field(p, b, 1)) bad("padding after a group's residuals");
+            cursor = end;
+        }
+    // 7. Size and guard.
+    if (cursor + 2 != nWords) bad("size " + str(size) + ", the layout needs " + str(4 * (cursor + 2)));
+    if (word(cursor) || word(cursor + 1)) bad("guard not zero");
+
+    // Decoding one sample, for every sample.
+    out.resize(uint64_t(w) * h);
+    auto anchor = [&](uint64_t i, uint64_t j) { return field(p, anchorOffset * 32 + (j * (bxCount + 1) + i) * baseBits, baseBits); };
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const uint64_t bx = x >> log2, by = y >> log2;
+            const uint32_t u = uint32_t(x & (B - 1)), v = uint32_t(y & (B - 1));
+            const uint64_t rec0 = headerWords + by * word(3) + (bx >> groupLog2) * groupStride;
+            const uint64_t d = descriptor(rec0, bx & (G - 1));
+            const uint32_t width = uint32_t(d & ((uint64_t(1) << widthBits) - 1));
+            const uint64_t mode = anchors ? d >> widthBits & 1 : 0;
+            const uint64_t base = d >> (widthBits + anchors) & ((uint64_t(1) << baseBits) - 1);
+            const uint64_t prefix = d >> (widthBits + anchors + baseBits);
+            const uint32_t bw = pw(bx), bh = ph(by);
+            const uint64_t k = bw == B && bh == B ? morton(u, v) : rank(u, v, bw, bh, log2);
+            const uint64_t r = field(p, uint64_t(word(rec0)) * 32 + B * bh * prefix + k * width, width);
+            uint64_t code;
+            if (mode == 0) {
+                code = (rec.base + base + r) & 0xFFFFFFFFu;
+            } else {
+                const uint64_t a00 = anchor(bx, by), a10 = anchor(bx + 1, by), a01 = anchor(bx, by + 1),
+                               a11 = anchor(bx + 1, by + 1);
+                const uint64_t pred =
+                    (a00 * (B - u) * (B - v) + a10 * u * (B - v) + a01 * (B - u) * v + a11 * u * v + B * B / 2) >>
+                    (2 * log2);
+                code = (rec.base + pred + r - base) & 0xFFFFFFFFu;  // mod 2^32 (unsigned wrap-around)
+            }
+            out[uint64_t(y) * w + x] = uint32_t(quantized ? std::min(code * step, topHeight) : code);
+        }
+}
+
+// Index = Codec id (§7.1).
+const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, decodeBlock};
 
 struct File {
     Bytes bytes;
@@ -470,6 +609,108 @@ void checkOptional(const File& f) {
     }
 }
 
+// --- §6.9: the MIPS section (format-spec/mipmaps.md) ---------------------------------------
+
+// One record's levels, as the layout check of mipmaps.md "Validation" found them.
+struct MipRecord {
+    uint32_t levels = 0, first = 0, valueBytes = 0, base = 0;
+    std::vector<uint64_t> levelAt;  // word index of each level's texels
+};
+
+uint32_t topLevel(uint32_t w, uint32_t h) {  // L = ceil(log2(max(w, h)))
+    uint32_t l = 0;
+    while (((uint64_t(w) + (uint64_t(1) << l) - 1) >> l) > 1 || ((uint64_t(h) + (uint64_t(1) << l) - 1) >> l) > 1) ++l;
+    return l;
+}
+uint64_t levelSide(uint32_t n, uint32_t l) { return (uint64_t(n) + (uint64_t(1) << l) - 1) >> l; }
+
+// Checks the layout of the MIPS section (every violation is "corrupt"); returns its records.
+std::vector<MipRecord> checkMipmaps(const File& f, const File::Section& s) {
+    auto bad = [](const std::string& m) { reject(kCorrupt, "MIPS: " + m); };
+    const uint8_t* p = f.at(s.offset);
+    auto word = [&](uint64_t i) { return uint32_t(le(p + 4 * i, 4)); };
+    // 1. Size, header, directory.
+    if (s.size % 4 || s.size < 16) bad("size " + str(s.size));
+    const uint64_t nWords = s.size / 4, n = f.records.size() - 1;
+    if (word(0) != 1) bad("Mips_Version " + str(word(0)));
+    if (word(1) != n) bad("Record_Count " + str(word(1)) + " for " + str(n) + " heightfield records");
+    if (word(2) || word(3)) bad("reserved header words");
+    if (4 + 4 * n > nWords) bad("the directory does not fit");
+    // 2. Entries, with the running cursor; 3. the end.
+    std::vector<MipRecord> out(n);
+    uint64_t cursor = 4 + 4 * n;
+    for (uint64_t r = 0; r < n; ++r) {
+        const uint64_t e = 4 + 4 * r;
+        const uint32_t offset = word(e), info = word(e + 1);
+        MipRecord& m = out[r];
+        m.levels = info & 0xFF, m.first = info >> 8 & 0xFF, m.valueBytes = info >> 16 & 0xFF, m.base = word(e + 2);
+        if (info >> 24 || word(e + 3)) bad("entry " + str(r) + ": reserved bits");
+        if (f.records[r].codec == 1) {  // constant (every record is referred to: §11.2 S8)
+            if (offset || info || m.base) bad("entry " + str(r) + " of a constant heightfield is not zero");
+            m.levels = 0;
+            continue;
+        }
+        const Rect& dom = f.hfRect[r];
+        const uint32_t top = topLevel(dom.w, dom.h);
+        if (m.first > top || m.levels != top - m.first + 1)
+            bad("entry " + str(r) + ": " + str(m.levels) + " levels from level " + str(m.first) + " for a " +
+                str(dom.w) + " x " + str(dom.h) + " domain");
+        if (m.valueBytes != 1 && m.valueBytes != 2 && m.valueBytes != 4) bad("entry " + str(r) + ": Value_Bytes");
+        if (offset != cursor) bad("entry " + str(r) + ": Data_Offset " + str(offset) + ", expected " + str(cursor));
+        if (cursor + m.levels > nWords) bad("entry " + str(r) + ": the level table does not fit");
+        uint64_t at = cursor + m.levels;
+        for (uint32_t k = 0; k < m.levels; ++k) {
+            if (word(cursor + k) != at) bad("entry " + str(r) + ": Level_Table word " + str(k));
+            m.levelAt.push_back(at);
+            const uint64_t texels = levelSide(dom.w, m.first + k) * levelSide(dom.h, m.first + k);
+            at += ceilDiv(texels * 2 * m.valueBytes, 4);
+            if (at > nWords) bad("entry " + str(r) + ": level " + str(m.first + k) + " does not fit");
+            if (m.valueBytes == 1 && texels % 2 && word(at - 1) >> 16) bad("entry " + str(r) + ": padding");
+        }
+        cursor = at;
+    }
+    if (cursor != nWords) bad("the section is " + str(s.size) + " bytes, its layout " + str(4 * cursor));
+    return out;
+}
+
+// Full validation of MIPS: every texel holds the minimum and maximum of its footprint.
+void checkMipmapValues(const File& f, const File::Section& s, const std::vector<MipRecord>& mips) {
+    const uint8_t* p = f.at(s.offset);
+    auto word = [&](uint64_t i) { return uint32_t(le(p + 4 * i, 4)); };
+    for (uint64_t r = 0; r < mips.size(); ++r) {
+        const MipRecord& m = mips[r];
+        const Rect& dom = f.hfRect[r];
+        for (uint32_t k = 0; k < m.levels; ++k) {
+            const uint32_t l = m.first + k;
+            const uint64_t tw = levelSide(dom.w, l), th = levelSide(dom.h, l);
+            for (uint64_t j = 0; j < th; ++j)
+                for (uint64_t i = 0; i < tw; ++i) {
+                    const uint64_t t = j * tw + i, at = m.levelAt[k];
+                    uint64_t mn, mx;
+                    if (m.valueBytes == 1) {
+                        const uint32_t half = word(at + t / 2) >> (16 * (t % 2));
+                        mn = half & 0xFF, mx = half >> 8 & 0xFF;
+                    } else if (m.valueBytes == 2) {
+                        mn = word(at + t) & 0xFFFF, mx = word(at + t) >> 16;
+                    } else {
+                        mn = word(at + 2 * t), mx = word(at + 2 * t + 1);
+                    }
+                    uint64_t lo = UINT64_MAX, hi = 0;
+                    for (uint64_t y = j << l; y < std::min<uint64_t>((j + 1) << l, dom.h); ++y)
+                        for (uint64_t x = i << l; x < std::min<uint64_t>((i + 1) << l, dom.w); ++x) {
+                            const uint64_t v = f.heights[r][y * dom.w + x];
+                            lo = std::min(lo, v), hi = std::max(hi, v);
+                        }
+                    if (mn + m.base != lo || mx + m.base != hi)
+                        reject(kInvariantViolation, "MIPS: heightfield " + str(r) + " level " + str(l) + " texel (" +
+                                                        str(i) + ", " + str(j) + ") holds [" + str(mn + m.base) +
+                                                        ", " + str(mx + m.base) + "], its footprint [" + str(lo) +
+                                                        ", " + str(hi) + "]");
+                }
+        }
+    }
+}
+
 // --- §9.2 column decoding with the invariant of §10 ----------------------------------------
 
 struct ColumnDecoder {
@@ -558,8 +799,12 @@ int main(int argc, char** argv) {
     try {
         readContainer(f);
         checkStructure(f);
+        const File::Section* mipsSection = f.find(id("MIPS"));
+        std::vector<MipRecord> mips;
+        if (mipsSection) mips = checkMipmaps(f, *mipsSection);
         checkOptional(f);
         const Bytes volume = decodeVolume(f);
+        if (mipsSection) checkMipmapValues(f, *mipsSection, mips);
         if (argc == 3) {
             std::ofstream out(argv[2], std::ios::binary);
             out.write(reinterpret_cast<const char*>(volume.data()), std::streamsize(volume.size()));

@@ -65,7 +65,32 @@ BuildOptions rawCodecs() {
     return o;
 }
 
-QuadStack build(const Volume& v) { return orThrow(buildQuadStack(v.view(), rawCodecs()), "build"); }
+QuadStack build(const Volume& v, const BuildOptions& o = rawCodecs()) {
+    return orThrow(buildQuadStack(v.view(), o), "build");
+}
+
+// The block codec (codec 4) with a forced block size (0: the encoder picks per heightfield).
+BuildOptions blockCodec(uint32_t blockSize) {
+    BuildOptions o = rawCodecs();
+    o.heightfields.codec = CodecChoice::kBlock;
+    o.heightfields.blockSize = blockSize;
+    return o;
+}
+
+BuildOptions autoCodecs() {
+    BuildOptions o = rawCodecs();
+    o.heightfields.codec = CodecChoice::kAuto;
+    return o;
+}
+
+// q with its MIPS section built (format-spec/mipmaps.md), the finest level 2^firstLevel.
+QuadStack withMipmaps(QuadStack q, uint32_t firstLevel) {
+    MipmapOptions mo;
+    mo.firstLevel = firstLevel;
+    mo.threads = 1;
+    q.setMipmaps(orThrow(buildMipmaps(q, mo), "mipmaps"));
+    return q;
+}
 
 Bytes bytesOf(const QuadStack& q, const WriteOptions& wo = {}) { return orThrow(serialize(q, wo), "serialize"); }
 
@@ -90,6 +115,47 @@ Volume tallVolume() {
     return v;
 }
 
+// Two boundaries that are flat over half of the plane and vary over the other half: block
+// heightfields with constant blocks (residual width 0) next to varying ones.
+Volume constantBlocksVolume() {
+    Volume v = Volume::create({{40, 24, 32}, AttrType::kU8, std::nullopt}).value();
+    for (uint32_t y = 0; y < 24; ++y)
+        for (uint32_t x = 0; x < 40; ++x) {
+            const uint32_t b1 = x < 20 ? 8 : 8 + (x * 7 + y * 3) % 11;
+            const uint32_t b2 = y < 12 ? 22 : 22 + (x + y) % 5;
+            for (uint32_t z = 0; z < 32; ++z) v.set(x, y, z, z < b1 ? 1 : z < b2 ? 2 : 3);
+        }
+    return v;
+}
+
+// One boundary at independent random heights in [1, 2999]: wide residuals (11-12 bits)
+// and a range above 255 (two-byte mipmap values).
+Volume wideResidualVolume() {
+    Volume v = Volume::create({{13, 11, 3000}, AttrType::kU16, std::nullopt}).value();
+    Lcg rng{77};
+    for (uint32_t y = 0; y < 11; ++y)
+        for (uint32_t x = 0; x < 13; ++x) {
+            const uint32_t b = 1 + rng.next(2999);
+            for (uint32_t z = 0; z < 3000; ++z) v.set(x, y, z, z < b ? 1000 : 2000);
+        }
+    return v;
+}
+
+// Whether `b` is `a` with run tops moved by at most e voxels: every voxel of b holds a
+// value that a has in the same column within e voxels of it.
+bool topsWithin(const Volume& a, const Volume& b, uint32_t e) {
+    const Dims& d = a.dims();
+    for (uint32_t y = 0; y < d.h; ++y)
+        for (uint32_t x = 0; x < d.w; ++x)
+            for (uint32_t z = 0; z < d.d; ++z) {
+                bool near = false;
+                for (uint32_t k = z > e ? z - e : 0; k <= std::min(d.d - 1, z + e) && !near; ++k)
+                    near = a.at(x, y, k) == b.at(x, y, z);
+                if (!near) return false;
+            }
+    return true;
+}
+
 AttributeTable sampleAttributes(AttrType t) {
     AttributeTable a;
     a.set({materialValue(1, t), "unit one", {200, 100, 50, 255}, {{"lithology", "sand"}, {"age_ma", "2.6"}}});
@@ -111,9 +177,13 @@ const char* kMetadata =
     "{\"creator\":\"qs_make_vectors\",\"build\":{\"codec\":\"raw\",\"merge\":true},"
     "\"source\":{\"family\":\"layered\",\"seed\":11},\"created\":\"2024-01-01T00:00:00Z\"}";
 
-std::vector<Valid> validVectors() {
+// A valid vector that `dir` already holds keeps its bytes (vectors are kept forever, and
+// the builder's output may have changed since it was written); checkValid() still checks
+// that it decodes to its source volume. Only new vectors take the bytes built here.
+std::vector<Valid> validVectors(const fs::path& dir) {
     std::vector<Valid> out;
     auto add = [&](std::string name, std::string description, Volume v, Bytes bytes) {
+        if (fs::exists(dir / name)) bytes = readBytes(dir / name);
         out.push_back({std::move(name), std::move(description), std::move(v), std::move(bytes)});
     };
     {
@@ -191,6 +261,71 @@ std::vector<Valid> validVectors() {
         wo.extraSections.push_back({sectionId("XTRA"), 0, Bytes(text.begin(), text.end())});
         add("unknown_optional_section_16x16x16_u8.qs", "an unknown optional section 'XTRA' that readers skip", v,
             bytesOf(build(v), wo));
+    }
+    // Codec 4 (block, codec-block.md): each block size, constant blocks, wide residuals,
+    // the encoder's own choice among every codec, and quantised (lossy) codes.
+    {
+        Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        add("block4_layered_37x29x24_u8.qs", "codec 4 with 4 x 4 blocks", v, bytesOf(build(v, blockCodec(4))));
+    }
+    {
+        Volume v = layered({{64, 64, 32}, AttrType::kU16, 8, 3, false, true});
+        add("block8_layered_64x64x32_u16.qs", "codec 4 with 8 x 8 blocks", v, bytesOf(build(v, blockCodec(8))));
+    }
+    {
+        Volume v = layered({{70, 50, 48}, AttrType::kU8, 5, 21, true, true});
+        add("block16_layered_70x50x48_u8.qs", "codec 4 with 16 x 16 blocks, partial blocks at the borders", v,
+            bytesOf(build(v, blockCodec(16))));
+    }
+    {
+        Volume v = constantBlocksVolume();
+        add("block_constant_blocks_40x24x32_u8.qs", "codec 4 heightfields with constant blocks (width 0)", v,
+            bytesOf(build(v, blockCodec(8))));
+    }
+    {
+        Volume v = wideResidualVolume();
+        add("block_wide_residuals_13x11x3000_u16.qs", "codec 4 with random heights: residuals of 11 and 12 bits", v,
+            bytesOf(build(v, blockCodec(4))));
+    }
+    {
+        Volume v = layered({{48, 40, 40}, AttrType::kU8, 7, 5, true, true});
+        add("auto_codecs_48x40x40_u8.qs", "the encoder's choice per heightfield among codecs 2-4 and block sizes", v,
+            bytesOf(build(v, autoCodecs())));
+    }
+    {
+        // A lossy build: tops on the grid of step 2E + 1, stored as quantised codes
+        // (Quantized = 1). The expected volume is what the file decodes to.
+        Volume src = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        BuildOptions o = blockCodec(0);
+        o.lossy.maxError = 2;
+        const std::string name = "lossy_block_quantized_37x29x24_u8.qs";
+        const Bytes bytes = fs::exists(dir / name) ? readBytes(dir / name) : bytesOf(build(src, o));
+        Volume v = orThrow(orThrow(readMemory(bytes), name).decode(1), name);
+        if (!topsWithin(src, v, o.lossy.maxError)) throw std::runtime_error(name + ": tops moved too far");
+        add(name, "codec 4 with quantised codes (Step and Top words), --max-error 2", v, bytes);
+    }
+    // The optional MIPS section (mipmaps.md): 1-, 2- and 4-byte values, first levels 0-2,
+    // and the all-zero entry of a constant record.
+    {
+        Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        add("mips_layered_37x29x24_u8.qs", "a MIPS section (first level 2, one-byte values) over block heightfields",
+            v, bytesOf(withMipmaps(build(v, blockCodec(4)), 2)));
+    }
+    {
+        Volume v = wideResidualVolume();
+        add("mips_level0_13x11x3000_u16.qs", "a MIPS section from level 0 with two-byte values", v,
+            bytesOf(withMipmaps(build(v, blockCodec(4)), 0)));
+    }
+    {
+        Volume v = tallVolume();
+        add("mips_raw32_3x2x70000_u8.qs", "a MIPS section with four-byte values over a raw32 heightfield", v,
+            bytesOf(withMipmaps(build(v), 1)));
+    }
+    {
+        Volume v = tinyVolume();
+        QuadStack q = orThrow(readMemory(out[1].bytes), "constant codec vector");
+        add("mips_constant_codec_3x2x4_u8.qs", "a MIPS section with the all-zero entry of a constant (codec 1) record",
+            v, bytesOf(withMipmaps(std::move(q), 0)));
     }
     {
         // What a later 1.x writer may produce: a newer minor version, unused flag bits set,
@@ -277,6 +412,59 @@ void setInterval(FileModel& m, uint32_t i, uint32_t attr, uint32_t top) {
 }
 Bytes& hdir(FileModel& m) { return m.get(kSectionHfDirectory).bytes; }
 size_t hfAt(uint32_t i) { return 16 * size_t(i); }  // record i in HDIR
+
+// Removes n bytes at HDAT offset `at` (inside the payload of a record) and moves the Offset
+// of every later record, the sentinel included, down by n.
+void removeHdat(FileModel& m, uint64_t at, uint64_t n) {
+    Bytes& d = m.get(kSectionHfData).bytes;
+    d.erase(d.begin() + ptrdiff_t(at), d.begin() + ptrdiff_t(at + n));
+    Bytes& h = hdir(m);
+    for (size_t r = 0; r < h.size(); r += 16)
+        if (rd64(h, r + 8) > at) wr64(h, r + 8, rd64(h, r + 8) - n);
+}
+
+// The header of a block payload (codec-block.md "Header") and where its group records are.
+struct BlockPayload {
+    uint64_t at = 0, size = 0;  // in HDAT
+    uint32_t info = 0, baseBits = 0, widthBits = 0, prefixBits = 0, groupLog2 = 0, anchors = 0, quantized = 0;
+    uint32_t headerWords = 0, groupStride = 0, descBits = 0, rowStride = 0;
+
+    BlockPayload(const Parts& p, uint32_t record) {
+        const Bytes hdat(p.q.sections().heightfieldData.begin(), p.q.sections().heightfieldData.end());
+        at = p.hf(record).offset;
+        size = p.hf(record + 1).offset - at;
+        info = rd32(hdat, size_t(at));
+        baseBits = info & 63, widthBits = info >> 6 & 7, prefixBits = info >> 9 & 15, groupLog2 = info >> 13 & 7;
+        anchors = info >> 16 & 1, quantized = info >> 17 & 1;
+        headerWords = 5 + 2 * quantized;
+        rowStride = rd32(hdat, size_t(at) + 12);
+        groupStride = rd32(hdat, size_t(at) + 16) & 0xFFFF;
+        descBits = rd32(hdat, size_t(at) + 16) >> 16;
+        anchorOffset = rd32(hdat, size_t(at) + 8);
+    }
+    uint64_t anchorOffset = 0;  // word index
+    size_t word(uint64_t i) const { return size_t(at + 4 * i); }  // HDAT offset of payload word i
+    uint64_t groupRecord(uint64_t group) const { return headerWords + group * groupStride; }  // word index
+    uint64_t groups() const { return (anchorOffset - headerWords) / groupStride; }
+    // HDAT bit offset of the descriptor in `slot` of `group`.
+    uint64_t descriptorBit(uint64_t group, uint32_t slot) const {
+        return 8 * at + (groupRecord(group) + 1) * 32 + uint64_t(slot) * descBits;
+    }
+};
+
+// Bit field access in a byte buffer, LSB first (codec-block.md "Conventions").
+uint64_t getBits(const Bytes& b, uint64_t bit, uint32_t n) {
+    uint64_t v = 0;
+    for (uint32_t i = 0; i < n; ++i) v |= uint64_t(b.at(size_t((bit + i) / 8)) >> ((bit + i) % 8) & 1u) << i;
+    return v;
+}
+void setBits(Bytes& b, uint64_t bit, uint32_t n, uint64_t v) {
+    for (uint32_t i = 0; i < n; ++i) {
+        uint8_t& byte = b.at(size_t((bit + i) / 8));
+        const uint8_t mask = uint8_t(1u << ((bit + i) % 8));
+        byte = uint8_t((v >> i & 1) ? byte | mask : byte & ~mask);
+    }
+}
 
 // The ATTR section written field by field (§6.6), to break one field at a time.
 struct AttrWriter {
@@ -546,6 +734,177 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
         add("raw32_base", E::kCorrupt, "a raw32 record with Base = 1",
             parts(tall, [&](FileModel& m) { wr32(hdir(m), hfAt(r32) + 4, 1); }));
     }
+    // Param of codecs 1 and 3 (§7.2, §7.4; raw16_param covers codec 2).
+    {
+        const Bytes& constant = find("constant_codec_3x2x4_u8.qs");
+        const Parts C(constant);
+        const uint32_t c = C.findHf([&](uint32_t i) { return C.hf(i).codec == 1; }, "constant");
+        add("constant_param", E::kCorrupt, "a constant (codec 1) record with Param = 1",
+            parts(constant, [&](FileModel& m) { hdir(m)[hfAt(c) + 2] = 1; }));
+        const uint32_t r32 = T.findHf([&](uint32_t i) { return T.hf(i).codec == 3; }, "raw32");
+        add("raw32_param", E::kCorrupt, "a raw32 (codec 3) record with Param = 2",
+            parts(tall, [&](FileModel& m) { hdir(m)[hfAt(r32) + 2] = 2; }));
+        const uint32_t raw = P.findHf([&](uint32_t i) { return P.hf(i).codec == 2; }, "raw16");
+        add("raw16_payload_short", E::kCorrupt, "a raw16 payload 4 bytes shorter than its rectangle needs",
+            parts(base, [&](FileModel& m) { removeHdat(m, P.hf(raw + 1).offset - 4, 4); }));
+    }
+    // Codec 4, the block codec (codec-block.md "Validation"): one defect per vector, in a
+    // file whose heightfields are all block payloads.
+    {
+        const Bytes& blk = find("block8_layered_64x64x32_u16.qs");
+        const Parts K(blk);
+        // A payload with several groups and anchors, and one with a group of at least two blocks.
+        const uint32_t a = K.findHf(
+            [&](uint32_t i) {
+                const BlockPayload b(K, i);
+                return K.hf(i).codec == 4 && b.anchors && b.groups() >= 2 && b.groupLog2 >= 1;
+            },
+            "block with anchors and two groups");
+        const BlockPayload A(K, a);
+        auto blockFile = [&](const std::function<void(FileModel&, Bytes&)>& patch) {
+            return parts(blk, [&](FileModel& m) { patch(m, m.get(kSectionHfData).bytes); });
+        };
+        add("block_param_5", E::kCorrupt, "a block record with Param (Block_Log2) = 5: blocks of 32 x 32",
+            blockFile([&](FileModel& m, Bytes&) { hdir(m)[hfAt(a) + 2] = 5; }));
+        add("block_param_1", E::kCorrupt, "a block record with Param (Block_Log2) = 1: blocks of 2 x 2",
+            blockFile([&](FileModel& m, Bytes&) { hdir(m)[hfAt(a) + 2] = 1; }));
+        add("block_truncated_payload", E::kCorrupt, "a block payload without its last 4 bytes (half of the guard)",
+            blockFile([&](FileModel& m, Bytes&) { removeHdat(m, A.at + A.size - 4, 4); }));
+        add("block_truncated_residuals", E::kCorrupt,
+            "a block payload cut 12 bytes before its end: the last group's residuals reach into the guard",
+            blockFile([&](FileModel& m, Bytes&) { removeHdat(m, A.at + A.size - 12, 4); }));
+        add("block_header_only", E::kCorrupt, "a block payload of 16 bytes, shorter than its 5-word header",
+            blockFile([&](FileModel& m, Bytes&) { removeHdat(m, A.at + 16, A.size - 16); }));
+        add("block_reserved_layout_bit", E::kCorrupt, "Layout_Info bit 18 (reserved) set",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), A.info | 1u << 18); }));
+        add("block_width_bits_7", E::kCorrupt, "Width_Bits = 7 (at most 6)",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~(7u << 6)) | 7u << 6); }));
+        add("block_base_bits_33", E::kCorrupt, "Base_Bits = 33 (at most 32)",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~63u) | 33u); }));
+        add("block_prefix_bits_10", E::kCorrupt, "Prefix_Bits = 10 (at most 9)",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~(15u << 9)) | 10u << 9); }));
+        add("block_group_log2_5", E::kCorrupt, "Group_Log2 = 5 (at most 4)",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~(7u << 13)) | 5u << 13); }));
+        add("block_anchor_base_bits", E::kCorrupt, "anchors with Base_Bits = 26 in 8 x 8 blocks (at most 25)",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~63u) | 26u); }));
+        add("block_height", E::kCorrupt, "the Height word is one more than the domain's rows",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(1), rd32(d, A.word(1)) + 1); }));
+        add("block_anchor_offset", E::kCorrupt, "Anchor_Offset one word too far",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(2), rd32(d, A.word(2)) + 1); }));
+        add("block_row_stride", E::kCorrupt, "Row_Stride one word too large",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(3), rd32(d, A.word(3)) + 1); }));
+        add("block_strides", E::kCorrupt, "Descriptor_Bits in the Strides word one too large",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(4), rd32(d, A.word(4)) + (1u << 16)); }));
+        const uint64_t lastGroup = A.groups() - 1;
+        add("block_residual_offset_past_payload", E::kCorrupt,
+            "the last group's Residual_Offset points past the payload",
+            blockFile([&](FileModel&, Bytes& d) { wr32(d, A.word(A.groupRecord(lastGroup)), uint32_t(A.size / 4)); }));
+        add("block_residual_offset", E::kCorrupt, "group 1's Residual_Offset is one word early",
+            blockFile([&](FileModel&, Bytes& d) {
+                wr32(d, A.word(A.groupRecord(1)), rd32(d, A.word(A.groupRecord(1))) - 1);
+            }));
+        // The widest Width the descriptor can hold, in the last block of the last group: its
+        // residuals then run past the payload.
+        {
+            const Bytes hdat(K.q.sections().heightfieldData.begin(), K.q.sections().heightfieldData.end());
+            const uint32_t G = 1u << A.groupLog2, B = 1u << K.hf(a).param;
+            const uint32_t blocksX = (heightfieldDomains(K.q)[a].w + B - 1) / B;
+            const uint32_t slot = blocksX - 1 - (A.rowStride / A.groupStride - 1) * G;  // the row's last block
+            const uint64_t bit = A.descriptorBit(lastGroup, slot);
+            const uint64_t widest = (uint64_t(1) << A.widthBits) - 1;
+            if (getBits(hdat, bit, A.widthBits) == widest) throw std::runtime_error("block width already widest");
+            add("block_descriptor_past_payload", E::kCorrupt,
+                "the last block's Width set to " + std::to_string(widest) + ": its residuals run past the payload",
+                blockFile([&](FileModel&, Bytes& d) { setBits(d, bit, A.widthBits, widest); }));
+            const uint64_t prefixBit = A.descriptorBit(0, 1) + A.widthBits + A.anchors + A.baseBits;
+            add("block_prefix", E::kCorrupt, "the Prefix of slot 1 of group 0 is one more than slot 0's Width",
+                blockFile([&](FileModel&, Bytes& d) {
+                    setBits(d, prefixBit, A.prefixBits, getBits(d, prefixBit, A.prefixBits) + 1);
+                }));
+        }
+        add("block_guard", E::kCorrupt, "the last byte of a block payload's guard is 0x01",
+            blockFile([&](FileModel&, Bytes& d) { d[size_t(A.at + A.size - 1)] = 1; }));
+        add("block_payload_long", E::kCorrupt, "a block payload 4 bytes longer than its layout (a third guard word)",
+            blockFile([&](FileModel& m, Bytes& d) {
+                d.insert(d.begin() + ptrdiff_t(A.at + A.size), 4, 0);
+                Bytes& h = hdir(m);
+                for (size_t r = 16 * (size_t(a) + 1); r < h.size(); r += 16) wr64(h, r + 8, rd64(h, r + 8) + 4);
+            }));
+        const Bytes& lossy = find("lossy_block_quantized_37x29x24_u8.qs");
+        const Parts L(lossy);
+        const uint32_t qz = L.findHf(
+            [&](uint32_t i) { return L.hf(i).codec == 4 && BlockPayload(L, i).quantized; }, "quantised block");
+        const BlockPayload Q(L, qz);
+        add("block_step_zero", E::kCorrupt, "a quantised block payload with Step = 0", parts(lossy, [&](FileModel& m) {
+                wr32(m.get(kSectionHfData).bytes, Q.word(5), 0);
+            }));
+    }
+    // The MIPS section (mipmaps.md "Validation"; texel values by full validation only).
+    {
+        const Bytes& mipsFile = find("mips_layered_37x29x24_u8.qs");
+        const Parts M(mipsFile);
+        const Bytes mw(M.q.sections().mipmaps.begin(), M.q.sections().mipmaps.end());
+        auto entry = [](uint32_t r, uint32_t field) { return 4 * (4 + 4 * size_t(r) + field); };  // byte offset
+        // A record with one-byte values, at least two levels and an even texel of its finest
+        // level whose Min and Max can both move by one (tw: its word's byte offset).
+        uint32_t r = 0;
+        size_t tw = 0;
+        for (; r < M.numHf && !tw; r += tw ? 0 : 1) {
+            const uint32_t in = rd32(mw, entry(r, 1));
+            if ((in & 0xFF) < 2 || (in >> 16 & 0xFF) != 1) continue;
+            const size_t tab = 4 * size_t(rd32(mw, entry(r, 0)));
+            for (size_t w = 4 * size_t(rd32(mw, tab)); w < 4 * size_t(rd32(mw, tab + 4)) && !tw; w += 4)
+                if ((rd32(mw, w) & 0xFF) != 0 && (rd32(mw, w) >> 8 & 0xFF) != 0xFF) tw = w;
+        }
+        if (!tw) throw std::runtime_error("no MIPS record to break");
+        const uint32_t info = rd32(mw, entry(r, 1)), levels = info & 0xFF;
+        const size_t table = 4 * size_t(rd32(mw, entry(r, 0)));
+        const size_t level0 = 4 * size_t(rd32(mw, table)), topLevel = 4 * size_t(rd32(mw, table + 4 * (levels - 1)));
+        auto mips = [&](const std::function<void(Bytes&)>& patch) {
+            return parts(mipsFile, [&](FileModel& m) { patch(m.get(kSectionMipmaps).bytes); });
+        };
+        add("mips_version", E::kCorrupt, "Mips_Version = 2", mips([](Bytes& b) { wr32(b, 0, 2); }));
+        add("mips_record_count", E::kCorrupt, "Record_Count one more than the heightfield records",
+            mips([](Bytes& b) { wr32(b, 4, rd32(b, 4) + 1); }));
+        add("mips_reserved_header", E::kCorrupt, "reserved header word 3 is 1", mips([](Bytes& b) { wr32(b, 12, 1); }));
+        add("mips_reserved_entry", E::kCorrupt, "the reserved word of a directory entry is 1",
+            mips([&](Bytes& b) { wr32(b, entry(r, 3), 1); }));
+        add("mips_level_count", E::kCorrupt, "an entry's Level_Count one more than its domain's levels",
+            mips([&](Bytes& b) { wr32(b, entry(r, 1), info + 1); }));
+        add("mips_first_level", E::kCorrupt, "an entry's First_Level one more (Level_Count unchanged)",
+            mips([&](Bytes& b) { wr32(b, entry(r, 1), info + (1u << 8)); }));
+        add("mips_value_bytes", E::kCorrupt, "an entry's Value_Bytes = 3",
+            mips([&](Bytes& b) { wr32(b, entry(r, 1), (info & ~(0xFFu << 16)) | 3u << 16); }));
+        add("mips_data_offset", E::kCorrupt, "an entry's Data_Offset one word too far",
+            mips([&](Bytes& b) { wr32(b, entry(r, 0), rd32(b, entry(r, 0)) + 1); }));
+        add("mips_level_table", E::kCorrupt, "a Level_Table word one word too far",
+            mips([&](Bytes& b) { wr32(b, table + 4, rd32(b, table + 4) + 1); }));
+        add("mips_level_padding", E::kCorrupt, "the padding after the one-byte texel of the top level is not zero",
+            mips([&](Bytes& b) { wr32(b, topLevel, rd32(b, topLevel) | 1u << 16); }));
+        add("mips_section_long", E::kCorrupt, "4 bytes after the last level", mips([](Bytes& b) { append32(b, 0); }));
+        add("mips_section_short", E::kCorrupt, "the section without its last 4 bytes",
+            mips([](Bytes& b) { b.resize(b.size() - 4); }));
+        add("mips_size_not_multiple", E::kCorrupt, "2 bytes after the last level",
+            mips([](Bytes& b) { b.resize(b.size() + 2, 0); }));
+        {
+            const Bytes& cm = find("mips_constant_codec_3x2x4_u8.qs");
+            const Parts CM(cm);
+            const uint32_t c = CM.findHf([&](uint32_t i) { return CM.hf(i).codec == 1; }, "constant");
+            add("mips_constant_entry", E::kCorrupt, "the entry of a constant (codec 1) record has Value_Base = 4",
+                parts(cm, [&](FileModel& m) { wr32(m.get(kSectionMipmaps).bytes, entry(c, 2), 4); }));
+        }
+        // Texel values: found by full validation only (invariant-violation).
+        const uint32_t t0 = rd32(mw, tw), mn = t0 & 0xFF, mx = t0 >> 8 & 0xFF;
+        const std::string texel = "texel " + std::to_string(2 * (tw - level0) / 4) + " of a finest level";
+        add("mips_min_above_max", E::kInvariantViolation, texel + " holds Min = Max + 1",
+            mips([&](Bytes& b) { wr32(b, tw, (t0 & ~0xFFu) | (mx + 1)); }));
+        add("mips_max_too_large", E::kInvariantViolation, texel + " holds a Max one above its footprint's",
+            mips([&](Bytes& b) { wr32(b, tw, (t0 & ~0xFF00u) | (mx + 1) << 8); }));
+        add("mips_min_too_small", E::kInvariantViolation, texel + " holds a Min one below its footprint's",
+            mips([&](Bytes& b) { wr32(b, tw, (t0 & ~0xFFu) | (mn - 1)); }));
+        add("mips_value_base", E::kInvariantViolation, "an entry's Value_Base one more: every bound is off by one",
+            mips([&](Bytes& b) { wr32(b, entry(r, 2), rd32(b, entry(r, 2)) + 1); }));
+    }
     // Optional sections (§6.6-§6.8).
     {
         auto withAttr = [&](const Bytes& attr) {
@@ -636,7 +995,7 @@ void checkInvalid(const Invalid& v) {
 
 int writeAll(const fs::path& dir) {
     fs::create_directories(dir / "invalid");
-    const auto valid = validVectors();
+    const auto valid = validVectors(dir);
     std::ostringstream manifest;
     manifest << "# Valid QuadStack test vectors (format-spec/vectors/README.md).\n"
                 "# file width height depth type sha256-of-decoded-volume description\n";

@@ -23,7 +23,6 @@ using layout::Rect;
 uint32_t bitsFor(uint64_t v) { return v ? uint32_t(64 - std::countl_zero(v)) : 0u; }
 
 Status corrupt(const std::string& what) { return {ErrorCode::kCorrupt, "block heightfield: " + what}; }
-Status truncated(const std::string& what) { return {ErrorCode::kTruncated, "block heightfield: " + what}; }
 
 // LSB-first bit writer into 32-bit words.
 class BitWriter {
@@ -319,7 +318,7 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
         return corrupt("record parameter (log2 of the block size) is " + std::to_string(p) + ", expected 2, 3 or 4");
     if (size % 4) return corrupt("payload size " + std::to_string(size) + " is not a multiple of 4");
     const uint64_t nWords = size / 4;
-    if (nWords < kBlockHeaderWords) return truncated("payload of " + std::to_string(size) + " bytes has no header");
+    if (nWords < kBlockHeaderWords) return corrupt("payload of " + std::to_string(size) + " bytes has no header");
     const uint32_t word0 = loadLe32(payload);
     if (word0 & BlockInfo::kReservedMask) return corrupt("reserved bits of Layout_Info are set");
     const BlockInfo info = BlockInfo::unpack(word0);
@@ -336,7 +335,7 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
         return corrupt("Height is " + std::to_string(loadLe32(payload + 4)) + ", the domain has " + std::to_string(h) +
                        " rows");
     const uint32_t headerWords = info.headerWords();
-    if (nWords < headerWords) return truncated("payload of " + std::to_string(size) + " bytes has no quantisation words");
+    if (nWords < headerWords) return corrupt("payload of " + std::to_string(size) + " bytes has no quantisation words");
     if (info.quantized && loadLe32(payload + 4 * kBlockHeaderWords) == 0) return corrupt("quantisation Step is 0");
 
     const Geometry g = geometry(w, h, p);
@@ -347,7 +346,7 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
     const uint64_t groupWords = info.groupWords();
     // Sizes are checked against the payload before any product that could overflow.
     if (groups > nWords || headerWords + groups * groupWords > nWords)
-        return truncated(std::to_string(groups) + " group records of " + std::to_string(groupWords) +
+        return corrupt(std::to_string(groups) + " group records of " + std::to_string(groupWords) +
                          " words do not fit in " + std::to_string(size) + " bytes");
     const uint64_t anchorOffset = headerWords + groups * groupWords;
     if (loadLe32(payload + 12) != uint64_t(groupsPerRow) * groupWords)
@@ -361,11 +360,11 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
                        std::to_string(anchorOffset));
     uint64_t anchorWords = 0;
     if (info.hasAnchors) {
-        if (g.anchors() > nWords * 32) return truncated("the anchor grid does not fit in the payload");
+        if (g.anchors() > nWords * 32) return corrupt("the anchor grid does not fit in the payload");
         anchorWords = (g.anchors() * info.baseBits + 31) / 32;
     }
     const uint64_t residualStart = anchorOffset + anchorWords;
-    if (residualStart + kBlockGuardBytes / 4 > nWords) return truncated("payload ends inside the anchor grid");
+    if (residualStart + kBlockGuardBytes / 4 > nWords) return corrupt("payload ends inside the anchor grid");
     const uint64_t residualLimit = nWords - kBlockGuardBytes / 4;
 
     // Reserved bits from bit `from` up to the word boundary `toWord` must be zero.
@@ -419,7 +418,7 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
                 return corrupt("padding of a group record is not zero");
             const uint64_t end = cursor + (bits + 31) / 32;
             if (end > residualLimit)
-                return truncated("residuals of group " + std::to_string(uint64_t(by) * groupsPerRow + gx) +
+                return corrupt("residuals of group " + std::to_string(uint64_t(by) * groupsPerRow + gx) +
                                  " end at word " + std::to_string(end) + ", past the payload");
             if (!zeroTail(cursor * 32 + bits, end)) return corrupt("padding after a group's residuals is not zero");
             cursor = end;

@@ -157,7 +157,7 @@ Status validateHeightfield(const layout::HeightfieldRecord& rec, const uint8_t* 
                 return {ErrorCode::kCorrupt, "raw32 heightfield has a non-zero base"};
             const uint64_t want = rawPayloadSize(codec, n);
             if (size != want)
-                return {size < want ? ErrorCode::kTruncated : ErrorCode::kCorrupt,
+                return {ErrorCode::kCorrupt,  // spec §7.1: a payload that breaks its codec's rules
                         "heightfield payload is " + std::to_string(size) + " bytes, codec " +
                             codecName(rec.codec) + " over " + std::to_string(w) + "x" + std::to_string(h) +
                             " needs " + std::to_string(want)};

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "qs/detail/bytes.h"
+#include "qs/mipmap.h"
 
 namespace qs {
 
@@ -457,8 +458,14 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
     VolumeDesc desc{dims, AttrType(type), hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt};
     QuadStack q = QuadStack::fromSections(desc, sec, std::move(backing));
     QS_RETURN_IF_ERROR(validateStructure(q, opt.maxNodes));
-    // Step 11: the optional sections this reader knows. A file of a newer minor version
-    // may append fields to them, which this reader skips.
+    // Step 11: the optional sections this reader knows: the layout of MIPS (mipmaps.md
+    // "Validation", O(records x levels); texel values are left to full validation), then
+    // ATTR and GEOR. A file of a newer minor version may append fields to ATTR and GEOR,
+    // which this reader skips.
+    if (!sec.mipmaps.empty()) {
+        auto mips = MipmapView::open(q);
+        if (!mips) return mips.status();
+    }
     const bool newerMinor = minor > kFormatMinor;
     if (const SectionInfo* a = find(kSectionAttributes)) {
         AttributeTable t;
@@ -473,8 +480,11 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
     }
     if (const SectionInfo* m = find(kSectionMetadata))
         q.setMetadata(std::string(reinterpret_cast<const char*>(base + m->offset), size_t(m->size)));
-    // Step 12 (full validation): the invariant at every column.
-    if (opt.checkInvariant) QS_RETURN_IF_ERROR(validateInvariant(q));
+    // Step 12 (full validation): the invariant at every column, then every MIPS texel.
+    if (opt.checkInvariant) {
+        QS_RETURN_IF_ERROR(validateInvariant(q));
+        if (!sec.mipmaps.empty()) QS_RETURN_IF_ERROR(verifyMipmaps(q));
+    }
     if (info) *info = std::move(fi);
     return q;
 }

@@ -195,7 +195,7 @@ Expected<MipmapView> MipmapView::open(const QuadStack& q) {
     const uint64_t size = m.mBytes.size();
     if (size % 4) return corrupt("size " + std::to_string(size) + " is not a multiple of 4");
     const uint64_t nWords = size / 4;
-    if (nWords < kMipmapHeaderWords) return Status(ErrorCode::kTruncated, "section MIPS: shorter than its header");
+    if (nWords < kMipmapHeaderWords) return corrupt("size " + std::to_string(size) + " is shorter than the 4-word header");
     if (m.word(0) != kMipmapVersion)
         return {ErrorCode::kCorrupt, "section MIPS: Mips_Version is " + std::to_string(m.word(0)) + ", expected 1"};
     const uint64_t n = q.heightfieldCount();
@@ -203,8 +203,8 @@ Expected<MipmapView> MipmapView::open(const QuadStack& q) {
         return corrupt("Record_Count is " + std::to_string(m.word(1)) + ", the directory has " + std::to_string(n));
     if (m.word(2) || m.word(3)) return corrupt("reserved header words are not zero");
     if (kMipmapHeaderWords + n * kMipmapEntryWords > nWords)
-        return Status(ErrorCode::kTruncated, "section MIPS: the directory of " + std::to_string(n) +
-                                                 " entries does not fit in " + std::to_string(size) + " bytes");
+        return corrupt("the directory of " + std::to_string(n) + " entries does not fit in " + std::to_string(size) +
+                       " bytes");
     const auto domains = heightfieldDomains(q);
     m.mDims.resize(n);
     uint64_t cursor = kMipmapHeaderWords + n * kMipmapEntryWords;
@@ -228,7 +228,7 @@ Expected<MipmapView> MipmapView::open(const QuadStack& q) {
             return corrupt(at + "Value_Bytes is " + std::to_string(valueBytes) + " (1, 2 or 4)");
         if (offset != cursor)
             return corrupt(at + "Data_Offset is " + std::to_string(offset) + ", expected " + std::to_string(cursor));
-        if (cursor + levels > nWords) return Status(ErrorCode::kTruncated, "section MIPS: " + at + "level table past the end");
+        if (cursor + levels > nWords) return corrupt(at + "level table past the end");
         uint64_t levelAt = cursor + levels;
         for (uint32_t k = 0; k < levels; ++k) {
             if (m.word(cursor + k) != levelAt)
@@ -238,7 +238,7 @@ Expected<MipmapView> MipmapView::open(const QuadStack& q) {
             const uint64_t texels = uint64_t(shiftCeil(domains[i].w, l)) * shiftCeil(domains[i].h, l);
             levelAt += levelWords(texels, valueBytes);
             if (levelAt > nWords)
-                return Status(ErrorCode::kTruncated, "section MIPS: " + at + "level " + std::to_string(k) + " past the end");
+                return corrupt(at + "level " + std::to_string(k) + " past the end");
             if (valueBytes == 1 && texels % 2 && (m.word(levelAt - 1) >> 16))
                 return corrupt(at + "padding after level " + std::to_string(k) + " is not zero");
         }
@@ -270,17 +270,31 @@ Status verifyMipmaps(const QuadStack& q) {
         if (!m.levelCount(i)) continue;
         QS_ASSIGN_OR_RETURN(std::vector<uint32_t> hf, decodeDomain(q, i, domains[i]));
         const RecordMips want = buildRecord(hf, domains[i].w, domains[i].h, m.firstLevel(i));
+        const uint32_t storedBase = m.entry(i, 2), valueBytes = (m.entry(i, 1) >> 16) & 0xFFu;
         for (uint32_t k = 0; k < m.levelCount(i); ++k) {
             const MipmapView::Level lv = m.level(i, k);
+            const uint64_t at = m.word(uint64_t(m.entry(i, 0)) + k);
             for (uint32_t ty = 0; ty < lv.height; ++ty)
                 for (uint32_t tx = 0; tx < lv.width; ++tx) {
                     const uint64_t t = uint64_t(ty) * lv.width + tx;
                     MinMax w = getTexel(reinterpret_cast<const uint8_t*>(want.words.data()), want.words[k], t, want.valueBytes);
-                    w.min += want.base, w.max += want.base;
-                    if (!(m.texel(i, k, tx, ty) == w))
-                        return corrupt("heightfield " + std::to_string(i) + " level " + std::to_string(lv.log2Footprint) +
-                                       " texel (" + std::to_string(tx) + ", " + std::to_string(ty) +
-                                       ") does not hold the min and max of its footprint");
+                    // The stored bounds, exactly (Min + Value_Base may exceed 32 bits in a damaged file).
+                    const MinMax raw = getTexel(m.mBytes.data(), at, t, valueBytes);
+                    const uint64_t gotMin = uint64_t(raw.min) + storedBase, gotMax = uint64_t(raw.max) + storedBase;
+                    const uint64_t wantMin = uint64_t(w.min) + want.base, wantMax = uint64_t(w.max) + want.base;
+                    if (gotMin == wantMin && gotMax == wantMax) continue;
+                    const uint32_t s = lv.log2Footprint;
+                    const uint64_t x0 = uint64_t(tx) << s, y0 = uint64_t(ty) << s;
+                    const uint64_t x1 = std::min<uint64_t>(x0 + (uint64_t(1) << s), domains[i].w);
+                    const uint64_t y1 = std::min<uint64_t>(y0 + (uint64_t(1) << s), domains[i].h);
+                    return {ErrorCode::kInvariantViolation,
+                            "section MIPS: heightfield " + std::to_string(i) + " level " + std::to_string(s) +
+                                " texel (" + std::to_string(tx) + ", " + std::to_string(ty) + ") holds [" +
+                                std::to_string(gotMin) + ", " + std::to_string(gotMax) + "]" +
+                                (gotMin > gotMax ? " (Min > Max)" : "") + ", but the heights of its footprint [" +
+                                std::to_string(x0) + ", " + std::to_string(x1) + ") x [" + std::to_string(y0) + ", " +
+                                std::to_string(y1) + ") lie in [" + std::to_string(wantMin) + ", " +
+                                std::to_string(wantMax) + "]"};
                 }
         }
     }

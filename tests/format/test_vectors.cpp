@@ -28,6 +28,7 @@ TEST_P(ValidVectorTest, DecodesToManifestHash) {
     EXPECT_EQ(q->dims(), (Dims{v.w, v.h, v.d}));
     EXPECT_EQ(attrTypeName(q->type()), v.type);
     EXPECT_TRUE(validateInvariant(*q));
+    if (!q->sections().mipmaps.empty()) EXPECT_TRUE(verifyMipmaps(*q));
     auto volume = q->decode();
     ASSERT_TRUE(volume) << volume.status().toString();
     EXPECT_EQ(test::sha256Hex(volume->data(), volume->byteSize()), v.sha256);
@@ -86,8 +87,9 @@ TEST_P(InvalidVectorTest, RejectedWithManifestCode) {
 }
 
 // Load checks and full validation split as the spec says (section 11): an invariant
-// violation loads without full validation, and fails validateInvariant; every other
-// defect is found by the load checks, also without section checksums.
+// violation (of the tops, section 10, or of the MIPS texels) loads without full
+// validation, and fails validateInvariant or verifyMipmaps; every other defect is found
+// by the load checks, also without section checksums.
 TEST_P(InvalidVectorTest, FoundByTheRightChecks) {
     const InvalidVector& v = GetParam();
     const auto bytes = test::readBytes(test::kVectorDir + "/invalid/" + v.file);
@@ -96,7 +98,9 @@ TEST_P(InvalidVectorTest, FoundByTheRightChecks) {
     auto q = readMemory(bytes, load);
     if (v.code == int(ErrorCode::kInvariantViolation)) {
         ASSERT_TRUE(q) << q.status().toString();
-        EXPECT_EQ(validateInvariant(*q).code(), ErrorCode::kInvariantViolation);
+        Status s = validateInvariant(*q);
+        if (s && !q->sections().mipmaps.empty()) s = verifyMipmaps(*q);
+        EXPECT_EQ(s.code(), ErrorCode::kInvariantViolation);
         return;
     }
     ASSERT_FALSE(q);
@@ -110,8 +114,8 @@ INSTANTIATE_TEST_SUITE_P(Vectors, ValidVectorTest, ::testing::ValuesIn(test::val
 INSTANTIATE_TEST_SUITE_P(Vectors, InvalidVectorTest, ::testing::ValuesIn(test::invalidVectors()), invalidName);
 
 TEST(Vectors, ManifestsAreComplete) {
-    EXPECT_GE(test::validVectors().size(), 10u);
-    EXPECT_GE(test::invalidVectors().size(), 60u);
+    EXPECT_GE(test::validVectors().size(), 24u);
+    EXPECT_GE(test::invalidVectors().size(), 116u);
     for (const auto& v : test::validVectors()) EXPECT_EQ(v.sha256.size(), 64u) << v.file;
 }
 

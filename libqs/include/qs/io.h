@@ -52,7 +52,9 @@ struct ReadOptions {
     // false, a damaged section can load, but the structural checks still make every query
     // memory-safe (spec §11.4): turn off only for files that are trusted.
     bool verifyChecksums = true;
-    bool checkInvariant = false;   // also full validation: validateInvariant, O(columns × m)
+    // Also full validation (spec §11.3): validateInvariant, O(columns × m), then
+    // verifyMipmaps when the file has a MIPS section, O(heightfield samples).
+    bool checkInvariant = false;
     uint64_t maxBytes = uint64_t(1) << 40;    // largest file accepted (bytes)
     uint64_t maxNodes = uint64_t(1) << 31;    // most quadtree nodes
     uint64_t maxColumns = uint64_t(1) << 36;  // most columns, Width × Height
@@ -74,8 +76,9 @@ struct FileInfo {
     std::vector<SectionInfo> sections;
 };
 
-// Opens and maps a file and runs the load checks of the spec's §11.1 in their order (and
-// full validation when options.checkInvariant). The QuadStack keeps the mapping alive;
+// Opens and maps a file and runs the load checks of the spec's §11.1 in their order,
+// including the layout of an optional MIPS section (MipmapView::open), and full
+// validation when options.checkInvariant. The QuadStack keeps the mapping alive;
 // queries read it in place. Safe on untrusted files: a file is rejected with the numbered
 // code of the first check that fails (spec §12; kIoError when it cannot be opened or
 // mapped) and a message naming the field and its offset; working memory stays

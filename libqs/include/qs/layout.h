@@ -50,7 +50,7 @@ struct Interval {
 };
 static_assert(sizeof(Interval) == 8 && offsetof(Interval, top) == 4);
 
-// Heightfield codec identifiers (format-spec §7.2). Values are normative.
+// Heightfield codec identifiers (format-spec §7.1). Values are normative.
 enum class HfCodec : uint8_t {
     kConstant = 1,  // every sample equals `base`; no payload
     kRaw16 = 2,     // sample = base + u16[ly * w + lx]

@@ -57,7 +57,9 @@ public:
 
     // Validates q's MIPS section against q's heightfields (directory size, per record the
     // level count for its domain, value format, offsets, exact section size, reserved
-    // words zero) so that every accessor below reads inside it. kNotFound without one.
+    // words zero) so that every accessor below reads inside it: format-spec/mipmaps.md
+    // "Validation", O(records × levels), texel values unread. kCorrupt naming the entry and
+    // field on a violation, kNotFound without a section. The .qs reader runs it at load.
     static Expected<MipmapView> open(const QuadStack& q);
 
     uint32_t recordCount() const { return uint32_t(mDims.size()); }
@@ -71,6 +73,7 @@ public:
     std::span<const uint8_t> bytes() const { return mBytes; }
 
 private:
+    friend Status verifyMipmaps(const QuadStack& q);
     uint32_t word(uint64_t i) const;
     uint32_t entry(uint32_t record, uint32_t field) const {
         return word(kMipmapHeaderWords + uint64_t(record) * kMipmapEntryWords + field);
@@ -79,8 +82,11 @@ private:
     std::vector<std::pair<uint32_t, uint32_t>> mDims;  // domain w, h per record
 };
 
-// Checks that every texel of q's mipmaps equals the min and max over its footprint of
-// the decoded heightfield (O(samples)); kCorrupt naming the first wrong texel.
+// Full validation of q's MIPS section: open() and then every texel equals the min and
+// max over its footprint of the decoded heightfield (O(samples × levels)). A wrong texel
+// (including Min > Max) is kInvariantViolation naming the heightfield, level, texel, its
+// footprint's columns, the stored and the true bounds; kNotFound without a section. Run
+// by readFile/readMemory with ReadOptions::checkInvariant and by `qs validate`.
 Status verifyMipmaps(const QuadStack& q);
 
 }  // namespace qs
