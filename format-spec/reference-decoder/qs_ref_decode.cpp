@@ -1,9 +1,12 @@
 // qs_ref_decode: the reference decoder of the QuadStack file format, version 1.0.
 //
-// Written from format-spec/quadstack-format.md alone: it includes nothing of libqs and
-// uses only the C++ standard library and xxHash (for the checksums). It favours being
-// obviously right over being fast: every heightfield is decoded whole, then every column
-// is decoded by the column algorithm of §9.2, checking the invariant of §10 on the way.
+// Written from format-spec/quadstack-format.md, codec-block.md and mipmaps.md alone: it
+// includes nothing of libqs and uses only the C++ standard library and xxHash (for the
+// checksums). It favours being obviously right over being fast: every heightfield is
+// decoded whole (codec 4 sample by sample, as codec-block.md's "Decoding one sample"), then
+// every column is decoded by the column algorithm of §9.2, checking the invariant of §10
+// on the way; a MIPS section is checked for its layout at load and, after the columns, for
+// its texels (every decoding is also a full validation).
 //
 //   qs_ref_decode FILE.qs OUT.raw   decodes to a dense raw volume: x fastest, then y,
 //                                   then z; values little-endian, 1, 2 or 4 bytes

@@ -7,8 +7,10 @@
 //   qs_make_vectors --hexdump FILE   prints the annotated hex dump of FILE
 //
 // The vectors are kept forever: run this only to add vectors on purpose (see
-// format-spec/vectors/README.md). Valid files come from the builder with the raw codecs
-// (codecs 1-3 of the spec). Invalid files are valid ones with exactly one defect: parts
+// format-spec/vectors/README.md); a valid file OUT_DIR already holds is read, not rebuilt.
+// Valid files come from the builder with the raw codecs (codecs 1-3 of the spec), the block
+// codec (codec 4, codec-block.md) or the encoder's choice, some with a MIPS section
+// (mipmaps.md). Invalid files are valid ones with exactly one defect: parts
 // are edited (file_model.h) and emitted with the canonical layout and fresh checksums,
 // unless the defect is about the layout or a checksum. Before writing, every file is
 // checked against libqs: valid ones load with full validation and decode to the source
