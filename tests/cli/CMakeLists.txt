@@ -290,5 +290,14 @@ qs_vector_test(validate_vector_tops 1 "INVALID: invariant-violation \\(10\\): co
 qs_vector_test(validate_vector_checksum 1 "INVALID: checksum-mismatch \\(6\\)" ${QS} validate
                ${V}/invalid/section_checksum_mismatch.qs)
 qs_vector_test(validate_vector_truncated 1 "INVALID: truncated \\(5\\)" ${QS} validate ${V}/invalid/truncated_section.qs)
+# The MIPS section: its layout at load, every texel against its footprint by qs validate.
+qs_vector_test(validate_vector_mips 0 "OK" ${QS} validate ${V}/mips_layered_37x29x24_u8.qs)
+qs_vector_test(validate_vector_mips_texel 1
+               "INVALID: invariant-violation \\(10\\): section MIPS: heightfield [0-9]+ level [0-9]+ texel \\([0-9]+, [0-9]+\\) holds \\[[0-9]+, [0-9]+\\] \\(Min > Max\\), but the heights of its footprint"
+               ${QS} validate ${V}/invalid/mips_min_above_max.qs)
+qs_vector_test(validate_vector_mips_layout 1 "INVALID: corrupt \\(7\\): .*section MIPS: entry [0-9]+: [0-9]+ levels from level" ${QS} validate
+               ${V}/invalid/mips_level_count.qs)
+qs_vector_test(validate_vector_block 1 "INVALID: corrupt \\(7\\).*block heightfield: Width_Bits is 7" ${QS} validate
+               ${V}/invalid/block_width_bits_7.qs)
 qs_vector_test(info_vector_json 0 "\"id\": \"GEOR\"" ${QS} info --json ${V}/layered_37x29x24_u8_optional.qs)
 qs_vector_test(info_vector_unknown_section 0 "XTRA optional" ${QS} info ${V}/unknown_optional_section_16x16x16_u8.qs)
