@@ -27,7 +27,11 @@ void exercise(const qs::QuadStack& q) {
             (void)q.sample(x, y, d.d - 1 - (x + y) % d.d);
         }
     (void)q.sample(d.w - 1, d.h - 1, 0);
-    if (d.columns() <= kSmallColumns) (void)qs::validateInvariant(q, 1);
+    if (d.columns() <= kSmallColumns) {
+        (void)qs::validateInvariant(q, 1);
+        // A MIPS section that passed the load checks: every texel read and checked.
+        if (!q.sections().mipmaps.empty()) (void)qs::verifyMipmaps(q);
+    }
     (void)qs::summarize(q);
 }
 
