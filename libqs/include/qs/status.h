@@ -28,7 +28,7 @@ enum class ErrorCode : int {
     kCorrupt = 7,           // a structural field is out of range or inconsistent
     kLimitExceeded = 8,     // a reader limit (dims, nodes, bytes) was exceeded
     kUnknownRequiredSection = 9,  // a section marked required that this reader lacks
-    kInvariantViolation = 10,     // interval tops not ordered / not ending at d
+    kInvariantViolation = 10,     // full validation: tops not ordered / not ending at d, or mipmap texels wrong
     kTreeCycle = 11,        // a child link that does not point forward
     kUnknownCodec = 12,     // heightfield codec id not known to this reader
     kOutOfRange = 13,       // query coordinates outside the volume
