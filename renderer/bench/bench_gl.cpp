@@ -7,6 +7,7 @@
 //
 //   qs_bench_gl [--scale 0.25] [--families strata,terrain1,...] [--size 1280x720]
 //               [--frames 3] [--views 0,1,2,3,4] [--modes surface,composite] [--csv out.csv]
+//               [--steps N]   (QuadStack GL steps per ray and dispatch; "disp" = dispatches a frame)
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
     double scale = 0.25;
     std::string families, size = "1280x720", views = "0,1,2,3,4", modes = "surface,composite", csv;
     unsigned frames = 3;
+    uint32_t steps = gl::QuadStackGl::kStepsPerDispatch;
     app.add_option("--scale", scale, "Scale of the families' dims")->default_val(0.25);
     app.add_option("--families", families, "Comma-separated families (default: all)");
     app.add_option("--size", size, "Image size WIDTHxHEIGHT")->default_val("1280x720");
@@ -90,6 +92,8 @@ int main(int argc, char** argv) {
     app.add_option("--views", views, "Standard views")->default_val("0,1,2,3,4");
     app.add_option("--modes", modes, "Modes")->default_val("surface,composite");
     app.add_option("--csv", csv, "Write the rows to this CSV file");
+    app.add_option("--steps", steps, "QuadStack GL traversal steps per ray and dispatch")
+        ->default_val(gl::QuadStackGl::kStepsPerDispatch);
     CLI11_PARSE(app, argc, argv);
     uint32_t width = 0, height = 0;
     if (std::sscanf(size.c_str(), "%ux%u", &width, &height) != 2 || !width || !height) {
@@ -98,12 +102,13 @@ int main(int argc, char** argv) {
     }
     auto ctx = check(gl::Context::createHeadless(), "GL context");
     std::printf("# %s; %ux%u, median of %u frames\n", ctx->description().c_str(), width, height, frames);
-    std::printf("%-10s %-13s %4s %-9s %10s %10s %8s %8s %7s %10s %10s %6s\n", "family", "dims", "view", "mode", "qs ms",
-                "dense ms", "qs Mr/s", "dn Mr/s", "dense/qs", "qs MB", "dense MB", "diff");
+    std::printf("%-10s %-13s %4s %-9s %10s %10s %8s %8s %7s %10s %10s %6s %5s\n", "family", "dims", "view", "mode",
+                "qs ms", "dense ms", "qs Mr/s", "dn Mr/s", "dense/qs", "qs MB", "dense MB", "diff", "disp");
     std::ofstream out;
     if (!csv.empty()) {
         out.open(csv);
-        out << "family,w,h,d,view,mode,width,height,qs_ms,dense_ms,qs_mrays,dense_mrays,qs_bytes,dense_bytes,differing_pixels\n";
+        out << "family,w,h,d,view,mode,width,height,qs_ms,dense_ms,qs_mrays,dense_mrays,qs_bytes,dense_bytes,differing_pixels,"
+               "qs_dispatches\n";
     }
     const std::vector<std::string> fams = families.empty() ? gen::familyNames() : split(families);
     for (const std::string& f : fams) {
@@ -115,6 +120,7 @@ int main(int argc, char** argv) {
         const QuadStack q = check(buildQuadStack(v), "building " + f);
         const QuadStackRenderer cpu = check(QuadStackRenderer::create(q), "mipmaps of " + f);
         auto qgl = check(gl::QuadStackGl::create(q, cpu.mipmaps()), "QuadStack GL on " + f);
+        qgl->setStepsPerDispatch(steps);
         auto dgl = check(gl::DenseGl::create(v.view()), "dense GL on " + f);
         const Dims d = v.dims();
         std::vector<double> qsAll, dnAll;
@@ -136,15 +142,16 @@ int main(int argc, char** argv) {
                 qsAll.push_back(tq);
                 dnAll.push_back(td);
                 const std::string dims = std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d);
-                std::printf("%-10s %-13s %4s %-9s %10.1f %10.1f %8.2f %8.2f %7.2f %10.2f %10.2f %6llu\n", f.c_str(),
+                std::printf("%-10s %-13s %4s %-9s %10.1f %10.1f %8.2f %8.2f %7.2f %10.2f %10.2f %6llu %5u\n", f.c_str(),
                             dims.c_str(), vs.c_str(), ms.c_str(), tq, td, rays / (tq * 1e3), rays / (td * 1e3), td / tq,
                             double(qgl->deviceBytes()) / 1e6, double(dgl->deviceBytes()) / 1e6,
-                            static_cast<unsigned long long>(diff));
+                            static_cast<unsigned long long>(diff), qgl->lastDispatches());
                 std::fflush(stdout);
                 if (out)
                     out << f << ',' << d.w << ',' << d.h << ',' << d.d << ',' << vs << ',' << ms << ',' << width << ','
                         << height << ',' << tq << ',' << td << ',' << rays / (tq * 1e3) << ',' << rays / (td * 1e3)
-                        << ',' << qgl->deviceBytes() << ',' << dgl->deviceBytes() << ',' << diff << '\n';
+                        << ',' << qgl->deviceBytes() << ',' << dgl->deviceBytes() << ',' << diff << ','
+                        << qgl->lastDispatches() << '\n';
             }
         std::printf("%-10s median over views and modes: QuadStack GL %.1f ms/frame, dense GL %.1f ms/frame (dense/qs %.2f)\n",
                     f.c_str(), median(qsAll), median(dnAll), median(dnAll) / median(qsAll));

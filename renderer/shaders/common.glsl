@@ -138,10 +138,8 @@ void sinkFinish(ivec2 px) {
     imageStore(uDepth, px, vec4(sDepth));
 }
 
-// Makes this invocation's ray (qs/render.h "Camera"); false outside the image.
-bool makeRay(out ivec2 px) {
-    px = ivec2(gl_GlobalInvocationID.xy);
-    if (uint(px.x) >= uSize.x || uint(px.y) >= uSize.y) return false;
+// Makes the ray of pixel px (qs/render.h "Camera").
+void makeRayAt(ivec2 px) {
     precise float sx = ((float(px.x) + 0.5) * uScale.z - 1.0) * uScale.x;
     precise float sy = (1.0 - (float(px.y) + 0.5) * uScale.w) * uScale.y;
     precise vec3 d = uF + sx * uR + sy * uU;
@@ -154,6 +152,13 @@ bool makeRay(out ivec2 px) {
         rInv[a] = 1.0 / v;
         rPos[a] = v > 0.0;
     }
+}
+
+// Makes the ray of this invocation's pixel; false outside the image.
+bool makeRay(out ivec2 px) {
+    px = ivec2(gl_GlobalInvocationID.xy);
+    if (uint(px.x) >= uSize.x || uint(px.y) >= uSize.y) return false;
+    makeRayAt(px);
     return true;
 }
 

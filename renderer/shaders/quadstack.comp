@@ -3,6 +3,17 @@
 // qs/render.h ("The QuadStack traversal") writes down. Per ray a fixed path of levels and
 // a fixed stack of column frames, no recursion; 32-bit integers throughout (slab indices
 // are int: dimensions below 2^31).
+//
+// Resumable. An invocation runs at most uBudget steps of the traversal (loop iterations,
+// weighted by the loops nested in them) and then stops at the next point where the rest
+// of the ray can be started afresh: the start of a region, of a column, or of a piece in
+// a column, whose t it stores in rayState with the sink's state. The host dispatches
+// again over the rays left unfinished (resumeOut) until none is left. Restarting at t
+// gives the same runs as going on: the image of qs/render.h does not depend on where the
+// traversal splits the ray (split pieces of one value are merged again by the sink, and
+// every piece end is the same plane crossing either way). This keeps every invocation
+// far below loop limits such as llvmpipe's 65535 iterations per invocation, and the
+// length of one dispatch bounded on any GPU.
 
 layout(std430, binding = 1) readonly buffer Tree { uvec2 treeNode[]; };      // firstChild, firstInterval
 layout(std430, binding = 2) readonly buffer Gstacks { uvec2 interval[]; };  // attr, top
@@ -10,9 +21,27 @@ layout(std430, binding = 5) readonly buffer Mips { uint mips[]; };          // t
 
 uniform uvec3 uDims;  // w, h, d (voxels)
 
+// The frame is cast in bands of rows [uBandY0, uBandY0 + uBandRows); a ray left
+// unfinished keeps its state between dispatches, indexed by its pixel in the band (row
+// major): the sink's state (its colour and k follow from the key) and the t at which the
+// traversal goes on.
+struct RayState {
+    vec4 colourTau;  // sC, sTau
+    vec4 times;      // sT0, sT1, sDepth, resume t
+    uint key;        // sKey
+};
+layout(std430, binding = 6) buffer RayStates { RayState rayState[]; };
+layout(std430, binding = 7) readonly buffer ResumeIn { uint resumeInCount; uint resumeIn[]; };  // as ResumeOut
+// The unfinished rays: their number, then their band pixel indices.
+layout(std430, binding = 8) buffer ResumeOut { uint resumeCount; uint resumeOut[]; };
+uniform uint uBandY0, uBandRows;
+uniform uint uPass;  // 0: the band's pixels from the start of their rays; 1: the uResumeCount rays of resumeIn
+uniform uint uResumeCount;
+uniform uint uBudget;  // steps per invocation and dispatch
+
 const uint kMaxLevels = 34u;
-const uint kColumnRegion = 4u;
-const uint kLevelWalkRegion = 16u;
+const uint kColumnRegion = 16u;
+const uint kLevelWalkRegion = kColumnRegion;
 const uint kNoLevel = 0xFFFFFFFFu;
 const float kSlabMargin = 1.0 / 64.0;
 const uint kWildcard = 0xFFFFFFFFu;
@@ -31,6 +60,19 @@ int minTopMinus1(int w, uint top) {                        // min(w, int64(top) 
 
 uint firstChildOf(uint n) { return treeNode[n].x; }
 uint firstIntervalOf(uint n) { return treeNode[n].y; }
+
+// --- The step budget ----------------------------------------------------------------
+uint gSteps = 0u;  // steps taken in this dispatch
+float gFrom;       // where this dispatch took the ray up
+float gResumeAt;   // where it left it
+// Stops at t when the budget is spent (and the ray has moved on in this dispatch, so
+// that every dispatch makes progress).
+bool suspendAt(float t) {
+    if (gSteps < uBudget || !(t > gFrom)) return false;
+    gResumeAt = t;
+    return true;
+}
+const int kGoOn = 0, kFinished = 1, kSuspended = 2;
 
 // --- The path of levels -------------------------------------------------------------
 uvec4 lvRect[kMaxLevels];  // x0, y0, w, h
@@ -93,6 +135,7 @@ uvec2 mipRange(uint t, uvec4 R) {
     uint mn = 0xFFFFFFFFu, mx = 0u;
     for (uint ty = ty0; ty <= ty1; ++ty)
         for (uint tx = tx0; tx <= tx1; ++tx) {
+            gSteps += 2u;
             const uint n = ty * levelW + tx;
             uint a, b;
             if (valueBytes == 1u) {
@@ -143,6 +186,7 @@ Analysis analyse(uint k, uint D, float a, float b) {
     const uint last = min(k, D);
     bool certain = true;
     for (uint j = lvExact[k]; j <= last; ++j) {
+        gSteps += 2u;
         const uint n = lvNode[j];
         const uint ib = firstIntervalOf(n), ie = firstIntervalOf(n + 1u);
         const bool refinable = j == k && firstChildOf(n) != 0u;
@@ -156,6 +200,7 @@ Analysis analyse(uint k, uint D, float a, float b) {
         }
         uint lo = ib, hi = ie;
         while (lo < hi) {
+            gSteps += 3u;
             const uint mid = lo + (hi - lo) / 2u;
             if (uGt(topRange(mid, R).y, wLo))
                 hi = mid;
@@ -169,6 +214,7 @@ Analysis analyse(uint k, uint D, float a, float b) {
         bool wildcard = false, shown = false, firstCovers = false;
         int nLo = kIntMax, nHi = kIntMin;
         for (uint i = lo; i < ie; ++i) {
+            gSteps += 3u;
             if (uGt(below.x, wHi)) break;
             const uvec2 top = topRange(i, R);
             ++touched;
@@ -226,7 +272,10 @@ int sp;
 
 // Opens level j of column (x, y) for the range [pa, pb).
 void openLevel(uint j, float pa, float pb, uint D, uint j0, uvec2 span, uint x, uint y) {
-    while (j <= D && firstIntervalOf(lvNode[j]) == firstIntervalOf(lvNode[j] + 1u)) ++j;
+    while (j <= D && firstIntervalOf(lvNode[j]) == firstIntervalOf(lvNode[j] + 1u)) {
+        ++gSteps;
+        ++j;
+    }
     if (j > D) return;
     const uint n = lvNode[j];
     const uint ib = firstIntervalOf(n), ie = firstIntervalOf(n + 1u);
@@ -239,6 +288,7 @@ void openLevel(uint j, float pa, float pb, uint D, uint j0, uvec2 span, uint x, 
     uint hiTop = 0u, loBottom = 0u;
     bool hiKnown = false, loKnown = false;
     while (lo < hi) {
+        gSteps += 2u;
         const uint mid = lo + (hi - lo) / 2u;
         const uint top = topAt(mid, x, y);
         if (uGt(top, s)) {
@@ -256,12 +306,16 @@ void openLevel(uint j, float pa, float pb, uint D, uint j0, uvec2 span, uint x, 
     st[++sp] = Frame(j, lo, ib, ie, pa, pb, up ? hiTop : loBottom, up ? hiKnown : loKnown);
 }
 
-bool walkColumn(uint D, uint j0, uvec2 span, uint x, uint y, float a, float b) {
+// Walks column (x, y) over [a, b): kGoOn, kFinished (the sink is done) or kSuspended.
+int walkColumn(uint D, uint j0, uvec2 span, uint x, uint y, float a, float b) {
     sp = -1;
     cacheReset();
     const bool up = rPos.z;
     openLevel(j0, a, b, D, j0, span, x, y);
     while (sp >= 0) {
+        // The top frame's piece starts where everything before it in the column is done.
+        if (suspendAt(st[sp].p0)) return kSuspended;
+        gSteps += 8u;
         const uint j = st[sp].j, i = st[sp].i;
         const float p0 = st[sp].p0, pb = st[sp].pb;
         float p1;
@@ -283,27 +337,50 @@ bool walkColumn(uint D, uint j0, uvec2 span, uint x, uint y, float a, float b) {
         if (!(p1 > p0)) continue;
         const uint attr = interval[i].x;
         if (attr != kWildcard) {
-            if (sinkAdd(attr, tfTexel[attr], p0, p1, kAxisColumn, ivec3(int(x), int(y), 0))) return true;
+            if (sinkAdd(attr, tfTexel[attr], p0, p1, kAxisColumn, ivec3(int(x), int(y), 0))) return kFinished;
         } else if (j < D && sp + 1 < int(kMaxLevels)) {
             openLevel(j + 1u, p0, p1, D, j0, span, x, y);
         }
     }
-    return false;
+    return kGoOn;
 }
 
-bool walkColumns(uint k, uint D, uint j0, uvec2 span, float a, float b) {
+// Fills lv[d + 1 ..] with the real nodes below lv[d] that contain column (x, y); returns
+// the depth of the leaf reached.
+uint pathToLeaf(uint d, uint x, uint y) {
+    for (; d + 1u < kMaxLevels; ++d) {
+        ++gSteps;
+        const uint c = firstChildOf(lvNode[d]);
+        if (c == 0u) break;
+        const uint ci = childIndexOf(lvRect[d], x, y);
+        lvRect[d + 1u] = childRect(lvRect[d], ci);
+        lvNode[d + 1u] = c + ci;
+    }
+    return d;
+}
+
+int walkColumns(uint k, uint D, uint j0, uvec2 span, float a, float b) {
     const uvec4 R = lvRect[k];
+    // A region above the leaves is walked with each column's own path below it.
+    const bool ownPaths = k == D && firstChildOf(lvNode[k]) != 0u;
     const int rx0 = int(R.x), ry0 = int(R.y), rx1 = int(R.x + R.z), ry1 = int(R.y + R.w);
     ivec2 c = ivec2(clamp(slabAfter(0, a), rx0, rx1 - 1), clamp(slabAfter(1, a), ry0, ry1 - 1));
     float t = a;
     for (;;) {
+        if (suspendAt(t)) return kSuspended;
+        gSteps += 2u;
         const float ex = slabExit(0, c.x), ey = slabExit(1, c.y);
         const float te = min(min(ex, ey), b);
-        if (te > t && walkColumn(D, j0, span, uint(c.x), uint(c.y), t, te)) return true;
-        if (te >= b) return false;
+        if (te > t) {
+            const uint cx = uint(c.x), cy = uint(c.y);
+            const uint Dc = ownPaths ? pathToLeaf(k, cx, cy) : D;
+            const int r = walkColumn(Dc, j0, span, cx, cy, t, te);
+            if (r != kGoOn) return r;
+        }
+        if (te >= b) return kGoOn;
         const int axis = ex == te ? 0 : 1;
         c[axis] += rPos[axis] ? 1 : -1;
-        if (c.x < rx0 || c.x >= rx1 || c.y < ry0 || c.y >= ry1) return false;
+        if (c.x < rx0 || c.x >= rx1 || c.y < ry0 || c.y >= ry1) return kGoOn;
         t = te;
     }
 }
@@ -338,7 +415,8 @@ void descend(inout uint k, inout uint D, float t) {
     ++k;
 }
 
-void castRay(float tIn, float tOut) {
+// Casts the ray over [tIn, tOut); true when it stopped on the budget at gResumeAt.
+bool castRay(float tIn, float tOut) {
     for (uint i = 0u; i < kMaxLevels; ++i) {
         lvNode[i] = 0u;
         lvExact[i] = 0u;
@@ -351,29 +429,24 @@ void castRay(float tIn, float tOut) {
     {
         const uint cx = uint(clamp(slabAfter(0, t), 0, int(uDims.x) - 1));
         const uint cy = uint(clamp(slabAfter(1, t), 0, int(uDims.y) - 1));
-        uint d = 0u;
-        for (; d + 1u < kMaxLevels; ++d) {
-            const uint c = firstChildOf(lvNode[d]);
-            if (c == 0u) break;
-            const uint ci = childIndexOf(lvRect[d], cx, cy);
-            lvRect[d + 1u] = childRect(lvRect[d], ci);
-            lvNode[d + 1u] = c + ci;
-        }
+        const uint d = pathToLeaf(0u, cx, cy);
         const float tc = min(min(slabExit(0, int(cx)), slabExit(1, int(cy))), tOut);
-        if (walkColumn(d, 0u, uvec2(1u, 0u), cx, cy, t, tc)) return;
+        const int r = walkColumn(d, 0u, uvec2(1u, 0u), cx, cy, t, tc);
+        if (r != kGoOn) return r == kSuspended;
         t = tc;
-        if (!(t < tOut)) return;
+        if (!(t < tOut)) return false;
     }
     for (;;) {
+        if (suspendAt(t)) return true;
+        gSteps += 2u;
         const uvec4 R = lvRect[k];
         const float tExit = min(min(rangeExit(0, int(R.x), int(R.x + R.z)), rangeExit(1, int(R.y), int(R.y + R.w))), tOut);
         const Analysis an = analyse(k, D, t, tExit);
         lvChildExact[k] = an.exact;
         if (an.verdict == kRefine) {
             const bool levelWalk = an.walkLevel != kNoLevel && R.z <= kLevelWalkRegion && R.w <= kLevelWalkRegion;
-            const bool realChildren = k == D && firstChildOf(lvNode[k]) != 0u;
             const bool small = R.z <= kColumnRegion && R.w <= kColumnRegion;
-            if (!levelWalk && (!small || realChildren) && k + 1u < kMaxLevels && (R.z > 1u || R.w > 1u)) {
+            if (!levelWalk && !small && k + 1u < kMaxLevels) {
                 descend(k, D, t);
                 continue;
             }
@@ -383,23 +456,55 @@ void castRay(float tIn, float tOut) {
                 j0 = an.walkLevel;
                 span = uvec2(an.walkLo, an.walkHi);
             }
-            if (walkColumns(k, D, j0, span, t, tExit)) return;
+            const int r = walkColumns(k, D, j0, span, t, tExit);
+            if (r != kGoOn) return r == kSuspended;
         } else if (an.verdict == kCovered) {
-            if (sinkAdd(an.attr, tfTexel[an.attr], t, tExit, kAxisNone, ivec3(0))) return;
+            if (sinkAdd(an.attr, tfTexel[an.attr], t, tExit, kAxisNone, ivec3(0))) return false;
         }
         t = tExit;
-        if (!(t < tOut)) return;
-        while (k > 0u && !insideRect(lvRect[k], t)) --k;
+        if (!(t < tOut)) return false;
+        while (k > 0u && !insideRect(lvRect[k], t)) {
+            ++gSteps;
+            --k;
+        }
         D = min(D, k);
-        if (!insideRect(lvRect[k], t) || k + 1u >= kMaxLevels) return;
+        if (!insideRect(lvRect[k], t) || k + 1u >= kMaxLevels) return false;
         descend(k, D, t);
     }
 }
 
 void main() {
-    ivec2 px;
-    if (!makeRay(px)) return;
+    uint pixel;  // in the band
+    if (uPass == 0u) {
+        if (gl_GlobalInvocationID.x >= uSize.x || gl_GlobalInvocationID.y >= uBandRows) return;
+        pixel = gl_GlobalInvocationID.y * uSize.x + gl_GlobalInvocationID.x;
+    } else {
+        const uint i = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * 64u + gl_LocalInvocationIndex;
+        if (i >= uResumeCount) return;
+        pixel = resumeIn[i];
+    }
+    const ivec2 px = ivec2(int(pixel % uSize.x), int(uBandY0 + pixel / uSize.x));
+    makeRayAt(px);
     const vec2 rr = clipRange();
-    if (rr.x < rr.y) castRay(rr.x, rr.y);
+    gFrom = rr.x;
+    if (uPass != 0u) {
+        const RayState s = rayState[pixel];
+        sC = s.colourTau.rgb;
+        sTau = s.colourTau.w;
+        sT0 = s.times.x;
+        sT1 = s.times.y;
+        sDepth = s.times.z;
+        gFrom = s.times.w;
+        sKey = s.key;
+        if (sKey != kNoKey) {
+            sRgb = tfTexel[sKey].rgb;
+            sK = tfTexel[sKey].w;
+        }
+    }
+    if (gFrom < rr.y && castRay(gFrom, rr.y)) {
+        rayState[pixel] = RayState(vec4(sC, sTau), vec4(sT0, sT1, sDepth, gResumeAt), sKey);
+        resumeOut[atomicAdd(resumeCount, 1u)] = pixel;
+        return;
+    }
     sinkFinish(px);
 }

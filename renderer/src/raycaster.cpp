@@ -133,9 +133,14 @@ Status RayCaster::dispatch(const RenderSettings& s) {
     glBindImageTexture(1, mDepth, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, mTexels);
     bindData();
-    glDispatchCompute((s.width + 7) / 8, (s.height + 7) / 8, 1);
+    QS_RETURN_IF_ERROR(launch(s.width, s.height));
     glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
     return glStatus("dispatching the ray caster");
+}
+
+Status RayCaster::launch(uint32_t width, uint32_t height) {
+    glDispatchCompute((width + 7) / 8, (height + 7) / 8, 1);
+    return Status::ok();
 }
 
 Status RayCaster::readback(Image& out) {
@@ -165,7 +170,15 @@ struct QuadStackGl::State {
     Program program;
     GLuint buffers[5] = {0, 0, 0, 0, 0};  // tree, gstacks, heightfields, heightfield data, mips
     std::vector<uint32_t> palette;
-    ~State() { glDeleteBuffers(5, buffers); }
+    // The resumable traversal: ray states and two lists of unfinished rays (a count, then
+    // band pixel indices), sized for `bandPixels`.
+    GLuint rays = 0, lists[2] = {0, 0};
+    uint64_t bandPixels = 0;
+    ~State() {
+        glDeleteBuffers(5, buffers);
+        glDeleteBuffers(1, &rays);
+        glDeleteBuffers(2, lists);
+    }
 };
 
 QuadStackGl::~QuadStackGl() = default;
@@ -214,6 +227,60 @@ std::vector<float> QuadStackGl::texels(const TransferFunction& tf) const {
 void QuadStackGl::bindData() const {
     for (GLuint i = 0; i < 5; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i + 1, mState->buffers[i]);
     glProgramUniform3ui(mProgram, glGetUniformLocation(mProgram, "uDims"), mDims.w, mDims.h, mDims.d);
+}
+
+Status QuadStackGl::launch(uint32_t width, uint32_t height) {
+    constexpr uint64_t kRayStateBytes = 48;  // quadstack.comp's RayState in std430
+    State& st = *mState;
+    const uint32_t bandRows = std::min<uint32_t>(height, std::max<uint32_t>(1, kBandPixels / width));
+    const uint64_t bandPixels = uint64_t(width) * bandRows;
+    if (bandPixels > st.bandPixels) {
+        glDeleteBuffers(1, &st.rays);
+        glDeleteBuffers(2, st.lists);
+        glCreateBuffers(1, &st.rays);
+        glNamedBufferStorage(st.rays, GLsizeiptr(bandPixels * kRayStateBytes), nullptr, 0);
+        glCreateBuffers(2, st.lists);
+        for (GLuint l : st.lists) glNamedBufferStorage(l, GLsizeiptr(4 * (bandPixels + 1)), nullptr, GL_DYNAMIC_STORAGE_BIT);
+        st.bandPixels = bandPixels;
+        QS_RETURN_IF_ERROR(glStatus("allocating the ray state of " + std::to_string(bandPixels) + " rays (" +
+                                    bytesText(bandPixels * (kRayStateBytes + 8)) + ")"));
+    }
+    const GLuint p = mProgram;
+    auto loc = [p](const char* n) { return glGetUniformLocation(p, n); };
+    glProgramUniform1ui(p, loc("uBudget"), mSteps);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, st.rays);
+    GLint maxGroups = 0;
+    glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, 0, &maxGroups);
+    const uint32_t zero = 0;
+    mDispatches = 0;
+    for (uint32_t y0 = 0; y0 < height; y0 += bandRows) {
+        const uint32_t rows = std::min(bandRows, height - y0);
+        glProgramUniform1ui(p, loc("uBandY0"), y0);
+        glProgramUniform1ui(p, loc("uBandRows"), rows);
+        uint32_t left = 0;  // rays of the band still to finish after the last dispatch
+        for (uint32_t pass = 0;; ++pass) {
+            const GLuint in = st.lists[pass % 2], out = st.lists[(pass + 1) % 2];
+            glNamedBufferSubData(out, 0, 4, &zero);
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, in);
+            glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, out);
+            glProgramUniform1ui(p, loc("uPass"), pass == 0 ? 0u : 1u);
+            glProgramUniform1ui(p, loc("uResumeCount"), left);
+            if (pass == 0) {
+                glDispatchCompute((width + 7) / 8, (rows + 7) / 8, 1);
+            } else {  // 64 rays a group, in rows of at most maxGroups groups
+                const uint32_t groups = (left + 63) / 64, across = std::min<uint32_t>(groups, uint32_t(maxGroups));
+                glDispatchCompute(across, (groups + across - 1) / across, 1);
+            }
+            ++mDispatches;
+            glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_BUFFER_UPDATE_BARRIER_BIT);
+            glGetNamedBufferSubData(out, 0, 4, &left);
+            QS_RETURN_IF_ERROR(glStatus("dispatching the ray caster"));
+            if (left == 0) break;
+            // Every dispatch moves each unfinished ray to a strictly later t; this bounds a
+            // frame only by the number of crossings along its rays, so no cap applies here.
+        }
+    }
+    return Status::ok();
 }
 
 // --- DenseGl ----------------------------------------------------------------------------

@@ -11,17 +11,17 @@
 // colour within kColourTol per channel, on all but kMaxOffFraction of the pixels of a frame.
 //
 // Mesa llvmpipe ends every loop of a shader invocation once all its loops together have
-// run 65535 iterations (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS, shared by every loop of a
-// shader): a QuadStack ray with a very long traversal (battery, composite mode: thousands
-// of thin intervals along one ray) is cut short there and shows less than it should.
-// Other GL implementations have no such limit. On llvmpipe the comparisons therefore
-// count, and report but do not fail on, pixels whose GL alpha is below the reference's
-// (a truncated ray only ever misses light); every other pixel is held to the tolerance.
+// run 65535 iterations (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS). The QuadStack GL ray
+// caster is resumable — each dispatch takes a ray a bounded number of steps, rays left
+// unfinished are dispatched again — so long rays (battery, composite mode: thousands of
+// thin intervals along one ray) are held to the same tolerance as every other, on
+// llvmpipe too; and any step budget gives the same image bit for bit.
 #include <gtest/gtest.h>
 
 #include <epoxy/gl.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "qs/gl/context.h"
 #include "qs/gl/program.h"
@@ -76,9 +76,7 @@ struct Off {
     float maxColour = 0;
     std::string first;
 };
-bool onLlvmpipe() { return context().description().find("llvmpipe") != std::string::npos; }
-
-Off compareTolerant(const Image& got, const Image& want, uint64_t* truncated = nullptr) {
+Off compareTolerant(const Image& got, const Image& want) {
     Off o;
     for (uint32_t y = 0; y < want.height; ++y)
         for (uint32_t x = 0; x < want.width; ++x) {
@@ -87,10 +85,6 @@ Off compareTolerant(const Image& got, const Image& want, uint64_t* truncated = n
             const float a = got.depthAt(x, y), b = want.depthAt(x, y);
             const bool depthOk = (std::isinf(a) && std::isinf(b)) || std::fabs(a - b) <= kDepthTol * std::max(1.0f, b);
             o.maxColour = std::max(o.maxColour, worst);
-            if (worst > kColourTol && depthOk && truncated && got.pixel(x, y)[3] < want.pixel(x, y)[3]) {
-                ++*truncated;
-                continue;
-            }
             if (worst > kColourTol || !depthOk) {
                 if (!o.pixels)
                     o.first = "(" + std::to_string(x) + ", " + std::to_string(y) + "): depth " + std::to_string(a) +
@@ -106,13 +100,13 @@ class GlMatch : public ::testing::TestWithParam<std::string> {};
 TEST_P(GlMatch, QuadStackGlEqualsCpu) {
     const GlCase& g = glCase(GetParam());
     ASSERT_TRUE(g.quadstack);
-    uint64_t shown = 0, off = 0, truncated = 0;
+    uint64_t shown = 0, off = 0;
     for (const RenderVariant& v : renderVariants(renderCase(GetParam()))) {
         auto want = g.cpu->render(v.settings);
         auto got = g.quadstack->render(v.settings);
         ASSERT_TRUE(want) << want.status().message();
         ASSERT_TRUE(got) << got.status().message();
-        const Off o = compareTolerant(*got, *want, onLlvmpipe() ? &truncated : nullptr);
+        const Off o = compareTolerant(*got, *want);
         EXPECT_LE(double(o.pixels), kMaxOffFraction * double(want->depth.size()))
             << GetParam() << ", " << v.label << ": GL differs from the CPU in " << o.pixels << " pixels, first at "
             << o.first;
@@ -123,28 +117,47 @@ TEST_P(GlMatch, QuadStackGlEqualsCpu) {
         EXPECT_GT(shown, 0u);
     }
     RecordProperty("off_pixels", std::to_string(off));
-    if (truncated) {
-        RecordProperty("llvmpipe_truncated_pixels", std::to_string(truncated));
-        std::printf("note: %llu pixels of %s show less than the CPU: rays cut by llvmpipe's loop limit\n",
-                    static_cast<unsigned long long>(truncated), GetParam().c_str());
-    }
 }
 
 TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
     const GlCase& g = glCase(GetParam());
     ASSERT_TRUE(g.quadstack && g.dense);
-    uint64_t truncated = 0;
     for (const RenderVariant& v : renderVariants(renderCase(GetParam()))) {
         auto a = g.quadstack->render(v.settings);
         auto b = g.dense->render(v.settings);
         ASSERT_TRUE(a) << a.status().message();
         ASSERT_TRUE(b) << b.status().message();
-        const Off o = compareTolerant(*a, *b, onLlvmpipe() ? &truncated : nullptr);
+        const Off o = compareTolerant(*a, *b);
         EXPECT_LE(double(o.pixels), kMaxOffFraction * double(a->depth.size()))
             << GetParam() << ", " << v.label << ": dense GL differs from QuadStack GL in " << o.pixels
             << " pixels, first at " << o.first;
     }
-    if (truncated) RecordProperty("llvmpipe_truncated_pixels", std::to_string(truncated));
+}
+
+// The resumable traversal: a tiny step budget (many dispatches per frame, rays resumed at
+// every kind of stop: region, column and piece starts) gives the default budget's image
+// bit for bit.
+TEST_P(GlMatch, StepBudgetDoesNotChangeTheImage) {
+    const GlCase& g = glCase(GetParam());
+    ASSERT_TRUE(g.quadstack);
+    uint32_t most = 0;
+    for (const RenderVariant& v : renderVariants(renderCase(GetParam()), 48, 32)) {
+        g.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        auto a = g.quadstack->render(v.settings);
+        g.quadstack->setStepsPerDispatch(24);
+        auto b = g.quadstack->render(v.settings);
+        most = std::max(most, g.quadstack->lastDispatches());
+        g.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        ASSERT_TRUE(a) << a.status().message();
+        ASSERT_TRUE(b) << b.status().message();
+        EXPECT_EQ(a->rgba, b->rgba) << GetParam() << ", " << v.label;
+        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
+            << GetParam() << ", " << v.label;
+    }
+    if (GetParam() != "noise" && GetParam() != "constant") {
+        EXPECT_GT(most, 2u) << "the small budget should stop rays";
+    }
+    RecordProperty("dispatches", std::to_string(most));
 }
 
 // Every height of every heightfield through the shader's heightfieldSample (all codecs,

@@ -8,6 +8,7 @@
 // Every call needs the GL 4.5 context current on which the caster was created.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -54,6 +55,9 @@ protected:
     virtual std::vector<float> texels(const TransferFunction& tf) const = 0;
     // Per frame: binds the caster's data and sets its own uniforms.
     virtual void bindData() const = 0;
+    // Per frame, with the program in use and the frame's bindings made: casts every pixel
+    // of the width × height frame. One dispatch of 8 × 8 groups by default.
+    virtual Status launch(uint32_t width, uint32_t height);
 
     Dims mDims;
     uint32_t mProgram = 0;  // owned by the subclass's Program
@@ -67,9 +71,22 @@ private:
 };
 
 // The QuadStack ray caster (qs/render.h "The QuadStack traversal", the GLSL port of
-// libqs/src/render_quadstack.cpp).
+// libqs/src/render_quadstack.cpp). Resumable: a frame is cast in bands of at most
+// kBandPixels pixels, each by dispatches in which a ray takes at most kStepsPerDispatch
+// steps of the traversal; the rays left unfinished keep their state in a buffer and are
+// dispatched again until none is left. No invocation runs long enough to meet a loop
+// limit (Mesa llvmpipe ends every loop of an invocation after 65535 iterations in all)
+// or a GPU watchdog, whatever the length of its ray. dispatch() therefore waits for each
+// band's dispatches to learn how many rays are left (one 4-byte readback per dispatch).
 class QuadStackGl final : public RayCaster {
 public:
+    // Traversal steps (loop iterations weighted by the loops they run) per ray and
+    // dispatch; far below llvmpipe's limit even where the 8 rays it runs in lockstep
+    // diverge.
+    static constexpr uint32_t kStepsPerDispatch = 2048;
+    // Pixels per band: bounds the ray state buffer (48 bytes a pixel).
+    static constexpr uint32_t kBandPixels = 1u << 20;
+
     // Uploads q's sections and `mips` (q's MIPS section or one built for it, e.g.
     // QuadStackRenderer::mipmaps()). kLimitExceeded when a section exceeds
     // GL_MAX_SHADER_STORAGE_BLOCK_SIZE (the message names the section, its size and the
@@ -78,10 +95,19 @@ public:
     static Expected<std::unique_ptr<QuadStackGl>> create(const QuadStack& q, std::span<const uint8_t> mips);
     ~QuadStackGl() override;
 
+    // Dispatches the last frame took (one per band at least).
+    uint32_t lastDispatches() const { return mDispatches; }
+    // Sets the steps a ray takes per dispatch (at least 1; kStepsPerDispatch by default).
+    // Any budget gives the same image; a smaller one only takes more dispatches.
+    void setStepsPerDispatch(uint32_t steps) { mSteps = std::max<uint32_t>(steps, 1); }
+
 private:
     QuadStackGl() = default;
     std::vector<float> texels(const TransferFunction& tf) const override;
     void bindData() const override;
+    Status launch(uint32_t width, uint32_t height) override;
+    uint32_t mDispatches = 0;
+    uint32_t mSteps = kStepsPerDispatch;
     struct State;
     std::unique_ptr<State> mState;
 };
