@@ -160,6 +160,38 @@ TEST_P(GlMatch, StepBudgetDoesNotChangeTheImage) {
     RecordProperty("dispatches", std::to_string(most));
 }
 
+// Rays long enough to run past llvmpipe's loop limit in one invocation: the battery family
+// at 256 × 256 columns, composite mode, where 2–5 % of the rays of view 0 did before
+// the traversal was resumable. They take several dispatches and equal the CPU's.
+TEST(GlLongRays, BatteryCompositeEqualsCpu) {
+    context();
+    gen::GenParams p;
+    p.family = "battery";
+    p.scale = 0.5;
+    p.seed = 3;
+    const Volume v = gen::generate(p).value();
+    const QuadStack q = buildQuadStack(v).value();
+    const QuadStackRenderer cpu = QuadStackRenderer::create(q).value();
+    auto caster = gl::QuadStackGl::create(q, cpu.mipmaps());
+    ASSERT_TRUE(caster) << caster.status().message();
+    const gen::FamilyInfo info = gen::familyInfo(p.family).value();
+    RenderSettings s;
+    s.width = 48;
+    s.height = 27;
+    s.mode = RenderMode::kComposite;
+    s.tf = TransferFunction::fromAttributes(info.attributes, info.nodata);
+    s.camera = standardView(v.dims(), 0).value();
+    auto want = cpu.render(s);
+    auto got = (*caster)->render(s);
+    ASSERT_TRUE(want) << want.status().message();
+    ASSERT_TRUE(got) << got.status().message();
+    const Off o = compareTolerant(*got, *want);
+    EXPECT_LE(double(o.pixels), kMaxOffFraction * double(want->depth.size()))
+        << "GL differs from the CPU in " << o.pixels << " pixels, first at " << o.first;
+    EXPECT_GT((*caster)->lastDispatches(), 1u);
+    RecordProperty("dispatches", std::to_string((*caster)->lastDispatches()));
+}
+
 // Every height of every heightfield through the shader's heightfieldSample (all codecs,
 // edge blocks, quantised fields) against the CPU's.
 TEST_P(GlMatch, HeightfieldSamplesEqualCpu) {
