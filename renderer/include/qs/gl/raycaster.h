@@ -29,8 +29,9 @@ public:
     RayCaster& operator=(const RayCaster&) = delete;
 
     // Checks the settings (checkRenderSettings and the GL image size limit) and issues the
-    // frame: the compute dispatch into the caster's textures, resized to the settings'
-    // size. Returns without waiting for the GPU.
+    // frame: the compute dispatches into the caster's textures, resized to the settings'
+    // size. Returns without waiting for the last dispatch (QuadStackGl waits for each of
+    // the others to learn how many rays are left).
     Status dispatch(const RenderSettings& settings);
     // Waits for the last dispatched frame and copies it into `out` (resized).
     Status readback(Image& out);
