@@ -9,6 +9,8 @@
 // an ULP, which moves a run end by ~1e-6 of the ray length, and at an edge or a corner it
 // can let a ray see the neighbouring voxel. Hence: depth within kDepthTol (relative),
 // colour within kColourTol per channel, on all but kMaxOffFraction of the pixels of a frame.
+// Mesa llvmpipe divides and takes square roots as IEEE does (LLVM's fdiv and sqrt), so
+// there every pixel is held to the tolerance (maxOffPixels).
 //
 // Mesa llvmpipe ends every loop of a shader invocation once all its loops together have
 // run 65535 iterations (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS). The QuadStack GL ray
@@ -33,7 +35,7 @@ namespace {
 
 constexpr float kColourTol = 2.0f / 255.0f;
 constexpr float kDepthTol = 1e-4f;       // relative to the depth
-constexpr double kMaxOffFraction = 0.005;  // of the pixels of a frame
+constexpr double kMaxOffFraction = 0.005;  // of the pixels of a frame, where division is not IEEE
 
 gl::Context& context() {
     static std::unique_ptr<gl::Context> ctx = [] {
@@ -68,6 +70,11 @@ const GlCase& glCase(const std::string& name) {
     EXPECT_TRUE(d) << d.status().message();
     if (d) slot->dense = std::move(*d);
     return *slot;
+}
+
+// Pixels of a frame of n that may differ beyond the tolerance: none on llvmpipe.
+double maxOffPixels(size_t n) {
+    return context().description().find("llvmpipe") != std::string::npos ? 0.0 : kMaxOffFraction * double(n);
 }
 
 // Pixels that differ beyond the tolerance (colour per channel, depth relative).
@@ -107,7 +114,7 @@ TEST_P(GlMatch, QuadStackGlEqualsCpu) {
         ASSERT_TRUE(want) << want.status().message();
         ASSERT_TRUE(got) << got.status().message();
         const Off o = compareTolerant(*got, *want);
-        EXPECT_LE(double(o.pixels), kMaxOffFraction * double(want->depth.size()))
+        EXPECT_LE(double(o.pixels), maxOffPixels(want->depth.size()))
             << GetParam() << ", " << v.label << ": GL differs from the CPU in " << o.pixels << " pixels, first at "
             << o.first;
         off += o.pixels;
@@ -128,7 +135,7 @@ TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
         ASSERT_TRUE(a) << a.status().message();
         ASSERT_TRUE(b) << b.status().message();
         const Off o = compareTolerant(*a, *b);
-        EXPECT_LE(double(o.pixels), kMaxOffFraction * double(a->depth.size()))
+        EXPECT_LE(double(o.pixels), maxOffPixels(a->depth.size()))
             << GetParam() << ", " << v.label << ": dense GL differs from QuadStack GL in " << o.pixels
             << " pixels, first at " << o.first;
     }
@@ -186,7 +193,7 @@ TEST(GlLongRays, BatteryCompositeEqualsCpu) {
     ASSERT_TRUE(want) << want.status().message();
     ASSERT_TRUE(got) << got.status().message();
     const Off o = compareTolerant(*got, *want);
-    EXPECT_LE(double(o.pixels), kMaxOffFraction * double(want->depth.size()))
+    EXPECT_LE(double(o.pixels), maxOffPixels(want->depth.size()))
         << "GL differs from the CPU in " << o.pixels << " pixels, first at " << o.first;
     EXPECT_GT((*caster)->lastDispatches(), 1u);
     RecordProperty("dispatches", std::to_string((*caster)->lastDispatches()));
