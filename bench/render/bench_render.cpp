@@ -24,32 +24,19 @@
 #include "qs/convert/representation.h"
 #include "qs/detail/parallel.h"
 #include "qs/gen/generate.h"
+#include "qs/bench/tool.h"
 #include "qs/qs.h"
 
 namespace {
 
 using namespace qs;
 
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> v;
-    std::stringstream ss(s);
-    for (std::string x; std::getline(ss, x, ',');)
-        if (!x.empty()) v.push_back(x);
-    return v;
-}
-
+constexpr const char* kProgram = "qs_bench_render";
+using bench::tool::median;
+using bench::tool::splitList;
 template <typename T>
 T check(Expected<T> e, const std::string& what) {
-    if (!e) {
-        std::fprintf(stderr, "qs_bench_render: %s: %s\n", what.c_str(), e.status().message().c_str());
-        std::exit(1);
-    }
-    return std::move(e).value();
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    return bench::tool::check(kProgram, std::move(e), what);
 }
 
 uint64_t differingPixels(const Image& a, const Image& b) {
@@ -93,14 +80,14 @@ int main(int argc, char** argv) {
         return 2;
     }
     const unsigned nThreads = detail::resolveThreads(threads);
-    const std::vector<std::string> reprList = split(reprs);
+    const std::vector<std::string> reprList = splitList(reprs);
     if (!imageDir.empty()) std::filesystem::create_directories(imageDir);
     std::vector<Row> rows;
     std::printf("direct rendering, %ux%u, %u threads, median of %u frames, scale %g\n\n", width, height, nThreads, frames,
                 scale);
     std::printf("| family | ray caster | mode | view | ms/frame | M rays/s | M rays/s/thread | shown | memory MB | "
                 "differs from dense |\n|---|---|---|---|---:|---:|---:|---:|---:|---:|\n");
-    for (const std::string& family : split(families)) {
+    for (const std::string& family : splitList(families)) {
         gen::GenParams gp;
         gp.family = family;
         gp.scale = scale;
@@ -184,7 +171,7 @@ int main(int argc, char** argv) {
                 "|---|---|---|---:|---:|---:|---:|---:|\n");
     std::map<std::tuple<std::string, std::string, std::string>, std::vector<const Row*>> groups;
     for (const Row& r : rows) groups[{r.family, r.mode, r.repr}].push_back(&r);
-    for (const std::string& family : split(families))
+    for (const std::string& family : splitList(families))
         for (const char* mode : {"surface", "composite"}) {
             auto denseIt = groups.find({family, mode, "dense"});
             std::vector<double> denseMs;

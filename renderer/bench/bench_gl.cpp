@@ -19,39 +19,21 @@
 #include "qs/gen/generate.h"
 #include "qs/gl/context.h"
 #include "qs/gl/raycaster.h"
+#include "qs/bench/tool.h"
 #include "qs/qs.h"
 
 namespace {
 
 using namespace qs;
 
-std::vector<std::string> split(const std::string& s) {
-    std::vector<std::string> v;
-    std::stringstream ss(s);
-    for (std::string x; std::getline(ss, x, ',');)
-        if (!x.empty()) v.push_back(x);
-    return v;
-}
-
+constexpr const char* kProgram = "qs_bench_gl";
+using bench::tool::median;
+using bench::tool::splitList;
 template <typename T>
 T check(Expected<T> e, const std::string& what) {
-    if (!e) {
-        std::fprintf(stderr, "qs_bench_gl: %s: %s\n", what.c_str(), e.status().message().c_str());
-        std::exit(1);
-    }
-    return std::move(e).value();
+    return bench::tool::check(kProgram, std::move(e), what);
 }
-void check(const Status& s, const std::string& what) {
-    if (!s) {
-        std::fprintf(stderr, "qs_bench_gl: %s: %s\n", what.c_str(), s.message().c_str());
-        std::exit(1);
-    }
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+void check(const Status& s, const std::string& what) { bench::tool::check(kProgram, s, what); }
 
 double timeFrames(gl::RayCaster& c, const RenderSettings& s, unsigned frames) {
     check(c.dispatch(s), "warm-up frame");  // first use compiles pipeline variants on some drivers
@@ -110,7 +92,7 @@ int main(int argc, char** argv) {
         out << "family,w,h,d,view,mode,width,height,qs_ms,dense_ms,qs_mrays,dense_mrays,qs_bytes,dense_bytes,differing_pixels,"
                "qs_dispatches\n";
     }
-    const std::vector<std::string> fams = families.empty() ? gen::familyNames() : split(families);
+    const std::vector<std::string> fams = families.empty() ? gen::familyNames() : splitList(families);
     for (const std::string& f : fams) {
         gen::GenParams p;
         p.family = f;
@@ -124,8 +106,8 @@ int main(int argc, char** argv) {
         auto dgl = check(gl::DenseGl::create(v.view()), "dense GL on " + f);
         const Dims d = v.dims();
         std::vector<double> qsAll, dnAll;
-        for (const std::string& vs : split(views))
-            for (const std::string& ms : split(modes)) {
+        for (const std::string& vs : splitList(views))
+            for (const std::string& ms : splitList(modes)) {
                 RenderSettings s;
                 s.width = width;
                 s.height = height;
