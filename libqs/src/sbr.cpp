@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <deque>
 #include <string>
 
 #include "qs/detail/parallel.h"
@@ -38,7 +39,10 @@ struct SbrBuilder::Impl {
     uint32_t rowsPerBlock = 1;
     uint32_t numBlocks = 0;
     std::vector<uint32_t> current;  // attribute of the open run, per column
-    std::vector<std::vector<Entry>> blocks;
+    // Closed runs per block of rows, in scan order. A deque grows in fixed chunks: no
+    // doubling reallocation that would hold up to twice the runs (and copy them) while
+    // a block grows.
+    std::vector<std::deque<Entry>> blocks;
 
     template <typename T>
     void scan(const uint8_t* data, uint32_t nz) {
@@ -142,7 +146,7 @@ Expected<Sbr> SbrBuilder::finish() {
                 sbr.mAttr[pos] = e.attr;
                 sbr.mTop[pos] = e.top;
             }
-            std::vector<Impl::Entry>().swap(m.blocks[b]);
+            std::deque<Impl::Entry>().swap(m.blocks[b]);
             for (uint64_t c = colBase; c < colEnd; ++c) {
                 const uint64_t pos = cursor[c - colBase];
                 sbr.mAttr[pos] = m.current[c];
