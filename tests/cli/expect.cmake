@@ -1,6 +1,10 @@
 # Runs a command and checks its exit code and output.
-#   cmake -DCMD="qs;convert;a;b" -DRC=2 -DREGEX="does not exist" [-DNOFILE=path] -P expect.cmake
+#   cmake -DCMD="qs;convert;a;b" -DRC=2 -DREGEX="does not exist" [-DNOFILE=path] [-DFILE=path] -P expect.cmake
 # NOFILE: a path that must not exist afterwards (nothing half-written).
+# FILE: a path the command must write (removed first; at least 100 bytes afterwards).
+if(DEFINED FILE)
+  file(REMOVE "${FILE}")
+endif()
 execute_process(COMMAND ${CMD} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 set(all "${out}${err}")
 if(NOT "${rc}" STREQUAL "${RC}")
@@ -11,5 +15,14 @@ if(DEFINED REGEX AND NOT all MATCHES "${REGEX}")
 endif()
 if(DEFINED NOFILE AND EXISTS "${NOFILE}")
   message(FATAL_ERROR "'${NOFILE}' exists after a failed command")
+endif()
+if(DEFINED FILE)
+  if(NOT EXISTS "${FILE}")
+    message(FATAL_ERROR "'${FILE}' was not written\n--- output ---\n${all}")
+  endif()
+  file(SIZE "${FILE}" size)
+  if(size LESS 100)
+    message(FATAL_ERROR "'${FILE}' has only ${size} bytes")
+  endif()
 endif()
 message(STATUS "${all}")

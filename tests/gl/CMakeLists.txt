@@ -14,7 +14,7 @@ gtest_discover_tests(qs_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)
 # viewer's scripted mode under a private Xvfb (xvfb-run -a picks a free display).
 set(GD ${CMAKE_CURRENT_BINARY_DIR}/data)
 set(QS $<TARGET_FILE:qs>)
-set(RUN ${CMAKE_CURRENT_SOURCE_DIR}/run_check.cmake)
+set(RUN ${PROJECT_SOURCE_DIR}/tests/cli/expect.cmake)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME gl_cli_setup COMMAND ${CMAKE_COMMAND} -E make_directory ${GD})
 add_test(NAME gl_cli_data COMMAND qs gen strata ${GD}/strata.qs --dims 48 40 24 --seed 5)
