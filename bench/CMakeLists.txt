@@ -7,6 +7,13 @@ pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB QUIET)  # only for its version in the machine line
 
+# The paper's tables (bench/paper/*.csv) compiled in, so that a report needs no source tree.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/paper/table1.csv QS_PAPER_TABLE1)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/paper/table2.csv QS_PAPER_TABLE2)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/paper/table1.csv ${CMAKE_CURRENT_SOURCE_DIR}/paper/table2.csv)
+configure_file(src/paper_tables.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_tables.cpp @ONLY)
+
 add_library(qsbench STATIC
   src/harness.cpp
   src/child.cpp
@@ -14,10 +21,14 @@ add_library(qsbench STATIC
   src/machine.cpp
   src/output.cpp
   src/report.cpp
+  src/compare.cpp
+  src/vtk.cpp
+  src/report_paper.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/paper_tables.cpp
 )
 add_library(QuadStack::bench ALIAS qsbench)
 target_include_directories(qsbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(qsbench PUBLIC qsconvert PRIVATE qsgen nlohmann_json::nlohmann_json TBB::tbb
+target_link_libraries(qsbench PUBLIC qsconvert PRIVATE qsrender qsgen nlohmann_json::nlohmann_json TBB::tbb
   PkgConfig::ZSTD PkgConfig::LZMA)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _qs_bt)
 set_source_files_properties(src/machine.cpp PROPERTIES COMPILE_DEFINITIONS

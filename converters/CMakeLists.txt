@@ -21,6 +21,7 @@ add_library(qsconvert STATIC
   baselines/dense.cpp
   baselines/sbr.cpp
   baselines/octree.cpp
+  baselines/gigavoxels.cpp
   baselines/block444.cpp
   baselines/archive.cpp
   baselines/quadstack.cpp
@@ -28,7 +29,7 @@ add_library(qsconvert STATIC
 )
 add_library(QuadStack::convert ALIAS qsconvert)
 # The baselines' ray casters share libqs's float arithmetic (qs/detail/render_kernel.h).
-set_source_files_properties(baselines/dense.cpp baselines/octree.cpp baselines/block444.cpp
+set_source_files_properties(baselines/dense.cpp baselines/octree.cpp baselines/gigavoxels.cpp baselines/block444.cpp
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
@@ -87,6 +88,6 @@ add_executable(qs
 )
 target_link_libraries(qs PRIVATE qsconvert qsrender qsgis qsnetcdf qsgen qsbench CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_source_files_properties(cli/cmd_bench.cpp PROPERTIES COMPILE_DEFINITIONS
-  "QS_BENCH_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/plot_results.py\"")
+  "QS_BENCH_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/plot_results.py\";QS_BENCH_VTK_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/vtk/render_vtk.py\"")
 qs_apply_options(qs)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

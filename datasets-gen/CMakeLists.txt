@@ -10,6 +10,7 @@ add_library(qsgen STATIC
   src/wing.cpp
   src/magnetic.cpp
   src/edge.cpp
+  src/paperstats.cpp
   src/stats.cpp
   src/preview.cpp
 )

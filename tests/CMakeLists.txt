@@ -79,7 +79,36 @@ add_test(NAME bench_tiny_run COMMAND ${CMAKE_COMMAND}
          -DRC=0 "-DREGEX=wrote .*report.md" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
 add_test(NAME bench_quick_sizes COMMAND qs bench --quick --compare ${PROJECT_SOURCE_DIR}/bench/results/quick-sizes.csv
          --out ${QS_BENCH_OUT}/quick-sizes)
-set_tests_properties(bench_help bench_bad_family bench_tiny_run bench_quick_sizes PROPERTIES LABELS bench)
+# qs bench compare: the logic on hand-written runs (qs_bench_tests), the CLI on two tiny
+# runs of different seeds (sizes change: exit 1) and on a run against itself (exit 0).
+find_package(nlohmann_json REQUIRED)
+add_executable(qs_bench_tests bench/test_compare.cpp)
+target_link_libraries(qs_bench_tests PRIVATE qsbench nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+qs_apply_options(qs_bench_tests)
+add_test(NAME bench_compare_logic COMMAND qs_bench_tests)
+set(qs_cmp_run bench;--scale;0.0625;--families;strata;--reps;dense,sbr,gigavoxels;--builds;2;--queries;2000;--columns;16;--decodes;1;--render-size;32x18;--no-plots;--no-vtk;--no-images)
+add_test(NAME bench_compare_run_a COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${qs_cmp_run};--out;${QS_BENCH_OUT}/cmp-a"
+         -DRC=0 "-DREGEX=load guard: " -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_compare_run_b COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${qs_cmp_run};--seed;2;--out;${QS_BENCH_OUT}/cmp-b"
+         -DRC=0 "-DREGEX=load guard: " -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+set_tests_properties(bench_compare_run_a bench_compare_run_b PROPERTIES FIXTURES_SETUP bench_cmp_runs)
+add_test(NAME bench_compare_itself COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/cmp-a" -DRC=0
+         "-DREGEX=same: 0 sizes changed, 0 timings slower" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_compare_seeds COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/cmp-b" -DRC=1
+         "-DREGEX=SIZE CHANGED strata/sbr/memory_bytes" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_compare_json COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/cmp-b;--json" -DRC=1
+         "-DREGEX=\"sizes_changed\": [1-9]" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+add_test(NAME bench_compare_missing COMMAND ${CMAKE_COMMAND}
+         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/no-such-run" -DRC=2
+         "-DREGEX=cannot read .*no-such-run/results.json" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+set_tests_properties(bench_compare_itself bench_compare_seeds bench_compare_json bench_compare_missing
+  PROPERTIES FIXTURES_REQUIRED bench_cmp_runs)
+set_tests_properties(bench_help bench_bad_family bench_tiny_run bench_quick_sizes bench_compare_logic
+  bench_compare_run_a bench_compare_run_b bench_compare_itself bench_compare_seeds bench_compare_json
+  bench_compare_missing PROPERTIES LABELS bench)
 set_tests_properties(bench_quick_sizes PROPERTIES PASS_REGULAR_EXPRESSION "sizes match" TIMEOUT 600)
 
 # Python bindings (python/, QS_BUILD_PYTHON): every pytest file is one ctest test so that

@@ -58,6 +58,7 @@ struct QuerySet {
     std::vector<uint32_t> cx, cy, cz;  // coherent: walks of kWalk unit steps along random directions
     std::vector<uint32_t> colX, colY;  // random columns
     TransferFunction tf;               // the dataset's default transfer function (rendering rows)
+    std::string dataset;               // its name (image file names)
     static constexpr uint32_t kWalk = 256;
 };
 QuerySet makeQueries(const Dims& dims, uint64_t points, uint32_t columns, uint64_t seed);
@@ -80,5 +81,10 @@ Status measureSizes(const Variant& v, const VolumeView& input, const Sbr& inputS
 // queries, QuadStack's build statistics and Table 2 breakdown, and the rendering rows.
 Status measureQueries(const Variant& v, const VolumeView& input, const Sbr& inputSbr, const QuerySet& queries,
                       const BenchOptions& options, std::string& out);
+
+// VTK's ray caster (bench/src/vtk.cpp): the rendering rows of representation "vtk" for one dataset; `info` names VTK's version,
+// window class and OpenGL renderer.
+Status renderVtk(const BenchOptions& o, const std::string& dataset, const VolumeView& volume,
+                 const TransferFunction& tf, std::vector<Row>& rows, std::string& info);
 
 }  // namespace qs::bench::detail

@@ -27,6 +27,7 @@ std::vector<Variant> standardVariants() {
     add("dense", "dense", "the voxel grid in its native type");
     add("sbr", "sbr", "per-column runs with a column offset table (paper §4)");
     add("octree", "octree", "pointerless octree, homogeneous nodes collapsed");
+    add("gigavoxels", "gigavoxels", "GigaVoxels-style octree: node tiles of 2x2x2 nodes, a pool of 8^3 bricks");
     add("block444", "block444", "4x4x4 blocks after Guthe & Goesele 2016");
     add("openvdb", "openvdb", "OpenVDB Int32Grid, pruned; .vdb file with its own compression");
     add("zstd", "zstd", "zstd -19 of the dense grid (no random access)");
@@ -206,6 +207,29 @@ Expected<Results> run(const BenchOptions& options) {
 
     const auto start = Clock::now();
     const Progress say{options, start};
+    // The load guard (sizes-only runs time nothing and are never loaded).
+    res.load.limit = options.maxLoadPerCore * std::max(1u, res.machine.cores);
+    auto sampleLoad = [&](const std::string& step) -> Status {
+        if (options.sizesOnly) return Status::ok();
+        const double l = loadAverage1();
+        if (l < 0) return Status::ok();
+        if (res.load.samples++ == 0) res.load.atStart = l;
+        res.load.max = std::max(res.load.max, l);
+        if (l > res.load.limit && !res.load.loaded) {
+            res.load.loaded = true;
+            res.load.firstExceeded = step;
+            char buf[160];
+            std::snprintf(buf, sizeof buf, "load average %.2f exceeds %.2f (%.2f per core on %u cores) at %s", l,
+                          res.load.limit, options.maxLoadPerCore, res.machine.cores, step.c_str());
+            if (options.refuseLoaded)
+                return Status(ErrorCode::kUnsupported,
+                              std::string(buf) + ": --refuse-loaded does not time on a loaded machine (without it "
+                                                 "the run goes on and marks every timing loaded)");
+            say(std::string("LOADED: ") + buf + "; every timing of this run is marked loaded");
+        }
+        return Status::ok();
+    };
+    QS_RETURN_IF_ERROR(sampleLoad("the start"));
     for (const std::string& family : families) {
         const auto t0 = Clock::now();
         gen::GenParams p;
@@ -237,8 +261,10 @@ Expected<Results> run(const BenchOptions& options) {
                                                                      options.columnQueries, options.seed);
         QS_ASSIGN_OR_RETURN(gen::FamilyInfo info, gen::familyInfo(family));
         q.tf = TransferFunction::fromAttributes(info.attributes, volume.desc().nodata);
+        q.dataset = family;
         for (const Variant& v : res.variants) {
             const size_t failuresBefore = res.failures.size();
+            QS_RETURN_IF_ERROR(sampleLoad(family + "/" + v.name));
             say(family + " " + dimsText(dims) + " " + v.name + (options.sizesOnly ? ": sizes" : ": builds"));
             if (!options.sizesOnly) {
                 timedBuilds(v, ds, volume.view(), options, res);
@@ -249,9 +275,33 @@ Expected<Results> run(const BenchOptions& options) {
                 (res.failures.size() == failuresBefore ? summary(res, family, v, options.sizesOnly)
                                                        : "FAILED: " + res.failures.back()));
         }
+        if (!options.sizesOnly && options.renderWidth && options.renderHeight && !options.vtkPython.empty()) {
+            QS_RETURN_IF_ERROR(sampleLoad(family + "/vtk"));
+            say(family + " " + dimsText(dims) + " vtk: rendering (VTK's GPU ray caster on the dense grid)");
+            std::string info;
+            if (Status s = detail::renderVtk(options, family, volume.view(), q.tf, res.rows, info); !s) {
+                res.failures.push_back(family + "/vtk: " + s.message());
+                say(family + " " + dimsText(dims) + " vtk: FAILED: " + s.message());
+            } else {
+                res.vtkInfo = info;
+                const Row* m = res.find(family, "vtk", "render_composite_ms");
+                say(family + " " + dimsText(dims) + " vtk: composite " + (m ? std::to_string(m->value) : "?") +
+                    " ms/frame (" + info + ")");
+            }
+        }
         ds.seconds = secondsSince(t0);
         res.datasets.push_back(ds);
     }
+    QS_RETURN_IF_ERROR(sampleLoad("the end"));
+    if (!res.vtkInfo.empty()) {
+        Variant v;
+        v.name = v.representation = "vtk";
+        v.description = "VTK's GPU volume ray caster (vtkGPUVolumeRayCastMapper) on the dense grid: " + res.vtkInfo;
+        res.variants.push_back(v);
+    }
+    // Every timing carries min / median / max: a single sample is its own spread.
+    for (Row& row : res.rows)
+        if (isTimingUnit(row.unit) && !row.min) row.min = row.max = row.value;
     res.seconds = secondsSince(start);
     return res;
 }

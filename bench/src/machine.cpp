@@ -107,6 +107,17 @@ MachineInfo machineInfo() {
     return m;
 }
 
+double loadAverage1() {
+    std::ifstream f("/proc/loadavg");
+    double a = -1;
+    if (!(f >> a)) return -1;
+    return a;
+}
+
+bool isTimingUnit(const std::string& unit) {
+    return unit == "s" || unit == "ms" || unit == "us" || unit == "ns" || unit == "Mvoxel/s" || unit == "Mrays/s";
+}
+
 std::string MachineInfo::line() const {
     char mem[32];
     std::snprintf(mem, sizeof mem, "%.1f GiB", double(memoryBytes) / double(1ull << 30));

@@ -11,6 +11,8 @@
 #include "qs/lossy.h"
 #include "qs/mipmap.h"
 #include "qs/quadstack.h"
+#include "qs/convert/render_io.h"
+#include <filesystem>
 
 namespace qs::bench::detail {
 
@@ -160,8 +162,15 @@ Status quadstackExtras(const Variant& v, const VolumeView& input, const VolumeVi
 
 // The five standard views in both modes on the loaded representation (options.threads):
 // render_<mode>_ms (median over the views, fastest and slowest) and render_<mode>_mrays_s.
-Status renderViews(const convert::Representation& rep, const QuerySet& q, const BenchOptions& options,
-                   std::string& out) {
+Status renderViews(const Variant& v, const convert::Representation& rep, const QuerySet& q,
+                   const BenchOptions& options, std::string& out) {
+    std::string images;
+    if (!options.imageDir.empty()) {
+        images = options.imageDir + "/" + q.dataset;
+        std::error_code ec;
+        std::filesystem::create_directories(images, ec);
+        if (ec) return {ErrorCode::kIoError, "cannot create the image folder '" + images + "': " + ec.message()};
+    }
     // One untimed frame first: a ray caster may set up on its first frame (QuadStack builds
     // mipmaps when the file has none).
     RenderSettings warm;
@@ -180,6 +189,10 @@ Status renderViews(const convert::Representation& rep, const QuerySet& q, const 
             QS_ASSIGN_OR_RETURN(s.camera, standardView(rep.dims(), view));
             QS_ASSIGN_OR_RETURN(convert::Representation::RenderResult r, rep.render(s));
             ms.push_back(1e3 * r.seconds);
+            if (!images.empty())
+                QS_RETURN_IF_ERROR(convert::writePng(images + "/" + v.name + "_" + renderModeName(mode) + "_view" +
+                                                         std::to_string(view) + ".png",
+                                                     r.image));
         }
         const auto [lo, hi] = std::minmax_element(ms.begin(), ms.end());
         const double rays = double(s.width) * s.height / 1e6, med = median(ms);
@@ -260,7 +273,7 @@ Status measureQueries(const Variant& v, const VolumeView& input, const Sbr& inpu
     }
     if (options.renderWidth && options.renderHeight && loaded->supportsRendering()) {
         say("rendering");
-        QS_RETURN_IF_ERROR(renderViews(*loaded, q, options, out));
+        QS_RETURN_IF_ERROR(renderViews(v, *loaded, q, options, out));
     }
     if (v.representation == "quadstack") {
         say("build statistics, mipmaps, column runs");

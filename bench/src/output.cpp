@@ -46,6 +46,16 @@ nlohmann::json machineJson(const MachineInfo& m) {
 
 }  // namespace
 
+std::string loadLine(const Results& r) {
+    const LoadRecord& l = r.load;
+    if (l.samples == 0) return "load guard: no timings (sizes only)";
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "load guard: 1-minute load average %.2f at the start, at most %.2f over %u samples; limit %.2f (%.2f per core)",
+                  l.atStart, l.max, l.samples, l.limit, r.options.maxLoadPerCore);
+    return std::string(buf) + (l.loaded ? "; LOADED from " + l.firstExceeded + ": every timing is marked loaded"
+                                        : "; quiet");
+}
+
 Status writeCsv(const Results& r, const std::string& path) {
     std::ostringstream os;
     const MachineInfo& m = r.machine;
@@ -58,13 +68,15 @@ Status writeCsv(const Results& r, const std::string& path) {
        << "# build: " << m.compiler << ", " << m.buildType << " " << m.buildFlags << "\n"
        << "# libraries: " << m.libraries << "\n"
        << "# commit " << m.gitCommit << ", date " << m.date << ", load average at start " << m.loadAverage << "\n"
-       << "dataset,dims,representation,metric,value,unit,samples,min,max\n";
+       << "# " << loadLine(r) << "\n"
+       << "dataset,dims,representation,metric,value,unit,samples,min,max,loaded\n";
     const auto dims = dimsByDataset(r);
     for (const Row& row : r.rows) {
         const auto d = dims.find(row.dataset);
         os << row.dataset << ',' << (d == dims.end() ? "" : dimsText(d->second)) << ',' << row.representation << ','
            << row.metric << ',' << number(row.value) << ',' << row.unit << ',' << row.samples << ','
-           << (row.min ? number(*row.min) : "") << ',' << (row.max ? number(*row.max) : "") << '\n';
+           << (row.min ? number(*row.min) : "") << ',' << (row.max ? number(*row.max) : "") << ','
+           << (r.load.loaded && isTimingUnit(row.unit) ? "loaded" : "") << '\n';
     }
     return writeText(path, os.str());
 }
@@ -83,6 +95,13 @@ Status writeJson(const Results& r, const std::string& path) {
                     {"threads", o.threads},
                     {"sizes_only", o.sizesOnly}};
     j["machine"] = machineJson(r.machine);
+    j["load"] = {{"limit", r.load.limit},
+                 {"max_load_per_core", o.maxLoadPerCore},
+                 {"at_start", r.load.atStart},
+                 {"max", r.load.max},
+                 {"samples", r.load.samples},
+                 {"loaded", r.load.loaded},
+                 {"first_exceeded", r.load.firstExceeded}};
     j["rendering"] = o.renderWidth && o.renderHeight
                          ? "CPU ray casters, " + std::to_string(o.renderWidth) + "x" + std::to_string(o.renderHeight) +
                                ", the five standard views (qs/render.h), median over the views"
@@ -91,6 +110,7 @@ Status writeJson(const Results& r, const std::string& path) {
         "each build in a forked child: malloc_trim, resident set R0 from /proc/self/statm, high-water mark reset "
         "to R0 via /proc/self/clear_refs; peak = input bytes + (wait4 ru_maxrss - R0)";
     j["seconds"] = r.seconds;
+    j["vtk"] = r.vtkInfo;
     for (const Variant& v : r.variants)
         j["variants"].push_back({{"name", v.name},
                                  {"representation", v.representation},
@@ -112,6 +132,7 @@ Status writeJson(const Results& r, const std::string& path) {
                             {"unit", row.unit},       {"samples", row.samples}};
         if (row.min) x["min"] = *row.min;
         if (row.max) x["max"] = *row.max;
+        if (isTimingUnit(row.unit)) x["loaded"] = r.load.loaded;
         j["rows"].push_back(std::move(x));
     }
     j["failures"] = r.failures;
@@ -125,6 +146,7 @@ std::string sizesCsv(const Results& r) {
        << "dataset,dims,representation,memory_bytes,file_bytes,changed_voxels,max_voxel_error\n";
     for (const DatasetInfo& d : r.datasets)
         for (const Variant& v : r.variants) {
+            if (v.representation == "vtk") continue;  // a renderer, no size
             auto field = [&](const char* metric) {
                 const Row* row = r.find(d.name, v.name, metric);
                 return row ? number(row->value) : std::string();

@@ -92,6 +92,9 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
 
     os << "# QuadStack benchmark (" << o.mode << ", scale " << fmt("%g", o.scale) << ")\n\n"
        << "Machine: " << r.machine.line() << ".\n\n"
+       << (r.load.loaded ? "**LOADED RUN: every timing below was taken on a loaded machine** (" + loadLine(r) +
+                               "); compare its times within the run only.\n\n"
+                         : "Load: " + loadLine(r) + ".\n\n")
        << "Synthetic look-alikes of the paper's datasets and worst cases (`qs gen`, seed " << o.seed
        << ", u8), every representation measured in this one run. "
        << (o.sizesOnly ? "Sizes only (no timings).\n\n"
@@ -135,9 +138,18 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
     auto plain = [](std::string (*f)(double)) {
         return [f](const std::string&, const Variant&, double x) { return f(x); };
     };
+    // A timing: the median, then [min–max] over its samples.
+    auto spread = [&r](const char* metric, std::string (*f)(double)) {
+        return [&r, metric, f](const std::string& ds, const Variant& v, double x) {
+            const Row* row = r.find(ds, v.name, metric);
+            std::string s = f(x);
+            if (row && row->min && row->max && row->samples > 1) s += " [" + f(*row->min) + "–" + f(*row->max) + "]";
+            return s;
+        };
+    };
     if (!o.sizesOnly)
         writeSection(os, r,
-                     {"Construction time [s]", value("build_s"), plain(seconds),
+                     {"Construction time [s: median [min–max] of the builds]", value("build_s"), spread("build_s", seconds),
                       [](const Variant& v) { return !v.lossy && v.representation != "dense"; }});
     writeSection(os, r, {"Memory size [MB / bpv (ratio to dense)]", value("memory_bpv"), sizeText("memory_bytes"),
                          losslessRandom});
@@ -145,22 +157,29 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
     if (!o.sizesOnly) {
         writeSection(os, r, {"Peak memory of the build [MB]", value("build_peak_bytes"), plain(megabytes),
                              [](const Variant& v) { return !v.lossy && v.representation != "dense"; }});
-        writeSection(os, r, {"Point query, random [ns]", value("point_random_ns"), plain(general), losslessRandom});
-        writeSection(os, r, {"Point query, coherent [ns]", value("point_coherent_ns"), plain(general), losslessRandom});
-        writeSection(os, r, {"Column query, 1 × 1 × d box decode [M voxels/s]", value("column_decode_mvoxel_s"),
-                             plain(general), losslessRandom, true});
-        writeSection(os, r, {"Full decode [M voxels/s]", value("decode_mvoxel_s"), plain(general), lossless, true});
+        writeSection(os, r, {"Point query, random [ns: median [min–max] batch]", value("point_random_ns"),
+                             spread("point_random_ns", general), losslessRandom});
+        writeSection(os, r, {"Point query, coherent [ns: median [min–max] batch]", value("point_coherent_ns"),
+                             spread("point_coherent_ns", general), losslessRandom});
+        writeSection(os, r, {"Column query, 1 × 1 × d box decode [M voxels/s: median [min–max] batch]",
+                             value("column_decode_mvoxel_s"), spread("column_decode_mvoxel_s", general), losslessRandom,
+                             true});
+        writeSection(os, r, {"Full decode [M voxels/s: median [min–max] of the decodes]", value("decode_mvoxel_s"),
+                             spread("decode_mvoxel_s", general), lossless, true});
         // ms/frame (M rays/s): the median over the five standard views.
         auto frameText = [&r](const char* mode) {
             return [&r, mode](const std::string& ds, const Variant& v, double ms) {
                 const Row* m = r.find(ds, v.name, std::string("render_") + mode + "_mrays_s");
-                return general(ms) + (m ? " (" + general(m->value) + ")" : std::string());
+                const Row* t = r.find(ds, v.name, std::string("render_") + mode + "_ms");
+                std::string s = general(ms);
+                if (t && t->min && t->max && t->samples > 1) s += " [" + general(*t->min) + "–" + general(*t->max) + "]";
+                return s + (m ? " (" + general(m->value) + ")" : std::string());
             };
         };
         const std::string frame = std::to_string(o.renderWidth) + " × " + std::to_string(o.renderHeight);
-        writeSection(os, r, {"Rendering, surface mode, " + frame + " [ms / frame (M rays/s)]",
+        writeSection(os, r, {"Rendering, surface mode, " + frame + " [ms / frame: median [fastest–slowest] view (M rays/s)]",
                              value("render_surface_ms"), frameText("surface"), lossless});
-        writeSection(os, r, {"Rendering, composite mode, " + frame + " [ms / frame (M rays/s)]",
+        writeSection(os, r, {"Rendering, composite mode, " + frame + " [ms / frame: median [fastest–slowest] view (M rays/s)]",
                              value("render_composite_ms"), frameText("composite"), lossless});
     }
     os << "\n† lossy (not ranked); ‡ no random access (archival; not ranked for memory size or queries). Bold: the "
@@ -263,6 +282,8 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             os << "\n";
         }
     }
+
+    os << paperComparisonMarkdown(r);
 
     // --- Lossy -------------------------------------------------------------------------
     std::vector<const Variant*> family;

@@ -1,5 +1,5 @@
 // QuadStack converters — the common file header of the baseline representations
-// (dense, sbr, octree, block444, zstd, xz). QuadStack writes .qs files and OpenVDB
+// (dense, sbr, octree, gigavoxels, block444, zstd, xz). QuadStack writes .qs files and OpenVDB
 // writes .vdb files; every other baseline writes this header followed by its payload,
 // which is its in-memory layout verbatim (documented in each baseline's header).
 //
@@ -12,8 +12,8 @@
 //   0      8     Magic_Number       89 51 53 42 4C 0D 0A 1A  ("\x89QSBL\r\n\x1a")
 //   8      2     Version_Major      1; a reader rejects a newer major
 //   10     2     Version_Minor      0; a reader accepts any minor of its major
-//   12     4     Kind               four ASCII characters: "DENS" "SBR_" "OCTR" "B444"
-//                                   "ZSTD" "XZ__"
+//   12     4     Kind               four ASCII characters: "DENS" "SBR_" "OCTR" "GVOX"
+//                                   "B444" "ZSTD" "XZ__"
 //   16     1     Attr_Type          bytes per value: 1, 2 or 4
 //   17     1     Flags              bit 0: Nodata is present; bits 1..7 reserved (zero)
 //   18     2     Reserved           zero
@@ -55,6 +55,7 @@ inline constexpr uint32_t kKindDense = sectionId("DENS");
 inline constexpr uint32_t kKindSbr = sectionId("SBR_");
 inline constexpr uint32_t kKindOctree = sectionId("OCTR");
 inline constexpr uint32_t kKindBlock444 = sectionId("B444");
+inline constexpr uint32_t kKindGigaVoxels = sectionId("GVOX");
 inline constexpr uint32_t kKindZstd = sectionId("ZSTD");
 inline constexpr uint32_t kKindXz = sectionId("XZ__");
 

@@ -16,6 +16,7 @@ namespace qs::convert::detail {
 std::unique_ptr<Representation> makeDenseRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeSbrRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeOctreeRepresentation(const RepresentationOptions& options);
+std::unique_ptr<Representation> makeGigaVoxelsRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeBlock444Representation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeOpenVdbRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeZstdRepresentation(const RepresentationOptions& options);

@@ -146,7 +146,7 @@ Status Representation::doRender(const RenderSettings&, Image&) const {
 }
 
 std::span<const std::string_view> representationNames() {
-    static constexpr std::array<std::string_view, 8> kNames = {"dense",   "sbr",  "octree", "block444",
+    static constexpr std::array<std::string_view, 9> kNames = {"dense",    "sbr",     "octree", "gigavoxels", "block444",
                                                                "openvdb", "zstd", "xz",     "quadstack"};
     return kNames;
 }
@@ -157,6 +157,7 @@ Expected<std::unique_ptr<Representation>> makeRepresentation(std::string_view na
     if (name == "dense") return makeDenseRepresentation(options);
     if (name == "sbr") return makeSbrRepresentation(options);
     if (name == "octree") return makeOctreeRepresentation(options);
+    if (name == "gigavoxels") return makeGigaVoxelsRepresentation(options);
     if (name == "block444") return makeBlock444Representation(options);
     if (name == "openvdb") return makeOpenVdbRepresentation(options);
     if (name == "zstd") return makeZstdRepresentation(options);
@@ -178,6 +179,7 @@ Expected<std::string> identifyRepresentation(std::span<const uint8_t> head) {
         case kKindDense: return std::string("dense");
         case kKindSbr: return std::string("sbr");
         case kKindOctree: return std::string("octree");
+        case kKindGigaVoxels: return std::string("gigavoxels");
         case kKindBlock444: return std::string("block444");
         case kKindZstd: return std::string("zstd");
         case kKindXz: return std::string("xz");

@@ -14,6 +14,9 @@
 #ifndef QS_BENCH_PLOT_SCRIPT
 #define QS_BENCH_PLOT_SCRIPT ""
 #endif
+#ifndef QS_BENCH_VTK_SCRIPT
+#define QS_BENCH_VTK_SCRIPT ""
+#endif
 
 namespace qs::cli {
 
@@ -28,7 +31,35 @@ struct BenchArgs {
     uint32_t builds = 5, archivalBuilds = 0, columns = 1 << 14, decodes = 3;
     uint64_t queries = 1 << 20, seed = 1;
     unsigned threads = 0;
+    double maxLoad = 0.5;
+    bool refuseLoaded = false;
+    bool noVtk = false, noImages = false;
+    std::string vtkPython, vtkScript = QS_BENCH_VTK_SCRIPT;
+    uint32_t vtkFrames = 5;
 };
+
+// The Python of the plots: --python, $QS_BENCH_PYTHON, else python3.
+std::string plotPython(const BenchArgs& a) {
+    if (!a.python.empty()) return a.python;
+    if (const char* env = std::getenv("QS_BENCH_PYTHON"); env && *env) return env;
+    return "python3";
+}
+
+struct CompareArgs {
+    std::string a, b;
+    bool json = false, all = false;
+    double tolerance = 0;
+};
+
+void runCompare(const CompareArgs& a) {
+    bench::CompareOptions o;
+    o.tolerance = a.tolerance;
+    const bench::Comparison c = unwrap(bench::compareRuns(a.a, a.b, o));
+    std::cout << (a.json ? bench::comparisonJson(c) : bench::comparisonText(c, a.all));
+    if (c.failed())
+        throw CliError(kExitFailedCheck, std::to_string(c.sizesChanged) + " sizes changed, " +
+                                             std::to_string(c.slower) + " timings slower than their spreads allow");
+}
 
 std::vector<std::string> splitCommas(const std::vector<std::string>& in) {
     std::vector<std::string> out;
@@ -48,10 +79,7 @@ std::string shellQuote(const std::string& s) {
 
 // Runs the plotting script; returns the PNG files it wrote (names relative to dir).
 std::vector<std::string> makePlots(const BenchArgs& a, const std::string& dir) {
-    std::string python = a.python;
-    if (python.empty())
-        if (const char* env = std::getenv("QS_BENCH_PYTHON")) python = env;
-    if (python.empty()) python = "python3";
+    const std::string python = plotPython(a);
     if (a.plotScript.empty() || !std::filesystem::exists(a.plotScript)) {
         std::cerr << "qs bench: plots skipped: plotting script '" << a.plotScript << "' not found (--plot-script)\n";
         return {};
@@ -107,11 +135,30 @@ void run(const BenchArgs& a) {
     if (o.reps == 0 || o.pointQueries == 0 || o.columnQueries == 0 || o.decodeReps == 0)
         fail("--builds, --queries, --columns and --decodes must be at least 1");
     o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    if (!(a.maxLoad > 0)) fail("--max-load must be positive");
+    o.maxLoadPerCore = a.maxLoad;
+    o.refuseLoaded = a.refuseLoaded;
 
     const std::string dir = a.out.empty() ? "out/bench-" + o.mode : a.out;
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) fail("cannot create the output folder '" + dir + "': " + ec.message());
+    if (!o.sizesOnly && o.renderWidth && o.renderHeight) {
+        if (!a.noImages) o.imageDir = dir + "/images";
+        if (!a.noVtk) {
+            std::string py = a.vtkPython;
+            if (py.empty())
+                if (const char* env = std::getenv("QS_BENCH_VTK_PYTHON"); env && *env) py = env;
+            if (py.empty()) py = plotPython(a);
+            std::string why;
+            if (a.vtkScript.empty() || !std::filesystem::exists(a.vtkScript))
+                std::cerr << "qs bench: VTK rows skipped: script '" << a.vtkScript << "' not found (--vtk-script)\n";
+            else if (!bench::vtkAvailable(py, why))
+                std::cerr << "qs bench: VTK rows skipped: " << why << " (--vtk-python PATH, or --no-vtk)\n";
+            else
+                o.vtkPython = py, o.vtkScript = a.vtkScript, o.vtkFrames = a.vtkFrames, o.vtkWorkDir = dir;
+        }
+    }
 
     const bench::Results r = unwrap(bench::run(o));
     const std::string sizes = bench::sizesCsv(r);
@@ -140,6 +187,7 @@ void run(const BenchArgs& a) {
     }
     std::fprintf(stdout, "%zu datasets x %zu representations in %.1f s\n", r.datasets.size(), r.variants.size(),
                  r.seconds);
+    if (!o.sizesOnly) std::cout << bench::loadLine(r) << "\n";
     for (const std::string& f : r.failures) std::cout << "FAILED: " << f << "\n";
     if (!r.failures.empty()) code = kExitFailedCheck;
     if (code)
@@ -179,8 +227,40 @@ void registerBench(CLI::App& app) {
     cmd->add_flag("--no-plots", a->noPlots, "Do not draw the PNG plots");
     cmd->add_option("--python", a->python, "Python with matplotlib for the plots (default: $QS_BENCH_PYTHON, python3)");
     cmd->add_option("--plot-script", a->plotScript, "The plotting script")->capture_default_str();
+    cmd->add_flag("--no-vtk", a->noVtk, "No VTK rows (VTK's GPU volume ray caster on the dense grid)");
+    cmd->add_option("--vtk-python", a->vtkPython,
+                    "Python with the vtk wheel for the VTK rows (default: $QS_BENCH_VTK_PYTHON, else the plots' "
+                    "Python when it imports vtk)");
+    cmd->add_option("--vtk-script", a->vtkScript, "The VTK rendering script")->capture_default_str();
+    cmd->add_option("--vtk-frames", a->vtkFrames, "Timed VTK frames per view (after two untimed)")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--no-images", a->noImages,
+                  "Do not save the ray casters' images (default: OUT/images/DATASET/VARIANT_MODE_viewN.png)");
+    cmd->add_option("--max-load", a->maxLoad,
+                    "Load guard: 1-minute load average per core above which the machine counts as loaded (every "
+                    "timing marked loaded)")
+        ->capture_default_str();
+    cmd->add_flag("--refuse-loaded", a->refuseLoaded,
+                  "Do not time on a loaded machine: exit 2 at the start, or where the load rises during the run");
     addThreads(cmd, a->threads);
-    cmd->callback([a] { run(*a); });
+
+    auto c = std::make_shared<CompareArgs>();
+    CLI::App* cmp = cmd->add_subcommand(
+        "compare", "Ratios of two runs (B / A, from their results.json): sizes must match exactly, timings are "
+                   "compared with their spreads; exit 1 when a size changed or a median got slower");
+    cmp->add_option("A", c->a, "Folder of the first run (--out of qs bench)")->required();
+    cmp->add_option("B", c->b, "Folder of the second run")->required();
+    cmp->add_flag("--json", c->json, "Print the comparison as JSON");
+    cmp->add_flag("--all", c->all, "List every timing, not only those outside their spreads");
+    cmp->add_option("--tolerance", c->tolerance,
+                    "Extra relative slack: slower only when B's median exceeds A's max x (1 + T)")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmp->callback([c] { runCompare(*c); });
+    cmd->callback([a, cmp] {
+        if (!cmp->parsed()) run(*a);
+    });
 }
 
 }  // namespace qs::cli

@@ -19,6 +19,7 @@ const std::vector<FamilyDef>& registry() {
         addWingFamily(v);
         addMagneticFamily(v);
         addEdgeFamilies(v);
+        addPaperStatsFamilies(v);
         return v;
     }();
     return families;

@@ -158,6 +158,8 @@ void addBatteryFamily(std::vector<FamilyDef>& out);
 void addWingFamily(std::vector<FamilyDef>& out);
 void addMagneticFamily(std::vector<FamilyDef>& out);
 void addEdgeFamilies(std::vector<FamilyDef>& out);     // noise, checker, constant, ...
+// terrain1-paper, ..., magnetic-paper: the five look-alikes with the paper's layer statistics.
+void addPaperStatsFamilies(std::vector<FamilyDef>& out);
 
 // Helpers for family descriptions and attribute tables.
 AttributeInfo attr(uint32_t value, const char* name, uint8_t r, uint8_t g, uint8_t b, uint8_t a = 255);

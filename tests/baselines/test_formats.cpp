@@ -189,6 +189,15 @@ TEST(BaselineFile, PayloadValidators) {
     const uint64_t blocks = 4 * 3 * 3;
     const size_t groupOffsets = (16 + blocks + 7) / 8 * 8;
     EXPECT_EQ(loadAs("block444", patched(b444, groupOffsets + 4, 0x00FFFFFF, 4)).code(), ErrorCode::kCorrupt);
+    // gigavoxels: reserved byte set; Levels wrong; root tag 3; a brick index past the pool;
+    // a root whose child tile is past the tiles.
+    const std::vector<uint8_t> gv = fileOf("gigavoxels", v);
+    ASSERT_TRUE(loadAs("gigavoxels", gv));
+    EXPECT_EQ(loadAs("gigavoxels", patched(gv, 1, 1, 1)).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("gigavoxels", patched(gv, 0, 7, 1)).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("gigavoxels", patched(gv, 8, 0xC0000000u, 4)).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("gigavoxels", patched(gv, 8, 0x40000000u | 0x3FFFFFF0u, 4)).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(loadAs("gigavoxels", patched(gv, 8, 0x80000000u, 4)).code(), ErrorCode::kCorrupt);  // brick at the root
     // zstd: not a frame.
     const std::vector<uint8_t> z = fileOf("zstd", v);
     EXPECT_EQ(loadAs("zstd", patched(z, 0, 0, 4)).code(), ErrorCode::kCorrupt);
@@ -207,6 +216,39 @@ TEST(Octree, BricksOnlyWhereSmaller) {
     auto b = makeRepresentation("octree").value();
     ASSERT_TRUE(b->build(noise.view()));
     EXPECT_LE(b->memoryBytes(), 32u + 4u * 200u + 32u + 16u * 16u * 16u);
+}
+
+TEST(GigaVoxels, NodeTilesAndBrickPool) {
+    // A constant volume is the root alone: no tile, no brick (32 bytes of header).
+    Volume c = Volume::create({{40, 20, 9}, AttrType::kU8, std::nullopt}).value();
+    for (uint32_t z = 0; z < 9; ++z)
+        for (uint32_t y = 0; y < 20; ++y)
+            for (uint32_t x = 0; x < 40; ++x) c.set(x, y, z, 3);
+    auto a = makeRepresentation("gigavoxels").value();
+    ASSERT_TRUE(a->build(c.view()));
+    EXPECT_EQ(a->memoryBytes(), 32u);
+    EXPECT_EQ(a->sample(39, 19, 8).value(), 3u);
+    // One odd voxel in 16³: the root's tile (64 bytes) and one 8³ brick of u8 (512 bytes),
+    // whatever the voxel's position in the brick; u16 doubles the brick.
+    Volume one = Volume::create({{16, 16, 16}, AttrType::kU8, std::nullopt}).value();
+    one.set(13, 2, 9, 200);
+    auto b = makeRepresentation("gigavoxels").value();
+    ASSERT_TRUE(b->build(one.view()));
+    EXPECT_EQ(b->memoryBytes(), 32u + 64u + 512u);
+    EXPECT_EQ(b->sample(13, 2, 9).value(), 200u);
+    EXPECT_EQ(b->sample(12, 2, 9).value(), 0u);
+    Volume one16 = Volume::create({{16, 16, 16}, AttrType::kU16, std::nullopt}).value();
+    one16.set(0, 15, 15, 60000);
+    auto d = makeRepresentation("gigavoxels").value();
+    ASSERT_TRUE(d->build(one16.view()));
+    EXPECT_EQ(d->memoryBytes(), 32u + 64u + 1024u);
+    EXPECT_EQ(d->sample(0, 15, 15).value(), 60000u);
+    // A volume one voxel larger than a brick along x: two levels of cubes (root side 16),
+    // the voxels outside are "don't care", so a constant volume stays one node.
+    Volume wide = Volume::create({{9, 8, 8}, AttrType::kU8, std::nullopt}).value();
+    auto e = makeRepresentation("gigavoxels").value();
+    ASSERT_TRUE(e->build(wide.view()));
+    EXPECT_EQ(e->memoryBytes(), 32u);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // each family is meant to have, streaming == whole-volume generation whatever the slab
 // size and thread count, and bit-exact QuadStack round trips of every family.
 #include <gtest/gtest.h>
+
 #include <openssl/evp.h>
 #include <png.h>
 
@@ -9,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -128,6 +130,13 @@ Expect expectedStats(const std::string& f) {
     if (f == "constant") return {1, 1, 1, 1, 1, 1};
     if (f == "single-layer") return {1, 1, 2, 2, 2, 2};
     if (f == "many-runs") return {12, 12, 150, 350, 200, 450};
+    // The -paper variants: at most the paper's Max Layers runs per column (terrain1 14,
+    // terrain2 12, battery 34, wing 19, magnetic 32), fewer runs than their families.
+    if (f == "terrain1-paper") return {12, 14, 7, 11, 12, 14};
+    if (f == "terrain2-paper") return {10, 12, 6, 10, 10, 12};
+    if (f == "battery-paper") return {30, 34, 18, 32, 30, 34};
+    if (f == "wing-paper") return {15, 19, 1.5, 3, 9, 19};
+    if (f == "magnetic-paper") return {28, 32, 3, 30, 10, 32};
     return {};
 }
 
@@ -236,6 +245,34 @@ INSTANTIATE_TEST_SUITE_P(Gen, Family, ::testing::ValuesIn(familyNames()),
                          });
 
 // --- The paper's datasets at scale 1 -------------------------------------------------
+
+// The -paper variants at scale 1 against the paper's Table 1: maximum runs per column (its
+// "Max Layers") within 10 %, except the wing, whose model crosses at most 13 runs per
+// column (datasets-gen/README.md); mean runs per column as measured (README's table), so
+// that a change of the generators shows here.
+class PaperStats : public ::testing::TestWithParam<std::string> {};
+TEST_P(PaperStats, MatchThePapersMaxLayersAtScale1) {
+    struct Want {
+        uint32_t paperLayers;
+        double mean;
+    };
+    const std::map<std::string, Want> want = {{"terrain1", {14, 9.09}}, {"terrain2", {12, 8.85}}, {"battery", {34, 28.10}},
+                                              {"wing", {19, 2.24}},     {"magnetic", {32, 21.90}}};
+    const Want w = want.at(GetParam());
+    GenParams p;
+    p.family = GetParam() + "-paper";
+    const auto st = familyStats(p);
+    ASSERT_TRUE(st.hasValue()) << st.status().toString();
+    EXPECT_NEAR(st->meanRunsPerColumn, w.mean, 0.005) << p.family;
+    EXPECT_LE(st->maxRunsPerColumn, w.paperLayers) << p.family;
+    if (GetParam() != "wing") EXPECT_GE(double(st->maxRunsPerColumn), 0.9 * w.paperLayers) << p.family;
+    GenParams base;
+    base.family = GetParam();
+    const auto harder = familyStats(base);
+    ASSERT_TRUE(harder.hasValue());
+    EXPECT_LT(st->meanRunsPerColumn, harder->meanRunsPerColumn) << "the family stays the harder variant";
+}
+INSTANTIATE_TEST_SUITE_P(Gen, PaperStats, ::testing::Values("terrain1", "terrain2", "battery", "wing", "magnetic"));
 
 TEST(Gen, PaperResolutions) {
     const std::vector<std::pair<std::string, Dims>> table = {{"terrain1", {1024, 512, 250}}, {"terrain2", {512, 512, 400}},

@@ -1,4 +1,4 @@
-// The QuadStack ray caster against the dense 3D DDA, and the octree and block444 ray
+// The QuadStack ray caster against the dense 3D DDA, and the octree, gigavoxels and block444 ray
 // casters against the dense one, on every dataset family at a small scale and on u16 / u32
 // volumes: the five standard views in both modes, layers hidden, opacities overridden, a
 // clip box and the eye inside the volume. qs/render.h defines the image so that these
@@ -37,6 +37,7 @@ void expectSameImages(const std::string& caseName, const std::string& repr) {
 TEST_P(RenderMatch, QuadStackEqualsDenseDda) { expectSameImages(GetParam(), "quadstack"); }
 TEST_P(RenderMatch, OctreeEqualsDenseDda) { expectSameImages(GetParam(), "octree"); }
 TEST_P(RenderMatch, Block444EqualsDenseDda) { expectSameImages(GetParam(), "block444"); }
+TEST_P(RenderMatch, GigaVoxelsEqualsDenseDda) { expectSameImages(GetParam(), "gigavoxels"); }
 
 INSTANTIATE_TEST_SUITE_P(Cases, RenderMatch, ::testing::ValuesIn(renderCaseNames()),
                          [](const auto& info) {

@@ -14,7 +14,7 @@
 //              answers the decoded value; lossy variants report their voxel error
 //              against the input (qs::compareSbr)
 //   rendering  variants with a ray caster (Representation::render(): dense, octree,
-//              block444, quadstack) render the five standard views (qs/render.h) in
+//              gigavoxels, block444, quadstack) render the five standard views (qs/render.h) in
 //              surface and composite mode with the family's transfer function: ms/frame
 //              and M rays/s, the median over the views (and the fastest and slowest)
 //
@@ -55,7 +55,7 @@ struct Variant {
     std::string description;      // one line for the report
 };
 
-// Every variant, in table order: dense, sbr, octree, block444, openvdb, zstd (-19), xz
+// Every variant, in table order: dense, sbr, octree, gigavoxels, block444, openvdb, zstd (-19), xz
 // (-9), quadstack-raw (raw heightfields), quadstack (block codec, automatic choice per
 // heightfield), quadstack-e1 and quadstack-e2 (lossy, |h' − h| <= 1 or 2 voxels).
 std::vector<Variant> standardVariants();
@@ -75,6 +75,21 @@ struct BenchOptions {
     uint32_t threads = 0;             // build, full-decode and render threads (0: all cores)
     uint32_t renderWidth = 320, renderHeight = 180;  // frame size of the rendering rows (0: no rendering)
     bool sizesOnly = false;           // one build per variant, sizes and errors only
+    // Load guard: a run is "loaded" when the 1-minute load average exceeds
+    // maxLoadPerCore × cores at the start or at any step of the run (sampled in the parent
+    // before and after every variant). Every timing of a loaded run is marked "loaded" in
+    // the CSV, the JSON and the report. With refuseLoaded the run does not time at all
+    // then: run() fails at the start, or stops at the step where the load rose.
+    double maxLoadPerCore = 0.5;
+    bool refuseLoaded = false;
+    // VTK's GPU volume ray caster (bench/vtk/render_vtk.py) on the dense grid, rows of
+    // representation "vtk": run when vtkPython is set (a Python that imports vtk) and the
+    // rendering rows are measured. vtkFrames timed frames per view after two untimed ones.
+    std::string vtkPython, vtkScript, vtkWorkDir;
+    uint32_t vtkFrames = 5;
+    // Where the ray casters' images of the five views go, as PNG (<dir>/<dataset>/
+    // <variant>_<mode>_view<i>.png, VTK's beside them); "" for none.
+    std::string imageDir;
     // Called with one line per step (no trailing newline), from the parent and from
     // the children (the children's lines are about their own step).
     std::function<void(const std::string&)> progress;
@@ -121,13 +136,32 @@ struct DatasetInfo {
     double seconds = 0;          // wall time spent on the dataset
 };
 
+// What the load guard saw (BenchOptions::maxLoadPerCore).
+struct LoadRecord {
+    double limit = 0;          // maxLoadPerCore × cores
+    double atStart = 0;        // 1-minute load average when the run started
+    double max = 0;            // the highest sample of the run
+    uint32_t samples = 0;
+    bool loaded = false;       // some sample exceeded the limit
+    std::string firstExceeded;  // the step at which the limit was first exceeded ("" if never)
+};
+
+// The 1-minute load average (/proc/loadavg); negative when it cannot be read.
+double loadAverage1();
+
+// Whether a row is a timing (its unit is s, ms, us, ns, Mvoxel/s or Mrays/s): the rows a
+// loaded run marks and `qs bench compare` compares by spread.
+bool isTimingUnit(const std::string& unit);
+
 struct Results {
     BenchOptions options;
+    LoadRecord load;
     MachineInfo machine;
     std::vector<Variant> variants;
     std::vector<DatasetInfo> datasets;
     std::vector<Row> rows;
     std::vector<std::string> failures;  // "dataset/variant: message"; the run goes on
+    std::string vtkInfo;                // VTK version, window class and OpenGL renderer ("" without VTK)
     double seconds = 0;                 // wall time of the whole run
 
     // The row (dataset, representation, metric), if measured.
@@ -155,9 +189,62 @@ std::string sizesCsv(const Results& r);
 // every difference (rows changed, missing, added). kIoError when the file cannot be read.
 Expected<std::string> compareSizes(const Results& r, const std::string& committedPath);
 
+// Whether `python` can import vtk (the VTK rows); else `why` says why not.
+bool vtkAvailable(const std::string& python, std::string& why);
+
+// One line on what the load guard saw (for the CSV header, the report and the CLI).
+std::string loadLine(const Results& r);
+
 // report.md: the paper's Table 1 layout (datasets as columns), the §9 targets as ratios,
 // QuadStack's Table 2 breakdown, the lossy settings and the machine line. `plots` lists
 // the PNG files (relative to the report) to link.
 std::string reportMarkdown(const Results& r, const std::vector<std::string>& plots);
+
+// The paper's Tables 1 and 2 as transcribed in bench/paper/table1.csv and table2.csv
+// (compiled in), and the report's sections that put this run's rows beside them: every
+// figure with its ratio to its own reference row (voxel grid, SBR, VTK), for the family
+// and its -paper look-alike ("" when the run has no dataset of the paper).
+const char* paperTable1Csv();
+const char* paperTable2Csv();
+std::string paperComparisonMarkdown(const Results& r);
+
+// --- Comparing two runs (bench/src/compare.cpp, `qs bench compare A/ B/`) ---------------
+
+// One metric present in both runs.
+struct ComparedRow {
+    std::string dataset, representation, metric, unit;
+    double a = 0, b = 0;                 // values (medians) of run A and run B
+    std::optional<double> aMin, aMax, bMin, bMax;
+    double ratio = 0;                    // b / a (0 when a is 0)
+    bool size = false;                   // a deterministic size (bytes, voxel counts, errors)
+    bool changed = false;                // size: b != a
+    bool slower = false;                 // timing, lower is better: b's median above a's max
+                                         // and b's min above a's median (spreads apart)
+    bool faster = false;                 // the mirror image
+};
+
+struct CompareOptions {
+    // Extra relative slack before a median counts as slower: b.median > a.max × (1 + tolerance).
+    double tolerance = 0;
+};
+
+struct Comparison {
+    std::string a, b;                    // the folders
+    bool aLoaded = false, bLoaded = false;
+    std::vector<ComparedRow> rows;       // in run A's order
+    std::vector<std::string> onlyA, onlyB;  // "dataset/representation/metric" present in one run only
+    uint32_t sizesChanged = 0, slower = 0, faster = 0, sizesCompared = 0, timingsCompared = 0;
+    bool failed() const { return sizesChanged > 0 || slower > 0; }
+};
+
+// Reads A/results.json and B/results.json and compares every row they share. Sizes (units
+// bytes, voxels, and the lossy error rows) must be equal; a timing of a lower-is-better unit
+// (s, ms, us, ns) with min and max in both runs is "slower" when B's median exceeds A's max
+// (× 1 + tolerance) and B's min exceeds A's median, i.e. when their spreads no longer
+// explain the difference. Fails (kIoError / kCorrupt) when a file is missing or malformed.
+Expected<Comparison> compareRuns(const std::string& dirA, const std::string& dirB, const CompareOptions& o = {});
+// Text for a terminal and the JSON form (--json).
+std::string comparisonText(const Comparison& c, bool all);
+std::string comparisonJson(const Comparison& c);
 
 }  // namespace qs::bench

@@ -6,6 +6,7 @@
 //   sbr         per-column runs with a column offset table (§4)        yes
 //   octree      pointerless octree, homogeneous nodes collapsed,       yes
 //               leaves of small bricks where that is smaller
+//   gigavoxels  GigaVoxels-style octree: node tiles, pool of 8³ bricks    yes
 //   block444    4×4×4 block codec after Guthe & Goesele 2016           yes (per block)
 //   openvdb     OpenVDB Int32Grid, pruned                              yes
 //   zstd        zstd level 19 of the dense volume                      no (archival floor)
@@ -17,7 +18,7 @@
 // A representation is built from a dense volume (build() times it), reports its size in
 // memory and as a file, writes that file atomically (save) and reads it back with full
 // validation (load / readRepresentation), answers point samples and decodes boxes, and —
-// dense, octree, block444 and quadstack — ray casts images (render()) with the image
+// dense, octree, gigavoxels, block444 and quadstack — ray casts images (render()) with the image
 // formation of qs/render.h: same camera, transfer function and integration, so images of
 // different representations of one volume can be compared pixel for pixel.
 //
@@ -109,7 +110,8 @@ public:
 
     // --- Rendering (qs/render.h) -----------------------------------------------------
     // Whether render() is offered: dense (3D DDA, Amanatides–Woo), octree (top-down
-    // traversal, homogeneous nodes in one step), block444 (DDA over blocks, constant
+    // traversal, homogeneous nodes in one step), gigavoxels (the same descent, a voxel
+    // DDA through each 8³ brick), block444 (DDA over blocks, constant
     // blocks in one step) and quadstack (libqs's QuadStackRenderer).
     virtual bool supportsRendering() const { return false; }
     struct RenderResult {
