@@ -219,7 +219,7 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             return [&get, metric](const DatasetInfo& d) -> Check {
                 const auto q = get(d.name, "quadstack", metric);
                 std::optional<double> best;
-                for (const char* b : {"sbr", "octree", "block444", "openvdb"})
+                for (const char* b : {"sbr", "octree", "gigavoxels", "block444", "openvdb"})
                     if (const auto x = get(d.name, b, metric); x && (!best || *x < *best)) best = x;
                 if (!q || !best) return std::nullopt;
                 return std::pair{*q / *best, *q < *best};

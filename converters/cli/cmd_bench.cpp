@@ -206,7 +206,7 @@ void registerBench(CLI::App& app) {
     cmd->add_option("--scale", a->scale, "Any other dataset scale")->check(CLI::PositiveNumber);
     cmd->add_option("--families", a->families, "Dataset families, comma-separated (default: all; qs gen --list)");
     cmd->add_option("--reps,--representations", a->reps,
-                    "Representations, comma-separated (default: all): dense, sbr, octree, block444, openvdb, zstd, "
+                    "Representations, comma-separated (default: all): dense, sbr, octree, gigavoxels, block444, openvdb, zstd, "
                     "xz, quadstack-raw, quadstack, quadstack-e1, quadstack-e2");
     cmd->add_option("--builds", a->builds, "Timed builds per representation (median, min, max)")->capture_default_str();
     cmd->add_option("--archival-builds", a->archivalBuilds,

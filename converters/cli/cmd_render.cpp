@@ -117,9 +117,9 @@ void run(RenderArgs& a) {
 #endif
     const bool gpu = a.backend == "gl";
     if (gpu && a.repr != "quadstack" && a.repr != "dense") fail("--backend gl renders --repr quadstack or dense");
-    static const std::vector<std::string> kReprs = {"quadstack", "dense", "octree", "block444", "embree"};
+    static const std::vector<std::string> kReprs = {"quadstack", "dense", "octree", "gigavoxels", "block444", "embree"};
     if (std::find(kReprs.begin(), kReprs.end(), a.repr) == kReprs.end())
-        fail("unknown --repr '" + a.repr + "' (expected quadstack, dense, octree, block444 or embree)");
+        fail("unknown --repr '" + a.repr + "' (expected quadstack, dense, octree, gigavoxels, block444 or embree)");
     if (a.repr == "embree" && mode != RenderMode::kSurface) fail("--repr embree renders --mode surface only");
     if (a.view && !a.camera.empty()) fail("give --view or --camera, not both");
     if (a.view && *a.view >= kStandardViewCount)
@@ -250,7 +250,7 @@ void registerRender(CLI::App& app) {
         ->default_val("surface");
     cmd->add_option("--backend", a->backend, "Where to render: cpu, or gl (OpenGL 4.5 compute shaders, headless through EGL or an X display; --repr quadstack or dense)")->default_val("cpu");
     cmd->add_option("--repr", a->repr,
-                    "Ray caster: quadstack (default, on the QuadStack), dense (3D DDA), octree, block444 (the "
+                    "Ray caster: quadstack (default, on the QuadStack), dense (3D DDA), octree, gigavoxels, block444 (the "
                     "baselines, built from the volume), embree (B-rep baseline, surface mode)")
         ->default_val("quadstack");
     cmd->add_option("--tf", a->tf,

@@ -229,7 +229,7 @@ qs_cli_step(api_vdb_grid cli_api_grid "cli_vdb" "wrote .*density.raw \\(1386 B\\
             ${QS} convert ${D}/grids.vdb ${D}/density.raw --grid density --quantize auto)
 
 # Every baseline file: written with --to, read back as an input, equal to the input.
-foreach(rep dense sbr octree block444 zstd xz openvdb)
+foreach(rep dense sbr octree gigavoxels block444 zstd xz openvdb)
   qs_cli_step(to_${rep} cli_to_${rep} cli_data "wrote .*layered.${rep}: .*bpv on disk"
               ${QS} convert ${D}/layered.raw ${D}/layered.${rep} --to ${rep})
   qs_cli_step(from_${rep} cli_from_${rep} cli_to_${rep} "wrote" ${QS} convert ${D}/layered.${rep} ${D}/from_${rep}.raw)
