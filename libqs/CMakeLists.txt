@@ -16,7 +16,9 @@ set(QS_SOURCES
   src/build.cpp
   src/query.cpp
   src/validate.cpp
-  src/io.cpp
+  src/io/container.cpp
+  src/io/sections.cpp
+  src/io/posix.cpp
   src/source.cpp
   src/summary.cpp
   src/geo.cpp

@@ -1,20 +1,15 @@
-// The .qs file format, version 1.0 (format-spec/quadstack-format.md).
-#include "qs/io.h"
-
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
+// The .qs container, version 1.0 (format-spec/quadstack-format.md): header, section
+// directory and padding around the sections (their codecs are sections.cpp), and the
+// reader's steps in the order of the spec. Files and mappings are posix.cpp.
 #include <xxhash.h>
 
 #include <algorithm>
-#include <cerrno>
-#include <cmath>
+#include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <set>
 #include <string>
 
+#include "container.h"
 #include "qs/detail/bytes.h"
 #include "qs/mipmap.h"
 
@@ -22,117 +17,15 @@ namespace qs {
 
 using detail::ByteReader;
 using detail::ByteWriter;
+using namespace io_detail;
 
-namespace {
-
-constexpr uint32_t kHeaderFlagNodata = 1u;
-// Header_Flags and Section_Flags: bits 0..15 are defined or unused (a reader ignores an
-// unused bit, so a minor version may give it a meaning old readers can skip); bits
-// 16..31 are reserved and must be zero.
-constexpr uint32_t kReservedFlagBits = 0xFFFF0000u;
-constexpr uint32_t kMaxSections = 1024;
-
-uint64_t align64(uint64_t v) { return (v + kSectionAlignment - 1) / kSectionAlignment * kSectionAlignment; }
-
-std::string errnoText() { return std::strerror(errno); }
-
-bool isKnown(uint32_t id) {
+bool io_detail::isKnown(uint32_t id) {
     return id == kSectionTree || id == kSectionGstacks || id == kSectionHfDirectory || id == kSectionHfData ||
            id == kSectionPalette || id == kSectionMipmaps || id == kSectionAttributes || id == kSectionGeoref ||
            id == kSectionMetadata;
 }
 
-template <typename T>
-std::vector<uint8_t> bytesOf(std::span<const T> s) {
-    const auto* p = reinterpret_cast<const uint8_t*>(s.data());
-    return std::vector<uint8_t>(p, p + s.size_bytes());
-}
-
-std::vector<uint8_t> encodeAttributes(const AttributeTable& table) {
-    std::vector<uint8_t> out;
-    ByteWriter w(out);
-    w.u32(uint32_t(table.size()));
-    for (const AttributeInfo& e : table.entries()) {
-        w.u32(e.value);
-        w.bytes(e.rgba.data(), 4);
-        w.string(e.name);
-        w.u32(uint32_t(e.properties.size()));
-        for (const auto& [k, v] : e.properties) {
-            w.string(k);
-            w.string(v);
-        }
-    }
-    return out;
-}
-
-// allowTrailing: the file is of a newer minor version, which may append fields.
-Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttrType type, bool allowTrailing,
-                        AttributeTable& table) {
-    ByteReader r(bytes, "section ATTR", offset);
-    uint32_t count = 0;
-    QS_RETURN_IF_ERROR(r.u32(count, "Entry_Count"));
-    // Each entry takes at least 16 bytes: a hostile count cannot allocate unboundedly.
-    if (uint64_t(count) * 16 > r.remaining()) return r.error("Entry_Count", std::to_string(count) + " entries cannot fit");
-    std::vector<AttributeInfo> entries;
-    for (uint32_t i = 0; i < count; ++i) {
-        AttributeInfo e;
-        QS_RETURN_IF_ERROR(r.u32(e.value, "Value"));
-        if (e.value > attrMaxValue(type))
-            return r.error("Value", "value " + std::to_string(e.value) + " does not fit the attribute type");
-        for (auto& c : e.rgba) QS_RETURN_IF_ERROR(r.u8(c, "RGBA"));
-        QS_RETURN_IF_ERROR(r.string(e.name, "Name"));
-        uint32_t props = 0;
-        QS_RETURN_IF_ERROR(r.u32(props, "Property_Count"));
-        if (uint64_t(props) * 8 > r.remaining())
-            return r.error("Property_Count", std::to_string(props) + " properties cannot fit");
-        for (uint32_t p = 0; p < props; ++p) {
-            std::string k, v;
-            QS_RETURN_IF_ERROR(r.string(k, "Property_Key"));
-            QS_RETURN_IF_ERROR(r.string(v, "Property_Value"));
-            e.properties.emplace_back(std::move(k), std::move(v));
-        }
-        if (!entries.empty() && e.value <= entries.back().value)
-            return r.error("Value", "entries are not strictly ascending by value");
-        entries.push_back(std::move(e));
-    }
-    if (r.remaining() && !allowTrailing) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
-    table = AttributeTable(std::move(entries));
-    return Status::ok();
-}
-
-std::vector<uint8_t> encodeGeoref(const Georeference& g) {
-    std::vector<uint8_t> out;
-    ByteWriter w(out);
-    for (double v : g.voxelToCrs) w.f64(v);
-    w.u32(g.epsg);
-    w.u8(uint8_t(g.vertical));
-    w.u8(0), w.u8(0), w.u8(0);
-    w.string(g.wkt);
-    w.string(g.verticalDatum);
-    w.string(g.linearUnit);
-    return out;
-}
-
-Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, bool allowTrailing, Georeference& g) {
-    ByteReader r(bytes, "section GEOR", offset);
-    for (double& v : g.voxelToCrs) QS_RETURN_IF_ERROR(r.f64(v, "Voxel_To_Crs"));
-    for (double v : g.voxelToCrs)
-        if (!std::isfinite(v)) return Status(ErrorCode::kCorrupt, "section GEOR: Voxel_To_Crs has a non-finite entry");
-    if (g.voxelToCrs[12] != 0 || g.voxelToCrs[13] != 0 || g.voxelToCrs[14] != 0 || g.voxelToCrs[15] != 1)
-        return Status(ErrorCode::kCorrupt, "section GEOR: the last row of Voxel_To_Crs is not (0, 0, 0, 1)");
-    QS_RETURN_IF_ERROR(r.u32(g.epsg, "Epsg_Code"));
-    uint8_t vertical = 0, reserved[3];
-    QS_RETURN_IF_ERROR(r.u8(vertical, "Vertical_Axis"));
-    for (auto& b : reserved) QS_RETURN_IF_ERROR(r.u8(b, "Reserved"));
-    if (vertical > 1) return r.error("Vertical_Axis", "value " + std::to_string(vertical) + " (expected 0 or 1)");
-    if (reserved[0] | reserved[1] | reserved[2]) return r.error("Reserved", "reserved bytes are not zero");
-    g.vertical = VerticalAxis(vertical);
-    QS_RETURN_IF_ERROR(r.string(g.wkt, "Wkt"));
-    QS_RETURN_IF_ERROR(r.string(g.verticalDatum, "Vertical_Datum"));
-    QS_RETURN_IF_ERROR(r.string(g.linearUnit, "Linear_Unit"));
-    if (r.remaining() && !allowTrailing) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
-    return Status::ok();
-}
+namespace {
 
 // Header_Checksum: XXH64 (seed 0) of header bytes [0, 56) followed by the directory
 // [64, dirEnd); the checksum field itself is not covered.
@@ -142,13 +35,7 @@ uint64_t headerChecksum64(const uint8_t* file, uint64_t dirEnd) {
     return XXH64(covered.data(), covered.size(), 0);
 }
 
-struct Mapping {
-    void* addr = nullptr;
-    size_t size = 0;
-    ~Mapping() {
-        if (addr && size) munmap(addr, size);
-    }
-};
+std::string num(uint64_t v) { return std::to_string(v); }
 
 }  // namespace
 
@@ -172,28 +59,7 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
     const auto& sec = q.sections();
     if (sec.nodes.empty() || sec.heightfields.empty())
         return Status(ErrorCode::kInvalidArgument, "cannot serialise an empty QuadStack");
-    struct Pending {
-        uint32_t id;
-        uint32_t flags;
-        std::vector<uint8_t> bytes;
-    };
-    std::vector<Pending> sections;
-    sections.push_back({kSectionTree, kSectionFlagRequired, bytesOf(sec.nodes)});
-    sections.push_back({kSectionGstacks, kSectionFlagRequired, bytesOf(sec.intervals)});
-    sections.push_back({kSectionHfDirectory, kSectionFlagRequired, bytesOf(sec.heightfields)});
-    sections.push_back({kSectionHfData, kSectionFlagRequired, bytesOf(sec.heightfieldData)});
-    sections.push_back({kSectionPalette, kSectionFlagRequired, bytesOf(sec.palette)});
-    if (options.writeMipmaps && !sec.mipmaps.empty()) sections.push_back({kSectionMipmaps, 0, bytesOf(sec.mipmaps)});
-    if (!q.attributes().empty()) sections.push_back({kSectionAttributes, 0, encodeAttributes(q.attributes())});
-    if (q.georef()) sections.push_back({kSectionGeoref, 0, encodeGeoref(*q.georef())});
-    if (!q.metadata().empty()) {
-        const std::string& m = q.metadata();
-        sections.push_back({kSectionMetadata, 0, std::vector<uint8_t>(m.begin(), m.end())});
-    }
-    for (const auto& e : options.extraSections) {
-        if (isKnown(e.id)) return Status(ErrorCode::kInvalidArgument, "extra section " + sectionName(e.id) + " is a known id");
-        sections.push_back({e.id, e.flags, e.bytes});
-    }
+    QS_ASSIGN_OR_RETURN(std::vector<PendingSection> sections, encodeSections(q, options));
 
     const uint64_t dirEnd = kHeaderSize + uint64_t(kDirectoryEntrySize) * sections.size();
     std::vector<uint64_t> offsets;
@@ -238,61 +104,9 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
     return out;
 }
 
-Status writeFileAtomic(const std::string& path, std::span<const uint8_t> bytes) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-    std::vector<char> name(tmpl.begin(), tmpl.end());
-    name.push_back('\0');
-    const int fd = mkstemp(name.data());
-    if (fd < 0) return {ErrorCode::kIoError, "cannot create a temporary file in '" + dir.string() + "': " + errnoText()};
-    auto fail = [&](const std::string& what) {
-        const std::string msg = what + " '" + std::string(name.data()) + "': " + errnoText();
-        ::close(fd);
-        ::unlink(name.data());
-        return Status(ErrorCode::kIoError, msg);
-    };
-    size_t done = 0;
-    while (done < bytes.size()) {
-        const ssize_t n = ::write(fd, bytes.data() + done, std::min<size_t>(bytes.size() - done, 1 << 30));
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            return fail("cannot write");
-        }
-        done += size_t(n);
-    }
-    if (::fchmod(fd, 0644) != 0) return fail("cannot set permissions of");
-    if (::fsync(fd) != 0) return fail("cannot fsync");
-    if (::close(fd) != 0) {
-        ::unlink(name.data());
-        return {ErrorCode::kIoError, "cannot close '" + std::string(name.data()) + "': " + errnoText()};
-    }
-    if (::rename(name.data(), path.c_str()) != 0) {
-        const std::string msg = "cannot rename '" + std::string(name.data()) + "' to '" + path + "': " + errnoText();
-        ::unlink(name.data());
-        return {ErrorCode::kIoError, msg};
-    }
-    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-    if (dfd >= 0) {
-        ::fsync(dfd);
-        ::close(dfd);
-    }
-    return Status::ok();
-}
-
-Status writeFile(const QuadStack& q, const std::string& path, const WriteOptions& options) {
-    QS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, serialize(q, options));
-    return writeFileAtomic(path, bytes).withContext("writing '" + path + "': ");
-}
-
-namespace {
-
-std::string num(uint64_t v) { return std::to_string(v); }
-
 // The reading procedure of format-spec/quadstack-format.md §11.1: the steps run in the
 // order of the spec, so a file with one defect gives the error code the spec names.
-Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
+Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
                           std::shared_ptr<const void> backing) {
     auto err = [](ErrorCode c, const std::string& m) { return Status(c, m); };
     const uint64_t size = file.size();
@@ -489,7 +303,6 @@ Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt,
     return q;
 }
 
-}  // namespace
 
 Expected<QuadStack> readMemory(std::span<const uint8_t> bytes, const ReadOptions& options, FileInfo* info,
                                std::shared_ptr<const void> keepAlive) {
@@ -499,38 +312,6 @@ Expected<QuadStack> readMemory(std::span<const uint8_t> bytes, const ReadOptions
     if (!bytes.empty()) std::memcpy(copy->data(), bytes.data(), bytes.size());
     std::span<const uint8_t> view(reinterpret_cast<const uint8_t*>(copy->data()), bytes.size());
     return parse(view, options, info, std::move(copy));
-}
-
-Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options, FileInfo* info) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return Status(ErrorCode::kIoError, "cannot open '" + path + "': " + errnoText());
-    struct stat sb;
-    if (::fstat(fd, &sb) != 0) {
-        const std::string e = errnoText();
-        ::close(fd);
-        return Status(ErrorCode::kIoError, "cannot stat '" + path + "': " + e);
-    }
-    if (!S_ISREG(sb.st_mode)) {
-        ::close(fd);
-        return Status(ErrorCode::kIoError, "'" + path + "' is not a regular file");
-    }
-    auto map = std::make_shared<Mapping>();
-    map->size = size_t(sb.st_size);
-    if (map->size > 0) {
-        void* p = ::mmap(nullptr, map->size, PROT_READ, MAP_PRIVATE, fd, 0);
-        if (p == MAP_FAILED) {
-            const std::string e = errnoText();
-            ::close(fd);
-            map->size = 0;
-            return Status(ErrorCode::kIoError, "cannot map '" + path + "': " + e);
-        }
-        map->addr = p;
-    }
-    ::close(fd);
-    std::span<const uint8_t> bytes(static_cast<const uint8_t*>(map->addr), map->size);
-    auto q = parse(bytes, options, info, map);
-    if (!q) return q.status().withContext("'" + path + "': ");
-    return q;
 }
 
 }  // namespace qs
