@@ -49,6 +49,7 @@ if(QS_BUILD_BENCH)
 
   # Core figures of the library (bpv, build vs SBR, point and column queries).
   add_executable(qs_bench_core core/bench_core.cpp)
+  target_include_directories(qs_bench_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(qs_bench_core PRIVATE QuadStack::qs qsgen)
   qs_apply_options(qs_bench_core)
 endif()

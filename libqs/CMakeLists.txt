@@ -13,7 +13,12 @@ set(QS_SOURCES
   src/lossy.cpp
   src/mipmap.cpp
   src/inspect.cpp
-  src/build.cpp
+  src/build/build.cpp
+  src/build/sequences.cpp
+  src/build/tree.cpp
+  src/build/layout.cpp
+  src/build/encode.cpp
+  src/build/stats.cpp
   src/query.cpp
   src/validate.cpp
   src/io/container.cpp

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "qs/bench/process_memory.h"
 #include "qs/gen/generate.h"
 #include "qs/qs.h"
 
@@ -62,9 +63,11 @@ void runDataset(const std::string& spec, const Options& o) {
         qs::Sbr sbr = qs::buildSbr(v.view(), so).value();
         tSbr.push_back(seconds(t0));
         sbrBytes = sbr.compactBytes();
+        qs::bench::resetPeakRss();
         t0 = Clock::now();
         q = qs::buildQuadStack(v.view(), bo, &st).value();
         tQs.push_back(seconds(t0));
+        st.peakMemoryBytes = qs::bench::peakRssBytes();
     }
     const double sbrS = median(tSbr), qsS = median(tQs);
 

@@ -9,6 +9,7 @@
 
 #include "cli.h"
 #include "netcdf_cli.h"
+#include "qs/bench/process_memory.h"
 #include "convert_formats.h"
 #include "report.h"
 
@@ -98,6 +99,7 @@ void run(const ConvertArgs& a) {
         const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         BuildStats st;
         QuadStack q = unwrap(buildQuadStack(sbr, opt, &st));
+        st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
         st.secondsSbr = sbrSeconds;
         st.secondsTotal += sbrSeconds;
         if (in.sidecar) q.setAttributes(in.sidecar->attributes);

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "cli.h"
+#include "qs/bench/process_memory.h"
 #include "qs/gen/generate.h"
 #include "report.h"
 
@@ -63,7 +64,9 @@ void run(const DemoArgs& a) {
     BuildOptions bo;
     bo.threads = a.threads;
     BuildStats st;
+    bench::resetPeakRss();
     QuadStack built = unwrap(buildQuadStack(v.view(), bo, &st));
+    st.peakMemoryBytes = bench::peakRssBytes();
     const gen::FamilyInfo info = unwrap(gen::familyInfo(a.family));
     built.setAttributes(info.attributes);
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "qs/bench/process_memory.h"
 #include "qs/gen/generate.h"
 #include "report.h"
 
@@ -101,6 +102,7 @@ void run(const GenArgs& a) {
         bo.threads = a.threads;
         BuildStats st;
         QuadStack q = unwrap(buildQuadStack(sbr, bo, &st));
+        st.peakMemoryBytes = bench::peakRssBytes();  // of the whole generation so far
         st.secondsSbr = sbrSeconds;
         st.secondsTotal += sbrSeconds;
         q.setAttributes(info.attributes);

@@ -1,112 +1,21 @@
-// QuadStack construction (paper §5.3 and §5.5).
-//
-// 1. SBR of the volume (sbr.cpp).
-// 2. Every column's attribute sequence gets an id (equal sequences, equal ids; exact
-//    comparison behind a hash), and the attribute values a palette index.
-// 3. One post-order traversal of the implicit quadtree does the top-down subdivision
-//    and the bottom-up merge at once: a rectangle whose columns all share a sequence id
-//    is uniform and becomes (part of) a leaf; at the first non-uniform rectangle the
-//    uniform children are materialised as leaves (gstacks straight from the SBR) and
-//    the children's gstacks are merged: the optimal common subsequence of terminal
-//    attributes moves up (matching.cpp), gaps become wildcards, and the children keep
-//    only what was not moved (partial gstacks, §5.5). The moved intervals' heightfields
-//    are the packing of the children's quadrants (§5.2).
-// 4. Every interval's top refers to exactly one stored heightfield: the top of the last
-//    child interval under a wildcard equals that wildcard's top, so it refers to the
-//    parent's heightfield (owned by the ancestor, addressed by its depth) instead of
-//    storing a copy. Constant tops are stored inline in the interval.
-// 5. Nodes are laid out breadth-first with contiguous children, heightfields are encoded
-//    (codec.cpp) in first-reference order: the output does not depend on thread count.
+// QuadStack construction, step 3 (paper §5.3 and §5.5): one post-order traversal of the
+// implicit quadtree does the top-down subdivision and the bottom-up merge at once: a
+// rectangle whose columns all share a sequence id is uniform and becomes (part of) a
+// leaf; at the first non-uniform rectangle the uniform children are materialised as
+// leaves (gstacks straight from the SBR) and the children's gstacks are merged: the
+// optimal common subsequence of terminal attributes moves up (matching.cpp), gaps become
+// wildcards, and the children keep only what was not moved (partial gstacks, §5.5). The
+// moved intervals' heightfields are the packing of the children's quadrants (§5.2); the
+// children's heightfields they equal become aliases of them.
 #include <algorithm>
 #include <bit>
-#include <chrono>
 #include <cstring>
-#include <deque>
-#include <fstream>
-#include <memory>
-#include <string>
-#include <xxhash.h>
 
+#include "internal.h"
 #include "qs/detail/matching.h"
 #include "qs/detail/parallel.h"
-#include "qs/quadstack.h"
 
-namespace qs {
-
-namespace {
-
-using layout::Rect;
-using Clock = std::chrono::steady_clock;
-
-double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// --- process memory -----------------------------------------------------------------
-
-void resetPeakRss() {
-    std::ofstream f("/proc/self/clear_refs");
-    if (f) f << "5";
-}
-
-uint64_t peakRssBytes() {
-    std::ifstream f("/proc/self/status");
-    std::string line;
-    while (std::getline(f, line))
-        if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;
-    return 0;
-}
-
-// --- build-time structures ----------------------------------------------------------
-
-struct BNode;
-
-// A heightfield under construction: samples over its owner's rectangle. Once its
-// values are known to equal (a quadrant of) an ancestor's heightfield, it is an alias.
-struct BuildHf {
-    std::vector<uint32_t> data;
-    BuildHf* alias = nullptr;
-    const BNode* owner = nullptr;
-    uint32_t topWord = 0;  // the Interval::top it was emitted as
-    bool emitted = false;
-};
-
-constexpr uint32_t kNoRun = UINT32_MAX;
-
-// An interval's top is one of: a built heightfield (hf), the tops of SBR run `run` of the
-// columns of the leaf that holds the interval (no copy is made: a leaf's own tops are
-// read from the SBR when they are packed or encoded), or d (neither).
-struct BInterval {
-    uint32_t attr;             // palette index or kWildcard
-    uint32_t run = kNoRun;     // leaf intervals: index of the run in the leaf's sequence
-    BuildHf* hf = nullptr;
-};
-
-struct BNode {
-    Rect rect{};
-    uint32_t depth = 0;
-    uint32_t nChildren = 0;
-    std::array<BNode*, 4> child{};
-    std::vector<BInterval> gstack;  // empty on a non-leaf: no common intervals
-};
-
-struct Arena {
-    std::deque<BNode> nodes;
-    std::deque<BuildHf> hfs;
-    uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0, matched = 0, absorbed = 0, collapsed = 0;
-    uint32_t longestMatched = 0;
-
-    BNode* newNode(const Rect& r, uint32_t depth) {
-        BNode& n = nodes.emplace_back();
-        n.rect = r;
-        n.depth = depth;
-        return &n;
-    }
-    BuildHf* newHf(const BNode* owner) {
-        BuildHf& h = hfs.emplace_back();
-        h.owner = owner;
-        h.data.resize(size_t(owner->rect.area()));
-        return &h;
-    }
-};
+namespace qs::build_detail {
 
 BuildHf* resolve(BuildHf* h) {
     BuildHf* root = h;
@@ -118,6 +27,8 @@ BuildHf* resolve(BuildHf* h) {
     }
     return root;
 }
+
+namespace {
 
 void makeAlias(BuildHf* h, BuildHf* target) {
     if (!h || !target || h == target) return;
@@ -222,17 +133,6 @@ private:
         }
     }
 
-public:
-    // The tops of SBR run `run` over a leaf's rectangle.
-    std::vector<uint32_t> leafTops(const Rect& r, uint32_t run) const {
-        std::vector<uint32_t> v(size_t(r.area()));
-        for (uint32_t y = 0; y < r.h; ++y)
-            for (uint32_t x = 0; x < r.w; ++x)
-                v[size_t(y) * r.w + x] = mSbr.tops(mSbr.columnIndex(r.x0 + x, r.y0 + y))[run];
-        return v;
-    }
-
-private:
     uint32_t paletteIndex(uint32_t value) const {
         if (!mLut.empty()) return mLut[value];
         return uint32_t(std::lower_bound(mPalette.begin(), mPalette.end(), value) - mPalette.begin());
@@ -556,317 +456,13 @@ private:
     size_t mFrontierCursor = 0;
 };
 
-// Palette: the distinct attribute values, ascending.
-std::vector<uint32_t> buildPalette(const Sbr& sbr, unsigned threads) {
-    const auto& attrs = sbr.attrArray();
-    if (sbr.type() != AttrType::kU32) {
-        std::vector<uint8_t> seen(size_t(attrMaxValue(sbr.type())) + 1, 0);
-        for (uint32_t a : attrs) seen[a] = 1;
-        std::vector<uint32_t> palette;
-        for (uint32_t v = 0; v < seen.size(); ++v)
-            if (seen[v]) palette.push_back(v);
-        return palette;
-    }
-    const size_t chunks = std::max<size_t>(1, std::min<size_t>(64, attrs.size() / 65536));
-    std::vector<std::vector<uint32_t>> parts(chunks);
-    detail::parallelFor(chunks, threads, [&](uint64_t c) {
-        const size_t b = attrs.size() * c / chunks, e = attrs.size() * (c + 1) / chunks;
-        parts[c].assign(attrs.begin() + b, attrs.begin() + e);
-        std::sort(parts[c].begin(), parts[c].end());
-        parts[c].erase(std::unique(parts[c].begin(), parts[c].end()), parts[c].end());
-    });
-    std::vector<uint32_t> palette;
-    for (auto& p : parts) {
-        std::vector<uint32_t> merged;
-        std::set_union(palette.begin(), palette.end(), p.begin(), p.end(), std::back_inserter(merged));
-        palette.swap(merged);
-    }
-    return palette;
-}
-
-// Sequence ids: equal attribute sequences get equal ids (exact, hash-accelerated).
-void buildSequenceIds(const Sbr& sbr, unsigned threads, std::vector<uint32_t>& seqOfColumn,
-                      std::vector<uint32_t>& representative) {
-    const uint64_t columns = sbr.dims().columns();
-    std::vector<uint64_t> hashes(columns);
-    const uint64_t blocks = (columns + 4095) / 4096;
-    detail::parallelFor(blocks, threads, [&](uint64_t b) {
-        const uint64_t c1 = std::min(columns, (b + 1) * 4096);
-        for (uint64_t c = b * 4096; c < c1; ++c) {
-            const auto a = sbr.attrs(c);
-            hashes[c] = XXH3_64bits(a.data(), a.size() * sizeof(uint32_t));
-        }
-    });
-    seqOfColumn.resize(columns);
-    representative.clear();
-    // Open addressing over (hash -> sequence id), grown at 50% load.
-    struct Slot {
-        uint64_t hash;
-        uint32_t id;  // UINT32_MAX: empty
-    };
-    std::vector<Slot> table(1024, Slot{0, UINT32_MAX});
-    uint64_t mask = table.size() - 1;
-    auto equal = [&](uint64_t c, uint32_t id) {
-        const auto a = sbr.attrs(c), b = sbr.attrs(representative[id]);
-        return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
-    };
-    auto insertSlot = [&](std::vector<Slot>& t, uint64_t msk, Slot s) {
-        for (uint64_t i = s.hash & msk;; i = (i + 1) & msk)
-            if (t[i].id == UINT32_MAX) {
-                t[i] = s;
-                return;
-            }
-    };
-    uint64_t last = UINT64_MAX;
-    for (uint64_t c = 0; c < columns; ++c) {
-        const uint64_t h = hashes[c];
-        if (c > 0 && h == last && equal(c, seqOfColumn[c - 1])) {  // runs of equal columns
-            seqOfColumn[c] = seqOfColumn[c - 1];
-            continue;
-        }
-        last = h;
-        uint64_t i = h & mask;
-        for (;; i = (i + 1) & mask) {
-            if (table[i].id == UINT32_MAX) break;
-            if (table[i].hash == h && equal(c, table[i].id)) break;
-        }
-        if (table[i].id != UINT32_MAX) {
-            seqOfColumn[c] = table[i].id;
-            continue;
-        }
-        const uint32_t id = uint32_t(representative.size());
-        representative.push_back(uint32_t(c));
-        seqOfColumn[c] = id;
-        table[i] = {h, id};
-        if (representative.size() * 2 > table.size()) {
-            std::vector<Slot> grown(table.size() * 2, Slot{0, UINT32_MAX});
-            const uint64_t gmask = grown.size() - 1;
-            for (const Slot& s : table)
-                if (s.id != UINT32_MAX) insertSlot(grown, gmask, s);
-            table.swap(grown);
-            mask = gmask;
-        }
-    }
-}
-
-bool isConstant(const std::vector<uint32_t>& v) {
-    return std::all_of(v.begin(), v.end(), [&](uint32_t x) { return x == v[0]; });
-}
-
 }  // namespace
 
-Expected<QuadStack> buildQuadStack(const VolumeView& volume, const BuildOptions& options, BuildStats* stats) {
-    if (!volume.data()) return Status(ErrorCode::kInvalidArgument, "volume has no data");
-    resetPeakRss();
-    const auto t0 = Clock::now();
-    SbrOptions so;
-    so.threads = options.threads;
-    QS_ASSIGN_OR_RETURN(Sbr sbr, buildSbr(volume, so));
-    const double sbrSeconds = secondsSince(t0);
-    auto result = buildQuadStack(sbr, options, stats);
-    if (result && stats) {
-        stats->secondsSbr = sbrSeconds;
-        stats->secondsTotal = secondsSince(t0);
-        stats->peakMemoryBytes = peakRssBytes();
-    }
-    return result;
+BNode* buildTree(const Sbr& sbr, const BuildOptions& options, std::vector<uint32_t> seqOfColumn,
+                 std::vector<uint32_t> representative, std::vector<uint32_t> palette, Arena& top,
+                 std::vector<std::unique_ptr<Arena>>& arenas) {
+    Builder builder(sbr, options, std::move(seqOfColumn), std::move(representative), std::move(palette));
+    return builder.run(top, arenas);
 }
 
-Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, BuildStats* stats) {
-    if (options.lossy.active()) {
-        // Lossy: transform the SBR (qs/lossy.h), then build it exactly; heights then lie
-        // on the quantiser's grid, which the block codec exploits.
-        const auto tLossy = Clock::now();
-        LossyReport report;
-        QS_ASSIGN_OR_RETURN(Sbr transformed, applyLossy(sbr, options.lossy, &report, options.threads));
-        BuildOptions exact = options;
-        exact.lossy = {};
-        if (options.lossy.maxError) {
-            exact.heightfields.quantStep = uint32_t(std::min<uint64_t>(2 * uint64_t(options.lossy.maxError) + 1, UINT32_MAX));
-            exact.heightfields.quantTop = sbr.dims().d;
-        }
-        const double secondsLossy = secondsSince(tLossy);
-        auto result = buildQuadStack(transformed, exact, stats);
-        if (result && stats) {
-            stats->lossy = report;
-            stats->secondsLossy = secondsLossy;
-            stats->secondsTotal += secondsLossy;
-        }
-        return result;
-    }
-    const auto t0 = Clock::now();
-    const Dims dims = sbr.dims();
-    QS_RETURN_IF_ERROR(checkDims(dims, sbr.type()));
-    if (sbr.columnStarts().size() != dims.columns() + 1)
-        return Status(ErrorCode::kInvalidArgument, "SBR is empty or inconsistent with its dimensions");
-    BuildStats st;
-    st.threads = detail::resolveThreads(options.threads);
-    st.columns = dims.columns();
-    st.voxels = dims.voxels();
-    st.sbrRuns = sbr.totalRuns();
-    st.maxRunsPerColumn = sbr.maxRuns();
-
-    try {
-        // Palette and sequence ids.
-        auto tSeq = Clock::now();
-        std::vector<uint32_t> palette = buildPalette(sbr, options.threads);
-        if (palette.size() >= layout::kWildcard)
-            return Status(ErrorCode::kLimitExceeded, "too many distinct attribute values");
-        std::vector<uint32_t> seqOfColumn, representative;
-        buildSequenceIds(sbr, options.threads, seqOfColumn, representative);
-        st.distinctSequences = representative.size();
-        st.paletteSize = palette.size();
-        st.secondsSequences = secondsSince(tSeq);
-
-        // Subdivision and merge.
-        auto tTree = Clock::now();
-        // Arenas own every build node and heightfield; pointers into them stay valid.
-        std::vector<std::unique_ptr<Arena>> arenas;
-        auto top = std::make_unique<Arena>();
-        Builder builder(sbr, options, std::move(seqOfColumn), std::move(representative), palette);
-        BNode* root = builder.run(*top, arenas);
-        arenas.push_back(std::move(top));
-        for (const auto& ap : arenas) {
-            const Arena& a = *ap;
-            st.mergesExact += a.mergesExact;
-            st.mergesHeuristic += a.mergesHeuristic;
-            st.mergesWithoutMatch += a.mergesWithoutMatch;
-            st.matchedIntervals += a.matched;
-            st.absorbedGaps += a.absorbed;
-            st.collapsedNodes += a.collapsed;
-            st.longestMatchedSequence = std::max(st.longestMatchedSequence, a.longestMatched);
-        }
-        st.secondsTree = secondsSince(tTree);
-
-        // Layout: breadth-first, children contiguous; heightfields in first-use order.
-        auto tEnc = Clock::now();
-        std::vector<const BNode*> order{root};
-        std::vector<layout::Node> nodes;
-        std::vector<layout::Interval> intervals;
-        // A stored heightfield: a built one, or a leaf's own tops copied from the SBR.
-        struct Stored {
-            const std::vector<uint32_t>* data = nullptr;  // nullptr: the shared top-d record
-            std::vector<uint32_t> own;
-            Rect rect{};
-            uint32_t depth = 0;
-        };
-        std::vector<Stored> stored;
-        const uint32_t d = dims.d;
-        auto inlineOrStore = [&](std::vector<uint32_t>* values, std::vector<uint32_t> own, const BNode* owner) {
-            const std::vector<uint32_t>& v = values ? *values : own;
-            if (isConstant(v) && v[0] <= layout::kMaxInlineHeight) return layout::kInlineTop | v[0];
-            Stored e;
-            e.rect = owner->rect;
-            e.depth = owner->depth;
-            e.own = std::move(own);
-            e.data = values;
-            stored.push_back(std::move(e));
-            return uint32_t(stored.size() - 1);
-        };
-        auto inlineOrRecord = [&](BuildHf* h) -> uint32_t {
-            if (h->emitted) return h->topWord;
-            h->emitted = true;
-            h->topWord = inlineOrStore(&h->data, {}, h->owner);
-            return h->topWord;
-        };
-        // A top at d that cannot be inlined (d >= 2^31) is one shared constant record.
-        int64_t topDRecord = -1;
-        for (size_t i = 0; i < order.size(); ++i) {
-            const BNode* n = order[i];
-            layout::Node rec{0, uint32_t(intervals.size())};
-            if (n->nChildren) {
-                rec.firstChild = uint32_t(order.size());
-                for (uint32_t c = 0; c < n->nChildren; ++c) order.push_back(n->child[c]);
-            } else {
-                ++st.leaves;
-            }
-            if (n->gstack.empty()) ++st.emptyNodes;
-            st.depth = std::max(st.depth, n->depth);
-            nodes.push_back(rec);
-            for (const BInterval& iv : n->gstack) {
-                uint32_t topWord;
-                BuildHf* h = resolve(iv.hf);
-                if (!h && iv.run != kNoRun) {
-                    topWord = inlineOrStore(nullptr, builder.leafTops(n->rect, iv.run), n);
-                } else if (!h) {
-                    if (d <= layout::kMaxInlineHeight) {
-                        topWord = layout::kInlineTop | d;
-                    } else {
-                        if (topDRecord < 0) {
-                            topDRecord = int64_t(stored.size());
-                            stored.emplace_back();
-                        }
-                        topWord = uint32_t(topDRecord);
-                    }
-                } else {
-                    topWord = inlineOrRecord(h);
-                }
-                intervals.push_back({iv.attr, topWord});
-                if (topWord & layout::kInlineTop) ++st.inlineTops;
-                (iv.attr == layout::kWildcard ? st.wildcardIntervals : st.terminalIntervals)++;
-            }
-            if (order.size() > layout::kWildcard || intervals.size() > layout::kWildcard)
-                return Status(ErrorCode::kLimitExceeded, "QuadStack exceeds 2^32 nodes or intervals");
-        }
-        nodes.push_back({0, uint32_t(intervals.size())});  // sentinel
-
-        // Encode the stored heightfields in parallel, then concatenate.
-        std::vector<layout::HeightfieldRecord> records(stored.size() + 1);
-        std::vector<std::vector<uint8_t>> payloads(stored.size());
-        std::vector<Status> errors(stored.size());
-        detail::parallelFor(stored.size(), options.threads, [&](uint64_t i) {
-            layout::HeightfieldRecord& r = records[i];
-            const Stored& e = stored[i];
-            if (!e.data && e.own.empty()) {
-                r = {uint8_t(layout::HfCodec::kConstant), 0, 0, 0, d, 0};
-                return;
-            }
-            errors[i] = encodeHeightfield(e.data ? *e.data : e.own, e.rect.w, e.rect.h, options.heightfields, r,
-                                          payloads[i]);
-            r.depth = uint8_t(e.depth);
-            r.flags = 0;
-            std::vector<uint32_t>().swap(stored[i].own);
-        });
-        for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
-        std::vector<uint8_t> data;
-        uint64_t total = 0;
-        for (const auto& p : payloads) total += p.size();
-        data.reserve(total);
-        const uint64_t rawBytesPerSample = d <= 0xFFFF ? 2 : 4;
-        for (size_t i = 0; i < stored.size(); ++i) {
-            records[i].offset = data.size();
-            data.insert(data.end(), payloads[i].begin(), payloads[i].end());
-            ++st.codecCount[std::min<uint32_t>(records[i].codec, 4)];
-            if (records[i].codec == uint8_t(layout::HfCodec::kBlock)) ++st.blockSizeCount[records[i].param];
-            if (stored[i].rect.w) {
-                st.heightfieldSamples += stored[i].rect.area();
-                st.rawHeightfieldBytes += stored[i].rect.area() * rawBytesPerSample;
-            }
-        }
-        records.back() = {0, 0, 0, 0, 0, data.size()};
-        st.secondsEncode = secondsSince(tEnc);
-
-        st.nodes = nodes.size() - 1;
-        st.intervals = intervals.size();
-        st.heightfields = stored.size();
-        st.treeBytes = nodes.size() * sizeof(layout::Node);
-        st.gstackBytes = intervals.size() * sizeof(layout::Interval);
-        st.heightfieldDirBytes = records.size() * sizeof(layout::HeightfieldRecord);
-        st.heightfieldDataBytes = data.size();
-        st.paletteBytes = palette.size() * sizeof(uint32_t);
-        st.totalBytes = st.treeBytes + st.gstackBytes + st.heightfieldDirBytes + st.heightfieldDataBytes +
-                        st.paletteBytes;
-        // Free the build structures before assembling (lower peak memory).
-        arenas.clear();
-        QuadStack result = QuadStack::fromArrays(sbr.desc(), std::move(nodes), std::move(intervals),
-                                                 std::move(records), std::move(data), std::move(palette));
-        st.secondsTotal = secondsSince(t0);
-        st.peakMemoryBytes = peakRssBytes();
-        if (stats) *stats = st;
-        return result;
-    } catch (const std::bad_alloc&) {
-        return Status(ErrorCode::kOutOfMemory, "out of memory while building the QuadStack");
-    }
-}
-
-}  // namespace qs
+}  // namespace qs::build_detail

@@ -1,0 +1,138 @@
+// Internal to the QuadStack builder (libqs/src/build/): the build-time tree and the
+// steps of buildQuadStack (build.cpp), in pipeline order. Not installed.
+//
+//   sequences.cpp  palette and sequence ids of the SBR's columns
+//   tree.cpp       subdivision and bottom-up merge into a tree of BNodes
+//   layout.cpp     breadth-first node layout, gstacks, the heightfields to store
+//   encode.cpp     heightfield encoding (in parallel) and concatenation
+//   stats.cpp      BuildStats from the steps' results
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "qs/quadstack.h"
+
+namespace qs::build_detail {
+
+using layout::Rect;
+using Clock = std::chrono::steady_clock;
+
+inline double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+struct BNode;
+
+// A heightfield under construction: samples over its owner's rectangle. Once its
+// values are known to equal (a quadrant of) an ancestor's heightfield, it is an alias.
+struct BuildHf {
+    std::vector<uint32_t> data;
+    BuildHf* alias = nullptr;
+    const BNode* owner = nullptr;
+    uint32_t topWord = 0;  // the Interval::top it was emitted as
+    bool emitted = false;
+};
+
+constexpr uint32_t kNoRun = UINT32_MAX;
+
+// An interval's top is one of: a built heightfield (hf), the tops of SBR run `run` of the
+// columns of the leaf that holds the interval (no copy is made: a leaf's own tops are
+// read from the SBR when they are packed or encoded), or d (neither).
+struct BInterval {
+    uint32_t attr;             // palette index or kWildcard
+    uint32_t run = kNoRun;     // leaf intervals: index of the run in the leaf's sequence
+    BuildHf* hf = nullptr;
+};
+
+struct BNode {
+    Rect rect{};
+    uint32_t depth = 0;
+    uint32_t nChildren = 0;
+    std::array<BNode*, 4> child{};
+    std::vector<BInterval> gstack;  // empty on a non-leaf: no common intervals
+};
+
+struct Arena {
+    std::deque<BNode> nodes;
+    std::deque<BuildHf> hfs;
+    uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0, matched = 0, absorbed = 0, collapsed = 0;
+    uint32_t longestMatched = 0;
+
+    BNode* newNode(const Rect& r, uint32_t depth) {
+        BNode& n = nodes.emplace_back();
+        n.rect = r;
+        n.depth = depth;
+        return &n;
+    }
+    BuildHf* newHf(const BNode* owner) {
+        BuildHf& h = hfs.emplace_back();
+        h.owner = owner;
+        h.data.resize(size_t(owner->rect.area()));
+        return &h;
+    }
+};
+
+// The heightfield h stands for: the end of its alias chain (with path compression).
+BuildHf* resolve(BuildHf* h);
+
+// --- sequences.cpp -----------------------------------------------------------------
+
+// Palette: the distinct attribute values, ascending.
+std::vector<uint32_t> buildPalette(const Sbr& sbr, unsigned threads);
+
+// Sequence ids: equal attribute sequences get equal ids (exact, hash-accelerated);
+// representative[id] is a column having sequence id.
+void buildSequenceIds(const Sbr& sbr, unsigned threads, std::vector<uint32_t>& seqOfColumn,
+                      std::vector<uint32_t>& representative);
+
+// --- tree.cpp ----------------------------------------------------------------------
+
+// Subdivision and merge (paper §5.3, §5.5). The arenas own every node and heightfield of
+// the tree (top holds those above the parallel frontier); returns the root.
+BNode* buildTree(const Sbr& sbr, const BuildOptions& options, std::vector<uint32_t> seqOfColumn,
+                 std::vector<uint32_t> representative, std::vector<uint32_t> palette, Arena& top,
+                 std::vector<std::unique_ptr<Arena>>& arenas);
+
+// --- layout.cpp --------------------------------------------------------------------
+
+// A stored heightfield: a built one, or a leaf's own tops copied from the SBR.
+struct StoredHf {
+    const std::vector<uint32_t>* data = nullptr;  // nullptr: the shared top-d record
+    std::vector<uint32_t> own;
+    Rect rect{};
+    uint32_t depth = 0;
+};
+
+struct TreeLayout {
+    std::vector<layout::Node> nodes;  // with the sentinel
+    std::vector<layout::Interval> intervals;
+    std::vector<StoredHf> stored;  // in first-reference order
+};
+
+// Layout: breadth-first, children contiguous; heightfields in first-use order. Counts
+// leaves, empty nodes, depth and intervals into st.
+Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats& st);
+
+// --- encode.cpp --------------------------------------------------------------------
+
+struct EncodedHeightfields {
+    std::vector<layout::HeightfieldRecord> records;  // with the sentinel
+    std::vector<uint8_t> data;
+};
+
+// Encodes the stored heightfields in parallel (freeing their copies), then concatenates
+// them; counts codecs and samples into st.
+Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const BuildOptions& options,
+                          EncodedHeightfields& out, BuildStats& st);
+
+// --- stats.cpp ---------------------------------------------------------------------
+
+// The merge counters of every arena.
+void addMergeStats(const std::vector<std::unique_ptr<Arena>>& arenas, BuildStats& st);
+// Counts and byte sizes of the sections.
+void addSizeStats(const TreeLayout& tree, const EncodedHeightfields& hfs, size_t paletteSize, BuildStats& st);
+
+}  // namespace qs::build_detail
