@@ -57,7 +57,15 @@ else()
 endif()
 message(STATUS "Python bindings: on (${Python_EXECUTABLE}, nanobind ${nanobind_VERSION})")
 
-nanobind_add_module(_core NB_STATIC NOMINSIZE NB_SUPPRESS_WARNINGS src/quadstack/_core.cpp)
+# One extension from several files, one topic each (bindings.h lists them).
+nanobind_add_module(_core NB_STATIC NOMINSIZE NB_SUPPRESS_WARNINGS
+  src/quadstack/_core.cpp
+  src/quadstack/metadata.cpp
+  src/quadstack/quadstack.cpp
+  src/quadstack/queries.cpp
+  src/quadstack/render.cpp)
+# qs/bench/process_memory.h (header-only): the peak resident set beside a build's statistics.
+target_include_directories(_core PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../bench/include")
 target_link_libraries(_core PRIVATE QuadStack::qs)
 qs_apply_options(_core)
 

@@ -1,0 +1,252 @@
+// quadstack._core: the Core object (a QuadStack): build, open, save, properties,
+// statistics and validation.
+#include "qs/bench/process_memory.h"
+#include "bindings.h"
+
+namespace qspy {
+
+namespace {
+
+struct BuildArgs {
+    std::string codec = "auto";
+    uint32_t blockSize = 0;
+    uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
+    bool merge = true, absorbPinchOuts = true;
+    std::optional<uint32_t> nodata;
+    bool mipmaps = true;
+    uint32_t mipFirstLevel = qs::MipmapOptions{}.firstLevel;
+    unsigned threads = 0;
+};
+
+qs::BuildOptions buildOptions(const BuildArgs& a) {
+    qs::BuildOptions o;
+    o.threads = a.threads;
+    o.merge = a.merge;
+    o.absorbPinchOuts = a.absorbPinchOuts;
+    if (a.codec == "raw")
+        o.heightfields.codec = qs::CodecChoice::kRaw;
+    else if (a.codec == "block")
+        o.heightfields.codec = qs::CodecChoice::kBlock;
+    else if (a.codec != "auto")
+        fail(qs::ErrorCode::kInvalidArgument, "codec must be 'auto', 'raw' or 'block' (got '" + a.codec + "')");
+    if (a.blockSize != 0 && a.blockSize != 4 && a.blockSize != 8 && a.blockSize != 16)
+        fail(qs::ErrorCode::kInvalidArgument, "block_size must be 4, 8 or 16 (got " + std::to_string(a.blockSize) + ")");
+    if (a.blockSize && a.codec == "raw")
+        fail(qs::ErrorCode::kInvalidArgument, "block_size applies to the block codec, not to codec='raw'");
+    if (a.mipFirstLevel > 32) fail(qs::ErrorCode::kInvalidArgument, "mip_first_level must be at most 32");
+    o.heightfields.blockSize = a.blockSize;
+    o.lossy.maxError = a.maxError;
+    o.lossy.minThickness = a.minThickness;
+    o.lossy.attrTolerance = a.attrTolerance;
+    return o;
+}
+
+// Builds from a C-contiguous (d, h, w) array: x fastest, as libqs stores volumes, so the
+// array's buffer is the volume (no copy).
+Core build(const VolumeIn& a, const BuildArgs& args) {
+    const qs::AttrType type = attrTypeOf(a, "the array");
+    for (size_t i = 0; i < 3; ++i)
+        if (a.shape(i) == 0 || a.shape(i) > UINT32_MAX)
+            fail(qs::ErrorCode::kInvalidArgument, "every axis of the array must have 1 to 2^32-1 elements (got shape (" +
+                                                      std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) +
+                                                      ", " + std::to_string(a.shape(2)) + "))");
+    qs::VolumeDesc desc{{uint32_t(a.shape(2)), uint32_t(a.shape(1)), uint32_t(a.shape(0))}, type, args.nodata};
+    check(qs::checkDims(desc.dims, type));
+    if (args.nodata && *args.nodata > qs::attrMaxValue(type))
+        fail(qs::ErrorCode::kInvalidArgument, "nodata " + std::to_string(*args.nodata) + " does not fit " + dtypeName(type));
+    const qs::BuildOptions options = buildOptions(args);
+    Core c;
+    {
+        nb::gil_scoped_release release;
+        qs::BuildStats st;
+        qs::bench::resetPeakRss();
+        c.q = unwrap(qs::buildQuadStack(qs::VolumeView(a.data(), desc), options, &st));
+        st.peakMemoryBytes = qs::bench::peakRssBytes();
+        if (args.mipmaps) {
+            qs::MipmapOptions mo;
+            mo.firstLevel = args.mipFirstLevel;
+            mo.threads = args.threads;
+            c.q.setMipmaps(unwrap(qs::buildMipmaps(c.q, mo)));
+            st.mipmapBytes = c.q.sections().mipmaps.size();
+        }
+        c.built = st;
+    }
+    return c;
+}
+
+Core openFile(const std::string& path, bool verify, bool checkInvariant) {
+    qs::ReadOptions o;
+    o.verifyChecksums = verify;
+    o.checkInvariant = checkInvariant;
+    Core c;
+    nb::gil_scoped_release release;
+    c.q = unwrap(qs::readFile(path, o));
+    return c;
+}
+
+Core fromBytes(nb::bytes data, bool verify, bool checkInvariant) {
+    qs::ReadOptions o;
+    o.verifyChecksums = verify;
+    o.checkInvariant = checkInvariant;
+    const auto* p = static_cast<const uint8_t*>(data.data());
+    Core c;
+    nb::gil_scoped_release release;
+    c.q = unwrap(qs::readMemory(std::span<const uint8_t>(p, data.size()), o));  // copies the bytes
+    return c;
+}
+
+nb::dict statsDict(const qs::BuildStats& st) {
+    // Keys as in `qs info --json` ("structure").
+    nb::dict codecs, lossy, bytes, matching, seconds, d;
+    codecs["constant"] = st.codecCount[1];
+    codecs["raw16"] = st.codecCount[2];
+    codecs["raw32"] = st.codecCount[3];
+    codecs["block"] = st.codecCount[4];
+    codecs["block_4"] = st.blockSizeCount[2];
+    codecs["block_8"] = st.blockSizeCount[3];
+    codecs["block_16"] = st.blockSizeCount[4];
+    const qs::LossyReport& l = st.lossy;
+    lossy["lossy"] = l.lossy;
+    lossy["changed_voxels"] = l.changedVoxels;
+    lossy["changed_fraction"] = l.changedFraction;
+    lossy["max_voxel_error"] = l.maxVoxelError;
+    lossy["mean_voxel_error"] = l.meanVoxelError;
+    lossy["unmatched_voxels"] = l.unmatchedVoxels;
+    lossy["max_height_error"] = l.maxHeightError;
+    lossy["mean_height_error"] = l.meanHeightError;
+    lossy["max_value_error"] = l.maxValueError;
+    lossy["rmse"] = l.rmse;
+    lossy["psnr"] = std::isinf(l.psnr) ? nb::none() : nb::cast(l.psnr);
+    lossy["runs_before"] = l.runsBefore;
+    lossy["runs_after"] = l.runsAfter;
+    lossy["folded_runs"] = l.foldedRuns;
+    lossy["values_before"] = l.valuesBefore;
+    lossy["values_after"] = l.valuesAfter;
+    bytes["tree"] = st.treeBytes;
+    bytes["gstacks"] = st.gstackBytes;
+    bytes["heightfield_directory"] = st.heightfieldDirBytes;
+    bytes["heightfield_data"] = st.heightfieldDataBytes;
+    bytes["palette"] = st.paletteBytes;
+    bytes["total"] = st.totalBytes;
+    matching["exact"] = st.mergesExact;
+    matching["heuristic"] = st.mergesHeuristic;
+    matching["without_match"] = st.mergesWithoutMatch;
+    matching["moved_up"] = st.matchedIntervals;
+    matching["absorbed"] = st.absorbedGaps;
+    seconds["total"] = st.secondsTotal;
+    seconds["sbr"] = st.secondsSbr;
+    seconds["lossy"] = st.secondsLossy;
+    seconds["sequences"] = st.secondsSequences;
+    seconds["tree"] = st.secondsTree;
+    seconds["encode"] = st.secondsEncode;
+    d["columns"] = st.columns;
+    d["voxels"] = st.voxels;
+    d["sbr_runs"] = st.sbrRuns;
+    d["max_runs_per_column"] = st.maxRunsPerColumn;
+    d["distinct_sequences"] = st.distinctSequences;
+    d["nodes"] = st.nodes;
+    d["leaves"] = st.leaves;
+    d["empty_nodes"] = st.emptyNodes;
+    d["depth"] = st.depth;
+    d["intervals"] = st.intervals;
+    d["terminal_intervals"] = st.terminalIntervals;
+    d["wildcard_intervals"] = st.wildcardIntervals;
+    d["heightfields"] = st.heightfields;
+    d["inline_tops"] = st.inlineTops;
+    d["heightfield_samples"] = st.heightfieldSamples;
+    d["raw_heightfield_bytes"] = st.rawHeightfieldBytes;
+    d["palette_size"] = st.paletteSize;
+    d["codecs"] = codecs;
+    d["mipmap_bytes"] = st.mipmapBytes;
+    d["lossy"] = lossy;
+    d["bytes"] = bytes;
+    d["bpv"] = st.bitsPerVoxel();
+    d["matching"] = matching;
+    d["seconds"] = seconds;
+    d["peak_memory_bytes"] = st.peakMemoryBytes;
+    d["threads"] = st.threads;
+    return d;
+}
+
+nb::dict stats(const Core& c) {
+    if (c.built) return statsDict(*c.built);
+    qs::BuildStats st = qs::summarize(c.q);
+    st.mipmapBytes = c.q.sections().mipmaps.size();
+    return statsDict(st);
+}
+}  // namespace
+
+nb::class_<Core> bindQuadStack(nb::module_& m) {
+    return nb::class_<Core>(m, "Core", "A QuadStack held by the compiled module (wrapped by quadstack.QuadStack).")
+        .def_static(
+            "build",
+            [](const VolumeIn& a, const std::string& codec, uint32_t blockSize, uint32_t maxError, uint32_t minThickness,
+               uint32_t attrTolerance, bool merge, bool absorb, std::optional<uint32_t> nodata, bool mipmaps,
+               uint32_t mipFirstLevel, unsigned threads) {
+                BuildArgs b;
+                b.codec = codec, b.blockSize = blockSize, b.maxError = maxError, b.minThickness = minThickness;
+                b.attrTolerance = attrTolerance, b.merge = merge, b.absorbPinchOuts = absorb, b.nodata = nodata;
+                b.mipmaps = mipmaps, b.mipFirstLevel = mipFirstLevel, b.threads = threads;
+                return build(a, b);
+            },
+            "array"_a, "codec"_a = "auto", "block_size"_a = 0, "max_error"_a = 0, "min_thickness"_a = 0,
+            "attr_tolerance"_a = 0, "merge"_a = true, "absorb_pinch_outs"_a = true, "nodata"_a = nb::none(),
+            "mipmaps"_a = true, "mip_first_level"_a = qs::MipmapOptions{}.firstLevel, "threads"_a = 0,
+            "Builds from a C-contiguous (z, y, x) uint8/uint16/uint32 array, used in place (no copy); the GIL is "
+            "released during the build.")
+        .def_static("open", &openFile, "path"_a, "verify"_a = true, "check_invariant"_a = false,
+                    "Maps a .qs file (queries read the mapping in place).")
+        .def_static("from_bytes", &fromBytes, "data"_a, "verify"_a = true, "check_invariant"_a = false,
+                    "Reads the bytes of a .qs file (copied).")
+        .def(
+            "save",
+            [](const Core& c, const std::string& path) {
+                const qs::QuadStack snapshot = c.q;  // shares the sections; the GIL is released below
+                nb::gil_scoped_release release;
+                check(qs::writeFile(snapshot, path));
+            },
+            "path"_a, "Writes a .qs file atomically (temporary file, fsync, rename).")
+        .def(
+            "to_bytes",
+            [](const Core& c) {
+                const std::vector<uint8_t> b = unwrap(qs::serialize(c.q));
+                return nb::bytes(reinterpret_cast<const char*>(b.data()), b.size());
+            },
+            "The bytes of the .qs file.")
+        .def_prop_ro("dims", [](const Core& c) { return std::array<uint32_t, 3>{c.q.dims().w, c.q.dims().h, c.q.dims().d}; },
+                     "(w, h, d) in voxels.")
+        .def_prop_ro("dtype", [](const Core& c) { return std::string(dtypeName(c.q.type())); }, "numpy dtype name.")
+        .def_prop_ro("nodata", [](const Core& c) { return c.q.nodata(); }, "The nodata value, or None.")
+        .def_prop_ro("core_bytes", [](const Core& c) { return c.q.coreBytes(); },
+                     "Bytes of the core sections (tree, gstacks, heightfields, palette).")
+        .def_prop_ro("mipmap_bytes", [](const Core& c) { return c.q.sections().mipmaps.size(); },
+                     "Bytes of the optional min-max mipmaps.")
+        .def("stats", &stats, "Build statistics (structure only for a QuadStack read from a file).")
+        .def_prop_rw(
+            "metadata", [](const Core& c) { return c.q.metadata(); },
+            [](Core& c, std::string s) { c.q.setMetadata(std::move(s)); }, "The JSON metadata section (a string).")
+        .def_prop_rw(
+            "attributes", [](const Core& c) { return c.q.attributes().entries(); },
+            [](Core& c, std::vector<qs::AttributeInfo> v) {
+                qs::AttributeTable t;
+                for (auto& a : v) t.set(std::move(a));
+                c.q.setAttributes(std::move(t));
+            },
+            "The attribute table, sorted by value.")
+        .def_prop_rw(
+            "georef", [](const Core& c) { return c.q.georef(); },
+            [](Core& c, std::optional<qs::Georeference> g) {
+                if (g) (void)InverseAffine(*g);  // kInvalidArgument for a singular map
+                c.q.setGeoref(std::move(g));
+            },
+            "The georeference, or None.")
+        .def("validate",
+             [](const Core& c, bool invariant) {
+                 nb::gil_scoped_release release;
+                 check(qs::validateStructure(c.q));
+                 if (invariant) check(qs::validateInvariant(c.q));
+             },
+             "invariant"_a = true, "Structural checks, and with invariant=True the layering invariant at every column.");
+}
+
+}  // namespace qspy
