@@ -19,11 +19,13 @@ namespace {
 struct RunRow {
     std::string dataset, representation, metric, unit;
     double value = 0;
+    uint32_t samples = 1;
     std::optional<double> min, max;
 };
 
 struct Run {
     bool loaded = false;
+    std::map<std::string, std::string> dims;  // dataset -> "WxHxD"
     std::vector<RunRow> rows;
 };
 
@@ -40,6 +42,13 @@ Expected<Run> readRun(const std::string& dir) {
     Run run;
     try {
         if (j.contains("load") && j["load"].contains("loaded")) run.loaded = j["load"]["loaded"].get<bool>();
+        if (j.contains("datasets") && j["datasets"].is_array())
+            for (const auto& d : j["datasets"]) {
+                const auto v = d.at("dims").get<std::vector<uint64_t>>();
+                std::string t;
+                for (uint64_t x : v) t += (t.empty() ? "" : "x") + std::to_string(x);
+                run.dims[d.at("name").get<std::string>()] = t;
+            }
         if (!j.contains("rows") || !j["rows"].is_array())
             return Status(ErrorCode::kCorrupt, "'" + path + "' has no \"rows\" array");
         for (const auto& x : j["rows"]) {
@@ -49,6 +58,7 @@ Expected<Run> readRun(const std::string& dir) {
             r.metric = x.at("metric").get<std::string>();
             r.unit = x.at("unit").get<std::string>();
             r.value = x.at("value").get<double>();
+            if (x.contains("samples")) r.samples = x["samples"].get<uint32_t>();
             if (x.contains("min")) r.min = x["min"].get<double>();
             if (x.contains("max")) r.max = x["max"].get<double>();
             if (x.contains("loaded") && x["loaded"].get<bool>()) run.loaded = true;
@@ -98,9 +108,18 @@ Expected<Comparison> compareRuns(const std::string& dirA, const std::string& dir
     std::map<Key, const RunRow*> inB;
     for (const RunRow& r : b.rows) inB[{r.dataset, r.representation, r.metric}] = &r;
     std::map<Key, bool> seenA;
+    // A dataset generated at other dims is another dataset: one size change, its rows skipped.
+    std::map<std::string, bool> otherDims;
+    for (const auto& [ds, dims] : a.dims)
+        if (const auto it = b.dims.find(ds); it != b.dims.end() && it->second != dims) {
+            otherDims[ds] = true;
+            ++c.sizesCompared, ++c.sizesChanged;
+            c.datasetsChanged.push_back(ds + ": " + dims + " -> " + it->second);
+        }
     for (const RunRow& ra : a.rows) {
         const Key k{ra.dataset, ra.representation, ra.metric};
         seenA[k] = true;
+        if (otherDims.count(ra.dataset)) continue;
         const auto it = inB.find(k);
         const std::string name = ra.dataset + "/" + (ra.representation.empty() ? "-" : ra.representation) + "/" + ra.metric;
         if (it == inB.end()) {
@@ -120,7 +139,8 @@ Expected<Comparison> compareRuns(const std::string& dirA, const std::string& dir
             if (x.changed) ++c.sizesChanged;
         } else if (isTimingUnit(ra.unit)) {
             ++c.timingsCompared;
-            if (lowerIsBetter(ra.unit) && ra.max && rb.min) {
+            // Judged only with a spread on both sides (a single sample has none).
+            if (lowerIsBetter(ra.unit) && ra.max && rb.min && ra.samples > 1 && rb.samples > 1) {
                 x.slower = rb.value > *ra.max * (1 + o.tolerance) && *rb.min > ra.value;
                 x.faster = ra.value > *rb.max * (1 + o.tolerance) && *ra.min > rb.value;
                 if (x.slower) ++c.slower;
@@ -130,7 +150,7 @@ Expected<Comparison> compareRuns(const std::string& dirA, const std::string& dir
         c.rows.push_back(std::move(x));
     }
     for (const RunRow& rb : b.rows)
-        if (!seenA.count({rb.dataset, rb.representation, rb.metric}))
+        if (!seenA.count({rb.dataset, rb.representation, rb.metric}) && !otherDims.count(rb.dataset))
             c.onlyB.push_back(rb.dataset + "/" + (rb.representation.empty() ? "-" : rb.representation) + "/" + rb.metric);
     return c;
 }
@@ -140,12 +160,13 @@ std::string comparisonText(const Comparison& c, bool all) {
     os << "A: " << c.a << (c.aLoaded ? " (LOADED: its timings were taken on a loaded machine)" : "") << "\n"
        << "B: " << c.b << (c.bLoaded ? " (LOADED: its timings were taken on a loaded machine)" : "") << "\n";
     os << "sizes: " << c.sizesCompared << " compared, " << c.sizesChanged << " changed\n";
+    for (const std::string& d : c.datasetsChanged) os << "  DATASET CHANGED (other dims, its rows not compared) " << d << "\n";
     for (const ComparedRow& r : c.rows)
         if (r.size && r.changed)
             os << "  SIZE CHANGED " << r.dataset << "/" << r.representation << "/" << r.metric << ": " << num(r.a)
                << " -> " << num(r.b) << " " << r.unit << " (x" << num(r.ratio) << ")\n";
     os << "timings: " << c.timingsCompared << " compared, " << c.slower << " slower, " << c.faster
-       << " faster beyond their spreads (B / A of the medians; [min–max])\n";
+       << " faster beyond their spreads (B / A of the medians; [min–max]; single samples are not judged)\n";
     for (const ComparedRow& r : c.rows) {
         if (r.size || !isTimingUnit(r.unit)) continue;
         if (!all && !r.slower && !r.faster) continue;
@@ -168,6 +189,7 @@ std::string comparisonJson(const Comparison& c) {
     j["timings_compared"] = c.timingsCompared, j["slower"] = c.slower, j["faster"] = c.faster;
     j["failed"] = c.failed();
     j["only_a"] = c.onlyA, j["only_b"] = c.onlyB;
+    j["datasets_changed"] = c.datasetsChanged;
     j["rows"] = nlohmann::json::array();
     for (const ComparedRow& r : c.rows) {
         nlohmann::json x = {{"dataset", r.dataset}, {"representation", r.representation}, {"metric", r.metric},

@@ -17,15 +17,17 @@ struct R {
     double value, min, max;
 };
 
-std::string writeRun(const std::string& name, const std::vector<R>& rows, bool loaded = false) {
+std::string writeRun(const std::string& name, const std::vector<R>& rows, bool loaded = false,
+                     std::vector<uint32_t> dims = {64, 64, 32}, uint32_t samples = 5) {
     const std::string dir = ::testing::TempDir() + "/bench_compare_" + name;
     std::filesystem::create_directories(dir);
     nlohmann::json j;
     j["load"] = {{"loaded", loaded}};
+    j["datasets"] = {{{"name", "strata"}, {"dims", dims}}};
     j["rows"] = nlohmann::json::array();
     for (const R& r : rows) {
         nlohmann::json x = {{"dataset", "strata"}, {"representation", "sbr"}, {"metric", r.metric},
-                            {"unit", r.unit},      {"value", r.value},        {"samples", 5}};
+                            {"unit", r.unit},      {"value", r.value},        {"samples", samples}};
         if (r.min >= 0) x["min"] = r.min, x["max"] = r.max;
         j["rows"].push_back(x);
     }
@@ -89,6 +91,24 @@ TEST(BenchCompare, SlowerOnlyBeyondTheSpreads) {
     c = compareRuns(writeRun("fast_a", kBase), writeRun("fast_b", fast)).value();
     EXPECT_FALSE(c.failed());
     EXPECT_EQ(c.faster, 1u);
+}
+
+TEST(BenchCompare, SingleSamplesAreNotJudged) {
+    std::vector<R> slow = kBase;
+    slow[2] = {"build_s", "s", 2.0, 2.0, 2.0};
+    const Comparison c =
+        compareRuns(writeRun("one_a", kBase, false, {64, 64, 32}, 1), writeRun("one_b", slow, false, {64, 64, 32}, 1)).value();
+    EXPECT_FALSE(c.failed());
+    EXPECT_EQ(c.timingsCompared, 3u);
+}
+
+TEST(BenchCompare, OtherDimsAreAnotherDataset) {
+    const Comparison c = compareRuns(writeRun("dims_a", kBase), writeRun("dims_b", kBase, false, {128, 128, 64})).value();
+    EXPECT_TRUE(c.failed());
+    EXPECT_EQ(c.sizesChanged, 1u);
+    EXPECT_TRUE(c.rows.empty());
+    EXPECT_NE(comparisonText(c, false).find("DATASET CHANGED (other dims, its rows not compared) strata: 64x64x32 -> 128x128x64"),
+              std::string::npos);
 }
 
 TEST(BenchCompare, LoadedRunsAndMissingRowsAreReported) {

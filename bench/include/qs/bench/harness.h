@@ -233,15 +233,17 @@ struct Comparison {
     bool aLoaded = false, bLoaded = false;
     std::vector<ComparedRow> rows;       // in run A's order
     std::vector<std::string> onlyA, onlyB;  // "dataset/representation/metric" present in one run only
+    std::vector<std::string> datasetsChanged;  // "dataset: WxHxD -> WxHxD" (generated at other dims)
     uint32_t sizesChanged = 0, slower = 0, faster = 0, sizesCompared = 0, timingsCompared = 0;
     bool failed() const { return sizesChanged > 0 || slower > 0; }
 };
 
 // Reads A/results.json and B/results.json and compares every row they share. Sizes (units
 // bytes, voxels, and the lossy error rows) must be equal; a timing of a lower-is-better unit
-// (s, ms, us, ns) with min and max in both runs is "slower" when B's median exceeds A's max
-// (× 1 + tolerance) and B's min exceeds A's median, i.e. when their spreads no longer
-// explain the difference. Fails (kIoError / kCorrupt) when a file is missing or malformed.
+// (s, ms, us, ns) with min and max over two or more samples in both runs is "slower" when
+// B's median exceeds A's max (× 1 + tolerance) and B's min exceeds A's median, i.e. when
+// their spreads no longer explain the difference. A dataset generated at other dims in B
+// counts as one changed size and its rows are not compared. Fails (kIoError / kCorrupt) when a file is missing or malformed.
 Expected<Comparison> compareRuns(const std::string& dirA, const std::string& dirB, const CompareOptions& o = {});
 // Text for a terminal and the JSON form (--json).
 std::string comparisonText(const Comparison& c, bool all);
