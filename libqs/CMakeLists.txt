@@ -20,6 +20,8 @@ set(QS_SOURCES
   src/build/encode.cpp
   src/build/stats.cpp
   src/query.cpp
+  src/stream.cpp
+  src/tiled_build.cpp
   src/validate.cpp
   src/io/container.cpp
   src/io/sections.cpp

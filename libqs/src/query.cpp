@@ -9,6 +9,7 @@
 
 #include "qs/detail/parallel.h"
 #include "qs/quadstack.h"
+#include "qs/stream.h"
 
 namespace qs {
 
@@ -160,82 +161,14 @@ Status QuadStack::column(uint32_t x, uint32_t y, std::vector<ColumnRun>& out) co
     return Status::ok();
 }
 
-namespace {
-
-template <typename T>
-void fillRow(const std::vector<std::vector<ColumnRun>>& runs, const Box& box, uint32_t y, uint8_t* out) {
-    const uint32_t bw = box.x1 - box.x0, bh = box.y1 - box.y0;
-    const uint64_t plane = uint64_t(bw) * bh;
-    T* base = reinterpret_cast<T*>(out) + uint64_t(y - box.y0) * bw;
-    for (uint32_t x = 0; x < bw; ++x) {
-        for (const ColumnRun& r : runs[x]) {
-            T* p = base + x + uint64_t(r.bottom - box.z0) * plane;
-            for (uint32_t z = r.bottom; z < r.top; ++z, p += plane) *p = T(r.value);
-        }
-    }
-}
-
-}  // namespace
-
-namespace {
-
-Status checkBox(const Box& box, const Dims& d) {
-    if (box.x0 >= box.x1 || box.y0 >= box.y1 || box.z0 >= box.z1 || box.x1 > d.w || box.y1 > d.h || box.z1 > d.d)
-        return {ErrorCode::kOutOfRange, "box [" + std::to_string(box.x0) + "," + std::to_string(box.x1) + ")x[" +
-                                            std::to_string(box.y0) + "," + std::to_string(box.y1) + ")x[" +
-                                            std::to_string(box.z0) + "," + std::to_string(box.z1) +
-                                            ") is empty or outside the volume"};
-    return Status::ok();
-}
-
-}  // namespace
-
+// The tile decoder of stream.cpp: per xy tile, heightfields decoded over the tile and
+// the runs written plane by plane (sequential stores).
 Status QuadStack::decodeBoxInto(const Box& box, void* out, size_t outBytes, unsigned threads) const {
-    QS_RETURN_IF_ERROR(checkBox(box, mDesc.dims));
-    const uint64_t need = box.dims().voxels() * attrBytes(mDesc.type);
-    if (outBytes < need)
-        return {ErrorCode::kInvalidArgument, "output buffer of " + std::to_string(outBytes) + " bytes, need " +
-                                                 std::to_string(need)};
-    auto* bytes = static_cast<uint8_t*>(out);
-    // Voxels not covered by any run (only in an invalid file) read as nodata or 0.
-    const uint32_t fillValue = mDesc.nodata.value_or(0);
-    const uint32_t rows = box.y1 - box.y0;
-    detail::parallelFor(rows, threads, [&](uint64_t r) {
-        const uint32_t y = box.y0 + uint32_t(r);
-        std::vector<std::vector<ColumnRun>> runs(box.x1 - box.x0);
-        for (uint32_t x = box.x0; x < box.x1; ++x) {
-            auto& v = runs[x - box.x0];
-            columnRange(x, y, box.z0, box.z1, v);
-            uint32_t covered = 0;
-            for (const auto& run : v) covered += run.top - run.bottom;
-            if (covered != box.z1 - box.z0) {  // fill the gaps of a damaged column
-                std::vector<ColumnRun> filled;
-                uint32_t z = box.z0;
-                for (const auto& run : v) {
-                    if (run.bottom > z) filled.push_back({fillValue, z, run.bottom});
-                    filled.push_back(run);
-                    z = run.top;
-                }
-                if (z < box.z1) filled.push_back({fillValue, z, box.z1});
-                v.swap(filled);
-            }
-        }
-        switch (mDesc.type) {
-            case AttrType::kU8: fillRow<uint8_t>(runs, box, y, bytes); break;
-            case AttrType::kU16: fillRow<uint16_t>(runs, box, y, bytes); break;
-            case AttrType::kU32: fillRow<uint32_t>(runs, box, y, bytes); break;
-        }
-    });
-    return Status::ok();
+    return decodeBoxTiled(*this, box, out, outBytes, threads);
 }
 
 Expected<Volume> QuadStack::decodeBox(const Box& box, unsigned threads) const {
-    QS_RETURN_IF_ERROR(checkBox(box, mDesc.dims));
-    VolumeDesc desc = mDesc;
-    desc.dims = box.dims();
-    QS_ASSIGN_OR_RETURN(Volume v, Volume::create(desc));
-    QS_RETURN_IF_ERROR(decodeBoxInto(box, v.data(), v.byteSize(), threads));
-    return v;
+    return decodeChecked(*this, box, kDefaultDecodeLimitBytes, threads);
 }
 
 Expected<Volume> QuadStack::decode(unsigned threads) const {

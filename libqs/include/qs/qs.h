@@ -15,6 +15,8 @@
 #include "qs/sbr.h"
 #include "qs/source.h"
 #include "qs/status.h"
+#include "qs/stream.h"
 #include "qs/surface.h"
+#include "qs/tiled.h"
 #include "qs/version.h"
 #include "qs/volume.h"

@@ -93,6 +93,8 @@ public:
     // Dense decode of a box (x fastest within the box) into `out`, which must hold
     // box.dims().voxels() values of type(). threads = 0: all cores.
     Status decodeBoxInto(const Box& box, void* out, size_t outBytes, unsigned threads = 0) const;
+    // decodeBox and decode allocate the result: above kDefaultDecodeLimitBytes (qs/stream.h)
+    // they fail with kLimitExceeded; qs::decodeChecked takes another limit, decodeBands streams.
     Expected<Volume> decodeBox(const Box& box, unsigned threads = 0) const;
     Expected<Volume> decode(unsigned threads = 0) const;
 
