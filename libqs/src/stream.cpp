@@ -111,33 +111,47 @@ public:
         walk(0);
     }
 
+    // Per row of the tile and per segment of up to 32 columns: the segment's values for
+    // the current plane are kept in `val`; a plane where no column of the segment starts
+    // a new run (z below the segment's next run top) is one copy of `val`. Only at a run
+    // top are the segment's columns looked at.
     template <typename T>
     void fill(const Box& box, uint8_t* out) const {
+        constexpr uint32_t kSeg = 32;
         const uint32_t bw = box.x1 - box.x0, bh = box.y1 - box.y0;
         const uint64_t plane = uint64_t(bw) * bh;
         const uint32_t tw = mTile.w;
-        std::vector<uint32_t> cur(tw), top(tw);
-        std::vector<T> val(tw);
+        uint32_t cur[kSeg], top[kSeg];
+        T val[kSeg];
         const ColumnRun* runs = mS.runs.data();
         for (uint32_t ty = 0; ty < mTile.h; ++ty) {
-            const uint32_t* off = mS.colOff.data() + size_t(ty) * tw;
-            for (uint32_t x = 0; x < tw; ++x) {
-                cur[x] = off[x];
-                top[x] = runs[off[x]].top;
-                val[x] = T(runs[off[x]].value);
-            }
-            T* dst = reinterpret_cast<T*>(out) + uint64_t(mTile.y0 + ty - box.y0) * bw + (mTile.x0 - box.x0);
-            for (uint32_t z = mZ0; z < mZ1; ++z, dst += plane) {
-                for (uint32_t x = 0; x < tw; ++x) {
-                    if (z >= top[x]) [[unlikely]] {
-                        uint32_t c = cur[x];
-                        do ++c;
-                        while (z >= runs[c].top);
-                        cur[x] = c;
-                        top[x] = runs[c].top;
-                        val[x] = T(runs[c].value);
+            for (uint32_t s0 = 0; s0 < tw; s0 += kSeg) {
+                const uint32_t n = std::min(kSeg, tw - s0);
+                const uint32_t* off = mS.colOff.data() + size_t(ty) * tw + s0;
+                uint32_t next = UINT32_MAX;
+                for (uint32_t x = 0; x < n; ++x) {
+                    cur[x] = off[x];
+                    top[x] = runs[off[x]].top;
+                    val[x] = T(runs[off[x]].value);
+                    next = std::min(next, top[x]);
+                }
+                T* dst = reinterpret_cast<T*>(out) + uint64_t(mTile.y0 + ty - box.y0) * bw + (mTile.x0 + s0 - box.x0);
+                for (uint32_t z = mZ0; z < mZ1; ++z, dst += plane) {
+                    if (z >= next) [[unlikely]] {
+                        next = UINT32_MAX;
+                        for (uint32_t x = 0; x < n; ++x) {
+                            if (z >= top[x]) {
+                                uint32_t c = cur[x];
+                                do ++c;
+                                while (z >= runs[c].top);
+                                cur[x] = c;
+                                top[x] = runs[c].top;
+                                val[x] = T(runs[c].value);
+                            }
+                            next = std::min(next, top[x]);
+                        }
                     }
-                    dst[x] = val[x];
+                    std::memcpy(dst, val, n * sizeof(T));
                 }
             }
         }
