@@ -70,6 +70,7 @@ qs_apply_options(qsnetcdf)
 add_executable(qs
   cli/main.cpp
   cli/cli.cpp
+  cli/progress.cpp
   cli/report.cpp
   cli/cmd_convert.cpp
   cli/convert_formats.cpp

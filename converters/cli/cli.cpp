@@ -9,24 +9,6 @@
 
 namespace qs::cli {
 
-namespace {
-
-// A slab source over a mapped QuadStack: decodes boxes of planes on demand.
-class QuadStackSlabSource final : public SlabSource {
-public:
-    explicit QuadStackSlabSource(std::shared_ptr<const QuadStack> q) : mQs(std::move(q)) {}
-    const VolumeDesc& desc() const override { return mQs->desc(); }
-    Status read(uint32_t z0, uint32_t nz, void* out) override {
-        const Dims& d = mQs->dims();
-        const Box box{0, 0, z0, d.w, d.h, z0 + nz};
-        return mQs->decodeBoxInto(box, out, size_t(box.dims().voxels() * attrBytes(mQs->type())));
-    }
-
-private:
-    std::shared_ptr<const QuadStack> mQs;
-};
-
-}  // namespace
 
 void RawInputOptions::add(CLI::App* cmd) {
     cmd->add_option("--dims", dims, "Raw input dimensions W H D (voxels), when there is no sidecar")->expected(3);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "progress.h"
 #include "qs/bench/harness.h"
 
 #ifndef QS_BENCH_PLOT_SCRIPT
@@ -36,6 +37,7 @@ struct BenchArgs {
     bool noVtk = false, noImages = false;
     std::string vtkPython, vtkScript = QS_BENCH_VTK_SCRIPT;
     uint32_t vtkFrames = 5;
+    ProgressFlag progress;
 };
 
 // The Python of the plots: --python, $QS_BENCH_PYTHON, else python3.
@@ -134,7 +136,8 @@ void run(const BenchArgs& a) {
     o.sizesOnly = a.sizesOnly || !a.compare.empty();
     if (o.reps == 0 || o.pointQueries == 0 || o.columnQueries == 0 || o.decodeReps == 0)
         fail("--builds, --queries, --columns and --decodes must be at least 1");
-    o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
+    // The suite reports steps, not fractions: one line per step on a terminal.
+    if (a.progress.enabled()) o.progress = [](const std::string& line) { std::cerr << line << "\n"; };
     if (!(a.maxLoad > 0)) fail("--max-load must be positive");
     o.maxLoadPerCore = a.maxLoad;
     o.refuseLoaded = a.refuseLoaded;
@@ -244,6 +247,7 @@ void registerBench(CLI::App& app) {
     cmd->add_flag("--refuse-loaded", a->refuseLoaded,
                   "Do not time on a loaded machine: exit 2 at the start, or where the load rises during the run");
     addThreads(cmd, a->threads);
+    addProgressFlags(cmd, a->progress);
 
     auto c = std::make_shared<CompareArgs>();
     CLI::App* cmp = cmd->add_subcommand(

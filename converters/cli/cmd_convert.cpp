@@ -5,12 +5,18 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "cli.h"
 #include "netcdf_cli.h"
 #include "qs/bench/process_memory.h"
 #include "convert_formats.h"
+#include "progress.h"
+#include "qs/detail/parallel.h"
 #include "report.h"
 
 namespace qs::cli {
@@ -29,6 +35,9 @@ struct ConvertArgs {
     uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
     bool noMipmaps = false;
     uint32_t mipFirstLevel = MipmapOptions{}.firstLevel;
+    uint32_t tile = 0;      // 0: one build of the whole volume
+    unsigned workers = 0;   // tiles built at once (0: one per core)
+    ProgressFlag progress;
 };
 
 // Creation time: SOURCE_DATE_EPOCH when set (reproducible output), else now.
@@ -83,7 +92,50 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
                   {"mipmaps", a.noMipmaps ? nlohmann::json(false) : nlohmann::json({{"first_level", a.mipFirstLevel}})},
                   {"exact_max_match_points", o.exactMaxMatchPoints},
                   {"exact_max_length", o.exactMaxLength}};
+    if (a.tile) m["build"]["tile"] = a.tile;
     return m.dump();
+}
+
+// The voxels of one tile of the input, for the tiled build: a .qs input decodes the
+// box; a raw input reads it row by row with pread (no dense copy of the whole).
+TileReader tileReaderFor(const ConvertArgs& a, const VolumeInput& in, std::shared_ptr<int>& rawFd) {
+    const VolumeDesc desc = in.source->desc();
+    const size_t bytes = attrBytes(desc.type);
+    if (in.quadstack) {
+        auto q = in.quadstack;
+        return [q, bytes](const layout::Rect& r, void* out) {
+            const Box box{r.x0, r.y0, 0, r.x0 + r.w, r.y0 + r.h, q->dims().d};
+            return decodeBoxTiled(*q, box, out, size_t(box.dims().voxels() * bytes), 1);
+        };
+    }
+    if (in.format != "raw") fail("--tile reads tiles from raw or .qs inputs; convert '" + a.in + "' to one first");
+    const int fd = ::open(a.in.c_str(), O_RDONLY);
+    if (fd < 0) fail("cannot open '" + a.in + "': " + std::strerror(errno));
+    rawFd = std::shared_ptr<int>(new int(fd), [](int* p) {
+        ::close(*p);
+        delete p;
+    });
+    const std::string path = a.in;
+    return [fd, desc, bytes, path](const layout::Rect& r, void* out) {
+        const Dims& d = desc.dims;
+        auto* o = static_cast<uint8_t*>(out);
+        for (uint32_t z = 0; z < d.d; ++z)
+            for (uint32_t y = 0; y < r.h; ++y) {
+                const uint64_t off = ((uint64_t(z) * d.h + r.y0 + y) * d.w + r.x0) * bytes;
+                uint8_t* dst = o + ((uint64_t(z) * r.h + y) * r.w) * bytes;
+                size_t n = r.w * bytes, done = 0;
+                while (done < n) {
+                    const ssize_t k = ::pread(fd, dst + done, n - done, off_t(off + done));
+                    if (k < 0 && errno == EINTR) continue;
+                    if (k <= 0)
+                        return Status(ErrorCode::kIoError, "cannot read '" + path + "' at offset " +
+                                                               std::to_string(off + done) +
+                                                               (k == 0 ? ": unexpected end of file" : ": " + std::string(std::strerror(errno))));
+                    done += size_t(k);
+                }
+            }
+        return Status::ok();
+    };
 }
 
 void run(const ConvertArgs& a) {
@@ -93,15 +145,46 @@ void run(const ConvertArgs& a) {
     if (outExt == ".qs") {
         const BuildOptions opt = buildOptionsFrom(a);
         const auto t0 = std::chrono::steady_clock::now();
-        SbrOptions so;
-        so.threads = a.threads;
-        Sbr sbr = unwrap(buildSbr(*in.source, so));
-        const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         BuildStats st;
-        QuadStack q = unwrap(buildQuadStack(sbr, opt, &st));
-        st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
-        st.secondsSbr = sbrSeconds;
-        st.secondsTotal += sbrSeconds;
+        QuadStack q;
+        std::optional<Sbr> sbrKept;  // for -v
+        if (a.tile) {
+            // Tiles built `workers` at a time, one thread each: the bytes depend on the
+            // tile size only.
+            TiledBuildOptions to;
+            to.tile = a.tile;
+            to.build = opt;
+            to.build.threads = 1;
+            to.workers = a.workers ? a.workers : detail::resolveThreads(a.threads);
+            std::shared_ptr<int> rawFd;
+            const TileReader reader = tileReaderFor(a, in, rawFd);
+            ProgressBar bar("build", "tiles", a.progress.enabled());
+            to.progress = bar.callback();
+            q = unwrap(buildTiled(in.source->desc(), reader, to));
+            bar.finish();
+            st = summarize(q);
+            st.peakMemoryBytes = bench::peakRssBytes();
+            st.secondsTotal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        } else {
+            SbrOptions so;
+            so.threads = a.threads;
+            Sbr sbr;
+            if (in.quadstack) {
+                // Re-encoding: the runs come straight from the tree, no dense slabs.
+                ProgressBar bar("read", "columns", a.progress.enabled());
+                sbr = unwrap(extractSbr(*in.quadstack, a.threads, bar.callback()));
+            } else {
+                ProgressBar bar("read", "voxels", a.progress.enabled());
+                ProgressSlabSource src(*in.source, bar);
+                sbr = unwrap(buildSbr(src, so));
+            }
+            const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            q = unwrap(buildQuadStack(sbr, opt, &st));
+            st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
+            st.secondsSbr = sbrSeconds;
+            st.secondsTotal += sbrSeconds;
+            if (a.verbose) sbrKept = std::move(sbr);
+        }
         if (in.sidecar) q.setAttributes(in.sidecar->attributes);
         if (in.georef) q.setGeoref(in.georef);
         if (in.quadstack) {
@@ -120,8 +203,9 @@ void run(const ConvertArgs& a) {
         const uint64_t fileBytes = std::filesystem::file_size(a.out);
         if (a.verbose) {
             printBuildStats(std::cout, st);
-            std::cout << "sbr: " << sbr.totalRuns() << " runs, " << humanBytes(sbr.compactBytes()) << " compact ("
-                      << formatBpv(sbr.compactBytes(), st.voxels) << " bpv)\n";
+            if (sbrKept)
+                std::cout << "sbr: " << sbrKept->totalRuns() << " runs, " << humanBytes(sbrKept->compactBytes())
+                          << " compact (" << formatBpv(sbrKept->compactBytes(), st.voxels) << " bpv)\n";
             printSizeBreakdown(std::cout, unwrap(sizeBreakdown(q)), fileBytes, st.voxels);
         }
         std::cout << "wrote " << a.out << ": " << q.dims().w << "x" << q.dims().h << "x" << q.dims().d << " "
@@ -132,17 +216,22 @@ void run(const ConvertArgs& a) {
         return;
     }
     if (outExt == ".raw" || outExt == ".bin" || outExt.empty()) {
-        Volume v = unwrap(readAll(*in.source));
-        check(convert::writeRaw(a.out, v.view()));
+        // Streamed slab by slab: memory is one slab whatever the volume.
+        {
+            ProgressBar bar("write", "voxels", a.progress.enabled());
+            ProgressSlabSource src(*in.source, bar);
+            check(convert::writeRaw(a.out, src));
+        }
         convert::RawSidecar sc;
         if (in.sidecar) sc = *in.sidecar;
-        sc.desc = v.desc();
+        sc.desc = in.source->desc();
         if (in.quadstack) sc.attributes = in.quadstack->attributes();
         check(convert::writeSidecar(a.out + ".json", sc));
-        std::cout << "wrote " << a.out << " (" << humanBytes(v.byteSize()) << ") and " << a.out << ".json\n";
+        std::cout << "wrote " << a.out << " (" << humanBytes(sc.desc.dims.voxels() * attrBytes(sc.desc.type))
+                  << ") and " << a.out << ".json\n";
         return;
     }
-    if (outExt == ".nc") return writeNetcdfOutput(in, a.out);
+    if (outExt == ".nc") return writeNetcdfOutput(in, a.out, a.progress.enabled());
     fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw, .vdb or .nc, or --to NAME)");
 }
 
@@ -181,6 +270,12 @@ void registerConvert(CLI::App& app) {
     cmd->add_option("--mip-first-level", a->mipFirstLevel,
                     "log2 of the footprint of the finest mipmap level (1: 2x2, 2: 4x4, ...)")
         ->default_val(MipmapOptions{}.firstLevel);
+    cmd->add_option("--tile", a->tile,
+                    "Tiled build: tiles of at most N columns a side (a power of two, e.g. 1024), built "
+                    "independently and assembled; the bytes depend on N only, not on threads or workers")
+        ->default_val(0);
+    cmd->add_option("--workers", a->workers, "Tiled build: tiles built at once (0: --threads)")->default_val(0);
+    addProgressFlags(cmd, a->progress);
     cmd->callback([a] { run(*a); });
 }
 

@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "qs/bench/process_memory.h"
+#include "progress.h"
 #include "qs/gen/generate.h"
 #include "report.h"
 
@@ -21,6 +22,7 @@ struct GenArgs {
     std::vector<uint32_t> dims;
     bool list = false, stats = false, verbose = false;
     unsigned threads = 0;
+    ProgressFlag progress;
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -96,7 +98,12 @@ void run(const GenArgs& a) {
         std::unique_ptr<SlabSource> src = unwrap(gen::makeSource(p));
         SbrOptions so;
         so.threads = a.threads;
-        Sbr sbr = unwrap(buildSbr(*src, so));
+        Sbr sbr;
+        {
+            ProgressBar bar("gen", "voxels", a.progress.enabled());
+            ProgressSlabSource counted(*src, bar);
+            sbr = unwrap(buildSbr(counted, so));
+        }
         const double sbrSeconds = secondsSince(t0);
         BuildOptions bo;
         bo.threads = a.threads;
@@ -124,7 +131,11 @@ void run(const GenArgs& a) {
             sbr.emplace(src->desc(), so);
             observer = [&](const void* data, uint32_t nz) { return sbr->addSlab(data, nz); };
         }
-        check(convert::writeRaw(a.out, *src, uint64_t(64) << 20, observer));
+        {
+            ProgressBar bar("gen", "voxels", a.progress.enabled());
+            ProgressSlabSource counted(*src, bar);
+            check(convert::writeRaw(a.out, counted, uint64_t(64) << 20, observer));
+        }
         convert::RawSidecar sc;
         sc.desc = src->desc();
         // Voxel size scales with the sampling: a family's model spans the same extent at any dims.
@@ -164,6 +175,7 @@ void registerGen(CLI::App& app) {
     cmd->add_option("--preview", a->preview, "Write a PNG with a vertical and a horizontal slice");
     cmd->add_flag("-v,--verbose", a->verbose, "Print build statistics (.qs output)");
     addThreads(cmd, a->threads);
+    addProgressFlags(cmd, a->progress);
     cmd->callback([a] { run(*a); });
 }
 

@@ -3,6 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "progress.h"
 #include "qs/convert/netcdf.h"
 
 namespace qs::cli {
@@ -28,7 +29,7 @@ VolumeInput openNetcdf(const std::string& path, const std::string& variable) {
     return in;
 }
 
-void writeNetcdfOutput(const VolumeInput& in, const std::string& out) {
+void writeNetcdfOutput(const VolumeInput& in, const std::string& out, bool progress) {
     std::optional<Georeference> georef = in.georef;
     AttributeTable attributes;
     convert::NetcdfWriteOptions o;
@@ -42,7 +43,11 @@ void writeNetcdfOutput(const VolumeInput& in, const std::string& out) {
             meta["source"].contains("layout"))
             o.layoutJson = meta["source"]["layout"].dump();
     }
-    check(convert::writeNetcdf(out, *in.source, georef, attributes, o));
+    {
+        ProgressBar bar("netcdf", "voxels", progress);
+        o.progress = bar.callback();
+        check(convert::writeNetcdf(out, *in.source, georef, attributes, o));
+    }
     const Dims& d = in.source->desc().dims;
     std::cout << "wrote " << out << ": " << d.w << "x" << d.h << "x" << d.d << " "
               << (o.layoutJson.empty() ? "(CF layout)" : "(the layout of the original NetCDF file)") << "\n";

@@ -14,6 +14,6 @@ VolumeInput openNetcdf(const std::string& path, const std::string& variable);
 
 // Writes an input as NetCDF-4, in the layout recorded when it was imported from NetCDF
 // (the .qs metadata's source.layout), else CF defaults.
-void writeNetcdfOutput(const VolumeInput& in, const std::string& out);
+void writeNetcdfOutput(const VolumeInput& in, const std::string& out, bool progress = false);
 
 }  // namespace qs::cli

@@ -739,6 +739,25 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
     int varId = -1;
     QS_RETURN_IF_ERROR(check(nc_def_var(nc.id, varName.c_str(), varType, 3, dimIds.data(), &varId),
                              "cannot define variable '" + varName + "'"));
+    // Chunks: a slab of chunkPlanes voxel planes is a whole number of chunk rows, so each
+    // write fills its chunks completely and the cache (two slabs) never reads one back.
+    const Dims& dims = desc.dims;
+    const uint32_t step = std::max<uint32_t>(1, std::min(options.chunkPlanes, dims.d));
+    std::array<size_t, 3> chunk{};
+    for (int d = 0; d < 3; ++d) {
+        const int ax = axisOfDim[size_t(d)];
+        chunk[size_t(d)] = ax == kZ ? step : std::min<size_t>(axisLen[size_t(ax)], 256);
+    }
+    QS_RETURN_IF_ERROR(check(nc_def_var_chunking(nc.id, varId, NC_CHUNKED, chunk.data()), "cannot set chunking"));
+    {
+        size_t typeSize = 8;
+        nc_inq_type(nc.id, varType, nullptr, &typeSize);
+        const uint64_t slabBytes = dims.columns() * step * typeSize;
+        const uint64_t chunks = (uint64_t(dims.w + 255) / 256) * ((dims.h + 255) / 256);
+        QS_RETURN_IF_ERROR(check(nc_set_var_chunk_cache(nc.id, varId, size_t(std::min<uint64_t>(2 * slabBytes + (1 << 20), uint64_t(1) << 30)),
+                                                        size_t(4 * chunks + 1), 1.0f),
+                                 "cannot set the chunk cache"));
+    }
     if (options.deflateLevel > 0)
         QS_RETURN_IF_ERROR(check(nc_def_var_deflate(nc.id, varId, 1, 1, options.deflateLevel), "cannot set deflate"));
     if (fill) QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "_FillValue", varType, 1, &*fill), "_FillValue"));
@@ -780,16 +799,22 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
                                  "cannot write coordinate variable '" + dimNames[size_t(d)] + "'"));
     }
     // Data, slab by slab in voxel z order.
-    const Dims& dims = desc.dims;
     const uint64_t plane = dims.columns();
-    const uint32_t step = uint32_t(std::max<uint64_t>(1, kChunkBytes / (plane * sizeof(double))));
     VolumeDesc slabDesc = desc;
-    std::vector<uint8_t> slab;
+    std::vector<uint8_t> slab, flipped;
     std::vector<double> values;
+    // Values go in as they are (netcdf-c converts to the variable's type) unless they
+    // need packing or a nodata that differs from the fill value; in the file's (z, y, x)
+    // order with x and y ascending only z may need its planes reversed.
+    const bool identity = scale == 1.0 && offset == 0.0 && (!fill || !desc.nodata || *fill == double(*desc.nodata));
+    const bool voxelOrder = axisOfDim[0] == kZ && axisOfDim[1] == kY && axisOfDim[2] == kX && !reversed[kX] &&
+                            !reversed[kY];
+    const size_t ab = attrBytes(desc.type);
+    if (options.progress) options.progress(0, dims.voxels());
     for (uint32_t z0 = 0; z0 < dims.d; z0 += step) {
         const uint32_t nz = std::min(step, dims.d - z0);
         slabDesc.dims.d = nz;
-        slab.resize(size_t(plane) * nz * attrBytes(desc.type));
+        slab.resize(size_t(plane) * nz * ab);
         QS_RETURN_IF_ERROR(source.read(z0, nz, slab.data()));
         const VolumeView view(slab.data(), slabDesc);
         size_t start[3], count[3];
@@ -803,22 +828,44 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
                 count[d] = axisLen[size_t(ax)];
             }
         }
-        values.resize(size_t(plane) * nz);
-        size_t i = 0, f[3];
-        for (f[0] = start[0]; f[0] < start[0] + count[0]; ++f[0])
-            for (f[1] = start[1]; f[1] < start[1] + count[1]; ++f[1])
-                for (f[2] = start[2]; f[2] < start[2] + count[2]; ++f[2]) {
-                    uint32_t v[3];
-                    for (int d = 0; d < 3; ++d) {
-                        const int ax = axisOfDim[size_t(d)];
-                        v[ax] = uint32_t(reversed[size_t(ax)] ? axisLen[size_t(ax)] - 1 - f[d] : f[d]);
+        int rc2 = NC_NOERR;
+        if (identity && voxelOrder) {
+            const uint8_t* data = slab.data();
+            if (reversed[kZ] && nz > 1) {
+                flipped.resize(slab.size());
+                for (uint32_t k = 0; k < nz; ++k)
+                    std::memcpy(flipped.data() + size_t(nz - 1 - k) * plane * ab, slab.data() + size_t(k) * plane * ab,
+                                size_t(plane * ab));
+                data = flipped.data();
+            }
+            switch (desc.type) {
+                case AttrType::kU8: rc2 = nc_put_vara_uchar(nc.id, varId, start, count, data); break;
+                case AttrType::kU16:
+                    rc2 = nc_put_vara_ushort(nc.id, varId, start, count, reinterpret_cast<const unsigned short*>(data));
+                    break;
+                case AttrType::kU32:
+                    rc2 = nc_put_vara_uint(nc.id, varId, start, count, reinterpret_cast<const unsigned int*>(data));
+                    break;
+            }
+        } else {
+            values.resize(size_t(plane) * nz);
+            size_t i = 0, f[3];
+            for (f[0] = start[0]; f[0] < start[0] + count[0]; ++f[0])
+                for (f[1] = start[1]; f[1] < start[1] + count[1]; ++f[1])
+                    for (f[2] = start[2]; f[2] < start[2] + count[2]; ++f[2]) {
+                        uint32_t v[3];
+                        for (int d = 0; d < 3; ++d) {
+                            const int ax = axisOfDim[size_t(d)];
+                            v[ax] = uint32_t(reversed[size_t(ax)] ? axisLen[size_t(ax)] - 1 - f[d] : f[d]);
+                        }
+                        const uint32_t value = view.at(v[kX], v[kY], v[kZ] - z0);
+                        values[i++] = desc.nodata && value == *desc.nodata && fill ? *fill
+                                                                                    : (double(value) - offset) / scale;
                     }
-                    const uint32_t value = view.at(v[kX], v[kY], v[kZ] - z0);
-                    values[i++] = desc.nodata && value == *desc.nodata && fill ? *fill
-                                                                                : (double(value) - offset) / scale;
-                }
-        QS_RETURN_IF_ERROR(check(nc_put_vara_double(nc.id, varId, start, count, values.data()),
-                                 "cannot write variable '" + varName + "' of '" + path + "'"));
+            rc2 = nc_put_vara_double(nc.id, varId, start, count, values.data());
+        }
+        QS_RETURN_IF_ERROR(check(rc2, "cannot write variable '" + varName + "' of '" + path + "'"));
+        if (options.progress) options.progress(uint64_t(z0 + nz) * plane, dims.voxels());
     }
     QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish '" + path + "'"));
     return file.commit();

@@ -33,6 +33,32 @@ qs_cli_test(decode 0 "wrote" ${QS} decode ${D}/layered.qs ${D}/decoded.raw)
 add_test(NAME cli_roundtrip_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/decoded.raw)
 set_tests_properties(cli_roundtrip_bytes PROPERTIES LABELS cli DEPENDS cli_decode FIXTURES_REQUIRED cli_data)
 
+# Tiled build, re-encoding a .qs, streamed decode in small bands, progress on demand:
+# each decodes back to the original bytes.
+add_test(NAME cli_tiled_build COMMAND ${QS} convert ${D}/layered.raw ${D}/tiled.qs --tile 16 --workers 3)
+add_test(NAME cli_tiled_build1 COMMAND ${QS} convert ${D}/layered.raw ${D}/tiled1.qs --tile 16 --workers 1 --threads 1)
+add_test(NAME cli_tiled_qs_build COMMAND ${QS} convert ${D}/layered.qs ${D}/tiled2.qs --tile 16)
+add_test(NAME cli_reencode COMMAND ${QS} convert ${D}/layered.qs ${D}/reenc.qs --no-mipmaps --codec raw)
+set_tests_properties(cli_tiled_build cli_tiled_build1 PROPERTIES ENVIRONMENT SOURCE_DATE_EPOCH=1700000000)
+add_test(NAME cli_tiled_decode COMMAND ${QS} decode ${D}/tiled.qs ${D}/tiled.raw --band-mb 0)
+add_test(NAME cli_tiled_qs_decode COMMAND ${QS} decode ${D}/tiled2.qs ${D}/tiled2.raw)
+add_test(NAME cli_reencode_decode COMMAND ${QS} decode ${D}/reenc.qs ${D}/reenc.raw)
+set_tests_properties(cli_tiled_build cli_tiled_build1 cli_tiled_qs_build cli_reencode PROPERTIES LABELS cli
+                     FIXTURES_REQUIRED cli_data FIXTURES_SETUP cli_tiled)
+set_tests_properties(cli_tiled_decode cli_tiled_qs_decode cli_reencode_decode PROPERTIES LABELS cli
+                     FIXTURES_REQUIRED cli_tiled FIXTURES_SETUP cli_tiled_raw)
+add_test(NAME cli_tiled_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/tiled.raw)
+add_test(NAME cli_tiled_qs_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/tiled2.raw)
+add_test(NAME cli_tiled_same_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/tiled.qs ${D}/tiled1.qs)
+add_test(NAME cli_reencode_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/reenc.raw)
+set_tests_properties(cli_tiled_bytes cli_tiled_qs_bytes cli_reencode_bytes PROPERTIES LABELS cli
+                     FIXTURES_REQUIRED cli_tiled_raw)
+set_tests_properties(cli_tiled_same_bytes PROPERTIES LABELS cli FIXTURES_REQUIRED cli_tiled)
+qs_cli_test(validate_tiled 0 "OK" ${QS} validate ${D}/tiled.qs)
+set_tests_properties(cli_validate_tiled PROPERTIES FIXTURES_REQUIRED "cli_data;cli_tiled")
+qs_cli_test(decode_progress 0 "decode +100% \\[#+\\] .*voxels/s in" ${QS} decode --progress ${D}/layered.qs ${D}/progress.raw)
+qs_cli_test(convert_no_progress 0 "^wrote [^\r]*$" ${QS} convert --no-progress ${D}/layered.raw ${D}/quiet.qs)
+
 # Bad input: one line naming the problem, exit code 2, and the output not created.
 # qs_cli_fail(NAME REGEX OUTPUT COMMAND...)
 function(qs_cli_fail name regex output)
@@ -53,6 +79,7 @@ qs_cli_fail(bad_output "unsupported output format" ${D}/out.xyz ${QS} convert ${
 qs_cli_fail(sample_outside "outside the volume" ${D}/none ${QS} sample ${D}/layered.qs 37 0 0)
 qs_cli_fail(not_a_qs "not a QuadStack file" ${D}/none ${QS} info ${D}/notqs.qs)
 qs_cli_fail(bad_triple "triples" ${D}/none ${QS} sample ${D}/layered.qs 1 2)
+qs_cli_fail(tile_not_power_of_two "power of two" ${D}/t.qs ${QS} convert ${D}/layered.raw ${D}/t.qs --tile 24)
 add_test(NAME cli_validate_garbage COMMAND ${CMAKE_COMMAND} "-DCMD=${QS};validate;${D}/notqs.qs" -DRC=1 -DREGEX=INVALID
          -P ${EXPECT})
 set_tests_properties(cli_validate_garbage PROPERTIES LABELS cli FIXTURES_REQUIRED "cli_data;cli_bad")

@@ -34,6 +34,7 @@
 #include "qs/georef.h"
 #include "qs/source.h"
 #include "qs/status.h"
+#include "qs/stream.h"
 
 namespace qs::convert {
 
@@ -73,11 +74,17 @@ struct NetcdfWriteOptions {
     std::string layoutJson;   // NetcdfSource::layoutJson of the original; empty: CF defaults
     std::string variable = "class";  // variable name without a layout
     int deflateLevel = 4;     // 0..9
+    // Chunks of the variable: this many voxels along z (and at most 256 along x and y);
+    // the data are written a chunk row of planes at a time through netcdf-c's chunk
+    // cache, sized to hold them.
+    uint32_t chunkPlanes = 16;
+    ProgressFn progress;      // voxels written of the volume's voxels
 };
 
 // Writes `source` as a NetCDF-4 file at `path` (atomically). Without a layout: variable
 // `options.variable` of the attribute type (ubyte/ushort/uint), dimensions (z, y, x)
-// ascending, _FillValue = the nodata value. kUnsupported when the georeference is
+// ascending, _FillValue = the nodata value; chunked (see chunkPlanes) and streamed slab
+// by slab from the source. kUnsupported when the georeference is
 // rotated or tilted (CF coordinate variables cannot express it).
 Status writeNetcdf(const std::string& path, SlabSource& source, const std::optional<Georeference>& georef,
                    const AttributeTable& attributes, const NetcdfWriteOptions& options = {});
