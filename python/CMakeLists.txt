@@ -74,6 +74,8 @@ set(QS_PYTHON_SOURCES
   src/quadstack/_api.py
   src/quadstack/_errors.py
   src/quadstack/_xarray.py
+  src/quadstack/dask.py
+  src/quadstack/xarray_backend.py
   src/quadstack/_core.pyi
   src/quadstack/py.typed
 )
@@ -91,6 +93,12 @@ else()
                        "${CMAKE_CURRENT_SOURCE_DIR}/${f}" "${pkg}/${n}" DEPENDS "${f}" VERBATIM)
     list(APPEND copies "${pkg}/${n}")
   endforeach()
+  # Package metadata beside it, so that importlib.metadata finds the entry points of
+  # pyproject.toml (xarray's engine="quadstack") in the build tree as in an install.
+  set(dist "${CMAKE_BINARY_DIR}/python/quadstack-${PROJECT_VERSION}.dist-info")
+  file(WRITE "${dist}/METADATA" "Metadata-Version: 2.1\nName: quadstack\nVersion: ${PROJECT_VERSION}\n")
+  file(WRITE "${dist}/entry_points.txt"
+       "[xarray.backends]\nquadstack = quadstack.xarray_backend:QuadStackBackendEntrypoint\n")
   add_custom_target(quadstack_python ALL DEPENDS ${copies} _core)
   set(QS_PYTHON_BUILT ON PARENT_SCOPE)
   set(QS_PYTHON_PACKAGE_DIR "${CMAKE_BINARY_DIR}/python" PARENT_SCOPE)

@@ -37,12 +37,14 @@ from ._errors import (
     UnsupportedError,
     UnsupportedVersionError,
 )
-from ._api import QuadStack, Surface, from_array, from_bytes, open  # noqa: A004
+from ._api import QuadStack, Surface, decode_limit, from_array, from_bytes, open, set_decode_limit  # noqa: A004
 from ._xarray import from_xarray
 
 __version__: str = VERSION
 
 __all__ = [
+    "decode_limit",
+    "set_decode_limit",
     "FORMAT_VERSION",
     "Attribute",
     "BadMagicError",

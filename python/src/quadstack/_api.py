@@ -26,13 +26,20 @@ import numpy.typing as npt
 
 from . import _core
 from ._core import Attribute, Georeference
-from ._errors import DtypeError, InvalidArgumentError, NotFoundError, OutOfRangeError, UnsupportedError
+from ._errors import (
+    DtypeError,
+    InvalidArgumentError,
+    LimitExceededError,
+    NotFoundError,
+    OutOfRangeError,
+    UnsupportedError,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
     import xarray
 
-__all__ = ["QuadStack", "Surface", "from_array", "from_bytes", "open"]
+__all__ = ["QuadStack", "Surface", "decode_limit", "from_array", "from_bytes", "open", "set_decode_limit"]
 
 Coords = Literal["voxel", "world", "lonlat"]
 GeorefLike = Union[Georeference, Mapping[str, Any], None]
@@ -169,6 +176,36 @@ def _creation_time() -> str:
 
 
 # --- construction ------------------------------------------------------------------------
+
+
+_decode_limit: int = int(_core.DECODE_LIMIT_BYTES)
+
+
+def decode_limit() -> int:
+    """Bytes a dense decode (:meth:`QuadStack.to_array`, ``qs[...]``, ``to_xarray()``
+    without ``chunks``) may allocate before it refuses with a LimitExceededError: a file
+    of a few hundred bytes can declare terabytes. Default 2 GiB."""
+    return _decode_limit
+
+
+def set_decode_limit(nbytes: int) -> None:
+    """Sets :func:`decode_limit` for this process (e.g. ``set_decode_limit(64 << 30)``).
+    Larger volumes are better read lazily: ``to_xarray(chunks=...)`` or slices."""
+    global _decode_limit
+    if int(nbytes) <= 0:
+        raise InvalidArgumentError(f"the decode limit must be positive, got {nbytes}")
+    _decode_limit = int(nbytes)
+
+
+def _check_decode(shape: tuple[int, ...], dtype: Any, max_bytes: int | None) -> None:
+    limit = _decode_limit if max_bytes is None else int(max_bytes)
+    need = int(np.prod(shape, dtype=np.uint64)) * np.dtype(dtype).itemsize
+    if need > limit:
+        raise LimitExceededError(
+            f"decoding {'x'.join(str(n) for n in shape)} {np.dtype(dtype).name} voxels needs {need} bytes, above the "
+            f"decode limit of {limit} bytes (pass max_bytes=, call quadstack.set_decode_limit(), or read lazily with "
+            "to_xarray(chunks=...))"
+        )
 
 
 def from_array(
@@ -471,12 +508,16 @@ class QuadStack:
 
     # --- dense access ---
 
-    def to_array(self, axis_order: str = "zyx", *, threads: int = 0, dequantize: bool = False) -> np.ndarray:
+    def to_array(
+        self, axis_order: str = "zyx", *, threads: int = 0, dequantize: bool = False, max_bytes: int | None = None
+    ) -> np.ndarray:
         """Decodes the whole volume. The result is C-contiguous in ``axis_order="zyx"``
         (shape ``(d, h, w)``); other orders are transposed views of it. With
         ``dequantize`` a quantised QuadStack gives float64 ``add_offset + v * scale_factor``
-        with NaN for nodata."""
+        with NaN for nodata. Above ``max_bytes`` (default :func:`quadstack.decode_limit`)
+        it raises LimitExceededError instead of allocating."""
         d, h, w = self.shape
+        _check_decode((d, h, w), self.dtype, max_bytes)
         out = np.empty((d, h, w), dtype=self.dtype)
         self._core.decode_box_into((0, 0, 0), (w, h, d), out, threads)
         if dequantize:
@@ -538,6 +579,7 @@ class QuadStack:
         else:
             lo = [min(r) for r in ranges]
             hi = [max(r) + 1 for r in ranges]
+            _check_decode(tuple(h - l for l, h in zip(lo, hi)), self.dtype, None)
             box = np.empty(tuple(h - l for l, h in zip(lo, hi)), dtype=self.dtype)
             self._core.decode_box_into((lo[2], lo[1], lo[0]), (hi[2], hi[1], hi[0]), box, 0)
             # Within the box a positive step starts at 0, a negative one at the box's end.
@@ -801,12 +843,15 @@ class QuadStack:
         )
         return (rgba, z) if depth else rgba
 
-    def to_xarray(self, *, threads: int = 0) -> xarray.DataArray:
+    def to_xarray(self, *, threads: int = 0, chunks: Any = None) -> xarray.DataArray:
         """The volume as an xarray.DataArray with dims ("z", "y", "x"), voxel-centre
         coordinates in CRS units when the georeference is axis-aligned, and the CRS as
         rioxarray/CF expect it (a ``spatial_ref`` coordinate with ``crs_wkt`` and
         ``spatial_ref``, ``epsg``, ``grid_mapping``); units as CF ``flag_values`` /
-        ``flag_meanings``. Needs xarray."""
+        ``flag_meanings``. Needs xarray. With ``chunks`` (a dask chunk spec: ``{}`` or
+        ``"auto"`` for 256 x 256 columns by the full depth, an int, a tuple, or a dict by
+        dim name) the data are a dask array whose chunks are box decodes, run when
+        computed: nothing is decoded here. Needs dask."""
         from ._xarray import to_xarray
 
-        return to_xarray(self, threads=threads)
+        return to_xarray(self, threads=threads, chunks=chunks)

@@ -18,6 +18,18 @@ def error_code_name(code: int) -> str:
     Short stable name of a libqs error code, e.g. 'checksum-mismatch' for 6.
     """
 
+DECODE_LIMIT_BYTES: int = 2147483648
+
+def tile_grid(w: int, h: int, d: int, tile: int) -> list[list[int]]:
+    """
+    The tiles of a tiled build: (x0, y0, w, h) per tile, in the order of the file.
+    """
+
+def assemble_tiles(w: int, h: int, d: int, dtype: str, nodata: int | None, tile: int, tiles: Sequence[bytes], mipmaps: bool = True, threads: int = 0) -> Core:
+    """
+    Assembles the tiles' .qs bytes (one per tile of tile_grid) into one QuadStack.
+    """
+
 class Attribute:
     """
     What one voxel value means: a display name (e.g. a stratigraphic unit), an sRGB colour with opacity (0..255 each) and free key/value properties.

@@ -114,11 +114,19 @@ def from_xarray(da: xarray.DataArray, *, dims: tuple[str, str, str] | None = Non
     _require_xarray()
     from ._api import from_array
 
+    values, kwargs = xarray_inputs(da, dims=dims, kwargs=kwargs)
+    return from_array(np.asarray(values), axis_order="zyx", **kwargs)
+
+
+def xarray_inputs(da: Any, *, dims: tuple[str, str, str] | None, kwargs: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+    """The (z, y, x) values of a 3D DataArray (as lazy as its data: a dask array stays
+    one) with z growing upwards, and the from_array keywords its coordinates and
+    attributes give (georeference, attribute table, nodata)."""
     if da.ndim != 3:
         raise InvalidArgumentError(f"from_xarray needs a 3D DataArray, got dims {tuple(da.dims)}")
     zd, yd, xd = _axis_dims(da, dims)
     da = da.transpose(zd, yd, xd)
-    values = np.asarray(da.values)
+    values = da.data
 
     zc = da.coords[zd] if zd in da.coords else None
     positive = str(zc.attrs.get("positive", "")).lower() if zc is not None else ""
@@ -159,17 +167,59 @@ def from_xarray(da: xarray.DataArray, *, dims: tuple[str, str, str] | None = Non
             if v is not None and np.isfinite(v) and float(v) >= 0 and float(v) == int(v):
                 kwargs["nodata"] = int(v)
                 break
-    return from_array(values, axis_order="zyx", **kwargs)
+    return values, kwargs
 
 
 def _is_axis_aligned(m: np.ndarray) -> bool:
     return bool(np.all(m[:3, :3][~np.eye(3, dtype=bool)] == 0))
 
 
-def to_xarray(qs: QuadStack, *, threads: int = 0) -> xarray.DataArray:
-    """See :meth:`quadstack.QuadStack.to_xarray`."""
+def default_chunks(shape: tuple[int, int, int]) -> dict[str, int]:
+    """Chunks of the lazy arrays: whole columns (the full depth) of 256 x 256."""
+    d, h, w = shape
+    return {"z": d, "y": min(h, 256), "x": min(w, 256)}
+
+
+def _dask_chunks(shape: tuple[int, int, int], chunks: Any) -> Any:
+    if isinstance(chunks, dict) or chunks == "auto":
+        c = default_chunks(shape)
+        for k, v in (chunks.items() if isinstance(chunks, dict) else ()):
+            if k not in c:
+                raise ValueError(f"chunks: unknown dimension {k!r} (expected 'z', 'y', 'x')")
+            c[k] = shape["zyx".index(k)] if v in (-1, None) else int(v)
+        return (c["z"], c["y"], c["x"])
+    return chunks
+
+
+def lazy_array(source: Any, shape: tuple[int, int, int], dtype: Any, chunks: Any, name: str) -> Any:
+    """A dask array over an object with numpy-style basic slicing (``source[z0:z1, ...]``):
+    each chunk is one box decode, run where the chunk is computed."""
+    try:
+        import dask.array as dsa
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("chunks= needs dask (pip install dask)") from e
+    return dsa.from_array(
+        source,
+        chunks=_dask_chunks(shape, chunks),
+        name=name,
+        lock=False,
+        asarray=True,
+        meta=np.empty((0, 0, 0), dtype=dtype),
+    )
+
+
+def to_xarray(qs: QuadStack, *, threads: int = 0, chunks: Any = None, data: Any = None) -> xarray.DataArray:
+    """See :meth:`quadstack.QuadStack.to_xarray`. ``data`` (for the xarray backend)
+    replaces the values with a lazily indexed array."""
     xr = _require_xarray()
-    data = qs.to_array(threads=threads)
+    if data is not None:
+        pass
+    elif chunks is None:
+        data = qs.to_array(threads=threads)
+    else:
+        import uuid
+
+        data = lazy_array(qs, qs.shape, qs.dtype, chunks, "quadstack-" + uuid.uuid4().hex)
     d, h, w = qs.shape
     coords: dict[str, Any] = {}
     attrs: dict[str, Any] = {}
