@@ -48,6 +48,11 @@ if(QS_BUILD_BENCH)
   add_subdirectory(render)
 
   # Core figures of the library (bpv, build vs SBR, point and column queries).
+  # The tiled build at scale (bench/scale/README.md).
+  add_executable(qs_scale scale/qs_scale.cpp)
+  target_link_libraries(qs_scale PRIVATE QuadStack::qs qsgen)
+  qs_apply_options(qs_scale)
+
   add_executable(qs_bench_core core/bench_core.cpp)
   target_include_directories(qs_bench_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(qs_bench_core PRIVATE QuadStack::qs qsgen)
