@@ -35,6 +35,8 @@ void translateStatusError(const std::exception_ptr& p, void*) {
 
 // --- tiled build (quadstack.dask) -----------------------------------------------------
 
+namespace {
+
 // The tiles of a w x h plane: (x0, y0, w, h) in the order of the file.
 std::vector<std::array<uint32_t, 4>> tileGridOf(uint32_t w, uint32_t h, uint32_t d, uint32_t tile) {
     const qs::TileGrid g = unwrap(qs::tileGrid({w, h, d}, tile));
@@ -71,6 +73,8 @@ Core assembleTiles(uint32_t w, uint32_t h, uint32_t d, const std::string& dtype,
     }
     return c;
 }
+
+}  // namespace
 
 NB_MODULE(_core, m) {
     m.doc() = "Compiled core of the quadstack package (nanobind over libqs). Use the `quadstack` package instead.";
