@@ -12,10 +12,11 @@ find_package(PROJ CONFIG REQUIRED)
 
 get_target_property(QS_LIBQS_SOURCES quadstack SOURCES)
 get_target_property(qs_source_dir quadstack SOURCE_DIR)
-# What reading, querying and writing files never calls (the build, the SBR, lossy
-# transforms, geodesy, layer surfaces, rendering) is left out to keep the extra compile time small; any other source,
+# What reading, querying and writing files never calls (the build and the tiled build, lossy
+# transforms, geodesy, layer surfaces, rendering) is left out to keep the extra compile time small (the SBR is
+# in: the streaming decoder extracts one from a tree); any other source,
 # including one added later, is compiled in.
-list(FILTER QS_LIBQS_SOURCES EXCLUDE REGEX "^src/(build/.*|matching|sbr|source|geo|surface|lossy|render|render_quadstack)\\.cpp$")
+list(FILTER QS_LIBQS_SOURCES EXCLUDE REGEX "^src/(build/.*|tiled_build|matching|source|geo|surface|lossy|render|render_quadstack)\\.cpp$")
 list(TRANSFORM QS_LIBQS_SOURCES PREPEND ${qs_source_dir}/)
 
 # $<BUILD_INTERFACE:x> -> x; other generator expressions (install interface) dropped.
