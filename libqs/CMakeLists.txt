@@ -32,6 +32,7 @@ set(QS_SOURCES
   src/surface.cpp
   src/render.cpp
   src/render_quadstack.cpp
+  src/io/atomic.cpp
 )
 # The ray casters and the baselines' must evaluate the same float expressions the same
 # way (qs/detail/render_kernel.h): no contraction into fused multiply-adds.

@@ -14,6 +14,7 @@ add_executable(qs_core_tests
   core/test_matching.cpp
   core/test_query.cpp
   core/test_stream.cpp
+  core/test_reliability.cpp
 )
 target_include_directories(qs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qs_core_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)

@@ -397,6 +397,7 @@ Expected<std::invoke_result_t<Fn, const vdb::Int32Grid&>> withScalarGrid(const v
 }  // namespace
 
 Expected<std::vector<VdbGridInfo>> listVdbGrids(const std::string& path) {
+    QS_RETURN_IF_ERROR(checkRegularFile(path, "VDB file"));
     initOpenVdb();
     try {
         vdb::io::File f(path);
@@ -411,6 +412,7 @@ Expected<std::vector<VdbGridInfo>> listVdbGrids(const std::string& path) {
 }
 
 Expected<std::unique_ptr<SlabSource>> openVdb(const std::string& path, const VdbReadOptions& o, VdbVolumeInfo* info) {
+    QS_RETURN_IF_ERROR(checkRegularFile(path, "VDB file"));
     initOpenVdb();
     vdb::GridBase::Ptr grid;
     try {

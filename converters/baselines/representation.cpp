@@ -22,6 +22,7 @@ std::string boxText(const Box& b) {
 }
 
 Expected<std::vector<uint8_t>> readBytes(const std::string& path, uint64_t limit = UINT64_MAX) {
+    QS_RETURN_IF_ERROR(checkRegularFile(path));
     std::ifstream f(path, std::ios::binary | std::ios::ate);
     if (!f) return Status(ErrorCode::kIoError, "cannot open '" + path + "': " + std::strerror(errno));
     const std::streamoff size = f.tellg();

@@ -1,11 +1,13 @@
 #include "cli.h"
-#include "netcdf_cli.h"
 
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
+#ifndef QS_CLI_CORE
 #include "convert_formats.h"
+#include "netcdf_cli.h"
+#endif
 
 namespace qs::cli {
 
@@ -17,6 +19,9 @@ void RawInputOptions::add(CLI::App* cmd) {
                     "u16; integer: default the smallest that holds them)");
     cmd->add_option("--nodata", nodata, "Raw input nodata value");
     cmd->add_option("--var", variable, "NetCDF input: the 3D variable to read (default: the only one)");
+    cmd->add_option("--max-voxels-per-byte", netcdfMaxVoxelsPerByte,
+                    "NetCDF input: most values declared per byte of the file (default 4096; refuses a small file that "
+                    "declares a huge variable)");
 }
 
 std::string extensionOf(const std::string& path) {
@@ -43,6 +48,7 @@ std::string humanBytes(uint64_t b) {
 }
 
 QuadStack openQuadStack(const std::string& path, bool verify) {
+    check(checkRegularFile(path, "input"));  // a FIFO would block the open (readFile checks too)
     ReadOptions ro;
     ro.verifyChecksums = verify;
     return unwrap(readFile(path, ro));
@@ -52,14 +58,20 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, cons
     VolumeInput in;
     const std::string ext = extensionOf(path);
     if (!std::filesystem::exists(path)) fail("input '" + path + "' does not exist");
+    // Before anything reads it: a FIFO would block the first read (or open) forever.
+    check(checkRegularFile(path, "input"));
     if (ext == ".qs") {
         in.quadstack = std::make_shared<const QuadStack>(openQuadStack(path));
         in.source = std::make_unique<QuadStackSlabSource>(in.quadstack);
         in.format = "qs";
         return in;
     }
-    if (ext == ".nc") return openNetcdf(path, raw.variable);
+#ifndef QS_CLI_CORE
+    if (ext == ".nc") return openNetcdf(path, raw.variable, raw.netcdfMaxVoxelsPerByte);
     if (openOtherFormat(path, raw, vdb, in)) return in;
+#else
+    (void)vdb;
+#endif
     // Raw: the options win over the sidecar; one of the two must give dims and type.
     convert::RawSidecar sc;
     const std::string sidecar = convert::sidecarPathFor(path);
@@ -74,6 +86,10 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, cons
     if (!haveSidecar && (raw.dims.empty() || raw.type.empty()))
         fail("raw input '" + path + "' has no sidecar (" + sidecar + "): give --dims W H D and --type u8|u16|u32");
     check(checkDims(sc.desc.dims, sc.desc.type));
+    // What the .qs reader would refuse is refused here, before any work (a nodata or an
+    // attribute value that does not fit the type).
+    check(checkNodata(sc.desc.nodata, sc.desc.type).withContext(raw.nodata ? "--nodata: " : "sidecar '" + sidecar + "': "));
+    check(checkAttributeTable(sc.attributes, sc.desc.type).withContext("sidecar '" + sidecar + "': "));
     in.source = unwrap(convert::RawFileSource::open(path, sc.desc));
     in.sidecar = sc;
     in.format = "raw";

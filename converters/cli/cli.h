@@ -46,6 +46,7 @@ struct RawInputOptions {
     std::string type;            // u8|u16|u32
     std::optional<uint32_t> nodata;
     std::string variable;  // NetCDF inputs: the 3D variable to read (--var)
+    uint64_t netcdfMaxVoxelsPerByte = 0;  // NetCDF inputs: --max-voxels-per-byte (0: the default)
     void add(CLI::App* cmd);
 };
 

@@ -139,7 +139,15 @@ TileReader tileReaderFor(const ConvertArgs& a, const VolumeInput& in, std::share
 }
 
 void run(const ConvertArgs& a) {
+    {
+        // Writing over the input would replace what is being read: refuse (also through
+        // links and different spellings of the path).
+        std::error_code ec;
+        if (std::filesystem::exists(a.out, ec) && std::filesystem::equivalent(a.in, a.out, ec))
+            fail("output '" + a.out + "' is the input file: write to another path");
+    }
     VolumeInput in = openVolume(a.in, a.raw, a.formats.vdb);
+    if (in.georef) check(checkGeoref(*in.georef).withContext("georeference of '" + a.in + "': "));
     if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     const std::string outExt = extensionOf(a.out);
     if (outExt == ".qs") {

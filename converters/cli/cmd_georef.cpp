@@ -115,13 +115,18 @@ void setGeoref(const GeorefArgs& a) {
     if (!a.spacing.empty()) spacing = {a.spacing[0], a.spacing[1], a.spacing[2]};
     if (a.rotation) rot = *a.rotation;
     for (double s : spacing)
-        if (!(s > 0) || !std::isfinite(s)) fail("--spacing values must be positive");
+        if (!(s > 0) || !std::isfinite(s)) fail("--spacing values must be positive finite numbers");
+    for (double o : origin)
+        if (!std::isfinite(o)) fail("--origin values must be finite numbers");
+    if (!std::isfinite(rot)) fail("--rotation must be a finite number of degrees");
     const Georeference shape = Georeference::fromOriginSpacing(origin, spacing, rot, g.vertical);
     g.voxelToCrs = shape.voxelToCrs;
     if (!a.datum.empty()) g.verticalDatum = a.datum;
     if (!a.unit.empty()) g.linearUnit = a.unit;
     auto crs = describeCrs(g);
     if (!crs) fail(crs.status());
+    // The check the reader makes (spec §11.1), before the file is replaced.
+    check(checkGeoref(g).withContext("georeference of '" + a.file + "': "));
     q.setGeoref(g);
     check(writeFile(q, a.file));
     std::cout << "updated the georeference of " << a.file << "\n";

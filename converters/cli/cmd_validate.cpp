@@ -11,16 +11,26 @@ void registerValidate(CLI::App& app) {
     struct Args {
         std::string file;
         unsigned threads = 0;
+        uint64_t maxWorkPerByte = kDefaultValidationWorkPerByte;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("validate", "Check a .qs file: checksums, structure, layer ordering, mipmaps");
     cmd->add_option("FILE", a->file, "A .qs file")->required();
     addThreads(cmd, a->threads);
+    cmd->add_option("--max-work-per-byte", a->maxWorkPerByte,
+                    "Bound of the invariant check: columns under varying tops per byte of the core sections (a "
+                    "tiny file cannot declare hours of work; raise it for a trusted file)")
+        ->default_val(kDefaultValidationWorkPerByte);
     cmd->callback([a] {
         ReadOptions ro;
         ro.verifyChecksums = true;
+        ro.maxValidationWorkPerByte = a->maxWorkPerByte;
         auto q = readFile(a->file, ro);
-        Status s = q ? validateInvariant(*q, a->threads) : q.status();
+        // A file that cannot be read (missing, a FIFO) is a usage error, not an invalid file.
+        if (!q && q.status().code() == ErrorCode::kIoError) fail(q.status());
+        Status s = q ? validateInvariant(*q, a->threads, a->maxWorkPerByte) : q.status();
+        // Over the work bound, the file was not judged: exit 2 with how to go on.
+        if (q && s.code() == ErrorCode::kLimitExceeded) fail(s.withContext("'" + a->file + "': "));
         // The min-max mipmaps, when the file has them: every texel against its footprint.
         if (s && !q->sections().mipmaps.empty()) s = verifyMipmaps(*q);
         if (!s) {

@@ -1,5 +1,8 @@
 // qs — the QuadStack command-line tool.
+#include <exception>
 #include <iostream>
+#include <new>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 
@@ -25,10 +28,16 @@ int main(int argc, char** argv) {
     CLI::App app{"qs: QuadStack, compact and directly renderable layered volumes"};
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("qs ") + qs::kVersionString);
+#ifdef QS_CLI_CORE
+    // The sanitizer build of the CLI tests (tests/cli/sanitized.cmake): the commands that
+    // read .qs files, without the converters' libraries.
+    for (auto reg : {registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref}) reg(app);
+#else
     for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref,
                      registerSurface, registerGen, registerDemo, registerRender,
                      registerBench})
         reg(app);
+#endif
 #ifdef QS_HAVE_GL
     registerView(app);
 #endif
@@ -41,6 +50,19 @@ int main(int argc, char** argv) {
     } catch (const CliError& e) {
         std::cerr << "qs: error: " << e.what() << "\n";
         return e.code();
+    } catch (const std::bad_alloc&) {
+        // A library that allocates by a size read from its input (a NetCDF declaration, a
+        // JSON array) ends here when that size is beyond the machine.
+        std::cerr << "qs: error: out of memory (the input asks for more memory than is available)\n";
+        return kExitBadInput;
+    } catch (const nlohmann::json::exception& e) {
+        std::cerr << "qs: error: JSON: " << e.what() << "\n";
+        return kExitBadInput;
+    } catch (const std::exception& e) {
+        // Any other exception of a library is bad input too: one line and exit code 2, not
+        // std::terminate's abort.
+        std::cerr << "qs: error: " << e.what() << "\n";
+        return kExitBadInput;
     }
     return 0;
 }

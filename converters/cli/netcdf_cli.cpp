@@ -8,9 +8,10 @@
 
 namespace qs::cli {
 
-VolumeInput openNetcdf(const std::string& path, const std::string& variable) {
+VolumeInput openNetcdf(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte) {
     convert::NetcdfImportOptions o;
     o.variable = variable;
+    if (maxVoxelsPerByte) o.maxVoxelsPerByte = maxVoxelsPerByte;
     std::unique_ptr<convert::NetcdfSource> src = unwrap(convert::NetcdfSource::open(path, o));
     for (const std::string& n : src->notes()) std::cerr << "qs: note: " << path << ": " << n << "\n";
     VolumeInput in;

@@ -10,7 +10,8 @@ namespace qs::cli {
 
 // Opens a CF NetCDF voxel model (`variable` empty: its only 3D variable). Import notes go
 // to stderr.
-VolumeInput openNetcdf(const std::string& path, const std::string& variable);
+// maxVoxelsPerByte: convert::NetcdfImportOptions (0: its default).
+VolumeInput openNetcdf(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte = 0);
 
 // Writes an input as NetCDF-4, in the layout recorded when it was imported from NetCDF
 // (the .qs metadata's source.layout), else CF defaults.

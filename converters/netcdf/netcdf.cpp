@@ -5,17 +5,22 @@
 #include "qs/convert/netcdf.h"
 
 #include <netcdf.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <iterator>
 #include <sstream>
 
 #include "qs/convert/atomic_file.h"
+#include "qs/io.h"
 #include "qs/surface.h"
 
 namespace qs::convert {
@@ -42,6 +47,21 @@ std::string numberText(double v) {
 
 Status ncStatus(int rc, const std::string& what) {
     return {ErrorCode::kIoError, what + ": " + nc_strerror(rc)};
+}
+
+// A failed NetCDF write: the library reports a full disk as "NetCDF: HDF error", so the
+// message adds the file being written and the free space of its file system.
+Status ncWriteStatus(int rc, const std::string& what, const std::string& file) {
+    std::string detail = " (writing '" + file + "'";
+    struct statvfs fs;
+    const std::filesystem::path p(file);
+    const std::string dir = p.has_parent_path() ? p.parent_path().string() : std::string(".");
+    if (::statvfs(dir.c_str(), &fs) == 0) {
+        const uint64_t free = uint64_t(fs.f_bavail) * fs.f_frsize;
+        detail += ", " + std::to_string(free) + " bytes free on its file system";
+        if (free < (uint64_t(1) << 20)) detail += ": the disk is full";
+    }
+    return {ErrorCode::kIoError, what + ": " + nc_strerror(rc) + detail + ")"};
 }
 
 std::optional<std::string> textAttribute(int nc, int var, const char* name) {
@@ -295,7 +315,36 @@ struct NetcdfSource::Impl {
                            json& coordinates);
     Status scanValues();
     void readFlags();
+    Status checkSize(const NetcdfImportOptions& options) const;
 };
+
+// Before anything is allocated or read: the dimensions a file declares are only a
+// header. A plane buffer beyond half the machine's memory is refused, and so are more
+// voxels per byte of file than compression can give (a few KB declaring 10^15 voxels),
+// which would otherwise be scanned value by value.
+Status NetcdfSource::Impl::checkSize(const NetcdfImportOptions& options) const {
+    const std::string what = "variable '" + varName + "' " + dimsText() + " of '" + path + "' declares " +
+                             std::to_string(dimLen[0]) + " x " + std::to_string(dimLen[1]) + " x " +
+                             std::to_string(dimLen[2]) + " values";
+    const uint64_t plane = uint64_t(axisLen(kX)) * axisLen(kY);  // each < 2^32: no overflow in 64 bits
+    const uint64_t planeBytes = plane > UINT64_MAX / sizeof(double) ? UINT64_MAX : plane * sizeof(double);
+    const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
+    const uint64_t memory = pages > 0 && pageSize > 0 ? uint64_t(pages) * uint64_t(pageSize) : uint64_t(1) << 34;
+    if (planeBytes > memory / 2)
+        return {ErrorCode::kLimitExceeded, what + ": one z plane needs a buffer of " + std::to_string(planeBytes) +
+                                               " bytes, more than half of this machine's memory (" +
+                                               std::to_string(memory) + " bytes)"};
+    struct stat st;
+    const uint64_t fileBytes = ::stat(path.c_str(), &st) == 0 ? uint64_t(st.st_size) : 0;
+    unsigned __int128 voxels = (unsigned __int128)dimLen[0] * dimLen[1] * dimLen[2];
+    unsigned __int128 allowed = (unsigned __int128)fileBytes * options.maxVoxelsPerByte + kNetcdfBaseVoxels;
+    if (voxels > allowed)
+        return {ErrorCode::kLimitExceeded, what + " in a file of " + std::to_string(fileBytes) +
+                                               " bytes: more than " + std::to_string(options.maxVoxelsPerByte) +
+                                               " values per byte, beyond what compression gives (raise the limit "
+                                               "with --max-voxels-per-byte for a file that is trusted)"};
+    return Status::ok();
+}
 
 Status NetcdfSource::Impl::findVariable(const std::string& wanted) {
     int nvars = 0;
@@ -507,6 +556,8 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
     std::unique_ptr<NetcdfSource> src(new NetcdfSource());
     Impl& m = *src->mImpl;
     m.path = path;
+    // nc_open of a FIFO would wait for a writer; a device is not a NetCDF file.
+    QS_RETURN_IF_ERROR(checkRegularFile(path, "NetCDF file"));
     const int rc = nc_open(path.c_str(), NC_NOWRITE, &m.nc);
     if (rc != NC_NOERR) {
         m.nc = -1;
@@ -514,6 +565,7 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
     }
     QS_RETURN_IF_ERROR(m.findVariable(options.variable));
     QS_RETURN_IF_ERROR(m.findAxes());
+    QS_RETURN_IF_ERROR(m.checkSize(options));
     std::array<double, 3> origin{}, spacing{};
     std::array<bool, 3> have{};
     json coordinates = json::object();
@@ -700,8 +752,10 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
     QS_ASSIGN_OR_RETURN(AtomicOutput file, AtomicOutput::create(path));
     NcHandle nc;
     int rc = nc_create(file.path().c_str(), NC_CLOBBER | NC_NETCDF4, &nc.id);
-    if (rc != NC_NOERR) return ncStatus(rc, "cannot create '" + path + "'");
-    auto check = [&](int code, const std::string& what) { return code == NC_NOERR ? Status::ok() : ncStatus(code, what); };
+    if (rc != NC_NOERR) return ncWriteStatus(rc, "cannot create '" + path + "'", file.path());
+    auto check = [&](int code, const std::string& what) {
+        return code == NC_NOERR ? Status::ok() : ncWriteStatus(code, what, file.path());
+    };
     std::array<int, 3> dimIds{}, coordIds{-1, -1, -1};
     const json coords = layout.value("coordinates", json::object());
     const std::array<const char*, 3> standardNames{"projection_x_coordinate", "projection_y_coordinate",

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "qs/atomic_file.h"
 #include "qs/io.h"
 
 namespace qs::convert {
@@ -32,7 +33,7 @@ Expected<RawSidecar> parseSidecar(const std::string& text, const std::string& wh
     json j;
     try {
         j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, or out_of_range for a number beyond a double (1e400)
         return Status(ErrorCode::kParseError, what + ": invalid JSON: " + e.what());
     }
     RawSidecar s;
@@ -101,6 +102,7 @@ Expected<RawSidecar> parseSidecar(const std::string& text, const std::string& wh
 }
 
 Expected<RawSidecar> readSidecar(const std::string& path) {
+    QS_RETURN_IF_ERROR(checkRegularFile(path, "sidecar"));
     std::ifstream f(path, std::ios::binary);
     if (!f) return Status(ErrorCode::kIoError, "cannot open sidecar '" + path + "': " + std::strerror(errno));
     std::stringstream ss;
@@ -140,12 +142,12 @@ Status writeSidecar(const std::string& path, const RawSidecar& s) {
 
 Expected<std::unique_ptr<RawFileSource>> RawFileSource::open(const std::string& path, const VolumeDesc& desc) {
     QS_RETURN_IF_ERROR(checkDims(desc.dims, desc.type));
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return Status(ErrorCode::kIoError, "cannot open '" + path + "': " + std::strerror(errno));
+    QS_ASSIGN_OR_RETURN(const int fd, openRegularFile(path, "raw input"));
     struct stat sb;
-    if (::fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+    if (::fstat(fd, &sb) != 0) {
+        const std::string e = std::strerror(errno);
         ::close(fd);
-        return Status(ErrorCode::kIoError, "'" + path + "' is not a readable regular file");
+        return Status(ErrorCode::kIoError, "cannot stat '" + path + "': " + e);
     }
     const uint64_t expected = desc.dims.voxels() * attrBytes(desc.type);
     if (uint64_t(sb.st_size) != expected) {
@@ -185,58 +187,6 @@ Status writeRaw(const std::string& path, const VolumeView& v) {
     return writeFileAtomic(path, std::span(v.data(), v.byteSize())).withContext("writing '" + path + "': ");
 }
 
-namespace {
-
-// A file written under a temporary name and renamed over its target on commit; removed
-// if destroyed uncommitted.
-class AtomicFile {
-public:
-    ~AtomicFile() {
-        if (mFd >= 0) ::close(mFd);
-        if (!mTmp.empty()) ::unlink(mTmp.c_str());
-    }
-    Status open(const std::string& path) {
-        namespace fs = std::filesystem;
-        const fs::path target(path);
-        mDir = target.has_parent_path() ? target.parent_path().string() : std::string(".");
-        std::string name = (fs::path(mDir) / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-        mFd = ::mkstemp(name.data());
-        if (mFd < 0) return error("cannot create a temporary file in '" + mDir + "'");
-        mTmp = name;
-        mPath = path;
-        return Status::ok();
-    }
-    Status write(const uint8_t* p, uint64_t n) {
-        while (n) {
-            const ssize_t k = ::write(mFd, p, size_t(std::min<uint64_t>(n, 1 << 30)));
-            if (k < 0 && errno == EINTR) continue;
-            if (k <= 0) return error("cannot write '" + mTmp + "'");
-            p += k, n -= uint64_t(k);
-        }
-        return Status::ok();
-    }
-    Status commit() {
-        if (::fchmod(mFd, 0644) != 0 || ::fsync(mFd) != 0) return error("cannot fsync '" + mTmp + "'");
-        const int fd = mFd;
-        mFd = -1;
-        if (::close(fd) != 0) return error("cannot close '" + mTmp + "'");
-        if (::rename(mTmp.c_str(), mPath.c_str()) != 0) return error("cannot rename '" + mTmp + "' to '" + mPath + "'");
-        mTmp.clear();
-        const int dfd = ::open(mDir.c_str(), O_RDONLY | O_DIRECTORY);
-        if (dfd >= 0) {
-            ::fsync(dfd);
-            ::close(dfd);
-        }
-        return Status::ok();
-    }
-
-private:
-    static Status error(const std::string& what) { return {ErrorCode::kIoError, what + ": " + std::strerror(errno)}; }
-    int mFd = -1;
-    std::string mTmp, mPath, mDir;
-};
-
-}  // namespace
 
 Status writeRaw(const std::string& path, SlabSource& source, uint64_t slabBytes, const SlabObserver& observer) {
     const VolumeDesc desc = source.desc();
@@ -251,12 +201,13 @@ Status writeRaw(const std::string& path, SlabSource& source, uint64_t slabBytes,
                                                    " bytes");
     }
     const std::string context = "writing '" + path + "': ";
-    AtomicFile file;
-    QS_RETURN_IF_ERROR(file.open(path).withContext(context));
+    auto created = AtomicFile::create(path);
+    if (!created) return created.status().withContext(context);
+    AtomicFile file = std::move(created).value();
     for (uint32_t z = 0; z < desc.dims.d; z += planes) {
         const uint32_t nz = std::min(planes, desc.dims.d - z);
         QS_RETURN_IF_ERROR(source.read(z, nz, buf.data()).withContext(context));
-        QS_RETURN_IF_ERROR(file.write(buf.data(), planeBytes * nz).withContext(context));
+        QS_RETURN_IF_ERROR(file.write(std::span(buf.data(), size_t(planeBytes * nz))).withContext(context));
         if (observer) QS_RETURN_IF_ERROR(observer(buf.data(), nz).withContext(context));
     }
     return file.commit().withContext(context);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "qs/convert/render_io.h"
+#include "qs/io.h"
 
 namespace qs::convert {
 
@@ -80,7 +81,7 @@ Status applyTransferFunctionJson(const std::string& text, const std::string& wha
     json doc;
     try {
         doc = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // parse_error, or out_of_range for a number beyond a double (1e400)
         return bad(what, std::string("not valid JSON (") + e.what() + ")");
     }
     if (!doc.is_object()) return bad(what, "must be a JSON object with \"attributes\" and/or \"background\"");
@@ -107,6 +108,7 @@ Status applyTransferFunctionJson(const std::string& text, const std::string& wha
 }
 
 Status applyTransferFunctionFile(const std::string& path, TransferFunction& tf, std::array<float, 4>& background) {
+    QS_RETURN_IF_ERROR(checkRegularFile(path, "transfer function"));
     std::ifstream f(path);
     if (!f) return {ErrorCode::kIoError, "cannot open transfer function '" + path + "': " + std::strerror(errno)};
     std::stringstream ss;

@@ -9,7 +9,7 @@ if(QS_BUILD_TESTS)
   # manifest's SHA-256; an invalid one must be rejected with the manifest's error code.
   set(vec ${PROJECT_SOURCE_DIR}/format-spec/vectors)
   set(out ${CMAKE_CURRENT_BINARY_DIR}/decoded)
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vec}/MANIFEST ${vec}/invalid/MANIFEST)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vec}/MANIFEST ${vec}/invalid/MANIFEST ${vec}/SAMPLES)
   file(STRINGS ${vec}/MANIFEST valid REGEX "^[^#]")
   foreach(line IN LISTS valid)
     if(NOT line MATCHES "^([^ ]+)\\.qs [0-9]+ [0-9]+ [0-9]+ u[0-9]+ ([0-9a-f]+) ")
@@ -18,6 +18,23 @@ if(QS_BUILD_TESTS)
     add_test(NAME refdec_${CMAKE_MATCH_1}
              COMMAND ${CMAKE_COMMAND} -DREF=$<TARGET_FILE:qs_ref_decode> -DQS=$<TARGET_FILE:qs>
                      -DIN=${vec}/${CMAKE_MATCH_1}.qs -DSHA256=${CMAKE_MATCH_2} -DOUT=${out}/${CMAKE_MATCH_1}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vector.cmake)
+    set_tests_properties(refdec_${CMAKE_MATCH_1} PROPERTIES LABELS format)
+  endforeach()
+  # Planes too large to decode whole: the reference decoder's columns (and `qs sample`)
+  # must give the voxels of SAMPLES.
+  set(sampled)
+  if(EXISTS ${vec}/SAMPLES)
+    file(STRINGS ${vec}/SAMPLES sampled REGEX "^[^#]")
+  endif()
+  foreach(line IN LISTS sampled)
+    if(NOT line MATCHES "^([^ ]+)\\.qs [0-9]+ [0-9]+ [0-9]+ u[0-9]+ ([0-9,=/]+) ")
+      message(FATAL_ERROR "bad line in ${vec}/SAMPLES: ${line}")
+    endif()
+    string(REPLACE "/" ";" samples "${CMAKE_MATCH_2}")
+    add_test(NAME refdec_${CMAKE_MATCH_1}
+             COMMAND ${CMAKE_COMMAND} -DREF=$<TARGET_FILE:qs_ref_decode> -DQS=$<TARGET_FILE:qs>
+                     -DIN=${vec}/${CMAKE_MATCH_1}.qs "-DSAMPLES=${samples}"
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vector.cmake)
     set_tests_properties(refdec_${CMAKE_MATCH_1} PROPERTIES LABELS format)
   endforeach()

@@ -11,6 +11,9 @@
 //   qs_ref_decode FILE.qs OUT.raw   decodes to a dense raw volume: x fastest, then y,
 //                                   then z; values little-endian, 1, 2 or 4 bytes
 //   qs_ref_decode FILE.qs           validates only
+//   qs_ref_decode FILE.qs --column X Y [--column X Y ...]
+//                                   load checks, then only the named columns (for planes
+//                                   too large to decode whole)
 //
 // Exit status 0 on success. A file the spec says to reject prints
 // "error CODE NAME: message" (CODE from §12) on stderr and exits with status 1; a usage
@@ -142,7 +145,8 @@ struct Rect {
 // (high x, high y); an axis of length 1 is not split; the low half takes ceil(n / 2).
 std::vector<Rect> children(const Rect& r) {
     std::vector<Rect> xs, out;
-    const uint32_t wl = (r.w + 1) / 2, hl = (r.h + 1) / 2;
+    // ceil(n / 2) computed in 64 bits: n + 1 wraps in 32 bits at n = 2^32 - 1.
+    const uint32_t wl = uint32_t((uint64_t(r.w) + 1) / 2), hl = uint32_t((uint64_t(r.h) + 1) / 2);
     std::vector<std::pair<uint32_t, uint32_t>> xr = {{r.x0, r.w}}, yr = {{r.y0, r.h}};
     if (r.w > 1) xr = {{r.x0, wl}, {r.x0 + wl, r.w - wl}};
     if (r.h > 1) yr = {{r.y0, hl}, {r.y0 + hl, r.h - hl}};
@@ -783,11 +787,33 @@ Bytes decodeVolume(const File& f) {
     return out;
 }
 
+// The values of column (x, y), bottom-up, by the column algorithm of §9.2: for volumes
+// too large to decode whole (the plane of width 2^32 - 1 of the sampled vectors).
+std::vector<uint32_t> decodeColumn(const File& f, uint32_t x, uint32_t y) {
+    if (x >= f.w || y >= f.h) reject(kLimitExceeded, "column outside the volume");
+    ColumnDecoder col{f, x, y, std::vector<uint32_t>(f.d), {}};
+    col.path = {Rect{0, 0, f.w, f.h}};
+    col.fill(0, 0, f.d);
+    return col.values;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc < 2 || argc > 3 || argv[1][0] == '-') {
-        std::cerr << "usage: qs_ref_decode FILE.qs [OUT.raw]\n";
+    // qs_ref_decode FILE.qs --column X Y [--column X Y ...]: the load checks, then only
+    // the named columns (no full decode, no full validation), one line each:
+    // "column X Y: v0 v1 ... v(d-1)".
+    std::vector<std::pair<uint32_t, uint32_t>> columns;
+    if (argc >= 5 && std::string(argv[2]) == "--column") {
+        for (int i = 2; i < argc; i += 3) {
+            if (i + 2 >= argc || std::string(argv[i]) != "--column") {
+                std::cerr << "usage: qs_ref_decode FILE.qs --column X Y [--column X Y ...]\n";
+                return 2;
+            }
+            columns.emplace_back(uint32_t(std::stoul(argv[i + 1])), uint32_t(std::stoul(argv[i + 2])));
+        }
+    } else if (argc < 2 || argc > 3 || argv[1][0] == '-') {
+        std::cerr << "usage: qs_ref_decode FILE.qs [OUT.raw] | FILE.qs --column X Y [--column X Y ...]\n";
         return 2;
     }
     File f;
@@ -806,6 +832,14 @@ int main(int argc, char** argv) {
         std::vector<MipRecord> mips;
         if (mipsSection) mips = checkMipmaps(f, *mipsSection);
         checkOptional(f);
+        if (!columns.empty()) {
+            for (auto [x, y] : columns) {
+                std::cout << "column " << x << " " << y << ":";
+                for (uint32_t v : decodeColumn(f, x, y)) std::cout << " " << v;
+                std::cout << "\n";
+            }
+            return 0;
+        }
         const Bytes volume = decodeVolume(f);
         if (mipsSection) checkMipmapValues(f, *mipsSection, mips);
         if (argc == 3) {

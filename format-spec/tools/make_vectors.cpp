@@ -2,7 +2,7 @@
 // with the SHA-256 of their decoded volume, the invalid files with the error code a
 // reader must report) and prints the annotated hex dump that closes the specification.
 //
-//   qs_make_vectors OUT_DIR          writes OUT_DIR/*.qs, OUT_DIR/MANIFEST,
+//   qs_make_vectors OUT_DIR          writes OUT_DIR/*.qs, OUT_DIR/MANIFEST, OUT_DIR/SAMPLES,
 //                                    OUT_DIR/invalid/*.qs, OUT_DIR/invalid/MANIFEST
 //   qs_make_vectors --hexdump FILE   prints the annotated hex dump of FILE
 //
@@ -348,6 +348,63 @@ std::vector<Valid> validVectors(const fs::path& dir) {
             "version 1.1: unused flag bits, appended GEOR/ATTR fields, a new optional section", v, emit(m));
     }
     return out;
+}
+
+// --- sampled vectors ------------------------------------------------------------------
+//
+// Valid files whose plane is too large to decode whole: the SAMPLES manifest gives
+// voxel values at chosen positions instead of the SHA-256 of the volume.
+
+struct Sample {
+    uint32_t x, y, z, value;
+};
+
+struct Sampled {
+    std::string name, description;
+    Dims dims;
+    AttrType type;
+    std::vector<Sample> samples;
+    Bytes bytes;
+};
+
+std::vector<Sampled> sampledVectors(const fs::path& dir) {
+    std::vector<Sampled> out;
+    auto add = [&](Sampled v) {
+        if (fs::exists(dir / v.name)) v.bytes = readBytes(dir / v.name);
+        out.push_back(std::move(v));
+    };
+    {
+        // Width 2^32 - 1: the root splits into x in [0, 2^31) and [2^31, 2^32 - 1), the low
+        // half ceil(w / 2) = 2^31 wide (spec 8.1), where (w + 1) / 2 in 32 bits is 0. The tree
+        // of a 2 x 1 x 2 volume (a wildcard over two leaves, inline tops) fits any width:
+        // only Width changes.
+        Volume v = Volume::create({{2, 1, 2}, AttrType::kU8, std::nullopt}).value();
+        for (uint32_t z = 0; z < 2; ++z) v.set(0, 0, z, 1), v.set(1, 0, z, 2);
+        FileModel m = parseModel(bytesOf(build(v)));
+        wr32(m.header, kOffWidth, 0xFFFFFFFFu);
+        Sampled s{"wide_4294967295x1x2_u8.qs",
+                  "width 2^32 - 1: ceil(w / 2) in 64 bits, the low child is 2^31 columns wide",
+                  {0xFFFFFFFFu, 1, 2},
+                  AttrType::kU8,
+                  {{0, 0, 0, 1}, {2147483647u, 0, 1, 1}, {2147483648u, 0, 0, 2}, {4294967294u, 0, 1, 2}},
+                  emit(m)};
+        add(std::move(s));
+    }
+    return out;
+}
+
+void checkSampled(const Sampled& v) {
+    ReadOptions ro;
+    ro.checkInvariant = true;
+    QuadStack q = orThrow(readMemory(v.bytes, ro), v.name);
+    if (q.dims() != v.dims || q.type() != v.type) throw std::runtime_error(v.name + ": dimensions or type differ");
+    for (const Sample& p : v.samples) {
+        const uint32_t got = orThrow(q.sample(p.x, p.y, p.z), v.name + " sample");
+        if (got != p.value)
+            throw std::runtime_error(v.name + ": voxel (" + std::to_string(p.x) + ", " + std::to_string(p.y) + ", " +
+                                     std::to_string(p.z) + ") is " + std::to_string(got) + ", expected " +
+                                     std::to_string(p.value));
+    }
 }
 
 // --- invalid vectors ------------------------------------------------------------------
@@ -1013,6 +1070,24 @@ int writeAll(const fs::path& dir) {
     const std::string m = manifest.str();
     writeBytes(dir / "MANIFEST", Bytes(m.begin(), m.end()));
 
+    std::ostringstream sampledManifest;
+    sampledManifest << "# Valid QuadStack test vectors too large to decode whole (format-spec/vectors/README.md).\n"
+                       "# file width height depth type samples(x,y,z=value/x,y,z=value/...) description\n";
+    const auto sampled = sampledVectors(dir);
+    for (const Sampled& v : sampled) {
+        checkSampled(v);
+        writeBytes(dir / v.name, v.bytes);
+        sampledManifest << v.name << ' ' << v.dims.w << ' ' << v.dims.h << ' ' << v.dims.d << ' '
+                        << attrTypeName(v.type) << ' ';
+        for (size_t i = 0; i < v.samples.size(); ++i) {
+            const Sample& p = v.samples[i];
+            sampledManifest << (i ? "/" : "") << p.x << ',' << p.y << ',' << p.z << '=' << p.value;
+        }
+        sampledManifest << ' ' << v.description << '\n';
+    }
+    const std::string sm = sampledManifest.str();
+    writeBytes(dir / "SAMPLES", Bytes(sm.begin(), sm.end()));
+
     std::ostringstream bad;
     bad << "# Invalid QuadStack test vectors: a reader must reject each with the given\n"
            "# error code (format-spec/quadstack-format.md section 12).\n"
@@ -1025,7 +1100,8 @@ int writeAll(const fs::path& dir) {
     }
     const std::string b = bad.str();
     writeBytes(dir / "invalid" / "MANIFEST", Bytes(b.begin(), b.end()));
-    std::cout << "wrote " << valid.size() << " valid and " << invalid.size() << " invalid vectors with their manifests to "
+    std::cout << "wrote " << valid.size() << " valid, " << sampled.size() << " sampled and " << invalid.size()
+              << " invalid vectors with their manifests to "
               << dir.string() << "\n";
     return 0;
 }

@@ -1,10 +1,14 @@
 // Structural and invariant validation of a QuadStack (DESIGN §1; format-spec/quadstack-format.md
 // §11.2 "Structural checks" and §10 "The invariant").
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "qs/detail/parallel.h"
+#include "qs/io.h"
 #include "qs/quadstack.h"
 
 namespace qs {
@@ -217,28 +221,204 @@ struct InvariantChecker {
 
 }  // namespace
 
-Status validateInvariant(const QuadStack& q, unsigned threads) {
-    const Dims& dims = q.dims();
-    std::mutex mu;
-    uint64_t firstBad = UINT64_MAX;
-    std::string firstMsg;
-    detail::parallelFor(dims.h, threads, [&](uint64_t yy) {
-        InvariantChecker ch{q, q.sections(), {}, {}};
-        const uint32_t y = uint32_t(yy);
-        for (uint32_t x = 0; x < dims.w; ++x) {
-            ch.path[0] = {0, 0, dims.w, dims.h};
-            if (!ch.visit(0, 0, x, y, 0, dims.d)) {
-                std::lock_guard lock(mu);
-                const uint64_t c = uint64_t(y) * dims.w + x;
-                if (c < firstBad) {
-                    firstBad = c;
-                    firstMsg = "column (" + std::to_string(x) + ", " + std::to_string(y) + "): " + ch.error;
-                }
-                return;
+namespace {
+
+std::string columnsString(const Rect& r) {
+    if (r.area() == 1) return "column (" + std::to_string(r.x0) + ", " + std::to_string(r.y0) + ")";
+    return "columns (" + std::to_string(r.x0) + ", " + std::to_string(r.y0) + ") to (" +
+           std::to_string(uint64_t(r.x0) + r.w - 1) + ", " + std::to_string(uint64_t(r.y0) + r.h - 1) + ")";
+}
+
+// The invariant over node rectangles. Where every top of a node is constant over its
+// rectangle (inline, or a constant record), the node's check holds for all its columns
+// at once and the z-range handed to each child is constant too, so the walk goes on per
+// rectangle; only a node with a varying top is checked column by column (the same walk
+// as InvariantChecker). The per-column work is counted against a budget, so the time
+// is bounded by the file's size whatever its dimensions say.
+struct RectWalker {
+    const QuadStack& q;
+    const QuadStackSections& s;
+    unsigned threads;
+    uint64_t budget, used = 0;
+    Rect path[layout::kMaxDepth];
+    Status status = Status::ok();
+
+    // The top of interval i when it is the same at every column of r.
+    std::optional<uint32_t> constantTop(uint32_t i) const {
+        const uint32_t t = s.intervals[i].top;
+        if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
+        const auto& rec = s.heightfields[t];
+        if (static_cast<layout::HfCodec>(rec.codec) == layout::HfCodec::kConstant) return rec.base;
+        return std::nullopt;
+    }
+
+    bool fail(ErrorCode code, const Rect& r, const std::string& msg) {
+        status = Status(code, columnsString(r) + ": " + msg);
+        return false;
+    }
+
+    bool walk(uint32_t n, uint32_t depth, uint32_t lo, uint32_t hi) {
+        const Rect& r = path[depth];
+        const uint32_t b = s.nodes[n].firstInterval, e = s.nodes[n + 1].firstInterval;
+        for (uint32_t i = b; i < e; ++i)
+            if (!constantTop(i)) return perColumn(n, depth, lo, hi);
+        const uint32_t child = s.nodes[n].firstChild;
+        auto descend = [&](uint32_t l, uint32_t h) {
+            if (!child)
+                return fail(ErrorCode::kInvariantViolation, r,
+                            "node " + std::to_string(n) + " has no child to resolve z in [" + std::to_string(l) +
+                                ", " + std::to_string(h) + ")");
+            for (uint32_t k = 0; k < layout::childCount(r); ++k) {
+                path[depth + 1] = layout::childRect(r, k);
+                if (!walk(child + k, depth + 1, l, h)) return false;
             }
+            return true;
+        };
+        if (b == e) return descend(lo, hi);
+        uint32_t prev = 0;
+        for (uint32_t i = b; i < e; ++i) {
+            const uint32_t t = *constantTop(i);
+            if (t > q.dims().d)
+                return fail(ErrorCode::kInvariantViolation, r,
+                            "interval " + std::to_string(i) + " of node " + std::to_string(n) + " has top " +
+                                std::to_string(t) + " above d = " + std::to_string(q.dims().d));
+            if (t < prev)
+                return fail(ErrorCode::kInvariantViolation, r,
+                            "interval tops of node " + std::to_string(n) + " decrease at interval " +
+                                std::to_string(i) + " (" + std::to_string(prev) + " then " + std::to_string(t) + ")");
+            const uint32_t bottom = std::max(prev, lo), clipped = std::min(t, hi);
+            if (clipped > bottom && s.intervals[i].attr == layout::kWildcard && !descend(bottom, clipped)) return false;
+            prev = t;
         }
-    });
-    if (firstBad != UINT64_MAX) return {ErrorCode::kInvariantViolation, firstMsg};
+        if (prev < hi)
+            return fail(ErrorCode::kInvariantViolation, r,
+                        "node " + std::to_string(n) + " covers the column only up to " + std::to_string(prev) +
+                            ", needs " + std::to_string(hi));
+        if (depth == 0 && prev != q.dims().d)
+            return fail(ErrorCode::kInvariantViolation, r,
+                        "the root's last interval ends at " + std::to_string(prev) + ", not at d = " +
+                            std::to_string(q.dims().d));
+        return true;
+    }
+
+    // Every column of path[depth] through node n and its subtree (InvariantChecker).
+    bool perColumn(uint32_t n, uint32_t depth, uint32_t lo, uint32_t hi) {
+        const Rect r = path[depth];
+        if (r.area() > budget - used) {
+            status = Status(ErrorCode::kLimitExceeded,
+                            "full validation would check more than " + std::to_string(budget) +
+                                " columns under varying tops (" + columnsString(r) + " of node " + std::to_string(n) +
+                                " alone has " + std::to_string(r.area()) + "), the limit for " +
+                                std::to_string(q.coreBytes()) + " bytes of core sections; raise the work limit per "
+                                "byte for a trusted file");
+            return false;
+        }
+        used += r.area();
+        std::mutex mu;
+        uint64_t firstBad = UINT64_MAX;
+        std::string firstMsg;
+        auto row = [&](uint64_t yy) {
+            InvariantChecker ch{q, s, {}, {}};
+            std::copy(path, path + depth + 1, ch.path);
+            const uint32_t y = r.y0 + uint32_t(yy);
+            for (uint32_t x = r.x0; x - r.x0 < r.w; ++x) {
+                ch.path[depth] = r;
+                if (!ch.visit(n, depth, x, y, lo, hi)) {
+                    std::lock_guard lock(mu);
+                    const uint64_t c = uint64_t(yy) * r.w + (x - r.x0);
+                    if (c < firstBad) {
+                        firstBad = c;
+                        firstMsg = "column (" + std::to_string(x) + ", " + std::to_string(y) + "): " + ch.error;
+                    }
+                    return;
+                }
+            }
+        };
+        // Small rectangles on the calling thread: starting workers costs more than they save.
+        detail::parallelFor(r.h, r.area() < 4096 ? 1u : threads, row);
+        if (firstBad != UINT64_MAX) {
+            status = Status(ErrorCode::kInvariantViolation, firstMsg);
+            return false;
+        }
+        return true;
+    }
+};
+
+}  // namespace
+
+Status validateInvariant(const QuadStack& q, unsigned threads) {
+    return validateInvariant(q, threads, kDefaultValidationWorkPerByte);
+}
+
+Status validateInvariant(const QuadStack& q, unsigned threads, uint64_t maxWorkPerByte, uint64_t baseWork) {
+    const Dims& dims = q.dims();
+    uint64_t budget = 0;
+    if (__builtin_mul_overflow(maxWorkPerByte, q.coreBytes(), &budget) ||
+        __builtin_add_overflow(budget, baseWork, &budget))
+        budget = UINT64_MAX;
+    RectWalker w{q, q.sections(), threads, budget};
+    w.path[0] = {0, 0, dims.w, dims.h};
+    w.walk(0, 0, 0, dims.d);
+    return w.status;
+}
+
+// --- Field checks shared by the reader and the writers ----------------------------
+
+Status checkNodata(std::optional<uint32_t> nodata, AttrType type) {
+    if (nodata && *nodata > attrMaxValue(type))
+        return {ErrorCode::kInvalidArgument, "nodata value " + std::to_string(*nodata) +
+                                                 " does not fit the attribute type " +
+                                                 std::string(attrTypeName(type)) + " (0.." +
+                                                 std::to_string(attrMaxValue(type)) + ")"};
+    return Status::ok();
+}
+
+Status checkAttributeTable(const AttributeTable& table, AttrType type) {
+    const auto& entries = table.entries();
+    for (size_t i = 0; i < entries.size(); ++i) {
+        const AttributeInfo& e = entries[i];
+        if (e.value > attrMaxValue(type))
+            return {ErrorCode::kInvalidArgument, "attribute value " + std::to_string(e.value) +
+                                                     " does not fit the attribute type " +
+                                                     std::string(attrTypeName(type)) + " (0.." +
+                                                     std::to_string(attrMaxValue(type)) + ")"};
+        if (i > 0 && e.value <= entries[i - 1].value)
+            return {ErrorCode::kInvalidArgument, "attribute entries are not strictly ascending by value (" +
+                                                     std::to_string(entries[i - 1].value) + " then " +
+                                                     std::to_string(e.value) + ")"};
+    }
+    return Status::ok();
+}
+
+Status checkGeoref(const Georeference& g) {
+    for (size_t i = 0; i < g.voxelToCrs.size(); ++i)
+        if (!std::isfinite(g.voxelToCrs[i])) {
+            char buf[32];
+            std::snprintf(buf, sizeof buf, "%g", g.voxelToCrs[i]);
+            return {ErrorCode::kInvalidArgument, "Voxel_To_Crs has a non-finite entry (row " + std::to_string(i / 4) +
+                                                     ", column " + std::to_string(i % 4) + ": " + buf + ")"};
+        }
+    const auto& m = g.voxelToCrs;
+    if (m[12] != 0 || m[13] != 0 || m[14] != 0 || m[15] != 1)
+        return {ErrorCode::kInvalidArgument, "the last row of Voxel_To_Crs is not (0, 0, 0, 1)"};
+    if (g.vertical != VerticalAxis::kUp && g.vertical != VerticalAxis::kDown)
+        return {ErrorCode::kInvalidArgument, "Vertical_Axis is " + std::to_string(int(g.vertical)) +
+                                                 " (expected 0 or 1)"};
+    return Status::ok();
+}
+
+Status checkWritable(const QuadStack& q) {
+    const Dims& d = q.dims();
+    QS_RETURN_IF_ERROR(checkDims(d, q.type()));
+    const ReadOptions limits;  // a file the default reader refuses is not written
+    if (d.columns() > limits.maxColumns || d.d > limits.maxDepth)
+        return {ErrorCode::kLimitExceeded, "dimensions " + std::to_string(d.w) + "x" + std::to_string(d.h) + "x" +
+                                               std::to_string(d.d) + " exceed the reader's limits (" +
+                                               std::to_string(limits.maxColumns) + " columns, depth " +
+                                               std::to_string(limits.maxDepth) + ")"};
+    QS_RETURN_IF_ERROR(checkNodata(q.nodata(), q.type()));
+    QS_RETURN_IF_ERROR(checkAttributeTable(q.attributes(), q.type()).withContext("attribute table: "));
+    if (q.georef()) QS_RETURN_IF_ERROR(checkGeoref(*q.georef()).withContext("georeference: "));
     return Status::ok();
 }
 

@@ -385,3 +385,5 @@ qs_cli_fail(render_bad_backend "unknown backend 'vulkan'" ${D}/bad_render.png
 qs_cli_fail(render_embree_composite "--repr embree renders --mode surface only" ${D}/bad_render.png
             ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --repr embree --mode composite)
 qs_cli_fail(render_missing_input "does not exist" ${D}/bad_render.png ${QS} render ${D}/nope.qs -o ${D}/bad_render.png)
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/reliability.cmake)

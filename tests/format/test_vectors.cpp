@@ -107,6 +107,36 @@ TEST_P(InvalidVectorTest, FoundByTheRightChecks) {
     EXPECT_EQ(int(q.status().code()), v.code) << q.status().toString();
 }
 
+// Planes too large to decode whole (width 2^32 - 1): load with full validation (bounded by
+// the file's content, spec §13), then the manifest's voxels, mapped and from memory.
+class SampledVectorTest : public ::testing::TestWithParam<test::SampledVector> {};
+
+TEST_P(SampledVectorTest, SamplesMatchManifest) {
+    const test::SampledVector& v = GetParam();
+    const std::string path = test::kVectorDir + "/" + v.file;
+    ReadOptions ro;
+    ro.checkInvariant = true;
+    auto q = readFile(path, ro);
+    ASSERT_TRUE(q) << q.status().toString();
+    EXPECT_EQ(q->dims(), (Dims{v.w, v.h, v.d}));
+    EXPECT_EQ(attrTypeName(q->type()), v.type);
+    ASSERT_FALSE(v.samples.empty());
+    auto fromMemory = readMemory(test::readBytes(path), ro);
+    ASSERT_TRUE(fromMemory) << fromMemory.status().toString();
+    for (const auto& s : v.samples) {
+        EXPECT_EQ(q->sample(s.x, s.y, s.z).value(), s.value) << s.x << " " << s.y << " " << s.z;
+        EXPECT_EQ(fromMemory->sample(s.x, s.y, s.z).value(), s.value);
+        std::vector<ColumnRun> runs;
+        ASSERT_TRUE(q->column(s.x, s.y, runs));
+        bool found = false;
+        for (const ColumnRun& r : runs) found |= r.bottom <= s.z && s.z < r.top && r.value == s.value;
+        EXPECT_TRUE(found) << "column (" << s.x << ", " << s.y << ")";
+    }
+}
+
+std::string sampledName(const ::testing::TestParamInfo<test::SampledVector>& i) { return test::stem(i.param.file); }
+INSTANTIATE_TEST_SUITE_P(Vectors, SampledVectorTest, ::testing::ValuesIn(test::sampledVectors()), sampledName);
+
 std::string validName(const ::testing::TestParamInfo<ValidVector>& i) { return test::stem(i.param.file); }
 std::string invalidName(const ::testing::TestParamInfo<InvalidVector>& i) { return test::stem(i.param.file); }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <ostream>
 #include <sstream>
@@ -20,6 +21,17 @@ struct ValidVector {
     uint32_t w = 0, h = 0, d = 0;
     std::string type;
     std::string sha256;
+};
+
+// A valid vector too large to decode whole: voxel values at given positions.
+struct SampledVector {
+    std::string file;
+    uint32_t w = 0, h = 0, d = 0;
+    std::string type;
+    struct Sample {
+        uint32_t x, y, z, value;
+    };
+    std::vector<Sample> samples;
 };
 
 struct InvalidVector {
@@ -47,6 +59,24 @@ inline std::vector<ValidVector> validVectors() {
     return out;
 }
 
+// SAMPLES: `file width height depth type x,y,z=value/x,y,z=value/... description`.
+inline std::vector<SampledVector> sampledVectors() {
+    std::vector<SampledVector> out;
+    for (const std::string& line : manifestLines(kVectorDir + "/SAMPLES")) {
+        std::istringstream s(line);
+        SampledVector v;
+        std::string samples;
+        s >> v.file >> v.w >> v.h >> v.d >> v.type >> samples;
+        std::istringstream ss(samples);
+        for (std::string one; std::getline(ss, one, '/');) {
+            SampledVector::Sample p{};
+            if (std::sscanf(one.c_str(), "%u,%u,%u=%u", &p.x, &p.y, &p.z, &p.value) == 4) v.samples.push_back(p);
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
 inline std::vector<InvalidVector> invalidVectors() {
     std::vector<InvalidVector> out;
     for (const std::string& line : manifestLines(kVectorDir + "/invalid/MANIFEST")) {
@@ -68,6 +98,7 @@ using vectors::sha256Hex;  // format-spec/tools/sha256.h
 // Test parameters print as their file names (also in the names CTest gives the tests).
 inline void PrintTo(const ValidVector& v, std::ostream* os) { *os << v.file; }
 inline void PrintTo(const InvalidVector& v, std::ostream* os) { *os << v.file; }
+inline void PrintTo(const SampledVector& v, std::ostream* os) { *os << v.file; }
 
 // Test names from file names: "tiny_3x2x4_u8.qs" -> "tiny_3x2x4_u8".
 inline std::string stem(const std::string& file) { return file.substr(0, file.rfind('.')); }

@@ -1,7 +1,9 @@
-# libFuzzer target for the reader. libFuzzer needs clang, while the project builds with
-# g++: the libqs sources and the target are compiled by custom commands that call
-# clang++ directly (instrumented for fuzzing, ASan and UBSan), only when clang++ and its
-# libFuzzer runtime (Debian: clang, libclang-rt-14-dev) are installed.
+# libFuzzer targets: the reader (qs_fuzz_reader) and rendering with surface extraction
+# (qs_fuzz_render). libFuzzer needs clang, while the project builds with g++: the libqs
+# sources and the targets are compiled by custom commands that call clang++ directly
+# (instrumented for fuzzing, ASan and UBSan), only when clang++ and its libFuzzer runtime
+# (Debian: clang, libclang-rt-14-dev) are installed. tests/fuzz/README.md: corpora and the
+# long run.
 if(NOT QS_BUILD_FUZZERS)
   return()
 endif()
@@ -21,29 +23,67 @@ set(flags -std=c++20 -O1 -g -fsanitize=fuzzer-no-link,address,undefined -fno-san
 foreach(dir IN LISTS QS_LIBQS_INCLUDES)
   list(APPEND flags -I${dir})
 endforeach()
-set(objects)
-foreach(src IN LISTS QS_LIBQS_SOURCES ITEMS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_reader.cpp)
-  get_filename_component(name ${src} NAME_WE)
-  set(obj ${CMAKE_CURRENT_BINARY_DIR}/clang/${name}.o)
-  add_custom_command(OUTPUT ${obj}
-                     COMMAND ${QS_CLANGXX} ${flags} -MD -MF ${obj}.d -c ${src} -o ${obj}
-                     DEPENDS ${src} DEPFILE ${obj}.d
-                     COMMENT "clang++ (fuzzing) ${name}.cpp" VERBATIM)
-  list(APPEND objects ${obj})
+# Each source compiled once (clang/NAME.o) and shared by the targets that need it.
+function(qs_fuzz_objects out)
+  set(objs)
+  foreach(src IN LISTS ARGN)
+    get_filename_component(name ${src} NAME_WE)
+    set(obj ${CMAKE_CURRENT_BINARY_DIR}/clang/${name}.o)
+    get_property(done GLOBAL PROPERTY qs_fuzz_obj_${name})
+    if(NOT done)
+      add_custom_command(OUTPUT ${obj}
+                         COMMAND ${QS_CLANGXX} ${flags} -MD -MF ${obj}.d -c ${src} -o ${obj}
+                         DEPENDS ${src} DEPFILE ${obj}.d
+                         COMMENT "clang++ (fuzzing) ${name}.cpp" VERBATIM)
+      set_property(GLOBAL PROPERTY qs_fuzz_obj_${name} TRUE)
+    endif()
+    list(APPEND objs ${obj})
+  endforeach()
+  set(${out} ${objs} PARENT_SCOPE)
+endfunction()
+# qs_fuzzer(NAME SOURCES...): bin/NAME, linked by clang++ with libFuzzer.
+function(qs_fuzzer name)
+  qs_fuzz_objects(objects ${ARGN})
+  set(fuzzer ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/${name})
+  add_custom_command(OUTPUT ${fuzzer}
+                     COMMAND ${QS_CLANGXX} -fsanitize=fuzzer,address,undefined ${objects} ${QS_LIBQS_LINK_FILES}
+                             -pthread -o ${fuzzer}
+                     DEPENDS ${objects} COMMENT "Linking ${name} (clang++)" VERBATIM)
+  add_custom_target(${name} ALL DEPENDS ${fuzzer})
+endfunction()
+
+# The reader: load checks, queries, full validation, serialize round trip.
+qs_fuzzer(qs_fuzz_reader ${QS_LIBQS_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_reader.cpp)
+# Rendering and surface extraction: the reader's sources and those of the ray caster and
+# the layer surfaces.
+get_target_property(qs_source_dir quadstack SOURCE_DIR)
+set(qs_render_sources)
+foreach(src render render_quadstack surface geo)
+  list(APPEND qs_render_sources ${qs_source_dir}/src/${src}.cpp)
 endforeach()
-set(fuzzer ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}/qs_fuzz_reader)
-add_custom_command(OUTPUT ${fuzzer}
-                   COMMAND ${QS_CLANGXX} -fsanitize=fuzzer,address,undefined ${objects} ${QS_LIBQS_LINK_FILES}
-                           -pthread -o ${fuzzer}
-                   DEPENDS ${objects} COMMENT "Linking qs_fuzz_reader (clang++)" VERBATIM)
-add_custom_target(qs_fuzz_reader ALL DEPENDS ${fuzzer})
+qs_fuzzer(qs_fuzz_render ${QS_LIBQS_SOURCES} ${qs_render_sources} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_render.cpp)
 
 if(QS_BUILD_TESTS)
-  # About 60 s of fuzzing in every test run, seeded with the test vectors (valid and invalid).
   set(vectors ${PROJECT_SOURCE_DIR}/format-spec/vectors)
+  set(bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  # Every run replays the committed, minimised corpora (corpus/*/, each input once: seconds),
+  # so that what a long run found stays covered ...
+  foreach(target reader render)
+    add_test(NAME fuzz_replay_${target}
+             COMMAND ${bin}/qs_fuzz_${target} -runs=0 -rss_limit_mb=2048 -timeout=10
+                     ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+    set_tests_properties(fuzz_replay_${target} PROPERTIES LABELS fuzz TIMEOUT 120)
+  endforeach()
+  # ... and fuzzes for a short while, seeded with the test vectors (valid and invalid)
+  # and the corpora; new inputs go to the build tree. The long run: tests/fuzz/README.md.
   add_test(NAME fuzz_reader
-           COMMAND ${CMAKE_COMMAND} -DFUZZER=${fuzzer} -DSECONDS=60 -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus
-                   "-DSEEDS=${vectors};${vectors}/invalid" -DDICT=${CMAKE_CURRENT_SOURCE_DIR}/qs.dict
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake)
-  set_tests_properties(fuzz_reader PROPERTIES LABELS fuzz TIMEOUT 300)
+           COMMAND ${CMAKE_COMMAND} -DFUZZER=${bin}/qs_fuzz_reader -DSECONDS=60 -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus
+                   "-DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/corpus/reader;${vectors};${vectors}/invalid"
+                   -DDICT=${CMAKE_CURRENT_SOURCE_DIR}/qs.dict -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake)
+  add_test(NAME fuzz_render
+           COMMAND ${CMAKE_COMMAND} -DFUZZER=${bin}/qs_fuzz_render -DSECONDS=30
+                   -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus_render
+                   "-DSEEDS=${CMAKE_CURRENT_SOURCE_DIR}/corpus/render;${vectors}"
+                   -DDICT=${CMAKE_CURRENT_SOURCE_DIR}/qs.dict -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzzer.cmake)
+  set_tests_properties(fuzz_reader fuzz_render PROPERTIES LABELS fuzz TIMEOUT 300)
 endif()

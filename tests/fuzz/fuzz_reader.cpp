@@ -1,15 +1,15 @@
 // libFuzzer target for the .qs reader (format-spec/quadstack-format.md §11, §16). Any
 // input is either rejected with a Status or loads into a QuadStack on which every query
 // is memory-safe; a file that loads survives serialize -> read with checksums on and
-// decodes the same. Section checksums are off, and the custom mutator below repairs
-// File_Size and the header checksum of most mutants (which a reader always verifies), so
-// that mutations reach the directory and structural checks instead of stopping there.
+// decodes the same. Section checksums are off, and the custom mutator (fuzz_common.h)
+// repairs File_Size and the header checksum of most mutants.
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <optional>
 #include <vector>
 
+#include "fuzz_common.h"
 #include "qs/qs.h"
 
 namespace {
@@ -35,30 +35,7 @@ void exercise(const qs::QuadStack& q) {
     (void)qs::summarize(q);
 }
 
-void put64(uint8_t* p, uint64_t v) { std::memcpy(p, &v, 8); }  // little-endian hosts only (bytes.h)
-
-// Rewrites File_Size and Header_Checksum (spec §4, §14) to match the bytes.
-void repairHeader(uint8_t* data, size_t size, bool fileSize) {
-    if (size < qs::kHeaderSize) return;
-    uint32_t count;
-    std::memcpy(&count, data + 36, 4);
-    const uint64_t dirEnd = qs::kHeaderSize + uint64_t(qs::kDirectoryEntrySize) * count;
-    if (count > 1024 || dirEnd > size) return;
-    if (fileSize) put64(data + 48, size);
-    std::vector<uint8_t> covered(data, data + 56);
-    covered.insert(covered.end(), data + qs::kHeaderSize, data + dirEnd);
-    put64(data + 56, qs::checksum64(covered));
-}
-
 }  // namespace
-
-extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t maxSize);
-
-extern "C" size_t LLVMFuzzerCustomMutator(uint8_t* data, size_t size, size_t maxSize, unsigned int seed) {
-    size = LLVMFuzzerMutate(data, size, maxSize);
-    if (seed % 8 != 0) repairHeader(data, size, seed % 8 != 1);  // some mutants stay unrepaired
-    return size;
-}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     qs::ReadOptions ro;

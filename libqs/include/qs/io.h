@@ -59,6 +59,15 @@ struct ReadOptions {
     uint64_t maxNodes = uint64_t(1) << 31;    // most quadtree nodes
     uint64_t maxColumns = uint64_t(1) << 36;  // most columns, Width × Height
     uint32_t maxDepth = 1u << 30;             // largest Depth (voxels)
+    // Full validation's work bound (validateInvariant): columns under varying tops per
+    // byte of the core sections. A file that needs more is refused with kLimitExceeded.
+    uint64_t maxValidationWorkPerByte = kDefaultValidationWorkPerByte;
+    // readFile maps the file (zero-copy). A mapping is only as stable as the file: when
+    // another program truncates it in place (`cp new.qs f.qs`, not an atomic rename), a
+    // query that touches a page past the new end gets SIGBUS, which kills the process.
+    // With false the file is read into memory once, and later changes to it are not seen.
+    // Files that are replaced by rename (every writer of this library) are safe either way.
+    bool mapFile = true;
 };
 
 // One section directory entry as read from a file.
@@ -75,6 +84,14 @@ struct FileInfo {
     uint64_t fileSize = 0;
     std::vector<SectionInfo> sections;
 };
+
+// Opens `path` for reading without blocking (O_NONBLOCK, so that a FIFO or a device
+// cannot hang the open) and checks with fstat that it is a regular file; then clears
+// O_NONBLOCK. Returns the descriptor (the caller closes it); kIoError naming the path
+// and what it is otherwise. `what` prefixes the messages (e.g. "raw input").
+Expected<int> openRegularFile(const std::string& path, const std::string& what = "file");
+// The same check for readers that open files by name (NetCDF, OpenVDB, GDAL).
+Status checkRegularFile(const std::string& path, const std::string& what = "file");
 
 // Opens and maps a file and runs the load checks of the spec's §11.1 in their order,
 // including the layout of an optional MIPS section (MipmapView::open), and full
@@ -106,7 +123,10 @@ struct WriteOptions {
 Expected<std::vector<uint8_t>> serialize(const QuadStack& qs, const WriteOptions& options = {});
 
 // Writes atomically: to a temporary file in the target's folder, fsync, rename over the
-// target, fsync the folder. An interrupted write leaves any older file intact.
+// target, fsync the folder (qs::AtomicFile, qs/atomic_file.h: the mode, owner and group of
+// the file replaced are kept, a symbolic link is followed, SIGINT/SIGTERM remove the
+// temporary file). An interrupted write leaves any older file intact. Refuses, before
+// writing anything, what a reader would reject (checkWritable).
 Status writeFile(const QuadStack& qs, const std::string& path, const WriteOptions& options = {});
 
 // Writes arbitrary bytes atomically (same protocol); used by every writer in the project.

@@ -91,8 +91,9 @@ inline constexpr uint32_t childCount(const Rect& r) {
 
 // Rectangle of child `i` (0 <= i < childCount(r)).
 inline constexpr Rect childRect(const Rect& r, uint32_t i) {
-    const uint32_t wl = r.w > 1 ? (r.w + 1) / 2 : r.w;
-    const uint32_t hl = r.h > 1 ? (r.h + 1) / 2 : r.h;
+    // ceil(n / 2) in 64 bits: n + 1 overflows 32 bits at n = 2^32 - 1 (spec §8.1).
+    const uint32_t wl = r.w > 1 ? uint32_t((uint64_t(r.w) + 1) / 2) : r.w;
+    const uint32_t hl = r.h > 1 ? uint32_t((uint64_t(r.h) + 1) / 2) : r.h;
     const uint32_t nx = r.w > 1 ? 2 : 1;
     const uint32_t ix = i % nx, iy = i / nx;
     Rect c{};
@@ -106,8 +107,8 @@ inline constexpr Rect childRect(const Rect& r, uint32_t i) {
 // Index (0..childCount-1) of the child of r that contains column (x, y).
 inline constexpr uint32_t childIndexOf(const Rect& r, uint32_t x, uint32_t y) {
     const uint32_t nx = r.w > 1 ? 2 : 1;
-    const uint32_t ix = r.w > 1 && x - r.x0 >= (r.w + 1) / 2 ? 1 : 0;
-    const uint32_t iy = r.h > 1 && y - r.y0 >= (r.h + 1) / 2 ? 1 : 0;
+    const uint32_t ix = r.w > 1 && x - r.x0 >= (uint64_t(r.w) + 1) / 2 ? 1 : 0;
+    const uint32_t iy = r.h > 1 && y - r.y0 >= (uint64_t(r.h) + 1) / 2 ? 1 : 0;
     return iy * nx + ix;
 }
 

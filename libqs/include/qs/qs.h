@@ -1,6 +1,7 @@
 // QuadStack — umbrella header. Include this to get the whole public API.
 #pragma once
 
+#include "qs/atomic_file.h"
 #include "qs/attributes.h"
 #include "qs/codec.h"
 #include "qs/geo.h"

@@ -143,6 +143,32 @@ Status validateStructure(const QuadStack& qs, uint64_t maxNodes = UINT64_MAX);
 // no wildcard at a leaf. O(columns × (depth + m)). Reports the first violation.
 Status validateInvariant(const QuadStack& qs, unsigned threads = 0);
 
+// Bounds the work of validateInvariant by the size of what it checks. A column whose
+// path reaches only inline tops is checked once per node rectangle, not per column; the
+// remaining per-column work (columns under varying tops) may not exceed
+// baseWork + maxWorkPerByte × (core section bytes), else kLimitExceeded: a
+// file of a few hundred bytes cannot declare 2^36 columns of work. Real files need far
+// less than the default (see format-spec §13); raise it for files that are trusted.
+inline constexpr uint64_t kValidationBaseWork = uint64_t(1) << 24;
+inline constexpr uint64_t kDefaultValidationWorkPerByte = 4096;
+Status validateInvariant(const QuadStack& qs, unsigned threads, uint64_t maxWorkPerByte,
+                         uint64_t baseWork = kValidationBaseWork);
+
+// --- Field checks shared by the reader and every writer ----------------------------
+// The reader's load checks (spec §11.1) and serialize() call the same functions, so a
+// writer refuses exactly what a reader would reject, before anything is written. Each
+// returns kInvalidArgument with a message naming the field (the reader reports kCorrupt).
+
+// A nodata value must fit the attribute type.
+Status checkNodata(std::optional<uint32_t> nodata, AttrType type);
+// Attribute values fit the type and are strictly ascending (an AttributeTable keeps them so).
+Status checkAttributeTable(const AttributeTable& table, AttrType type);
+// Every entry of Voxel_To_Crs is finite and its last row is (0, 0, 0, 1).
+Status checkGeoref(const Georeference& g);
+// Dimensions (checkDims and the default reader limits of spec §13), nodata, attribute
+// table and georeference of q: what serialize() checks before it writes a byte.
+Status checkWritable(const QuadStack& q);
+
 // --- Build (§5.3, §5.5) -----------------------------------------------------------
 
 struct BuildOptions {

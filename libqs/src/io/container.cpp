@@ -56,6 +56,9 @@ std::string sectionName(uint32_t id) {
 }
 
 Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions& options) {
+    // What the reader would reject is refused before a byte is produced (qs::checkWritable,
+    // the same checks the load steps below make).
+    QS_RETURN_IF_ERROR(checkWritable(q));
     const auto& sec = q.sections();
     if (sec.nodes.empty() || sec.heightfields.empty())
         return Status(ErrorCode::kInvalidArgument, "cannot serialise an empty QuadStack");
@@ -174,9 +177,10 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
     if (!hasNodata && nodata != 0)
         return err(ErrorCode::kCorrupt, "header field Nodata_Value at offset 32 is " + num(nodata) +
                                             " but Has_Nodata is clear (expected 0)");
-    if (hasNodata && nodata > attrMaxValue(AttrType(type)))
-        return err(ErrorCode::kCorrupt, "header field Nodata_Value at offset 32 is " + num(nodata) +
-                                            ", which does not fit the attribute type");
+    if (hasNodata) {
+        if (Status n = checkNodata(nodata, AttrType(type)); !n)
+            return err(ErrorCode::kCorrupt, "header field Nodata_Value at offset 32: " + n.message());
+    }
     // Step 5: dimensions.
     if (dims.w == 0 || dims.h == 0 || dims.d == 0)
         return err(ErrorCode::kCorrupt, "header dimensions " + num(dims.w) + "x" + num(dims.h) + "x" + num(dims.d) +
@@ -296,7 +300,7 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
         q.setMetadata(std::string(reinterpret_cast<const char*>(base + m->offset), size_t(m->size)));
     // Step 12 (full validation): the invariant at every column, then every MIPS texel.
     if (opt.checkInvariant) {
-        QS_RETURN_IF_ERROR(validateInvariant(q));
+        QS_RETURN_IF_ERROR(validateInvariant(q, 0, opt.maxValidationWorkPerByte));
         if (!sec.mipmaps.empty()) QS_RETURN_IF_ERROR(verifyMipmaps(q));
     }
     if (info) *info = std::move(fi);

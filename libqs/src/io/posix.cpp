@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "container.h"
 
@@ -32,66 +33,44 @@ struct Mapping {
 
 }  // namespace
 
-Status writeFileAtomic(const std::string& path, std::span<const uint8_t> bytes) {
-    namespace fs = std::filesystem;
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    std::string tmpl = (dir / ("." + target.filename().string() + ".tmp.XXXXXX")).string();
-    std::vector<char> name(tmpl.begin(), tmpl.end());
-    name.push_back('\0');
-    const int fd = mkstemp(name.data());
-    if (fd < 0) return {ErrorCode::kIoError, "cannot create a temporary file in '" + dir.string() + "': " + errnoText()};
-    auto fail = [&](const std::string& what) {
-        const std::string msg = what + " '" + std::string(name.data()) + "': " + errnoText();
-        ::close(fd);
-        ::unlink(name.data());
-        return Status(ErrorCode::kIoError, msg);
-    };
-    size_t done = 0;
-    while (done < bytes.size()) {
-        const ssize_t n = ::write(fd, bytes.data() + done, std::min<size_t>(bytes.size() - done, 1 << 30));
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            return fail("cannot write");
-        }
-        done += size_t(n);
-    }
-    if (::fchmod(fd, 0644) != 0) return fail("cannot set permissions of");
-    if (::fsync(fd) != 0) return fail("cannot fsync");
-    if (::close(fd) != 0) {
-        ::unlink(name.data());
-        return {ErrorCode::kIoError, "cannot close '" + std::string(name.data()) + "': " + errnoText()};
-    }
-    if (::rename(name.data(), path.c_str()) != 0) {
-        const std::string msg = "cannot rename '" + std::string(name.data()) + "' to '" + path + "': " + errnoText();
-        ::unlink(name.data());
-        return {ErrorCode::kIoError, msg};
-    }
-    const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
-    if (dfd >= 0) {
-        ::fsync(dfd);
-        ::close(dfd);
-    }
-    return Status::ok();
-}
-
 Status writeFile(const QuadStack& q, const std::string& path, const WriteOptions& options) {
     QS_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, serialize(q, options));
     return writeFileAtomic(path, bytes).withContext("writing '" + path + "': ");
 }
 
 Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options, FileInfo* info) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return Status(ErrorCode::kIoError, "cannot open '" + path + "': " + errnoText());
+    // Non-blocking open and fstat before any read (openRegularFile): a FIFO is refused
+    // instead of waited on.
+    QS_ASSIGN_OR_RETURN(const int fd, openRegularFile(path, "file"));
     struct stat sb;
     if (::fstat(fd, &sb) != 0) {
         const std::string e = errnoText();
         ::close(fd);
         return Status(ErrorCode::kIoError, "cannot stat '" + path + "': " + e);
     }
-    if (!S_ISREG(sb.st_mode)) {
+    if (!options.mapFile) {
+        // Read into 8-byte aligned memory once: truncating the file later cannot fault a query.
+        auto copy = std::make_shared<std::vector<uint64_t>>();
+        try {
+            copy->resize((size_t(sb.st_size) + 7) / 8);
+        } catch (const std::bad_alloc&) {
+            ::close(fd);
+            return Status(ErrorCode::kOutOfMemory, "cannot allocate " + std::to_string(sb.st_size) + " bytes to read '" +
+                                                       path + "'");
+        }
+        auto* dst = reinterpret_cast<uint8_t*>(copy->data());
+        uint64_t done = 0;
+        while (done < uint64_t(sb.st_size)) {
+            const ssize_t n = ::pread(fd, dst + done, size_t(std::min<uint64_t>(uint64_t(sb.st_size) - done, 1 << 30)),
+                                      off_t(done));
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) break;  // the file shrank while read: parse what there is (File_Size tells)
+            done += uint64_t(n);
+        }
         ::close(fd);
-        return Status(ErrorCode::kIoError, "'" + path + "' is not a regular file");
+        auto q = parse(std::span<const uint8_t>(dst, size_t(done)), options, info, copy);
+        if (!q) return q.status().withContext("'" + path + "': ");
+        return q;
     }
     auto map = std::make_shared<Mapping>();
     map->size = size_t(sb.st_size);

@@ -64,8 +64,13 @@ Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttrTyp
     for (uint32_t i = 0; i < count; ++i) {
         AttributeInfo e;
         QS_RETURN_IF_ERROR(r.u32(e.value, "Value"));
-        if (e.value > attrMaxValue(type))
-            return r.error("Value", "value " + std::to_string(e.value) + " does not fit the attribute type");
+        {
+            // The writer's check (qs::checkAttributeTable), entry by entry so that the
+            // message names the entry's offset.
+            AttributeTable one;
+            one.set(AttributeInfo{e.value, {}, {}, {}});
+            if (Status c = checkAttributeTable(one, type); !c) return r.error("Value", c.message());
+        }
         for (auto& c : e.rgba) QS_RETURN_IF_ERROR(r.u8(c, "RGBA"));
         QS_RETURN_IF_ERROR(r.string(e.name, "Name"));
         uint32_t props = 0;
@@ -90,10 +95,8 @@ Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttrTyp
 Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, bool allowTrailing, Georeference& g) {
     ByteReader r(bytes, "section GEOR", offset);
     for (double& v : g.voxelToCrs) QS_RETURN_IF_ERROR(r.f64(v, "Voxel_To_Crs"));
-    for (double v : g.voxelToCrs)
-        if (!std::isfinite(v)) return Status(ErrorCode::kCorrupt, "section GEOR: Voxel_To_Crs has a non-finite entry");
-    if (g.voxelToCrs[12] != 0 || g.voxelToCrs[13] != 0 || g.voxelToCrs[14] != 0 || g.voxelToCrs[15] != 1)
-        return Status(ErrorCode::kCorrupt, "section GEOR: the last row of Voxel_To_Crs is not (0, 0, 0, 1)");
+    // The writer's check (qs::checkGeoref): every entry finite, last row (0, 0, 0, 1).
+    if (Status c = checkGeoref(g); !c) return Status(ErrorCode::kCorrupt, "section GEOR: " + c.message());
     QS_RETURN_IF_ERROR(r.u32(g.epsg, "Epsg_Code"));
     uint8_t vertical = 0, reserved[3];
     QS_RETURN_IF_ERROR(r.u8(vertical, "Vertical_Axis"));

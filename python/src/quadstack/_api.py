@@ -18,6 +18,7 @@ from __future__ import annotations
 import datetime
 import json
 import os
+import stat
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal, Mapping, Sequence, Union
 
@@ -29,6 +30,7 @@ from ._core import Attribute, Georeference
 from ._errors import (
     DtypeError,
     InvalidArgumentError,
+    IoError,
     LimitExceededError,
     NotFoundError,
     OutOfRangeError,
@@ -51,6 +53,38 @@ _DTYPES = {np.dtype(np.uint8), np.dtype(np.uint16), np.dtype(np.uint32)}
 
 
 # --- argument conversion ---------------------------------------------------------------
+
+_U32_MAX = 2**32 - 1
+
+
+def _uint(name: str, value: Any, maximum: int = _U32_MAX) -> int:
+    """``value`` as an int in 0..maximum, else an InvalidArgumentError (a ValueError) naming
+    the argument: the C++ layer takes unsigned integers, and a negative or huge value would
+    otherwise surface as nanobind's "incompatible function arguments" TypeError."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InvalidArgumentError(f"{name} must be an integer in 0..{maximum} (got {value!r})")
+    v = int(value)
+    if not 0 <= v <= maximum:
+        raise InvalidArgumentError(f"{name} must be an integer in 0..{maximum} (got {v})")
+    return v
+
+
+def _check_attributes(attrs: list[Attribute], dtype: np.dtype) -> list[Attribute]:
+    """Attribute values must fit the dtype, as the .qs reader requires (checked here so that
+    the error comes where the table is given, not at save)."""
+    top = int(np.iinfo(dtype).max)
+    for a in attrs:
+        if not 0 <= a.value <= top:
+            raise InvalidArgumentError(f"attribute value {a.value} does not fit the dtype {dtype} (0..{top})")
+    return attrs
+
+
+def _check_georef(g: Georeference | None) -> Georeference | None:
+    if g is not None and not np.isfinite(np.asarray(g.voxel_to_crs)).all():
+        raise InvalidArgumentError(
+            "georef: Voxel_To_Crs has a non-finite entry (an origin, spacing or rotation of NaN or infinity)"
+        )
+    return g
 
 
 def _axis_permutation(axis_order: str) -> tuple[int, int, int]:
@@ -260,6 +294,14 @@ def from_array(
         InvalidArgumentError: not 3D, empty, a bad option (a ValueError).
         DtypeError: a dtype QuadStack cannot take (also a TypeError).
     """
+    max_error = _uint("max_error", max_error)
+    min_thickness = _uint("min_thickness", min_thickness)
+    attr_tolerance = _uint("attr_tolerance", attr_tolerance)
+    threads = _uint("threads", threads)
+    if block_size is not None:
+        block_size = _uint("block_size", block_size)
+    if nodata is not None:
+        nodata = _uint("nodata", nodata)
     arr = np.asarray(a)
     if arr.ndim != 3:
         raise InvalidArgumentError(f"from_array needs a 3D array, got {arr.ndim}D with shape {arr.shape}")
@@ -276,6 +318,10 @@ def from_array(
         raise _dtype_error(arr.dtype)
     elif not arr.dtype.isnative:
         arr = arr.astype(arr.dtype.newbyteorder("="))
+    if nodata is not None and nodata > np.iinfo(arr.dtype).max:
+        raise InvalidArgumentError(f"nodata={nodata} does not fit the dtype {arr.dtype} (0..{np.iinfo(arr.dtype).max})")
+    attr_list = None if attributes is None else _check_attributes(_as_attributes(attributes), arr.dtype)
+    geo = None if georef is None else _check_georef(_as_georef(georef))
     zyx = arr.transpose(perm)
     if not zyx.flags.c_contiguous:
         zyx = np.ascontiguousarray(zyx)
@@ -311,22 +357,57 @@ def from_array(
         meta.update(metadata)
     q = QuadStack(core)
     q.metadata = meta
-    if attributes is not None:
-        q.attributes = attributes
-    if georef is not None:
-        q.georef = georef
+    if attr_list is not None:
+        q.attributes = attr_list
+    if geo is not None:
+        q.georef = geo
     return q
 
 
-def open(path: str | os.PathLike[str], verify: bool = True, *, check_invariant: bool = False) -> QuadStack:  # noqa: A001
+def open(  # noqa: A001
+    path: str | os.PathLike[str], verify: bool = True, *, check_invariant: bool = False, mmap: bool = True
+) -> QuadStack:
     """Opens a .qs file by mapping it: queries read the mapped bytes in place (no parse
     step, no copy). ``verify`` checks the section checksums (turn off only for trusted
     files: the structural checks that make queries memory-safe always run);
     ``check_invariant`` also runs the full layering validation (O(columns x layers)).
 
-    Raises an :class:`IoError` when the file cannot be opened or mapped, and an
+    A mapping is only as stable as the file. When another program truncates or rewrites
+    the file in place (``cp new.qs f.qs``; writers that replace files by rename, as every
+    QuadStack writer does, are safe) while it is open, a query touching the lost pages
+    gets SIGBUS, which ends the Python process. ``mmap=False`` reads the file into memory
+    once instead (the file's size in RAM; later changes to the file are not seen).
+
+    Raises an :class:`IoError` when the file cannot be opened or mapped (also when it is
+    not a regular file: a FIFO is refused, never waited on), and an
     :class:`InvalidFileError` subclass naming the field when its content is rejected."""
-    return QuadStack(_core.Core.open(os.fspath(path), verify, check_invariant))
+    p = os.fspath(path)
+    if mmap:
+        return QuadStack(_core.Core.open(p, verify, check_invariant))
+    return QuadStack(_core.Core.from_bytes(_read_regular_file(p), verify, check_invariant))
+
+
+def _read_regular_file(path: str) -> bytes:
+    """The bytes of a regular file, opened without blocking (a FIFO would block the open)."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as e:
+        raise IoError(f"cannot open '{path}': {e.strerror}") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            kind = "a FIFO (named pipe)" if stat.S_ISFIFO(st.st_mode) else "not a regular file"
+            raise IoError(f"file '{path}' is {kind}, not a regular file")
+        os.set_blocking(fd, True)
+        chunks = []
+        while True:
+            b = os.read(fd, 1 << 26)
+            if not b:
+                break
+            chunks.append(b)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
 
 
 def from_bytes(data: bytes, verify: bool = True, *, check_invariant: bool = False) -> QuadStack:
@@ -438,7 +519,7 @@ class QuadStack:
 
     @attributes.setter
     def attributes(self, attrs: AttributesLike) -> None:
-        self._core.attributes = _as_attributes(attrs)
+        self._core.attributes = _check_attributes(_as_attributes(attrs), self.dtype)
 
     @property
     def georef(self) -> Georeference | None:
@@ -450,7 +531,7 @@ class QuadStack:
 
     @georef.setter
     def georef(self, g: GeorefLike) -> None:
-        self._core.georef = _as_georef(g)
+        self._core.georef = _check_georef(_as_georef(g))
 
     @property
     def metadata(self) -> Any:
@@ -516,6 +597,7 @@ class QuadStack:
         ``dequantize`` a quantised QuadStack gives float64 ``add_offset + v * scale_factor``
         with NaN for nodata. Above ``max_bytes`` (default :func:`quadstack.decode_limit`)
         it raises LimitExceededError instead of allocating."""
+        threads = _uint("threads", threads)
         d, h, w = self.shape
         _check_decode((d, h, w), self.dtype, max_bytes)
         out = np.empty((d, h, w), dtype=self.dtype)
@@ -577,8 +659,9 @@ class QuadStack:
         if 0 in shape:
             out = np.empty(shape, dtype=self.dtype)
         else:
-            lo = [min(r) for r in ranges]
-            hi = [max(r) + 1 for r in ranges]
+            # The ends of each range in O(1): min()/max() would walk every index.
+            lo = [min(r[0], r[-1]) for r in ranges]
+            hi = [max(r[0], r[-1]) + 1 for r in ranges]
             _check_decode(tuple(h - l for l, h in zip(lo, hi)), self.dtype, None)
             box = np.empty(tuple(h - l for l, h in zip(lo, hi)), dtype=self.dtype)
             self._core.decode_box_into((lo[2], lo[1], lo[0]), (hi[2], hi[1], hi[0]), box, 0)
@@ -616,6 +699,7 @@ class QuadStack:
         Returns an array of shape ``points.shape[:-1]`` and the QuadStack's dtype. The
         loop runs in C++ with the GIL released.
         """
+        threads = _uint("threads", threads)
         pts = np.asarray(points)
         if pts.ndim == 0 or pts.shape[-1] != 3:
             raise InvalidArgumentError(f"points must have shape (..., 3) with (x, y, z) per point (got shape {pts.shape})")
@@ -648,6 +732,8 @@ class QuadStack:
     def _fill_value(self, outside: int | None) -> int | None:
         if outside is None:
             return None
+        if isinstance(outside, (bool, np.bool_)) or not isinstance(outside, (int, np.integer)):
+            raise InvalidArgumentError(f"outside must be an integer value of {self.dtype} (got {outside!r})")
         v = int(outside)
         if not 0 <= v <= np.iinfo(self.dtype).max:
             raise InvalidArgumentError(f"outside={outside} does not fit {self.dtype}")
@@ -813,6 +899,9 @@ class QuadStack:
         Returns the (height, width, 4) float32 premultiplied RGBA image, row 0 at the top;
         with ``depth=True`` also the (height, width) float32 distance from the eye in voxel
         units (inf where the ray shows nothing)."""
+        threads = _uint("threads", threads)
+        if view is not None:
+            view = _uint("view", view)
         if len(size) != 2:
             raise InvalidArgumentError(f"size must be (width, height) (got {size!r})")
         width, height = (int(v) for v in size)
@@ -854,4 +943,4 @@ class QuadStack:
         computed: nothing is decoded here. Needs dask."""
         from ._xarray import to_xarray
 
-        return to_xarray(self, threads=threads, chunks=chunks)
+        return to_xarray(self, threads=_uint("threads", threads), chunks=chunks)

@@ -38,8 +38,13 @@
 
 namespace qs::convert {
 
+// A NetCDF file of B bytes may declare at most kNetcdfBaseVoxels + B x maxVoxelsPerByte
+// values (deflate gives at most about 1000 bytes per compressed byte): declared
+// dimensions are checked against the file's size before anything is allocated or read.
+inline constexpr uint64_t kNetcdfBaseVoxels = uint64_t(1) << 24;
 struct NetcdfImportOptions {
     std::string variable;  // the variable to read; empty: the only 3D variable
+    uint64_t maxVoxelsPerByte = 4096;
 };
 
 // A NetCDF variable delivered as z-slabs (two passes over the file: open() scans the
