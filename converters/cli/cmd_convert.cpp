@@ -58,8 +58,12 @@ BuildOptions buildOptionsFrom(const ConvertArgs& a) {
         o.heightfields.codec = CodecChoice::kRaw;
     else if (a.codec == "block")
         o.heightfields.codec = CodecChoice::kBlock;
+    else if (a.codec == "rice")
+        o.heightfields.codec = CodecChoice::kRice;
+    else if (a.codec == "best")
+        o.heightfields.codec = CodecChoice::kBest;
     else if (a.codec != "auto")
-        fail("--codec must be auto, raw or block (got '" + a.codec + "')");
+        fail("--codec must be auto, raw, block, rice or best (got '" + a.codec + "')");
     if (a.block != 0 && a.block != 4 && a.block != 8 && a.block != 16) fail("--block must be 4, 8 or 16");
     if (a.block && a.codec == "raw") fail("--block applies to the block codec, not to --codec raw");
     o.heightfields.blockSize = a.block;
@@ -261,10 +265,12 @@ void registerConvert(CLI::App& app) {
     addThreads(cmd, a->threads);
     cmd->add_flag("--no-merge", a->noMerge, "Skip the bottom-up merge (subdivision only)");
     cmd->add_flag("--no-absorb", a->noAbsorb, "Do not absorb pinch-outs as zero-thickness intervals");
-    cmd->add_option("--codec", a->codec, "Heightfield codec: auto (per heightfield the smallest), raw or block")
+    cmd->add_option("--codec", a->codec,
+                    "Heightfield codec: auto (per heightfield the smallest of raw and block), raw, block, rice "
+                    "(format 1.1) or best (the smallest of all, format 1.1 where rice is chosen)")
         ->default_val("auto");
     cmd->add_option("--block", a->block,
-                    "Block size of the block codec: 4, 8 or 16 (default: per heightfield the smallest)");
+                    "Block size of the block and rice codecs: 4, 8 or 16 (default: per heightfield the smallest)");
     cmd->add_option("--max-error", a->maxError,
                     "Lossy heights: move every layer top by at most E voxels (tops stay ordered; 0: lossless)")
         ->default_val(0);

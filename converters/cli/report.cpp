@@ -44,12 +44,18 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
            << st.mergesWithoutMatch << " without match; " << st.matchedIntervals << " intervals moved up, "
            << st.absorbedGaps << " pinch-outs absorbed, " << st.collapsedNodes << " nodes collapsed into leaves\n";
     if (st.heightfields) {
-        os << "codecs: " << st.codecCount[uint8_t(layout::HfCodec::kBlock)] << " block (4x4 " << st.blockSizeCount[2]
-           << ", 8x8 " << st.blockSizeCount[3] << ", 16x16 " << st.blockSizeCount[4] << "), "
-           << st.codecCount[uint8_t(layout::HfCodec::kRaw16)] << " raw16, "
-           << st.codecCount[uint8_t(layout::HfCodec::kRaw32)] << " raw32, "
-           << st.codecCount[uint8_t(layout::HfCodec::kConstant)] << " constant; "
-           << formatBpv(st.heightfieldDataBytes, st.heightfieldSamples) << " bits per height\n";
+        // Codecs from the highest id down (the compressing ones first), each with its count.
+        os << "codecs: ";
+        const auto table = codecTable();
+        for (auto c = table.rbegin(); c != table.rend(); ++c) {
+            os << st.codecCount[uint8_t(c->id)] << " " << c->name;
+            if (c->id == layout::HfCodec::kBlock)
+                os << " (4x4 " << st.blockSizeCount[2] << ", 8x8 " << st.blockSizeCount[3] << ", 16x16 "
+                   << st.blockSizeCount[4] << ")";
+            os << (c + 1 == table.rend() ? "; " : ", ");
+        }
+        if (st.codecCount[0]) os << st.codecCount[0] << " of unknown codecs; ";
+        os << formatBpv(st.heightfieldDataBytes, st.heightfieldSamples) << " bits per height\n";
     }
     if (st.lossy.lossy || st.lossy.runsBefore) {
         const LossyReport& l = st.lossy;
@@ -87,6 +93,16 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
     }
 }
 
+// {"<statsName>": count, ..., "block_4", "block_8", "block_16"}; "unknown" only when non-zero.
+static nlohmann::json codecCountsJson(const BuildStats& st) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const CodecInfo& c : codecTable()) j[c.statsName] = st.codecCount[uint8_t(c.id)];
+    for (uint32_t p = detail::kBlockMinLog2; p <= detail::kBlockMaxLog2; ++p)
+        j["block_" + std::to_string(1u << p)] = st.blockSizeCount[p];
+    if (st.codecCount[0]) j["unknown"] = st.codecCount[0];
+    return j;
+}
+
 nlohmann::json buildStatsJson(const BuildStats& st) {
     return {{"nodes", st.nodes},
             {"leaves", st.leaves},
@@ -100,14 +116,7 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
             {"heightfield_samples", st.heightfieldSamples},
             {"raw_heightfield_bytes", st.rawHeightfieldBytes},
             {"palette_size", st.paletteSize},
-            {"codecs",
-             {{"constant", st.codecCount[1]},
-              {"raw16", st.codecCount[2]},
-              {"raw32", st.codecCount[3]},
-              {"block", st.codecCount[4]},
-              {"block_4", st.blockSizeCount[2]},
-              {"block_8", st.blockSizeCount[3]},
-              {"block_16", st.blockSizeCount[4]}}},
+            {"codecs", codecCountsJson(st)},
             {"mipmap_bytes", st.mipmapBytes},
             {"lossy",
              {{"lossy", st.lossy.lossy},

@@ -125,7 +125,10 @@ constexpr uint32_t id(const char (&s)[5]) {
            uint32_t(uint8_t(s[3])) << 24;
 }
 const std::set<uint32_t> kKnownSections = {id("TREE"), id("GSTK"), id("HDIR"), id("HDAT"), id("PALT"),
-                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META")};
+                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META"), id("FEAT")};
+// FEAT Feature_Bits this decoder implements (§15.1): bit 0, Codec_5.
+constexpr uint64_t kFeatureCodec5 = 1;
+constexpr uint64_t kKnownFeatures = kFeatureCodec5;
 
 std::string idText(uint32_t v) {
     std::string s;
@@ -350,12 +353,138 @@ void decodeBlock(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t 
         }
 }
 
-// Index = Codec id (§7.1).
-const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, decodeBlock};
+// Codec 5 (format 1.1, feature Codec_5): the Rice codec of format-spec/codec-rice.md,
+// checked as its "Validation" says and decoded with "Decoding one sample". Only a file
+// that declares Codec_5 in FEAT may use it (checked by the caller).
+void decodeRice(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
+                std::vector<uint32_t>& out) {
+    auto bad = [](const std::string& m) { reject(kCorrupt, "rice payload: " + m); };
+    auto word = [&](uint64_t i) { return uint32_t(le(p + 4 * i, 4)); };
+    // 1.
+    const uint32_t log2 = rec.param;
+    if (log2 < 2 || log2 > 4) bad("Block_Log2 (Param) " + str(log2));
+    if (size % 4) bad("size not a multiple of 4");
+    const uint64_t nWords = size / 4;
+    if (nWords < 5) bad("shorter than the header");
+    // 2.
+    const uint32_t info = word(0);
+    const uint32_t baseBits = info & 63, prefixBits = info >> 6 & 31, groupLog2 = info >> 11 & 7,
+                   anchors = info >> 14 & 1, quantized = info >> 15 & 1;
+    if (info >> 16) bad("reserved bits of Layout_Info");
+    if (baseBits > 32 || prefixBits > 24 || groupLog2 > 4) bad("a field width out of range");
+    if (anchors && (baseBits < 1 || baseBits > 31 - 2 * log2)) bad("Base_Bits out of range for anchors");
+    const uint64_t headerWords = 5 + 2 * quantized;
+    if (nWords < headerWords) bad("shorter than the header");
+    // 3.
+    if (word(1) != h) bad("Height " + str(word(1)) + " for a domain of " + str(h) + " rows");
+    const uint64_t step = quantized ? word(5) : 1, topHeight = quantized ? word(6) : 0;
+    if (step == 0) bad("Step 0");
+    // 4.
+    const uint64_t B = uint64_t(1) << log2, bxCount = ceilDiv(w, B), byCount = ceilDiv(h, B);
+    const uint64_t G = uint64_t(1) << groupLog2;
+    const uint64_t groupStride = 1 + ceilDiv(G * prefixBits, 32), groupsPerRow = ceilDiv(bxCount, G);
+    const uint64_t groups = byCount * groupsPerRow;
+    if (groups > nWords) bad("more groups than words");
+    if (word(3) != groupsPerRow * groupStride) bad("Row_Stride");
+    if (word(4) != groupStride) bad("Group_Stride");
+    const uint64_t anchorOffset = headerWords + groups * groupStride;
+    if (word(2) != anchorOffset) bad("Anchor_Offset");
+    const uint64_t anchorCount = anchors ? (bxCount + 1) * (byCount + 1) : 0;
+    if (anchorCount > 32 * nWords) bad("the anchors cannot fit");
+    const uint64_t dataStart = anchorOffset + ceilDiv(anchorCount * baseBits, 32);
+    if (dataStart + 2 > nWords) bad("Data_Start + 2 words past the payload");
+    // 5.
+    for (uint64_t b = anchorOffset * 32 + anchorCount * baseBits; b < dataStart * 32; ++b)
+        if (field(p, b, 1)) bad("padding after the anchors");
+    // 6. Every block is decoded here, in rank order; heights are filled per cell.
+    auto pw = [&](uint64_t bx) { return uint32_t(std::min<uint64_t>(B, w - bx * B)); };
+    auto ph = [&](uint64_t by) { return uint32_t(std::min<uint64_t>(B, h - by * B)); };
+    auto anchor = [&](uint64_t i, uint64_t j) { return field(p, anchorOffset * 32 + (j * (bxCount + 1) + i) * baseBits, baseBits); };
+    const uint64_t limit = (nWords - 2) * 32;
+    auto need = [&](uint64_t end) {
+        if (end > limit) bad("block data past the payload");
+    };
+    out.assign(uint64_t(w) * h, 0);
+    uint64_t cursor = dataStart;
+    for (uint64_t by = 0; by < byCount; ++by)
+        for (uint64_t gx = 0; gx < groupsPerRow; ++gx) {
+            const uint64_t rec0 = headerWords + (by * groupsPerRow + gx) * groupStride;
+            if (word(rec0) != cursor) bad("Data_Offset of group " + str(by * groupsPerRow + gx));
+            uint64_t bit = cursor * 32;
+            for (uint64_t slot = 0; slot < G; ++slot) {
+                const uint64_t prefix = field(p, (rec0 + 1) * 32 + slot * prefixBits, prefixBits), bx = gx * G + slot;
+                if (bx >= bxCount) {
+                    if (prefix) bad("a slot without a block has a non-zero Prefix");
+                    continue;
+                }
+                if (cursor * 32 + prefix != bit) bad("Prefix of block (" + str(bx) + ", " + str(by) + ")");
+                need(bit + anchors + 6);
+                const uint64_t mode = anchors ? field(p, bit, 1) : 0;
+                bit += anchors;
+                const uint64_t K = field(p, bit, 6);
+                bit += 6;
+                if (K > 33) bad("K " + str(K));
+                uint64_t base = 0;
+                if (mode == 0) {
+                    need(bit + baseBits);
+                    base = field(p, bit, baseBits);
+                    bit += baseBits;
+                }
+                const uint32_t bw = pw(bx), bh = ph(by);
+                const uint64_t n = uint64_t(bw) * bh;
+                std::vector<uint64_t> Z(n, 0);
+                if (K <= 32) {
+                    need(bit + n * K);
+                    const uint64_t lowAt = bit;
+                    bit += n * K;
+                    for (uint64_t k = 0; k < n; ++k) {
+                        uint64_t q = 0;
+                        for (;;) {
+                            need(bit + 1);
+                            if (field(p, bit++, 1)) break;
+                            if (++q >= (uint64_t(1) << (32 - K))) bad("a quotient makes a residual of 32 bits or more");
+                        }
+                        Z[k] = (q << K) + field(p, lowAt + k * K, uint32_t(K));
+                    }
+                }
+                // The cells, by Rank (Morton for full blocks), and their heights.
+                for (uint32_t v = 0; v < bh; ++v)
+                    for (uint32_t u = 0; u < bw; ++u) {
+                        const uint64_t k = bw == B && bh == B ? morton(u, v) : rank(u, v, bw, bh, log2);
+                        uint64_t code;
+                        if (mode == 0) {
+                            code = (rec.base + base + Z[k]) & 0xFFFFFFFFu;
+                        } else {
+                            const uint64_t a00 = anchor(bx, by), a10 = anchor(bx + 1, by), a01 = anchor(bx, by + 1),
+                                           a11 = anchor(bx + 1, by + 1);
+                            const uint64_t pred = (a00 * (B - u) * (B - v) + a10 * u * (B - v) + a01 * (B - u) * v +
+                                                   a11 * u * v + B * B / 2) >>
+                                                  (2 * log2);
+                            const uint64_t r = ((Z[k] >> 1) ^ (0 - (Z[k] & 1))) & 0xFFFFFFFFu;  // zigzag inverse
+                            code = (rec.base + pred + r) & 0xFFFFFFFFu;
+                        }
+                        out[(by * B + v) * w + bx * B + u] = uint32_t(quantized ? std::min(code * step, topHeight) : code);
+                    }
+            }
+            for (uint64_t b = (rec0 + 1) * 32 + G * prefixBits; b < (rec0 + groupStride) * 32; ++b)
+                if (field(p, b, 1)) bad("padding of a group record");
+            const uint64_t end = ceilDiv(bit, 32);
+            for (uint64_t b = bit; b < end * 32; ++b)
+                if (field(p, b, 1)) bad("padding after a group's data");
+            cursor = end;
+        }
+    // 7.
+    if (cursor + 2 != nWords) bad("size " + str(size) + ", the layout needs " + str(4 * (cursor + 2)));
+    if (word(cursor) || word(cursor + 1)) bad("guard not zero");
+}
+
+// Index = Codec id (§7.1); codec 5 only under FEAT Codec_5.
+const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, decodeBlock, decodeRice};
 
 struct File {
     Bytes bytes;
     uint16_t minor = 0;
+    uint64_t features = 0;  // FEAT Feature_Bits (0 without FEAT)
     uint32_t w = 0, h = 0, d = 0, typeBytes = 0;
     bool hasNodata = false;
     uint32_t nodata = 0;
@@ -473,6 +602,17 @@ void readContainer(File& f) {
     f.hdat = f.at(hdat.offset);
     f.hdatSize = hdat.size;
     for (uint64_t i = 0; i < palt.size / 4; ++i) f.palette.push_back(uint32_t(le(f.at(palt.offset + 4 * i), 4)));
+    // §15.1: FEAT, 64 bytes, only in a file of minor version 1 or later.
+    if (const File::Section* feat = f.find(id("FEAT"))) {
+        if (f.minor < 1) reject(kCorrupt, "FEAT section in a file of minor version 0");
+        if (!(feat->flags & kRequired)) reject(kCorrupt, "FEAT without the Required flag");
+        if (feat->size != 64) reject(kCorrupt, "FEAT size " + str(feat->size));
+        f.features = le(f.at(feat->offset), 8);
+        if (f.features == 0) reject(kCorrupt, "FEAT Feature_Bits is zero");
+        for (uint64_t i = 8; i < 64; ++i)
+            if (f.bytes[feat->offset + i]) reject(kCorrupt, "FEAT reserved byte " + str(i));
+        if (f.features & ~kKnownFeatures) reject(kUnsupportedVersion, "FEAT Feature_Bits " + str(f.features));
+    }
 }
 
 // --- §11.2: structural checks ---------------------------------------------------------------
@@ -557,6 +697,8 @@ void checkStructure(File& f) {
             const Rect dom = it.rects[rec.depth];
             if (rec.codec >= std::size(kCodecs) || !kCodecs[rec.codec])
                 reject(kUnknownCodec, "heightfield codec " + str(rec.codec));
+            if (rec.codec == 5 && !(f.features & kFeatureCodec5))
+                reject(kCorrupt, "heightfield codec 5 in a file whose FEAT does not declare Codec_5");
             kCodecs[rec.codec](rec, f.hdat + rec.offset, f.records[top + 1].offset - rec.offset, dom.w, dom.h,
                                f.heights[top]);
             f.hfRect[top] = dom;

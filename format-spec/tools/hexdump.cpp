@@ -64,15 +64,8 @@ std::string hex32(uint32_t v) {
     return buf;
 }
 
-std::string codecName(uint8_t c) {
-    switch (c) {
-        case 1: return "constant";
-        case 2: return "raw16";
-        case 3: return "raw32";
-        case 4: return "block";
-    }
-    return "?";
-}
+// The library's codec table; "?" for an id it does not know.
+std::string codecName(uint8_t c) { return qs::findCodec(c) ? qs::findCodec(c)->name : "?"; }
 
 
 }  // namespace

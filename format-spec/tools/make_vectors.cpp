@@ -79,6 +79,20 @@ BuildOptions blockCodec(uint32_t blockSize) {
     return o;
 }
 
+// The Rice codec (codec 5, codec-rice.md, format 1.1) with a forced block size, or the
+// encoder's choice among every codec (best).
+BuildOptions riceCodec(uint32_t blockSize) {
+    BuildOptions o = rawCodecs();
+    o.heightfields.codec = CodecChoice::kRice;
+    o.heightfields.blockSize = blockSize;
+    return o;
+}
+BuildOptions bestCodecs() {
+    BuildOptions o = rawCodecs();
+    o.heightfields.codec = CodecChoice::kBest;
+    return o;
+}
+
 BuildOptions autoCodecs() {
     BuildOptions o = rawCodecs();
     o.heightfields.codec = CodecChoice::kAuto;
@@ -347,6 +361,53 @@ std::vector<Valid> validVectors(const fs::path& dir) {
         add("minor_1_1_extensions_20x12x10_u8.qs",
             "version 1.1: unused flag bits, appended GEOR/ATTR fields, a new optional section", v, emit(m));
     }
+    // Format 1.1, codec 5 (Rice, codec-rice.md) behind FEAT bit Codec_5: each block size,
+    // partial blocks, wide residuals, the encoder's choice among every codec, quantised
+    // codes and a MIPS section over Rice heightfields.
+    {
+        Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        add("rice4_layered_37x29x24_u8.qs", "format 1.1: codec 5 (Rice) with 4 x 4 blocks, FEAT Codec_5", v,
+            bytesOf(build(v, riceCodec(4))));
+    }
+    {
+        Volume v = layered({{64, 64, 32}, AttrType::kU16, 8, 3, false, true});
+        add("rice8_layered_64x64x32_u16.qs", "format 1.1: codec 5 with 8 x 8 blocks", v, bytesOf(build(v, riceCodec(8))));
+    }
+    {
+        Volume v = layered({{70, 50, 48}, AttrType::kU8, 5, 21, true, true});
+        add("rice16_layered_70x50x48_u8.qs", "format 1.1: codec 5 with 16 x 16 blocks, partial blocks at the borders",
+            v, bytesOf(build(v, riceCodec(16))));
+    }
+    {
+        Volume v = constantBlocksVolume();
+        add("rice_constant_blocks_40x24x32_u8.qs", "format 1.1: codec 5 with zero blocks (K = 33)", v,
+            bytesOf(build(v, riceCodec(8))));
+    }
+    {
+        Volume v = wideResidualVolume();
+        add("rice_wide_residuals_13x11x3000_u16.qs", "format 1.1: codec 5 with random heights (large K)", v,
+            bytesOf(build(v, riceCodec(4))));
+    }
+    {
+        Volume v = layered({{48, 40, 40}, AttrType::kU8, 7, 5, true, true});
+        add("best_codecs_48x40x40_u8.qs", "format 1.1: the encoder's choice per heightfield among codecs 2-5", v,
+            bytesOf(build(v, bestCodecs())));
+    }
+    {
+        Volume src = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        BuildOptions o = riceCodec(0);
+        o.lossy.maxError = 2;
+        const std::string name = "lossy_rice_quantized_37x29x24_u8.qs";
+        const Bytes bytes = fs::exists(dir / name) ? readBytes(dir / name) : bytesOf(build(src, o));
+        Volume v = orThrow(orThrow(readMemory(bytes), name).decode(1), name);
+        if (!topsWithin(src, v, o.lossy.maxError)) throw std::runtime_error(name + ": tops moved too far");
+        add(name, "format 1.1: codec 5 with quantised codes (Step and Top words), --max-error 2", v, bytes);
+    }
+    {
+        Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        add("mips_rice_37x29x24_u8.qs", "format 1.1: a MIPS section (first level 1) over codec 5 heightfields", v,
+            bytesOf(withMipmaps(build(v, riceCodec(4)), 1)));
+    }
     return out;
 }
 
@@ -508,6 +569,33 @@ struct BlockPayload {
     // HDAT bit offset of the descriptor in `slot` of `group`.
     uint64_t descriptorBit(uint64_t group, uint32_t slot) const {
         return 8 * at + (groupRecord(group) + 1) * 32 + uint64_t(slot) * descBits;
+    }
+};
+
+// The header of a Rice payload (codec-rice.md "Header") and where its group records are.
+struct RicePayload {
+    uint64_t at = 0, size = 0;  // in HDAT
+    uint32_t info = 0, baseBits = 0, prefixBits = 0, groupLog2 = 0, anchors = 0, quantized = 0;
+    uint32_t headerWords = 0, groupStride = 0, rowStride = 0, anchorOffset = 0;
+
+    RicePayload(const Parts& p, uint32_t record) {
+        const auto& d = p.q.sections().heightfieldData;
+        const Bytes hdat(d.begin(), d.end());
+        at = p.hf(record).offset;
+        size = p.hf(record + 1).offset - at;
+        info = rd32(hdat, size_t(at));
+        baseBits = info & 63, prefixBits = info >> 6 & 31, groupLog2 = info >> 11 & 7;
+        anchors = info >> 14 & 1, quantized = info >> 15 & 1;
+        headerWords = 5 + 2 * quantized;
+        anchorOffset = rd32(hdat, size_t(at) + 8);
+        rowStride = rd32(hdat, size_t(at) + 12);
+        groupStride = rd32(hdat, size_t(at) + 16);
+    }
+    size_t word(uint64_t i) const { return size_t(at + 4 * i); }  // HDAT offset of payload word i
+    uint64_t groupRecord(uint64_t group) const { return headerWords + group * groupStride; }
+    uint64_t groups() const { return (anchorOffset - headerWords) / groupStride; }
+    uint64_t prefixBit(uint64_t group, uint32_t slot) const {
+        return 8 * at + (groupRecord(group) + 1) * 32 + uint64_t(slot) * prefixBits;
     }
 };
 
@@ -1028,6 +1116,88 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
             parts(base, [&](FileModel& m) {
                 setInterval(m, lastRoot, P.interval(lastRoot).attr, layout::kInlineTop | (d - 1));
             }));
+    }
+    // Format 1.1: the FEAT gate (quadstack-format.md §15.1) and codec 5 (codec-rice.md
+    // "Validation"), one defect per vector, in files whose heightfields are Rice payloads.
+    {
+        const Bytes& rice = find("rice8_layered_64x64x32_u16.qs");
+        const Parts R(rice);
+        auto featFile = [&](const std::function<void(Bytes&)>& patch) {
+            return parts(rice, [&](FileModel& m) { patch(m.get(kSectionFeatures).bytes); });
+        };
+        add("feat_missing", E::kCorrupt, "a file with codec 5 records whose FEAT section was removed",
+            parts(rice, [&](FileModel& m) {
+                std::erase_if(m.sections, [](const Section& x) { return x.id == kSectionFeatures; });
+            }));
+        add("feat_unknown_bit", E::kUnsupportedVersion, "FEAT Feature_Bits with bit 7 (unknown in 1.1) set",
+            featFile([](Bytes& f) { f[0] |= 0x80; }));
+        add("feat_bit_63", E::kUnsupportedVersion, "FEAT Feature_Bits with bit 63 set",
+            featFile([](Bytes& f) { f[7] |= 0x80; }));
+        add("feat_zero_bits", E::kCorrupt, "FEAT Feature_Bits = 0",
+            featFile([](Bytes& f) { std::fill(f.begin(), f.begin() + 8, 0); }));
+        add("feat_reserved_byte", E::kCorrupt, "FEAT reserved byte 8 is 1", featFile([](Bytes& f) { f[8] = 1; }));
+        add("feat_size_72", E::kCorrupt, "a FEAT section of 72 bytes", featFile([](Bytes& f) { f.resize(72, 0); }));
+        add("feat_not_required", E::kCorrupt, "a FEAT section without the Required flag",
+            parts(rice, [&](FileModel& m) { m.get(kSectionFeatures).flags = 0; }));
+        add("feat_in_minor_0", E::kCorrupt, "a FEAT section in a file of Version_Minor 0",
+            header(rice, [](Bytes& b) { wr16(b, kOffVersionMinor, 0); }));
+
+        const uint32_t a = R.findHf(
+            [&](uint32_t i) {
+                if (R.hf(i).codec != 5) return false;
+                const RicePayload b(R, i);
+                return b.anchors && b.groups() >= 2 && b.groupLog2 >= 1;
+            },
+            "rice payload with anchors and two groups of two blocks");
+        const RicePayload A(R, a);
+        auto riceFile = [&](const std::function<void(FileModel&, Bytes&)>& patch) {
+            return parts(rice, [&](FileModel& m) { patch(m, m.get(kSectionHfData).bytes); });
+        };
+        add("rice_param_5", E::kCorrupt, "a codec 5 record with Param (Block_Log2) = 5",
+            riceFile([&](FileModel& m, Bytes&) { hdir(m)[hfAt(a) + 2] = 5; }));
+        add("rice_truncated_payload", E::kCorrupt, "a codec 5 payload without its last 4 bytes (half of the guard)",
+            riceFile([&](FileModel& m, Bytes&) { removeHdat(m, A.at + A.size - 4, 4); }));
+        add("rice_truncated_data", E::kCorrupt, "a codec 5 payload cut 12 bytes before its end",
+            riceFile([&](FileModel& m, Bytes&) { removeHdat(m, A.at + A.size - 12, 4); }));
+        add("rice_header_only", E::kCorrupt, "a codec 5 payload of 16 bytes, shorter than its header",
+            riceFile([&](FileModel& m, Bytes&) { removeHdat(m, A.at + 16, A.size - 16); }));
+        add("rice_reserved_layout_bit", E::kCorrupt, "codec 5 Layout_Info bit 16 (reserved) set",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), A.info | 1u << 16); }));
+        add("rice_base_bits_33", E::kCorrupt, "codec 5 Base_Bits = 33",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~63u) | 33u); }));
+        add("rice_prefix_bits_25", E::kCorrupt, "codec 5 Prefix_Bits = 25 (at most 24)",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~(31u << 6)) | 25u << 6); }));
+        add("rice_group_log2_5", E::kCorrupt, "codec 5 Group_Log2 = 5 (at most 4)",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~(7u << 11)) | 5u << 11); }));
+        add("rice_anchor_base_bits", E::kCorrupt, "codec 5 anchors with Base_Bits = 26 in 8 x 8 blocks",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(0), (A.info & ~63u) | 26u); }));
+        add("rice_height", E::kCorrupt, "codec 5 Height one more than the domain's rows",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(1), rd32(d, A.word(1)) + 1); }));
+        add("rice_anchor_offset", E::kCorrupt, "codec 5 Anchor_Offset one word too far",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(2), rd32(d, A.word(2)) + 1); }));
+        add("rice_row_stride", E::kCorrupt, "codec 5 Row_Stride one word too large",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(3), rd32(d, A.word(3)) + 1); }));
+        add("rice_group_stride", E::kCorrupt, "codec 5 Group_Stride one word too large",
+            riceFile([&](FileModel&, Bytes& d) { wr32(d, A.word(4), rd32(d, A.word(4)) + 1); }));
+        add("rice_data_offset", E::kCorrupt, "codec 5: group 1's Data_Offset one word too far",
+            riceFile([&](FileModel&, Bytes& d) {
+                const size_t w = A.word(A.groupRecord(1));
+                wr32(d, w, rd32(d, w) + 1);
+            }));
+        add("rice_prefix", E::kCorrupt, "codec 5: the Prefix of slot 1 of group 0 one bit too large",
+            riceFile([&](FileModel&, Bytes& d) {
+                const uint64_t b = A.prefixBit(0, 1);
+                setBits(d, b, A.prefixBits, getBits(d, b, A.prefixBits) + 1);
+            }));
+        // The first block's head: Mode (1 bit with anchors), then K (6 bits).
+        const uint64_t head = 8 * A.at + uint64_t(rd32(Bytes(R.q.sections().heightfieldData.begin(),
+                                                              R.q.sections().heightfieldData.end()),
+                                                        A.word(A.groupRecord(0)))) *
+                                             32;
+        add("rice_k_34", E::kCorrupt, "codec 5: the first block's K is 34 (at most 33)",
+            riceFile([&](FileModel&, Bytes& d) { setBits(d, head + A.anchors, 6, 34); }));
+        add("rice_guard", E::kCorrupt, "codec 5: the last guard byte is 1",
+            riceFile([&](FileModel&, Bytes& d) { d[size_t(A.at + A.size - 1)] = 1; }));
     }
     return out;
 }

@@ -153,7 +153,7 @@ uint64_t planWords(const Geometry& g, const std::vector<BlockChoice>& blocks, Bl
             residualWords += (bits + 31) / 32;
         }
     }
-    info.offsetBits = bitsFor(maxPrefix);
+    info.prefixBits = bitsFor(maxPrefix);
     const uint64_t groups = uint64_t(g.bh) * groupsPerRow;
     const uint64_t anchorWords = info.hasAnchors ? (g.anchors() * info.baseBits + 31) / 32 : 0;
     return info.headerWords() + groups * info.groupWords() + anchorWords + residualWords + kBlockGuardBytes / 4;
@@ -193,7 +193,7 @@ Plan makePlan(std::span<const uint32_t> codes, const Geometry& g, uint32_t codeB
         if (words < plan.totalWords) {
             plan.totalWords = words;
             plan.info.groupLog2 = gl;
-            plan.info.offsetBits = info.offsetBits;
+            plan.info.prefixBits = info.prefixBits;
         }
         if ((1u << gl) >= g.bw) break;
     }
@@ -263,7 +263,7 @@ Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint
                 bw.put(b.width, info.widthBits);
                 bw.put(b.mode, info.hasAnchors);
                 bw.put(b.base, info.baseBits);
-                bw.put(prefix, info.offsetBits);
+                bw.put(prefix, info.prefixBits);
                 prefix += b.width;
             }
             bw.alignWord();
@@ -319,24 +319,25 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
     if (size % 4) return corrupt("payload size " + std::to_string(size) + " is not a multiple of 4");
     const uint64_t nWords = size / 4;
     if (nWords < kBlockHeaderWords) return corrupt("payload of " + std::to_string(size) + " bytes has no header");
-    const uint32_t word0 = loadLe32(payload);
+    namespace H = block_header;
+    const uint32_t word0 = headerWord(payload, H::Layout_Info);
     if (word0 & BlockInfo::kReservedMask) return corrupt("reserved bits of Layout_Info are set");
     const BlockInfo info = BlockInfo::unpack(word0);
     if (info.baseBits > 32) return corrupt("Base_Bits is " + std::to_string(info.baseBits) + " (at most 32)");
     if (info.widthBits > 6) return corrupt("Width_Bits is " + std::to_string(info.widthBits) + " (at most 6)");
-    if (info.offsetBits > kBlockMaxOffsetBits)
-        return corrupt("Prefix_Bits is " + std::to_string(info.offsetBits) + " (at most 9)");
+    if (info.prefixBits > kBlockMaxPrefixBits)
+        return corrupt("Prefix_Bits is " + std::to_string(info.prefixBits) + " (at most 9)");
     if (info.groupLog2 > kBlockMaxGroupLog2)
         return corrupt("Group_Log2 is " + std::to_string(info.groupLog2) + " (at most 4)");
     if (info.hasAnchors && (info.baseBits == 0 || info.baseBits + 2 * p > 31))
         return corrupt("anchors with Base_Bits " + std::to_string(info.baseBits) + " and blocks of " +
                        std::to_string(1u << p) + " (needs 1 <= Base_Bits <= " + std::to_string(31 - 2 * p) + ")");
-    if (loadLe32(payload + 4) != h)
-        return corrupt("Height is " + std::to_string(loadLe32(payload + 4)) + ", the domain has " + std::to_string(h) +
-                       " rows");
+    if (headerWord(payload, H::Height) != h)
+        return corrupt("Height is " + std::to_string(headerWord(payload, H::Height)) + ", the domain has " +
+                       std::to_string(h) + " rows");
     const uint32_t headerWords = info.headerWords();
     if (nWords < headerWords) return corrupt("payload of " + std::to_string(size) + " bytes has no quantisation words");
-    if (info.quantized && loadLe32(payload + 4 * kBlockHeaderWords) == 0) return corrupt("quantisation Step is 0");
+    if (info.quantized && headerWord(payload, H::Step) == 0) return corrupt("quantisation Step is 0");
 
     const Geometry g = geometry(w, h, p);
     const uint32_t G = 1u << info.groupLog2;
@@ -349,14 +350,14 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
         return corrupt(std::to_string(groups) + " group records of " + std::to_string(groupWords) +
                          " words do not fit in " + std::to_string(size) + " bytes");
     const uint64_t anchorOffset = headerWords + groups * groupWords;
-    if (loadLe32(payload + 12) != uint64_t(groupsPerRow) * groupWords)
-        return corrupt("Row_Stride is " + std::to_string(loadLe32(payload + 12)) + ", expected " +
+    if (headerWord(payload, H::Row_Stride) != uint64_t(groupsPerRow) * groupWords)
+        return corrupt("Row_Stride is " + std::to_string(headerWord(payload, H::Row_Stride)) + ", expected " +
                        std::to_string(uint64_t(groupsPerRow) * groupWords));
-    if (loadLe32(payload + 16) != (groupWords | D << 16))
-        return corrupt("Strides word is " + std::to_string(loadLe32(payload + 16)) + ", expected " +
+    if (headerWord(payload, H::Strides) != (groupWords | D << 16))
+        return corrupt("Strides word is " + std::to_string(headerWord(payload, H::Strides)) + ", expected " +
                        std::to_string(groupWords | D << 16));
-    if (loadLe32(payload + 8) != anchorOffset)
-        return corrupt("Anchor_Offset is " + std::to_string(loadLe32(payload + 8)) + ", expected " +
+    if (headerWord(payload, H::Anchor_Offset) != anchorOffset)
+        return corrupt("Anchor_Offset is " + std::to_string(headerWord(payload, H::Anchor_Offset)) + ", expected " +
                        std::to_string(anchorOffset));
     uint64_t anchorWords = 0;
     if (info.hasAnchors) {
@@ -399,9 +400,8 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
                     if (desc) return corrupt("unused descriptor slot " + std::to_string(slot) + " of a group is not zero");
                     continue;
                 }
-                const uint32_t width = uint32_t(desc & lowMask(info.widthBits));
-                const uint32_t mode = uint32_t(desc >> info.widthBits) & info.hasAnchors;
-                const uint32_t got = uint32_t(desc >> (info.widthBits + info.hasAnchors + info.baseBits));
+                const BlockDescriptor dd = unpackDescriptor(desc, info);
+                const uint32_t width = dd.width, mode = dd.mode, got = dd.prefix;
                 if (width > 32)
                     return corrupt("block (" + std::to_string(bx) + ", " + std::to_string(by) + ") has bit width " +
                                    std::to_string(width));
@@ -442,14 +442,15 @@ Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payloa
 
 void blockDecodeRect(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t h,
                      const Rect& r, uint32_t* out) {
-    const BlockInfo info = BlockInfo::unpack(loadLe32(payload));
+    namespace H = block_header;
+    const BlockInfo info = BlockInfo::unpack(headerWord(payload, H::Layout_Info));
     const Geometry g = geometry(w, h, rec.param);
     const uint32_t G = 1u << info.groupLog2;
     const uint32_t D = info.descriptorBits();
     const uint32_t groupsPerRow = (g.bw + G - 1) >> info.groupLog2;
-    const uint64_t anchorBit = uint64_t(loadLe32(payload + 8)) * 32;
-    const uint32_t step = info.quantized ? loadLe32(payload + 4 * kBlockHeaderWords) : 1;
-    const uint32_t top = info.quantized ? loadLe32(payload + 4 * kBlockHeaderWords + 4) : UINT32_MAX;
+    const uint64_t anchorBit = uint64_t(headerWord(payload, H::Anchor_Offset)) * 32;
+    const uint32_t step = info.quantized ? headerWord(payload, H::Step) : 1;
+    const uint32_t top = info.quantized ? headerWord(payload, H::Top) : UINT32_MAX;
     const uint32_t bb = info.baseBits;
     auto anchor = [&](uint32_t i, uint32_t j) {
         return uint32_t(readBits(payload, anchorBit + (uint64_t(j) * (g.bw + 1) + i) * bb, bb));
@@ -460,11 +461,9 @@ void blockDecodeRect(const layout::HeightfieldRecord& rec, const uint8_t* payloa
             const uint32_t pw = g.pw(bx);
             const uint64_t recWord =
                 info.headerWords() + (uint64_t(by) * groupsPerRow + (bx >> info.groupLog2)) * info.groupWords();
-            const uint64_t desc = readBits(payload, (recWord + 1) * 32 + uint64_t(bx & (G - 1)) * D, D);
-            const uint32_t width = uint32_t(desc & lowMask(info.widthBits));
-            const uint32_t mode = uint32_t(desc >> info.widthBits) & info.hasAnchors;
-            const uint32_t base = uint32_t((desc >> (info.widthBits + info.hasAnchors)) & lowMask(bb));
-            const uint32_t prefix = uint32_t(desc >> (info.widthBits + info.hasAnchors + bb));
+            const BlockDescriptor d =
+                unpackDescriptor(readBits(payload, (recWord + 1) * 32 + uint64_t(bx & (G - 1)) * D, D), info);
+            const uint32_t width = d.width, mode = d.mode, base = d.base, prefix = d.prefix;
             uint64_t bit = uint64_t(loadLe32(payload + 4 * recWord)) * 32 + uint64_t(g.B) * ph * prefix;
             uint32_t a00 = 0, a10 = 0, a01 = 0, a11 = 0;
             if (mode) a00 = anchor(bx, by), a10 = anchor(bx + 1, by), a01 = anchor(bx, by + 1), a11 = anchor(bx + 1, by + 1);

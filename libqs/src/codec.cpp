@@ -65,22 +65,82 @@ Status encodeRaw(std::span<const uint32_t> heights, uint32_t mn, uint32_t mx, la
     return Status::ok();
 }
 
+// Codecs 1-3 (spec §7.2-7.4).
+Status validateRaw(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w,
+                   uint32_t h, HeightfieldPayloadStats* stats) {
+    const uint64_t n = uint64_t(w) * h;
+    const auto codec = static_cast<HfCodec>(rec.codec);
+    if (rec.param != 0)
+        return {ErrorCode::kCorrupt, std::string(codecName(rec.codec)) + " heightfield has a non-zero parameter"};
+    if (codec == HfCodec::kRaw32 && rec.base != 0) return {ErrorCode::kCorrupt, "raw32 heightfield has a non-zero base"};
+    const uint64_t want = rawPayloadSize(codec, n);
+    if (size != want)
+        return {ErrorCode::kCorrupt,  // spec §7.1: a payload that breaks its codec's rules
+                "heightfield payload is " + std::to_string(size) + " bytes, codec " + codecName(rec.codec) + " over " +
+                    std::to_string(w) + "x" + std::to_string(h) + " needs " + std::to_string(want)};
+    if (codec == HfCodec::kRaw16 && rec.base > 0xFFFFFFFFu - 0xFFFFu) {
+        // base + u16 must not wrap: check the actual samples.
+        for (uint64_t i = 0; i < n; ++i) {
+            const uint32_t v = uint32_t(payload[2 * i]) | uint32_t(payload[2 * i + 1]) << 8;
+            if (uint64_t(rec.base) + v > 0xFFFFFFFFu)
+                return {ErrorCode::kCorrupt, "raw16 heightfield sample overflows 32 bits"};
+        }
+    }
+    if (stats) {
+        stats->samples = n;
+        stats->totalBytes = size;
+        stats->residualBytes = n * (codec == HfCodec::kRaw16 ? 2 : codec == HfCodec::kRaw32 ? 4 : 0);
+        stats->guardBytes = size - stats->residualBytes;
+    }
+    return Status::ok();
+}
+
+uint32_t sampleAny(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t lx,
+                   uint32_t ly) {
+    return heightfieldSample(rec, payload, w, lx, ly);
+}
+
+// Sample by sample: the raw codecs' samples are independent.
+void decodeRectBySample(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t,
+                        const layout::Rect& r, uint32_t* out) {
+    for (uint32_t y = 0; y < r.h; ++y)
+        for (uint32_t x = 0; x < r.w; ++x) out[size_t(y) * r.w + x] = heightfieldSample(rec, payload, w, r.x0 + x, r.y0 + y);
+}
+
+// Index = id - 1.
+constexpr CodecInfo kCodecs[] = {
+    {HfCodec::kConstant, "constant", "constant", validateRaw, sampleAny, decodeRectBySample},
+    {HfCodec::kRaw16, "raw16", "raw16", validateRaw, sampleAny, decodeRectBySample},
+    {HfCodec::kRaw32, "raw32", "raw32", validateRaw, sampleAny, decodeRectBySample},
+    {HfCodec::kBlock, "block", "block", detail::blockValidate, sampleAny, detail::blockDecodeRect},
+    {HfCodec::kRice, "rice", "rice", detail::riceValidate, sampleAny, detail::riceDecodeRect},
+};
+static_assert(std::size(kCodecs) == layout::kHfCodecSlots - 1, "one table entry per codec id");
+constexpr bool idsAreIndices() {
+    for (size_t i = 0; i < std::size(kCodecs); ++i)
+        if (size_t(kCodecs[i].id) != i + 1) return false;
+    return true;
+}
+static_assert(idsAreIndices(), "kCodecs[i] has id i + 1");
+
 }  // namespace
 
+std::span<const CodecInfo> codecTable() { return kCodecs; }
+
+const CodecInfo* findCodec(uint8_t id) {
+    const uint32_t slot = codecSlot(id);
+    return slot ? &kCodecs[slot - 1] : nullptr;
+}
+
 const char* codecName(uint8_t codec) {
-    switch (static_cast<HfCodec>(codec)) {
-        case HfCodec::kConstant: return "constant";
-        case HfCodec::kRaw16: return "raw16";
-        case HfCodec::kRaw32: return "raw32";
-        case HfCodec::kBlock: return "block";
-    }
-    return "unknown";
+    const CodecInfo* c = findCodec(codec);
+    return c ? c->name : "unknown";
 }
 
 uint64_t heightfieldEncodeBound(uint32_t w, uint32_t h) {
     uint64_t bound = uint64_t(w) * h * 4;
     for (uint32_t p = detail::kBlockMinLog2; p <= detail::kBlockMaxLog2; ++p)
-        bound = std::max(bound, detail::blockEncodeBound(w, h, p));
+        bound = std::max({bound, detail::blockEncodeBound(w, h, p), detail::riceEncodeBound(w, h, p)});
     return bound;
 }
 
@@ -114,28 +174,38 @@ Status encodeHeightfield(std::span<const uint32_t> heights, uint32_t w, uint32_t
     std::span<const uint32_t> codes = quantized ? std::span<const uint32_t>(gridCodes) : heights;
     const uint32_t codeBase = quantized ? *std::min_element(gridCodes.begin(), gridCodes.end()) : mn;
     const uint32_t step = quantized ? options.quantStep : 1, top = quantized ? options.quantTop : UINT32_MAX;
+    // Candidates: each allowed block size of the block codec and, when allowed, of the
+    // Rice codec; the smallest payload wins (the block codec on ties).
+    const bool tryBlock = options.codec != CodecChoice::kRice;
+    const bool tryRice = options.codec == CodecChoice::kRice || options.codec == CodecChoice::kBest;
     std::vector<uint8_t> best;
     uint32_t bestLog2 = 0;
+    HfCodec bestCodec = HfCodec::kBlock;
     Status lastError;
-    for (uint32_t p = detail::kBlockMinLog2; p <= detail::kBlockMaxLog2; ++p) {
-        if (bs && (1u << p) != bs) continue;
-        std::vector<uint8_t> candidate;
-        Status st = detail::blockEncode(codes, w, h, p, codeBase, step, top, candidate);
-        if (!st) {
-            lastError = st;
-            continue;
-        }
-        if (best.empty() || candidate.size() < best.size()) {
-            best.swap(candidate);
-            bestLog2 = p;
+    for (const HfCodec codec : {HfCodec::kBlock, HfCodec::kRice}) {
+        if (codec == HfCodec::kBlock ? !tryBlock : !tryRice) continue;
+        for (uint32_t p = detail::kBlockMinLog2; p <= detail::kBlockMaxLog2; ++p) {
+            if (bs && (1u << p) != bs) continue;
+            std::vector<uint8_t> candidate;
+            Status st = codec == HfCodec::kBlock ? detail::blockEncode(codes, w, h, p, codeBase, step, top, candidate)
+                                                 : detail::riceEncode(codes, w, h, p, codeBase, step, top, candidate);
+            if (!st) {
+                lastError = st;
+                continue;
+            }
+            if (best.empty() || candidate.size() < best.size()) {
+                best.swap(candidate);
+                bestLog2 = p;
+                bestCodec = codec;
+            }
         }
     }
-    if (options.codec == CodecChoice::kAuto) {
+    if (options.codec == CodecChoice::kAuto || options.codec == CodecChoice::kBest) {
         const uint64_t rawSize = rawPayloadSize(uint64_t(mx) - mn <= 0xFFFF ? HfCodec::kRaw16 : HfCodec::kRaw32, n);
         if (best.empty() || rawSize <= best.size()) return encodeRaw(heights, mn, mx, rec, out);
     }
     if (best.empty()) return lastError;
-    rec.codec = uint8_t(HfCodec::kBlock);
+    rec.codec = uint8_t(bestCodec);
     rec.param = uint8_t(bestLog2);
     rec.base = codeBase;
     out.insert(out.end(), best.begin(), best.end());
@@ -144,36 +214,10 @@ Status encodeHeightfield(std::span<const uint32_t> heights, uint32_t w, uint32_t
 
 Status validateHeightfield(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w,
                            uint32_t h) {
-    const uint64_t n = uint64_t(w) * h;
-    if (n == 0) return {ErrorCode::kCorrupt, "heightfield over an empty domain"};
-    const auto codec = static_cast<HfCodec>(rec.codec);
-    switch (codec) {
-        case HfCodec::kConstant:
-        case HfCodec::kRaw16:
-        case HfCodec::kRaw32: {
-            if (rec.param != 0)
-                return {ErrorCode::kCorrupt, std::string(codecName(rec.codec)) + " heightfield has a non-zero parameter"};
-            if (codec == HfCodec::kRaw32 && rec.base != 0)
-                return {ErrorCode::kCorrupt, "raw32 heightfield has a non-zero base"};
-            const uint64_t want = rawPayloadSize(codec, n);
-            if (size != want)
-                return {ErrorCode::kCorrupt,  // spec §7.1: a payload that breaks its codec's rules
-                        "heightfield payload is " + std::to_string(size) + " bytes, codec " +
-                            codecName(rec.codec) + " over " + std::to_string(w) + "x" + std::to_string(h) +
-                            " needs " + std::to_string(want)};
-            if (codec == HfCodec::kRaw16 && rec.base > 0xFFFFFFFFu - 0xFFFFu) {
-                // base + u16 must not wrap: check the actual samples.
-                for (uint64_t i = 0; i < n; ++i) {
-                    const uint32_t v = uint32_t(payload[2 * i]) | uint32_t(payload[2 * i + 1]) << 8;
-                    if (uint64_t(rec.base) + v > 0xFFFFFFFFu)
-                        return {ErrorCode::kCorrupt, "raw16 heightfield sample overflows 32 bits"};
-                }
-            }
-            return Status::ok();
-        }
-        case HfCodec::kBlock: return detail::blockValidate(rec, payload, size, w, h, nullptr);
-    }
-    return {ErrorCode::kUnknownCodec, "unknown heightfield codec id " + std::to_string(rec.codec)};
+    if (uint64_t(w) * h == 0) return {ErrorCode::kCorrupt, "heightfield over an empty domain"};
+    const CodecInfo* c = findCodec(rec.codec);
+    if (!c) return {ErrorCode::kUnknownCodec, "unknown heightfield codec id " + std::to_string(rec.codec)};
+    return c->validate(rec, payload, size, w, h, nullptr);
 }
 
 Status decodeHeightfieldRect(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w,
@@ -184,13 +228,7 @@ Status decodeHeightfieldRect(const layout::HeightfieldRecord& rec, const uint8_t
                                             std::to_string(h) + " heightfield"};
     if (out.size() != r.area())
         return {ErrorCode::kInvalidArgument, "output span does not match the rectangle size"};
-    if (rec.codec == uint8_t(HfCodec::kBlock)) {
-        detail::blockDecodeRect(rec, payload, w, h, r, out.data());
-        return Status::ok();
-    }
-    for (uint32_t y = 0; y < r.h; ++y)
-        for (uint32_t x = 0; x < r.w; ++x)
-            out[size_t(y) * r.w + x] = heightfieldSample(rec, payload, w, r.x0 + x, r.y0 + y);
+    findCodec(rec.codec)->decodeRect(rec, payload, w, h, r, out.data());
     return Status::ok();
 }
 
@@ -201,17 +239,11 @@ Status decodeHeightfield(const layout::HeightfieldRecord& rec, const uint8_t* pa
 
 Expected<HeightfieldPayloadStats> analyzeHeightfield(const layout::HeightfieldRecord& rec, const uint8_t* payload,
                                                      uint64_t size, uint32_t w, uint32_t h) {
+    if (uint64_t(w) * h == 0) return Status(ErrorCode::kCorrupt, "heightfield over an empty domain");
+    const CodecInfo* c = findCodec(rec.codec);
+    if (!c) return Status(ErrorCode::kUnknownCodec, "unknown heightfield codec id " + std::to_string(rec.codec));
     HeightfieldPayloadStats st;
-    if (rec.codec == uint8_t(HfCodec::kBlock)) {
-        QS_RETURN_IF_ERROR(detail::blockValidate(rec, payload, size, w, h, &st));
-        return st;
-    }
-    QS_RETURN_IF_ERROR(validateHeightfield(rec, payload, size, w, h));
-    st.samples = uint64_t(w) * h;
-    st.totalBytes = size;
-    const uint64_t bytesPerSample = rec.codec == uint8_t(HfCodec::kRaw16) ? 2 : rec.codec == uint8_t(HfCodec::kRaw32) ? 4 : 0;
-    st.residualBytes = st.samples * bytesPerSample;
-    st.guardBytes = size - st.residualBytes;
+    QS_RETURN_IF_ERROR(c->validate(rec, payload, size, w, h, &st));
     return st;
 }
 

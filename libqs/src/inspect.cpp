@@ -42,7 +42,7 @@ Expected<SizeBreakdown> sizeBreakdown(const QuadStack& q) {
     const auto domains = heightfieldDomains(q);
     for (uint64_t i = 0; i < domains.size(); ++i) {
         const auto& rec = s.heightfields[i];
-        ++b.codecCount[rec.codec < 5 ? rec.codec : 0];
+        ++b.codecCount[codecSlot(rec.codec)];
         if (rec.codec == uint8_t(layout::HfCodec::kBlock) && rec.param < 5) ++b.blockSizeCount[rec.param];
         const layout::Rect& r = domains[i];
         if (!r.w) continue;
@@ -53,7 +53,9 @@ Expected<SizeBreakdown> sizeBreakdown(const QuadStack& q) {
         if (!st) return st.status().withContext("heightfield " + std::to_string(i) + ": ");
         b.blockHeaders += st->headerBytes;
         b.blockAnchors += st->anchorBytes;
-        if (rec.codec == uint8_t(layout::HfCodec::kBlock))
+        // The Rice codec's heads and group records count as headers, its coded residuals
+        // as residuals, like the block codec's.
+        if (rec.codec == uint8_t(layout::HfCodec::kBlock) || rec.codec == uint8_t(layout::HfCodec::kRice))
             b.blockResiduals += st->residualBytes;
         else
             b.rawSamples += st->residualBytes;

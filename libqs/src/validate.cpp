@@ -143,7 +143,7 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
             Status st = validateHeightfield(hr, payload, size, orr.w, orr.h);
             if (!st) return st.withContext(where());
             const auto codec = static_cast<layout::HfCodec>(hr.codec);
-            if (codec != layout::HfCodec::kBlock && hr.param != 0)
+            if (codec != layout::HfCodec::kBlock && codec != layout::HfCodec::kRice && hr.param != 0)
                 return corrupt(where() + "Param must be 0 for codec " + std::to_string(hr.codec));
             // raw16 with an odd sample count ends with two padding bytes, which must be zero.
             if (codec == layout::HfCodec::kRaw16 && orr.area() % 2 && (payload[size - 1] | payload[size - 2]))

@@ -9,10 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <unordered_map>
+#include <vector>
 
+#include "qs/codec.h"
 #include "qs/detail/render_kernel.h"
 #include "qs/gl/context.h"
+#include "qs/inspect.h"
 #include "qs/gl/program.h"
 
 namespace qs::gl {
@@ -20,6 +24,48 @@ namespace qs::gl {
 namespace {
 
 namespace kr = qs::detail::render;
+
+// The shaders sample the codecs of format 1.0 (heightfield.glsl). Records of the Rice
+// codec (codec 5) are transcoded at upload into the block codec with the same block size:
+// the directory keeps every record's index and depth, only codecs and offsets change, so
+// the tree, the gstacks and the MIPS section upload unchanged.
+struct UploadHeightfields {
+    std::vector<layout::HeightfieldRecord> directory;
+    std::vector<uint8_t> data;
+};
+
+Expected<std::optional<UploadHeightfields>> transcodeRice(const QuadStack& q) {
+    const QuadStackSections& s = q.sections();
+    bool any = false;
+    for (const auto& r : s.heightfields) any |= r.codec == uint8_t(layout::HfCodec::kRice);
+    if (!any) return std::optional<UploadHeightfields>();
+    const std::vector<layout::Rect> domains = heightfieldDomains(q);
+    UploadHeightfields u;
+    u.directory.assign(s.heightfields.begin(), s.heightfields.end());
+    std::vector<uint32_t> heights;
+    for (size_t i = 0; i + 1 < u.directory.size(); ++i) {
+        const layout::HeightfieldRecord& rec = s.heightfields[i];
+        const uint64_t size = s.heightfields[i + 1].offset - rec.offset;
+        const uint8_t* payload = s.heightfieldData.data() + rec.offset;
+        if (rec.codec != uint8_t(layout::HfCodec::kRice) || !domains[i].w) {
+            u.directory[i].offset = u.data.size();
+            u.data.insert(u.data.end(), payload, payload + size);
+            continue;
+        }
+        const layout::Rect& d = domains[i];
+        heights.resize(size_t(d.area()));
+        QS_RETURN_IF_ERROR(decodeHeightfield(rec, payload, size, d.w, d.h, heights));
+        HfEncodeOptions o;
+        o.codec = CodecChoice::kBlock;
+        o.blockSize = 1u << rec.param;
+        layout::HeightfieldRecord out{};
+        QS_RETURN_IF_ERROR(encodeHeightfield(heights, d.w, d.h, o, out, u.data));
+        out.depth = rec.depth;
+        u.directory[i] = out;
+    }
+    u.directory.back().offset = u.data.size();
+    return std::optional<UploadHeightfields>(std::move(u));
+}
 
 std::string bytesText(uint64_t n) { return std::to_string(n) + " bytes"; }
 
@@ -197,6 +243,10 @@ Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, s
     QS_ASSIGN_OR_RETURN(st.program, compileEmbedded({"common.glsl", "heightfield.glsl", "quadstack.comp"}));
     r->mProgram = st.program.id();
     const QuadStackSections& s = q.sections();
+    QS_ASSIGN_OR_RETURN(const std::optional<UploadHeightfields> transcoded, transcodeRice(q));
+    std::span<const layout::HeightfieldRecord> directory = s.heightfields;
+    std::span<const uint8_t> data = s.heightfieldData;
+    if (transcoded) directory = transcoded->directory, data = transcoded->data;
     struct Section {
         const char* name;
         const void* data;
@@ -205,8 +255,8 @@ Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, s
     const Section sections[5] = {
         {"tree section", s.nodes.data(), s.nodes.size_bytes()},
         {"gstack table", s.intervals.data(), s.intervals.size_bytes()},
-        {"heightfield directory", s.heightfields.data(), s.heightfields.size_bytes()},
-        {"heightfield data section", s.heightfieldData.data(), s.heightfieldData.size_bytes()},
+        {"heightfield directory", directory.data(), directory.size_bytes()},
+        {"heightfield data section", data.data(), data.size_bytes()},
         {"MIPS section", mips.data(), mips.size_bytes()},
     };
     for (int i = 0; i < 5; ++i) {

@@ -23,6 +23,8 @@ struct CodecCase {
 const CodecCase kCodecs[] = {
     {"raw", CodecChoice::kRaw, 0},      {"block4", CodecChoice::kBlock, 4}, {"block8", CodecChoice::kBlock, 8},
     {"block16", CodecChoice::kBlock, 16}, {"blockany", CodecChoice::kBlock, 0}, {"auto", CodecChoice::kAuto, 0},
+    {"rice4", CodecChoice::kRice, 4},     {"rice8", CodecChoice::kRice, 8},   {"rice16", CodecChoice::kRice, 16},
+    {"riceany", CodecChoice::kRice, 0},   {"best", CodecChoice::kBest, 0},
 };
 struct Shape {
     uint32_t w, h;
@@ -89,13 +91,19 @@ TEST_P(CodecTest, RoundTripRandomAccessAndBound) {
     EXPECT_EQ(e.rec.offset, 0u);
     EXPECT_EQ(e.payload.size() % 4, 0u);
     EXPECT_LE(e.payload.size(), heightfieldEncodeBound(w, h));
-    ASSERT_TRUE(validateHeightfield(e.rec, e.payload.data(), e.payload.size(), w, h));
+    const Status valid = validateHeightfield(e.rec, e.payload.data(), e.payload.size(), w, h);
+    ASSERT_TRUE(valid) << valid.toString();
     const bool constant = std::all_of(f.begin(), f.end(), [&](uint32_t v) { return v == f[0]; });
     if (constant) {
         EXPECT_EQ(e.rec.codec, uint8_t(layout::HfCodec::kConstant));
     } else if (codec().codec == CodecChoice::kBlock) {
         EXPECT_EQ(e.rec.codec, uint8_t(layout::HfCodec::kBlock));
         if (codec().blockSize) { EXPECT_EQ(1u << e.rec.param, codec().blockSize); }
+    } else if (codec().codec == CodecChoice::kRice) {
+        EXPECT_EQ(e.rec.codec, uint8_t(layout::HfCodec::kRice));
+        if (codec().blockSize) { EXPECT_EQ(1u << e.rec.param, codec().blockSize); }
+    } else if (codec().codec == CodecChoice::kAuto) {
+        EXPECT_NE(e.rec.codec, uint8_t(layout::HfCodec::kRice)) << "auto stays within format 1.0";
     } else if (codec().codec == CodecChoice::kRaw) {
         EXPECT_TRUE(e.rec.codec == uint8_t(layout::HfCodec::kRaw16) || e.rec.codec == uint8_t(layout::HfCodec::kRaw32));
     }
@@ -115,10 +123,14 @@ TEST_P(CodecTest, RoundTripRandomAccessAndBound) {
         for (uint32_t y = 0; y < r.h; ++y)
             for (uint32_t x = 0; x < r.w; ++x) { ASSERT_EQ(part[size_t(y) * r.w + x], f[size_t(r.y0 + y) * w + r.x0 + x]); }
     }
-    // Auto never loses against raw, block any against every fixed block size.
-    if (codec().codec == CodecChoice::kAuto || (codec().codec == CodecChoice::kBlock && codec().blockSize == 0)) {
+    // Auto never loses against raw and block, best against anything, block any and rice
+    // any against every fixed block size of their codec.
+    const bool anySize = codec().blockSize == 0 && (codec().codec == CodecChoice::kBlock || codec().codec == CodecChoice::kRice);
+    if (codec().codec == CodecChoice::kAuto || codec().codec == CodecChoice::kBest || anySize) {
         for (const CodecCase& other : kCodecs) {
-            if (codec().codec == CodecChoice::kBlock && other.codec != CodecChoice::kBlock) continue;
+            if (anySize && other.codec != codec().codec) continue;
+            if (codec().codec == CodecChoice::kAuto && (other.codec == CodecChoice::kRice || other.codec == CodecChoice::kBest))
+                continue;
             HfEncodeOptions o;
             o.codec = other.codec;
             o.blockSize = other.blockSize;
@@ -199,8 +211,10 @@ TEST_P(QuantisedTest, GridIndicesRoundTrip) {
                 ASSERT_EQ(heightfieldSample(q.rec, q.payload.data(), w, x, y), f[size_t(y) * w + x]);
             }
     };
-    for (uint32_t bs : {4u, 8u, 16u}) {
-        const Encoded q = encode(f, w, h, blockOptions(bs, step, top));
+    for (uint32_t bs : {4u, 8u, 16u, 4u | 0x100u, 8u | 0x100u, 16u | 0x100u}) {  // 0x100: the Rice codec
+        HfEncodeOptions o = blockOptions(bs & 0xFF, step, top);
+        if (bs & 0x100u) o.codec = CodecChoice::kRice;
+        const Encoded q = encode(f, w, h, o);
         expectExact(q);
         // Grid indices never cost more than the heights themselves, but for the two header
         // words that hold the grid.

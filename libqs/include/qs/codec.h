@@ -12,6 +12,9 @@
 //   block     blocks of 4×4, 8×8 or 16×16 samples, per block the better of two predictors
 //             (block minimum; bilinear from anchors on the block corners), a bit width
 //             and the residuals bit-packed in Morton order (qs/detail/block_codec.h)
+//   rice      (format 1.1) the blocks, predictors and anchors of `block`, the residuals
+//             Rice-coded per block: K low bits at fixed width, quotients in unary, found
+//             by popcount (qs/detail/rice_codec.h)
 //
 // Decoders are safe on untrusted input once validateHeightfield() has accepted the
 // payload; the file reader runs it on every heightfield when it loads a file.
@@ -23,15 +26,18 @@
 #include <vector>
 
 #include "qs/detail/block_codec.h"
+#include "qs/detail/rice_codec.h"
 #include "qs/layout.h"
 #include "qs/status.h"
 
 namespace qs {
 
 enum class CodecChoice : uint8_t {
-    kAuto = 0,   // per heightfield, the smallest of raw and block (every block size allowed)
+    kAuto = 0,   // per heightfield, the smallest of raw and block (every block size allowed): format 1.0
     kRaw = 1,    // raw16 where the range fits 16 bits, else raw32
     kBlock = 2,  // the block codec
+    kRice = 3,   // the Rice codec (codec 5: the file becomes format 1.1)
+    kBest = 4,   // per heightfield, the smallest of raw, block and Rice (format 1.1 where Rice is chosen)
 };
 
 struct HfEncodeOptions {
@@ -95,7 +101,35 @@ Expected<HeightfieldPayloadStats> analyzeHeightfield(const layout::HeightfieldRe
                                                      const uint8_t* payload, uint64_t size,
                                                      uint32_t w, uint32_t h);
 
-// Name of a codec id ("constant", "raw16", "raw32", "block"; "unknown" otherwise).
+// The codecs of this library, one entry per id: everything that dispatches on a codec id
+// (validation, decoding, the size breakdown, the statistics of `qs info` / `qs convert`
+// and the Python bindings) goes through this table, so that a codec is added in one place
+// (plus the inline sampler below and the GLSL one). The rule for an id without an entry
+// is the same everywhere: a reader rejects it with kUnknownCodec; counters count it in
+// slot 0 (codecSlot()).
+struct CodecInfo {
+    layout::HfCodec id;
+    const char* name;       // as in the spec's codec table (codecName())
+    const char* statsName;  // key of its count in the "codecs" objects of the JSON reports and Python
+    // Full validation of a payload (validateHeightfield()); fills stats when given.
+    Status (*validate)(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w,
+                       uint32_t h, HeightfieldPayloadStats* stats);
+    // One sample of a validated payload (heightfieldSample() inlines the same).
+    uint32_t (*sample)(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t lx,
+                       uint32_t ly);
+    // The rectangle r (inside the domain) of a validated payload, row-major into out.
+    void (*decodeRect)(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t h,
+                       const layout::Rect& r, uint32_t* out);
+};
+
+// Every codec, in increasing id order.
+std::span<const CodecInfo> codecTable();
+// The entry of `id`, or nullptr when no codec of this library has that id.
+const CodecInfo* findCodec(uint8_t id);
+// Counter slot of a codec id: the id itself when known, else 0.
+inline uint32_t codecSlot(uint8_t id) { return id > 0 && id < layout::kHfCodecSlots ? id : 0u; }
+
+// Name of a codec id ("constant", "raw16", "raw32", "block", "rice"; "unknown" otherwise).
 const char* codecName(uint8_t codec);
 
 // Random access to the height at local column (lx, ly) of a validated heightfield of
@@ -116,6 +150,7 @@ inline uint32_t heightfieldSample(const layout::HeightfieldRecord& rec, const ui
             return v;
         }
         case layout::HfCodec::kBlock: return detail::blockSample(rec, payload, w, lx, ly);
+        case layout::HfCodec::kRice: return detail::riceSample(rec, payload, w, lx, ly);
     }
     return 0;
 }

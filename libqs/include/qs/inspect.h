@@ -34,7 +34,7 @@ struct SizeBreakdown {
     uint64_t padding = 0;         // block guards, raw16 padding
     uint64_t payloads = 0;        // the heightfield data section
     uint64_t heightfieldsCompressed() const { return directory + payloads; }
-    uint64_t codecCount[5] = {};      // records per codec id (index = layout::HfCodec value)
+    uint64_t codecCount[layout::kHfCodecSlots] = {};  // records per codecSlot() of their id
     uint64_t blockSizeCount[5] = {};  // block records per log2 of the block size (2..4)
     uint64_t blocks = 0, blocksBilinear = 0, blocksFlat = 0;
     // Min–max mipmaps (the optional MIPS section; 0 when absent).

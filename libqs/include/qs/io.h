@@ -21,6 +21,9 @@ namespace qs {
 
 inline constexpr uint16_t kFormatMajor = 1;
 inline constexpr uint16_t kFormatMinor = 0;
+// The minor version of a file that uses a required feature of format 1.1 (spec §15.1);
+// a file that uses none is written as 1.0 (kFormatMinor), byte for byte.
+inline constexpr uint16_t kFormatMinorFeatures = 1;
 inline constexpr uint8_t kMagic[8] = {0x89, 'Q', 'S', 'T', 'K', 0x0D, 0x0A, 0x1A};
 inline constexpr uint32_t kHeaderSize = 64;
 inline constexpr uint32_t kDirectoryEntrySize = 32;
@@ -40,6 +43,16 @@ inline constexpr uint32_t kSectionMipmaps = sectionId("MIPS");     // optional
 inline constexpr uint32_t kSectionAttributes = sectionId("ATTR");  // optional
 inline constexpr uint32_t kSectionGeoref = sectionId("GEOR");      // optional
 inline constexpr uint32_t kSectionMetadata = sectionId("META");    // optional
+inline constexpr uint32_t kSectionFeatures = sectionId("FEAT");    // required where present (format 1.1)
+inline constexpr uint32_t kFeatureSectionSize = 64;                // Feature_Bits u64 + 56 reserved bytes
+
+// FEAT Feature_Bits (spec §15.1). kFeaturesImplemented: the bits this library reads; a
+// file with any other bit set is rejected with kUnsupportedVersion.
+inline constexpr uint64_t kFeatureCodec5 = uint64_t(1) << 0;  // heightfield records with Codec = 5 (rice)
+inline constexpr uint64_t kFeaturesImplemented = kFeatureCodec5;
+
+// The Feature_Bits a file of q needs: 0 when q uses only format 1.0.
+uint64_t requiredFeatures(const QuadStack& q);
 
 inline constexpr uint32_t kSectionFlagRequired = 1u;  // Section_Flags bit 0
 
@@ -81,6 +94,7 @@ struct SectionInfo {
 
 struct FileInfo {
     uint16_t major = 0, minor = 0;
+    uint64_t features = 0;  // FEAT Feature_Bits; 0 without a FEAT section
     uint64_t fileSize = 0;
     std::vector<SectionInfo> sections;
 };

@@ -56,7 +56,12 @@ enum class HfCodec : uint8_t {
     kRaw16 = 2,     // sample = base + u16[ly * w + lx]
     kRaw32 = 3,     // sample = u32[ly * w + lx]
     kBlock = 4,     // block codec (libqs/include/qs/codec.h)
+    kRice = 5,      // Rice codec, format 1.1 (feature Codec_5; qs/detail/rice_codec.h)
 };
+// Counters indexed by codec id (BuildStats::codecCount, SizeBreakdown::codecCount) have
+// this many slots: ids 1 .. kHfCodecSlots - 1, and slot 0 for an id that no codec of
+// this library knows (qs::codecSlot()).
+inline constexpr uint32_t kHfCodecSlots = 6;
 
 // One heightfield. Its domain is the rectangle of the node at depth `depth` on the
 // path from the root to any node that references it (the owning node). The directory

@@ -222,7 +222,7 @@ struct BuildStats {
     uint64_t totalBytes = 0;           // sum of the parts above (= QuadStack::coreBytes)
     // Stored heightfields per codec id (index = layout::HfCodec value; 0 unused) and, for
     // the block codec, per block size (index = log2 of the block size, 2..4).
-    uint64_t codecCount[5] = {};
+    uint64_t codecCount[layout::kHfCodecSlots] = {};
     uint64_t blockSizeCount[5] = {};
     uint64_t mipmapBytes = 0;          // the optional MIPS section, when the caller builds it
     // Lossy builds: what the transforms did, measured against the input (lossy.lossy

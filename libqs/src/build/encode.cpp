@@ -36,7 +36,7 @@ Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const Build
     for (size_t i = 0; i < stored.size(); ++i) {
         records[i].offset = data.size();
         data.insert(data.end(), payloads[i].begin(), payloads[i].end());
-        ++st.codecCount[std::min<uint32_t>(records[i].codec, 4)];
+        ++st.codecCount[codecSlot(records[i].codec)];
         if (records[i].codec == uint8_t(layout::HfCodec::kBlock)) ++st.blockSizeCount[records[i].param];
         if (stored[i].rect.w) {
             st.heightfieldSamples += stored[i].rect.area();

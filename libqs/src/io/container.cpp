@@ -22,7 +22,7 @@ using namespace io_detail;
 bool io_detail::isKnown(uint32_t id) {
     return id == kSectionTree || id == kSectionGstacks || id == kSectionHfDirectory || id == kSectionHfData ||
            id == kSectionPalette || id == kSectionMipmaps || id == kSectionAttributes || id == kSectionGeoref ||
-           id == kSectionMetadata;
+           id == kSectionMetadata || id == kSectionFeatures;
 }
 
 namespace {
@@ -36,6 +36,11 @@ uint64_t headerChecksum64(const uint8_t* file, uint64_t dirEnd) {
 }
 
 std::string num(uint64_t v) { return std::to_string(v); }
+std::string hexText(uint64_t v) {
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "%llX", static_cast<unsigned long long>(v));
+    return buf;
+}
 
 }  // namespace
 
@@ -53,6 +58,12 @@ std::string sectionName(uint32_t id) {
         s += c;
     }
     return s;
+}
+
+uint64_t requiredFeatures(const QuadStack& q) {
+    for (const auto& r : q.sections().heightfields)
+        if (r.codec == uint8_t(layout::HfCodec::kRice)) return kFeatureCodec5;
+    return 0;
 }
 
 Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions& options) {
@@ -79,7 +90,8 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
     const Dims& d = q.dims();
     w.bytes(kMagic, 8);
     w.u16(kFormatMajor);
-    w.u16(kFormatMinor);
+    // Format 1.1 only where a 1.1 feature is used (encodeSections adds FEAT then).
+    w.u16(requiredFeatures(q) ? kFormatMinorFeatures : kFormatMinor);
     w.u32(q.nodata() ? kHeaderFlagNodata : 0);
     w.u32(d.w);
     w.u32(d.h);
@@ -271,6 +283,35 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
     sec.heightfieldData = {base + hdat->offset, size_t(hdat->size)};
     sec.palette = {reinterpret_cast<const uint32_t*>(base + palt->offset), size_t(palt->size / 4)};
     if (const SectionInfo* mips = find(kSectionMipmaps)) sec.mipmaps = {base + mips->offset, size_t(mips->size)};
+    // The FEAT gate (spec §15.1): the features the file declares, each one this reader
+    // implements, and no record of an undeclared feature.
+    if (const SectionInfo* feat = find(kSectionFeatures)) {
+        const std::string where = "section FEAT at offset " + num(feat->offset);
+        if (minor < kFormatMinorFeatures)
+            return err(ErrorCode::kCorrupt, where + ": a FEAT section in a file of format version 1.0");
+        if (!(feat->flags & kSectionFlagRequired))
+            return err(ErrorCode::kCorrupt, where + ": FEAT must have the Required flag");
+        if (feat->size != kFeatureSectionSize)
+            return err(ErrorCode::kCorrupt, where + ": size " + num(feat->size) + " (expected 64)");
+        uint64_t bits = 0;
+        std::memcpy(&bits, base + feat->offset, 8);
+        if (bits == 0) return err(ErrorCode::kCorrupt, where + ": Feature_Bits is zero");
+        for (uint32_t i = 8; i < kFeatureSectionSize; ++i)
+            if (base[feat->offset + i])
+                return err(ErrorCode::kCorrupt, "FEAT reserved byte at offset " + num(feat->offset + i) + " is not zero");
+        if (bits & ~kFeaturesImplemented)
+            return err(ErrorCode::kUnsupportedVersion, where + ": Feature_Bits 0x" + hexText(bits) +
+                                                           " has features this reader does not implement (it "
+                                                           "implements 0x" +
+                                                           hexText(kFeaturesImplemented) + ")");
+        fi.features = bits;
+    }
+    if (!(fi.features & kFeatureCodec5))
+        for (size_t i = 0; i + 1 < sec.heightfields.size(); ++i)
+            if (sec.heightfields[i].codec == uint8_t(layout::HfCodec::kRice))
+                return err(ErrorCode::kCorrupt, "heightfield record " + num(i) + " at offset " +
+                                                    num(hdir->offset + 16 * i) +
+                                                    " has Codec 5 (rice), which needs FEAT bit Codec_5");
 
     // Step 10: structure (everything a query relies on for memory safety).
     VolumeDesc desc{dims, AttrType(type), hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt};

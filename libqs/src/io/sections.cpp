@@ -119,6 +119,12 @@ Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const W
     sections.push_back({kSectionHfDirectory, kSectionFlagRequired, bytesOf(sec.heightfields)});
     sections.push_back({kSectionHfData, kSectionFlagRequired, bytesOf(sec.heightfieldData)});
     sections.push_back({kSectionPalette, kSectionFlagRequired, bytesOf(sec.palette)});
+    // Format 1.1 only where a 1.1 feature is used: FEAT right after PALT (spec §15.1).
+    if (const uint64_t features = requiredFeatures(q)) {
+        std::vector<uint8_t> feat(kFeatureSectionSize, 0);
+        for (int i = 0; i < 8; ++i) feat[size_t(i)] = uint8_t(features >> (8 * i));
+        sections.push_back({kSectionFeatures, kSectionFlagRequired, std::move(feat)});
+    }
     if (options.writeMipmaps && !sec.mipmaps.empty()) sections.push_back({kSectionMipmaps, 0, bytesOf(sec.mipmaps)});
     if (!q.attributes().empty()) sections.push_back({kSectionAttributes, 0, encodeAttributes(q.attributes())});
     if (q.georef()) sections.push_back({kSectionGeoref, 0, encodeGeoref(*q.georef())});

@@ -27,8 +27,13 @@ qs::BuildOptions buildOptions(const BuildArgs& a) {
         o.heightfields.codec = qs::CodecChoice::kRaw;
     else if (a.codec == "block")
         o.heightfields.codec = qs::CodecChoice::kBlock;
+    else if (a.codec == "rice")
+        o.heightfields.codec = qs::CodecChoice::kRice;
+    else if (a.codec == "best")
+        o.heightfields.codec = qs::CodecChoice::kBest;
     else if (a.codec != "auto")
-        fail(qs::ErrorCode::kInvalidArgument, "codec must be 'auto', 'raw' or 'block' (got '" + a.codec + "')");
+        fail(qs::ErrorCode::kInvalidArgument,
+             "codec must be 'auto', 'raw', 'block', 'rice' or 'best' (got '" + a.codec + "')");
     if (a.blockSize != 0 && a.blockSize != 4 && a.blockSize != 8 && a.blockSize != 16)
         fail(qs::ErrorCode::kInvalidArgument, "block_size must be 4, 8 or 16 (got " + std::to_string(a.blockSize) + ")");
     if (a.blockSize && a.codec == "raw")
@@ -98,13 +103,10 @@ Core fromBytes(nb::bytes data, bool verify, bool checkInvariant) {
 nb::dict statsDict(const qs::BuildStats& st) {
     // Keys as in `qs info --json` ("structure").
     nb::dict codecs, lossy, bytes, matching, seconds, d;
-    codecs["constant"] = st.codecCount[1];
-    codecs["raw16"] = st.codecCount[2];
-    codecs["raw32"] = st.codecCount[3];
-    codecs["block"] = st.codecCount[4];
-    codecs["block_4"] = st.blockSizeCount[2];
-    codecs["block_8"] = st.blockSizeCount[3];
-    codecs["block_16"] = st.blockSizeCount[4];
+    for (const qs::CodecInfo& c : qs::codecTable()) codecs[c.statsName] = st.codecCount[uint8_t(c.id)];
+    for (uint32_t p = qs::detail::kBlockMinLog2; p <= qs::detail::kBlockMaxLog2; ++p)
+        codecs[("block_" + std::to_string(1u << p)).c_str()] = st.blockSizeCount[p];
+    if (st.codecCount[0]) codecs["unknown"] = st.codecCount[0];
     const qs::LossyReport& l = st.lossy;
     lossy["lossy"] = l.lossy;
     lossy["changed_voxels"] = l.changedVoxels;

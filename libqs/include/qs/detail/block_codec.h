@@ -44,17 +44,27 @@ namespace detail {
 inline constexpr uint32_t kBlockMinLog2 = 2;       // 4 × 4
 inline constexpr uint32_t kBlockMaxLog2 = 4;       // 16 × 16
 inline constexpr uint32_t kBlockMaxGroupLog2 = 4;  // at most 16 blocks per group
-// Layout_Info, Height, Anchor_Offset, Row_Stride, Group_Stride | Descriptor_Bits << 16
 inline constexpr uint32_t kBlockHeaderWords = 5;
 inline constexpr uint32_t kBlockQuantWords = 2;    // Step, Top (when Quantized)
 inline constexpr uint32_t kBlockGuardBytes = 8;
-inline constexpr uint32_t kBlockMaxOffsetBits = 9;  // prefix <= 15 × 32
+inline constexpr uint32_t kBlockMaxPrefixBits = 9;  // prefix <= 15 × 32
+
+// Word indices of the header fields, named as in codec-block.md "Header".
+namespace block_header {
+inline constexpr uint32_t Layout_Info = 0;
+inline constexpr uint32_t Height = 1;
+inline constexpr uint32_t Anchor_Offset = 2;
+inline constexpr uint32_t Row_Stride = 3;
+inline constexpr uint32_t Strides = 4;  // Group_Stride | Descriptor_Bits << 16
+inline constexpr uint32_t Step = 5;     // only when Quantized
+inline constexpr uint32_t Top = 6;      // only when Quantized
+}  // namespace block_header
 
 // Layout_Info (header word 0) bit fields.
 struct BlockInfo {
     uint32_t baseBits = 0;    // bits 0..5: width of descriptor `base` and of anchors (0..32)
     uint32_t widthBits = 0;   // bits 6..8: width of descriptor `width` (0..6)
-    uint32_t offsetBits = 0;  // bits 9..12: width of descriptor `prefix` (0..9)
+    uint32_t prefixBits = 0;  // bits 9..12: width of descriptor `prefix` (0..9)
     uint32_t groupLog2 = 0;   // bits 13..15: log2 of blocks per group (0..4)
     uint32_t hasAnchors = 0;  // bit 16: anchors present, descriptors carry a mode bit
     uint32_t quantized = 0;   // bit 17: Step and Top words follow the header
@@ -64,16 +74,16 @@ struct BlockInfo {
         BlockInfo i;
         i.baseBits = w & 63u;
         i.widthBits = (w >> 6) & 7u;
-        i.offsetBits = (w >> 9) & 15u;
+        i.prefixBits = (w >> 9) & 15u;
         i.groupLog2 = (w >> 13) & 7u;
         i.hasAnchors = (w >> 16) & 1u;
         i.quantized = (w >> 17) & 1u;
         return i;
     }
     uint32_t pack() const {
-        return baseBits | widthBits << 6 | offsetBits << 9 | groupLog2 << 13 | hasAnchors << 16 | quantized << 17;
+        return baseBits | widthBits << 6 | prefixBits << 9 | groupLog2 << 13 | hasAnchors << 16 | quantized << 17;
     }
-    uint32_t descriptorBits() const { return widthBits + hasAnchors + baseBits + offsetBits; }
+    uint32_t descriptorBits() const { return widthBits + hasAnchors + baseBits + prefixBits; }
     uint32_t headerWords() const { return kBlockHeaderWords + (quantized ? kBlockQuantWords : 0); }
     // 1 offset word + G descriptors rounded up to whole words.
     uint32_t groupWords() const { return 1u + (((descriptorBits() << groupLog2) + 31u) >> 5); }
@@ -85,6 +95,9 @@ inline uint32_t loadLe32(const uint8_t* p) {
     return v;
 }
 
+// Header word `field` (a block_header:: index) of a payload.
+inline uint32_t headerWord(const uint8_t* payload, uint32_t field) { return loadLe32(payload + 4 * field); }
+
 // Bits [bit, bit + n) of an LSB-first bit stream, n <= 57. Reads the 8 bytes from byte
 // bit / 8: validated payloads end with a guard so that this stays inside them.
 inline uint64_t readBits(const uint8_t* p, uint64_t bit, uint32_t n) {
@@ -94,6 +107,17 @@ inline uint64_t readBits(const uint8_t* p, uint64_t bit, uint32_t n) {
 }
 
 inline uint64_t lowMask(uint32_t n) { return (uint64_t(1) << n) - 1; }
+
+// The fields of a block descriptor (codec-block.md "Block descriptor"), LSB first:
+// Width, Mode (only with anchors), Base, Prefix.
+struct BlockDescriptor {
+    uint32_t width, mode, base, prefix;
+};
+inline BlockDescriptor unpackDescriptor(uint64_t d, const BlockInfo& info) {
+    const uint32_t modeAt = info.widthBits, baseAt = modeAt + info.hasAnchors, prefixAt = baseAt + info.baseBits;
+    return {uint32_t(d & lowMask(info.widthBits)), uint32_t(d >> modeAt) & info.hasAnchors,
+            uint32_t((d >> baseAt) & lowMask(info.baseBits)), uint32_t(d >> prefixAt)};
+}
 
 // Morton index of (u, v) in a 16 × 16 square: u in the even bits (x fastest).
 inline uint32_t morton(uint32_t u, uint32_t v) {
@@ -147,43 +171,40 @@ inline uint32_t blockCount(uint32_t n, uint32_t p) { return (n >> p) + ((n & ((1
 // The hot path of heightfieldSample for codec 4 on a validated payload.
 inline uint32_t blockSample(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t lx,
                             uint32_t ly) {
-    const uint32_t word0 = loadLe32(payload);
-    const uint32_t baseBits = word0 & 63u, widthBits = (word0 >> 6) & 7u, groupLog2 = (word0 >> 13) & 7u;
-    const uint32_t hasAnchors = (word0 >> 16) & 1u, quantized = (word0 >> 17) & 1u;
-    const uint32_t strides = loadLe32(payload + 16);
+    namespace H = block_header;
+    const BlockInfo info = BlockInfo::unpack(headerWord(payload, H::Layout_Info));
+    const uint32_t strides = headerWord(payload, H::Strides);
     const uint32_t groupStride = strides & 0xFFFFu, D = strides >> 16;
     const uint32_t p = rec.param, B = 1u << p;
     const uint32_t bx = lx >> p, by = ly >> p, u = lx & (B - 1), v = ly & (B - 1);
-    const uint64_t recWord = kBlockHeaderWords + 2 * quantized + uint64_t(by) * loadLe32(payload + 12) +
-                             uint64_t(bx >> groupLog2) * groupStride;
+    const uint64_t recWord = kBlockHeaderWords + kBlockQuantWords * info.quantized +
+                             uint64_t(by) * headerWord(payload, H::Row_Stride) +
+                             uint64_t(bx >> info.groupLog2) * groupStride;
     const uint32_t groupOffset = loadLe32(payload + 4 * recWord);
-    const uint64_t desc = readBits(payload, (recWord + 1) * 32 + uint64_t(bx & ((1u << groupLog2) - 1)) * D, D);
-    const uint32_t width = uint32_t(desc & lowMask(widthBits));
-    const uint32_t mode = uint32_t(desc >> widthBits) & hasAnchors;
-    const uint32_t base = uint32_t((desc >> (widthBits + hasAnchors)) & lowMask(baseBits));
-    const uint32_t prefix = uint32_t(desc >> (widthBits + hasAnchors + baseBits));
-    const uint32_t pw = std::min(B, w - bx * B), ph = std::min(B, loadLe32(payload + 4) - by * B);
+    const BlockDescriptor d = unpackDescriptor(
+        readBits(payload, (recWord + 1) * 32 + uint64_t(bx & ((1u << info.groupLog2) - 1)) * D, D), info);
+    const uint32_t pw = std::min(B, w - bx * B), ph = std::min(B, headerWord(payload, H::Height) - by * B);
     const uint32_t idx = (pw == B && ph == B) ? morton(u, v) : blockRank(u, v, pw, ph, p);
-    const uint64_t bit = uint64_t(groupOffset) * 32 + uint64_t(B * ph) * prefix + uint64_t(idx) * width;
-    uint32_t code = rec.base + uint32_t(readBits(payload, bit, width));
-    if (hasAnchors) {
+    const uint64_t bit = uint64_t(groupOffset) * 32 + uint64_t(B * ph) * d.prefix + uint64_t(idx) * d.width;
+    uint32_t code = rec.base + uint32_t(readBits(payload, bit, d.width));
+    if (info.hasAnchors) {
         // Both predictions, selected without a branch: the anchor reads overlap the
         // residual read.
+        const uint32_t bb = info.baseBits;
         const uint32_t bw = blockCount(w, p);
-        const uint64_t abit = uint64_t(loadLe32(payload + 8)) * 32 + (uint64_t(by) * (bw + 1) + bx) * baseBits;
-        const uint64_t lo = readBits(payload, abit, 2 * baseBits);
-        const uint64_t hi = readBits(payload, abit + uint64_t(bw + 1) * baseBits, 2 * baseBits);
-        const uint32_t m = uint32_t(lowMask(baseBits));
-        const uint32_t pred =
-            bilinear(uint32_t(lo) & m, uint32_t(lo >> baseBits), uint32_t(hi) & m, uint32_t(hi >> baseBits), u, v, p);
-        const uint32_t sel = 0u - mode;  // all ones for bilinear
-        code += (pred & sel) + (base ^ sel) + mode;  // bilinear: pred - base; minimum: base
+        const uint64_t abit = uint64_t(headerWord(payload, H::Anchor_Offset)) * 32 + (uint64_t(by) * (bw + 1) + bx) * bb;
+        const uint64_t lo = readBits(payload, abit, 2 * bb);
+        const uint64_t hi = readBits(payload, abit + uint64_t(bw + 1) * bb, 2 * bb);
+        const uint32_t m = uint32_t(lowMask(bb));
+        const uint32_t pred = bilinear(uint32_t(lo) & m, uint32_t(lo >> bb), uint32_t(hi) & m, uint32_t(hi >> bb), u, v, p);
+        const uint32_t sel = 0u - d.mode;  // all ones for bilinear
+        code += (pred & sel) + (d.base ^ sel) + d.mode;  // bilinear: pred - base; minimum: base
     } else {
-        code += base;
+        code += d.base;
     }
-    if (quantized) {
-        const uint64_t value = uint64_t(code) * loadLe32(payload + 4 * kBlockHeaderWords);
-        return uint32_t(std::min<uint64_t>(value, loadLe32(payload + 4 * kBlockHeaderWords + 4)));
+    if (info.quantized) {
+        const uint64_t value = uint64_t(code) * headerWord(payload, H::Step);
+        return uint32_t(std::min<uint64_t>(value, headerWord(payload, H::Top)));
     }
     return code;
 }
