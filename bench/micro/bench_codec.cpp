@@ -41,7 +41,8 @@ struct Setting {
 const Setting kSettings[] = {{"raw", CodecChoice::kRaw, 0, 0},        {"block4", CodecChoice::kBlock, 4, 0},
                              {"block8", CodecChoice::kBlock, 8, 0},   {"block16", CodecChoice::kBlock, 16, 0},
                              {"auto", CodecChoice::kAuto, 0, 0},      {"lossyE1", CodecChoice::kAuto, 0, 1},
-                             {"lossyE2", CodecChoice::kAuto, 0, 2},   {"lossyE4", CodecChoice::kAuto, 0, 4}};
+                             {"lossyE2", CodecChoice::kAuto, 0, 2},   {"lossyE4", CodecChoice::kAuto, 0, 4},
+                             {"rice8", CodecChoice::kRice, 8, 0},     {"best", CodecChoice::kBest, 0, 0}};
 
 const Volume& volume(int d) {
     static std::map<int, Volume> cache;
@@ -217,7 +218,7 @@ void BM_BuildMipmaps(benchmark::State& state) {
 
 // raw, block4, block8, block16, auto, lossyE2
 void codecArgs(benchmark::internal::Benchmark* b) {
-    for (int s : {0, 1, 2, 3, 4, 6}) b->Arg(s);
+    for (int s : {0, 1, 2, 3, 4, 6, 8, 9}) b->Arg(s);
 }
 
 BENCHMARK(BM_RandomAccess)->Apply(codecArgs);

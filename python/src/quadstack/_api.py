@@ -246,7 +246,7 @@ def from_array(
     a: npt.ArrayLike,
     *,
     axis_order: str = "zyx",
-    codec: Literal["auto", "raw", "block"] = "auto",
+    codec: Literal["auto", "raw", "block", "rice", "best"] = "auto",
     max_error: int = 0,
     nodata: int | None = None,
     georef: GeorefLike = None,
@@ -270,8 +270,9 @@ def from_array(
             ``quantize``.
         axis_order: which axis of ``a`` is x, y and z, slowest first: ``"zyx"`` means
             ``a[z, y, x]``, ``"xyz"`` means ``a[x, y, z]``. z is the layering axis, up.
-        codec: heightfield codec, ``"auto"`` (per heightfield the smallest), ``"raw"`` or
-            ``"block"``.
+        codec: heightfield codec, ``"auto"`` (per heightfield the smallest of raw and
+            block), ``"raw"``, ``"block"``, ``"rice"`` (codec 5: the file is format 1.1) or
+            ``"best"`` (the smallest of all; format 1.1 where rice is chosen).
         max_error: lossy heights: every layer top moves by at most this many voxels (tops
             stay ordered); 0 is lossless (bit-exact).
         nodata: the value meaning "no data" (kept as is, reported).
