@@ -80,7 +80,9 @@ def test_file_bytes_pickle(tmp_path, dtype):
     r.validate()
 
 
-@pytest.mark.parametrize("codec,block", [("raw", None), ("block", 4), ("block", 16), ("auto", None)])
+@pytest.mark.parametrize(
+    "codec,block", [("raw", None), ("block", 4), ("block", 16), ("auto", None), ("rice", 8), ("best", None)]
+)
 def test_codecs_lossless(codec, block):
     zyx = layered((32, 40, 52), np.uint16, seed=4)
     q = quadstack.from_array(zyx, codec=codec, block_size=block, mipmaps=False)
@@ -89,8 +91,12 @@ def test_codecs_lossless(codec, block):
     assert st["mipmap_bytes"] == 0 and st["voxels"] == zyx.size
     if codec == "raw":
         assert st["codecs"]["block"] == 0
-    if block:
+    if codec == "rice":  # codec 5: no codec 4 records, and the file is format 1.1
+        assert st["codecs"]["rice"] > 0 and st["codecs"]["block"] == 0
+    elif block:
         assert st["codecs"][f"block_{block}"] == st["codecs"]["block"] > 0
+    if codec in ("raw", "block", "auto"):
+        assert st["codecs"]["rice"] == 0
 
 
 def test_stats_and_metadata(qs_volume, volume):
