@@ -36,9 +36,6 @@ std::vector<Variant> standardVariants() {
         CodecChoice::kRaw;
     add("quadstack", "quadstack", "QuadStack, block codec or raw per heightfield, whichever is smaller (default)")
         ->options.quadstack.heightfields.codec = CodecChoice::kAuto;
-    add("quadstack-rice", "quadstack",
-        "QuadStack format 1.1, the smallest of raw, block and Rice codec per heightfield (--codec best)")
-        ->options.quadstack.heightfields.codec = CodecChoice::kBest;
     for (uint32_t e : {1u, 2u}) {
         Variant* x = add("quadstack-e" + std::to_string(e), "quadstack",
                          "QuadStack, lossy heights |h' - h| <= " + std::to_string(e) + " voxel" + (e > 1 ? "s" : ""));
