@@ -108,6 +108,7 @@ endif()
 if(NOT QS_PYTHON_STANDALONE)
   # The C++ half of python/bench/bench.py: the same batch sample loop without Python.
   add_executable(qs_sample_timing bench/sample_timing.cpp)
+  target_include_directories(qs_sample_timing PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../bench/include")
   target_link_libraries(qs_sample_timing PRIVATE QuadStack::qs)
   qs_apply_options(qs_sample_timing)
 endif()

@@ -14,20 +14,18 @@
 #include <string>
 #include <vector>
 
+#include "qs/bench/median.h"
 #include "qs/bench/process_memory.h"
 #include "qs/gen/generate.h"
 #include "qs/qs.h"
 
 namespace {
 
+using qs::bench::median;
+
 using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 struct Options {
     int reps = 5;

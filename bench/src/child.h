@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "qs/bench/harness.h"
+#include "qs/bench/median.h"
 #include "qs/render.h"
 #include "qs/sbr.h"
 #include "qs/status.h"
@@ -24,7 +25,7 @@ inline double secondsSince(Clock::time_point t0) {
 }
 
 // Median of a sample (0 for an empty one).
-double median(std::vector<double> v);
+using qs::bench::median;  // qs/bench/median.h
 
 // What a child sent back and how it ended.
 struct ChildResult {

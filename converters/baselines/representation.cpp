@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "baseline_file.h"
 #include "baselines.h"
@@ -146,49 +147,64 @@ Status Representation::doRender(const RenderSettings&, Image&) const {
     return {ErrorCode::kUnsupported, mName + " has no ray caster"};
 }
 
+namespace {
+
+// OpenVDB files start with the 64-bit magic 0x56444220 (" BDV" little-endian).
+constexpr uint8_t kVdbMagic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+
+// Every representation, in the order of representationNames(): a file of it is
+// recognised by its 8 magic bytes or, for the baseline files of baseline_file.h, by the
+// kind in their common header. A new representation is one row here.
+struct RepresentationEntry {
+    std::string_view name;
+    uint32_t kind;         // baseline-file kind (baseline_file.h); 0: not a baseline file
+    const uint8_t* magic;  // 8 bytes at offset 0 of its files; nullptr: by kind
+    std::unique_ptr<Representation> (*make)(const RepresentationOptions&);
+};
+
+constexpr RepresentationEntry kRepresentations[] = {
+    {"dense", detail::kKindDense, nullptr, &detail::makeDenseRepresentation},
+    {"sbr", detail::kKindSbr, nullptr, &detail::makeSbrRepresentation},
+    {"octree", detail::kKindOctree, nullptr, &detail::makeOctreeRepresentation},
+    {"gigavoxels", detail::kKindGigaVoxels, nullptr, &detail::makeGigaVoxelsRepresentation},
+    {"block444", detail::kKindBlock444, nullptr, &detail::makeBlock444Representation},
+    {"openvdb", 0, kVdbMagic, &detail::makeOpenVdbRepresentation},
+    {"zstd", detail::kKindZstd, nullptr, &detail::makeZstdRepresentation},
+    {"xz", detail::kKindXz, nullptr, &detail::makeXzRepresentation},
+    {"quadstack", 0, kMagic, &detail::makeQuadStackRepresentation},
+};
+constexpr size_t kRepresentationCount = std::size(kRepresentations);
+
+}  // namespace
+
 std::span<const std::string_view> representationNames() {
-    static constexpr std::array<std::string_view, 9> kNames = {"dense",    "sbr",     "octree", "gigavoxels", "block444",
-                                                               "openvdb", "zstd", "xz",     "quadstack"};
+    static constexpr std::array<std::string_view, kRepresentationCount> kNames = [] {
+        std::array<std::string_view, kRepresentationCount> names{};
+        for (size_t i = 0; i < kRepresentationCount; ++i) names[i] = kRepresentations[i].name;
+        return names;
+    }();
     return kNames;
 }
 
 Expected<std::unique_ptr<Representation>> makeRepresentation(std::string_view name,
                                                              const RepresentationOptions& options) {
-    using namespace detail;
-    if (name == "dense") return makeDenseRepresentation(options);
-    if (name == "sbr") return makeSbrRepresentation(options);
-    if (name == "octree") return makeOctreeRepresentation(options);
-    if (name == "gigavoxels") return makeGigaVoxelsRepresentation(options);
-    if (name == "block444") return makeBlock444Representation(options);
-    if (name == "openvdb") return makeOpenVdbRepresentation(options);
-    if (name == "zstd") return makeZstdRepresentation(options);
-    if (name == "xz") return makeXzRepresentation(options);
-    if (name == "quadstack") return makeQuadStackRepresentation(options);
+    for (const RepresentationEntry& e : kRepresentations)
+        if (e.name == name) return e.make(options);
     std::string known;
     for (std::string_view n : representationNames()) known += (known.empty() ? "" : ", ") + std::string(n);
     return Status(ErrorCode::kNotFound, "unknown representation '" + std::string(name) + "' (known: " + known + ")");
 }
 
 Expected<std::string> identifyRepresentation(std::span<const uint8_t> head) {
-    using namespace detail;
-    if (head.size() >= 8 && std::memcmp(head.data(), kMagic, 8) == 0) return std::string("quadstack");
-    // OpenVDB files start with the 64-bit magic 0x56444220 (" BDV" little-endian).
-    static constexpr uint8_t kVdbMagic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
-    if (head.size() >= 8 && std::memcmp(head.data(), kVdbMagic, 8) == 0) return std::string("openvdb");
-    switch (peekBaselineKind(head)) {
-        case 0: break;
-        case kKindDense: return std::string("dense");
-        case kKindSbr: return std::string("sbr");
-        case kKindOctree: return std::string("octree");
-        case kKindGigaVoxels: return std::string("gigavoxels");
-        case kKindBlock444: return std::string("block444");
-        case kKindZstd: return std::string("zstd");
-        case kKindXz: return std::string("xz");
-        default:
-            return Status(ErrorCode::kBadMagic,
-                          "baseline file of unknown kind '" + sectionName(peekBaselineKind(head)) + "'");
-    }
-    return Status(ErrorCode::kBadMagic, "not a representation file (neither .qs, .vdb nor a baseline header)");
+    if (head.size() >= 8)
+        for (const RepresentationEntry& e : kRepresentations)
+            if (e.magic && std::memcmp(head.data(), e.magic, 8) == 0) return std::string(e.name);
+    const uint32_t kind = detail::peekBaselineKind(head);
+    if (kind == 0)
+        return Status(ErrorCode::kBadMagic, "not a representation file (neither .qs, .vdb nor a baseline header)");
+    for (const RepresentationEntry& e : kRepresentations)
+        if (e.kind == kind) return std::string(e.name);
+    return Status(ErrorCode::kBadMagic, "baseline file of unknown kind '" + sectionName(kind) + "'");
 }
 
 Expected<std::unique_ptr<Representation>> readRepresentation(const std::string& path,

@@ -15,6 +15,7 @@
 #include "convert_formats.h"
 #include "qs/convert/embree.h"
 #include "qs/convert/render_io.h"
+#include "qs/bench/median.h"
 #include "qs/convert/representation.h"
 #include "qs/detail/parallel.h"
 #ifdef QS_HAVE_GL
@@ -99,10 +100,7 @@ const Volume& denseOf(Input& in, unsigned threads) {
     return *in.volume;
 }
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using bench::median;
 
 void run(RenderArgs& a) {
     // Everything that can be checked without the input first.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <string>
 
+#include "qs/detail/interval_search.h"
 #include "qs/detail/parallel.h"
 #include "qs/quadstack.h"
 #include "qs/stream.h"
@@ -76,15 +77,7 @@ uint32_t QuadStack::sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const {
     uint32_t node = 0;
     for (uint32_t depth = 0;; ++depth) {
         const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
-        // First interval whose top is above z.
-        uint32_t lo = b, hi = e;
-        while (lo < hi) {
-            const uint32_t mid = lo + (hi - lo) / 2;
-            if (topAt(mid, path, x, y) > z)
-                hi = mid;
-            else
-                lo = mid + 1;
-        }
+        const uint32_t lo = detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAt(i, path, x, y) > z; });
         if (lo < e && iv[lo].attr != layout::kWildcard) return mSections.palette[iv[lo].attr];
         const uint32_t child = nodes[node].firstChild;
         if (child == 0 || depth + 1 >= layout::kMaxDepth) return mDesc.nodata.value_or(0);  // invalid file
@@ -117,15 +110,7 @@ void QuadStack::columnVisit(uint32_t node, uint32_t depth, Rect* path, uint32_t 
         columnVisit(child + ci, depth + 1, path, x, y, lo, hi, out);
         return;
     }
-    // First interval whose top is above lo.
-    uint32_t first = b, last = e;
-    while (first < last) {
-        const uint32_t mid = first + (last - first) / 2;
-        if (topAt(mid, path, x, y) > lo)
-            last = mid;
-        else
-            first = mid + 1;
-    }
+    const uint32_t first = detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAt(i, path, x, y) > lo; });
     uint32_t bottom = lo;
     for (uint32_t i = first; i < e && bottom < hi; ++i) {
         const uint32_t top = std::min(topAt(i, path, x, y), hi);

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "qs/detail/interval_search.h"
 #include "qs/detail/render_kernel.h"
 #include "qs/mipmap.h"
 #include "qs/render.h"
@@ -213,14 +214,8 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
             continue;
         }
         // The first interval whose top can be above the window's lowest slab.
-        uint32_t lo = ib, hi = ie;
-        while (lo < hi) {
-            const uint32_t mid = lo + (hi - lo) / 2;
-            if (int64_t(topRange(mid, lv, R, ranges).max) > wLo)
-                hi = mid;
-            else
-                lo = mid + 1;
-        }
+        const uint32_t lo = detail::firstIntervalAbove(
+            ib, ie, [&](uint32_t i) { return int64_t(topRange(i, lv, R, ranges).max) > wLo; });
         if (lo == ie) return out;  // nothing reaches the window (only in a damaged tree)
         MinMax below = lo > ib ? topRange(lo - 1, lv, R, ranges) : MinMax{0, 0};
         // A region that one level decides (only terminals touched, the levels above exact)

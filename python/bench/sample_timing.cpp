@@ -13,17 +13,11 @@
 #include <fstream>
 #include <vector>
 
+#include "qs/bench/median.h"
 #include "qs/detail/parallel.h"
 #include "qs/io.h"
 
-namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-}  // namespace
+using qs::bench::median;
 
 int main(int argc, char** argv) {
     if (argc < 3) {

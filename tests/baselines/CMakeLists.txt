@@ -35,6 +35,6 @@ qs_apply_options(qs_make_vdb_testdata)
 
 # The size / build time / query time table of every representation (not a test).
 add_executable(qs_measure_baselines measure_baselines.cpp)
-target_include_directories(qs_measure_baselines PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(qs_measure_baselines PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${PROJECT_SOURCE_DIR}/bench/include)
 target_link_libraries(qs_measure_baselines PRIVATE qsconvert CLI11::CLI11)
 qs_apply_options(qs_measure_baselines)

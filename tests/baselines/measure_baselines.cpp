@@ -12,6 +12,7 @@
 #include <random>
 #include <sstream>
 
+#include "qs/bench/median.h"
 #include "qs/convert/raw.h"
 #include "qs/convert/representation.h"
 #include "test_support.h"
@@ -20,10 +21,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using qs::bench::median;
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "qs/bench/median.h"
 #include "qs/status.h"
 
 namespace qs::bench::tool {
@@ -37,10 +38,6 @@ T check(const char* program, Expected<T> e, const std::string& what) {
     return std::move(e).value();
 }
 
-// Median of a non-empty sample (the mean of the two middle values for an even count).
-inline double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
+using qs::bench::median;
 
 }  // namespace qs::bench::tool
