@@ -57,7 +57,12 @@ add_subdirectory(format-spec)
 
 # --- install + export: find_package(QuadStack) gives QuadStack::qs ------------------
 include(CMakePackageConfigHelpers)
-install(EXPORT QuadStackTargets NAMESPACE QuadStack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/QuadStack)
+set(QS_CONFIG_STATIC OFF)
+if(NOT QS_SHARED)
+  set(QS_CONFIG_STATIC ON)
+endif()
+install(EXPORT QuadStackTargets NAMESPACE QuadStack:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/QuadStack
+        COMPONENT libqs)
 configure_package_config_file(cmake/QuadStackConfig.cmake.in
   "${CMAKE_CURRENT_BINARY_DIR}/QuadStackConfig.cmake"
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/QuadStack)
@@ -65,4 +70,5 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/QuadStackConfigVer
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/QuadStackConfig.cmake"
               "${CMAKE_CURRENT_BINARY_DIR}/QuadStackConfigVersion.cmake"
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/QuadStack)
+              cmake/FindGeographicLib.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/QuadStack COMPONENT libqs)

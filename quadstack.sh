@@ -2,7 +2,7 @@
 # QuadStack: one entry point for setting up, building, demonstrating, testing and
 # benchmarking. On Debian 12 as root it installs what is missing with apt-get.
 #
-#   ./quadstack.sh demo     build, then run the main job on the embedded default dataset
+#   ./quadstack.sh demo     build the qs CLI only, then run the main job on the embedded default dataset
 #   ./quadstack.sh test     set up .venv (Python bindings), build, then run every test (ctest, in parallel)
 #   ./quadstack.sh build    install what is missing, configure and build into build/
 #   ./quadstack.sh bench    build, then run the benchmark suite [--quick|--paper] (bench/README.md)
@@ -14,26 +14,35 @@ JOBS=${QS_JOBS:-$(nproc)}
 # Python environment for the bindings' build and tests (python/requirements-dev.txt).
 VENV=${QS_VENV:-.venv}
 
-# Debian 12 packages the project builds and tests with.
-DEPS=(
-  cmake ninja-build g++ pkg-config git ca-certificates
-  libgtest-dev libgmock-dev libbenchmark-dev
+# Debian 12 packages: what `qs` (the demo) builds with, and what the whole build and its
+# tests need besides.
+DEMO_DEPS=(
+  cmake ninja-build g++ pkg-config
   libzstd-dev liblzma-dev libxxhash-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libpng-dev libopenexr-dev
-  libopenvdb-dev libopenvdb-tools libboost-iostreams-dev libembree-dev
+  libopenvdb-dev libboost-iostreams-dev libembree-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
-  libgeographiclib-dev geographiclib-tools libgdal-dev gdal-bin libnetcdf-dev netcdf-bin libproj-dev
-  libglfw3-dev libimgui-dev libepoxy-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 xvfb xauth
+  libgeographiclib-dev libgdal-dev libnetcdf-dev libproj-dev
+  libglfw3-dev libimgui-dev libepoxy-dev libegl-dev libgl-dev
+  libssl-dev
+)
+DEPS=(
+  "${DEMO_DEPS[@]}"
+  git ca-certificates
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libopenvdb-tools geographiclib-tools gdal-bin netcdf-bin
+  libgl1-mesa-dri libegl-mesa0 xvfb xauth
   clang libclang-rt-14-dev
   python3-dev python3-venv python3-pip
-  libssl-dev zstd xz-utils
+  zstd xz-utils
 )
 
 log() { printf '[quadstack] %s\n' "$*" >&2; }
 
+# install_deps PACKAGE...: installs those of them that are missing.
 install_deps() {
   local missing=() p
-  for p in "${DEPS[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   ((${#missing[@]})) || return 0
@@ -62,15 +71,20 @@ setup_python() {
   fi
 }
 
+# configure [ON|OFF]: the tests, benchmarks and fuzzers built (ON) or not (the demo).
 configure() {
-  local args=()
+  local all=${1:-ON} args=()
   # With the environment there, the build finds nanobind in it (QS_BUILD_PYTHON=AUTO).
   local py=""
   [ -x "$VENV/bin/python" ] && py="$(cd "$VENV" && pwd)/bin/python"
   [ -n "$py" ] && args+=("-DPython_EXECUTABLE=$py")
   if [ ! -f "$BUILD_DIR/build.ninja" ]; then
     log "configuring into $BUILD_DIR/"
-    cmake -G Ninja -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release ${QS_CMAKE_ARGS:-} "${args[@]}" >/dev/null
+    cmake -G Ninja -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DQS_BUILD_TESTS="$all" -DQS_BUILD_BENCH="$all" \
+      -DQS_BUILD_FUZZERS="$all" ${QS_CMAKE_ARGS:-} "${args[@]}" >/dev/null
+  elif [ "$all" = ON ] && ! grep -qx "QS_BUILD_TESTS:BOOL=ON" "$BUILD_DIR/CMakeCache.txt"; then
+    log "reconfiguring $BUILD_DIR/ with the tests, benchmarks and fuzzers"
+    cmake -S . -B "$BUILD_DIR" -DQS_BUILD_TESTS=ON -DQS_BUILD_BENCH=ON -DQS_BUILD_FUZZERS=ON "${args[@]}" >/dev/null
   elif [ -n "$py" ] && ! grep -qx "Python_EXECUTABLE:[A-Z]*=$py" "$BUILD_DIR/CMakeCache.txt"; then
     log "reconfiguring $BUILD_DIR/ for the Python bindings ($py)"
     cmake -S . -B "$BUILD_DIR" "${args[@]}" >/dev/null
@@ -78,18 +92,27 @@ configure() {
 }
 
 build() {
-  install_deps
+  install_deps "${DEPS[@]}"
   [ -z "${WITH_PYTHON:-}" ] || setup_python
-  configure
+  configure ON
   log "building ($JOBS jobs)"
   cmake --build "$BUILD_DIR" -j "$JOBS"
+}
+
+# The demo needs the qs CLI only: its packages, and the target qs (in a build folder
+# configured before with everything, still only qs and what it links are built).
+build_demo() {
+  install_deps "${DEMO_DEPS[@]}"
+  if [ -f "$BUILD_DIR/build.ninja" ]; then configure ON; else configure OFF; fi
+  log "building qs ($JOBS jobs)"
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target qs
 }
 
 cmd=${1:-help}
 shift || true
 case "$cmd" in
   build) build ;;
-  demo) build; "$BUILD_DIR/bin/qs" demo "$@" ;;
+  demo) build_demo; "$BUILD_DIR/bin/qs" demo "$@" ;;
   test)
     WITH_PYTHON=1 build
     log "running tests"

@@ -4,7 +4,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(TBB REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+qs_add_openvdb_module_path()
 find_package(OpenVDB QUIET)  # only for its version in the machine line
 
 # The paper's tables (bench/paper/*.csv) compiled in, so that a report needs no source tree.

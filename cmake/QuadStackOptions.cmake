@@ -13,3 +13,17 @@ if(QS_SANITIZE)
   add_compile_options(-fsanitize=${QS_SANITIZE} -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${QS_SANITIZE})
 endif()
+
+# OpenVDB installs its find module (FindOpenVDB.cmake, which sets up TBB, Blosc, Boost)
+# under lib/<multiarch>/cmake/OpenVDB or lib/cmake/OpenVDB of its prefix: put that folder
+# on the module path, wherever the prefix is.
+function(qs_add_openvdb_module_path)
+  foreach(prefix IN LISTS CMAKE_PREFIX_PATH CMAKE_SYSTEM_PREFIX_PATH)
+    foreach(dir lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB lib/cmake/OpenVDB lib64/cmake/OpenVDB)
+      if(EXISTS "${prefix}/${dir}/FindOpenVDB.cmake")
+        set(CMAKE_MODULE_PATH ${CMAKE_MODULE_PATH} "${prefix}/${dir}" PARENT_SCOPE)
+        return()
+      endif()
+    endforeach()
+  endforeach()
+endfunction()

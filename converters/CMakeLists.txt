@@ -10,7 +10,7 @@ find_package(netCDF CONFIG REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
 # OpenVDB's own find module (Debian libopenvdb-dev) sets up TBB, Blosc, Boost and friends.
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+qs_add_openvdb_module_path()
 find_package(OpenVDB REQUIRED)
 
 add_library(qsconvert STATIC
@@ -33,7 +33,7 @@ set_source_files_properties(baselines/dense.cpp baselines/octree.cpp baselines/g
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
-target_link_libraries(qsconvert PUBLIC QuadStack::qs
+target_link_libraries(qsconvert PUBLIC QuadStack::qs QuadStack::geo
   PRIVATE nlohmann_json::nlohmann_json OpenVDB::openvdb PkgConfig::ZSTD PkgConfig::LZMA)
 qs_apply_options(qsconvert)
 

@@ -29,7 +29,6 @@ set(QS_SOURCES
   src/io/posix.cpp
   src/source.cpp
   src/summary.cpp
-  src/geo.cpp
   src/surface.cpp
   src/render.cpp
   src/render_quadstack.cpp
@@ -50,18 +49,35 @@ target_include_directories(quadstack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
-find_package(GeographicLib REQUIRED)
-find_package(PROJ REQUIRED CONFIG)
+# The core needs the standard library and xxhash only (zstd is the baselines', not libqs's).
+# A static libqs passes xxhash on to whoever links it: the installed config finds it as
+# PkgConfig::QuadStack_XXHASH (cmake/QuadStackConfig.cmake.in).
 target_link_libraries(quadstack PUBLIC Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH> $<BUILD_INTERFACE:PROJ::proj> ${GeographicLib_LIBRARIES})
-target_include_directories(quadstack PRIVATE ${GeographicLib_INCLUDE_DIRS})
+  PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH> $<INSTALL_INTERFACE:PkgConfig::QuadStack_XXHASH>)
 target_compile_features(quadstack PUBLIC cxx_std_20)
 qs_apply_options(quadstack)
 
-install(TARGETS quadstack EXPORT QuadStackTargets
+# Georeferencing beyond the affine map (qs/geo.h: CRS descriptions, lon/lat, boreholes):
+# PROJ and GeographicLib, in a target of its own so that libqs does not need them.
+find_package(GeographicLib REQUIRED)
+find_package(PROJ REQUIRED CONFIG)
+if(QS_SHARED)
+  add_library(qsgeo SHARED src/geo.cpp)
+else()
+  add_library(qsgeo STATIC src/geo.cpp)
+endif()
+add_library(QuadStack::geo ALIAS qsgeo)
+set_target_properties(qsgeo PROPERTIES OUTPUT_NAME quadstack-geo VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME geo)
+target_link_libraries(qsgeo PUBLIC quadstack PRIVATE PROJ::proj GeographicLib::GeographicLib)
+qs_apply_options(qsgeo)
+
+# Component "libqs": the libraries, headers and CMake package alone (what the static
+# consumer test installs).
+install(TARGETS quadstack qsgeo EXPORT QuadStackTargets COMPONENT libqs
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/qs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
-install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/qs/version.h" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/qs)
+install(DIRECTORY include/qs DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT libqs FILES_MATCHING PATTERN "*.h")
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/include/qs/version.h" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/qs
+        COMPONENT libqs)

@@ -66,7 +66,7 @@ nanobind_add_module(_core NB_STATIC NOMINSIZE NB_SUPPRESS_WARNINGS
   src/quadstack/render.cpp)
 # qs/bench/process_memory.h (header-only): the peak resident set beside a build's statistics.
 target_include_directories(_core PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/../bench/include")
-target_link_libraries(_core PRIVATE QuadStack::qs)
+target_link_libraries(_core PRIVATE QuadStack::qs QuadStack::geo)
 qs_apply_options(_core)
 
 set(QS_PYTHON_SOURCES

@@ -19,7 +19,7 @@ add_executable(qs_core_tests
 target_include_directories(qs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qs_core_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_core_tests)
-gtest_discover_tests(qs_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+gtest_discover_tests(qs_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core;quick")
 
 find_package(OpenSSL REQUIRED)
 find_package(PNG REQUIRED)
@@ -33,7 +33,8 @@ gtest_discover_tests(qs_gen_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gen)
 
 # find_package(QuadStack) from a separate project.
 add_test(NAME consumer_find_package
-         COMMAND ${CMAKE_COMMAND} -DBIN=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+         COMMAND ${CMAKE_COMMAND} -DBIN=${CMAKE_BINARY_DIR} -DSRC=${CMAKE_SOURCE_DIR}
+                 "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS install)
 
 add_subdirectory(baselines)
@@ -41,9 +42,9 @@ add_subdirectory(cli)
 
 add_executable(qs_geo_tests geo/test_geo.cpp)
 target_include_directories(qs_geo_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(qs_geo_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
+target_link_libraries(qs_geo_tests PRIVATE QuadStack::qs QuadStack::geo GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_geo_tests)
-gtest_discover_tests(qs_geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS geo)
+gtest_discover_tests(qs_geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "geo;quick")
 
 # Layer surfaces, grids, meshes and NetCDF (libqs surface query and converters/gis, netcdf).
 # test_mesh.cpp is the only test file that includes CGAL.

@@ -1,5 +1,5 @@
 // QuadStack benchmark suite — report.md: the paper's Table 1 (datasets as columns, one
-// section per measure, the best of each dataset column in bold), the DESIGN §9 targets
+// section per measure, the best of each dataset column in bold), the docs/ARCHITECTURE.md §9 targets
 // as ratios measured in the same run, QuadStack's Table 2 breakdown and the lossy
 // settings.
 #include <cmath>
@@ -188,10 +188,10 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
           "what the representation holds to answer queries; the file is what `save()` writes (QuadStack without "
           "its optional mipmaps: see the breakdown below).\n\n";
 
-    // --- DESIGN §9 targets ------------------------------------------------------------
+    // --- docs/ARCHITECTURE.md §9 targets ------------------------------------------------------------
     const Variant* qsv = findVariant(r, "quadstack");
     if (qsv) {
-        os << "## DESIGN §9 targets, as ratios in this run (variant `quadstack`)\n\n|  |";
+        os << "## docs/ARCHITECTURE.md §9 targets, as ratios in this run (variant `quadstack`)\n\n|  |";
         for (const DatasetInfo& d : r.datasets) os << " " << d.name << " |";
         os << "\n|---|";
         for (size_t i = 0; i < r.datasets.size(); ++i) os << "---:|";

@@ -1,4 +1,4 @@
-// Lossy SBR transforms (DESIGN §3 "lossy"; qs/lossy.h) and their error measurement.
+// Lossy SBR transforms (docs/ARCHITECTURE.md §3; qs/lossy.h) and their error measurement.
 //
 // Every transform works column by column on runs and keeps the SBR's rules (tops
 // strictly increasing up to d, adjacent runs of different values), so the QuadStack

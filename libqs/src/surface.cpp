@@ -1,4 +1,4 @@
-// Layer surfaces straight from the tree (DESIGN §5; the structure is format-spec §5–§7,
+// Layer surfaces straight from the tree (docs/ARCHITECTURE.md §5; the structure is format-spec §5–§7,
 // the column semantics those of QuadStack::column in query.cpp).
 //
 // A column's runs are defined recursively: the root covers z in [0, d); within a range

@@ -1,4 +1,4 @@
-// Structural and invariant validation of a QuadStack (DESIGN §1; format-spec/quadstack-format.md
+// Structural and invariant validation of a QuadStack (docs/ARCHITECTURE.md §2; format-spec/quadstack-format.md
 // §11.2 "Structural checks" and §10 "The invariant").
 #include <algorithm>
 #include <cmath>

@@ -1,7 +1,7 @@
 # Baseline representations and converters: the Representation interface over every
 # baseline × the test volumes, the formats, and .vdb in and out.
 find_package(CLI11 REQUIRED)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+qs_add_openvdb_module_path()
 find_package(OpenVDB REQUIRED)
 
 add_library(qs_vdb_fixtures STATIC vdb_fixtures.cpp)  # the tests' only OpenVDB translation unit

@@ -32,6 +32,8 @@ qs_cli_test(validate 0 "OK" ${QS} validate ${D}/layered.qs)
 qs_cli_test(decode 0 "wrote" ${QS} decode ${D}/layered.qs ${D}/decoded.raw)
 add_test(NAME cli_roundtrip_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/decoded.raw)
 set_tests_properties(cli_roundtrip_bytes PROPERTIES LABELS cli DEPENDS cli_decode FIXTURES_REQUIRED cli_data)
+# `ctest -L quick`: the unit tests and these CLI cases (ctest adds their fixtures' setup).
+set_property(TEST cli_help cli_info cli_info_json cli_validate cli_decode cli_roundtrip_bytes APPEND PROPERTY LABELS quick)
 
 # Tiled build, re-encoding a .qs, streamed decode in small bands, progress on demand:
 # each decodes back to the original bytes.

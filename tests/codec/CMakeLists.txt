@@ -8,7 +8,7 @@ add_executable(qs_codec_tests
 target_include_directories(qs_codec_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(qs_codec_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_codec_tests)
-gtest_discover_tests(qs_codec_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS codec)
+gtest_discover_tests(qs_codec_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "codec;quick")
 
 # CLI: codec flags, lossy flags, the Table 2 breakdown (same checks as tests/cli).
 set(D ${CMAKE_CURRENT_BINARY_DIR}/data)

@@ -12,6 +12,14 @@ int main() {
     if (!q) return 1;
     auto back = q->decode();
     if (!back || qs::firstDifference(v.view(), back->view())) return 2;
+    // QuadStack::geo: a CRS described through PROJ.
+    qs::Georeference g;
+    g.epsg = 28992;
+    auto crs = qs::describeCrs(g);
+    if (!crs) {
+        std::fprintf(stderr, "describeCrs: %s\n", crs.status().message().c_str());
+        return 3;
+    }
     std::printf("consumer OK: QuadStack %s, %llu nodes\n", qs::kVersionString, (unsigned long long)q->nodeCount());
     return 0;
 }

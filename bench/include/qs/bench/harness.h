@@ -1,6 +1,6 @@
 // QuadStack benchmark suite — the paper's Table 1 (Graciano et al. 2020, §7.2–7.3) on the
 // synthetic families of datasets-gen, every representation of qs/convert/representation.h
-// measured in one run on one machine (DESIGN §9: targets are ratios within a run).
+// measured in one run on one machine (docs/ARCHITECTURE.md §9: targets are ratios within a run).
 //
 // For each dataset (family at a scale, seed 1, u8) and each variant (a representation
 // with its options; QuadStack once per codec setting) the harness measures:

@@ -1,5 +1,5 @@
 // QuadStack converters — one interface over every volume representation the benchmark
-// compares (DESIGN §7): QuadStack itself and the baselines a user would pick instead.
+// compares (docs/ARCHITECTURE.md §7): QuadStack itself and the baselines a user would pick instead.
 //
 //   name        what it is                                            random access
 //   dense       the grid in its native type (u8/u16/u32)              yes
