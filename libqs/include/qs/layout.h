@@ -4,7 +4,7 @@
 // the bytes of the corresponding file sections (format-spec/quadstack-format.md §5–§7)
 // and the std430 layout of the GPU buffers: the file is the memory layout. Every field
 // is little-endian and carries its offset and size; static_asserts guard the layout
-// and tests/test_layout.cpp walks every offsetof.
+// and tests/format/test_spec.cpp checks every offsetof against the spec.
 //
 //   tree section        gstack table           heightfield directory     heightfield data
 //   +------------+      +-----------------+    +-------------------+     +--------------+

@@ -1,4 +1,4 @@
-// QuadStack — lossy transforms of an SBR, applied before the build (DESIGN §3 "lossy").
+// QuadStack — lossy transforms of an SBR, applied before the build (docs/ARCHITECTURE.md §3).
 //
 // Three transforms, in this order, each producing a well-formed SBR (so the build, and
 // with it the ordering of the interval tops, works exactly as for lossless input):

@@ -138,9 +138,10 @@ private:
 // that passed never read out of bounds.
 Status validateStructure(const QuadStack& qs, uint64_t maxNodes = UINT64_MAX);
 
-// Checks DESIGN §1's invariant at every column: along the root-to-leaf path, the tops
-// of the visited intervals are non-decreasing and the column is covered up to d, with
-// no wildcard at a leaf. O(columns × (depth + m)). Reports the first violation.
+// Checks the invariant (docs/ARCHITECTURE.md §2, format-spec §10) at every column: along
+// the root-to-leaf path, the tops of the visited intervals are non-decreasing and the
+// column is covered up to d, with no wildcard at a leaf. O(columns × (depth + m)).
+// Reports the first violation.
 Status validateInvariant(const QuadStack& qs, unsigned threads = 0);
 
 // Bounds the work of validateInvariant by the size of what it checks. A column whose
@@ -232,7 +233,10 @@ struct BuildStats {
     // Time per phase (seconds) and memory
     double secondsSbr = 0, secondsSequences = 0, secondsTree = 0, secondsEncode = 0,
            secondsTotal = 0;
-    uint64_t peakMemoryBytes = 0;  // peak resident set of the process during the build
+    // Peak resident set of the process during the build, where the caller measures it
+    // (the qs CLI, Python and the benchmarks: qs/bench/process_memory.h); the library
+    // leaves process state alone and this 0.
+    uint64_t peakMemoryBytes = 0;
     unsigned threads = 0;
 
     double bitsPerVoxel() const { return voxels ? double(totalBytes) * 8.0 / double(voxels) : 0.0; }

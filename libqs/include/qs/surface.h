@@ -1,5 +1,5 @@
 // QuadStack — layer surfaces: where a unit (an attribute value) is, column by column,
-// read straight from the tree and the heightfields (DESIGN §5 "Layer surface").
+// read straight from the tree and the heightfields (docs/ARCHITECTURE.md §5).
 //
 // A unit's top (or bottom) over the w × h plane is a 2D grid. It is computed by one walk
 // of the quadtree that, per node, evaluates the node's interval tops over the node's
