@@ -10,9 +10,11 @@ if(NOT QS_CLI_SANITIZED_TESTS)
 endif()
 find_package(CLI11 CONFIG REQUIRED)
 find_package(PROJ CONFIG REQUIRED)
-list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
-find_package(GeographicLib REQUIRED)
+find_package(GeographicLib REQUIRED)  # cmake/FindGeographicLib.cmake
+# libqs and its georeferencing target (qsgeo: the same folder).
 get_target_property(qs_asan_libqs quadstack SOURCES)
+get_target_property(qs_asan_geo qsgeo SOURCES)
+list(APPEND qs_asan_libqs ${qs_asan_geo})
 get_target_property(qs_asan_libqs_dir quadstack SOURCE_DIR)
 list(TRANSFORM qs_asan_libqs PREPEND ${qs_asan_libqs_dir}/)
 set(qs_cli_dir ${PROJECT_SOURCE_DIR}/converters/cli)
@@ -21,9 +23,9 @@ add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw
   ${qs_cli_dir}/cmd_info.cpp ${qs_cli_dir}/cmd_query.cpp ${qs_cli_dir}/cmd_decode.cpp
   ${qs_cli_dir}/cmd_validate.cpp ${qs_cli_dir}/cmd_georef.cpp)
 target_include_directories(qs_asan PRIVATE $<TARGET_PROPERTY:quadstack,INCLUDE_DIRECTORIES>
-                           ${PROJECT_SOURCE_DIR}/converters/include ${GeographicLib_INCLUDE_DIRS})
+                           ${PROJECT_SOURCE_DIR}/converters/include)
 target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE)
-target_link_libraries(qs_asan PRIVATE Threads::Threads PkgConfig::XXHASH PROJ::proj ${GeographicLib_LIBRARIES}
+target_link_libraries(qs_asan PRIVATE Threads::Threads PkgConfig::XXHASH PROJ::proj GeographicLib::GeographicLib
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_features(qs_asan PRIVATE cxx_std_20)
 target_compile_options(qs_asan PRIVATE -O1 -g0 -fsanitize=address,undefined -fno-sanitize-recover=all
