@@ -21,7 +21,8 @@ set(qs_cli_dir ${PROJECT_SOURCE_DIR}/converters/cli)
 add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw.cpp
   ${qs_cli_dir}/main.cpp ${qs_cli_dir}/cli.cpp ${qs_cli_dir}/report.cpp ${qs_cli_dir}/world.cpp
   ${qs_cli_dir}/cmd_info.cpp ${qs_cli_dir}/cmd_query.cpp ${qs_cli_dir}/cmd_decode.cpp
-  ${qs_cli_dir}/cmd_validate.cpp ${qs_cli_dir}/cmd_georef.cpp)
+  ${qs_cli_dir}/cmd_validate.cpp ${qs_cli_dir}/cmd_georef.cpp ${qs_cli_dir}/progress.cpp
+  ${PROJECT_SOURCE_DIR}/converters/common/atomic_file.cpp)
 target_include_directories(qs_asan PRIVATE $<TARGET_PROPERTY:quadstack,INCLUDE_DIRECTORIES>
                            ${PROJECT_SOURCE_DIR}/converters/include)
 target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE)
