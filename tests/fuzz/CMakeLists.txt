@@ -58,7 +58,7 @@ qs_fuzzer(qs_fuzz_reader ${QS_LIBQS_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_re
 # the layer surfaces.
 get_target_property(qs_source_dir quadstack SOURCE_DIR)
 set(qs_render_sources)
-foreach(src render render_quadstack surface geo)
+foreach(src render render_quadstack surface)
   list(APPEND qs_render_sources ${qs_source_dir}/src/${src}.cpp)
 endforeach()
 qs_fuzzer(qs_fuzz_render ${QS_LIBQS_SOURCES} ${qs_render_sources} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_render.cpp)
