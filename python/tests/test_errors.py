@@ -75,7 +75,7 @@ def test_bad_options(volume):
         quadstack.from_array(volume, block_size=5)
     with pytest.raises(quadstack.InvalidArgumentError, match="axis_order"):
         quadstack.from_array(volume, axis_order="zyy")
-    with pytest.raises(quadstack.InvalidArgumentError, match="nodata 300 does not fit uint8"):
+    with pytest.raises(quadstack.InvalidArgumentError, match=r"nodata=300 does not fit the dtype uint8"):
         quadstack.from_array(volume, nodata=300)
     with pytest.raises(quadstack.InvalidArgumentError, match="quantize"):
         quadstack.from_array(volume.astype(float), quantize=0)
