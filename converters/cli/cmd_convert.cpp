@@ -5,6 +5,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -18,6 +19,7 @@
 #include "progress.h"
 #include "qs/detail/parallel.h"
 #include "report.h"
+#include "world.h"
 
 namespace qs::cli {
 
@@ -38,6 +40,7 @@ struct ConvertArgs {
     uint32_t tile = 0;      // 0: one build of the whole volume
     unsigned workers = 0;   // tiles built at once (0: one per core)
     ProgressFlag progress;
+    bool json = false;
 };
 
 // Creation time: SOURCE_DATE_EPOCH when set (reproducible output), else now.
@@ -290,7 +293,33 @@ void registerConvert(CLI::App& app) {
         ->default_val(0);
     cmd->add_option("--workers", a->workers, "Tiled build: tiles built at once (0: --threads)")->default_val(0);
     addProgressFlags(cmd, a->progress);
-    cmd->callback([a] { run(*a); });
+    cmd->add_flag("--json", a->json,
+                  "Print JSON: {input, output, format, dims, type, nodata, bytes, crs, log} instead of the text");
+    cmd->callback([a] {
+        if (!a->json) return run(*a);
+        const std::string log = captureStdout([&] { run(*a); });
+        nlohmann::json lines = nlohmann::json::array();
+        std::istringstream ls(log);
+        for (std::string line; std::getline(ls, line);)
+            if (!line.empty()) lines.push_back(line);
+        // What was written, read back from the output where it is a volume this tool opens.
+        nlohmann::json j = {{"input", a->in}, {"output", a->out}, {"log", lines}};
+        std::error_code ec;
+        const auto bytes = std::filesystem::file_size(a->out, ec);
+        j["bytes"] = ec ? nlohmann::json(nullptr) : nlohmann::json(uint64_t(bytes));
+        try {
+            const VolumeInput out = openVolume(a->out, {}, a->formats.vdb);
+            const VolumeDesc& d = out.source->desc();
+            j["format"] = out.format;
+            j["dims"] = {d.dims.w, d.dims.h, d.dims.d};
+            j["type"] = std::string(attrTypeName(d.type));
+            j["nodata"] = d.nodata ? nlohmann::json(*d.nodata) : nlohmann::json(nullptr);
+            j["crs"] = out.quadstack ? crsJson(*out.quadstack) : nlohmann::json(nullptr);
+        } catch (const CliError&) {
+            j["format"] = a->formats.to.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->formats.to);
+        }
+        std::cout << j.dump(2) << "\n";
+    });
 }
 
 }  // namespace qs::cli

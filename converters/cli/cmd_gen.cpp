@@ -20,7 +20,7 @@ struct GenArgs {
     double scale = 1;
     uint64_t seed = 1;
     std::vector<uint32_t> dims;
-    bool list = false, stats = false, verbose = false;
+    bool list = false, stats = false, verbose = false, json = false;
     unsigned threads = 0;
     ProgressFlag progress;
 };
@@ -31,6 +31,18 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 std::string dimsText(const Dims& d) {
     return std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d);
+}
+
+void printListJson() {
+    nlohmann::json all = nlohmann::json::array();
+    for (const std::string& name : gen::familyNames()) {
+        const gen::FamilyInfo f = unwrap(gen::familyInfo(name));
+        all.push_back({{"name", f.name},
+                       {"dims", {f.dims.w, f.dims.h, f.dims.d}},
+                       {"values", f.valueCount},
+                       {"description", f.description}});
+    }
+    std::cout << all.dump(2) << "\n";
 }
 
 void printList() {
@@ -69,9 +81,13 @@ std::string metadataJson(const GenArgs& a, const gen::GenParams& p, const Dims& 
 
 void run(const GenArgs& a) {
     if (a.list) {
-        printList();
+        if (a.json)
+            printListJson();
+        else
+            printList();
         return;
     }
+    if (a.json) fail("--json applies to --list (the families)");
     if (a.family.empty()) fail("missing FAMILY (run 'qs gen --list' for the families)");
     if (a.out.empty() && !a.stats && a.preview.empty()) fail("missing OUT (a .qs or .raw path)");
     gen::GenParams p;
@@ -167,6 +183,7 @@ void registerGen(CLI::App& app) {
     cmd->add_option("FAMILY", a->family, "Family: strata, terrain1, terrain2, battery, wing, magnetic, noise, ...");
     cmd->add_option("OUT", a->out, "Output: .qs, or .raw (a .raw.json sidecar is written beside it)");
     cmd->add_flag("--list", a->list, "List the families with their dims and descriptions");
+    cmd->add_flag("--json", a->json, "With --list: print the families as JSON");
     cmd->add_option("--scale", a->scale, "Multiply x and y (and z where sensible) of the family's dims")->default_val(1);
     cmd->add_option("--seed", a->seed, "Seed: same family, seed and dims give the same bytes")->default_val(1);
     cmd->add_option("--dims", a->dims, "Dimensions W H D (voxels), instead of --scale")->expected(3);

@@ -47,7 +47,35 @@ struct GeorefArgs {
     std::vector<double> origin, spacing;
     std::optional<double> rotation;
     std::string vertical, datum, unit;
+    bool json = false;
 };
+
+// The georeference as JSON: the CRS and extent (as `qs info --json` gives them), the
+// matrix and its decomposition, and the WGS84 position of the corner of voxel (0, 0, 0).
+void showGeorefJson(const std::string& file) {
+    QuadStack q = openQuadStack(file);
+    nlohmann::json j = {{"file", file}, {"georeferenced", q.georef().has_value()}};
+    if (q.georef()) {
+        const Georeference& g = *q.georef();
+        std::array<double, 3> origin, spacing;
+        double rot;
+        decompose(g, origin, spacing, rot);
+        j["crs"] = crsJson(q);
+        if (auto crs = describeCrs(g); crs && crs->kind != CrsKind::kNone && j["crs"].is_object()) {
+            j["crs"]["kind"] = kindName(crs->kind);
+            j["crs"]["backend"] = crs->backend;
+        }
+        j["voxel_to_crs"] = g.voxelToCrs;
+        j["origin"] = origin;
+        j["spacing"] = spacing;
+        j["rotation"] = rot;
+        j["extent"] = extentJson(q);
+        j["corner_lonlat"] = nullptr;
+        if (auto t = GeoTransform::create(g))
+            if (auto c = t->toGeographic(voxelToCrs(g, {0, 0, 0}))) j["corner_lonlat"] = {c->lon, c->lat};
+    }
+    std::cout << j.dump(2) << "\n";
+}
 
 void showGeoref(const std::string& file) {
     QuadStack q = openQuadStack(file);
@@ -286,11 +314,16 @@ void registerGeoref(CLI::App& app) {
     cmd->add_option("--vertical", a->vertical, "Vertical axis of the CRS: up (elevation) or down (depth)");
     cmd->add_option("--datum", a->datum, "Vertical datum name (e.g. NAP)");
     cmd->add_option("--unit", a->unit, "Linear unit name (default metre)");
+    cmd->add_flag("--json", a->json, "Print JSON (after setting: the new georeference)");
     cmd->callback([a] {
         const bool set = a->epsg || !a->wktFile.empty() || !a->origin.empty() || !a->spacing.empty() || a->rotation ||
                          !a->vertical.empty() || !a->datum.empty() || !a->unit.empty();
-        if (set)
-            setGeoref(*a);
+        if (set) {
+            if (!a->json) return setGeoref(*a);
+            captureStdout([&] { setGeoref(*a); });
+        }
+        if (a->json)
+            showGeorefJson(a->file);
         else
             showGeoref(a->file);
     });

@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "report.h"
+#include "world.h"
 
 namespace qs::cli {
 
@@ -22,6 +23,17 @@ void run(const InfoArgs& a) {
         // A volume: print what it is and its SBR size.
         VolumeInput in = openVolume(a.file, {});
         const auto& d = in.source->desc();
+        if (a.json) {
+            std::cout << nlohmann::json{{"file", a.file},
+                                        {"format", in.format},
+                                        {"dims", {d.dims.w, d.dims.h, d.dims.d}},
+                                        {"type", std::string(attrTypeName(d.type))},
+                                        {"nodata", d.nodata ? nlohmann::json(*d.nodata) : nlohmann::json(nullptr)},
+                                        {"bytes_dense", d.dims.voxels() * attrBytes(d.type)}}
+                             .dump(2)
+                      << "\n";
+            return;
+        }
         std::cout << a.file << ": " << in.format << " volume " << d.dims.w << "x" << d.dims.h << "x" << d.dims.d << " "
                   << attrTypeName(d.type) << ", " << humanBytes(d.dims.voxels() * attrBytes(d.type)) << "\n";
         return;
@@ -59,7 +71,10 @@ void run(const InfoArgs& a) {
         j["structure"] = buildStatsJson(st);
         j["breakdown"] = sizeBreakdownJson(breakdown);
         j["attributes"] = q.attributes().size();
+        j["units"] = unitsJson(q);
         j["georeferenced"] = q.georef().has_value();
+        j["crs"] = crsJson(q);
+        j["extent"] = extentJson(q);
         if (!q.metadata().empty()) {
             auto m = nlohmann::json::parse(q.metadata(), nullptr, false);
             j["metadata"] = m.is_discarded() ? nlohmann::json(q.metadata()) : m;
@@ -84,7 +99,30 @@ void run(const InfoArgs& a) {
     }
     printBuildStats(std::cout, st);
     printSizeBreakdown(std::cout, breakdown, fi.fileSize, voxels);
-    if (!q.attributes().empty()) std::cout << "attributes: " << q.attributes().size() << " described\n";
+    if (!q.attributes().empty()) {
+        std::cout << "attributes: " << q.attributes().size() << " described:";
+        for (const AttributeInfo& u : q.attributes().entries())
+            std::cout << " " << u.value << (u.name.empty() ? "" : " " + u.name) << (&u == &q.attributes().entries().back() ? "" : ",");
+        std::cout << "\n";
+    }
+    const nlohmann::json crs = crsJson(q), extent = extentJson(q);
+    if (q.georef()) {
+        std::cout << "crs: ";
+        if (crs.is_null())
+            std::cout << "none declared";
+        else
+            std::cout << (crs["epsg"].is_null() ? std::string("WKT") : "EPSG:" + std::to_string(crs["epsg"].get<uint32_t>()))
+                      << (crs["name"].is_string() ? ", " + crs["name"].get<std::string>() : std::string())
+                      << (crs.contains("error") ? " (" + crs["error"].get<std::string>() + ")" : std::string());
+        std::snprintf(buf, sizeof buf, "\nextent: x %.3f .. %.3f, y %.3f .. %.3f, z %.3f .. %.3f ", extent["x"][0].get<double>(),
+                      extent["x"][1].get<double>(), extent["y"][0].get<double>(), extent["y"][1].get<double>(),
+                      extent["z"][0].get<double>(), extent["z"][1].get<double>());
+        const Georeference& g = *q.georef();
+        std::cout << buf << g.linearUnit << (g.vertical == VerticalAxis::kUp ? " (z = elevation" : " (z = depth")
+                  << (g.verticalDatum.empty() ? "" : ", " + g.verticalDatum) << ")\n";
+    } else {
+        std::cout << "crs: no georeference\n";
+    }
     if (!q.metadata().empty()) std::cout << "metadata: " << q.metadata() << "\n";
 }
 

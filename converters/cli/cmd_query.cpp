@@ -13,6 +13,7 @@ struct SampleArgs {
     std::string file;
     std::vector<uint32_t> xyz;
     std::vector<double> world, lonlat;
+    bool json = false;
 };
 
 struct ColumnArgs {
@@ -36,8 +37,13 @@ void registerQuery(CLI::App& app) {
     cmd->add_option("--world", s->world, "A point X Y Z in the file's CRS (its units and vertical)")->expected(3);
     cmd->add_option("--lonlat", s->lonlat, "A point LON LAT (degrees, WGS84) and ELEV (the CRS's vertical)")
         ->expected(3);
+    cmd->add_flag("--json", s->json, "Print JSON: an array of {voxel, value, name, nodata} (and world for --world/--lonlat)");
     cmd->callback([s] {
         QuadStack q = openQuadStack(s->file);
+        auto sampleJson = [&](const std::array<uint32_t, 3>& ijk, uint32_t v) {
+            return nlohmann::json{{"voxel", ijk}, {"value", v}, {"name", valueName(q, v)},
+                                  {"nodata", q.nodata() && *q.nodata() == v}};
+        };
         if (!s->world.empty() || !s->lonlat.empty()) {
             const Georeference& g = requireGeoref(q);
             Vec3 p{};
@@ -48,6 +54,13 @@ void registerQuery(CLI::App& app) {
             }
             const auto ijk = unwrap(crsToVoxelIndex(g, q.dims(), p));
             const uint32_t v = q.sampleUnchecked(ijk[0], ijk[1], ijk[2]);
+            if (s->json) {
+                nlohmann::json j = sampleJson(ijk, v);
+                j["world"] = p;
+                if (!s->lonlat.empty()) j["lonlat"] = s->lonlat;
+                std::cout << nlohmann::json::array({j}).dump(2) << "\n";
+                return;
+            }
             std::cout << v;
             const std::string n = valueName(q, v);
             if (!n.empty()) std::cout << " " << n;
@@ -55,13 +68,19 @@ void registerQuery(CLI::App& app) {
             return;
         }
         if (s->xyz.empty() || s->xyz.size() % 3) fail("sample needs voxel coordinates in triples X Y Z, or --world / --lonlat");
+        nlohmann::json all = nlohmann::json::array();
         for (size_t i = 0; i < s->xyz.size(); i += 3) {
             const uint32_t v = unwrap(q.sample(s->xyz[i], s->xyz[i + 1], s->xyz[i + 2]));
+            if (s->json) {
+                all.push_back(sampleJson({s->xyz[i], s->xyz[i + 1], s->xyz[i + 2]}, v));
+                continue;
+            }
             std::cout << v;
             const std::string n = valueName(q, v);
             if (!n.empty()) std::cout << " " << n;
             std::cout << "\n";
         }
+        if (s->json) std::cout << all.dump(2) << "\n";
     });
 
     auto c = std::make_shared<ColumnArgs>();

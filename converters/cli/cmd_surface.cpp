@@ -4,6 +4,7 @@
 // decode, and write in the file's CRS when it has a georeference (voxel units otherwise).
 #include <cstdio>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 #include "qs/convert/grid.h"
@@ -16,6 +17,7 @@ namespace {
 
 struct UnitArgs {
     std::string file, attr, out, occurrence = "envelope";
+    bool json = false;
 };
 
 void addUnitOptions(CLI::App* cmd, UnitArgs& a, const char* outHelp) {
@@ -27,6 +29,7 @@ void addUnitOptions(CLI::App* cmd, UnitArgs& a, const char* outHelp) {
                     "Where the unit occurs in several runs of a column: envelope (top of the uppermost run, bottom "
                     "of the lowermost), upper or lower (that run only)")
         ->default_val("envelope");
+    cmd->add_flag("--json", a.json, "Print JSON instead of the summary line");
 }
 
 Occurrence parseOccurrence(const std::string& s) {
@@ -62,6 +65,16 @@ std::string frameText(const QuadStack& q) {
     return s + ", " + g.linearUnit;
 }
 
+// What both commands report in JSON: the unit, the output and the frame of its coordinates.
+nlohmann::json unitJson(const UnitArgs& a, const QuadStack& q, uint32_t value) {
+    return {{"file", a.file},
+            {"output", a.out},
+            {"unit", {{"value", value}, {"name", unitName(q, value)}}},
+            {"occurrence", a.occurrence},
+            {"crs", crsJson(q)},
+            {"frame", frameText(q)}};
+}
+
 struct SurfaceArgs : UnitArgs {
     std::string which = "top";
     double nodata = -9999.0;
@@ -80,6 +93,15 @@ void runSurface(const SurfaceArgs& a) {
     double lo = INFINITY, hi = -INFINITY;
     for (double z : grid.z)
         if (!std::isnan(z)) lo = std::min(lo, z), hi = std::max(hi, z);
+    if (a.json) {
+        nlohmann::json j = unitJson(a, u.q, u.value);
+        j["which"] = a.which;
+        j["columns"] = {grid.width, grid.height};
+        j["present_columns"] = u.extent.presentColumns();
+        j["z"] = {lo, hi};
+        std::cout << j.dump(2) << "\n";
+        return;
+    }
     std::printf("wrote %s: %s of %s, %ux%u columns, %llu present, z %.3f .. %.3f [%s]\n", a.out.c_str(), a.which.c_str(),
                 u.label.c_str(), grid.width, grid.height, (unsigned long long)u.extent.presentColumns(), lo, hi,
                 frameText(u.q).c_str());
@@ -97,11 +119,27 @@ void runMesh(const MeshArgs& a) {
     o.solid = a.solid;
     const Georeference* g = u.q.georef() ? &*u.q.georef() : nullptr;
     const convert::MeshStats st = unwrap(convert::writeUnitMesh(a.out, u.extent, g, o));
+    if (a.json) {
+        nlohmann::json j = unitJson(a, u.q, u.value);
+        j["solid"] = a.solid;
+        j["prj"] = st.prjPath.empty() ? nlohmann::json(nullptr) : nlohmann::json(st.prjPath);
+        j["vertices"] = st.verticesAfter;
+        j["triangles"] = st.facesAfter;
+        j["full_resolution"] = {{"vertices", st.verticesBefore}, {"triangles", st.facesBefore}};
+        j["max_error"] = st.maxError;
+        j["error_bound"] = a.maxError;
+        j["split_vertices"] = st.splitVertices;
+        j["uncovered_columns"] = st.uncoveredColumns;
+        j["seconds"] = st.seconds;
+        std::cout << j.dump(2) << "\n";
+        return;
+    }
     std::printf("wrote %s: %s of %s, %llu vertices, %llu triangles (full resolution: %llu vertices, %llu triangles), "
                 "max vertical error %.6g (bound %.6g) [%s], %.2f s\n",
                 a.out.c_str(), a.solid ? "solid" : "top", u.label.c_str(), (unsigned long long)st.verticesAfter,
                 (unsigned long long)st.facesAfter, (unsigned long long)st.verticesBefore,
                 (unsigned long long)st.facesBefore, st.maxError, a.maxError, frameText(u.q).c_str(), st.seconds);
+    if (!st.prjPath.empty()) std::printf("wrote %s: the CRS (ESRI WKT)\n", st.prjPath.c_str());
     if (st.splitVertices)
         std::printf("note: %llu column centres where the unit's footprint touches itself diagonally were split to keep "
                     "the mesh a 2-manifold\n",

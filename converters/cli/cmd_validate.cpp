@@ -2,6 +2,7 @@
 // mipmaps (every texel against the heights of its footprint); prints OK or the first
 // violation with its error code and where it is; exit 0 (valid) or 1 (invalid).
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli.h"
 
@@ -12,6 +13,7 @@ void registerValidate(CLI::App& app) {
         std::string file;
         unsigned threads = 0;
         uint64_t maxWorkPerByte = kDefaultValidationWorkPerByte;
+        bool json = false;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("validate", "Check a .qs file: checksums, structure, layer ordering, mipmaps");
@@ -21,6 +23,8 @@ void registerValidate(CLI::App& app) {
                     "Bound of the invariant check: columns under varying tops per byte of the core sections (a "
                     "tiny file cannot declare hours of work; raise it for a trusted file)")
         ->default_val(kDefaultValidationWorkPerByte);
+    cmd->add_flag("--json", a->json,
+                  "Print JSON: {file, valid, error: {code, name, message} or null} (exit codes unchanged)");
     cmd->callback([a] {
         ReadOptions ro;
         ro.verifyChecksums = true;
@@ -33,6 +37,14 @@ void registerValidate(CLI::App& app) {
         if (q && s.code() == ErrorCode::kLimitExceeded) fail(s.withContext("'" + a->file + "': "));
         // The min-max mipmaps, when the file has them: every texel against its footprint.
         if (s && !q->sections().mipmaps.empty()) s = verifyMipmaps(*q);
+        if (a->json) {
+            nlohmann::json error = nullptr;
+            if (!s)
+                error = {{"code", int(s.code())}, {"name", std::string(errorCodeName(s.code()))}, {"message", s.message()}};
+            std::cout << nlohmann::json{{"file", a->file}, {"valid", bool(s)}, {"error", error}}.dump(2) << "\n";
+            if (!s) throw CliError(kExitFailedCheck, "validation failed");
+            return;
+        }
         if (!s) {
             std::cout << a->file << ": INVALID: " << s.toString() << "\n";
             throw CliError(kExitFailedCheck, "validation failed");

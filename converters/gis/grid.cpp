@@ -158,11 +158,15 @@ Status writeAsciiGrid(const std::string& path, const SurfaceGrid& grid, const Ge
     const auto* bytes = reinterpret_cast<const uint8_t*>(out.data());
     QS_RETURN_IF_ERROR(writeFileAtomic(path, {bytes, out.size()}).withContext("writing '" + path + "': "));
     if (!georef) return Status::ok();
+    return writePrj(path, *georef).status();
+}
+
+Expected<std::string> writePrj(const std::string& path, const Georeference& georef) {
     GdalErrors errors;
     OGRSpatialReference srs;
     bool have = false;
-    QS_RETURN_IF_ERROR(spatialReference(*georef, srs, have));
-    if (!have) return Status::ok();
+    QS_RETURN_IF_ERROR(spatialReference(georef, srs, have));
+    if (!have) return std::string();
     char* wkt = nullptr;
     const char* const wktOptions[] = {"FORMAT=WKT1_ESRI", nullptr};
     if (srs.exportToWkt(&wkt, wktOptions) != OGRERR_NONE || !wkt) {
@@ -172,8 +176,9 @@ Status writeAsciiGrid(const std::string& path, const SurfaceGrid& grid, const Ge
     const std::string prj = std::string(wkt) + "\n";
     CPLFree(wkt);
     const std::string prjPath = std::filesystem::path(path).replace_extension(".prj").string();
-    return writeFileAtomic(prjPath, {reinterpret_cast<const uint8_t*>(prj.data()), prj.size()})
-        .withContext("writing '" + prjPath + "': ");
+    QS_RETURN_IF_ERROR(writeFileAtomic(prjPath, {reinterpret_cast<const uint8_t*>(prj.data()), prj.size()})
+                           .withContext("writing '" + prjPath + "': "));
+    return prjPath;
 }
 
 Status writeGeoTiff(const std::string& path, const SurfaceGrid& grid, const Georeference* georef,

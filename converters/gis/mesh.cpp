@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "qs/convert/atomic_file.h"
+#include "qs/convert/grid.h"
 #include "qs/geo.h"
 
 namespace qs::convert {
@@ -387,6 +388,10 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
     if (!CGAL::IO::write_polygon_mesh(file.path(), out, CGAL::parameters::stream_precision(17)))
         return Status(ErrorCode::kIoError, "CGAL cannot write the mesh to '" + path + "'");
     QS_RETURN_IF_ERROR(file.commit());
+    // Mesh formats have no CRS field: the CRS goes beside the mesh, as for shapefiles.
+    if (georef) {
+        QS_ASSIGN_OR_RETURN(st.prjPath, writePrj(path, *georef));
+    }
     return st;
 }
 

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "qs/convert/atomic_file.h"
+#include "qs/crs.h"
 #include "qs/io.h"
 #include "qs/surface.h"
 
@@ -119,6 +120,12 @@ Status putAttributes(int nc, int var, const json& attrs) {
         if (value.is_string()) {
             const std::string s = value.get<std::string>();
             rc = nc_put_att_text(nc, var, name.c_str(), s.size(), s.c_str());
+        } else if (value.is_number_integer()) {  // e.g. epsg_code: an int, as GDAL and CF readers expect
+            const int v = value.get<int>();
+            rc = nc_put_att_int(nc, var, name.c_str(), NC_INT, 1, &v);
+        } else if (value.is_number()) {
+            const double v = value.get<double>();
+            rc = nc_put_att_double(nc, var, name.c_str(), NC_DOUBLE, 1, &v);
         } else if (value.is_array() && !value.empty() && value[0].is_number()) {
             const std::vector<double> v = value.get<std::vector<double>>();
             rc = nc_put_att_double(nc, var, name.c_str(), NC_DOUBLE, v.size(), v.data());
@@ -625,7 +632,8 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
                    {"attributes", attributesJson(m.nc, m.var,
                                                  {"_FillValue", "missing_value", "scale_factor", "add_offset",
                                                   "flag_values", "flag_meanings", "grid_mapping"})},
-                   {"coordinates", coordinates}};
+                   {"coordinates", coordinates},
+                   {"global_attributes", attributesJson(m.nc, NC_GLOBAL, {})}};
     // How nodata is written back: the _FillValue, else NaN when the data used NaN.
     if (auto f = numberAttribute(m.nc, m.var, "_FillValue"))
         layout["fill_value"] = std::isnan((*f)[0]) ? json("NaN") : json((*f)[0]);
@@ -778,16 +786,37 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
         if (c.contains("attributes")) attrs.update(c["attributes"]);
         QS_RETURN_IF_ERROR(putAttributes(nc.id, cv, attrs));
     }
+    // Global attributes: those of the imported file (title, institution, history...), and
+    // the conventions the output follows when the original named none.
+    json globals = layout.value("global_attributes", json::object());
+    if (!globals.is_object()) globals = json::object();
+    if (!globals.contains("Conventions")) globals["Conventions"] = "CF-1.8";
+    QS_RETURN_IF_ERROR(putAttributes(nc.id, NC_GLOBAL, globals));
     int crsId = -1;
     if (georef && (georef->epsg || !georef->wkt.empty())) {
         const json crs = layout.value("crs", json::object());
         const std::string crsName = crs.value("name", std::string("crs"));
         QS_RETURN_IF_ERROR(check(nc_def_var(nc.id, crsName.c_str(), NC_INT, 0, nullptr, &crsId),
                                  "cannot define the grid mapping variable"));
+        // The CF grid mapping (§5.6): what the imported file had, completed from PROJ with
+        // grid_mapping_name and its parameters, crs_wkt and (GDAL's name) spatial_ref.
         json attrs = crs.value("attributes", json::object());
-        if (georef->epsg && !attrs.contains("epsg_code")) attrs["epsg_code"] = std::vector<double>{double(georef->epsg)};
-        if (!georef->wkt.empty() && !attrs.contains("crs_wkt") && !attrs.contains("spatial_ref"))
-            attrs["crs_wkt"] = georef->wkt;
+        if (georef->epsg) attrs["epsg_code"] = int(georef->epsg);
+        // A CRS PROJ does not know (an EPSG code missing from its database) keeps the code
+        // and the georeference's WKT only.
+        const Expected<CrsExport> e = exportCrs(*georef);
+        if (e && !e->cfGridMappingName.empty() &&
+            attrs.value("grid_mapping_name", e->cfGridMappingName) == e->cfGridMappingName) {
+            attrs["grid_mapping_name"] = e->cfGridMappingName;
+            for (const auto& [name, values] : e->cfNumbers)
+                if (!attrs.contains(name)) attrs[name] = values;
+            for (const auto& [name, text] : e->cfText)
+                if (!attrs.contains(name)) attrs[name] = text;
+        }
+        const std::string wkt = e ? e->wkt : georef->wkt;
+        if (!attrs.contains("crs_wkt") && (attrs.contains("spatial_ref") || !wkt.empty()))
+            attrs["crs_wkt"] = attrs.contains("spatial_ref") ? attrs["spatial_ref"] : json(wkt);
+        if (!attrs.contains("spatial_ref") && attrs.contains("crs_wkt")) attrs["spatial_ref"] = attrs["crs_wkt"];
         QS_RETURN_IF_ERROR(putAttributes(nc.id, crsId, attrs));
     }
     int varId = -1;

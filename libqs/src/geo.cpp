@@ -2,6 +2,7 @@
 // (EPSG codes natively, WKT through PROJ's parser), and geographic conversions with
 // GeographicLib (UTM/UPS, Transverse Mercator, local ENU) or PROJ for other CRSs.
 #include "qs/geo.h"
+#include "qs/crs.h"
 
 #include <GeographicLib/Geocentric.hpp>
 #include <GeographicLib/LocalCartesian.hpp>
@@ -15,6 +16,7 @@
 #include <cstring>
 #include <numbers>
 #include <string>
+#include <vector>
 
 namespace qs {
 
@@ -191,6 +193,159 @@ Status checkWkt(const std::string& wkt) {
     CtxPtr ctx = newContext();
     auto crs = createCrs(ctx.get(), g);
     return crs ? Status::ok() : crs.status();
+}
+
+namespace {
+
+// CF 1.8 Appendix F grid mappings of the EPSG conversion methods, with the EPSG
+// parameter behind each CF attribute (two EPSG parameters may feed one CF attribute:
+// the standard parallels).
+struct CfParam {
+    const char* epsg;
+    const char* cf;
+};
+struct CfMethod {
+    const char* epsg;
+    const char* cf;
+    std::vector<CfParam> params;
+};
+const std::vector<CfMethod>& cfMethods() {
+    static const std::vector<CfMethod> methods = {
+        {"9807", "transverse_mercator",
+         {{"8801", "latitude_of_projection_origin"}, {"8802", "longitude_of_central_meridian"},
+          {"8805", "scale_factor_at_central_meridian"}, {"8806", "false_easting"}, {"8807", "false_northing"}}},
+        {"9809", "oblique_stereographic",
+         {{"8801", "latitude_of_projection_origin"}, {"8802", "longitude_of_projection_origin"},
+          {"8805", "scale_factor_at_projection_origin"}, {"8806", "false_easting"}, {"8807", "false_northing"}}},
+        {"9802", "lambert_conformal_conic",
+         {{"8821", "latitude_of_projection_origin"}, {"8822", "longitude_of_central_meridian"},
+          {"8823", "standard_parallel"}, {"8824", "standard_parallel"}, {"8826", "false_easting"},
+          {"8827", "false_northing"}}},
+        {"9820", "lambert_azimuthal_equal_area",
+         {{"8801", "latitude_of_projection_origin"}, {"8802", "longitude_of_projection_origin"},
+          {"8806", "false_easting"}, {"8807", "false_northing"}}},
+        {"9804", "mercator",
+         {{"8802", "longitude_of_projection_origin"}, {"8805", "scale_factor_at_projection_origin"},
+          {"8806", "false_easting"}, {"8807", "false_northing"}}},
+        {"9810", "polar_stereographic",
+         {{"8801", "latitude_of_projection_origin"}, {"8802", "straight_vertical_longitude_from_pole"},
+          {"8805", "scale_factor_at_projection_origin"}, {"8806", "false_easting"}, {"8807", "false_northing"}}},
+    };
+    return methods;
+}
+
+// A conversion parameter as CF states it: angles in degrees, lengths in the unit the
+// CRS gives them (that of its coordinates), scale factors as they are.
+bool cfParam(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, double& out) {
+    const int n = proj_coordoperation_get_param_count(ctx, op);
+    for (int i = 0; i < n; ++i) {
+        const char *name = nullptr, *auth = nullptr, *code = nullptr, *valueString = nullptr, *unitName = nullptr,
+                   *unitAuth = nullptr, *unitCode = nullptr, *unitCategory = nullptr;
+        double value = 0, factor = 1;
+        if (!proj_coordoperation_get_param(ctx, op, i, &name, &auth, &code, &value, &valueString, &factor, &unitName,
+                                           &unitAuth, &unitCode, &unitCategory))
+            continue;
+        if (code && std::strcmp(code, epsgCode) == 0) {
+            const bool angle = unitCategory && std::strcmp(unitCategory, "angular") == 0;
+            out = angle ? value * factor * kDeg : value;
+            return true;
+        }
+    }
+    return false;
+}
+
+void addNumber(CrsExport& e, const std::string& name, double v) {
+    for (auto& [n, values] : e.cfNumbers)
+        if (n == name) {
+            values.push_back(v);
+            return;
+        }
+    e.cfNumbers.push_back({name, {v}});
+}
+
+void addText(CrsExport& e, const char* name, const char* value) {
+    if (value && *value) e.cfText.push_back({name, value});
+}
+
+// The ellipsoid, prime meridian and datum of a geodetic or projected CRS as CF attributes.
+void addGeodetic(PJ_CONTEXT* ctx, const PJ* crs, CrsExport& e) {
+    PjPtr ell(proj_get_ellipsoid(ctx, crs));
+    double a = 0, b = 0, invf = 0;
+    int computed = 0;
+    if (ell && proj_ellipsoid_get_parameters(ctx, ell.get(), &a, &b, &computed, &invf) && a > 0) {
+        if (invf > 0) {
+            addNumber(e, "semi_major_axis", a);
+            addNumber(e, "inverse_flattening", invf);
+        } else {
+            addNumber(e, "earth_radius", a);
+        }
+        addText(e, "reference_ellipsoid_name", proj_get_name(ell.get()));
+    }
+    PjPtr pm(proj_get_prime_meridian(ctx, crs));
+    double lon = 0, factor = 1;
+    if (pm && proj_prime_meridian_get_parameters(ctx, pm.get(), &lon, &factor, nullptr)) {
+        addNumber(e, "longitude_of_prime_meridian", lon * factor * kDeg);
+        addText(e, "prime_meridian_name", proj_get_name(pm.get()));
+    }
+    PjPtr datum(proj_crs_get_datum_forced(ctx, crs));
+    if (datum) addText(e, "horizontal_datum_name", proj_get_name(datum.get()));
+}
+
+}  // namespace
+
+Expected<CrsExport> exportCrs(const Georeference& g) {
+    if (g.epsg == 0 && g.wkt.empty())
+        return Status(ErrorCode::kInvalidArgument, "the georeference declares no CRS (no EPSG code, no WKT)");
+    CtxPtr ctx = newContext();
+    QS_ASSIGN_OR_RETURN(PjPtr crs, createCrs(ctx.get(), g));
+    CrsExport e;
+    if (const char* n = proj_get_name(crs.get())) e.name = n;
+    e.epsg = g.epsg ? g.epsg : idCode(crs.get());
+    if (!g.wkt.empty()) {
+        e.wkt = g.wkt;
+    } else {
+        const char* w = proj_as_wkt(ctx.get(), crs.get(), PJ_WKT1_GDAL, nullptr);
+        if (!w) w = proj_as_wkt(ctx.get(), crs.get(), PJ_WKT2_2019, nullptr);  // not expressible in WKT1
+        if (!w) return Status(ErrorCode::kUnsupported, "PROJ cannot write EPSG:" + std::to_string(g.epsg) + " as WKT");
+        e.wkt = w;
+    }
+    // The grid mapping describes the horizontal CRS (of a compound one, its first part).
+    PjPtr horizontal;
+    const PJ* h = crs.get();
+    if (proj_get_type(h) == PJ_TYPE_COMPOUND_CRS) {
+        horizontal.reset(proj_crs_get_sub_crs(ctx.get(), h, 0));
+        if (!horizontal) return e;
+        h = horizontal.get();
+    }
+    const PJ_TYPE type = proj_get_type(h);
+    if (type == PJ_TYPE_GEOGRAPHIC_2D_CRS || type == PJ_TYPE_GEOGRAPHIC_3D_CRS) {
+        e.cfGridMappingName = "latitude_longitude";
+        addText(e, "geographic_crs_name", proj_get_name(h));
+        addGeodetic(ctx.get(), h, e);
+        return e;
+    }
+    if (type != PJ_TYPE_PROJECTED_CRS) return e;
+    PjPtr op(proj_crs_get_coordoperation(ctx.get(), h));
+    const char *mname = nullptr, *mauth = nullptr, *mcode = nullptr;
+    if (!op || !proj_coordoperation_get_method_info(ctx.get(), op.get(), &mname, &mauth, &mcode) || !mcode ||
+        !mauth || std::strcmp(mauth, "EPSG") != 0)
+        return e;
+    for (const CfMethod& m : cfMethods()) {
+        if (std::strcmp(m.epsg, mcode) != 0) continue;
+        CrsExport withParams = e;
+        for (const CfParam& p : m.params) {
+            double v = 0;
+            if (!cfParam(ctx.get(), op.get(), p.epsg, v)) return e;  // a parameter CF needs is missing
+            addNumber(withParams, p.cf, v);
+        }
+        withParams.cfGridMappingName = m.cf;
+        addText(withParams, "projected_crs_name", proj_get_name(h));
+        PjPtr base(proj_crs_get_geodetic_crs(ctx.get(), h));
+        if (base) addText(withParams, "geographic_crs_name", proj_get_name(base.get()));
+        addGeodetic(ctx.get(), h, withParams);
+        return withParams;
+    }
+    return e;
 }
 
 struct GeoTransform::Impl {

@@ -22,7 +22,7 @@ def test_to_xarray(tmp_path):
     a = layered((12, 10, 14), np.uint8, seed=51)
     g = quadstack.Georeference.from_origin_spacing((1000.0, 2000.0, -30.0), (5.0, 5.0, 0.5), epsg=32631, wkt=WKT)
     q = quadstack.from_array(a, georef=g, attributes={1: "Fine sand", 2: "Clay"}, nodata=0)
-    da = q.to_xarray()
+    da = q.to_xarray(mask_nodata=False)  # the stored integers (CF-encoded)
     assert da.dims == ("z", "y", "x") and da.dtype == np.uint8
     np.testing.assert_array_equal(da.values, a)
     np.testing.assert_allclose(da.x.values, 1000 + 5 * (np.arange(14) + 0.5))
@@ -39,6 +39,13 @@ def test_to_xarray(tmp_path):
     assert back.georef == g
     assert [(x.value, x.name) for x in back.attributes] == [(1, "Fine_sand"), (2, "Clay")]
     assert back.nodata == 0
+
+    # By default nodata is NaN (CF-decoded) and the encoding writes the integers back.
+    masked = q.to_xarray()
+    assert masked.dtype.kind == "f" and "_FillValue" not in masked.attrs
+    assert masked.encoding == {"dtype": np.dtype(np.uint8), "_FillValue": 0}
+    np.testing.assert_array_equal(np.isnan(masked.values), a == 0)
+    np.testing.assert_array_equal(quadstack.from_xarray(masked).to_array(), a)
 
 
 def test_from_xarray_north_up_depth():
@@ -76,13 +83,19 @@ def test_from_xarray_errors():
     uneven = xr.DataArray(np.zeros((2, 3, 4), np.uint8), dims=("z", "y", "x"), coords={"x": [0, 1, 3, 4]})
     with pytest.raises(quadstack.InvalidArgumentError, match="not evenly spaced"):
         quadstack.from_xarray(uneven)
-    with pytest.raises(quadstack.DtypeError):
-        quadstack.from_xarray(xr.DataArray(np.zeros((2, 3, 4)), dims=("z", "y", "x")))
+    with pytest.raises(quadstack.DtypeError, match="non-integral"):
+        quadstack.from_xarray(xr.DataArray(np.full((2, 3, 4), 0.5), dims=("z", "y", "x")))
+    # Floats holding whole numbers are class values (as xr.open_dataset decodes them).
+    assert quadstack.from_xarray(xr.DataArray(np.zeros((2, 3, 4)), dims=("z", "y", "x"))).dtype == np.uint8
 
 
 def test_quantized_to_xarray():
     f = np.linspace(2.0, 3.0, 2 * 3 * 4).reshape(2, 3, 4)
     q = quadstack.from_array(f, quantize=(2.0, 0.01))
-    da = q.to_xarray()
+    da = q.to_xarray(mask_nodata=False)
     assert da.attrs["scale_factor"] == 0.01 and da.attrs["add_offset"] == 2.0
     np.testing.assert_allclose(xr.decode_cf(da.to_dataset()).quadstack.values, f, atol=0.005 + 1e-12)
+    decoded = q.to_xarray()  # scaled as xr.open_dataset decodes packed data
+    np.testing.assert_allclose(decoded.values, f, atol=0.005 + 1e-12)
+    assert decoded.encoding["scale_factor"] == 0.01 and decoded.encoding["add_offset"] == 2.0
+    np.testing.assert_array_equal(quadstack.from_xarray(decoded).to_array(), q.to_array())

@@ -4,6 +4,9 @@
 // the true surface and every covered column centre is within the bound.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orientation.h>
@@ -96,6 +99,18 @@ TEST_P(MeshTest, ValidManifoldWithinTheErrorBound) {
     }
     if (st->splitVertices == 0) {
         EXPECT_FALSE(PMP::does_self_intersect(mesh));
+    }
+    // The CRS beside a georeferenced mesh: the .prj (ESRI WKT), none without a georeference.
+    const std::string prj = fs::path(path).replace_extension(".prj").string();
+    if (c.georef) {
+        EXPECT_EQ(st->prjPath, prj);
+        std::ifstream f(prj);
+        const std::string wkt((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        EXPECT_EQ(wkt.rfind("PROJCS[\"RD_New\"", 0), 0u) << wkt;
+        EXPECT_NE(wkt.find("PROJECTION[\"Double_Stereographic\"]"), std::string::npos) << wkt;  // ESRI's name
+    } else {
+        EXPECT_EQ(st->prjPath, "");
+        EXPECT_FALSE(fs::exists(prj));
     }
 
     // Back to voxel space: vertices sit at column centres on the true top (or bottom).

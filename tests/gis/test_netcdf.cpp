@@ -193,6 +193,99 @@ TEST(Netcdf, WritesCfDefaultsWithoutALayout) {
     EXPECT_FALSE(fs::exists(tempPath("rotated.nc")));
 }
 
+std::string ncText(int nc, int var, const char* name) {
+    size_t len = 0;
+    nc_type type = NC_NAT;
+    if (nc_inq_att(nc, var, name, &type, &len) != NC_NOERR || type != NC_CHAR) return "<none>";
+    std::string s(len, '\0');
+    nc_get_att_text(nc, var, name, s.data());
+    return s;
+}
+
+TEST(Netcdf, WritesTheCfGridMappingOfAnEpsgCode) {
+    // An EPSG-only georeference (as Python writes it): the grid mapping gets CF's name and
+    // parameters, the WKT (crs_wkt and spatial_ref) and an int epsg_code.
+    Volume v = Volume::create({{4, 3, 2}, AttrType::kU8, 255}).value();
+    for (uint64_t i = 0; i < v.dims().voxels(); ++i) v.set(i, uint32_t(i % 3));
+    Georeference g = Georeference::fromOriginSpacing({120000, 480000, -10}, {100, 100, 0.5});
+    g.epsg = 28992;
+    const std::string out = tempPath("rdnew.nc");
+    MemorySlabSource mem(v.view());
+    ASSERT_TRUE(convert::writeNetcdf(out, mem, g, {}));
+    int nc = -1, crs = -1, var = -1;
+    ASSERT_EQ(nc_open(out.c_str(), NC_NOWRITE, &nc), NC_NOERR);
+    ASSERT_EQ(nc_inq_varid(nc, "crs", &crs), NC_NOERR);
+    ASSERT_EQ(nc_inq_varid(nc, "class", &var), NC_NOERR);
+    EXPECT_EQ(ncText(nc, var, "grid_mapping"), "crs");
+    EXPECT_EQ(ncText(nc, crs, "grid_mapping_name"), "oblique_stereographic");
+    nc_type type = NC_NAT;
+    ASSERT_EQ(nc_inq_atttype(nc, crs, "epsg_code", &type), NC_NOERR);
+    EXPECT_EQ(type, NC_INT);
+    int epsg = 0;
+    nc_get_att_int(nc, crs, "epsg_code", &epsg);
+    EXPECT_EQ(epsg, 28992);
+    double fe = 0, lat0 = 0, invf = 0;
+    nc_get_att_double(nc, crs, "false_easting", &fe);
+    nc_get_att_double(nc, crs, "latitude_of_projection_origin", &lat0);
+    nc_get_att_double(nc, crs, "inverse_flattening", &invf);
+    EXPECT_DOUBLE_EQ(fe, 155000);
+    EXPECT_NEAR(lat0, 52.1561605555556, 1e-9);
+    EXPECT_NEAR(invf, 299.1528128, 1e-6);  // Bessel 1841
+    const std::string wkt = ncText(nc, crs, "crs_wkt");
+    EXPECT_NE(wkt.find("Amersfoort / RD New"), std::string::npos) << wkt;
+    EXPECT_NE(wkt.find("AUTHORITY[\"EPSG\",\"28992\"]"), std::string::npos) << wkt;
+    EXPECT_EQ(ncText(nc, crs, "spatial_ref"), wkt);
+    EXPECT_EQ(ncText(nc, NC_GLOBAL, "Conventions"), "CF-1.8");
+    nc_close(nc);
+    // And it reads back as the same CRS.
+    auto src = NetcdfSource::open(out);
+    ASSERT_TRUE(src) << src.status().message();
+    EXPECT_EQ((*src)->georef()->epsg, 28992u);
+    EXPECT_EQ((*src)->georef()->wkt, wkt);
+}
+
+TEST(Netcdf, KeepsTheGlobalAttributesOfTheImport) {
+    const std::string in = tempPath("globals.nc");
+    test::GeotopParams p;
+    ASSERT_EQ(test::writeGeotopLike(in, p), "");
+    {
+        int nc = -1;
+        ASSERT_EQ(nc_open(in.c_str(), NC_WRITE, &nc), NC_NOERR);
+        ASSERT_EQ(nc_redef(nc), NC_NOERR);
+        for (const auto& [name, value] : std::vector<std::pair<const char*, std::string>>{
+                 {"title", "GeoTOP v1.6 tile"}, {"Conventions", "CF-1.6"}, {"institution", "TNO"}, {"history", "made"}})
+            ASSERT_EQ(nc_put_att_text(nc, NC_GLOBAL, name, value.size(), value.c_str()), NC_NOERR);
+        const double version = 1.6;
+        ASSERT_EQ(nc_put_att_double(nc, NC_GLOBAL, "model_version", NC_DOUBLE, 1, &version), NC_NOERR);
+        ASSERT_EQ(nc_close(nc), NC_NOERR);
+    }
+    auto src = NetcdfSource::open(in, {"strat"});
+    ASSERT_TRUE(src) << src.status().message();
+    const auto layout = nlohmann::json::parse((*src)->layoutJson());
+    EXPECT_EQ(layout["global_attributes"]["title"], "GeoTOP v1.6 tile");
+    const std::string out = tempPath("globals-out.nc");
+    convert::NetcdfWriteOptions o;
+    o.layoutJson = (*src)->layoutJson();
+    ASSERT_TRUE(convert::writeNetcdf(out, **src, (*src)->georef(), (*src)->attributes(), o));
+    int nc = -1, crs = -1;
+    ASSERT_EQ(nc_open(out.c_str(), NC_NOWRITE, &nc), NC_NOERR);
+    EXPECT_EQ(ncText(nc, NC_GLOBAL, "title"), "GeoTOP v1.6 tile");
+    EXPECT_EQ(ncText(nc, NC_GLOBAL, "Conventions"), "CF-1.6");  // the original's, not replaced
+    EXPECT_EQ(ncText(nc, NC_GLOBAL, "institution"), "TNO");
+    EXPECT_EQ(ncText(nc, NC_GLOBAL, "history"), "made");
+    double version = 0;
+    EXPECT_EQ(nc_get_att_double(nc, NC_GLOBAL, "model_version", &version), NC_NOERR);
+    EXPECT_EQ(version, 1.6);
+    // The original's grid mapping (a name without parameters) completed from PROJ.
+    ASSERT_EQ(nc_inq_varid(nc, "crs", &crs), NC_NOERR);
+    EXPECT_EQ(ncText(nc, crs, "grid_mapping_name"), "oblique_stereographic");
+    double fn = 0;
+    EXPECT_EQ(nc_get_att_double(nc, crs, "false_northing", &fn), NC_NOERR);
+    EXPECT_DOUBLE_EQ(fn, 463000);
+    EXPECT_NE(ncText(nc, crs, "spatial_ref").find("Amersfoort"), std::string::npos);
+    nc_close(nc);
+}
+
 struct BadCase {
     const char* name;
     test::GeotopParams params;

@@ -691,8 +691,9 @@ class QuadStack:
         Args:
             points: an array of shape (..., 3) holding (x, y, z) per point in the frame
                 ``coords`` (integer voxel indices, or continuous coordinates).
-            coords: "voxel", "world" (the georeference's CRS) or "lonlat" (WGS84 degrees
-                and the CRS's vertical).
+            coords: "voxel" (the default), "world" (the georeference's CRS) or "lonlat"
+                (WGS84 degrees and the CRS's vertical). A voxel point outside the volume
+                of a georeferenced file raises an error naming ``coords="world"``.
             outside: value for points outside the volume; None raises an
                 :class:`OutOfRangeError` naming the first such point.
             threads: worker threads, 0 for all cores.
@@ -720,7 +721,13 @@ class QuadStack:
                 idx = np.ascontiguousarray(f, dtype=np.int64)
             else:
                 raise DtypeError(f"voxel points must be integers or floats (got {flat.dtype})")
-            self._core.sample_voxel(idx, out, fill, threads)
+            try:
+                self._core.sample_voxel(idx, out, fill, threads)
+            except OutOfRangeError as e:
+                hint = self._world_hint()
+                if not hint:
+                    raise
+                raise OutOfRangeError(f"{e}{hint}") from None
         elif coords in ("world", "lonlat"):
             if flat.dtype.kind not in "iuf":
                 raise DtypeError(f"{coords} points must be numbers (got {flat.dtype})")
@@ -729,6 +736,19 @@ class QuadStack:
         else:
             raise InvalidArgumentError(f"coords must be 'voxel', 'world' or 'lonlat' (got {coords!r})")
         return out.reshape(lead)
+
+    def _world_hint(self) -> str:
+        """For a voxel-frame miss on a georeferenced file: how to pass CRS coordinates."""
+        g = self.georef
+        if g is None:
+            return ""
+        d, h, w = self.shape
+        corners = g.voxel_to_world(np.array([[i, j, 0.0] for i in (0, w) for j in (0, h)], dtype=np.float64))
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
+        return (
+            f" (voxel indices: coords='voxel' is the default; the file is georeferenced, pass coords='world' for CRS "
+            f"coordinates: x {lo[0]:g} .. {hi[0]:g}, y {lo[1]:g} .. {hi[1]:g})"
+        )
 
     def _fill_value(self, outside: int | None) -> int | None:
         if outside is None:
@@ -745,7 +765,9 @@ class QuadStack:
     ) -> np.ndarray | pandas.DataFrame:
         """The column under (x, y), top-down (a virtual borehole).
 
-        ``coords="voxel"``: column indices (floats are floored), heights in voxels (z up).
+        ``coords="voxel"`` (the default, as for :meth:`sample`): column indices (floats are
+        floored), heights in voxels (z up); on a georeferenced file a point outside the
+        columns raises an OutOfRangeError that names ``coords="world"`` and the extent.
         ``"world"``: CRS X/Y, heights in the CRS's vertical (elevation, or depth when the
         georeference's vertical is "down"). ``"lonlat"``: WGS84 degrees, CRS heights.
 
@@ -759,7 +781,7 @@ class QuadStack:
             d, h, w = self.shape
             fx, fy = np.floor(float(x)), np.floor(float(y))
             if not (0 <= fx < w and 0 <= fy < h):
-                raise OutOfRangeError(f"column ({x}, {y}) is outside the volume ({w}x{h} columns)")
+                raise OutOfRangeError(f"column ({x}, {y}) is outside the volume ({w}x{h} columns){self._world_hint()}")
             i, j = int(fx), int(fy)
             up_values, up_bottoms, up_tops = self._core.column(i, j)  # bottom-up voxel heights
             values = up_values[::-1]
@@ -933,15 +955,25 @@ class QuadStack:
         )
         return (rgba, z) if depth else rgba
 
-    def to_xarray(self, *, threads: int = 0, chunks: Any = None) -> xarray.DataArray:
+    def to_xarray(self, *, threads: int = 0, chunks: Any = None, mask_nodata: bool = True) -> xarray.DataArray:
         """The volume as an xarray.DataArray with dims ("z", "y", "x"), voxel-centre
         coordinates in CRS units when the georeference is axis-aligned, and the CRS as
-        rioxarray/CF expect it (a ``spatial_ref`` coordinate with ``crs_wkt`` and
-        ``spatial_ref``, ``epsg``, ``grid_mapping``); units as CF ``flag_values`` /
-        ``flag_meanings``. Needs xarray. With ``chunks`` (a dask chunk spec: ``{}`` or
-        ``"auto"`` for 256 x 256 columns by the full depth, an int, a tuple, or a dict by
-        dim name) the data are a dask array whose chunks are box decodes, run when
-        computed: nothing is decoded here. Needs dask."""
+        rioxarray/CF expect it (a ``spatial_ref`` coordinate holding the CF grid mapping:
+        ``grid_mapping_name`` and its parameters, ``crs_wkt`` and ``spatial_ref`` (the
+        WKT, through PROJ also for an EPSG-only georeference), ``GeoTransform``; the data
+        variable's ``grid_mapping``), so ``da.rio.crs`` is set; units as CF
+        ``flag_values`` / ``flag_meanings``. The array is named after the variable the
+        volume came from (a NetCDF import's or from_xarray's DataArray), else
+        "quadstack". Needs xarray.
+
+        ``mask_nodata`` (default): nodata as NaN (float values) and quantized values
+        scaled, as ``xr.open_dataset`` decodes CF data, with ``_FillValue``, ``dtype``
+        (and the quantization) in ``.encoding`` so that ``to_netcdf`` writes the stored
+        integers back. ``mask_nodata=False``: the stored integers, with ``_FillValue`` (and
+        ``scale_factor`` / ``add_offset``) as attributes. With ``chunks`` (a dask chunk
+        spec: ``{}`` or ``"auto"`` for 256 x 256 columns by the full depth, an int, a
+        tuple, or a dict by dim name) the data are a dask array whose chunks are box
+        decodes, run when computed: nothing is decoded here. Needs dask."""
         from ._xarray import to_xarray
 
-        return to_xarray(self, threads=_uint("threads", threads), chunks=chunks)
+        return to_xarray(self, threads=_uint("threads", threads), chunks=chunks, mask_nodata=mask_nodata)

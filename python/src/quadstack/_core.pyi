@@ -145,6 +145,11 @@ class Georeference:
         GDAL geotransform of the column grid: the corner (i, j) is at X = gt[0] + i*gt[1] + j*gt[2], Y = gt[3] + i*gt[4] + j*gt[5] (row j = voxel y). UnsupportedError when X/Y depend on k.
         """
 
+    def grid_mapping(self) -> dict:
+        """
+        The CRS as the attributes of a CF grid mapping variable, through PROJ: grid_mapping_name and its parameters where CF names the projection, crs_wkt and spatial_ref (the georeference's WKT, else PROJ's WKT1 of its EPSG code), epsg_code. {} when no CRS is declared; UnsupportedError for an EPSG code PROJ does not know.
+        """
+
     def __eq__(self, other: object) -> bool: ...
 
     def __repr__(self) -> str: ...

@@ -1,5 +1,6 @@
 // quadstack._core: Attribute (what a voxel value means) and Georeference (voxel -> CRS).
 #include "bindings.h"
+#include "qs/crs.h"
 
 namespace qspy {
 
@@ -170,6 +171,29 @@ void bindMetadata(nb::module_& m) {
             },
             "GDAL geotransform of the column grid: the corner (i, j) is at X = gt[0] + i*gt[1] + j*gt[2], "
             "Y = gt[3] + i*gt[4] + j*gt[5] (row j = voxel y). UnsupportedError when X/Y depend on k.")
+        .def(
+            "grid_mapping",
+            [](const qs::Georeference& g) {
+                nb::dict d;
+                if (g.epsg == 0 && g.wkt.empty()) return d;
+                const qs::CrsExport e = unwrap(qs::exportCrs(g));
+                if (!e.cfGridMappingName.empty()) d["grid_mapping_name"] = e.cfGridMappingName;
+                for (const auto& [name, values] : e.cfNumbers) {
+                    if (values.size() == 1)
+                        d[nb::cast(name)] = values[0];
+                    else
+                        d[nb::cast(name)] = nb::cast(values);
+                }
+                for (const auto& [name, text] : e.cfText) d[nb::cast(name)] = text;
+                d["crs_wkt"] = e.wkt;
+                d["spatial_ref"] = e.wkt;
+                if (e.epsg) d["epsg_code"] = e.epsg;
+                return d;
+            },
+            "The CRS as the attributes of a CF grid mapping variable, through PROJ: grid_mapping_name and its "
+            "parameters where CF names the projection, crs_wkt and spatial_ref (the georeference's WKT, else PROJ's "
+            "WKT1 of its EPSG code), epsg_code. {} when no CRS is declared; UnsupportedError for an EPSG code PROJ "
+            "does not know.")
         .def("__eq__", &equals<qs::Georeference>, "other"_a)
         .def("__repr__", &georefRepr)
         .def("__getstate__",

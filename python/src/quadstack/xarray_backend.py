@@ -96,13 +96,17 @@ class QuadStackBackendEntrypoint(BackendEntrypoint):  # type: ignore[misc,valid-
         *,
         drop_variables: str | Iterable[str] | None = None,
         verify: bool = True,
-        name: str = "quadstack",
+        name: str | None = None,
     ) -> Any:
-        from ._xarray import default_chunks, to_xarray
+        from ._xarray import default_chunks, to_xarray, variable_name
 
         source = QuadStackFileArray(os.fspath(filename_or_obj), verify=verify)
         lazy = indexing.LazilyIndexedArray(QuadStackBackendArray(source))
-        da = to_xarray(source._open(), data=lazy)
+        q = source._open()
+        # The stored integers with _FillValue as an attribute (CF-encoded): the values stay
+        # lazily indexed; xr.decode_cf (or xr.open_dataset's decoding of other engines) masks.
+        da = to_xarray(q, data=lazy, mask_nodata=False)
+        name = name or variable_name(q)
         da.encoding["preferred_chunks"] = default_chunks(source.shape)
         ds = da.to_dataset(name=name)
         if drop_variables:

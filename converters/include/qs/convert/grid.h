@@ -52,6 +52,12 @@ Status writeGeoTiff(const std::string& path, const SurfaceGrid& grid, const Geor
 Status writeExr(const std::string& path, const SurfaceGrid& grid, const Georeference* georef,
                 const GridWriteOptions& options = {});
 
+// The CRS of `georef` as a .prj file (ESRI WKT through GDAL, written atomically) beside
+// `path`: its extension replaced by .prj. Returns the .prj's path, "" when the
+// georeference declares no CRS (nothing written); kUnsupported for a CRS GDAL does not
+// know. The ESRI ASCII grid and mesh writers use it.
+Expected<std::string> writePrj(const std::string& path, const Georeference& georef);
+
 // Chooses the writer by extension: .asc, .tif/.tiff or .exr (kInvalidArgument otherwise).
 Status writeGrid(const std::string& path, const SurfaceGrid& grid, const Georeference* georef,
                  const GridWriteOptions& options = {});

@@ -57,10 +57,12 @@ struct MeshStats {
     uint64_t uncoveredColumns = 0;  // present columns with no full cell around them
     double maxError = 0.0;          // measured, same units as MeshOptions::maxError
     double seconds = 0.0;           // build + simplification (not the write)
+    std::string prjPath;            // the .prj written beside the mesh (the CRS as ESRI WKT); "" when none
 };
 
 // Builds the mesh of `extent` (its top, or its solid), simplifies it and writes it to
-// `path` (.ply, .obj or .off). kInvalidArgument when the unit has no full cell (nothing to
+// `path` (.ply, .obj or .off), and with a georeference that declares a CRS, its .prj
+// beside it (writePrj in qs/convert/grid.h). kInvalidArgument when the unit has no full cell (nothing to
 // mesh) or for an unknown extension; kIoError when writing fails.
 Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& extent, const Georeference* georef,
                                   const MeshOptions& options = {});

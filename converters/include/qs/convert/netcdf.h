@@ -20,9 +20,13 @@
 // attribute table.
 //
 // Export writes NetCDF-4: the variable with its coordinate variables (cell centres),
-// CF attributes, a `crs` grid-mapping variable and `_FillValue`. Given the layout
-// recorded at import (NetcdfLayout::json, kept in the .qs metadata) it writes the same
-// variable name, type, dimension names and order, axis directions and fill value back.
+// CF attributes, a `crs` grid-mapping variable and `_FillValue`. The grid mapping is
+// CF's (qs::exportCrs, through PROJ): grid_mapping_name and its parameters where CF
+// names the projection, crs_wkt and spatial_ref (the same WKT; GDAL reads the latter)
+// and epsg_code as an int. Given the layout recorded at import (NetcdfLayout::json, kept
+// in the .qs metadata) it writes the same variable name, type, dimension names and
+// order, axis directions, fill value and global attributes (title, institution,
+// history...) back; Conventions is "CF-1.8" when the original named none.
 #pragma once
 
 #include <memory>
