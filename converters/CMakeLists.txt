@@ -38,10 +38,12 @@ target_link_libraries(qsconvert PUBLIC QuadStack::qs QuadStack::geo
 qs_apply_options(qsconvert)
 
 # GIS outputs: surface grids (ESRI ASCII, GeoTIFF via GDAL, OpenEXR) and unit meshes
-# (CGAL; mesh.cpp is the only translation unit that includes CGAL).
+# (CGAL; mesh.cpp is the only translation unit that includes CGAL); point tables in (CSV
+# through GDAL's CSV driver).
 add_library(qsgis STATIC
   gis/grid.cpp
   gis/mesh.cpp
+  gis/points.cpp
 )
 target_link_libraries(qsgis PUBLIC qsconvert PRIVATE GDAL::GDAL OpenEXR::OpenEXR CGAL::CGAL)
 qs_apply_options(qsgis)

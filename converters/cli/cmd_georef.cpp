@@ -1,5 +1,6 @@
 // qs georef FILE [set options]: show or set the georeference (rewrites atomically).
 // qs borehole FILE --world X Y | --lonlat LON LAT | --points CSV: units top-down.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "qs/convert/points.h"
 #include "world.h"
 
 namespace qs::cli {
@@ -172,60 +174,38 @@ struct Location {
     double x, y;  // CRS
 };
 
+// Points from a CSV table (GDAL's CSV driver: quoted cells, ',', ';' or tab): columns
+// x,y (also easting/northing) in the CRS or lon,lat (longitude/latitude) in degrees,
+// header names in any case, and an optional id (or name).
 std::vector<Location> readPoints(const std::string& path, const QuadStack& q) {
-    std::ifstream f(path);
-    if (!f) fail("cannot read points file '" + path + "'");
-    std::string line;
-    std::vector<std::string> header;
-    auto split = [](const std::string& s) {
-        std::vector<std::string> out;
-        std::stringstream ss(s);
-        std::string cell;
-        while (std::getline(ss, cell, ',')) {
-            while (!cell.empty() && std::isspace(static_cast<unsigned char>(cell.back()))) cell.pop_back();
-            size_t b = 0;
-            while (b < cell.size() && std::isspace(static_cast<unsigned char>(cell[b]))) ++b;
-            out.push_back(cell.substr(b));
-        }
-        return out;
-    };
-    if (!std::getline(f, line)) fail("points file '" + path + "' is empty");
-    header = split(line);
-    auto col = [&](const char* name) -> int {
-        for (size_t i = 0; i < header.size(); ++i)
-            if (header[i] == name) return int(i);
-        return -1;
-    };
-    const int ix = col("x"), iy = col("y"), ilon = col("lon"), ilat = col("lat"), iid = col("id");
-    const bool geo = ix < 0 && ilon >= 0 && ilat >= 0;
-    if (!geo && (ix < 0 || iy < 0))
-        fail("points file '" + path + "' needs a header with columns x,y (CRS) or lon,lat (degrees)");
-    std::optional<GeoTransform> t;
-    if (geo) t = requireGeoTransform(q);
+    const convert::CsvTable t = unwrap(convert::readCsvTable(path));
+    const int ix = convert::csvColumn(t, {"x", "easting"}), iy = convert::csvColumn(t, {"y", "northing"});
+    const int ilon = convert::csvColumn(t, {"lon", "longitude"}), ilat = convert::csvColumn(t, {"lat", "latitude"});
+    const int iid = convert::csvColumn(t, {"id", "name"});
+    const bool geo = (ix < 0 || iy < 0) && ilon >= 0 && ilat >= 0;
+    if (!geo && (ix < 0 || iy < 0)) {
+        std::string cols;
+        for (const auto& c : t.columns) cols += (cols.empty() ? "" : ", ") + c;
+        fail("points file '" + path + "' needs a header with columns x,y (CRS) or lon,lat (degrees); it has: " +
+             (cols.empty() ? std::string("none") : cols));
+    }
+    std::optional<GeoTransform> tr;
+    if (geo) tr = requireGeoTransform(q);
     std::vector<Location> pts;
-    for (size_t n = 2; std::getline(f, line); ++n) {
-        if (line.empty()) continue;
-        auto cells = split(line);
-        auto get = [&](int i) {
-            if (i < 0 || size_t(i) >= cells.size())
-                fail("points file '" + path + "' line " + std::to_string(n) + ": missing column");
-            try {
-                size_t used = 0;
-                double v = std::stod(cells[size_t(i)], &used);
-                if (used != cells[size_t(i)].size()) throw std::invalid_argument("junk");
-                return v;
-            } catch (const std::exception&) {
-                fail("points file '" + path + "' line " + std::to_string(n) + ": '" + cells[size_t(i)] +
-                     "' is not a number");
-            }
-        };
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+        const auto& cells = t.rows[r];
+        if (std::all_of(cells.begin(), cells.end(), [](const std::string& c) {
+                return std::all_of(c.begin(), c.end(), [](unsigned char ch) { return std::isspace(ch); });
+            }))
+            continue;  // a blank line
         Location p;
-        p.id = iid >= 0 && size_t(iid) < cells.size() ? cells[size_t(iid)] : std::to_string(pts.size() + 1);
+        p.id = iid >= 0 && !cells[size_t(iid)].empty() ? cells[size_t(iid)] : std::to_string(pts.size() + 1);
         if (geo) {
-            const Vec3 c = unwrap(t->fromGeographic({get(ilon), get(ilat), 0}));
+            const double lon = unwrap(convert::csvNumber(t, path, r, ilon)), lat = unwrap(convert::csvNumber(t, path, r, ilat));
+            const Vec3 c = unwrap(tr->fromGeographic({lon, lat, 0}));
             p.x = c[0], p.y = c[1];
         } else {
-            p.x = get(ix), p.y = get(iy);
+            p.x = unwrap(convert::csvNumber(t, path, r, ix)), p.y = unwrap(convert::csvNumber(t, path, r, iy));
         }
         pts.push_back(p);
     }
@@ -250,6 +230,11 @@ void runBorehole(const BoreholeArgs& a) {
     } else {
         fail("give --world X Y, --lonlat LON LAT or --points FILE.csv");
     }
+    // The unit's name; runs of the nodata value (above the land surface, say) read "nodata".
+    auto label = [&q](uint32_t v) {
+        const std::string n = unitName(q, v);
+        return n.empty() && q.nodata() && *q.nodata() == v ? std::string("nodata") : n;
+    };
     nlohmann::json all = nlohmann::json::array();
     if (a.csv) std::cout << "id,x,y,value,name," << topName << "," << bottomName << ",thickness\n";
     for (const Location& p : pts) {
@@ -265,13 +250,13 @@ void runBorehole(const BoreholeArgs& a) {
         }
         if (a.csv) {
             for (const auto& iv : *bh)
-                std::cout << p.id << "," << num(p.x) << "," << num(p.y) << "," << iv.value << "," << unitName(q, iv.value) << ","
+                std::cout << p.id << "," << num(p.x) << "," << num(p.y) << "," << iv.value << "," << label(iv.value) << ","
                           << num(iv.top) << "," << num(iv.bottom) << "," << num(iv.thickness) << "\n";
         } else if (a.json) {
             nlohmann::json ivs = nlohmann::json::array();
             for (const auto& iv : *bh)
-                ivs.push_back({{"value", iv.value}, {"name", unitName(q, iv.value)}, {topName, iv.top}, {bottomName, iv.bottom},
-                               {"thickness", iv.thickness}});
+                ivs.push_back({{"value", iv.value}, {"name", label(iv.value)}, {"nodata", q.nodata() && *q.nodata() == iv.value},
+                               {topName, iv.top}, {bottomName, iv.bottom}, {"thickness", iv.thickness}});
             all.push_back({{"id", p.id}, {"x", p.x}, {"y", p.y}, {"column", column}, {"intervals", ivs}});
         } else {
             std::cout << "borehole " << p.id << " at (" << num(p.x) << ", " << num(p.y) << ") " << g.linearUnit
@@ -282,7 +267,7 @@ void runBorehole(const BoreholeArgs& a) {
                         "thickness", "value", "unit");
             for (const auto& iv : *bh)
                 std::printf("  %12.3f %12.3f %10.3f %6u  %s\n", iv.top, iv.bottom, iv.thickness, iv.value,
-                            unitName(q, iv.value).c_str());
+                            label(iv.value).c_str());
         }
     }
     if (a.json) {
@@ -333,7 +318,9 @@ void registerGeoref(CLI::App& app) {
     bh->add_option("FILE", b->file, "A georeferenced .qs file")->required();
     bh->add_option("--world", b->world, "X Y in the file's CRS")->expected(2);
     bh->add_option("--lonlat", b->lonlat, "LON LAT (degrees, WGS84)")->expected(2);
-    bh->add_option("--points", b->points, "CSV with a header: x,y (CRS) or lon,lat, optional id");
+    bh->add_option("--points", b->points,
+                   "CSV with a header: x,y (CRS; also easting,northing) or lon,lat, optional id; names in any case, "
+                   "quoted cells, ',' ';' or tab between cells");
     bh->add_flag("--csv", b->csv, "Print CSV");
     bh->add_flag("--json", b->json, "Print JSON (an object with an 'intervals' array)");
     bh->callback([b] { runBorehole(*b); });

@@ -147,9 +147,9 @@ void run(RenderArgs& a) {
     s.threads = a.threads;
     s.clip = clip;
     s.tf = TransferFunction::fromAttributes(in.attributes, in.desc.nodata);
-    if (!a.tf.empty()) check(convert::applyTransferFunctionFile(a.tf, s.tf, background));
-    if (!a.hide.empty()) check(convert::applyHideList(a.hide, s.tf));
-    if (!a.opacity.empty()) check(convert::applyOpacityList(a.opacity, s.tf));
+    if (!a.tf.empty()) check(convert::applyTransferFunctionFile(a.tf, s.tf, background, &in.attributes));
+    if (!a.hide.empty()) check(convert::applyHideList(a.hide, s.tf, &in.attributes));
+    if (!a.opacity.empty()) check(convert::applyOpacityList(a.opacity, s.tf, &in.attributes));
     s.background = background;
     if (!orbit.empty()) {
         if (!(orbit[1] > -90 && orbit[1] < 90) || !(orbit[2] > 0))
@@ -254,8 +254,8 @@ void registerRender(CLI::App& app) {
     cmd->add_option("--tf", a->tf,
                     "Transfer function JSON: {\"background\": [r,g,b,a], \"attributes\": [{\"value\": V, \"color\": "
                     "[r,g,b] or \"#rrggbb\", \"opacity\": O, \"visible\": B}, ...]} over the file's attribute table");
-    cmd->add_option("--hide", a->hide, "Hide these attribute values, e.g. 3,5");
-    cmd->add_option("--opacity", a->opacity, "Opacity per voxel of path length of these values, e.g. 7=0.2,8=1");
+    cmd->add_option("--hide", a->hide, "Hide these units: attribute values or unit names, e.g. 3,5 or Clay,Peat");
+    cmd->add_option("--opacity", a->opacity, "Opacity per voxel of path length of these units (values or names), e.g. 7=0.2,Clay=1");
     cmd->add_option("--clip", a->clip, "Clip box X0,Y0,Z0,X1,Y1,Z1 (voxel indices, upper bounds exclusive)");
     cmd->add_option("--background", a->background, "Background R,G,B,A in 0..1 (default 0,0,0,0: transparent)");
     cmd->add_option("--frames", a->frames, "Render this many frames and report the median time")->default_val(1);

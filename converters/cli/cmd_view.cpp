@@ -187,9 +187,10 @@ void run(Viewer& v) {
     openInput(v);
     v.settings.tf = TransferFunction::fromAttributes(v.attributes, v.qs.nodata());
     v.settings.background = {0.12f, 0.12f, 0.14f, 1.0f};
-    if (!a.tf.empty()) check(convert::applyTransferFunctionFile(a.tf, v.settings.tf, v.settings.background));
-    if (!a.hide.empty()) check(convert::applyHideList(a.hide, v.settings.tf));
-    if (!a.opacity.empty()) check(convert::applyOpacityList(a.opacity, v.settings.tf));
+    if (!a.tf.empty())
+        check(convert::applyTransferFunctionFile(a.tf, v.settings.tf, v.settings.background, &v.attributes));
+    if (!a.hide.empty()) check(convert::applyHideList(a.hide, v.settings.tf, &v.attributes));
+    if (!a.opacity.empty()) check(convert::applyOpacityList(a.opacity, v.settings.tf, &v.attributes));
 
     const char* display = std::getenv("DISPLAY");
     if (!glfwInit()) {
@@ -282,7 +283,7 @@ void registerView(CLI::App& app) {
     cmd->add_option("--view", v->args.view, "Initial standard view 0..4")->default_val(0);
     cmd->add_option("--size", v->args.size, "Window size WIDTHxHEIGHT")->default_val("1280x720");
     cmd->add_option("--tf", v->args.tf, "Transfer function JSON (as for qs render)");
-    cmd->add_option("--hide", v->args.hide, "Hide these attribute values, e.g. 3,5");
+    cmd->add_option("--hide", v->args.hide, "Hide these units: attribute values or unit names, e.g. 3,5 or Clay,Peat");
     cmd->add_option("--opacity", v->args.opacity, "Opacity per voxel of these values, e.g. 7=0.2");
     cmd->add_option("--frames", v->args.frames, "Render this many frames, then exit (0: run until the window closes)")
         ->default_val(0);

@@ -1,4 +1,5 @@
 // Transfer functions from JSON and from the CLI's lists (format in qs/convert/render_io.h).
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
@@ -38,14 +39,45 @@ Status readColour(const json& v, const std::string& what, std::array<float, 3>& 
     return Status::ok();
 }
 
-Status applyEntry(const json& e, const std::string& what, TransferFunction& tf) {
+// The value of a unit name in the attribute table (exact, else case-insensitive).
+bool valueOfName(const std::string& name, const AttributeTable* units, uint32_t& v) {
+    if (!units) return false;
+    auto lower = [](std::string s) {
+        for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+        return s;
+    };
+    for (int pass = 0; pass < 2; ++pass)
+        for (const AttributeInfo& a : units->entries())
+            if (!a.name.empty() && (pass ? lower(a.name) == lower(name) : a.name == name)) {
+                v = a.value;
+                return true;
+            }
+    return false;
+}
+
+std::string knownNames(const AttributeTable* units) {
+    std::string s;
+    if (units)
+        for (const AttributeInfo& a : units->entries())
+            if (!a.name.empty()) s += (s.empty() ? "" : ", ") + a.name + " (" + std::to_string(a.value) + ")";
+    return s.empty() ? std::string("the file names no units") : "units: " + s;
+}
+
+Status applyEntry(const json& e, const std::string& what, TransferFunction& tf, const AttributeTable* units) {
     if (!e.is_object()) return bad(what, "must be an object");
     for (const auto& [key, unused] : e.items())
-        if (key != "value" && key != "color" && key != "opacity" && key != "visible")
-            return bad(what, "unknown field '" + key + "' (expected value, color, opacity, visible)");
-    if (!e.contains("value") || !e["value"].is_number_unsigned() || e["value"].get<uint64_t>() > UINT32_MAX)
-        return bad(what + ".value", "must be an attribute value (an integer 0..4294967295)");
-    const uint32_t value = e["value"].get<uint32_t>();
+        if (key != "value" && key != "name" && key != "color" && key != "opacity" && key != "visible")
+            return bad(what, "unknown field '" + key + "' (expected value or name, color, opacity, visible)");
+    uint32_t value = 0;
+    if (e.contains("name") && !e.contains("value")) {
+        if (!e["name"].is_string()) return bad(what + ".name", "must be a unit name (a string)");
+        if (!valueOfName(e["name"].get<std::string>(), units, value))
+            return bad(what + ".name", "no unit named '" + e["name"].get<std::string>() + "' (" + knownNames(units) + ")");
+    } else {
+        if (!e.contains("value") || !e["value"].is_number_unsigned() || e["value"].get<uint64_t>() > UINT32_MAX)
+            return bad(what + ".value", "must be an attribute value (an integer 0..4294967295), or give a unit's name");
+        value = e["value"].get<uint32_t>();
+    }
     TfEntry entry = tf.lookup(value);
     if (e.contains("color")) QS_RETURN_IF_ERROR(readColour(e["color"], what + ".color", entry.rgb));
     if (e.contains("opacity")) {
@@ -77,7 +109,7 @@ bool parseValue(const std::string& s, uint32_t& v) {
 }  // namespace
 
 Status applyTransferFunctionJson(const std::string& text, const std::string& what, TransferFunction& tf,
-                                 std::array<float, 4>& background) {
+                                 std::array<float, 4>& background, const AttributeTable* units) {
     json doc;
     try {
         doc = json::parse(text);
@@ -100,42 +132,45 @@ Status applyTransferFunctionJson(const std::string& text, const std::string& wha
         const json& a = doc["attributes"];
         if (!a.is_array()) return bad(what + ": attributes", "must be an array of objects");
         for (size_t i = 0; i < a.size(); ++i)
-            QS_RETURN_IF_ERROR(applyEntry(a[i], what + ": attributes[" + std::to_string(i) + "]", out));
+            QS_RETURN_IF_ERROR(applyEntry(a[i], what + ": attributes[" + std::to_string(i) + "]", out, units));
     }
     tf = std::move(out);
     background = bg;
     return Status::ok();
 }
 
-Status applyTransferFunctionFile(const std::string& path, TransferFunction& tf, std::array<float, 4>& background) {
+Status applyTransferFunctionFile(const std::string& path, TransferFunction& tf, std::array<float, 4>& background,
+                                 const AttributeTable* units) {
     QS_RETURN_IF_ERROR(checkRegularFile(path, "transfer function"));
     std::ifstream f(path);
     if (!f) return {ErrorCode::kIoError, "cannot open transfer function '" + path + "': " + std::strerror(errno)};
     std::stringstream ss;
     ss << f.rdbuf();
-    return applyTransferFunctionJson(ss.str(), path, tf, background);
+    return applyTransferFunctionJson(ss.str(), path, tf, background, units);
 }
 
-Status applyHideList(const std::string& list, TransferFunction& tf) {
+Status applyHideList(const std::string& list, TransferFunction& tf, const AttributeTable* units) {
     TransferFunction out = tf;
     for (const std::string& item : splitList(list)) {
         uint32_t v = 0;
-        if (!parseValue(item, v))
-            return {ErrorCode::kInvalidArgument,
-                    "--hide: '" + item + "' is not an attribute value (expected a list like 3,5,9)"};
+        if (!parseValue(item, v) && !valueOfName(item, units, v))
+            return {ErrorCode::kInvalidArgument, "--hide: '" + item +
+                                                     "' is not an attribute value or unit name (expected a list like "
+                                                     "3,5,9 or Clay,Peat; " + knownNames(units) + ")"};
         out.hide(v);
     }
     tf = std::move(out);
     return Status::ok();
 }
 
-Status applyOpacityList(const std::string& list, TransferFunction& tf) {
+Status applyOpacityList(const std::string& list, TransferFunction& tf, const AttributeTable* units) {
     TransferFunction out = tf;
     for (const std::string& item : splitList(list)) {
         const size_t eq = item.find('=');
         uint32_t v = 0;
         float op = -1.0f;
-        bool ok = eq != std::string::npos && parseValue(item.substr(0, eq), v);
+        bool ok = eq != std::string::npos &&
+                  (parseValue(item.substr(0, eq), v) || valueOfName(item.substr(0, eq), units, v));
         if (ok) {
             const std::string o = item.substr(eq + 1);
             const auto r = std::from_chars(o.data(), o.data() + o.size(), op);
@@ -143,7 +178,8 @@ Status applyOpacityList(const std::string& list, TransferFunction& tf) {
         }
         if (!ok)
             return {ErrorCode::kInvalidArgument,
-                    "--opacity: '" + item + "' is not VALUE=OPACITY with an opacity in [0, 1] (e.g. 7=0.2,8=1)"};
+                    "--opacity: '" + item +
+                        "' is not VALUE=OPACITY (a value or unit name) with an opacity in [0, 1] (e.g. 7=0.2,Clay=1)"};
         QS_RETURN_IF_ERROR(out.setOpacity(v, op));
     }
     tf = std::move(out);

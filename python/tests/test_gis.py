@@ -316,3 +316,49 @@ def test_python_queries_name_world_coordinates(tmp_path):
     with pytest.raises(quadstack.OutOfRangeError) as e:
         plain.borehole(5, 5)
     assert "world" not in str(e.value)
+
+
+# --- borehole --points: CSV as spreadsheets write it; nodata runs named -------------
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        'id,X,Y\n"A","120150","480250"\n',
+        "Name;Easting;Northing\nA;120150,0;480250,0\n",  # ';' with decimal commas
+        "ID\tx\ty\nA\t120150\t480250\n",
+        '"id","x","y"\n"A", 120150 ,480250\n',
+    ],
+    ids=["quoted", "semicolon", "tab", "quoted_header"],
+)
+def test_borehole_points_csv_dialects(tmp_path, cli, text):
+    path = georef_file(tmp_path)
+    pts = tmp_path / "pts.csv"
+    pts.write_text(text)
+    j = run_json(cli, "borehole", path, "--points", pts)
+    (b,) = j["boreholes"]
+    assert b["id"] == "A" and b["x"] == 120150.0 and b["y"] == 480250.0 and b["column"] == [1, 2]
+    assert b["intervals"][-1]["name"] == "HLc"
+
+
+def test_borehole_points_csv_errors_name_line_and_cell(tmp_path, cli):
+    path = georef_file(tmp_path)
+    pts = tmp_path / "bad.csv"
+    pts.write_text("x,y\n120150,480250\n120150,north\n")
+    p = subprocess.run([cli, "borehole", path, "--points", pts], capture_output=True, text=True)
+    assert p.returncode == 2 and f"points file '{pts}' line 3: 'north' in column 'y' is not a number" in p.stderr
+    pts.write_text("a,b\n1,2\n")
+    p = subprocess.run([cli, "borehole", path, "--points", pts], capture_output=True, text=True)
+    assert p.returncode == 2 and "needs a header with columns x,y (CRS) or lon,lat (degrees); it has: a, b" in p.stderr
+
+
+def test_borehole_names_nodata_runs(tmp_path, cli):
+    path = georef_file(tmp_path)  # nodata 0 above a stepped surface
+    j = run_json(cli, "borehole", path, "--world", X0 + 150, Y0 + 250)
+    top = j["intervals"][0]
+    assert top["value"] == 0 and top["name"] == "nodata" and top["nodata"] is True
+    assert j["intervals"][1]["nodata"] is False
+    csv = run(cli, "borehole", path, "--world", X0 + 150, Y0 + 250, "--csv").splitlines()
+    assert csv[1].split(",")[3:5] == ["0", "nodata"]
+    q = quadstack.open(path)
+    assert q.borehole(X0 + 150, Y0 + 250, "world", frame=False)["name"][0] == "nodata"

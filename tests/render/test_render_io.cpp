@@ -169,5 +169,28 @@ TEST(TransferFunctionLists, HideAndOpacity) {
     for (const char* bad : {"7", "7=", "7=1.5", "=0.2", "7=0.2,", "7=abc"}) EXPECT_FALSE(convert::applyOpacityList(bad, tf)) << bad;
 }
 
+TEST(TransferFunctionLists, UnitNamesFromTheAttributeTable) {
+    AttributeTable units;
+    units.set({3, "Clay", {200, 100, 50, 255}, {}});
+    units.set({5, "Fine sand", {250, 220, 120, 255}, {}});
+    TransferFunction tf = TransferFunction::fromAttributes(units, std::nullopt);
+    ASSERT_TRUE(convert::applyHideList("clay,4", tf, &units));  // names in any case, values still work
+    EXPECT_FALSE(tf.lookup(3).shown());
+    EXPECT_FALSE(tf.lookup(4).shown());
+    EXPECT_TRUE(tf.lookup(5).shown());
+    ASSERT_TRUE(convert::applyOpacityList("Fine sand=0.25", tf, &units));
+    EXPECT_EQ(tf.lookup(5).opacity, 0.25f);
+    std::array<float, 4> bg{0, 0, 0, 0};
+    ASSERT_TRUE(convert::applyTransferFunctionJson(R"({"attributes": [{"name": "Fine sand", "visible": false}]})", "tf",
+                                                   tf, bg, &units));
+    EXPECT_FALSE(tf.lookup(5).shown());
+    const Status s = convert::applyHideList("Peat", tf, &units);
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(s.message().find("units: Clay (3), Fine sand (5)"), std::string::npos) << s.message();
+    const Status j = convert::applyTransferFunctionJson(R"({"attributes": [{"name": "Peat"}]})", "tf", tf, bg, &units);
+    EXPECT_NE(j.message().find("attributes[0].name: no unit named 'Peat'"), std::string::npos) << j.message();
+    EXPECT_FALSE(convert::applyHideList("Clay", tf));  // without the table, names are unknown
+}
+
 }  // namespace
 }  // namespace qs::test

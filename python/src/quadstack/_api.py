@@ -772,7 +772,8 @@ class QuadStack:
         georeference's vertical is "down"). ``"lonlat"``: WGS84 degrees, CRS heights.
 
         Returns one record per run with fields ``unit`` (the voxel value), ``top``,
-        ``bottom``, ``thickness`` and ``name`` (from the attribute table, "" if none): a
+        ``bottom``, ``thickness`` and ``name`` (from the attribute table, "nodata" for the
+        nodata value, "" if none): a
         pandas DataFrame when ``frame`` is True, or when it is None and pandas is
         installed; a numpy structured array otherwise. The DataFrame's ``attrs["column"]``
         holds the voxel column (i, j).
@@ -795,6 +796,8 @@ class QuadStack:
         else:
             raise InvalidArgumentError(f"coords must be 'voxel', 'world' or 'lonlat' (got {coords!r})")
         names = {a.value: a.name for a in self.attributes}
+        if self.nodata is not None and not names.get(self.nodata):
+            names[self.nodata] = "nodata"  # runs of the nodata value (e.g. above the land surface)
         name_list = [names.get(int(v), "") for v in values]
         width = max([1] + [len(n) for n in name_list])
         rec = np.empty(

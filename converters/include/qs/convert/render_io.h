@@ -14,7 +14,7 @@
 //
 //   { "background": [r, g, b, a],                  // 0..1, straight RGBA
 //     "attributes": [
-//       { "value": 3,                              // attribute value (required)
+//       { "value": 3,                              // attribute value (or "name": a unit name)
 //         "color": [r, g, b] | "#rrggbb",          // 0..1 floats or hex
 //         "opacity": 0.2,                          // per voxel of path length, 0..1
 //         "visible": false },
@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "qs/attributes.h"
 #include "qs/render.h"
 #include "qs/status.h"
 
@@ -43,16 +44,21 @@ Status writeExr(const std::string& path, const Image& image);  // atomic
 // By extension: .png or .exr (case-insensitive); kInvalidArgument for another one.
 Status writeImage(const std::string& path, const Image& image);
 
+// Units are named by their attribute value or, given `units` (the file's attribute
+// table), by their name (exact, else case-insensitive).
+//
 // Applies a transfer function JSON document to `tf` (and `background`, when it names
 // one). kInvalidArgument with a message naming `what` and the field on any error.
 Status applyTransferFunctionJson(const std::string& json, const std::string& what, TransferFunction& tf,
-                                 std::array<float, 4>& background);
+                                 std::array<float, 4>& background, const AttributeTable* units = nullptr);
 // The same from a file.
-Status applyTransferFunctionFile(const std::string& path, TransferFunction& tf, std::array<float, 4>& background);
+Status applyTransferFunctionFile(const std::string& path, TransferFunction& tf, std::array<float, 4>& background,
+                                 const AttributeTable* units = nullptr);
 
-// "3,5,9": hides these values. kInvalidArgument on anything but comma-separated integers.
-Status applyHideList(const std::string& list, TransferFunction& tf);
-// "7=0.2,8=1": sets these values' opacities (0..1).
-Status applyOpacityList(const std::string& list, TransferFunction& tf);
+// "3,5,9" or "Clay,Peat": hides these units. kInvalidArgument naming the known units for
+// anything else.
+Status applyHideList(const std::string& list, TransferFunction& tf, const AttributeTable* units = nullptr);
+// "7=0.2,Clay=1": sets these units' opacities (0..1).
+Status applyOpacityList(const std::string& list, TransferFunction& tf, const AttributeTable* units = nullptr);
 
 }  // namespace qs::convert
