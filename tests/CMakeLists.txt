@@ -17,6 +17,7 @@ add_executable(qs_core_tests
   core/test_reliability.cpp
 )
 target_include_directories(qs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(qs_core_tests PRIVATE QS_VECTOR_DIR="${PROJECT_SOURCE_DIR}/format-spec/vectors")
 target_link_libraries(qs_core_tests PRIVATE QuadStack::qs GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_core_tests)
 gtest_discover_tests(qs_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "core;quick")

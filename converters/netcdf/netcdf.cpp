@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -50,19 +51,30 @@ Status ncStatus(int rc, const std::string& what) {
     return {ErrorCode::kIoError, what + ": " + nc_strerror(rc)};
 }
 
-// A failed NetCDF write: the library reports a full disk as "NetCDF: HDF error", so the
-// message adds the file being written and the free space of its file system.
-Status ncWriteStatus(int rc, const std::string& what, const std::string& file) {
-    std::string detail = " (writing '" + file + "'";
+// A failed NetCDF write of `output`. netcdf-c reports a full disk as "NetCDF: HDF error"
+// (HDF5's write(2) failed with ENOSPC), so the message names the output file and the free
+// space of its file system, and says that the disk is full when errno is ENOSPC (EDQUOT:
+// the quota) or may be when less than 1 MiB is left.
+Status ncWriteStatus(int rc, const std::string& what, const std::string& output) {
+    const int err = errno;  // the failed system call's, if the library's failure was one
+    std::vector<std::string> parts;
+    if (what.find("'" + output + "'") == std::string::npos) parts.push_back("writing '" + output + "'");
     struct statvfs fs;
-    const std::filesystem::path p(file);
+    const std::filesystem::path p(output);
     const std::string dir = p.has_parent_path() ? p.parent_path().string() : std::string(".");
-    if (::statvfs(dir.c_str(), &fs) == 0) {
-        const uint64_t free = uint64_t(fs.f_bavail) * fs.f_frsize;
-        detail += ", " + std::to_string(free) + " bytes free on its file system";
-        if (free < (uint64_t(1) << 20)) detail += ": the disk is full";
-    }
-    return {ErrorCode::kIoError, what + ": " + nc_strerror(rc) + detail + ")"};
+    const bool known = ::statvfs(dir.c_str(), &fs) == 0;
+    const uint64_t free = known ? uint64_t(fs.f_bavail) * fs.f_frsize : 0;
+    if (known) parts.push_back(std::to_string(free) + " bytes free on its file system");
+    if (err == ENOSPC || err == EDQUOT) parts.push_back(std::strerror(err));
+    std::string detail;
+    for (const std::string& part : parts) detail += (detail.empty() ? "" : ", ") + part;
+    if (err == ENOSPC)
+        detail += ": the disk is full";
+    else if (err == EDQUOT)
+        detail += ": the disk quota is used up";
+    else if (known && free < (uint64_t(1) << 20))
+        detail += ": the disk may be full";
+    return {ErrorCode::kIoError, what + ": " + nc_strerror(rc) + (detail.empty() ? "" : " (" + detail + ")")};
 }
 
 std::optional<std::string> textAttribute(int nc, int var, const char* name) {
@@ -760,9 +772,9 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
     QS_ASSIGN_OR_RETURN(AtomicOutput file, AtomicOutput::create(path));
     NcHandle nc;
     int rc = nc_create(file.path().c_str(), NC_CLOBBER | NC_NETCDF4, &nc.id);
-    if (rc != NC_NOERR) return ncWriteStatus(rc, "cannot create '" + path + "'", file.path());
+    if (rc != NC_NOERR) return ncWriteStatus(rc, "cannot create '" + path + "'", path);
     auto check = [&](int code, const std::string& what) {
-        return code == NC_NOERR ? Status::ok() : ncWriteStatus(code, what, file.path());
+        return code == NC_NOERR ? Status::ok() : ncWriteStatus(code, what, path);
     };
     std::array<int, 3> dimIds{}, coordIds{-1, -1, -1};
     const json coords = layout.value("coordinates", json::object());
@@ -950,7 +962,8 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
         QS_RETURN_IF_ERROR(check(rc2, "cannot write variable '" + varName + "' of '" + path + "'"));
         if (options.progress) options.progress(uint64_t(z0 + nz) * plane, dims.voxels());
     }
-    QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish '" + path + "'"));
+    // Closing writes what the chunk cache still holds of the variable.
+    QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish writing variable '" + varName + "' of '" + path + "'"));
     return file.commit();
 }
 

@@ -97,7 +97,7 @@ RecordMips buildRecord(const std::vector<uint32_t>& hf, uint32_t w, uint32_t h, 
         r.words.resize(at + levelWords(cur.size(), r.valueBytes), 0);
         for (uint64_t t = 0; t < cur.size(); ++t) putTexel(r.words, at, t, r.valueBytes, cur[t].min, cur[t].max);
         if (k + 1 == r.levels) break;
-        const uint32_t nw = (cw + 1) / 2, nh = (ch + 1) / 2;
+        const uint32_t nw = shiftCeil(cw, 1), nh = shiftCeil(ch, 1);  // ceil(n / 2) in 64 bits
         next.assign(size_t(nw) * nh, MinMax{UINT32_MAX, 0});
         for (uint32_t j = 0; j < ch; ++j)
             for (uint32_t i = 0; i < cw; ++i) {

@@ -191,7 +191,7 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
     // cautious (EMPTY and COVERED are proved for a superset).
     const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
     int64_t wLo = std::max<int64_t>(int64_t(std::floor(std::max(std::min(za, zb) - kSlabMargin, -1.0f))), mClip.z0);
-    int64_t wHi = std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, 2e9f))),
+    int64_t wHi = std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, kMaxPosition))),
                                     int64_t(mClip.z1) - 1);
     HfCache<MinMax> ranges;
     Analysis out;
@@ -374,12 +374,13 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
     auto descend = [&] {
         const Rect& P = lv[k].rect;
         uint32_t ix = 0, iy = 0;
+        // The split planes x0 + ceil(w / 2), y0 + ceil(h / 2) in 64 bits (spec §8.1).
         if (P.w > 1) {
-            const float tx = planeT(r, 0, int64_t(P.x0) + (P.w + 1) / 2);
+            const float tx = planeT(r, 0, int64_t(P.x0) + (int64_t(P.w) + 1) / 2);
             ix = r.pos[0] ? tx <= t : tx > t;
         }
         if (P.h > 1) {
-            const float ty = planeT(r, 1, int64_t(P.y0) + (P.h + 1) / 2);
+            const float ty = planeT(r, 1, int64_t(P.y0) + (int64_t(P.h) + 1) / 2);
             iy = r.pos[1] ? ty <= t : ty > t;
         }
         const uint32_t ci = iy * (P.w > 1 ? 2 : 1) + ix;

@@ -5,6 +5,7 @@ and slicing whose cost does not grow with the axis length."""
 from __future__ import annotations
 
 import os
+import signal
 import struct
 import subprocess
 import sys
@@ -201,3 +202,63 @@ def test_read_instead_of_map_survives_truncation(tmp_path):
     with open(p, "r+b") as f:  # what `cp other.qs a.qs` does to an open file: truncate in place
         f.truncate(0)
     np.testing.assert_array_equal(q.to_array(), a)
+
+
+def test_mapped_file_truncated_underneath_gets_sigbus(tmp_path):
+    # What mmap=False avoids (the test above): the same truncation under a mapping kills
+    # the process with SIGBUS, as the docstring of open() and the README say.
+    a = layered()
+    p = tmp_path / "a.qs"
+    quadstack.from_array(a).save(p)
+    code = (
+        "import quadstack, sys\n"
+        "q = quadstack.open(sys.argv[1])\n"
+        "open(sys.argv[1], 'r+b').truncate(0)\n"
+        "q.to_array()\n"
+    )
+    r = subprocess.run([sys.executable, "-c", code, str(p)], capture_output=True, text=True, timeout=60)
+    assert r.returncode == -signal.SIGBUS, (r.returncode, r.stderr)
+
+
+# --- output arrays ------------------------------------------------------------------------
+
+
+def test_output_arrays_are_checked():
+    # The compiled module's output arguments: a read-only, misshapen or non-contiguous
+    # array is an InvalidArgumentError naming `out` (not nanobind's TypeError), and never
+    # silently replaced by a converted copy.
+    q = quadstack.from_array(layered())
+    core = q._core
+    d, h, w = q.shape
+    ro = np.zeros((d, h, w), q.dtype)
+    ro.flags.writeable = False
+    points = np.zeros((4, 3), np.int64)
+    ro_values = np.zeros(4, q.dtype)
+    ro_values.flags.writeable = False
+    ro_points = np.zeros((4, 3))
+    ro_points.flags.writeable = False
+    read_only = r"^out must be a writable array \(got a read-only one: flags\.writeable is False\)$"
+    for call in (
+        lambda: core.decode_box_into((0, 0, 0), (w, h, d), ro),
+        lambda: core.sample_voxel(points, ro_values),
+        lambda: core.sample_world(points.astype(float), ro_values),
+        lambda: core.lonlat_to_crs(points.astype(float), ro_points),
+        lambda: core.crs_to_lonlat(points.astype(float), ro_points),
+    ):
+        with pytest.raises(quadstack.InvalidArgumentError, match=read_only) as e:
+            call()
+        assert isinstance(e.value, ValueError) and not isinstance(e.value, TypeError)
+    wide = np.zeros((d, h, 2 * w), q.dtype)
+    with pytest.raises(
+        quadstack.InvalidArgumentError,
+        match=rf"^out must be a C-contiguous 3D array \(got ndarray of shape \({d}, {h}, {w}\), not C-contiguous\)$",
+    ):
+        core.decode_box_into((0, 0, 0), (w, h, d), wide[:, :, ::2])
+    assert not wide.any()
+    with pytest.raises(quadstack.InvalidArgumentError, match=r"^out must be a C-contiguous 1D array \(got list\)$"):
+        core.sample_voxel(points, [0, 0, 0, 0])
+    with pytest.raises(quadstack.InvalidArgumentError, match=r"out must be a C-contiguous float64 array of shape \(n, 3\)"):
+        core.lonlat_to_crs(points.astype(float), np.zeros((4, 2)))
+    out = np.zeros((d, h, w), q.dtype)  # a good one still works
+    core.decode_box_into((0, 0, 0), (w, h, d), out)
+    np.testing.assert_array_equal(out, q.to_array())

@@ -44,9 +44,12 @@ float slabExit(int axis, int s) { return planeT(axis, s + (rPos[axis] ? 1 : 0));
 float rangeEntry(int axis, int lo, int hi) { return planeT(axis, rPos[axis] ? lo : hi); }
 float rangeExit(int axis, int lo, int hi) { return planeT(axis, rPos[axis] ? hi : lo); }
 
+// The largest float below 2^31: int() of it is defined, and the GL ray caster takes
+// dimensions below 2^31, so every position in the volume passes the clamp unchanged.
+const float kMaxPosition = 2147483520.0;
 int floorGuess(int axis, float t) {
     precise float p = rO[axis] + t * rD[axis];
-    p = clamp(p, -1e9, 1e9);
+    p = clamp(p, -kMaxPosition, kMaxPosition);
     return int(floor(p));
 }
 // The slab the ray is in just after t: slabEntry(s) <= t < slabExit(s).

@@ -80,17 +80,19 @@ uint lvNode[kMaxLevels];
 uint lvExact[kMaxLevels];
 uint lvChildExact[kMaxLevels];
 
+// ceil(n / 2) as n - floor(n / 2): n + 1 wraps at n = 2^32 - 1 (layout::childRect, spec §8.1).
+uint lowHalf(uint n) { return n - n / 2u; }
 uvec4 childRect(uvec4 r, uint i) {
-    const uint wl = r.z > 1u ? (r.z + 1u) / 2u : r.z;
-    const uint hl = r.w > 1u ? (r.w + 1u) / 2u : r.w;
+    const uint wl = r.z > 1u ? lowHalf(r.z) : r.z;
+    const uint hl = r.w > 1u ? lowHalf(r.w) : r.w;
     const uint nx = r.z > 1u ? 2u : 1u;
     const uint ix = i % nx, iy = i / nx;
     return uvec4(r.x + (ix != 0u ? wl : 0u), r.y + (iy != 0u ? hl : 0u), ix != 0u ? r.z - wl : wl, iy != 0u ? r.w - hl : hl);
 }
 uint childIndexOf(uvec4 r, uint x, uint y) {
     const uint nx = r.z > 1u ? 2u : 1u;
-    const uint ix = r.z > 1u && x - r.x >= (r.z + 1u) / 2u ? 1u : 0u;
-    const uint iy = r.w > 1u && y - r.y >= (r.w + 1u) / 2u ? 1u : 0u;
+    const uint ix = r.z > 1u && x - r.x >= lowHalf(r.z) ? 1u : 0u;
+    const uint iy = r.w > 1u && y - r.y >= lowHalf(r.w) ? 1u : 0u;
     return iy * nx + ix;
 }
 
@@ -180,7 +182,7 @@ Analysis analyse(uint k, uint D, float a, float b) {
     precise float wl = min(za, zb) - kSlabMargin;
     precise float wh = max(za, zb) + kSlabMargin;
     int wLo = max(int(floor(max(wl, -1.0))), uClipLo.z);
-    int wHi = min(int(floor(min(wh, 2e9))), uClipHi.z - 1);
+    int wHi = min(int(floor(min(wh, kMaxPosition))), uClipHi.z - 1);
     cacheReset();
     Analysis outA = Analysis(kEmpty, 0u, lvExact[k], kNoLevel, 0u, 0u);
     const uint last = min(k, D);
@@ -395,11 +397,11 @@ void descend(inout uint k, inout uint D, float t) {
     const uvec4 P = lvRect[k];
     uint ix = 0u, iy = 0u;
     if (P.z > 1u) {
-        const float tx = planeT(0, int(P.x + (P.z + 1u) / 2u));
+        const float tx = planeT(0, int(P.x + lowHalf(P.z)));
         ix = (rPos.x ? tx <= t : tx > t) ? 1u : 0u;
     }
     if (P.w > 1u) {
-        const float ty = planeT(1, int(P.y + (P.w + 1u) / 2u));
+        const float ty = planeT(1, int(P.y + lowHalf(P.w)));
         iy = (rPos.y ? ty <= t : ty > t) ? 1u : 0u;
     }
     const uint ci = iy * (P.z > 1u ? 2u : 1u) + ix;

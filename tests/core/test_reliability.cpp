@@ -376,5 +376,41 @@ TEST(Halves, WidthTwoToThe32MinusOne) {
     EXPECT_EQ(layout::childIndexOf(t, 0, 0x80000000u), 1u);
 }
 
+// The CPU ray caster splits a region at x0 + ceil(w / 2) when it descends: at the root of
+// the 2^32 - 1 wide vector that plane is x = 2^31 (the low child's columns hold 1, the high
+// child's 2). A camera a little left of it, looking along +y at the y = 0 face, must see
+// only 1; one a little right of it only 2. (Only the colours are checked: near 2^31 the
+// float32 plane crossings of the spec are 256 columns apart and the eye lies on one, so
+// the depths there are 0.) Before, the plane was x = 0 in 32 bits and positions were
+// clamped to 10^9: each camera saw the other half.
+TEST(Halves, RenderOfTheWideVector) {
+    auto q = readFile(std::string(QS_VECTOR_DIR) + "/wide_4294967295x1x2_u8.qs");
+    ASSERT_TRUE(q) << q.status().toString();
+    auto renderer = QuadStackRenderer::create(*q, 1);
+    ASSERT_TRUE(renderer) << renderer.status().toString();
+    RenderSettings rs;
+    rs.width = 32, rs.height = 16;
+    rs.threads = 1;
+    rs.tf.set(1, {{1, 0, 0}, 1.0f, true});
+    rs.tf.set(2, {{0, 1, 0}, 1.0f, true});
+    for (const double x : {2147483648.0 - 1024, 2147483648.0 + 1024}) {
+        const bool low = x < 2147483648.0;
+        rs.camera.eye = {x, -8, 1};
+        rs.camera.target = {x, 1, 1};
+        auto img = renderer->render(rs);
+        ASSERT_TRUE(img) << img.status().toString();
+        uint32_t hits = 0, wrong = 0;
+        for (uint32_t py = 0; py < rs.height; ++py)
+            for (uint32_t px = 0; px < rs.width; ++px) {
+                if (!std::isfinite(img->depthAt(px, py))) continue;
+                ++hits;
+                const float* p = img->pixel(px, py);
+                wrong += low ? !(p[0] > 0 && p[1] == 0) : !(p[1] > 0 && p[0] == 0);
+            }
+        EXPECT_GT(hits, rs.width * rs.height / 4) << "eye x " << x;
+        EXPECT_EQ(wrong, 0u) << "eye x " << x << ": " << wrong << " of " << hits << " hits show the other half";
+    }
+}
+
 }  // namespace
 }  // namespace qs

@@ -2,8 +2,11 @@
 // round trip, and the errors for variables that are not voxel models.
 #include <gtest/gtest.h>
 #include <netcdf.h>
+#include <sys/mount.h>
+#include <unistd.h>
 
 
+#include <cerrno>
 #include <cstring>
 #include <cmath>
 #include <filesystem>
@@ -284,6 +287,42 @@ TEST(Netcdf, KeepsTheGlobalAttributesOfTheImport) {
     EXPECT_DOUBLE_EQ(fn, 463000);
     EXPECT_NE(ncText(nc, crs, "spatial_ref").find("Amersfoort"), std::string::npos);
     nc_close(nc);
+}
+
+// A full disk: netcdf-c says only "NetCDF: HDF error"; the message names the output, the
+// variable and the full disk, and the export leaves nothing behind. A 64 KiB tmpfs (root
+// only) holds the definitions but not the 256 KiB of incompressible values.
+TEST(Netcdf, FullDiskIsNamed) {
+    if (::geteuid() != 0) GTEST_SKIP() << "needs root to mount a 64 KiB tmpfs";
+    const fs::path dir = tempPath("full_disk");
+    fs::create_directories(dir);
+    if (::mount("tmpfs", dir.c_str(), "tmpfs", 0, "size=64k") != 0)
+        GTEST_SKIP() << "cannot mount a tmpfs on " << dir << ": " << std::strerror(errno);
+    struct Unmount {
+        fs::path dir;
+        ~Unmount() { ::umount2(dir.c_str(), MNT_DETACH); }
+    } unmount{dir};
+    Volume v = Volume::create({{64, 64, 64}, AttrType::kU8, std::nullopt}).value();
+    uint64_t x = 88172645463325252ull;
+    for (uint64_t i = 0; i < v.dims().voxels(); ++i) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;  // xorshift64: noise that deflate cannot shrink
+        v.set(i, uint32_t(x >> 56));
+    }
+    const std::string out = (dir / "full.nc").string();
+    MemorySlabSource mem(v.view());
+    convert::NetcdfWriteOptions wo;
+    wo.variable = "lithology";
+    const Status st = convert::writeNetcdf(out, mem, std::nullopt, AttributeTable(), wo);
+    ASSERT_FALSE(st);
+    EXPECT_EQ(st.code(), ErrorCode::kIoError);
+    const std::string& m = st.message();
+    EXPECT_NE(m.find("variable 'lithology' of '" + out + "'"), std::string::npos) << m;
+    EXPECT_NE(m.find("bytes free on its file system"), std::string::npos) << m;
+    // ENOSPC when errno still holds it after the library's cleanup, else the free space.
+    EXPECT_TRUE(m.find("No space left on device: the disk is full)") != std::string::npos ||
+                m.find(": the disk may be full)") != std::string::npos)
+        << m;
+    EXPECT_TRUE(fs::is_empty(dir)) << "the export left files behind";
 }
 
 struct BadCase {

@@ -5,7 +5,9 @@ add_executable(qs_gl_tests
   ${CMAKE_CURRENT_SOURCE_DIR}/../render/render_fixtures.cpp
   test_gl.cpp
 )
-target_include_directories(qs_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../render ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(qs_gl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../render ${CMAKE_CURRENT_SOURCE_DIR}/..
+                                               ${PROJECT_SOURCE_DIR}/format-spec/tools)
+target_compile_definitions(qs_gl_tests PRIVATE QS_VECTOR_DIR="${PROJECT_SOURCE_DIR}/format-spec/vectors")
 target_link_libraries(qs_gl_tests PRIVATE qsgl PkgConfig::EPOXY qsconvert QuadStack::gen GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_gl_tests)
 gtest_discover_tests(qs_gl_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gl)

@@ -24,7 +24,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 
+#include "file_model.h"
 #include "qs/gl/context.h"
 #include "qs/gl/program.h"
 #include "qs/gl/raycaster.h"
@@ -284,6 +287,56 @@ INSTANTIATE_TEST_SUITE_P(Cases, GlMatch, ::testing::ValuesIn(renderCaseNames()),
         if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
     return n;
 });
+
+// Wide planes. The GL ray caster takes dimensions below 2^31 (its plane crossings are
+// int): the 2^32 - 1 wide vector is refused with kLimitExceeded, and the same tree with
+// the largest width it takes, 2^31 - 1, renders as on the CPU on both sides of the root's
+// split plane x = ceil(w / 2) = 2^30 (childRect and descend in quadstack.comp; positions
+// up to 2^31 in floorGuess, which clamped them to 10^9 before).
+TEST(GlLimits, WidestPlanes) {
+    context();
+    const std::string path = std::string(QS_VECTOR_DIR) + "/wide_4294967295x1x2_u8.qs";
+    const QuadStack wide = readFile(path).value();
+    const QuadStackRenderer wideCpu = QuadStackRenderer::create(wide).value();
+    auto refused = gl::QuadStackGl::create(wide, wideCpu.mipmaps());
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.status().code(), ErrorCode::kLimitExceeded);
+    EXPECT_NE(refused.status().message().find("below 2^31"), std::string::npos) << refused.status().message();
+
+    std::ifstream f(path, std::ios::binary);
+    vectors::FileModel m = vectors::parseModel(vectors::Bytes(std::istreambuf_iterator<char>(f), {}));
+    vectors::wr32(m.header, vectors::kOffWidth, 0x7FFFFFFFu);
+    const QuadStack q = readMemory(vectors::emit(m)).value();
+    const QuadStackRenderer cpu = QuadStackRenderer::create(q).value();
+    auto caster = gl::QuadStackGl::create(q, cpu.mipmaps());
+    ASSERT_TRUE(caster) << caster.status().message();
+    RenderSettings s;
+    s.width = 32, s.height = 16;
+    s.tf.set(1, {{1, 0, 0}, 1.0f, true});
+    s.tf.set(2, {{0, 1, 0}, 1.0f, true});
+    for (const double x : {1073741824.0 - 512, 1073741824.0 + 512}) {
+        s.camera.eye = {x, -8, 1};
+        s.camera.target = {x, 1, 1};
+        auto want = cpu.render(s);
+        auto got = (*caster)->render(s);
+        ASSERT_TRUE(want) << want.status().message();
+        ASSERT_TRUE(got) << got.status().message();
+        const Off o = compareTolerant(*got, *want);
+        EXPECT_LE(double(o.pixels), maxOffPixels(want->depth.size()))
+            << "eye x " << x << ": GL differs from the CPU in " << o.pixels << " pixels, first at " << o.first;
+        uint64_t hits = 0, wrong = 0;
+        const bool low = x < 1073741824.0;
+        for (uint32_t py = 0; py < s.height; ++py)
+            for (uint32_t px = 0; px < s.width; ++px) {
+                if (!std::isfinite(got->depthAt(px, py))) continue;
+                ++hits;
+                const float* p = got->pixel(px, py);
+                wrong += low ? !(p[0] > 0 && p[1] == 0) : !(p[1] > 0 && p[0] == 0);
+            }
+        EXPECT_GT(hits, s.width * s.height / 4u) << "eye x " << x;
+        EXPECT_EQ(wrong, 0u) << "eye x " << x;
+    }
+}
 
 TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {
     context();

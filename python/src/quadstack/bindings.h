@@ -70,6 +70,30 @@ using VolumeOut = nb::ndarray<nb::ndim<3>, nb::c_contig, nb::device::cpu>;
 using ValuesOut = nb::ndarray<nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using Matrix = nb::ndarray<const double, nb::shape<4, 4>, nb::c_contig, nb::device::cpu>;
 
+// An output array argument, taken as it is and checked when the function runs, so that
+// a read-only, non-contiguous or misshapen array gets an InvalidArgumentError naming the
+// argument instead of nanobind's TypeError listing the signature. It is never converted:
+// a converted copy would take the results and the caller's array would stay as it was.
+// (Its type_caster, below, gives the stub the array's own annotation.)
+template <typename Array>
+struct Output {
+    nb::object obj;
+    // `expected` says what the argument must be, e.g. "a C-contiguous 3D array".
+    Array get(const char* name, const char* expected) const {
+        Array a;
+        if (nb::try_cast(obj, a, false)) return a;
+        const nb::object flags = nb::getattr(obj, "flags", nb::none());
+        if (!flags.is_none() && nb::hasattr(flags, "writeable") && !nb::cast<bool>(flags.attr("writeable")))
+            fail(qs::ErrorCode::kInvalidArgument,
+                 std::string(name) + " must be a writable array (got a read-only one: flags.writeable is False)");
+        std::string got = nb::cast<std::string>(obj.type().attr("__name__"));
+        if (nb::hasattr(obj, "shape")) got += " of shape " + nb::cast<std::string>(nb::repr(obj.attr("shape")));
+        if (nb::hasattr(obj, "flags") && nb::hasattr(flags, "c_contiguous") && !nb::cast<bool>(flags.attr("c_contiguous")))
+            got += ", not C-contiguous";
+        fail(qs::ErrorCode::kInvalidArgument, std::string(name) + " must be " + expected + " (got " + got + ")");
+    }
+};
+
 inline const char* dtypeName(qs::AttrType t) {
     return t == qs::AttrType::kU8 ? "uint8" : t == qs::AttrType::kU16 ? "uint16" : "uint32";
 }
@@ -205,3 +229,15 @@ void bindRender(nb::class_<Core>& core);            // render.cpp
 void bindSurface(nb::class_<Core>& core);           // queries.cpp
 
 }  // namespace qspy
+
+namespace nanobind::detail {
+// Any object binds to an Output (checked by Output::get); the stub shows the array type.
+template <typename Array>
+struct type_caster<qspy::Output<Array>> {
+    NB_TYPE_CASTER(qspy::Output<Array>, make_caster<Array>::Name)
+    bool from_python(handle src, uint32_t, cleanup_list*) noexcept {
+        value.obj = borrow(src);
+        return true;
+    }
+};
+}  // namespace nanobind::detail

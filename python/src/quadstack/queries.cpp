@@ -21,6 +21,8 @@ qs::Occurrence parseOccurrence(const std::string& s) {
 }
 // --- queries --------------------------------------------------------------------------
 
+constexpr const char* kValuesOut = "a C-contiguous 1D array";
+
 void checkOut(const ValuesOut& out, uint64_t n, qs::AttrType type) {
     if (out.shape(0) != n || attrTypeOf(out, "the output") != type)
         fail(qs::ErrorCode::kInvalidArgument, "the output must be a " + std::string(dtypeName(type)) + " array of " +
@@ -32,7 +34,9 @@ void checkOut(const ValuesOut& out, uint64_t n, qs::AttrType type) {
                                          " (the volume is " + dimsText(d) + " voxels; pass outside=VALUE to fill such points)");
 }
 
-void sampleVoxel(const Core& c, const IndexPoints& pts, ValuesOut out, std::optional<uint32_t> outside, unsigned threads) {
+void sampleVoxel(const Core& c, const IndexPoints& pts, const Output<ValuesOut>& outArg, std::optional<uint32_t> outside,
+                 unsigned threads) {
+    const ValuesOut out = outArg.get("out", kValuesOut);
     const uint64_t n = pts.shape(0);
     checkOut(out, n, c.q.type());
     const int64_t* p = pts.data();
@@ -107,8 +111,9 @@ void sampleThroughGeoref(const Core& c, const Points& pts, ValuesOut out, std::o
     if (bad.any()) failOutside(bad.value, pointText(&p[3 * bad.value]), std::string(" (") + frame + " coordinates)", d);
 }
 
-void sampleWorld(const Core& c, const Points& pts, ValuesOut out, std::optional<uint32_t> outside, unsigned threads) {
-    sampleThroughGeoref(c, pts, out, outside, threads, false, "CRS", [](qs::Status&) {
+void sampleWorld(const Core& c, const Points& pts, const Output<ValuesOut>& out, std::optional<uint32_t> outside,
+                 unsigned threads) {
+    sampleThroughGeoref(c, pts, out.get("out", kValuesOut), outside, threads, false, "CRS", [](qs::Status&) {
         return [](const double* p, qs::Vec3& crs) {
             crs = {p[0], p[1], p[2]};
             return true;
@@ -116,7 +121,9 @@ void sampleWorld(const Core& c, const Points& pts, ValuesOut out, std::optional<
     });
 }
 
-void sampleLonLat(const Core& c, const Points& pts, ValuesOut out, std::optional<uint32_t> outside, unsigned threads) {
+void sampleLonLat(const Core& c, const Points& pts, const Output<ValuesOut>& outArg, std::optional<uint32_t> outside,
+                  unsigned threads) {
+    const ValuesOut out = outArg.get("out", kValuesOut);
     const qs::Georeference g = c.georef();
     check(qs::GeoTransform::create(g).status());  // a CRS that cannot convert fails before any work
     sampleThroughGeoref(c, pts, out, outside, threads, true, "lon/lat", [&g](qs::Status& status) {
@@ -136,7 +143,8 @@ void sampleLonLat(const Core& c, const Points& pts, ValuesOut out, std::optional
 }
 
 // Converts (N, 3) points between lon/lat and the CRS; toCrs picks the direction.
-void convertLonLat(const Core& c, const Points& pts, PointsOut out, bool toCrs) {
+void convertLonLat(const Core& c, const Points& pts, const Output<PointsOut>& outArg, bool toCrs) {
+    const PointsOut out = outArg.get("out", "a C-contiguous float64 array of shape (n, 3)");
     const uint64_t n = pts.shape(0);
     if (out.shape(0) != n) fail(qs::ErrorCode::kInvalidArgument, "the output must have as many points as the input");
     const qs::Georeference g = c.georef();
@@ -155,8 +163,9 @@ void convertLonLat(const Core& c, const Points& pts, PointsOut out, bool toCrs) 
     }
 }
 
-void decodeBoxInto(const Core& c, std::array<uint32_t, 3> lo, std::array<uint32_t, 3> hi, VolumeOut out,
+void decodeBoxInto(const Core& c, std::array<uint32_t, 3> lo, std::array<uint32_t, 3> hi, const Output<VolumeOut>& outArg,
                    unsigned threads) {
+    const VolumeOut out = outArg.get("out", "a C-contiguous 3D array");
     const qs::Dims d = c.q.dims();
     const uint32_t dim[3] = {d.w, d.h, d.d};
     for (int a = 0; a < 3; ++a)
@@ -219,9 +228,9 @@ void bindQueries(nb::class_<Core>& core) {
         .def("sample_world", &sampleWorld, "points"_a, "out"_a, "outside"_a = nb::none(), "threads"_a = 0)
         .def("sample_lonlat", &sampleLonLat, "points"_a, "out"_a, "outside"_a = nb::none(), "threads"_a = 0)
         .def("lonlat_to_crs",
-             [](const Core& c, const Points& p, PointsOut out) { convertLonLat(c, p, out, true); }, "points"_a, "out"_a)
+             [](const Core& c, const Points& p, const Output<PointsOut>& out) { convertLonLat(c, p, out, true); }, "points"_a, "out"_a)
         .def("crs_to_lonlat",
-             [](const Core& c, const Points& p, PointsOut out) { convertLonLat(c, p, out, false); }, "points"_a, "out"_a)
+             [](const Core& c, const Points& p, const Output<PointsOut>& out) { convertLonLat(c, p, out, false); }, "points"_a, "out"_a)
         .def("decode_box_into", &decodeBoxInto, "lo"_a, "hi"_a, "out"_a, "threads"_a = 0,
              "Decodes voxels [lo, hi) ((x, y, z) each) into a C-contiguous (z, y, x) array.")
         .def("column", &column, "x"_a, "y"_a, "Runs of column (x, y) bottom-up: (values, bottoms, tops).")

@@ -48,8 +48,11 @@ inline float slabExit(const Ray& r, int axis, int64_t s) { return planeT(r, axis
 inline float rangeEntry(const Ray& r, int axis, int64_t lo, int64_t hi) { return planeT(r, axis, r.pos[axis] ? lo : hi); }
 inline float rangeExit(const Ray& r, int axis, int64_t lo, int64_t hi) { return planeT(r, axis, r.pos[axis] ? hi : lo); }
 
+// The clamp (±2^33, beyond any plane of a volume: dimensions are below 2^32) only keeps
+// the conversion defined; every position in or near the volume passes unchanged.
+inline constexpr float kMaxPosition = 0x1p33f;
 inline int64_t floorGuess(const Ray& r, int axis, float t) {
-    const float p = std::clamp(r.o[axis] + t * r.d[axis], -1e9f, 1e9f);
+    const float p = std::clamp(r.o[axis] + t * r.d[axis], -kMaxPosition, kMaxPosition);
     return int64_t(std::floor(p));
 }
 
