@@ -143,6 +143,20 @@ def test_query_argument_errors():
     ):
         with pytest.raises(quadstack.InvalidArgumentError):
             call()
+    # Unit values (or names) name their argument.
+    for call, name in (
+        (lambda: q.surface(-1), "attr"),
+        (lambda: q.surface(2**40), "attr"),
+        (lambda: q.unit_value(-1), "unit"),
+        (lambda: q.render((8, 8), hide=[-1]), "hide"),
+        (lambda: q.render((8, 8), opacity={-1: 0.5}), "opacity"),
+        (lambda: q.render((8, 8), colors={2**33: (1, 0, 0)}), "colors"),
+        (lambda: q.render((8, 8), visible={-2: False}), "visible"),
+    ):
+        message = rf"^{name} must be an integer in 0\.\.4294967295 \(got -?\d+\)$"
+        with pytest.raises(quadstack.InvalidArgumentError, match=message) as e:
+            call()
+        assert not isinstance(e.value, TypeError)
 
 
 # --- writers refuse what the reader rejects ---------------------------------------------

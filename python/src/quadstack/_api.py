@@ -840,8 +840,13 @@ class QuadStack:
     def unit_value(self, unit: int | str) -> int:
         """The voxel value of a unit given as a value or as a name in the attribute table
         (exact, else case-insensitive); NotFoundError lists the known names."""
+        return self._unit(unit, "unit")
+
+    def _unit(self, unit: int | str, name: str) -> int:
+        """unit_value for the argument ``name``: a value outside 0..2^32-1 is an
+        InvalidArgumentError naming it."""
         if isinstance(unit, (int, np.integer)) and not isinstance(unit, bool):
-            return int(unit)
+            return _uint(name, unit)
         text = str(unit)
         attrs = self.attributes
         for a in attrs:
@@ -870,7 +875,7 @@ class QuadStack:
         :class:`Surface` with the (h, w) grid and the geotransform."""
         if coords not in ("voxel", "world"):
             raise InvalidArgumentError(f"coords must be 'voxel' or 'world' (got {coords!r})")
-        value = self.unit_value(attr)
+        value = self._unit(attr, "attr")
         z = self._core.surface(value, which, occurrence, coords == "world")
         g = self.georef
         gt = None
@@ -948,10 +953,10 @@ class QuadStack:
             camera=None if camera is None else tuple(float(v) for v in camera),
             fov=float(fov),
             mode=mode,
-            hide=[self.unit_value(v) for v in hide],
-            opacity={self.unit_value(k): float(v) for k, v in (opacity or {}).items()},
-            colors={self.unit_value(k): tuple(float(c) for c in v) for k, v in (colors or {}).items()},
-            visible={self.unit_value(k): bool(v) for k, v in (visible or {}).items()},
+            hide=[self._unit(v, "hide") for v in hide],
+            opacity={self._unit(k, "opacity"): float(v) for k, v in (opacity or {}).items()},
+            colors={self._unit(k, "colors"): tuple(float(c) for c in v) for k, v in (colors or {}).items()},
+            visible={self._unit(k, "visible"): bool(v) for k, v in (visible or {}).items()},
             clip=box,
             background=tuple(float(v) for v in background),
             threads=threads,
