@@ -1,9 +1,10 @@
 # The CLI tests that read .qs files, once more under AddressSanitizer and
 # UndefinedBehaviorSanitizer (included by reliability.cmake). qs_asan is the qs tool with
 # only the commands that read .qs files (info, sample, column, decode, validate, georef,
-# borehole: -DQS_CLI_CORE), compiled with libqs and the raw writer at -O1 without debug
-# info, so that the extra build stays small; it runs the CLI cases below, the hostile
-# inputs of reliability.cmake and every golden vector through `qs validate`.
+# borehole: -DQS_CLI_CORE), compiled with libqs, the raw writer and the CSV point tables
+# (borehole --points, through GDAL) at -O1 without debug info, so that the extra build
+# stays small; it runs the CLI cases below, the hostile inputs of reliability.cmake and
+# every golden vector through `qs validate`.
 option(QS_CLI_SANITIZED_TESTS "Build qs_asan and run CLI tests under ASan + UBSan" ON)
 if(NOT QS_CLI_SANITIZED_TESTS)
   return()
@@ -22,12 +23,12 @@ add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw
   ${qs_cli_dir}/main.cpp ${qs_cli_dir}/cli.cpp ${qs_cli_dir}/report.cpp ${qs_cli_dir}/world.cpp
   ${qs_cli_dir}/cmd_info.cpp ${qs_cli_dir}/cmd_query.cpp ${qs_cli_dir}/cmd_decode.cpp
   ${qs_cli_dir}/cmd_validate.cpp ${qs_cli_dir}/cmd_georef.cpp ${qs_cli_dir}/progress.cpp
-  ${PROJECT_SOURCE_DIR}/converters/common/atomic_file.cpp)
+  ${PROJECT_SOURCE_DIR}/converters/common/atomic_file.cpp ${PROJECT_SOURCE_DIR}/converters/gis/points.cpp)
 target_include_directories(qs_asan PRIVATE $<TARGET_PROPERTY:quadstack,INCLUDE_DIRECTORIES>
                            ${PROJECT_SOURCE_DIR}/converters/include)
 target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE)
 target_link_libraries(qs_asan PRIVATE Threads::Threads PkgConfig::XXHASH PROJ::proj GeographicLib::GeographicLib
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+                      CLI11::CLI11 nlohmann_json::nlohmann_json GDAL::GDAL)
 target_compile_features(qs_asan PRIVATE cxx_std_20)
 target_compile_options(qs_asan PRIVATE -O1 -g0 -fsanitize=address,undefined -fno-sanitize-recover=all
                        -fno-omit-frame-pointer -Wno-missing-field-initializers)
