@@ -4,6 +4,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include "cli.h"
@@ -34,6 +35,7 @@ void registerDecode(CLI::App& app) {
         unsigned threads = 0;
         uint64_t bandMb = 64;
         ProgressFlag progress;
+        bool json = false;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand("decode", "Decode a .qs file to a dense raw volume (+ .raw.json sidecar)");
@@ -42,6 +44,7 @@ void registerDecode(CLI::App& app) {
     addThreads(cmd, a->threads);
     cmd->add_option("--band-mb", a->bandMb, "Memory for one band of rows being decoded (MB; 0: one row at a time)")->default_val(64);
     addProgressFlags(cmd, a->progress);
+    cmd->add_flag("--json", a->json, "Print JSON: {file, output, sidecar, dims, type, nodata, bytes}");
     cmd->callback([a] {
         QuadStack q = openQuadStack(a->file);
         const Dims& d = q.dims();
@@ -78,6 +81,18 @@ void registerDecode(CLI::App& app) {
         sc.desc = q.desc();
         sc.attributes = q.attributes();
         check(convert::writeSidecar(a->out + ".json", sc));
+        if (a->json) {
+            std::cout << nlohmann::json{{"file", a->file},
+                                        {"output", a->out},
+                                        {"sidecar", a->out + ".json"},
+                                        {"dims", {d.w, d.h, d.d}},
+                                        {"type", std::string(attrTypeName(q.type()))},
+                                        {"nodata", q.nodata() ? nlohmann::json(*q.nodata()) : nlohmann::json(nullptr)},
+                                        {"bytes", total}}
+                             .dump(2)
+                      << "\n";
+            return;
+        }
         std::cout << "wrote " << a->out << " (" << humanBytes(total) << ") and " << a->out << ".json\n";
     });
 }

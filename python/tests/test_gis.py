@@ -300,6 +300,10 @@ def test_json_on_georef_sample_validate_surface_mesh_convert_gen(tmp_path, cli):
     assert cj["format"] == "netcdf" and cj["dims"] == [NX, NY, NZ] and cj["bytes"] > 0
     cq = run_json(cli, "convert", tmp_path / "g.nc", tmp_path / "back.qs")
     assert cq["format"] == "qs" and cq["crs"]["epsg"] == 28992 and cq["type"] == "u16"
+    nc_info = run_json(cli, "info", tmp_path / "g.nc")
+    assert nc_info["format"] == "netcdf" and nc_info["dims"] == [NX, NY, NZ] and nc_info["nodata"] == 0
+    dj = run_json(cli, "decode", path, tmp_path / "g.raw")
+    assert dj["bytes"] == NX * NY * NZ * 2 and dj["sidecar"] == str(tmp_path / "g.raw") + ".json"
     fams = run_json(cli, "gen", "--list")
     assert any(f["name"] == "terrain1" and f["dims"] == [1024, 512, 250] for f in fams)
 

@@ -12,6 +12,7 @@ endif()
 find_package(CLI11 CONFIG REQUIRED)
 find_package(PROJ CONFIG REQUIRED)
 find_package(GeographicLib REQUIRED)  # cmake/FindGeographicLib.cmake
+find_package(GDAL CONFIG REQUIRED)    # borehole --points reads CSV through GDAL (converters/gis/points.cpp)
 # libqs and its georeferencing target (qsgeo: the same folder).
 get_target_property(qs_asan_libqs quadstack SOURCES)
 get_target_property(qs_asan_geo qsgeo SOURCES)
@@ -54,6 +55,9 @@ qs_asan_test(not_a_qs 2 "not a QuadStack file" "cli_data;cli_bad" ${QSA} info ${
 qs_asan_test(georef_show 0 "EPSG:28992" cli_geo ${QSA} georef ${D}/geo.qs)
 qs_asan_test(borehole 0 "voxel column \\(1, 2\\)" cli_geo ${QSA} borehole ${D}/geo.qs --world 120150 480250)
 qs_asan_test(sample_world 0 "voxel 1 2 3" cli_geo ${QSA} sample ${D}/geo.qs --world 120150 480250 -10.4)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/points_semicolon.csv "Name;Easting;Northing\n\"A\";120150,0;\"480250,0\"\n")
+qs_asan_test(borehole_points_semicolon 0 "A,120150.000,480250.000,[0-9]+," cli_geo ${QSA} borehole ${D}/geo.qs
+             --points ${CMAKE_CURRENT_BINARY_DIR}/points_semicolon.csv --csv)
 qs_asan_test(georef_nan 2 "--origin values must be finite numbers" "cli_data;cli_rel" ${QSA} georef ${R}/geo_nan.qs
              --origin nan 0 0 --spacing 1 1 1)
 qs_asan_test(bomb_validate 0 ": OK" "cli_data;cli_rel" ${QSA} validate ${R}/bomb.qs)
