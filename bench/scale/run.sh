@@ -4,7 +4,8 @@
 # with the streaming decoder; lazy xarray access on the 3 G-voxel file; qs decode and the
 # NetCDF export of a 2048 x 2048 x 300 file. Results (JSON lines) go to OUT (default
 # bench/results/scale.jsonl); the big files go to WORK (default /tmp/qs-scale) and are
-# deleted after each step. Runs under nice -n 19.
+# deleted after each step. Runs under nice -n 19. QS_SCALE_STEPS picks the steps (default
+# "1 3 10 export": the builds of 1, 3 and 10 G voxels, then the 2048 x 2048 x 300 steps).
 #   bench/scale/run.sh [BUILD_DIR] [WORK] [OUT]
 set -euo pipefail
 BUILD=${1:-build}
@@ -12,12 +13,15 @@ WORK=${2:-/tmp/qs-scale}
 OUT=${3:-bench/results/scale.jsonl}
 mkdir -p "$WORK" "$(dirname "$OUT")"
 : > "$OUT"
+STEPS=" ${QS_SCALE_STEPS:-1 3 10 export} "
 N="nice -n 19"
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 note() { echo "{\"note\": \"$1\", \"load\": \"$(load)\", \"date\": \"$(date -u +%FT%TZ)\"}" >> "$OUT"; }
 
 # Tiled builds at 1, 3, 10 G voxels (150 voxels deep: 2560^2, 4480^2, 8192^2 columns).
 for dims in "2560 2560 150" "4480 4480 150" "8192 8192 150"; do
+  case $dims in 2560*) g=1 ;; 4480*) g=3 ;; *) g=10 ;; esac
+  [[ "$STEPS" == *" $g "* ]] || continue
   note "build $dims"
   $N "$BUILD/bin/qs_scale" --family terrain1 --dims $dims --tile 1024 --workers 2 --verify \
     --out "$WORK/scale.qs" >> "$OUT"
@@ -30,6 +34,7 @@ for dims in "2560 2560 150" "4480 4480 150" "8192 8192 150"; do
 done
 
 # Streaming decode and NetCDF export of 2048 x 2048 x 300 (1.26 G voxels).
+[[ "$STEPS" == *" export "* ]] || { note "done"; exit 0; }
 note "gen 2048x2048x300"
 $N "$BUILD/bin/qs" gen terrain1 "$WORK/big.qs" --dims 2048 2048 300 --no-progress > /dev/null
 for step in decode netcdf reencode raw_convert; do

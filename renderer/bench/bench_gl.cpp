@@ -8,6 +8,7 @@
 //   qs_bench_gl [--scale 0.25] [--families strata,terrain1,...] [--size 1280x720]
 //               [--frames 3] [--views 0,1,2,3,4] [--modes surface,composite] [--csv out.csv]
 //               [--steps N]   (QuadStack GL steps per ray and dispatch; "disp" = dispatches a frame)
+// The CSV also counts the pixels where the QuadStack image shows something (hit_pixels).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -46,6 +47,13 @@ double timeFrames(gl::RayCaster& c, const RenderSettings& s, unsigned frames) {
         ms.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
     return median(ms);
+}
+
+// Pixels where something is shown (finite depth): the rays that hit a visible voxel.
+uint64_t shown(const Image& a) {
+    uint64_t n = 0;
+    for (const float z : a.depth) n += !std::isinf(z);
+    return n;
 }
 
 uint64_t differing(const Image& a, const Image& b) {
@@ -90,7 +98,7 @@ int main(int argc, char** argv) {
     if (!csv.empty()) {
         out.open(csv);
         out << "family,w,h,d,view,mode,width,height,qs_ms,dense_ms,qs_mrays,dense_mrays,qs_bytes,dense_bytes,differing_pixels,"
-               "qs_dispatches\n";
+               "qs_dispatches,hit_pixels\n";
     }
     const std::vector<std::string> fams = families.empty() ? gen::familyNames() : splitList(families);
     for (const std::string& f : fams) {
@@ -133,7 +141,7 @@ int main(int argc, char** argv) {
                     out << f << ',' << d.w << ',' << d.h << ',' << d.d << ',' << vs << ',' << ms << ',' << width << ','
                         << height << ',' << tq << ',' << td << ',' << rays / (tq * 1e3) << ',' << rays / (td * 1e3)
                         << ',' << qgl->deviceBytes() << ',' << dgl->deviceBytes() << ',' << diff << ','
-                        << qgl->lastDispatches() << '\n';
+                        << qgl->lastDispatches() << ',' << shown(a) << '\n';
             }
         std::printf("%-10s median over views and modes: QuadStack GL %.1f ms/frame, dense GL %.1f ms/frame (dense/qs %.2f)\n",
                     f.c_str(), median(qsAll), median(dnAll), median(dnAll) / median(qsAll));
