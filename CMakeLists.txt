@@ -12,12 +12,8 @@ endif()
 
 option(QS_BUILD_TESTS "Build the tests" ON)
 option(QS_BUILD_BENCH "Build the benchmarks" ON)
-option(QS_BUILD_RENDERER "Build the OpenGL renderer and viewer" ON)
 option(QS_BUILD_FUZZERS "Build libFuzzer targets (where clang++ and its libFuzzer runtime are installed)" ON)
 set(QS_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
-set(QS_BUILD_PYTHON AUTO CACHE STRING
-  "Build the Python bindings (python/): ON, OFF, or AUTO: when a Python with nanobind is found (not with QS_SANITIZE)")
-set_property(CACHE QS_BUILD_PYTHON PROPERTY STRINGS AUTO ON OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
@@ -30,22 +26,20 @@ set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# The optional features (QS_WITH_VDB, QS_WITH_GIS, ...: AUTO, ON or OFF; see the module).
+include(QuadStackFeatures)
 
 add_subdirectory(libqs)
 add_subdirectory(datasets-gen)
 add_subdirectory(converters)
-if(QS_BUILD_RENDERER)
+if(QS_HAVE_GL)
   add_subdirectory(renderer)
 endif()
-# Python bindings: pytest runs through ctest (tests/CMakeLists.txt); `pip install ./python`
+# Python bindings (QS_WITH_PYTHON; AUTO: when a Python with nanobind is found, not with
+# QS_SANITIZE): pytest runs through ctest (tests/CMakeLists.txt); `pip install ./python`
 # builds the same module standalone.
 set(QS_PYTHON_BUILT OFF)
-if(QS_BUILD_PYTHON STREQUAL "AUTO")
-  if(NOT QS_SANITIZE)
-    add_subdirectory(python)
-  endif()
-elseif(QS_BUILD_PYTHON)
-  set(QS_BUILD_PYTHON ON)
+if(QS_WITH_PYTHON STREQUAL "ON" OR (QS_WITH_PYTHON STREQUAL "AUTO" AND NOT QS_SANITIZE))
   add_subdirectory(python)
 endif()
 if(QS_BUILD_TESTS)

@@ -4,8 +4,8 @@ find_package(nlohmann_json REQUIRED)
 find_package(TBB REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
-qs_add_openvdb_module_path()
-find_package(OpenVDB QUIET)  # only for its version in the machine line
+# OpenVDB_VERSION (for the machine line) comes from cmake/QuadStackFeatures.cmake: empty
+# when the build has no OpenVDB (QS_WITH_VDB).
 
 # The paper's tables (bench/paper/*.csv) compiled in, so that a report needs no source tree.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/paper/table1.csv QS_PAPER_TABLE1)
@@ -31,21 +31,29 @@ target_include_directories(qsbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(qsbench PUBLIC qsconvert PRIVATE qsrender qsgen nlohmann_json::nlohmann_json TBB::tbb
   PkgConfig::ZSTD PkgConfig::LZMA)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _qs_bt)
+set(_qs_vdb_version "${OpenVDB_VERSION}")
+if(NOT QS_HAVE_VDB)
+  set(_qs_vdb_version "not built (QS_WITH_VDB)")
+endif()
 set_source_files_properties(src/machine.cpp PROPERTIES COMPILE_DEFINITIONS
-  "QS_BENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";QS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";QS_BENCH_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_qs_bt}}\";QS_BENCH_OPENVDB_VERSION=\"${OpenVDB_VERSION}\"")
+  "QS_BENCH_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\";QS_BENCH_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";QS_BENCH_CXX_FLAGS=\"${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_qs_bt}}\";QS_BENCH_OPENVDB_VERSION=\"${_qs_vdb_version}\"")
 qs_apply_options(qsbench)
 
 if(QS_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 
   # Layer surfaces from the tree vs a dense decode; mesh sizes before/after simplification.
-  add_executable(qs_bench_surface bench_surface.cpp)
-  target_include_directories(qs_bench_surface PRIVATE ${CMAKE_SOURCE_DIR}/tests)
-  target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::benchmark)
-  qs_apply_options(qs_bench_surface)
+  if(QS_HAVE_GIS)
+    add_executable(qs_bench_surface bench_surface.cpp)
+    target_include_directories(qs_bench_surface PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+    target_link_libraries(qs_bench_surface PRIVATE QuadStack::qs qsgis benchmark::benchmark)
+    qs_apply_options(qs_bench_surface)
+  endif()
 
   add_subdirectory(micro)
-  add_subdirectory(render)
+  if(QS_HAVE_EMBREE)  # every ray caster, the Embree baseline among them
+    add_subdirectory(render)
+  endif()
 
   # Core figures of the library (bpv, build vs SBR, point and column queries).
   # The tiled build at scale (bench/scale/README.md).

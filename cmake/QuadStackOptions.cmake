@@ -27,3 +27,20 @@ function(qs_add_openvdb_module_path)
     endforeach()
   endforeach()
 endfunction()
+
+# A target with precompiled headers: ccache reuses its compilations only with sloppiness
+# pch_defines,time_macros (ccache's manual, "Precompiled headers"). When the compiler
+# launcher is ccache, the target's launcher sets that in ccache's environment.
+function(qs_ccache_pch_launcher target)
+  foreach(lang C CXX)
+    set(launcher "${CMAKE_${lang}_COMPILER_LAUNCHER}")
+    list(LENGTH launcher n)
+    if(n EQUAL 1)
+      get_filename_component(name "${launcher}" NAME)
+      if(name STREQUAL "ccache")
+        set_property(TARGET ${target} PROPERTY ${lang}_COMPILER_LAUNCHER
+          ${CMAKE_COMMAND} -E env CCACHE_SLOPPINESS=pch_defines,time_macros ${launcher})
+      endif()
+    endif()
+  endforeach()
+endfunction()

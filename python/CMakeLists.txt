@@ -1,7 +1,7 @@
 # quadstack Python bindings: the nanobind module quadstack._core over libqs.
 #
 # Two ways in:
-#  - from the project's top-level build (QS_BUILD_PYTHON): links the project's libqs and
+#  - from the project's top-level build (QS_WITH_PYTHON): links the project's libqs and
 #    lays the importable package out in ${CMAKE_BINARY_DIR}/python/quadstack, where the
 #    ctest-registered pytest runs import it;
 #  - standalone, as the scikit-build-core backend of `pip install ./python` /
@@ -36,7 +36,7 @@ else()
 endif()
 
 # nanobind from the interpreter's site-packages (PyPI: Debian 12 does not package it).
-if(QS_BUILD_PYTHON STREQUAL "AUTO")
+if(QS_WITH_PYTHON STREQUAL "AUTO")
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module)
 else()
   find_package(Python 3.9 COMPONENTS Interpreter Development.Module REQUIRED)
@@ -45,7 +45,7 @@ if(Python_FOUND)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                   OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 endif()
-if(QS_BUILD_PYTHON STREQUAL "AUTO")
+if(QS_WITH_PYTHON STREQUAL "AUTO")
   find_package(nanobind CONFIG QUIET)
   if(NOT nanobind_FOUND)
     message(STATUS "Python bindings: off (no Python with nanobind; ./quadstack.sh test sets one up in .venv)")

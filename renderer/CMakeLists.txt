@@ -1,8 +1,7 @@
 # renderer: the OpenGL 4.5 ray casters (qsgl) — the QuadStack ray caster on the file's
 # sections and the dense-grid baseline, compute shaders embedded at build time — and the
 # `qs view` / `qs render --backend gl` parts of the CLI.
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET GLOBAL epoxy)
-pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
+# Built with QS_WITH_GL: cmake/QuadStackFeatures.cmake finds epoxy, GLFW and Dear ImGui.
 
 set(qs_gl_shaders
   ${CMAKE_CURRENT_SOURCE_DIR}/shaders/common.glsl
@@ -35,10 +34,8 @@ qs_apply_options(qsgl)
 # The CLI's GL parts: `qs view` (GLFW window, Dear ImGui panel) and `qs render --backend
 # gl`. Dear ImGui is Debian's libimgui-dev, whose static library carries the GLFW and
 # OpenGL 3 backends (imgui_impl_glfw.o, imgui_impl_opengl3.o with its own GL loader).
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 target_sources(qs PRIVATE ${PROJECT_SOURCE_DIR}/converters/cli/cmd_view.cpp)
 target_link_libraries(qs PRIVATE qsgl PkgConfig::IMGUI PkgConfig::GLFW PkgConfig::EPOXY ${CMAKE_DL_LIBS})
-target_compile_definitions(qs PRIVATE QS_HAVE_GL=1)
 
 # QuadStack GL vs dense GL on the synthetic families (renderer/README.md, "Measured").
 if(QS_BUILD_BENCH)

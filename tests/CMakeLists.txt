@@ -1,3 +1,10 @@
+# The suite tests every optional feature but GL (tests/gl/, with QS_WITH_GL).
+foreach(f VDB GIS NETCDF EMBREE)
+  if(NOT QS_HAVE_${f})
+    message(FATAL_ERROR "The tests need ${QS_FEATURE_${f}_DOC}, and the build is ${QS_${f}_ABSENT}: "
+                        "configure with -DQS_BUILD_TESTS=OFF, or with QS_WITH_${f}=AUTO and its packages installed")
+  endif()
+endforeach()
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # The GIS tests (gis/, cli/) read their outputs back with the libraries that wrote them.
@@ -63,7 +70,7 @@ gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
 
 add_subdirectory(codec)
 add_subdirectory(render)
-if(QS_BUILD_RENDERER)
+if(QS_HAVE_GL)
   add_subdirectory(gl)
 endif()
 add_subdirectory(format)

@@ -43,6 +43,11 @@ std::vector<Variant> standardVariants() {
         x->maxError = e;
         x->options.quadstack.lossy.maxError = e;
     }
+    // A representation this build lacks (openvdb without QS_WITH_VDB) is no variant.
+    const auto known = convert::representationNames();
+    std::erase_if(v, [&](const Variant& x) {
+        return std::find(known.begin(), known.end(), x.representation) == known.end();
+    });
     return v;
 }
 

@@ -149,8 +149,10 @@ Status Representation::doRender(const RenderSettings&, Image&) const {
 
 namespace {
 
+#ifdef QS_HAVE_VDB
 // OpenVDB files start with the 64-bit magic 0x56444220 (" BDV" little-endian).
 constexpr uint8_t kVdbMagic[8] = {0x20, 0x42, 0x44, 0x56, 0, 0, 0, 0};
+#endif
 
 // Every representation, in the order of representationNames(): a file of it is
 // recognised by its 8 magic bytes or, for the baseline files of baseline_file.h, by the
@@ -168,7 +170,9 @@ constexpr RepresentationEntry kRepresentations[] = {
     {"octree", detail::kKindOctree, nullptr, &detail::makeOctreeRepresentation},
     {"gigavoxels", detail::kKindGigaVoxels, nullptr, &detail::makeGigaVoxelsRepresentation},
     {"block444", detail::kKindBlock444, nullptr, &detail::makeBlock444Representation},
+#ifdef QS_HAVE_VDB  // QS_WITH_VDB (cmake/QuadStackFeatures.cmake)
     {"openvdb", 0, kVdbMagic, &detail::makeOpenVdbRepresentation},
+#endif
     {"zstd", detail::kKindZstd, nullptr, &detail::makeZstdRepresentation},
     {"xz", detail::kKindXz, nullptr, &detail::makeXzRepresentation},
     {"quadstack", 0, kMagic, &detail::makeQuadStackRepresentation},

@@ -6,7 +6,9 @@
 
 #ifndef QS_CLI_CORE
 #include "convert_formats.h"
+#ifdef QS_HAVE_NETCDF
 #include "netcdf_cli.h"
+#endif
 #endif
 
 namespace qs::cli {
@@ -67,7 +69,11 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, cons
         return in;
     }
 #ifndef QS_CLI_CORE
+#ifdef QS_HAVE_NETCDF
     if (ext == ".nc") return openNetcdf(path, raw.variable, raw.netcdfMaxVoxelsPerByte);
+#else
+    if (ext == ".nc") fail("input '" + path + "': NetCDF files need netCDF, and this qs was " QS_NETCDF_ABSENT);
+#endif
     if (openOtherFormat(path, raw, vdb, in)) return in;
 #else
     (void)vdb;

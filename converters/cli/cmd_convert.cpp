@@ -13,7 +13,9 @@
 #include <unistd.h>
 
 #include "cli.h"
+#ifdef QS_HAVE_NETCDF
 #include "netcdf_cli.h"
+#endif
 #include "qs/bench/process_memory.h"
 #include "convert_formats.h"
 #include "progress.h"
@@ -246,7 +248,11 @@ void run(const ConvertArgs& a) {
                   << ") and " << a.out << ".json\n";
         return;
     }
+#ifdef QS_HAVE_NETCDF
     if (outExt == ".nc") return writeNetcdfOutput(in, a.out, a.progress.enabled());
+#else
+    if (outExt == ".nc") fail("output '" + a.out + "': NetCDF files need netCDF, and this qs was " QS_NETCDF_ABSENT);
+#endif
     fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw, .vdb or .nc, or --to NAME)");
 }
 

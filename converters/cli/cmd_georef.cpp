@@ -178,6 +178,10 @@ struct Location {
 // x,y (also easting/northing) in the CRS or lon,lat (longitude/latitude) in degrees,
 // header names in any case, and an optional id (or name).
 std::vector<Location> readPoints(const std::string& path, const QuadStack& q) {
+#ifndef QS_HAVE_GIS
+    (void)q;
+    fail("points file '" + path + "': CSV tables are read through GDAL, and this qs was " QS_GIS_ABSENT);
+#else
     const convert::CsvTable t = unwrap(convert::readCsvTable(path));
     const int ix = convert::csvColumn(t, {"x", "easting"}), iy = convert::csvColumn(t, {"y", "northing"});
     const int ilon = convert::csvColumn(t, {"lon", "longitude"}), ilat = convert::csvColumn(t, {"lat", "latitude"});
@@ -210,6 +214,7 @@ std::vector<Location> readPoints(const std::string& path, const QuadStack& q) {
         pts.push_back(p);
     }
     return pts;
+#endif
 }
 
 void runBorehole(const BoreholeArgs& a) {

@@ -119,6 +119,9 @@ void run(RenderArgs& a) {
     if (std::find(kReprs.begin(), kReprs.end(), a.repr) == kReprs.end())
         fail("unknown --repr '" + a.repr + "' (expected quadstack, dense, octree, gigavoxels, block444 or embree)");
     if (a.repr == "embree" && mode != RenderMode::kSurface) fail("--repr embree renders --mode surface only");
+#ifndef QS_HAVE_EMBREE
+    if (a.repr == "embree") fail("--repr embree needs Embree: this qs was " QS_EMBREE_ABSENT);
+#endif
     if (a.view && !a.camera.empty()) fail("give --view or --camera, not both");
     if (a.view && *a.view >= kStandardViewCount)
         fail("--view must be 0.." + std::to_string(kStandardViewCount - 1) + " (got " + std::to_string(*a.view) + ")");
@@ -165,7 +168,9 @@ void run(RenderArgs& a) {
     std::function<Image()> frame;
     std::unique_ptr<QuadStackRenderer> qsr;
     std::unique_ptr<convert::Representation> rep;
+#ifdef QS_HAVE_EMBREE
     std::unique_ptr<convert::EmbreeScene> scene;
+#endif
     uint64_t memory = 0;
     std::string where = "the CPU (" + std::to_string(detail::resolveThreads(a.threads)) + " threads";
     if (a.repr == "quadstack") {
@@ -193,10 +198,12 @@ void run(RenderArgs& a) {
     if (a.repr == "quadstack") {
         memory = in.quadstack->coreBytes() + qsr->mipmaps().size();
         frame = [&] { return unwrap(qsr->render(s)); };
+#ifdef QS_HAVE_EMBREE
     } else if (a.repr == "embree") {
         scene = unwrap(convert::EmbreeScene::build(denseOf(in, a.threads), s.tf, s.clip, a.threads));
         memory = scene->memoryBytes();
         frame = [&] { return unwrap(scene->render(s)); };
+#endif
     } else {
         convert::RepresentationOptions o;
         o.threads = a.threads;

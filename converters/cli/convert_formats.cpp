@@ -98,6 +98,10 @@ bool openOtherFormat(const std::string& path, const RawInputOptions& raw, const 
         fail("--quantize and --inactive apply to .vdb inputs, and '" + path + "' is not one");
     if (kind.empty()) return false;
     if (kind == "openvdb") {
+#ifndef QS_HAVE_VDB
+        (void)raw;
+        fail("input '" + path + "': .vdb files need OpenVDB, and this qs was " QS_VDB_ABSENT);
+#else
         convert::VdbVolumeInfo info;
         in.source = unwrap(convert::openVdb(path, vdb.readOptions(raw), &info));
         convert::RawSidecar sc;
@@ -107,6 +111,7 @@ bool openOtherFormat(const std::string& path, const RawInputOptions& raw, const 
         in.vdb = info;
         in.format = "vdb";
         return true;
+#endif
     }
     in.source = std::make_unique<RepresentationSlabSource>(unwrap(convert::readRepresentation(path)));
     in.format = kind;
@@ -137,6 +142,10 @@ bool writeOtherFormat(const std::string& out, VolumeInput& in, const FormatOptio
     const std::string ext = extensionOf(out);
     if (o.to.empty() && ext != ".vdb") return false;
     if (o.to == "quadstack") fail("--to quadstack: write a .qs file instead (qs convert IN OUT.qs)");
+#ifndef QS_HAVE_VDB
+    if (o.to == "openvdb" || (o.to.empty() && ext == ".vdb"))
+        fail("output '" + out + "': .vdb files need OpenVDB, and this qs was " QS_VDB_ABSENT);
+#endif
     const Volume v = unwrap(readAll(*in.source));
     const uint64_t voxels = v.dims().voxels();
     if (!o.to.empty() && o.to != "openvdb") {
@@ -153,6 +162,7 @@ bool writeOtherFormat(const std::string& out, VolumeInput& in, const FormatOptio
                   << " bpv in memory), built in " << secs << " s\n";
         return true;
     }
+#ifdef QS_HAVE_VDB
     convert::VdbWriteOptions wo;
     wo.gridName = !o.vdb.grid.empty() ? o.vdb.grid : in.vdb ? in.vdb->grid : wo.gridName;
     if (in.sidecar) wo.voxelSize = in.sidecar->voxelSize;
@@ -163,6 +173,9 @@ bool writeOtherFormat(const std::string& out, VolumeInput& in, const FormatOptio
               << humanBytes(info.fileBytes) << " (" << formatBpv(info.fileBytes, voxels) << " bpv on disk, "
               << formatBpv(info.memoryBytes, voxels) << " bpv in memory)\n";
     if (verbose && in.vdb) std::cout << "read grid '" << in.vdb->grid << "': " << in.vdb->mapping << "\n";
+#else
+    (void)verbose;
+#endif
     return true;
 }
 

@@ -13,13 +13,44 @@ void registerQuery(CLI::App& app);
 void registerDecode(CLI::App& app);
 void registerValidate(CLI::App& app);
 void registerGeoref(CLI::App& app);
-void registerSurface(CLI::App& app);
+#ifdef QS_HAVE_GIS
+void registerSurface(CLI::App& app);  // qs surface, qs mesh (QS_WITH_GIS)
+#endif
 void registerGen(CLI::App& app);
 void registerDemo(CLI::App& app);
 void registerRender(CLI::App& app);
 void registerBench(CLI::App& app);
 #ifdef QS_HAVE_GL
-void registerView(CLI::App& app);  // renderer/ (QS_BUILD_RENDERER)
+void registerView(CLI::App& app);  // renderer/ (QS_WITH_GL)
+#endif
+
+#ifndef QS_CLI_CORE
+namespace {
+
+// The optional parts this build of qs lacks (cmake/QuadStackFeatures.cmake), for --help.
+std::string absentFeatures() {
+    std::string s;
+    auto absent = [&](const char* what, const char* why) { s += std::string("\n  ") + what + ": " + why; };
+#ifndef QS_HAVE_VDB
+    absent(".vdb inputs and outputs, --to openvdb", QS_VDB_ABSENT);
+#endif
+#ifndef QS_HAVE_GIS
+    absent("qs surface, qs mesh", QS_GIS_ABSENT);
+#endif
+#ifndef QS_HAVE_NETCDF
+    absent(".nc inputs and outputs", QS_NETCDF_ABSENT);
+#endif
+#ifndef QS_HAVE_EMBREE
+    absent("qs render --repr embree", QS_EMBREE_ABSENT);
+#endif
+#ifndef QS_HAVE_GL
+    absent("qs view, qs render --backend gl", QS_GL_ABSENT);
+#endif
+    (void)absent;
+    return s.empty() ? s : "Not in this build:" + s;
+}
+
+}  // namespace
 #endif
 }  // namespace qs::cli
 
@@ -33,10 +64,13 @@ int main(int argc, char** argv) {
     // read .qs files, without the converters' libraries.
     for (auto reg : {registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref}) reg(app);
 #else
-    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref,
-                     registerSurface, registerGen, registerDemo, registerRender,
-                     registerBench})
+    for (auto reg : {registerConvert, registerInfo, registerQuery, registerDecode, registerValidate, registerGeoref})
         reg(app);
+#ifdef QS_HAVE_GIS
+    registerSurface(app);
+#endif
+    for (auto reg : {registerGen, registerDemo, registerRender, registerBench}) reg(app);
+    app.footer(absentFeatures());
 #endif
 #ifdef QS_HAVE_GL
     registerView(app);
