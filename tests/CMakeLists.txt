@@ -80,14 +80,15 @@ add_subdirectory(fuzz)
 # no timing checked), and the deterministic sizes of the --quick datasets against the
 # committed bench/results/quick-sizes.csv: a commit that changes a size must update it.
 set(QS_BENCH_OUT ${CMAKE_CURRENT_BINARY_DIR}/bench)
-add_test(NAME bench_help COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;bench;--help" -DRC=0 "-DREGEX=--paper"
-         -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-add_test(NAME bench_bad_family COMMAND ${CMAKE_COMMAND}
-         "-DCMD=$<TARGET_FILE:qs>;bench;--families;nope;--out;${QS_BENCH_OUT}/bad" -DRC=2
-         "-DREGEX=unknown dataset family 'nope'" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-add_test(NAME bench_tiny_run COMMAND ${CMAKE_COMMAND}
-         "-DCMD=$<TARGET_FILE:qs>;bench;--scale;0.0625;--families;strata,wing;--builds;1;--queries;5000;--columns;64;--decodes;1;--no-plots;--out;${QS_BENCH_OUT}/tiny"
-         -DRC=0 "-DREGEX=wrote .*report.md" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+# qs_bench_test(NAME RC REGEX ARG...): `qs ARG...` exits with RC and prints REGEX.
+function(qs_bench_test name rc regex)
+  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
+           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+endfunction()
+qs_bench_test(bench_help 0 "--paper" bench --help)
+qs_bench_test(bench_bad_family 2 "unknown dataset family 'nope'" bench --families nope --out ${QS_BENCH_OUT}/bad)
+qs_bench_test(bench_tiny_run 0 "wrote .*report.md" bench --scale 0.0625 --families strata,wing --builds 1
+              --queries 5000 --columns 64 --decodes 1 --no-plots --out ${QS_BENCH_OUT}/tiny)
 add_test(NAME bench_quick_sizes COMMAND qs bench --quick --compare ${PROJECT_SOURCE_DIR}/bench/results/quick-sizes.csv
          --out ${QS_BENCH_OUT}/quick-sizes)
 # qs bench compare: the logic on hand-written runs (qs_bench_tests), the CLI on two tiny
@@ -97,24 +98,18 @@ add_executable(qs_bench_tests bench/test_compare.cpp)
 target_link_libraries(qs_bench_tests PRIVATE qsbench nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_bench_tests)
 add_test(NAME bench_compare_logic COMMAND qs_bench_tests)
-set(qs_cmp_run bench;--scale;0.0625;--families;strata;--reps;dense,sbr,gigavoxels;--builds;2;--queries;2000;--columns;16;--decodes;1;--render-size;32x18;--no-plots;--no-vtk;--no-images)
-add_test(NAME bench_compare_run_a COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${qs_cmp_run};--out;${QS_BENCH_OUT}/cmp-a"
-         -DRC=0 "-DREGEX=load guard: " -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-add_test(NAME bench_compare_run_b COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${qs_cmp_run};--seed;2;--out;${QS_BENCH_OUT}/cmp-b"
-         -DRC=0 "-DREGEX=load guard: " -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+set(qs_cmp_run bench --scale 0.0625 --families strata --reps dense,sbr,gigavoxels --builds 2 --queries 2000 --columns 16
+    --decodes 1 --render-size 32x18 --no-plots --no-vtk --no-images)
+qs_bench_test(bench_compare_run_a 0 "load guard: " ${qs_cmp_run} --out ${QS_BENCH_OUT}/cmp-a)
+qs_bench_test(bench_compare_run_b 0 "load guard: " ${qs_cmp_run} --seed 2 --out ${QS_BENCH_OUT}/cmp-b)
 set_tests_properties(bench_compare_run_a bench_compare_run_b PROPERTIES FIXTURES_SETUP bench_cmp_runs)
-add_test(NAME bench_compare_itself COMMAND ${CMAKE_COMMAND}
-         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/cmp-a" -DRC=0
-         "-DREGEX=same: 0 sizes changed, 0 timings slower" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-add_test(NAME bench_compare_seeds COMMAND ${CMAKE_COMMAND}
-         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/cmp-b" -DRC=1
-         "-DREGEX=SIZE CHANGED strata/sbr/memory_bytes" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-add_test(NAME bench_compare_json COMMAND ${CMAKE_COMMAND}
-         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/cmp-b;--json" -DRC=1
-         "-DREGEX=\"sizes_changed\": [1-9]" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-add_test(NAME bench_compare_missing COMMAND ${CMAKE_COMMAND}
-         "-DCMD=$<TARGET_FILE:qs>;bench;compare;${QS_BENCH_OUT}/cmp-a;${QS_BENCH_OUT}/no-such-run" -DRC=2
-         "-DREGEX=cannot read .*no-such-run/results.json" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+qs_bench_test(bench_compare_itself 0 "same: 0 sizes changed, 0 timings slower"
+              bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-a)
+qs_bench_test(bench_compare_seeds 1 "SIZE CHANGED strata/sbr/memory_bytes"
+              bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-b)
+qs_bench_test(bench_compare_json 1 "\"sizes_changed\": [1-9]" bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-b --json)
+qs_bench_test(bench_compare_missing 2 "cannot read .*no-such-run/results.json"
+              bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/no-such-run)
 set_tests_properties(bench_compare_itself bench_compare_seeds bench_compare_json bench_compare_missing
   PROPERTIES FIXTURES_REQUIRED bench_cmp_runs)
 set_tests_properties(bench_help bench_bad_family bench_tiny_run bench_quick_sizes bench_compare_logic

@@ -42,25 +42,33 @@ std::vector<std::string> splitCsv(const std::string& line) {
     return f;
 }
 
+// Calls row(fields) for every data row of a compiled-in table: comment lines (#) and the
+// header row skipped, rows of fewer than minFields fields too.
+template <typename F>
+void forEachRow(const std::string& csv, size_t minFields, F row) {
+    std::istringstream in(csv);
+    bool header = true;
+    for (std::string line; std::getline(in, line);) {
+        if (line.empty() || line[0] == '#') continue;
+        if (header) {
+            header = false;
+            continue;
+        }
+        const auto f = splitCsv(line);
+        if (f.size() >= minFields) row(f);
+    }
+}
+
 const PaperTable& table1() {
     static const PaperTable t = [] {
         PaperTable m;
-        std::istringstream in(paperTable1Csv());
-        bool header = true;
-        for (std::string line; std::getline(in, line);) {
-            if (line.empty() || line[0] == '#') continue;
-            if (header) {
-                header = false;
-                continue;
-            }
-            const auto f = splitCsv(line);
-            if (f.size() < 4) continue;
+        forEachRow(paperTable1Csv(), 4, [&](const std::vector<std::string>& f) {
             Figure x;
             x.text = f[3];
             char* end = nullptr;
             x.value = std::strtod(f[3].c_str(), &end);
             m[{f[0], f[1], f[2]}] = x;
-        }
+        });
         return m;
     }();
     return t;
@@ -71,19 +79,10 @@ struct Table2Row {
 };
 std::map<std::string, Table2Row> table2() {
     std::map<std::string, Table2Row> m;
-    std::istringstream in(paperTable2Csv());
-    bool header = true;
-    for (std::string line; std::getline(in, line);) {
-        if (line.empty() || line[0] == '#') continue;
-        if (header) {
-            header = false;
-            continue;
-        }
-        const auto f = splitCsv(line);
-        if (f.size() < 9) continue;
+    forEachRow(paperTable2Csv(), 9, [&](const std::vector<std::string>& f) {
         auto d = [&](size_t i) { return std::strtod(f[i].c_str(), nullptr); };
         m[f[0]] = {d(1), d(3), d(4), d(6), d(8)};
-    }
+    });
     return m;
 }
 

@@ -248,46 +248,88 @@ uint64_t morton(uint32_t u, uint32_t v) {
     return m;
 }
 
+// What the block codec (codec 4) and the Rice codec (codec 5) check alike: step 1 of their
+// validation (Block_Log2, the payload's size) on construction, and with header() the end
+// of step 2 and step 3 (Base_Bits with anchors, the header's length, Height, Step).
+struct BlockPayload {
+    struct Header {
+        uint64_t words, step, topHeight;
+    };
+    const uint8_t* p;
+    uint64_t nWords;
+    uint32_t log2;
+    std::string what;  // "block payload: ", "rice payload: "
+
+    BlockPayload(const uint8_t* payload, uint64_t size, uint32_t blockLog2, std::string context)
+        : p(payload), nWords(size / 4), log2(blockLog2), what(std::move(context)) {
+        if (log2 < 2 || log2 > 4) bad("Block_Log2 (Param) " + str(log2));
+        if (size % 4) bad("size not a multiple of 4");
+        if (nWords < 5) bad("shorter than the header");
+    }
+    [[noreturn]] void bad(const std::string& m) const { reject(kCorrupt, what + m); }
+    uint32_t word(uint64_t i) const { return uint32_t(le(p + 4 * i, 4)); }
+    Header header(uint32_t baseBits, uint32_t anchors, uint32_t quantized, uint32_t h) const {
+        if (anchors && (baseBits < 1 || baseBits > 31 - 2 * log2)) bad("Base_Bits out of range for anchors");
+        const uint64_t headerWords = 5 + 2 * quantized;
+        if (nWords < headerWords) bad("shorter than the header");
+        if (word(1) != h) bad("Height " + str(word(1)) + " for a domain of " + str(h) + " rows");
+        const uint64_t step = quantized ? word(5) : 1, topHeight = quantized ? word(6) : 0;
+        if (step == 0) bad("Step 0");
+        return {headerWords, step, topHeight};
+    }
+    // Steps 4 and 5: the group directory (Row_Stride; word 4, the group stride with
+    // strideTag, named strideName), Anchor_Offset, the anchors and the zero bits after
+    // them, the start of the blocks' data (startName) two words before the end at most.
+    struct Groups {
+        uint64_t B, G, bxCount, byCount, groupStride, groupsPerRow, anchorOffset, anchorCount, dataStart;
+    };
+    Groups groups(uint32_t w, uint32_t h, uint32_t groupLog2, uint64_t blockBits, uint64_t headerWords,
+                  uint32_t anchors, uint32_t baseBits, uint64_t strideTag, const char* strideName,
+                  const char* startName) const {
+        Groups g;
+        g.B = uint64_t(1) << log2, g.bxCount = ceilDiv(w, g.B), g.byCount = ceilDiv(h, g.B);
+        g.G = uint64_t(1) << groupLog2;
+        g.groupStride = 1 + ceilDiv(g.G * blockBits, 32), g.groupsPerRow = ceilDiv(g.bxCount, g.G);
+        const uint64_t groups = g.byCount * g.groupsPerRow;
+        if (groups > nWords) bad("more groups than words");
+        if (word(3) != g.groupsPerRow * g.groupStride) bad("Row_Stride");
+        if (word(4) != (g.groupStride | strideTag)) bad(strideName);
+        g.anchorOffset = headerWords + groups * g.groupStride;
+        if (word(2) != g.anchorOffset) bad("Anchor_Offset");
+        g.anchorCount = anchors ? (g.bxCount + 1) * (g.byCount + 1) : 0;
+        if (g.anchorCount > 32 * nWords) bad("the anchors cannot fit");
+        g.dataStart = g.anchorOffset + ceilDiv(g.anchorCount * baseBits, 32);
+        if (g.dataStart + 2 > nWords) bad(std::string(startName) + " + 2 words past the payload");
+        for (uint64_t b = g.anchorOffset * 32 + g.anchorCount * baseBits; b < g.dataStart * 32; ++b)
+            if (field(p, b, 1)) bad("padding after the anchors");
+        return g;
+    }
+};
+
 void decodeBlock(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
                  std::vector<uint32_t>& out) {
+    const BlockPayload pl(p, size, rec.param, "block payload: ");
     auto bad = [](const std::string& m) { reject(kCorrupt, "block payload: " + m); };
-    auto word = [&](uint64_t i) { return uint32_t(le(p + 4 * i, 4)); };
-    // 1. Block size, payload size.
+    auto word = [&](uint64_t i) { return pl.word(i); };
+    // 1. Block size, payload size (BlockPayload).
     const uint32_t log2 = rec.param;
-    if (log2 < 2 || log2 > 4) bad("Block_Log2 (Param) " + str(log2));
-    if (size % 4) bad("size not a multiple of 4");
-    const uint64_t nWords = size / 4;
-    if (nWords < 5) bad("shorter than the header");
+    const uint64_t nWords = pl.nWords;
     // 2. Layout_Info.
     const uint32_t info = word(0);
     const uint32_t baseBits = info & 63, widthBits = info >> 6 & 7, prefixBits = info >> 9 & 15,
                    groupLog2 = info >> 13 & 7, anchors = info >> 16 & 1, quantized = info >> 17 & 1;
     if (info >> 18) bad("reserved bits of Layout_Info");
     if (baseBits > 32 || widthBits > 6 || prefixBits > 9 || groupLog2 > 4) bad("a field width out of range");
-    if (anchors && (baseBits < 1 || baseBits > 31 - 2 * log2)) bad("Base_Bits out of range for anchors");
-    const uint64_t headerWords = 5 + 2 * quantized;
-    if (nWords < headerWords) bad("shorter than the header");
-    // 3. Height, Step.
-    if (word(1) != h) bad("Height " + str(word(1)) + " for a domain of " + str(h) + " rows");
-    const uint64_t step = quantized ? word(5) : 1, topHeight = quantized ? word(6) : 0;
-    if (step == 0) bad("Step 0");
+    // The end of 2 and 3: Height, Step.
+    const BlockPayload::Header head = pl.header(baseBits, anchors, quantized, h);
+    const uint64_t headerWords = head.words, step = head.step, topHeight = head.topHeight;
     // 4. Strides and offsets.
-    const uint64_t B = uint64_t(1) << log2, bxCount = ceilDiv(w, B), byCount = ceilDiv(h, B);
-    const uint64_t G = uint64_t(1) << groupLog2, descBits = widthBits + anchors + baseBits + prefixBits;
-    const uint64_t groupStride = 1 + ceilDiv(G * descBits, 32), groupsPerRow = ceilDiv(bxCount, G);
-    const uint64_t groups = byCount * groupsPerRow;
-    if (groups > nWords) bad("more groups than words");
-    if (word(3) != groupsPerRow * groupStride) bad("Row_Stride");
-    if (word(4) != (groupStride | descBits << 16)) bad("Strides");
-    const uint64_t anchorOffset = headerWords + groups * groupStride;
-    if (word(2) != anchorOffset) bad("Anchor_Offset");
-    const uint64_t anchorCount = anchors ? (bxCount + 1) * (byCount + 1) : 0;
-    if (anchorCount > 32 * nWords) bad("the anchors cannot fit");
-    const uint64_t residualStart = anchorOffset + ceilDiv(anchorCount * baseBits, 32);
-    if (residualStart + 2 > nWords) bad("Residual_Start + 2 words past the payload");
-    // 5. Zero bits after the anchors.
-    for (uint64_t b = anchorOffset * 32 + anchorCount * baseBits; b < residualStart * 32; ++b)
-        if (field(p, b, 1)) bad("padding after the anchors");
+    const uint64_t descBits = widthBits + anchors + baseBits + prefixBits;
+    // 4 and 5 (zero bits after the anchors): BlockPayload::groups.
+    const BlockPayload::Groups gr = pl.groups(w, h, groupLog2, descBits, headerWords, anchors, baseBits,
+                                              descBits << 16, "Strides", "Residual_Start");
+    const uint64_t B = gr.B, G = gr.G, bxCount = gr.bxCount, byCount = gr.byCount, groupStride = gr.groupStride,
+                   groupsPerRow = gr.groupsPerRow, anchorOffset = gr.anchorOffset, residualStart = gr.dataStart;
     // 6. Groups.
     auto pw = [&](uint64_t bx) { return uint32_t(std::min<uint64_t>(B, w - bx * B)); };
     auto ph = [&](uint64_t by) { return uint32_t(std::min<uint64_t>(B, h - by * B)); };
@@ -358,44 +400,27 @@ void decodeBlock(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t 
 // that declares Codec_5 in FEAT may use it (checked by the caller).
 void decodeRice(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
                 std::vector<uint32_t>& out) {
+    const BlockPayload pl(p, size, rec.param, "rice payload: ");
     auto bad = [](const std::string& m) { reject(kCorrupt, "rice payload: " + m); };
-    auto word = [&](uint64_t i) { return uint32_t(le(p + 4 * i, 4)); };
-    // 1.
+    auto word = [&](uint64_t i) { return pl.word(i); };
+    // 1 (BlockPayload).
     const uint32_t log2 = rec.param;
-    if (log2 < 2 || log2 > 4) bad("Block_Log2 (Param) " + str(log2));
-    if (size % 4) bad("size not a multiple of 4");
-    const uint64_t nWords = size / 4;
-    if (nWords < 5) bad("shorter than the header");
+    const uint64_t nWords = pl.nWords;
     // 2.
     const uint32_t info = word(0);
     const uint32_t baseBits = info & 63, prefixBits = info >> 6 & 31, groupLog2 = info >> 11 & 7,
                    anchors = info >> 14 & 1, quantized = info >> 15 & 1;
     if (info >> 16) bad("reserved bits of Layout_Info");
     if (baseBits > 32 || prefixBits > 24 || groupLog2 > 4) bad("a field width out of range");
-    if (anchors && (baseBits < 1 || baseBits > 31 - 2 * log2)) bad("Base_Bits out of range for anchors");
-    const uint64_t headerWords = 5 + 2 * quantized;
-    if (nWords < headerWords) bad("shorter than the header");
-    // 3.
-    if (word(1) != h) bad("Height " + str(word(1)) + " for a domain of " + str(h) + " rows");
-    const uint64_t step = quantized ? word(5) : 1, topHeight = quantized ? word(6) : 0;
-    if (step == 0) bad("Step 0");
+    // The end of 2, and 3.
+    const BlockPayload::Header head = pl.header(baseBits, anchors, quantized, h);
+    const uint64_t headerWords = head.words, step = head.step, topHeight = head.topHeight;
     // 4.
-    const uint64_t B = uint64_t(1) << log2, bxCount = ceilDiv(w, B), byCount = ceilDiv(h, B);
-    const uint64_t G = uint64_t(1) << groupLog2;
-    const uint64_t groupStride = 1 + ceilDiv(G * prefixBits, 32), groupsPerRow = ceilDiv(bxCount, G);
-    const uint64_t groups = byCount * groupsPerRow;
-    if (groups > nWords) bad("more groups than words");
-    if (word(3) != groupsPerRow * groupStride) bad("Row_Stride");
-    if (word(4) != groupStride) bad("Group_Stride");
-    const uint64_t anchorOffset = headerWords + groups * groupStride;
-    if (word(2) != anchorOffset) bad("Anchor_Offset");
-    const uint64_t anchorCount = anchors ? (bxCount + 1) * (byCount + 1) : 0;
-    if (anchorCount > 32 * nWords) bad("the anchors cannot fit");
-    const uint64_t dataStart = anchorOffset + ceilDiv(anchorCount * baseBits, 32);
-    if (dataStart + 2 > nWords) bad("Data_Start + 2 words past the payload");
-    // 5.
-    for (uint64_t b = anchorOffset * 32 + anchorCount * baseBits; b < dataStart * 32; ++b)
-        if (field(p, b, 1)) bad("padding after the anchors");
+    // 4 and 5: BlockPayload::groups.
+    const BlockPayload::Groups gr = pl.groups(w, h, groupLog2, prefixBits, headerWords, anchors, baseBits, 0,
+                                              "Group_Stride", "Data_Start");
+    const uint64_t B = gr.B, G = gr.G, bxCount = gr.bxCount, byCount = gr.byCount, groupStride = gr.groupStride,
+                   groupsPerRow = gr.groupsPerRow, anchorOffset = gr.anchorOffset, dataStart = gr.dataStart;
     // 6. Every block is decoded here, in rank order; heights are filled per cell.
     auto pw = [&](uint64_t bx) { return uint32_t(std::min<uint64_t>(B, w - bx * B)); };
     auto ph = [&](uint64_t by) { return uint32_t(std::min<uint64_t>(B, h - by * B)); };

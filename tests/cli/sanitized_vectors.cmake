@@ -2,6 +2,7 @@
 # MANIFEST and SAMPLES, 1 (INVALID with the manifest's code name) for those in
 # invalid/MANIFEST.
 #   cmake -DQS=qs_asan -DVECTORS=format-spec/vectors -P sanitized_vectors.cmake
+include(${CMAKE_CURRENT_LIST_DIR}/../../cmake/QuadStackParse.cmake)
 set(failures "")
 set(count 0)
 foreach(manifest MANIFEST SAMPLES)
@@ -17,11 +18,7 @@ foreach(manifest MANIFEST SAMPLES)
 endforeach()
 file(STRINGS ${VECTORS}/invalid/MANIFEST lines REGEX "^[^#]")
 foreach(line IN LISTS lines)
-  if(NOT line MATCHES "^([^ ]+) [0-9]+ ([a-z-]+) ")
-    message(FATAL_ERROR "bad line in invalid/MANIFEST: ${line}")
-  endif()
-  set(file ${CMAKE_MATCH_1})
-  set(name ${CMAKE_MATCH_2})
+  qs_parse("${line}" "^([^ ]+) [0-9]+ ([a-z-]+) " "line in invalid/MANIFEST" file name)
   execute_process(COMMAND ${QS} validate ${VECTORS}/invalid/${file} RESULT_VARIABLE rc OUTPUT_VARIABLE out
                   ERROR_VARIABLE err)
   math(EXPR count "${count} + 1")
