@@ -64,7 +64,9 @@ file(READ "${targets_files}" exported)
 string(REGEX MATCH "set_target_properties\\(QuadStack::qs PROPERTIES[^)]*INTERFACE_LINK_LIBRARIES \"([^\"]*)\"" _
        "${exported}")
 set(qs_links "${CMAKE_MATCH_1}")
-string(REGEX REPLACE "\\$<LINK_ONLY:([^>]*)>" "\\1" qs_links "${qs_links}")
+string(REGEX REPLACE "\\\\?\\$<LINK_ONLY:([^>]*)>" "\\1" qs_links "${qs_links}")  # as written: \$<LINK_ONLY:X>
+cmake_policy(SET CMP0007 NEW)  # empty elements are elements
+list(FILTER qs_links EXCLUDE REGEX "^$")
 if(NOT qs_links MATCHES "Threads::Threads" OR NOT qs_links MATCHES "XXHASH")
   message(FATAL_ERROR "QuadStack::qs links '${qs_links}': expected Threads and xxhash")
 endif()
