@@ -111,6 +111,7 @@ void run(RenderArgs& a) {
 #ifdef QS_HAVE_GL
     if (a.backend != "cpu" && a.backend != "gl") fail("unknown backend '" + a.backend + "' (expected cpu or gl)");
 #else
+    if (a.backend == "gl") fail("--backend gl needs OpenGL: this qs was " QS_GL_ABSENT);
     if (a.backend != "cpu") fail("unknown backend '" + a.backend + "' (this build renders with: cpu)");
 #endif
     const bool gpu = a.backend == "gl";
