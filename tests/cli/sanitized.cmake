@@ -27,7 +27,7 @@ add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw
   ${PROJECT_SOURCE_DIR}/converters/common/atomic_file.cpp ${PROJECT_SOURCE_DIR}/converters/gis/points.cpp)
 target_include_directories(qs_asan PRIVATE $<TARGET_PROPERTY:quadstack,INCLUDE_DIRECTORIES>
                            ${PROJECT_SOURCE_DIR}/converters/include)
-target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE)
+target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE QS_HAVE_GIS=1)  # GIS: the CSV points above
 target_link_libraries(qs_asan PRIVATE Threads::Threads PkgConfig::XXHASH PROJ::proj GeographicLib::GeographicLib
                       CLI11::CLI11 nlohmann_json::nlohmann_json GDAL::GDAL)
 target_compile_features(qs_asan PRIVATE cxx_std_20)
