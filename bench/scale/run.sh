@@ -15,6 +15,9 @@ mkdir -p "$WORK" "$(dirname "$OUT")"
 : > "$OUT"
 STEPS=" ${QS_SCALE_STEPS:-1 3 10 export} "
 N="nice -n 19"
+# The Python of the bindings' environment (xarray, dask), as quadstack.sh sets it up.
+PY=${QS_PYTHON:-${QS_VENV:-.venv}/bin/python}
+[ -x "$PY" ] || PY=python3
 load() { cut -d' ' -f1-3 /proc/loadavg; }
 note() { echo "{\"note\": \"$1\", \"load\": \"$(load)\", \"date\": \"$(date -u +%FT%TZ)\"}" >> "$OUT"; }
 
@@ -28,7 +31,7 @@ for dims in "2560 2560 150" "4480 4480 150" "8192 8192 150"; do
   if [ "$dims" = "4480 4480 150" ]; then
     # Lazy open and one column on this ~3 G-voxel file.
     note "lazy $dims"
-    PYTHONPATH="$BUILD/python" $N python3 bench/scale/lazy_open.py "$WORK/scale.qs" >> "$OUT"
+    PYTHONPATH="$BUILD/python" $N "$PY" bench/scale/lazy_open.py "$WORK/scale.qs" >> "$OUT"
   fi
   rm -f "$WORK/scale.qs"
 done
