@@ -120,4 +120,9 @@ target_precompile_headers(qs PRIVATE
   <algorithm> <chrono> <cstdio> <filesystem> <functional> <iostream> <memory> <optional> <sstream>
   <string> <vector>)
 qs_ccache_pch_launcher(qs)
+# And the subcommands are compiled six to a translation unit (a unity build): each unit
+# instantiates and optimises the two libraries' inline functions once, not once per
+# subcommand (50 CPU-s instead of 112 for the CLI's units on the 2-core machine). The
+# subcommands' file-local names must therefore differ from one file to the next.
+set_target_properties(qs PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 install(TARGETS qs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

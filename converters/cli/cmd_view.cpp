@@ -34,7 +34,8 @@ struct ViewArgs {
     VdbOptions vdb;
 };
 
-struct Unit {
+// One row of the panel: a unit present in the file and the name it is listed by.
+struct PanelUnit {
     uint32_t value = 0;
     std::string name;
 };
@@ -76,7 +77,7 @@ struct Viewer {
     std::optional<QuadStackRenderer> mips;  // owns the mipmaps when the file has none
     AttributeTable attributes;
     RenderSettings settings;
-    std::vector<Unit> units;
+    std::vector<PanelUnit> units;
     Orbit orbit;
     double frameMs = 0;
     bool dragging = false, panning = false;
@@ -127,7 +128,7 @@ void panel(Viewer& v) {
     ImGui::RadioButton("composite", &mode, 1);
     v.settings.mode = mode == 0 ? RenderMode::kSurface : RenderMode::kComposite;
     ImGui::Separator();
-    for (const Unit& u : v.units) {
+    for (const PanelUnit& u : v.units) {
         TfEntry e = v.settings.tf.lookup(u.value);
         ImGui::PushID(int(u.value));
         ImGui::ColorButton("##colour", ImVec4(e.rgb[0], e.rgb[1], e.rgb[2], 1.0f), ImGuiColorEditFlags_NoTooltip);
