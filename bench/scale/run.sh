@@ -40,6 +40,21 @@ done
 [[ "$STEPS" == *" export "* ]] || { note "done"; exit 0; }
 note "gen 2048x2048x300"
 $N "$BUILD/bin/qs" gen terrain1 "$WORK/big.qs" --dims 2048 2048 300 --no-progress > /dev/null
+# Full decode into memory (Python to_array(), median of 5).
+note "decode_memory"
+PYTHONPATH="$BUILD/python" $N "$PY" - "$WORK/big.qs" >> "$OUT" <<'PYEOF'
+import json, statistics, sys, time
+import quadstack
+q = quadstack.open(sys.argv[1])
+times = []
+for _ in range(5):
+    t = time.perf_counter()
+    a = q.to_array()
+    times.append(time.perf_counter() - t)
+    del a
+m = statistics.median(times)
+print(json.dumps({"step": "decode_memory", "dims": list(q.shape)[::-1], "seconds": m, "voxels_per_second": q.size / m}))
+PYEOF
 for step in decode netcdf reencode raw_convert; do
   note "$step"
   t0=$(date +%s.%N)
