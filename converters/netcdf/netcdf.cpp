@@ -276,19 +276,25 @@ struct NetcdfSource::Impl {
     // fn(x, y, z - z0, raw value, file index) for every element, in file order.
     template <typename Fn>
     Status forPlanes(uint32_t z0, uint32_t nz, Fn&& fn) {
-        const uint64_t plane = uint64_t(axisLen(kX)) * axisLen(kY);
+        return forBox({0, 0, z0}, {axisLen(kX), axisLen(kY), nz}, fn);
+    }
+
+    // Reads the voxel box [lo, lo + n) (per axis x, y, z) and calls fn(x - lo_x, y - lo_y,
+    // z - lo_z, raw value, file index) for every element, in file order, a few planes
+    // (about kChunkBytes of doubles) at a time.
+    template <typename Fn>
+    Status forBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& n, Fn&& fn) {
+        const uint64_t plane = uint64_t(n[kX]) * n[kY];
+        if (plane == 0 || n[kZ] == 0) return Status::ok();
         const uint32_t step = uint32_t(std::max<uint64_t>(1, kChunkBytes / (plane * sizeof(double))));
-        for (uint32_t c0 = z0; c0 < z0 + nz; c0 += step) {
-            const uint32_t cn = std::min(step, z0 + nz - c0);
+        for (uint32_t c0 = lo[kZ]; c0 < lo[kZ] + n[kZ]; c0 += step) {
+            const uint32_t cn = std::min(step, lo[kZ] + n[kZ] - c0);
+            const std::array<uint32_t, 3> from{lo[kX], lo[kY], c0}, len{n[kX], n[kY], cn};
             size_t start[3], count[3];
             for (int d = 0; d < 3; ++d) {
-                if (axisOfDim[d] == kZ) {
-                    start[d] = reversed[kZ] ? dimLen[d] - c0 - cn : c0;
-                    count[d] = cn;
-                } else {
-                    start[d] = 0;
-                    count[d] = dimLen[d];
-                }
+                const int a = axisOfDim[d];
+                start[d] = reversed[a] ? dimLen[d] - from[a] - len[a] : from[a];
+                count[d] = len[a];
             }
             buffer.resize(size_t(plane) * cn);
             const int rc = nc_get_vara_double(nc, var, start, count, buffer.data());
@@ -303,7 +309,7 @@ struct NetcdfSource::Impl {
                             const int a = axisOfDim[d];
                             v[a] = uint32_t(reversed[a] ? dimLen[d] - 1 - f[d] : f[d]);
                         }
-                        QS_RETURN_IF_ERROR(fn(v[kX], v[kY], v[kZ] - z0, buffer[i++], f));
+                        QS_RETURN_IF_ERROR(fn(v[kX] - lo[kX], v[kY] - lo[kY], v[kZ] - lo[kZ], buffer[i++], f));
                     }
         }
         return Status::ok();
@@ -658,18 +664,25 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
 }
 
 Status NetcdfSource::read(uint32_t z0, uint32_t nz, void* out) {
+    const Dims& d = mImpl->desc.dims;
+    if (uint64_t(z0) + nz > d.d) return {ErrorCode::kOutOfRange, "planes beyond the NetCDF variable's depth"};
+    return readBox({0, 0, z0}, {d.w, d.h, nz}, out);
+}
+
+Status NetcdfSource::readBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& n, void* out) {
     Impl& m = *mImpl;
     const Dims& d = m.desc.dims;
-    if (uint64_t(z0) + nz > d.d) return {ErrorCode::kOutOfRange, "planes beyond the NetCDF variable's depth"};
+    if (uint64_t(lo[0]) + n[0] > d.w || uint64_t(lo[1]) + n[1] > d.h || uint64_t(lo[2]) + n[2] > d.d)
+        return {ErrorCode::kOutOfRange, "box beyond the NetCDF variable '" + m.varName + "'"};
     const uint32_t fillValue = m.desc.nodata.value_or(0);
     const AttrType type = m.desc.type;
     auto* bytes = static_cast<uint8_t*>(out);
-    return m.forPlanes(z0, nz, [&](uint32_t x, uint32_t y, uint32_t z, double raw, const size_t* f) {
+    return m.forBox(lo, n, [&](uint32_t x, uint32_t y, uint32_t z, double raw, const size_t* f) {
         uint32_t v = fillValue;
         if (!m.isNodata(raw)) QS_RETURN_IF_ERROR(m.classValue(raw, f, v));
         if (m.desc.nodata && !m.isNodata(raw) && v == *m.desc.nodata)
             return Status(ErrorCode::kInvalidArgument, "variable '" + m.varName + "' changed while it was read");
-        const uint64_t i = (uint64_t(z) * d.h + y) * d.w + x;
+        const uint64_t i = (uint64_t(z) * n[1] + y) * n[0] + x;
         switch (type) {
             case AttrType::kU8: bytes[i] = uint8_t(v); break;
             case AttrType::kU16: reinterpret_cast<uint16_t*>(bytes)[i] = uint16_t(v); break;

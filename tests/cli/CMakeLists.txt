@@ -181,8 +181,20 @@ set_tests_properties(cli_nc_reimport PROPERTIES FIXTURES_SETUP cli_nc_again FIXT
 set_tests_properties(cli_nc_decode1 cli_nc_decode2 PROPERTIES FIXTURES_SETUP cli_nc_raw
                      FIXTURES_REQUIRED "cli_nc;cli_nc_again")
 set_tests_properties(cli_nc_roundtrip PROPERTIES FIXTURES_REQUIRED cli_nc_raw)
+# The tiled build reads a NetCDF input one tile (hyperslab) at a time: the layered
+# volume exported to NetCDF, built back in tiles of 16 columns, decodes to its bytes.
+add_test(NAME cli_nc_tiled_export COMMAND ${QS} convert ${D}/layered.qs ${D}/layered.nc)
+add_test(NAME cli_nc_tiled COMMAND ${QS} convert ${D}/layered.nc ${D}/layered_nc_tiled.qs --tile 16 --workers 3)
+add_test(NAME cli_nc_tiled_decode COMMAND ${QS} decode ${D}/layered_nc_tiled.qs ${D}/layered_nc_tiled.raw)
+add_test(NAME cli_nc_tiled_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/layered_nc_tiled.raw)
+set_tests_properties(cli_nc_tiled_export PROPERTIES FIXTURES_SETUP cli_nc_tiled_in FIXTURES_REQUIRED cli_data)
+set_tests_properties(cli_nc_tiled PROPERTIES FIXTURES_SETUP cli_nc_tiled FIXTURES_REQUIRED "cli_data;cli_nc_tiled_in"
+                     PASS_REGULAR_EXPRESSION "wrote .*layered_nc_tiled.qs")
+set_tests_properties(cli_nc_tiled_decode PROPERTIES FIXTURES_SETUP cli_nc_tiled_raw FIXTURES_REQUIRED cli_nc_tiled)
+set_tests_properties(cli_nc_tiled_bytes PROPERTIES FIXTURES_REQUIRED "cli_data;cli_nc_tiled_raw")
 set_tests_properties(cli_nc_make cli_nc_import cli_nc_export cli_nc_reimport cli_nc_decode1 cli_nc_decode2
-                     cli_nc_roundtrip PROPERTIES LABELS "cli;gis")
+                     cli_nc_roundtrip cli_nc_tiled_export cli_nc_tiled cli_nc_tiled_decode cli_nc_tiled_bytes
+                     PROPERTIES LABELS "cli;gis")
 function(qs_nc_test name rc regex)
   add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=${rc} "-DREGEX=${regex}" -P ${EXPECT})
   set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED cli_nc)

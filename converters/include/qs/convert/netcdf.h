@@ -29,6 +29,7 @@
 // history...) back; Conventions is "CF-1.8" when the original named none.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -64,6 +65,9 @@ public:
 
     const VolumeDesc& desc() const override;
     Status read(uint32_t z0, uint32_t nz, void* out) override;
+    // Writes the box [lo, lo + n) (x, y, z in voxels) to out, x fastest, in any order of
+    // calls (the tiled build reads one tile at a time).
+    Status readBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& n, void* out);
 
     const std::optional<Georeference>& georef() const;  // none without coordinate variables
     const AttributeTable& attributes() const;           // from flag_values / flag_meanings
