@@ -16,6 +16,7 @@
 #include <streambuf>
 
 #include "baselines.h"
+#include "qs/convert/box_source.h"
 #include "qs/convert/vdb.h"
 #include "qs/io.h"
 
@@ -317,25 +318,33 @@ Expected<ReadPlan> planRead(const GridT& g, const VdbReadOptions& o) {
 
 // A grid read as z-slabs of its extent.
 template <typename GridT>
-class VdbSlabSource final : public SlabSource {
+class VdbSlabSource final : public BoxSource {
 public:
     VdbSlabSource(typename GridT::ConstPtr g, ReadPlan p) : mGrid(std::move(g)), mPlan(std::move(p)) {}
     const VolumeDesc& desc() const override { return mPlan.desc; }
 
     Status read(uint32_t z0, uint32_t nz, void* out) override {
         const Dims& d = mPlan.desc.dims;
+        return readBox({0, 0, z0}, {d.w, d.h, nz}, out);
+    }
+
+    Status readBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& n, void* out) override {
+        const Dims& d = mPlan.desc.dims;
+        if (uint64_t(lo[0]) + n[0] > d.w || uint64_t(lo[1]) + n[1] > d.h || uint64_t(lo[2]) + n[2] > d.d)
+            return {ErrorCode::kOutOfRange, "box beyond grid '" + mGrid->getName() + "'"};
         const size_t a = attrBytes(mPlan.desc.type);
         const uint32_t maxValue = uint32_t(attrMaxValue(mPlan.desc.type));
         std::atomic<bool> failed{false};
         std::mutex m;
         Status error;
         try {
-            qs::detail::parallelFor(uint64_t(nz) * d.h, 0, [&](uint64_t r) {
+            qs::detail::parallelFor(uint64_t(n[2]) * n[1], 0, [&](uint64_t r) {
                 if (failed.load(std::memory_order_relaxed)) return;
-                const uint32_t z = z0 + uint32_t(r / d.h), y = uint32_t(r % d.h);
+                const uint32_t z = lo[2] + uint32_t(r / n[1]), y = lo[1] + uint32_t(r % n[1]);
                 auto acc = mGrid->getConstUnsafeAccessor();
-                uint8_t* row = static_cast<uint8_t*>(out) + r * d.w * a;
-                for (uint32_t x = 0; x < d.w; ++x) {
+                uint8_t* row = static_cast<uint8_t*>(out) + r * n[0] * a;
+                for (uint32_t i = 0; i < n[0]; ++i) {
+                    const uint32_t x = lo[0] + i;
                     const Coord c(mPlan.origin[0] + int32_t(x), mPlan.origin[1] + int32_t(y), mPlan.origin[2] + int32_t(z));
                     typename GridT::ValueType v;
                     const bool on = acc.probeValue(c, v);
@@ -352,9 +361,9 @@ public:
                         return;
                     }
                     switch (a) {
-                        case 1: row[x] = uint8_t(u); break;
-                        case 2: detail::storeLe<uint16_t>(row + 2 * x, uint16_t(u)); break;
-                        default: detail::storeLe<uint32_t>(row + 4 * x, u); break;
+                        case 1: row[i] = uint8_t(u); break;
+                        case 2: detail::storeLe<uint16_t>(row + 2 * i, uint16_t(u)); break;
+                        default: detail::storeLe<uint32_t>(row + 4 * i, u); break;
                     }
                 }
             });

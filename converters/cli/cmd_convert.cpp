@@ -16,9 +16,9 @@
 #include "cli.h"
 #ifdef QS_HAVE_NETCDF
 #include "netcdf_cli.h"
-#include "qs/convert/netcdf.h"
 #endif
 #include "qs/bench/process_memory.h"
+#include "qs/convert/box_source.h"
 #include "convert_formats.h"
 #include "progress.h"
 #include "qs/detail/parallel.h"
@@ -108,8 +108,8 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
 }
 
 // The voxels of one tile of the input, for the tiled build: a .qs input decodes the
-// box; a NetCDF input reads the box as one hyperslab; a raw input reads it row by row
-// with pread (no dense copy of the whole).
+// box; a NetCDF or OpenVDB input reads the box (convert::BoxSource); a raw input reads
+// it row by row with pread (no dense copy of the whole).
 TileReader tileReaderFor(const ConvertArgs& a, const VolumeInput& in, std::shared_ptr<int>& rawFd) {
     const VolumeDesc desc = in.source->desc();
     const size_t bytes = attrBytes(desc.type);
@@ -120,18 +120,17 @@ TileReader tileReaderFor(const ConvertArgs& a, const VolumeInput& in, std::share
             return decodeBoxTiled(*q, box, out, size_t(box.dims().voxels() * bytes), 1);
         };
     }
-#ifdef QS_HAVE_NETCDF
-    if (auto* nc = dynamic_cast<convert::NetcdfSource*>(in.source.get())) {
-        // One hyperslab per tile; netCDF-C is not thread-safe, so one read at a time.
+    if (auto* boxes = dynamic_cast<convert::BoxSource*>(in.source.get())) {
+        // NetCDF (one hyperslab a tile) and OpenVDB inputs: one read at a time (netCDF-C
+        // is not thread-safe; the grid reader is parallel itself).
         auto lock = std::make_shared<std::mutex>();
         const uint32_t depth = desc.dims.d;
-        return [nc, lock, depth](const layout::Rect& r, void* out) {
+        return [boxes, lock, depth](const layout::Rect& r, void* out) {
             const std::lock_guard<std::mutex> hold(*lock);
-            return nc->readBox({r.x0, r.y0, 0}, {r.w, r.h, depth}, out);
+            return boxes->readBox({r.x0, r.y0, 0}, {r.w, r.h, depth}, out);
         };
     }
-#endif
-    if (in.format != "raw") fail("--tile reads tiles from raw, .nc or .qs inputs; convert '" + a.in + "' to one first");
+    if (in.format != "raw") fail("--tile reads tiles from raw, .nc, .vdb or .qs inputs; convert '" + a.in + "' to one first");
     const int fd = ::open(a.in.c_str(), O_RDONLY);
     if (fd < 0) fail("cannot open '" + a.in + "': " + std::strerror(errno));
     rawFd = std::shared_ptr<int>(new int(fd), [](int* p) {

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "qs/attributes.h"
+#include "qs/convert/box_source.h"
 #include "qs/georef.h"
 #include "qs/source.h"
 #include "qs/status.h"
@@ -54,7 +55,7 @@ struct NetcdfImportOptions {
 
 // A NetCDF variable delivered as z-slabs (two passes over the file: open() scans the
 // values to choose the type and nodata and to check them; read() converts).
-class NetcdfSource final : public SlabSource {
+class NetcdfSource final : public BoxSource {
 public:
     // kNotFound: no such variable; kInvalidArgument: not 3D, axes not recognised,
     // non-uniform coordinates, values that are not non-negative integers; kIoError:
@@ -65,9 +66,7 @@ public:
 
     const VolumeDesc& desc() const override;
     Status read(uint32_t z0, uint32_t nz, void* out) override;
-    // Writes the box [lo, lo + n) (x, y, z in voxels) to out, x fastest, in any order of
-    // calls (the tiled build reads one tile at a time).
-    Status readBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& n, void* out);
+    Status readBox(const std::array<uint32_t, 3>& lo, const std::array<uint32_t, 3>& n, void* out) override;
 
     const std::optional<Georeference>& georef() const;  // none without coordinate variables
     const AttributeTable& attributes() const;           // from flag_values / flag_meanings
