@@ -85,8 +85,15 @@ std::string projError(PJ_CONTEXT* ctx) {
     return s ? s : "not a coordinate reference system";
 }
 
-// Parameter of a conversion by EPSG parameter code, in degrees (angles) or metres.
-bool param(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, double& out) {
+// A parameter of a conversion as PROJ gives it: value, factor to SI units (radians for
+// angles, metres for lengths) and whether it is an angle.
+struct ConversionParam {
+    double value = 0, factor = 1;
+    bool angle = false;
+};
+
+// The parameter of a conversion with this EPSG parameter code, if it has one.
+bool conversionParam(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, ConversionParam& out) {
     const int n = proj_coordoperation_get_param_count(ctx, op);
     for (int i = 0; i < n; ++i) {
         const char *name = nullptr, *auth = nullptr, *code = nullptr, *valueString = nullptr, *unitName = nullptr,
@@ -96,12 +103,19 @@ bool param(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, double& out) {
                                            &unitAuth, &unitCode, &unitCategory))
             continue;
         if (code && std::strcmp(code, epsgCode) == 0) {
-            const bool angle = unitCategory && std::strcmp(unitCategory, "angular") == 0;
-            out = angle ? value * factor * kDeg : value * factor;
+            out = {value, factor, unitCategory && std::strcmp(unitCategory, "angular") == 0};
             return true;
         }
     }
     return false;
+}
+
+// Parameter of a conversion by EPSG parameter code, in degrees (angles) or metres.
+bool param(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, double& out) {
+    ConversionParam p;
+    if (!conversionParam(ctx, op, epsgCode, p)) return false;
+    out = p.angle ? p.value * p.factor * kDeg : p.value * p.factor;
+    return true;
 }
 
 // Interprets a PROJ CRS object. Fills d; returns kUnsupported when PROJ itself cannot
@@ -237,21 +251,10 @@ const std::vector<CfMethod>& cfMethods() {
 // A conversion parameter as CF states it: angles in degrees, lengths in the unit the
 // CRS gives them (that of its coordinates), scale factors as they are.
 bool cfParam(PJ_CONTEXT* ctx, const PJ* op, const char* epsgCode, double& out) {
-    const int n = proj_coordoperation_get_param_count(ctx, op);
-    for (int i = 0; i < n; ++i) {
-        const char *name = nullptr, *auth = nullptr, *code = nullptr, *valueString = nullptr, *unitName = nullptr,
-                   *unitAuth = nullptr, *unitCode = nullptr, *unitCategory = nullptr;
-        double value = 0, factor = 1;
-        if (!proj_coordoperation_get_param(ctx, op, i, &name, &auth, &code, &value, &valueString, &factor, &unitName,
-                                           &unitAuth, &unitCode, &unitCategory))
-            continue;
-        if (code && std::strcmp(code, epsgCode) == 0) {
-            const bool angle = unitCategory && std::strcmp(unitCategory, "angular") == 0;
-            out = angle ? value * factor * kDeg : value;
-            return true;
-        }
-    }
-    return false;
+    ConversionParam p;
+    if (!conversionParam(ctx, op, epsgCode, p)) return false;
+    out = p.angle ? p.value * p.factor * kDeg : p.value;
+    return true;
 }
 
 void addNumber(CrsExport& e, const std::string& name, double v) {
