@@ -68,7 +68,6 @@ run() {
     command -v nvidia-smi >/dev/null && nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader | sed 's/^/# gpu: /'
   } > "$out/log.txt"
   log "benchmark: families $fams, scale ${QS_GPU_SCALE:-1}, ${QS_GPU_SIZE:-1280x720}"
-  set -o pipefail
   LD_LIBRARY_PATH="$libs${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" "$BUNDLE/qs_bench_gl" \
     --scale "${QS_GPU_SCALE:-1}" --size "${QS_GPU_SIZE:-1280x720}" --frames "${QS_GPU_FRAMES:-3}" \
     --families "$fams" --views "${QS_GPU_VIEWS:-0,1,2,3,4}" --modes "${QS_GPU_MODES:-surface,composite}" \
