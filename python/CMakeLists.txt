@@ -73,6 +73,7 @@ set(QS_PYTHON_SOURCES
   src/quadstack/__init__.py
   src/quadstack/_api.py
   src/quadstack/_errors.py
+  src/quadstack/_pyvista.py
   src/quadstack/_xarray.py
   src/quadstack/dask.py
   src/quadstack/xarray_backend.py

@@ -16,9 +16,12 @@
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <optional>
 #include <vector>
 
@@ -289,6 +292,50 @@ double measuredError(const Mesh& m, const Samples& s, bool solid) {
     return worst;
 }
 
+// A name or CRS label on one GOCAD header line: no line breaks, no braces or quotes.
+std::string gocadText(std::string s, const char* fallback) {
+    for (char& c : s)
+        if (c == '\n' || c == '\r' || c == '{' || c == '}' || c == '"') c = ' ';
+    const auto b = s.find_first_not_of(' '), e = s.find_last_not_of(' ');
+    return b == std::string::npos ? fallback : s.substr(b, e - b + 1);
+}
+
+// The GOCAD AXIS_UNIT of a georeference's linear unit (EPSG unit names).
+std::string gocadUnit(const Georeference* g) {
+    if (!g) return "none";
+    std::string u = g->linearUnit;
+    for (char& c : u) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (u == "metre" || u == "meter" || u == "m") return "m";
+    if (u.find("foot") != std::string::npos || u == "ft") return "ft";
+    return gocadText(g->linearUnit, "none");
+}
+
+// GOCAD TSurf 1 (see qs/convert/mesh.h): header, coordinate system, one TFACE.
+bool writeTsurf(std::ostream& os, const Mesh& m, const MeshOptions& o, const Georeference* g) {
+    os.precision(4);  // colour components, then 17 significant digits for coordinates
+    const auto& c = o.rgba;
+    os << "GOCAD TSurf 1\nHEADER {\nname:" << gocadText(o.name, "surface") << "\n*solid*color:" << c[0] / 255.0
+       << ' ' << c[1] / 255.0 << ' ' << c[2] / 255.0 << ' ' << c[3] / 255.0 << "\n}\n";
+    std::string crs = "Default";
+    if (g && g->epsg) crs = "EPSG:" + std::to_string(g->epsg);
+    const std::string unit = gocadUnit(g);
+    os.precision(17);
+    os << "GOCAD_ORIGINAL_COORDINATE_SYSTEM\nNAME \"" << crs << "\"\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT \""
+       << unit << "\" \"" << unit << "\" \"" << unit << "\"\nZPOSITIVE "
+       << (g && g->vertical == VerticalAxis::kDown ? "Depth" : "Elevation") << "\nEND_ORIGINAL_COORDINATE_SYSTEM\nTFACE\n";
+    for (Vertex v : m.vertices()) {
+        const Point& p = m.point(v);
+        os << "VRTX " << v.idx() + 1 << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+    }
+    for (auto f : m.faces()) {
+        const Halfedge h = m.halfedge(f);
+        os << "TRGL " << m.source(h).idx() + 1 << ' ' << m.target(h).idx() + 1 << ' '
+           << m.target(m.next(h)).idx() + 1 << '\n';
+    }
+    os << "END\n";
+    return bool(os);
+}
+
 double determinant3(const Georeference& g) {
     const auto& a = g.voxelToCrs;
     return a[0] * (a[5] * a[10] - a[6] * a[9]) - a[1] * (a[4] * a[10] - a[6] * a[8]) +
@@ -301,9 +348,9 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
                                   const MeshOptions& options) {
     std::string ext = std::filesystem::path(path).extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (ext != ".ply" && ext != ".obj" && ext != ".off")
+    if (std::find(std::begin(kMeshExtensions), std::end(kMeshExtensions), ext) == std::end(kMeshExtensions))
         return Status(ErrorCode::kInvalidArgument,
-                      "unsupported mesh format '" + ext + "' for '" + path + "' (expected .ply, .obj or .off)");
+                      "unsupported mesh format '" + ext + "' for '" + path + "' (expected .ply, .obj, .off, .stl or .ts)");
     if (!(options.maxError >= 0) || !std::isfinite(options.maxError))
         return Status(ErrorCode::kInvalidArgument, "the maximum error must be a finite number >= 0");
     // Voxel units of the bound: the CRS length of one voxel step along k.
@@ -385,8 +432,17 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
     st.facesAfter = out.number_of_faces();
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     QS_ASSIGN_OR_RETURN(AtomicOutput file, AtomicOutput::create(path));
-    if (!CGAL::IO::write_polygon_mesh(file.path(), out, CGAL::parameters::stream_precision(17)))
-        return Status(ErrorCode::kIoError, "CGAL cannot write the mesh to '" + path + "'");
+    bool written = false;
+    if (ext == ".ts") {
+        std::ofstream os(file.path());
+        written = writeTsurf(os, out, options, georef) && os.good();
+    } else if (ext == ".stl") {
+        written = CGAL::IO::write_STL(file.path(), out,
+                                      CGAL::parameters::use_binary_mode(false).stream_precision(17));
+    } else {
+        written = CGAL::IO::write_polygon_mesh(file.path(), out, CGAL::parameters::stream_precision(17));
+    }
+    if (!written) return Status(ErrorCode::kIoError, "cannot write the mesh to '" + path + "'");
     QS_RETURN_IF_ERROR(file.commit());
     // Mesh formats have no CRS field: the CRS goes beside the mesh, as for shapefiles.
     if (georef) {

@@ -156,8 +156,12 @@ qs_gis_test(mesh_obj_simplified 0 "max vertical error [0-9.e-]+ \\(bound 0.5\\)"
             --max-error 0.5 -o ${D}/top_1.obj)
 qs_gis_test(mesh_off_solid 0 "wrote .*solid_1.off: solid of unit 1" ${QS} mesh ${D}/geo.qs --attr 1 --solid
             --max-error 0.25 -o ${D}/solid_1.off)
-qs_gis_fail(mesh_bad_format "unsupported mesh format '.stl'" ${D}/top.stl ${QS} mesh ${D}/geo.qs --attr 1
-            -o ${D}/top.stl)
+qs_gis_test(mesh_ts 0 "wrote .*top_1.ts: top of unit 1 \\(unit one\\)" ${QS} mesh ${D}/geo.qs --attr 1
+            -o ${D}/top_1.ts)
+qs_gis_test(mesh_stl_solid 0 "wrote .*solid_1.stl: solid of unit 1.*wrote .*solid_1.prj" ${QS} mesh ${D}/geo.qs
+            --attr 1 --solid -o ${D}/solid_1.stl)
+qs_gis_fail(mesh_bad_format "unsupported mesh format '.vtk'" ${D}/top.vtk ${QS} mesh ${D}/geo.qs --attr 1
+            -o ${D}/top.vtk)
 qs_gis_fail(mesh_bad_error "finite number >= 0" ${D}/neg.ply ${QS} mesh ${D}/geo.qs --attr 1 --max-error -1
             -o ${D}/neg.ply)
 

@@ -6,6 +6,7 @@
 
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
@@ -189,8 +190,62 @@ INSTANTIATE_TEST_SUITE_P(Meshes, MeshTest,
                                            MeshCase{"simplified_off", ".off", 0.25, false, true},
                                            MeshCase{"voxel_units", ".ply", 2.0, false, false},
                                            MeshCase{"solid_full", ".off", 0.0, true, true},
-                                           MeshCase{"solid_simplified", ".ply", 1.0, true, true}),
+                                           MeshCase{"solid_simplified", ".ply", 1.0, true, true},
+                                           MeshCase{"simplified_stl", ".stl", 0.5, false, true},
+                                           MeshCase{"full_ts", ".ts", 0.0, false, true},
+                                           MeshCase{"solid_ts", ".ts", 0.25, true, true}),
                          [](const auto& info) { return std::string(info.param.name); });
+
+std::string readText(const std::string& path) {
+    std::ifstream f(path);
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// GOCAD TSurf: the unit's name and colour in the header, the CRS, the axis unit and the
+// vertical sense of the georeference, vertices numbered from 1, every triangle on them.
+TEST(MeshTsurf, HeaderNamesTheUnitAndTheFrame) {
+    const Model model = makeModel();
+    convert::MeshOptions o;
+    o.name = "Holocene {peat}";
+    o.rgba = {255, 0, 51, 255};
+    const std::string path = tempPath("named.ts");
+    auto st = convert::writeUnitMesh(path, model.extent, &model.g, o);
+    ASSERT_TRUE(st) << st.status().message();
+    const std::string t = readText(path);
+    EXPECT_EQ(t.rfind("GOCAD TSurf 1\nHEADER {\nname:Holocene  peat\n*solid*color:1 0 0.2 1\n}\n", 0), 0u) << t;
+    EXPECT_NE(t.find("NAME \"EPSG:28992\"\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT \"m\" \"m\" \"m\"\nZPOSITIVE Elevation\n"),
+              std::string::npos);
+    EXPECT_NE(t.find("TFACE\nVRTX 1 "), std::string::npos);
+    EXPECT_EQ(t.substr(t.size() - 4), "END\n");
+    uint64_t vrtx = 0, trgl = 0;
+    std::istringstream lines(t);
+    for (std::string line; std::getline(lines, line);) {
+        vrtx += line.rfind("VRTX ", 0) == 0;
+        trgl += line.rfind("TRGL ", 0) == 0;
+    }
+    EXPECT_EQ(vrtx, st->verticesAfter);
+    EXPECT_EQ(trgl, st->facesAfter);
+
+    // A depth axis in feet: ZPOSITIVE Depth, AXIS_UNIT "ft"; no georeference: "none".
+    Georeference depth = Georeference::fromOriginSpacing({0, 0, 30}, {10, 10, 1}, 0.0, VerticalAxis::kDown);
+    depth.linearUnit = "US survey foot";
+    ASSERT_TRUE(convert::writeUnitMesh(path, model.extent, &depth, {}));
+    const std::string d = readText(path);
+    EXPECT_NE(d.find("name:surface\n"), std::string::npos);
+    EXPECT_NE(d.find("NAME \"Default\"\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT \"ft\" \"ft\" \"ft\"\nZPOSITIVE Depth\n"),
+              std::string::npos) << d;
+    ASSERT_TRUE(convert::writeUnitMesh(path, model.extent, nullptr, {}));
+    EXPECT_NE(readText(path).find("AXIS_UNIT \"none\""), std::string::npos);
+}
+
+TEST(MeshFormats, UnknownExtensionIsRefusedAndNothingWritten) {
+    const Model model = makeModel();
+    const std::string path = tempPath("mesh.vtk");
+    auto st = convert::writeUnitMesh(path, model.extent, &model.g, {});
+    ASSERT_FALSE(st);
+    EXPECT_NE(st.status().message().find(".ply, .obj, .off, .stl or .ts"), std::string::npos);
+    EXPECT_FALSE(fs::exists(path));
+}
 
 UnitExtent blockExtent(uint32_t w, uint32_t h, bool pinch) {
     UnitExtent e;
@@ -252,7 +307,7 @@ TEST(Mesh, RejectsNothingToMeshAndUnknownFormats) {
     UnitExtent e = blockExtent(1, 5, false);
     EXPECT_EQ(convert::writeUnitMesh(tempPath("line.ply"), e, nullptr).status().code(), ErrorCode::kInvalidArgument);
     e = blockExtent(4, 4, false);
-    EXPECT_EQ(convert::writeUnitMesh(tempPath("m.stl"), e, nullptr).status().code(), ErrorCode::kInvalidArgument);
+    EXPECT_EQ(convert::writeUnitMesh(tempPath("m.vtk"), e, nullptr).status().code(), ErrorCode::kInvalidArgument);
     EXPECT_FALSE(fs::exists(tempPath("line.ply")));
 }
 

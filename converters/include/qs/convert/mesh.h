@@ -31,11 +31,21 @@
 // after simplification over all covered column centres.
 //
 // Output: world coordinates through the georeference (voxel coordinates without one),
-// faces oriented so that normals keep pointing up / outward after the map, written with
-// CGAL::IO::write_polygon_mesh (.ply binary, .obj, .off; 17 significant digits in text
-// formats), atomically.
+// faces oriented so that normals keep pointing up / outward after the map, written
+// atomically in one of:
+//   .ply  binary PLY (CGAL::IO::write_polygon_mesh)
+//   .obj  Wavefront OBJ, .off  Object File Format (CGAL; 17 significant digits)
+//   .stl  ASCII STL (CGAL::IO::write_STL; 17 significant digits: binary STL holds 32-bit
+//         floats, which round projected coordinates of a few 100 km to centimetres)
+//   .ts   GOCAD TSurf 1 (the ASCII surface format of GOCAD/SKUA, read by GemPy, Petrel,
+//         LoopStructural and ParaView readers): a HEADER with the surface's name and
+//         colour, GOCAD_ORIGINAL_COORDINATE_SYSTEM with the CRS name, the axis unit of the
+//         georeference and ZPOSITIVE Elevation or Depth (the georeference's vertical axis),
+//         then TFACE with VRTX (numbered from 1) and TRGL records, and END.
+// No mesh format has a CRS field: with a CRS, a .prj lies beside every format.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -48,7 +58,12 @@ namespace qs::convert {
 struct MeshOptions {
     double maxError = 0.0;  // CRS vertical units (voxels without a georeference); 0: no simplification
     bool solid = false;     // closed solid between the bottom and the top
+    std::string name;       // the surface's name in formats that carry one (.ts); "" gives "surface"
+    std::array<uint8_t, 4> rgba{160, 160, 160, 255};  // its colour (.ts *solid*color)
 };
+
+// The mesh extensions writeUnitMesh accepts, lower case with the dot.
+inline constexpr const char* kMeshExtensions[] = {".ply", ".obj", ".off", ".stl", ".ts"};
 
 struct MeshStats {
     uint64_t verticesBefore = 0, facesBefore = 0;  // the mesh (or solid) at full resolution
@@ -61,7 +76,7 @@ struct MeshStats {
 };
 
 // Builds the mesh of `extent` (its top, or its solid), simplifies it and writes it to
-// `path` (.ply, .obj or .off), and with a georeference that declares a CRS, its .prj
+// `path` (.ply, .obj, .off, .stl or .ts), and with a georeference that declares a CRS, its .prj
 // beside it (writePrj in qs/convert/grid.h). kInvalidArgument when the unit has no full cell (nothing to
 // mesh) or for an unknown extension; kIoError when writing fails.
 Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& extent, const Georeference* georef,
