@@ -36,6 +36,7 @@ from ._errors import (
     OutOfRangeError,
     UnsupportedError,
 )
+from ._pyvista import to_pyvista as _to_pyvista  # imports pyvista only when called
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -963,43 +964,7 @@ class QuadStack:
         )
         return (rgba, z) if depth else rgba
 
-    def to_pyvista(
-        self,
-        unit: int | str | None = None,
-        *,
-        kind: Literal["volume", "surface", "solid"] | None = None,
-        which: Literal["top", "bottom"] = "top",
-        occurrence: Literal["envelope", "upper", "lower"] = "envelope",
-        threads: int = 0,
-        mask_nodata: bool = True,
-    ) -> Any:
-        """The volume, or a unit's surface or solid, as a PyVista (VTK) dataset in world
-        coordinates (voxel units without a georeference); ``.save("x.vti")`` etc. write
-        VTK's formats. Needs pyvista.
-
-        Without ``unit`` (``kind="volume"``): a ``pyvista.ImageData`` with one cell per
-        voxel, the values as cell data named after the variable, origin, spacing and
-        direction matrix from the georeference; nodata cells are blanked (VTK's hidden-cell
-        ghost array) unless ``mask_nodata=False``; field data ``nodata``, ``unit_values``,
-        ``unit_names``, ``unit_colors``, ``epsg`` and ``crs_wkt``. With ``unit`` (a value or
-        a unit name): a ``pyvista.PolyData`` of its top (``which="bottom"``: its bottom,
-        ``kind="surface"``, the default) or of its closed solid (``kind="solid"``: top,
-        bottom and walls, normals outward), vertices at the column centres on the true
-        surface, two triangles per cell of four present columns, as ``qs mesh`` writes
-        at full resolution (vertices where the footprint touches itself diagonally are
-        not split, so that is not a 2-manifold there); point data ``elevation`` (or
-        ``depth``)."""
-        from ._pyvista import to_pyvista
-
-        return to_pyvista(
-            self,
-            unit,
-            kind=kind,
-            which=which,
-            occurrence=occurrence,
-            threads=_uint("threads", threads),
-            mask_nodata=mask_nodata,
-        )
+    to_pyvista = _to_pyvista
 
     def to_xarray(self, *, threads: int = 0, chunks: Any = None, mask_nodata: bool = True) -> xarray.DataArray:
         """The volume as an xarray.DataArray with dims ("z", "y", "x"), voxel-centre

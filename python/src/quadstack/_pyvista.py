@@ -157,6 +157,22 @@ def to_pyvista(
     threads: int = 0,
     mask_nodata: bool = True,
 ) -> Any:
+    """The volume, or a unit's surface or solid, as a PyVista (VTK) dataset in world
+    coordinates (voxel units without a georeference); ``.save("x.vti")`` etc. write
+    VTK's formats. Needs pyvista.
+
+    Without ``unit`` (``kind="volume"``): a ``pyvista.ImageData`` with one cell per
+    voxel, the values as cell data named after the variable, origin, spacing and
+    direction matrix from the georeference; nodata cells are blanked (VTK's hidden-cell
+    ghost array) unless ``mask_nodata=False``; field data ``nodata``, ``unit_values``,
+    ``unit_names``, ``unit_colors``, ``epsg`` and ``crs_wkt``. With ``unit`` (a value or
+    a unit name): a ``pyvista.PolyData`` of its top (``which="bottom"``: its bottom,
+    ``kind="surface"``, the default) or of its closed solid (``kind="solid"``: top,
+    bottom and walls, normals outward), vertices at the column centres on the true
+    surface, two triangles per cell of four present columns, as ``qs mesh`` writes
+    at full resolution (vertices where the footprint touches itself diagonally are
+    not split, so that is not a 2-manifold there); point data ``elevation`` (or
+    ``depth``)."""
     if kind is None:
         kind = "volume" if unit is None else "surface"
     if kind not in ("volume", "surface", "solid"):
