@@ -24,8 +24,17 @@ add_library(QuadStack::convert ALIAS qsconvert)
 if(QS_HAVE_VDB)  # OpenVDB files and the openvdb baseline (cmake/QuadStackFeatures.cmake)
   target_sources(qsconvert PRIVATE baselines/openvdb.cpp)  # the only translation unit that includes OpenVDB
   target_link_libraries(qsconvert PRIVATE OpenVDB::openvdb)
-  set_source_files_properties(baselines/representation.cpp PROPERTIES COMPILE_DEFINITIONS QS_HAVE_VDB=1)
 endif()
+set(qs_representation_defs "")
+if(QS_HAVE_VDB)
+  list(APPEND qs_representation_defs QS_HAVE_VDB=1)
+endif()
+if(QS_HAVE_NETCDF)  # the netcdf4 baseline: NetCDF-4 through netcdf-c (netcdf4.cpp only)
+  target_sources(qsconvert PRIVATE baselines/netcdf4.cpp)
+  target_link_libraries(qsconvert PRIVATE netCDF::netcdf)
+  list(APPEND qs_representation_defs QS_HAVE_NETCDF=1)
+endif()
+set_source_files_properties(baselines/representation.cpp PROPERTIES COMPILE_DEFINITIONS "${qs_representation_defs}")
 # The baselines' ray casters share libqs's float arithmetic (qs/detail/render_kernel.h).
 set_source_files_properties(baselines/dense.cpp baselines/octree.cpp baselines/gigavoxels.cpp baselines/block444.cpp
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

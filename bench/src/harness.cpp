@@ -30,6 +30,19 @@ std::vector<Variant> standardVariants() {
     add("gigavoxels", "gigavoxels", "GigaVoxels-style octree: node tiles of 2x2x2 nodes, a pool of 8^3 bricks");
     add("block444", "block444", "4x4x4 blocks after Guthe & Goesele 2016");
     add("openvdb", "openvdb", "OpenVDB Int32Grid, pruned; .vdb file with its own compression");
+    // NetCDF-4 point queries decompress a chunk whenever the cache misses (about a
+    // millisecond each): fewer queries are timed.
+    Variant* nc = add("netcdf4", "netcdf4",
+                      "NetCDF-4 (netcdf-c): chunks of whole columns x 64 x 64, deflate 9 + shuffle, netcdf-c's default chunk cache");
+    nc->maxQueries = 5000;
+    nc = add("netcdf4-64", "netcdf4", "NetCDF-4 (netcdf-c): 64^3 chunks, deflate 9 + shuffle, netcdf-c's default chunk cache");
+    nc->options.netcdf.chunkZ = 64;
+    nc->maxQueries = 5000;
+    nc = add("netcdf4-64-nocache", "netcdf4",
+             "NetCDF-4 64^3 chunks without a chunk cache: every query decompresses its chunks");
+    nc->options.netcdf.chunkZ = 64;
+    nc->options.netcdf.chunkCacheBytes = 0;
+    nc->maxQueries = 1000;
     add("zstd", "zstd", "zstd -19 of the dense grid (no random access)");
     add("xz", "xz", "xz -9 of the dense grid (no random access)");
     add("quadstack-raw", "quadstack", "QuadStack, heightfields raw (16/32 bit)")->options.quadstack.heightfields.codec =

@@ -78,8 +78,9 @@ Status pointQueries(const Variant& v, const convert::Representation& rep, const 
                     const std::vector<uint32_t>& xs, const std::vector<uint32_t>& ys, const std::vector<uint32_t>& zs,
                     const std::string& metric, std::string& out) {
     uint64_t sum = 0, expected = 0;
-    for (size_t i = 0; i < xs.size(); ++i) expected += truth.at(xs[i], ys[i], zs[i]);
-    const BatchTiming t = timeBatches(xs.size(), kPointBatch, [&](uint64_t b, uint64_t e) {
+    const uint64_t n = v.maxQueries ? std::min<uint64_t>(v.maxQueries, xs.size()) : xs.size();
+    for (size_t i = 0; i < n; ++i) expected += truth.at(xs[i], ys[i], zs[i]);
+    const BatchTiming t = timeBatches(n, v.maxQueries ? kPointBatch / 10 : kPointBatch, [&](uint64_t b, uint64_t e) {
         uint64_t s = 0;
         for (uint64_t i = b; i < e; ++i) s += rep.sampleUnchecked(xs[i], ys[i], zs[i]);
         sum += s;
@@ -96,10 +97,11 @@ Status timeColumns(const Variant& v, const VolumeView& truth, const QuerySet& q,
                    const std::function<Status(uint32_t x, uint32_t y, uint64_t& sum)>& query, std::string& out) {
     const uint32_t d = truth.dims().d;
     uint64_t sum = 0, expected = 0;
-    for (size_t i = 0; i < q.colX.size(); ++i)
+    const uint64_t n = v.maxQueries ? std::min<uint64_t>(v.maxQueries / 8, q.colX.size()) : q.colX.size();
+    for (size_t i = 0; i < n; ++i)
         for (uint32_t z = 0; z < d; ++z) expected += truth.at(q.colX[i], q.colY[i], z);
     Status failed;
-    const BatchTiming t = timeBatches(q.colX.size(), kColumnBatch, [&](uint64_t b, uint64_t e) {
+    const BatchTiming t = timeBatches(n, v.maxQueries ? kColumnBatch / 8 : kColumnBatch, [&](uint64_t b, uint64_t e) {
         for (uint64_t i = b; i < e; ++i)
             if (Status s = query(q.colX[i], q.colY[i], sum); !s) failed = s;
     });

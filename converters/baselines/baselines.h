@@ -19,6 +19,7 @@ std::unique_ptr<Representation> makeOctreeRepresentation(const RepresentationOpt
 std::unique_ptr<Representation> makeGigaVoxelsRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeBlock444Representation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeOpenVdbRepresentation(const RepresentationOptions& options);
+std::unique_ptr<Representation> makeNetcdf4Representation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeZstdRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeXzRepresentation(const RepresentationOptions& options);
 std::unique_ptr<Representation> makeQuadStackRepresentation(const RepresentationOptions& options);

@@ -173,6 +173,9 @@ constexpr RepresentationEntry kRepresentations[] = {
 #ifdef QS_HAVE_VDB  // QS_WITH_VDB (cmake/QuadStackFeatures.cmake)
     {"openvdb", 0, kVdbMagic, &detail::makeOpenVdbRepresentation},
 #endif
+#ifdef QS_HAVE_NETCDF  // QS_WITH_NETCDF
+    {"netcdf4", sectionId("NC4_"), nullptr, &detail::makeNetcdf4Representation},
+#endif
     {"zstd", detail::kKindZstd, nullptr, &detail::makeZstdRepresentation},
     {"xz", detail::kKindXz, nullptr, &detail::makeXzRepresentation},
     {"quadstack", 0, kMagic, &detail::makeQuadStackRepresentation},

@@ -251,5 +251,45 @@ TEST(GigaVoxels, NodeTilesAndBrickPool) {
     EXPECT_EQ(e->memoryBytes(), 32u);
 }
 
+// NetCDF-4 (where the build has netcdf-c): the chunking and the chunk cache change the file
+// or the queries' cost, never the values; bad options are refused before anything is built.
+TEST(Netcdf4, ChunkingAndCacheKeepTheValues) {
+    RepresentationOptions columns, cubes, nocache, bad;
+    cubes.netcdf.chunkZ = 16;
+    cubes.netcdf.chunkXY = 16;
+    nocache.netcdf.chunkCacheBytes = 0;
+    bad.netcdf.deflateLevel = 10;
+    auto probe = makeRepresentation("netcdf4", columns);
+    if (!probe) GTEST_SKIP() << "built without QS_WITH_NETCDF";
+    test::LayeredParams p;
+    p.dims = {37, 29, 45};
+    p.type = AttrType::kU16;
+    const Volume v = test::makeLayered(p);
+    std::vector<std::vector<uint8_t>> files;
+    for (const RepresentationOptions& o : {columns, cubes, nocache}) {
+        auto r = makeRepresentation("netcdf4", o).value();
+        ASSERT_TRUE(r->build(v.view()));
+        EXPECT_FALSE(firstDifference(v.view(), r->decode().value().view()));
+        std::mt19937 rng(7);
+        for (int i = 0; i < 200; ++i) {
+            const uint32_t x = rng() % 37, y = rng() % 29, z = rng() % 45;
+            ASSERT_EQ(r->sampleUnchecked(x, y, z), v.at(x, y, z));
+        }
+        files.push_back(r->serialize().value());
+    }
+    EXPECT_NE(files[0], files[1]);  // other chunks, other file
+    EXPECT_EQ(files[0].size(), files[2].size());  // the cache is not in the file
+    auto r = makeRepresentation("netcdf4", bad).value();
+    const Status s = r->build(v.view());
+    EXPECT_EQ(s.code(), ErrorCode::kInvalidArgument);
+    EXPECT_NE(s.message().find("deflate level"), std::string::npos) << s.toString();
+    // A payload with a valid checksum that is not a NetCDF file: corrupt, named.
+    const std::vector<uint8_t> junk(4096, 0x5A);
+    const auto file = detail::makeBaselineFile(sectionId("NC4_"), v.desc(), junk);
+    const Status l = makeRepresentation("netcdf4").value()->load(file);
+    EXPECT_EQ(l.code(), ErrorCode::kCorrupt);
+    EXPECT_NE(l.message().find("NC4_ payload"), std::string::npos) << l.toString();
+}
+
 }  // namespace
 }  // namespace qs::convert

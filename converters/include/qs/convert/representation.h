@@ -9,6 +9,7 @@
 //   gigavoxels  GigaVoxels-style octree: node tiles, pool of 8³ bricks    yes
 //   block444    4×4×4 block codec after Guthe & Goesele 2016           yes (per block)
 //   openvdb     OpenVDB Int32Grid, pruned                              yes
+//   netcdf4     NetCDF-4 (HDF5) variable, chunked, deflate (netcdf-c)  yes (per chunk)
 //   zstd        zstd level 19 of the dense volume                      no (archival floor)
 //   xz          xz -9 (liblzma) of the dense volume                    no (archival floor)
 //   quadstack   libqs (§5)                                             yes
@@ -39,12 +40,22 @@
 
 namespace qs::convert {
 
+// "netcdf4": how the NetCDF-4 variable is chunked, compressed and cached.
+struct NetcdfBaselineOptions {
+    uint32_t chunkXY = 64;          // chunk side along x and y (clipped to the grid)
+    uint32_t chunkZ = 0;            // chunk length along z; 0: whole columns (as national models ship)
+    int deflateLevel = 9;           // zlib level 1..9 (0: no deflate); shuffle for 2- and 4-byte values
+    int64_t chunkCacheBytes = -1;   // netcdf-c's per-variable chunk cache; -1: netcdf-c's default
+                                    // (nc_get_chunk_cache), 0: none, every query decompresses a chunk
+};
+
 struct RepresentationOptions {
     unsigned threads = 0;       // worker threads of builds and box decodes (0: all cores; OpenVDB's
                                 // own tools run on TBB's default arena)
     BuildOptions quadstack;     // "quadstack": build options (its threads field is replaced by `threads`)
     int zstdLevel = 19;         // "zstd": compression level
     uint32_t xzPreset = 9;      // "xz": liblzma preset (0..9)
+    NetcdfBaselineOptions netcdf;  // "netcdf4"
 };
 
 class Representation {
