@@ -20,13 +20,13 @@ target_link_libraries(qs_baselines_tests PRIVATE qsconvert qs_vdb_fixtures GTest
 qs_apply_options(qs_baselines_tests)
 # One CTest case per representation (and one for the formats, one for .vdb) rather than
 # one per GoogleTest case: the binary runs in seconds, hundreds of processes would not.
-foreach(rep dense sbr octree gigavoxels block444 openvdb zstd xz quadstack)
+foreach(rep dense sbr octree gigavoxels block444 openvdb netcdf4 zstd xz quadstack)
   add_test(NAME baselines_${rep} COMMAND qs_baselines_tests "--gtest_filter=*/${rep}_*:*RandomSamplesMatch/${rep}")
 endforeach()
-add_test(NAME baselines_formats COMMAND qs_baselines_tests "--gtest_filter=BaselineFile.*:*Block444Test.*:Octree.*:GigaVoxels.*:Representation.*")
+add_test(NAME baselines_formats COMMAND qs_baselines_tests "--gtest_filter=BaselineFile.*:*Block444Test.*:Octree.*:GigaVoxels.*:Netcdf4.*:Representation.*")
 add_test(NAME baselines_vdb COMMAND qs_baselines_tests "--gtest_filter=Vdb.*")
 set_tests_properties(baselines_dense baselines_sbr baselines_octree baselines_gigavoxels baselines_block444 baselines_openvdb
-  baselines_zstd baselines_xz baselines_quadstack baselines_formats baselines_vdb PROPERTIES LABELS baselines)
+  baselines_netcdf4 baselines_zstd baselines_xz baselines_quadstack baselines_formats baselines_vdb PROPERTIES LABELS baselines)
 
 # Writes the OpenVDB-API files the CLI tests read (tests/cli).
 add_executable(qs_make_vdb_testdata make_vdb_testdata.cpp)
