@@ -23,6 +23,7 @@ add_library(qsbench STATIC
   src/report.cpp
   src/compare.cpp
   src/vtk.cpp
+  src/zarr.cpp
   src/report_paper.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_tables.cpp
 )

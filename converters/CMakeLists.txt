@@ -113,7 +113,7 @@ if(QS_HAVE_NETCDF)
   target_link_libraries(qs PRIVATE qsnetcdf)
 endif()
 set_source_files_properties(cli/cmd_bench.cpp PROPERTIES COMPILE_DEFINITIONS
-  "QS_BENCH_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/plot_results.py\";QS_BENCH_VTK_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/vtk/render_vtk.py\"")
+  "QS_BENCH_PLOT_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/plots/plot_results.py\";QS_BENCH_VTK_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/vtk/render_vtk.py\";QS_BENCH_ZARR_SCRIPT=\"${PROJECT_SOURCE_DIR}/bench/zarr/zarr_rows.py\"")
 qs_apply_options(qs)
 # A light build of the CLI. Every subcommand includes CLI11 (header-only) and most
 # nlohmann/json: their headers are parsed once, into a precompiled header, rather than in

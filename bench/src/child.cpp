@@ -197,6 +197,23 @@ QuerySet makeQueries(const Dims& d, uint64_t points, uint32_t columns, uint64_t 
     return q;
 }
 
+std::string shellQuote(const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::pair<std::string, int> capture(const std::string& cmd) {
+    std::string out;
+    FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) return {"", -1};
+    char buf[4096];
+    size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+    const int st = ::pclose(p);
+    return {out, WIFEXITED(st) ? WEXITSTATUS(st) : -1};
+}
+
 BatchTiming timeBatches(uint64_t n, uint64_t batch, const std::function<void(uint64_t, uint64_t)>& fn) {
     std::vector<double> perItem;
     perItem.reserve(size_t(n / batch + 1));

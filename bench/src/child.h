@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "qs/bench/harness.h"
 #include "qs/bench/median.h"
 #include "qs/render.h"
@@ -72,6 +74,21 @@ struct BatchTiming {
 };
 BatchTiming timeBatches(uint64_t n, uint64_t batch, const std::function<void(uint64_t, uint64_t)>& fn);
 
+// A string as one single-quoted shell word.
+std::string shellQuote(const std::string& s);
+// Runs a shell command; its stdout and exit status (-1 when it did not exit normally).
+std::pair<std::string, int> capture(const std::string& cmd);
+// A peer measured by a Python script (VTK's renderer, Zarr): writes `volume` as
+// WORKDIR/STEM-input.raw (the temporary folder without a work folder) and `spec`, with
+// "raw", "dims" and "type" added, as WORKDIR/STEM-spec.json; runs `envPrefix PYTHON SCRIPT
+// SPEC`, removes both files and returns the last line of its output parsed as JSON
+// (errors name `what`).
+Expected<nlohmann::json> runPythonPeer(const std::string& what, const std::string& envPrefix,
+                                       const std::string& python, const std::string& script, const std::string& workDir,
+                                       const std::string& stem, const VolumeView& volume, nlohmann::json spec);
+// Whether `python` can import `module`; else `why` says why not.
+bool pythonImportsImpl(const std::string& python, const std::string& module, std::string& why);
+
 // The measurements of one variant on one dataset, run inside a child. `input` is the
 // dataset, `inputSbr` its SBR (for the lossy error), `queries` the shared points.
 // Build: one timed build and its memory accounting (the parent adds the child's peak).
@@ -82,6 +99,12 @@ Status measureSizes(const Variant& v, const VolumeView& input, const Sbr& inputS
 // queries, QuadStack's build statistics and Table 2 breakdown, and the rendering rows.
 Status measureQueries(const Variant& v, const VolumeView& input, const Sbr& inputSbr, const QuerySet& queries,
                       const BenchOptions& options, std::string& out);
+
+// Zarr v3 (bench/src/zarr.cpp, bench/zarr/zarr_rows.py through o.zarrPython): the rows of
+// representation "zarr" for one dataset (sizes; with timings unless o.sizesOnly); `info`
+// names the zarr version.
+Status measureZarr(const BenchOptions& o, const std::string& dataset, const VolumeView& volume, const QuerySet& q,
+                   std::vector<Row>& rows, std::string& info);
 
 // VTK's ray caster (bench/src/vtk.cpp): the rendering rows of representation "vtk" for one dataset; `info` names VTK's version,
 // window class and OpenGL renderer.

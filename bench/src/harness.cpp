@@ -293,6 +293,20 @@ Expected<Results> run(const BenchOptions& options) {
                 (res.failures.size() == failuresBefore ? summary(res, family, v, options.sizesOnly)
                                                        : "FAILED: " + res.failures.back()));
         }
+        if (!options.zarrPython.empty()) {
+            QS_RETURN_IF_ERROR(sampleLoad(family + "/zarr"));
+            say(family + " " + dimsText(dims) + " zarr: Zarr v3 through Python");
+            std::string info;
+            if (Status s = detail::measureZarr(options, family, volume.view(), q, res.rows, info); !s) {
+                res.failures.push_back(family + "/zarr: " + s.message());
+                say(family + " " + dimsText(dims) + " zarr: FAILED: " + s.message());
+            } else {
+                res.zarrInfo = info;
+                const Row* b = res.find(family, "zarr", "file_bpv");
+                say(family + " " + dimsText(dims) + " zarr: " + (b ? std::to_string(b->value) : "?") + " bpv (" + info +
+                    ")");
+            }
+        }
         if (!options.sizesOnly && options.renderWidth && options.renderHeight && !options.vtkPython.empty()) {
             QS_RETURN_IF_ERROR(sampleLoad(family + "/vtk"));
             say(family + " " + dimsText(dims) + " vtk: rendering (VTK's GPU ray caster on the dense grid)");
@@ -311,6 +325,12 @@ Expected<Results> run(const BenchOptions& options) {
         res.datasets.push_back(ds);
     }
     QS_RETURN_IF_ERROR(sampleLoad("the end"));
+    if (!res.zarrInfo.empty()) {
+        Variant v;
+        v.name = v.representation = "zarr";
+        v.description = "Zarr v3 of the dense grid: " + res.zarrInfo + "; every query decompresses its chunk";
+        res.variants.push_back(v);
+    }
     if (!res.vtkInfo.empty()) {
         Variant v;
         v.name = v.representation = "vtk";

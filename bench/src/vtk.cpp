@@ -4,8 +4,6 @@
 // Python with the `vtk` wheel, off screen (EGL; llvmpipe without a GPU). The parent writes
 // the volume and a spec, runs the script, and turns its per-view medians into rows of
 // representation "vtk".
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -18,50 +16,27 @@
 
 namespace qs::bench::detail {
 
-namespace {
-
-std::string shellQuote(const std::string& s) {
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-// Runs a command, returns its stdout and exit status.
-std::pair<std::string, int> capture(const std::string& cmd) {
-    std::string out;
-    FILE* p = ::popen(cmd.c_str(), "r");
-    if (!p) return {"", -1};
-    char buf[4096];
-    size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    const int st = ::pclose(p);
-    return {out, WIFEXITED(st) ? WEXITSTATUS(st) : -1};
-}
-
-}  // namespace
-
-bool vtkAvailableImpl(const std::string& python, std::string& why) {
+bool pythonImportsImpl(const std::string& python, const std::string& module, std::string& why) {
     if (python.empty()) {
         why = "no Python given";
         return false;
     }
-    const auto [out, rc] =
-        capture(shellQuote(python) + " -c 'import vtk; print(vtk.vtkVersion.GetVTKVersion())' 2>/dev/null");
+    const auto [out, rc] = capture(shellQuote(python) + " -c " + shellQuote("import " + module) + " 2>/dev/null");
     if (rc != 0) {
-        why = python + " cannot import vtk (bench/plots/requirements.txt installs it)";
+        why = python + " cannot import " + module + " (bench/plots/requirements.txt installs it)";
         return false;
     }
     return true;
 }
 
-Status renderVtk(const BenchOptions& o, const std::string& dataset, const VolumeView& volume,
-                 const TransferFunction& tf, std::vector<Row>& rows, std::string& info) {
+Expected<nlohmann::json> runPythonPeer(const std::string& what, const std::string& envPrefix,
+                                       const std::string& python, const std::string& script, const std::string& workDir,
+                                       const std::string& stem, const VolumeView& volume, nlohmann::json spec) {
     namespace fs = std::filesystem;
-    const std::string dir = o.vtkWorkDir.empty() ? fs::temp_directory_path().string() : o.vtkWorkDir;
+    const std::string dir = workDir.empty() ? fs::temp_directory_path().string() : workDir;
     std::error_code ec;
     fs::create_directories(dir, ec);
-    const std::string raw = dir + "/" + dataset + ".vtk-input.raw", spec = dir + "/" + dataset + ".vtk-spec.json";
-    QS_RETURN_IF_ERROR(writeFileAtomic(raw, std::span(volume.data(), volume.byteSize())));
+    const std::string raw = dir + "/" + stem + "-input.raw", specPath = dir + "/" + stem + "-spec.json";
     struct Cleanup {
         std::string a, b;
         ~Cleanup() {
@@ -69,13 +44,28 @@ Status renderVtk(const BenchOptions& o, const std::string& dataset, const Volume
             std::filesystem::remove(a, e);
             std::filesystem::remove(b, e);
         }
-    } cleanup{raw, spec};
+    } cleanup{raw, specPath};
+    QS_RETURN_IF_ERROR(writeFileAtomic(raw, std::span(volume.data(), volume.byteSize())));
+    const Dims& d = volume.dims();
+    spec["raw"] = raw;
+    spec["dims"] = {d.w, d.h, d.d};
+    spec["type"] = std::string(attrTypeName(volume.type()));
+    const std::string text = spec.dump();
+    QS_RETURN_IF_ERROR(writeFileAtomic(specPath, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size())));
+    const auto [out, rc] = capture(envPrefix + shellQuote(python) + " " + shellQuote(script) + " " + shellQuote(specPath));
+    if (rc != 0) return Status(ErrorCode::kIoError, what + ": " + script + " exited with " + std::to_string(rc));
+    try {
+        const size_t last = out.size() < 2 ? std::string::npos : out.rfind('\n', out.size() - 2);
+        return nlohmann::json::parse(out.substr(last == std::string::npos ? 0 : last + 1));
+    } catch (const std::exception& e) {
+        return Status(ErrorCode::kParseError, what + ": cannot read the script's output: " + e.what());
+    }
+}
 
+Status renderVtk(const BenchOptions& o, const std::string& dataset, const VolumeView& volume,
+                 const TransferFunction& tf, std::vector<Row>& rows, std::string& info) {
     const Dims& d = volume.dims();
     nlohmann::json j;
-    j["raw"] = raw;
-    j["dims"] = {d.w, d.h, d.d};
-    j["type"] = std::string(attrTypeName(volume.type()));
     j["width"] = o.renderWidth, j["height"] = o.renderHeight;
     j["frames"] = o.vtkFrames;
     if (!o.imageDir.empty()) j["images"] = o.imageDir + "/" + dataset;
@@ -99,18 +89,10 @@ Status renderVtk(const BenchOptions& o, const std::string& dataset, const Volume
         const TfEntry e = tf.lookup(v);
         j["tf"].push_back({{"value", v}, {"rgb", e.rgb}, {"opacity", e.opacity}, {"shown", e.shown()}});
     }
-    {
-        const std::string text = j.dump();
-        QS_RETURN_IF_ERROR(writeFileAtomic(spec, std::span(reinterpret_cast<const uint8_t*>(text.data()), text.size())));
-    }
-    const auto [out, rc] = capture("VTK_DEFAULT_OPENGL_WINDOW=${VTK_DEFAULT_OPENGL_WINDOW:-vtkEGLRenderWindow} " +
-                                   shellQuote(o.vtkPython) + " " + shellQuote(o.vtkScript) + " " + shellQuote(spec));
-    if (rc != 0) return {ErrorCode::kIoError, "VTK: " + o.vtkScript + " exited with " + std::to_string(rc)};
-    nlohmann::json r;
+    QS_ASSIGN_OR_RETURN(const nlohmann::json r,
+                        runPythonPeer("VTK", "VTK_DEFAULT_OPENGL_WINDOW=${VTK_DEFAULT_OPENGL_WINDOW:-vtkEGLRenderWindow} ",
+                                      o.vtkPython, o.vtkScript, o.vtkWorkDir, dataset + ".vtk", volume, std::move(j)));
     try {
-        r = nlohmann::json::parse(out.substr(out.rfind('\n', out.size() - 2) == std::string::npos
-                                                 ? 0
-                                                 : out.rfind('\n', out.size() - 2) + 1));
         info = "VTK " + r.at("vtk_version").get<std::string>() + ", vtkGPUVolumeRayCastMapper, " +
                r.at("window").get<std::string>() + ", " + r.at("renderer").get<std::string>();
         const double rays = double(o.renderWidth) * o.renderHeight / 1e6;
@@ -138,5 +120,6 @@ Status renderVtk(const BenchOptions& o, const std::string& dataset, const Volume
 }  // namespace qs::bench::detail
 
 namespace qs::bench {
-bool vtkAvailable(const std::string& python, std::string& why) { return detail::vtkAvailableImpl(python, why); }
+bool vtkAvailable(const std::string& python, std::string& why) { return detail::pythonImportsImpl(python, "vtk", why); }
+bool zarrAvailable(const std::string& python, std::string& why) { return detail::pythonImportsImpl(python, "zarr", why); }
 }  // namespace qs::bench

@@ -3,9 +3,11 @@
 // report.md, sizes.csv and PNG plots in --out.
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "cli.h"
@@ -37,6 +39,8 @@ struct BenchArgs {
     bool noVtk = false, noImages = false;
     std::string vtkPython, vtkScript = QS_BENCH_VTK_SCRIPT;
     uint32_t vtkFrames = 5;
+    bool noZarr = false;
+    std::string zarrPython, zarrScript = QS_BENCH_ZARR_SCRIPT;
     ProgressFlag progress;
 };
 
@@ -45,6 +49,31 @@ std::string plotPython(const BenchArgs& a) {
     if (!a.python.empty()) return a.python;
     if (const char* env = std::getenv("QS_BENCH_PYTHON"); env && *env) return env;
     return "python3";
+}
+
+// The Python of a peer measured by a script (VTK, Zarr): --NAME-python, else
+// $QS_BENCH_<WHAT>_PYTHON, else the plots' Python; nothing (and a note on stderr) when the
+// script is missing or that Python cannot import the peer's module.
+std::optional<std::string> peerPython(const BenchArgs& a, const std::string& what, const std::string& name,
+                                      const std::string& given, const std::string& script,
+                                      bool (*available)(const std::string&, std::string&)) {
+    std::string py = given, upper = what;
+    for (char& c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
+    if (py.empty())
+        if (const char* env = std::getenv(("QS_BENCH_" + upper + "_PYTHON").c_str()); env && *env) py = env;
+    if (py.empty()) py = plotPython(a);
+    std::string why;
+    if (script.empty() || !std::filesystem::exists(script)) {
+        std::cerr << "qs bench: " << what << " rows skipped: script '" << script << "' not found (--" << name
+                  << "-script)\n";
+        return std::nullopt;
+    }
+    if (!available(py, why)) {
+        std::cerr << "qs bench: " << what << " rows skipped: " << why << " (--" << name << "-python PATH, or --no-"
+                  << name << ")\n";
+        return std::nullopt;
+    }
+    return py;
 }
 
 struct CompareArgs {
@@ -149,18 +178,14 @@ void run(const BenchArgs& a) {
     if (!o.sizesOnly && o.renderWidth && o.renderHeight) {
         if (!a.noImages) o.imageDir = dir + "/images";
         if (!a.noVtk) {
-            std::string py = a.vtkPython;
-            if (py.empty())
-                if (const char* env = std::getenv("QS_BENCH_VTK_PYTHON"); env && *env) py = env;
-            if (py.empty()) py = plotPython(a);
-            std::string why;
-            if (a.vtkScript.empty() || !std::filesystem::exists(a.vtkScript))
-                std::cerr << "qs bench: VTK rows skipped: script '" << a.vtkScript << "' not found (--vtk-script)\n";
-            else if (!bench::vtkAvailable(py, why))
-                std::cerr << "qs bench: VTK rows skipped: " << why << " (--vtk-python PATH, or --no-vtk)\n";
-            else
-                o.vtkPython = py, o.vtkScript = a.vtkScript, o.vtkFrames = a.vtkFrames, o.vtkWorkDir = dir;
+            if (auto py = peerPython(a, "VTK", "vtk", a.vtkPython, a.vtkScript, &bench::vtkAvailable))
+                o.vtkPython = *py, o.vtkScript = a.vtkScript, o.vtkFrames = a.vtkFrames, o.vtkWorkDir = dir;
         }
+    }
+
+    if (!a.noZarr && a.compare.empty()) {  // --compare checks the committed sizes, which have no Zarr rows
+        if (auto py = peerPython(a, "Zarr", "zarr", a.zarrPython, a.zarrScript, &bench::zarrAvailable))
+            o.zarrPython = *py, o.zarrScript = a.zarrScript, o.zarrWorkDir = dir;
     }
 
     const bench::Results r = unwrap(bench::run(o));
@@ -235,6 +260,11 @@ void registerBench(CLI::App& app) {
                     "Python with the vtk wheel for the VTK rows (default: $QS_BENCH_VTK_PYTHON, else the plots' "
                     "Python when it imports vtk)");
     cmd->add_option("--vtk-script", a->vtkScript, "The VTK rendering script")->capture_default_str();
+    cmd->add_flag("--no-zarr", a->noZarr, "No Zarr rows (Zarr v3, Blosc zstd 64^3 chunks, through Python)");
+    cmd->add_option("--zarr-python", a->zarrPython,
+                    "Python with the zarr package for the Zarr rows (default: $QS_BENCH_ZARR_PYTHON, else the plots' "
+                    "Python when it imports zarr)");
+    cmd->add_option("--zarr-script", a->zarrScript, "The Zarr script")->capture_default_str();
     cmd->add_option("--vtk-frames", a->vtkFrames, "Timed VTK frames per view (after two untimed)")
         ->capture_default_str()
         ->check(CLI::PositiveNumber);

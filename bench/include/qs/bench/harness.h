@@ -89,6 +89,9 @@ struct BenchOptions {
     // rendering rows are measured. vtkFrames timed frames per view after two untimed ones.
     std::string vtkPython, vtkScript, vtkWorkDir;
     uint32_t vtkFrames = 5;
+    // Zarr v3 (bench/zarr/zarr_rows.py) as a storage peer, rows and variant "zarr": run
+    // when zarrPython is set (a Python that imports zarr).
+    std::string zarrPython, zarrScript, zarrWorkDir;
     // Where the ray casters' images of the five views go, as PNG (<dir>/<dataset>/
     // <variant>_<mode>_view<i>.png, VTK's beside them); "" for none.
     std::string imageDir;
@@ -164,6 +167,7 @@ struct Results {
     std::vector<Row> rows;
     std::vector<std::string> failures;  // "dataset/variant: message"; the run goes on
     std::string vtkInfo;                // VTK version, window class and OpenGL renderer ("" without VTK)
+    std::string zarrInfo;               // zarr version and settings ("" without Zarr)
     double seconds = 0;                 // wall time of the whole run
 
     // The row (dataset, representation, metric), if measured.
@@ -193,6 +197,8 @@ Expected<std::string> compareSizes(const Results& r, const std::string& committe
 
 // Whether `python` can import vtk (the VTK rows); else `why` says why not.
 bool vtkAvailable(const std::string& python, std::string& why);
+// Whether `python` can import zarr (the Zarr rows); else `why` says why not.
+bool zarrAvailable(const std::string& python, std::string& why);
 
 // One line on what the load guard saw (for the CSV header, the report and the CLI).
 std::string loadLine(const Results& r);
