@@ -27,6 +27,7 @@ set(QS_SOURCES
   src/io/container.cpp
   src/io/sections.cpp
   src/io/posix.cpp
+  src/io/dataset.cpp
   src/source.cpp
   src/summary.cpp
   src/surface.cpp

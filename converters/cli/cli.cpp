@@ -20,7 +20,7 @@ void RawInputOptions::add(CLI::App* cmd) {
                     "Attribute type u8, u16 or u32: of a raw input, or of a .vdb grid's values (quantized: default "
                     "u16; integer: default the smallest that holds them)");
     cmd->add_option("--nodata", nodata, "Raw input nodata value");
-    cmd->add_option("--var", variable, "NetCDF input: the 3D variable to read (default: the only one)");
+    addVariablesOption(cmd, variables);
     cmd->add_option("--max-voxels-per-byte", netcdfMaxVoxelsPerByte,
                     "NetCDF input: most values declared per byte of the file (default 4096; refuses a small file that "
                     "declares a huge variable)");
@@ -49,11 +49,48 @@ std::string humanBytes(uint64_t b) {
     return buf;
 }
 
-QuadStack openQuadStack(const std::string& path, bool verify) {
+QuadStack openQuadStack(const std::string& path, bool verify, const std::string& variable) {
     check(checkRegularFile(path, "input"));  // a FIFO would block the open (readFile checks too)
     ReadOptions ro;
     ro.verifyChecksums = verify;
+    ro.variable = variable;
     return unwrap(readFile(path, ro));
+}
+
+void addVariableOption(CLI::App* cmd, std::string& variable) {
+    cmd->add_option("--var", variable, "In a file of several variables, the one to use (default: the first)");
+}
+
+void addVariablesOption(CLI::App* cmd, std::vector<std::string>& names) {
+    cmd->add_option("--var", names,
+                    "Variables to use, NAME[,NAME...] or repeated (default: every variable; NetCDF inputs: every 3D "
+                    "variable on the grid)")
+        ->delimiter(',');
+}
+
+bool isTreeSection(uint32_t id) {
+    return id == kSectionTree || id == kSectionGstacks || id == kSectionHfDirectory || id == kSectionHfData ||
+           id == kSectionPalette || id == kSectionMipmaps || id == kSectionAttributes;
+}
+
+uint64_t variableBytes(const FileInfo& info, uint32_t tree) {
+    uint64_t bytes = 0;
+    for (const SectionInfo& s : info.sections)
+        if (s.tree == tree && isTreeSection(s.id)) bytes += s.size;
+    return bytes;
+}
+
+OpenedVariables openVariables(const std::string& path, const std::vector<std::string>& names) {
+    check(checkRegularFile(path, "input"));
+    OpenedVariables o{unwrap(readDataset(path)), {}};
+    if (names.empty())
+        for (size_t i = 0; i < o.dataset.variables.size(); ++i) o.picked.push_back(i);
+    for (const std::string& n : names) {
+        auto i = o.dataset.indexOf(n);
+        if (!i) fail(i.status().withContext("'" + path + "': "));
+        o.picked.push_back(*i);
+    }
+    return o;
 }
 
 VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb) {
@@ -63,14 +100,25 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, cons
     // Before anything reads it: a FIFO would block the first read (or open) forever.
     check(checkRegularFile(path, "input"));
     if (ext == ".qs") {
-        in.quadstack = std::make_shared<const QuadStack>(openQuadStack(path));
-        in.source = std::make_unique<QuadStackSlabSource>(in.quadstack);
-        in.format = "qs";
+        OpenedVariables o = openVariables(path, raw.variables);
+        auto ds = std::make_shared<const Dataset>(std::move(o.dataset));
+        for (size_t k = 0; k < o.picked.size(); ++k) {
+            const Variable& v = ds->variables[o.picked[k]];
+            VolumeInput& vi = k == 0 ? in : in.more.emplace_back();
+            vi.quadstack = std::make_shared<const QuadStack>(v.data);
+            vi.source = std::make_unique<QuadStackSlabSource>(vi.quadstack);
+            vi.format = "qs";
+            vi.name = v.name;
+            vi.units = v.units;
+            vi.scaleFactor = v.scaleFactor;
+            vi.addOffset = v.addOffset;
+            vi.dataset = ds;
+        }
         return in;
     }
 #ifndef QS_CLI_CORE
 #ifdef QS_HAVE_NETCDF
-    if (ext == ".nc") return openNetcdf(path, raw.variable, raw.netcdfMaxVoxelsPerByte);
+    if (ext == ".nc") return openNetcdf(path, raw.variables, raw.netcdfMaxVoxelsPerByte);
 #else
     if (ext == ".nc") fail("input '" + path + "': NetCDF files need netCDF, and this qs was " QS_NETCDF_ABSENT);
 #endif

@@ -45,7 +45,9 @@ struct RawInputOptions {
     std::vector<uint32_t> dims;  // W H D
     std::string type;            // u8|u16|u32
     std::optional<uint32_t> nodata;
-    std::string variable;  // NetCDF inputs: the 3D variable to read (--var)
+    // --var: the variables to read, of a NetCDF input or of a .qs file of several
+    // variables (NAME[,NAME...], repeatable; empty: all of them).
+    std::vector<std::string> variables;
     uint64_t netcdfMaxVoxelsPerByte = 0;  // NetCDF inputs: --max-voxels-per-byte (0: the default)
     void add(CLI::App* cmd);
 };
@@ -70,6 +72,13 @@ struct VolumeInput {
     std::string format;                          // "raw", "qs", "vdb", "netcdf" or a baseline's name
     std::optional<Georeference> georef;          // inputs that carry one (.nc)
     std::string layoutJson;                      // how the input lays out its data (.nc), kept in the metadata
+    // Inputs of several variables on one grid (.nc, and .qs files with VARS): this input is
+    // the first variable, `more` the others, each with its name (units, scale and offset
+    // as the file gives them). A single-variable input has `more` empty and may have no name.
+    std::string name, units;
+    double scaleFactor = 1.0, addOffset = 0.0;
+    std::vector<VolumeInput> more;
+    std::shared_ptr<const Dataset> dataset;      // .qs inputs: every variable of the file
 };
 
 // Lower-case extension of a path including the dot ("" when none).
@@ -80,8 +89,29 @@ std::string extensionOf(const std::string& path);
 // bytes), else raw (+ sidecar or the raw options).
 VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb = {});
 
-// Opens a .qs file (mapped; checksums verified).
-QuadStack openQuadStack(const std::string& path, bool verify = true);
+// Opens a .qs file (mapped; checksums verified). In a file of several variables,
+// `variable` names the one to return (empty: variable 0; an unknown name: exit 2 with the
+// names there are).
+QuadStack openQuadStack(const std::string& path, bool verify = true, const std::string& variable = "");
+// Adds --var NAME to a command that works on one variable (default: variable 0).
+void addVariableOption(CLI::App* cmd, std::string& variable);
+
+// Every variable of a .qs file, or those of `names` in that order (empty: all). exit 2 for
+// an unknown name.
+struct OpenedVariables {
+    Dataset dataset;
+    std::vector<size_t> picked;  // indices into dataset.variables
+    bool several() const { return dataset.variables.size() > 1; }
+};
+OpenedVariables openVariables(const std::string& path, const std::vector<std::string>& names);
+// Bytes of the sections of variable `tree` (its TREE..PALT, MIPS and ATTR) in a file of
+// several variables; with no VARS, of the file's one tree.
+uint64_t variableBytes(const FileInfo& info, uint32_t tree);
+// TREE, GSTK, HDIR, HDAT, PALT, MIPS, ATTR: the sections each variable has its own of.
+bool isTreeSection(uint32_t id);
+
+// Adds --var NAME[,NAME...] (repeatable) to a command that reports several variables.
+void addVariablesOption(CLI::App* cmd, std::vector<std::string>& names);
 
 // Adds --threads to a command.
 void addThreads(CLI::App* cmd, unsigned& threads);

@@ -93,6 +93,15 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
     }
     if (in.sidecar) m["voxel_size"] = in.sidecar->voxelSize;
     if (!in.layoutJson.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
+    // Several NetCDF variables: each one's layout by name, for the export.
+    if (!in.more.empty() && in.format == "netcdf") {
+        nlohmann::json layouts = nlohmann::json::object();
+        for (size_t k = 0; k <= in.more.size(); ++k) {
+            const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+            if (!v.layoutJson.empty()) layouts[v.name] = nlohmann::json::parse(v.layoutJson);
+        }
+        m["source"]["layouts"] = layouts;
+    }
     m["build"] = {{"merge", o.merge},
                   {"absorb_pinch_outs", o.absorbPinchOuts},
                   {"codec", a.codec},
@@ -160,6 +169,111 @@ TileReader tileReaderFor(const ConvertArgs& a, const VolumeInput& in, std::share
     };
 }
 
+// Builds the QuadStack of one input variable (whole or tiled), with its attribute table,
+// georeference and mipmaps; st receives the build's statistics, sbrKept (when given) the SBR.
+QuadStack buildOne(const ConvertArgs& a, const BuildOptions& opt, const VolumeInput& in, BuildStats& st,
+                   std::optional<Sbr>* sbrKept) {
+    const auto t0 = std::chrono::steady_clock::now();
+    QuadStack q;
+    if (a.tile) {
+        // Tiles built `workers` at a time, one thread each: the bytes depend on the
+        // tile size only.
+        TiledBuildOptions to;
+        to.tile = a.tile;
+        to.build = opt;
+        to.build.threads = 1;
+        to.workers = a.workers ? a.workers : detail::resolveThreads(a.threads);
+        std::shared_ptr<int> rawFd;
+        const TileReader reader = tileReaderFor(a, in, rawFd);
+        ProgressBar bar("build", "tiles", a.progress.enabled());
+        to.progress = bar.callback();
+        q = unwrap(buildTiled(in.source->desc(), reader, to));
+        bar.finish();
+        st = summarize(q);
+        st.peakMemoryBytes = bench::peakRssBytes();
+        st.secondsTotal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } else {
+        SbrOptions so;
+        so.threads = a.threads;
+        Sbr sbr;
+        if (in.quadstack) {
+            // Re-encoding: the runs come straight from the tree, no dense slabs.
+            ProgressBar bar("read", "columns", a.progress.enabled());
+            sbr = unwrap(extractSbr(*in.quadstack, a.threads, bar.callback()));
+        } else {
+            ProgressBar bar("read", "voxels", a.progress.enabled());
+            ProgressSlabSource src(*in.source, bar);
+            sbr = unwrap(buildSbr(src, so));
+        }
+        const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        q = unwrap(buildQuadStack(sbr, opt, &st));
+        st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
+        st.secondsSbr = sbrSeconds;
+        st.secondsTotal += sbrSeconds;
+        if (sbrKept) *sbrKept = std::move(sbr);
+    }
+    if (in.sidecar) q.setAttributes(in.sidecar->attributes);
+    if (in.georef) q.setGeoref(in.georef);
+    if (in.quadstack) {
+        q.setAttributes(in.quadstack->attributes());
+        q.setGeoref(in.quadstack->georef());
+    }
+    if (!a.noMipmaps) {
+        MipmapOptions mo;
+        mo.firstLevel = a.mipFirstLevel;
+        mo.threads = a.threads;
+        q.setMipmaps(unwrap(buildMipmaps(q, mo)));
+        st.mipmapBytes = q.sections().mipmaps.size();
+    }
+    return q;
+}
+
+// Several variables (a NetCDF model, a .qs file of several): one tree each, in one file
+// (format 1.1, VARS); one line for the file, then one per variable with its bytes.
+void writeVariables(const ConvertArgs& a, const BuildOptions& opt, const VolumeInput& in) {
+    Dataset ds;
+    std::vector<BuildStats> stats;
+    for (size_t k = 0; k <= in.more.size(); ++k) {
+        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+        BuildStats st;
+        Variable var;
+        var.name = v.name;
+        var.units = v.units;
+        var.scaleFactor = v.scaleFactor;
+        var.addOffset = v.addOffset;
+        var.data = buildOne(a, opt, v, st, nullptr);
+        if (a.verbose) {
+            std::cout << "variable " << v.name << ":\n";
+            printBuildStats(std::cout, st);
+        }
+        stats.push_back(st);
+        ds.variables.push_back(std::move(var));
+    }
+    ds.georef = ds.variables[0].data.georef();
+    if (in.quadstack) ds.georef = in.quadstack->georef();
+    ds.metadata = buildMetadata(a, opt, in);
+    if (in.dataset) {
+        // A .qs input keeps its metadata's source (the NetCDF layouts among it).
+        nlohmann::json m = nlohmann::json::parse(ds.metadata);
+        const nlohmann::json old = nlohmann::json::parse(in.dataset->metadata, nullptr, false);
+        if (old.is_object() && old.contains("source")) m["source"] = old["source"];
+        ds.metadata = m.dump();
+    }
+    check(writeFile(ds, a.out));
+    FileInfo fi;
+    unwrap(readFile(a.out, {}, &fi));
+    const Dims d = ds.variables[0].data.dims();
+    const uint64_t voxels = d.voxels();
+    std::cout << "wrote " << a.out << ": " << d.w << "x" << d.h << "x" << d.d << ", " << ds.variables.size()
+              << " variables, " << humanBytes(fi.fileSize) << " (" << formatBpv(fi.fileSize, voxels) << " bpv)\n";
+    for (size_t k = 0; k < ds.variables.size(); ++k) {
+        const uint64_t bytes = variableBytes(fi, uint32_t(k));
+        const Variable& v = ds.variables[k];
+        std::cout << "  " << v.name << ": " << attrTypeName(v.data.type()) << ", " << bytes << " bytes ("
+                  << formatBpv(bytes, voxels) << " bpv)" << (stats[k].lossy.lossy ? ", lossy" : "") << "\n";
+    }
+}
+
 void run(const ConvertArgs& a) {
     {
         // Writing over the input would replace what is being read: refuse (also through
@@ -174,61 +288,11 @@ void run(const ConvertArgs& a) {
     const std::string outExt = extensionOf(a.out);
     if (outExt == ".qs") {
         const BuildOptions opt = buildOptionsFrom(a);
-        const auto t0 = std::chrono::steady_clock::now();
+        if (!in.more.empty()) return writeVariables(a, opt, in);
         BuildStats st;
-        QuadStack q;
         std::optional<Sbr> sbrKept;  // for -v
-        if (a.tile) {
-            // Tiles built `workers` at a time, one thread each: the bytes depend on the
-            // tile size only.
-            TiledBuildOptions to;
-            to.tile = a.tile;
-            to.build = opt;
-            to.build.threads = 1;
-            to.workers = a.workers ? a.workers : detail::resolveThreads(a.threads);
-            std::shared_ptr<int> rawFd;
-            const TileReader reader = tileReaderFor(a, in, rawFd);
-            ProgressBar bar("build", "tiles", a.progress.enabled());
-            to.progress = bar.callback();
-            q = unwrap(buildTiled(in.source->desc(), reader, to));
-            bar.finish();
-            st = summarize(q);
-            st.peakMemoryBytes = bench::peakRssBytes();
-            st.secondsTotal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        } else {
-            SbrOptions so;
-            so.threads = a.threads;
-            Sbr sbr;
-            if (in.quadstack) {
-                // Re-encoding: the runs come straight from the tree, no dense slabs.
-                ProgressBar bar("read", "columns", a.progress.enabled());
-                sbr = unwrap(extractSbr(*in.quadstack, a.threads, bar.callback()));
-            } else {
-                ProgressBar bar("read", "voxels", a.progress.enabled());
-                ProgressSlabSource src(*in.source, bar);
-                sbr = unwrap(buildSbr(src, so));
-            }
-            const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            q = unwrap(buildQuadStack(sbr, opt, &st));
-            st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
-            st.secondsSbr = sbrSeconds;
-            st.secondsTotal += sbrSeconds;
-            if (a.verbose) sbrKept = std::move(sbr);
-        }
-        if (in.sidecar) q.setAttributes(in.sidecar->attributes);
-        if (in.georef) q.setGeoref(in.georef);
-        if (in.quadstack) {
-            q.setAttributes(in.quadstack->attributes());
-            q.setGeoref(in.quadstack->georef());
-        }
+        QuadStack q = buildOne(a, opt, in, st, a.verbose ? &sbrKept : nullptr);
         q.setMetadata(buildMetadata(a, opt, in));
-        if (!a.noMipmaps) {
-            MipmapOptions mo;
-            mo.firstLevel = a.mipFirstLevel;
-            mo.threads = a.threads;
-            q.setMipmaps(unwrap(buildMipmaps(q, mo)));
-            st.mipmapBytes = q.sections().mipmaps.size();
-        }
         check(writeFile(q, a.out));
         const uint64_t fileBytes = std::filesystem::file_size(a.out);
         if (a.verbose) {
@@ -245,6 +309,9 @@ void run(const ConvertArgs& a) {
                   << ")" << (st.lossy.lossy ? ", lossy" : "") << "\n";
         return;
     }
+    if (!in.more.empty() && outExt != ".nc")
+        fail("'" + a.in + "' has " + std::to_string(in.more.size() + 1) + " variables and '" + a.out +
+             "' holds one: choose it with --var NAME");
     if (outExt == ".raw" || outExt == ".bin" || outExt.empty()) {
         // Streamed slab by slab: memory is one slab whatever the volume.
         {
@@ -334,6 +401,11 @@ void registerConvert(CLI::App& app) {
             j["type"] = std::string(attrTypeName(d.type));
             j["nodata"] = d.nodata ? nlohmann::json(*d.nodata) : nlohmann::json(nullptr);
             j["crs"] = out.quadstack ? crsJson(*out.quadstack) : nlohmann::json(nullptr);
+            if (!out.more.empty()) {
+                nlohmann::json names = {out.name};
+                for (const VolumeInput& v : out.more) names.push_back(v.name);
+                j["variables"] = names;
+            }
         } catch (const CliError&) {
             j["format"] = a->formats.to.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->formats.to);
         }

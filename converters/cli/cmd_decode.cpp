@@ -1,5 +1,6 @@
 // qs decode FILE OUT.raw: the dense volume (and its sidecar), streamed band by band so
-// that memory stays bounded whatever the volume's size.
+// that memory stays bounded whatever the volume's size; of a file of several variables,
+// variable 0 or --var NAME.
 #include <cerrno>
 #include <cstring>
 #include <fcntl.h>
@@ -31,7 +32,7 @@ Status writeAll(int fd, const uint8_t* p, size_t n, uint64_t offset, const std::
 
 void registerDecode(CLI::App& app) {
     struct Args {
-        std::string file, out;
+        std::string file, out, variable;
         unsigned threads = 0;
         uint64_t bandMb = 64;
         ProgressFlag progress;
@@ -42,11 +43,12 @@ void registerDecode(CLI::App& app) {
     cmd->add_option("FILE", a->file, "A .qs file")->required();
     cmd->add_option("OUT", a->out, "Output raw file")->required();
     addThreads(cmd, a->threads);
+    addVariableOption(cmd, a->variable);
     cmd->add_option("--band-mb", a->bandMb, "Memory for one band of rows being decoded (MB; 0: one row at a time)")->default_val(64);
     addProgressFlags(cmd, a->progress);
     cmd->add_flag("--json", a->json, "Print JSON: {file, output, sidecar, dims, type, nodata, bytes}");
     cmd->callback([a] {
-        QuadStack q = openQuadStack(a->file);
+        QuadStack q = openQuadStack(a->file, true, a->variable);
         const Dims& d = q.dims();
         const size_t bytes = attrBytes(q.type());
         auto file = unwrap(convert::AtomicOutput::create(a->out));

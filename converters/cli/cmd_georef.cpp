@@ -119,8 +119,9 @@ void showGeoref(const std::string& file) {
 }
 
 void setGeoref(const GeorefArgs& a) {
-    QuadStack q = openQuadStack(a.file);
-    Georeference g = q.georef().value_or(Georeference{});
+    // Every variable of the file is kept: they share the georeference.
+    Dataset ds = openVariables(a.file, {}).dataset;
+    Georeference g = ds.georef.value_or(Georeference{});
     if (a.epsg) {
         g.epsg = *a.epsg;
         if (a.wktFile.empty()) g.wkt.clear();
@@ -157,13 +158,14 @@ void setGeoref(const GeorefArgs& a) {
     if (!crs) fail(crs.status());
     // The check the reader makes (spec §11.1), before the file is replaced.
     check(checkGeoref(g).withContext("georeference of '" + a.file + "': "));
-    q.setGeoref(g);
-    check(writeFile(q, a.file));
+    ds.georef = g;
+    check(writeFile(ds, a.file));
     std::cout << "updated the georeference of " << a.file << "\n";
 }
 
 struct BoreholeArgs {
     std::string file;
+    std::vector<std::string> variables;
     std::vector<double> world, lonlat;
     std::string points;
     bool csv = false, json = false;
@@ -218,7 +220,9 @@ std::vector<Location> readPoints(const std::string& path, const QuadStack& q) {
 }
 
 void runBorehole(const BoreholeArgs& a) {
-    QuadStack q = openQuadStack(a.file);
+    const OpenedVariables opened = openVariables(a.file, a.variables);
+    const bool several = opened.picked.size() > 1;
+    const QuadStack& q = opened.dataset.variables[opened.picked[0]].data;
     const Georeference& g = requireGeoref(q);
     const bool depth = g.vertical == VerticalAxis::kDown;
     const char* topName = depth ? "top_depth" : "top_elevation";
@@ -236,43 +240,65 @@ void runBorehole(const BoreholeArgs& a) {
         fail("give --world X Y, --lonlat LON LAT or --points FILE.csv");
     }
     // The unit's name; runs of the nodata value (above the land surface, say) read "nodata".
-    auto label = [&q](uint32_t v) {
-        const std::string n = unitName(q, v);
-        return n.empty() && q.nodata() && *q.nodata() == v ? std::string("nodata") : n;
+    auto label = [](const QuadStack& v, uint32_t value) {
+        const std::string n = unitName(v, value);
+        return n.empty() && v.nodata() && *v.nodata() == value ? std::string("nodata") : n;
     };
     nlohmann::json all = nlohmann::json::array();
-    if (a.csv) std::cout << "id,x,y,value,name," << topName << "," << bottomName << ",thickness\n";
+    // Several variables: one more CSV column, one table (text) or intervals array (JSON) each.
+    if (a.csv)
+        std::cout << "id,x,y," << (several ? "variable," : "") << "value,name," << topName << "," << bottomName
+                  << ",thickness\n";
     for (const Location& p : pts) {
         std::array<uint32_t, 2> column{};
-        auto bh = boreholeAt(q, p.x, p.y, &column);
-        if (!bh) {
-            if (!batch) fail(bh.status());
-            std::cerr << "qs: warning: point " << p.id << ": " << bh.status().message() << "\n";
-            if (a.csv) std::cout << p.id << "," << num(p.x) << "," << num(p.y) << ",,,,,\n";
-            if (a.json) all.push_back({{"id", p.id}, {"x", p.x}, {"y", p.y}, {"intervals", nullptr}, {"error", bh.status().message()}});
-            if (!a.csv && !a.json) std::cout << "point " << p.id << ": outside the model\n";
-            continue;
+        nlohmann::json perVariable = nlohmann::json::array();
+        nlohmann::json ivs;
+        bool outside = false;
+        for (size_t vi = 0; vi < opened.picked.size() && !outside; ++vi) {
+            const Variable& var = opened.dataset.variables[opened.picked[vi]];
+            const QuadStack& v = var.data;
+            auto bh = boreholeAt(v, p.x, p.y, &column);
+            if (!bh) {
+                if (!batch) fail(bh.status());
+                std::cerr << "qs: warning: point " << p.id << ": " << bh.status().message() << "\n";
+                if (a.csv) std::cout << p.id << "," << num(p.x) << "," << num(p.y) << (several ? ",," : ",") << ",,,,\n";
+                if (a.json)
+                    all.push_back({{"id", p.id}, {"x", p.x}, {"y", p.y}, {"intervals", nullptr}, {"error", bh.status().message()}});
+                if (!a.csv && !a.json) std::cout << "point " << p.id << ": outside the model\n";
+                outside = true;
+                continue;
+            }
+            const std::string varColumn = several ? var.name + "," : std::string();
+            if (a.csv) {
+                for (const auto& iv : *bh)
+                    std::cout << p.id << "," << num(p.x) << "," << num(p.y) << "," << varColumn << iv.value << ","
+                              << label(v, iv.value) << "," << num(iv.top) << "," << num(iv.bottom) << ","
+                              << num(iv.thickness) << "\n";
+            } else if (a.json) {
+                ivs = nlohmann::json::array();
+                for (const auto& iv : *bh)
+                    ivs.push_back({{"value", iv.value}, {"name", label(v, iv.value)}, {"nodata", v.nodata() && *v.nodata() == iv.value},
+                                   {topName, iv.top}, {bottomName, iv.bottom}, {"thickness", iv.thickness}});
+                perVariable.push_back({{"variable", var.name}, {"intervals", ivs}});
+            } else {
+                if (vi == 0)
+                    std::cout << "borehole " << p.id << " at (" << num(p.x) << ", " << num(p.y) << ") " << g.linearUnit
+                              << ", voxel column (" << column[0] << ", " << column[1] << ")"
+                              << (g.verticalDatum.empty() ? "" : ", " + std::string(depth ? "depth" : "elevation") + " in " + g.verticalDatum)
+                              << "\n";
+                if (several) std::cout << "  variable " << var.name << ":\n";
+                std::printf("  %12s %12s %10s %6s  %s\n", depth ? "top depth" : "top", depth ? "bottom depth" : "bottom",
+                            "thickness", "value", "unit");
+                for (const auto& iv : *bh)
+                    std::printf("  %12.3f %12.3f %10.3f %6u  %s\n", iv.top, iv.bottom, iv.thickness, iv.value,
+                                label(v, iv.value).c_str());
+            }
         }
-        if (a.csv) {
-            for (const auto& iv : *bh)
-                std::cout << p.id << "," << num(p.x) << "," << num(p.y) << "," << iv.value << "," << label(iv.value) << ","
-                          << num(iv.top) << "," << num(iv.bottom) << "," << num(iv.thickness) << "\n";
-        } else if (a.json) {
-            nlohmann::json ivs = nlohmann::json::array();
-            for (const auto& iv : *bh)
-                ivs.push_back({{"value", iv.value}, {"name", label(iv.value)}, {"nodata", q.nodata() && *q.nodata() == iv.value},
-                               {topName, iv.top}, {bottomName, iv.bottom}, {"thickness", iv.thickness}});
-            all.push_back({{"id", p.id}, {"x", p.x}, {"y", p.y}, {"column", column}, {"intervals", ivs}});
-        } else {
-            std::cout << "borehole " << p.id << " at (" << num(p.x) << ", " << num(p.y) << ") " << g.linearUnit
-                      << ", voxel column (" << column[0] << ", " << column[1] << ")"
-                      << (g.verticalDatum.empty() ? "" : ", " + std::string(depth ? "depth" : "elevation") + " in " + g.verticalDatum)
-                      << "\n";
-            std::printf("  %12s %12s %10s %6s  %s\n", depth ? "top depth" : "top", depth ? "bottom depth" : "bottom",
-                        "thickness", "value", "unit");
-            for (const auto& iv : *bh)
-                std::printf("  %12.3f %12.3f %10.3f %6u  %s\n", iv.top, iv.bottom, iv.thickness, iv.value,
-                            label(iv.value).c_str());
+        if (a.json && !outside) {
+            if (several)
+                all.push_back({{"id", p.id}, {"x", p.x}, {"y", p.y}, {"column", column}, {"variables", perVariable}});
+            else
+                all.push_back({{"id", p.id}, {"x", p.x}, {"y", p.y}, {"column", column}, {"intervals", ivs}});
         }
     }
     if (a.json) {
@@ -327,7 +353,10 @@ void registerGeoref(CLI::App& app) {
                    "CSV with a header: x,y (CRS; also easting,northing) or lon,lat, optional id; names in any case, "
                    "quoted cells, ',' ';' or tab between cells");
     bh->add_flag("--csv", b->csv, "Print CSV");
-    bh->add_flag("--json", b->json, "Print JSON (an object with an 'intervals' array)");
+    addVariablesOption(bh, b->variables);
+    bh->add_flag("--json", b->json,
+                 "Print JSON (an object with an 'intervals' array; of several variables, a 'variables' array of "
+                 "{variable, intervals})");
     bh->callback([b] { runBorehole(*b); });
 }
 

@@ -62,12 +62,35 @@ void run(const InfoArgs& a) {
         nlohmann::json secs = nlohmann::json::array();
         for (const auto& s : fi.sections)
             secs.push_back({{"id", sectionName(s.id)},
+                            {"tree_index", s.tree},
                             {"required", bool(s.flags & kSectionFlagRequired)},
                             {"offset", s.offset},
                             {"size", s.size},
                             {"share", double(s.size) / double(fi.fileSize)},
                             {"checksum", s.checksum}});
         j["sections"] = secs;
+        nlohmann::json vars = nlohmann::json::array();
+        for (const VariableInfo& v : fi.variables)
+            vars.push_back({{"name", v.name},
+                            {"type", std::string(attrTypeName(v.type))},
+                            {"nodata", v.nodata ? nlohmann::json(*v.nodata) : nlohmann::json(nullptr)},
+                            {"units", v.units},
+                            {"scale_factor", v.scaleFactor},
+                            {"add_offset", v.addOffset},
+                            {"tree_index", v.tree},
+                            {"bytes", variableBytes(fi, v.tree)}});
+        // Always present: one entry per variable (a file without VARS holds one unnamed one,
+        // whose bytes are its tree's).
+        if (vars.empty())
+            vars.push_back({{"name", nullptr},
+                            {"type", std::string(attrTypeName(q.type()))},
+                            {"nodata", q.nodata() ? nlohmann::json(*q.nodata()) : nlohmann::json(nullptr)},
+                            {"units", ""},
+                            {"scale_factor", 1.0},
+                            {"add_offset", 0.0},
+                            {"tree_index", 0},
+                            {"bytes", variableBytes(fi, 0)}});
+        j["variables"] = vars;
         j["structure"] = buildStatsJson(st);
         j["breakdown"] = sizeBreakdownJson(breakdown);
         j["attributes"] = q.attributes().size();
@@ -90,12 +113,31 @@ void run(const InfoArgs& a) {
     std::snprintf(buf, sizeof buf, "size: %s bpv on disk, %s bpv in memory (dense %u bpv: %.1fx smaller)\n",
                   formatBpv(fi.fileSize, voxels).c_str(), formatBpv(st.totalBytes, voxels).c_str(),
                   unsigned(attrBytes(q.type()) * 8), double(voxels * attrBytes(q.type())) / double(fi.fileSize));
-    std::cout << buf << "sections:\n";
+    std::cout << buf;
+    if (!fi.variables.empty()) {
+        // A file of several variables: each with its type, units and bytes; the rest of
+        // this report (structure, attributes) is variable 0's.
+        std::cout << "variables: " << fi.variables.size() << " (structure below: " << fi.variables[0].name << ")\n";
+        for (const VariableInfo& v : fi.variables) {
+            const uint64_t bytes = variableBytes(fi, v.tree);
+            std::snprintf(buf, sizeof buf, "  %-16s %-4s units %-8s nodata %-10s %12llu bytes  %5.1f%%",
+                          v.name.c_str(), attrTypeName(v.type).data(), v.units.empty() ? "-" : v.units.c_str(),
+                          v.nodata ? std::to_string(*v.nodata).c_str() : "none", (unsigned long long)bytes,
+                          100.0 * double(bytes) / double(fi.fileSize));
+            std::cout << buf;
+            if (v.scaleFactor != 1.0 || v.addOffset != 0.0)
+                std::cout << "  value = code x " << v.scaleFactor << " + " << v.addOffset;
+            std::cout << "\n";
+        }
+    }
+    std::cout << "sections:\n";
     for (const auto& s : fi.sections) {
-        std::snprintf(buf, sizeof buf, "  %-4s %-8s offset %10llu  size %12llu  %5.1f%%\n", sectionName(s.id).c_str(),
+        std::snprintf(buf, sizeof buf, "  %-4s %-8s offset %10llu  size %12llu  %5.1f%%", sectionName(s.id).c_str(),
                       (s.flags & kSectionFlagRequired) ? "required" : "optional", (unsigned long long)s.offset,
                       (unsigned long long)s.size, 100.0 * double(s.size) / double(fi.fileSize));
         std::cout << buf;
+        if (!fi.variables.empty() && isTreeSection(s.id)) std::cout << "  " << fi.variables[s.tree].name;
+        std::cout << "\n";
     }
     printBuildStats(std::cout, st);
     printSizeBreakdown(std::cout, breakdown, fi.fileSize, voxels);

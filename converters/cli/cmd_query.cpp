@@ -11,6 +11,7 @@ namespace {
 
 struct SampleArgs {
     std::string file;
+    std::vector<std::string> variables;
     std::vector<uint32_t> xyz;
     std::vector<double> world, lonlat;
     bool json = false;
@@ -18,6 +19,7 @@ struct SampleArgs {
 
 struct ColumnArgs {
     std::string file;
+    std::vector<std::string> variables;
     uint32_t x = 0, y = 0;
     bool json = false;
 };
@@ -25,6 +27,35 @@ struct ColumnArgs {
 std::string valueName(const QuadStack& q, uint32_t v) {
     const AttributeInfo* a = q.attributes().find(v);
     return a && !a->name.empty() ? a->name : "";
+}
+
+// The variables a query reports: every one of the file, or those of --var. A file of one
+// variable (or one picked) prints as a single-variable file always has.
+struct Picked {
+    OpenedVariables opened;
+    const QuadStack& first() const { return opened.dataset.variables[opened.picked[0]].data; }
+    bool several() const { return opened.picked.size() > 1; }
+};
+
+nlohmann::json valueJson(const QuadStack& q, uint32_t v) {
+    return {{"value", v}, {"name", valueName(q, v)}, {"nodata", q.nodata() && *q.nodata() == v}};
+}
+
+// One point of `qs sample`, every picked variable: text "NAME: VALUE [LABEL]; ..." or JSON.
+nlohmann::json samplePoint(const Picked& p, uint32_t x, uint32_t y, uint32_t z, bool json) {
+    nlohmann::json vars = nlohmann::json::array();
+    std::string line;
+    for (size_t i : p.opened.picked) {
+        const Variable& v = p.opened.dataset.variables[i];
+        const uint32_t value = unwrap(v.data.sample(x, y, z));
+        nlohmann::json j = valueJson(v.data, value);
+        j["variable"] = v.name;
+        vars.push_back(j);
+        const std::string n = valueName(v.data, value);
+        line += (line.empty() ? "" : "; ") + v.name + ": " + std::to_string(value) + (n.empty() ? "" : " " + n);
+    }
+    if (!json) std::cout << line;
+    return {{"voxel", {x, y, z}}, {"variables", vars}};
 }
 
 }  // namespace
@@ -37,12 +68,17 @@ void registerQuery(CLI::App& app) {
     cmd->add_option("--world", s->world, "A point X Y Z in the file's CRS (its units and vertical)")->expected(3);
     cmd->add_option("--lonlat", s->lonlat, "A point LON LAT (degrees, WGS84) and ELEV (the CRS's vertical)")
         ->expected(3);
-    cmd->add_flag("--json", s->json, "Print JSON: an array of {voxel, value, name, nodata} (and world for --world/--lonlat)");
+    addVariablesOption(cmd, s->variables);
+    cmd->add_flag("--json", s->json,
+                  "Print JSON: an array of {voxel, value, name, nodata} (and world for --world/--lonlat); of "
+                  "several variables, {voxel, variables: [{variable, value, name, nodata}, ...]}");
     cmd->callback([s] {
-        QuadStack q = openQuadStack(s->file);
+        const Picked picked{openVariables(s->file, s->variables)};
+        const QuadStack& q = picked.first();
         auto sampleJson = [&](const std::array<uint32_t, 3>& ijk, uint32_t v) {
-            return nlohmann::json{{"voxel", ijk}, {"value", v}, {"name", valueName(q, v)},
-                                  {"nodata", q.nodata() && *q.nodata() == v}};
+            nlohmann::json j = valueJson(q, v);
+            j["voxel"] = ijk;
+            return j;
         };
         if (!s->world.empty() || !s->lonlat.empty()) {
             const Georeference& g = requireGeoref(q);
@@ -53,6 +89,16 @@ void registerQuery(CLI::App& app) {
                 p = unwrap(requireGeoTransform(q).fromGeographic({s->lonlat[0], s->lonlat[1], s->lonlat[2]}));
             }
             const auto ijk = unwrap(crsToVoxelIndex(g, q.dims(), p));
+            if (picked.several()) {
+                nlohmann::json j = samplePoint(picked, ijk[0], ijk[1], ijk[2], s->json);
+                j["world"] = p;
+                if (!s->lonlat.empty()) j["lonlat"] = s->lonlat;
+                if (s->json)
+                    std::cout << nlohmann::json::array({j}).dump(2) << "\n";
+                else
+                    std::cout << " (voxel " << ijk[0] << " " << ijk[1] << " " << ijk[2] << ")\n";
+                return;
+            }
             const uint32_t v = q.sampleUnchecked(ijk[0], ijk[1], ijk[2]);
             if (s->json) {
                 nlohmann::json j = sampleJson(ijk, v);
@@ -70,6 +116,11 @@ void registerQuery(CLI::App& app) {
         if (s->xyz.empty() || s->xyz.size() % 3) fail("sample needs voxel coordinates in triples X Y Z, or --world / --lonlat");
         nlohmann::json all = nlohmann::json::array();
         for (size_t i = 0; i < s->xyz.size(); i += 3) {
+            if (picked.several()) {
+                all.push_back(samplePoint(picked, s->xyz[i], s->xyz[i + 1], s->xyz[i + 2], s->json));
+                if (!s->json) std::cout << "\n";
+                continue;
+            }
             const uint32_t v = unwrap(q.sample(s->xyz[i], s->xyz[i + 1], s->xyz[i + 2]));
             if (s->json) {
                 all.push_back(sampleJson({s->xyz[i], s->xyz[i + 1], s->xyz[i + 2]}, v));
@@ -88,10 +139,32 @@ void registerQuery(CLI::App& app) {
     col->add_option("FILE", c->file, "A .qs file")->required();
     col->add_option("X", c->x, "Column x (voxels)")->required();
     col->add_option("Y", c->y, "Column y (voxels)")->required();
-    col->add_flag("--json", c->json, "Print JSON");
+    addVariablesOption(col, c->variables);
+    col->add_flag("--json", c->json,
+                  "Print JSON: {x, y, runs: [{value, bottom, top, name}]}; of several variables, {x, y, variables: "
+                  "[{variable, runs}, ...]}");
     col->callback([c] {
-        QuadStack q = openQuadStack(c->file);
+        const Picked picked{openVariables(c->file, c->variables)};
         std::vector<ColumnRun> runs;
+        if (picked.several()) {
+            nlohmann::json vars = nlohmann::json::array();
+            for (size_t i : picked.opened.picked) {
+                const Variable& v = picked.opened.dataset.variables[i];
+                check(v.data.column(c->x, c->y, runs));
+                nlohmann::json j = nlohmann::json::array();
+                if (!c->json) std::cout << "variable " << v.name << ":\n" << "value  bottom     top  thickness  name\n";
+                for (const auto& r : runs) {
+                    j.push_back({{"value", r.value}, {"bottom", r.bottom}, {"top", r.top}, {"name", valueName(v.data, r.value)}});
+                    char buf[96];
+                    std::snprintf(buf, sizeof buf, "%5u %7u %7u %10u  ", r.value, r.bottom, r.top, r.top - r.bottom);
+                    if (!c->json) std::cout << buf << valueName(v.data, r.value) << "\n";
+                }
+                vars.push_back({{"variable", v.name}, {"runs", j}});
+            }
+            if (c->json) std::cout << nlohmann::json{{"x", c->x}, {"y", c->y}, {"variables", vars}}.dump(2) << "\n";
+            return;
+        }
+        const QuadStack& q = picked.first();
         check(q.column(c->x, c->y, runs));
         if (c->json) {
             nlohmann::json j = nlohmann::json::array();

@@ -29,19 +29,26 @@ void registerValidate(CLI::App& app) {
         ReadOptions ro;
         ro.verifyChecksums = true;
         ro.maxValidationWorkPerByte = a->maxWorkPerByte;
-        auto q = readFile(a->file, ro);
+        // Every variable of a file of several (load checks of each tree, then full
+        // validation of each in order: the invariant, then the min-max mipmaps, every
+        // texel against its footprint).
+        auto q = readDataset(a->file, ro);
         // A file that cannot be read (missing, a FIFO) is a usage error, not an invalid file.
         if (!q && q.status().code() == ErrorCode::kIoError) fail(q.status());
-        Status s = q ? validateInvariant(*q, a->threads, a->maxWorkPerByte) : q.status();
+        Status s = q ? validateDataset(*q, a->threads, a->maxWorkPerByte) : q.status();
         // Over the work bound, the file was not judged: exit 2 with how to go on.
         if (q && s.code() == ErrorCode::kLimitExceeded) fail(s.withContext("'" + a->file + "': "));
-        // The min-max mipmaps, when the file has them: every texel against its footprint.
-        if (s && !q->sections().mipmaps.empty()) s = verifyMipmaps(*q);
         if (a->json) {
             nlohmann::json error = nullptr;
             if (!s)
                 error = {{"code", int(s.code())}, {"name", std::string(errorCodeName(s.code()))}, {"message", s.message()}};
-            std::cout << nlohmann::json{{"file", a->file}, {"valid", bool(s)}, {"error", error}}.dump(2) << "\n";
+            nlohmann::json j{{"file", a->file}, {"valid", bool(s)}, {"error", error}};
+            if (q && q->variables.size() > 1) {
+                nlohmann::json names = nlohmann::json::array();
+                for (const Variable& v : q->variables) names.push_back(v.name);
+                j["variables"] = names;
+            }
+            std::cout << j.dump(2) << "\n";
             if (!s) throw CliError(kExitFailedCheck, "validation failed");
             return;
         }
@@ -49,7 +56,9 @@ void registerValidate(CLI::App& app) {
             std::cout << a->file << ": INVALID: " << s.toString() << "\n";
             throw CliError(kExitFailedCheck, "validation failed");
         }
-        std::cout << a->file << ": OK\n";
+        std::cout << a->file << ": OK";
+        if (q->variables.size() > 1) std::cout << " (" << q->variables.size() << " variables: " << q->names() << ")";
+        std::cout << "\n";
     });
 }
 

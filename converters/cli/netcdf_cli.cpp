@@ -1,5 +1,6 @@
 #include "netcdf_cli.h"
 
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -8,7 +9,9 @@
 
 namespace qs::cli {
 
-VolumeInput openNetcdf(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte) {
+namespace {
+
+VolumeInput openOne(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte) {
     convert::NetcdfImportOptions o;
     o.variable = variable;
     if (maxVoxelsPerByte) o.maxVoxelsPerByte = maxVoxelsPerByte;
@@ -27,31 +30,90 @@ VolumeInput openNetcdf(const std::string& path, const std::string& variable, uin
     in.layoutJson = src->layoutJson();
     in.source = std::move(src);
     in.format = "netcdf";
+    in.name = variable;
+    return in;
+}
+
+std::string shapeText(const convert::NetcdfVariableShape& s) {
+    std::string t = "(";
+    for (int d = 0; d < 3; ++d)
+        t += (d ? ", " : "") + s.dimensions[size_t(d)] + " " + std::to_string(s.lengths[size_t(d)]);
+    return t + ")";
+}
+
+}  // namespace
+
+VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& variables, uint64_t maxVoxelsPerByte) {
+    const std::vector<convert::NetcdfVariableShape> all = unwrap(convert::listNetcdfVariables(path));
+    std::vector<std::string> names = variables;
+    if (names.empty())
+        for (const auto& s : all) names.push_back(s.name);
+    if (names.empty()) fail("'" + path + "' has no 3D variable");
+    // One grid: every variable with the first one's dimensions (names and lengths), checked
+    // before any value is read. A name that is not a 3D variable is left to the importer,
+    // whose message says what it is.
+    const convert::NetcdfVariableShape* first = nullptr;
+    for (const std::string& n : names) {
+        const auto it = std::find_if(all.begin(), all.end(), [&](const auto& s) { return s.name == n; });
+        if (it == all.end()) continue;
+        if (!first) {
+            first = &*it;
+            continue;
+        }
+        if (it->dimensions != first->dimensions || it->lengths != first->lengths)
+            fail("'" + path + "': variable '" + n + "' " + shapeText(*it) + " is not on the grid of '" + first->name +
+                 "' " + shapeText(*first) + ": a .qs file holds one grid; choose variables with --var");
+    }
+    for (size_t i = 0; i < names.size(); ++i)
+        if (std::find(names.begin(), names.begin() + ptrdiff_t(i), names[i]) != names.begin() + ptrdiff_t(i))
+            fail("--var names '" + names[i] + "' twice");
+    VolumeInput in = openOne(path, names[0], maxVoxelsPerByte);
+    for (size_t i = 1; i < names.size(); ++i) in.more.push_back(openOne(path, names[i], maxVoxelsPerByte));
     return in;
 }
 
 void writeNetcdfOutput(const VolumeInput& in, const std::string& out, bool progress) {
     std::optional<Georeference> georef = in.georef;
-    AttributeTable attributes;
-    convert::NetcdfWriteOptions o;
-    o.layoutJson = in.layoutJson;
-    if (in.sidecar) attributes = in.sidecar->attributes;
-    if (in.quadstack) {
-        georef = in.quadstack->georef();
-        attributes = in.quadstack->attributes();
-        const nlohmann::json meta = nlohmann::json::parse(in.quadstack->metadata(), nullptr, false);
-        if (meta.is_object() && meta.contains("source") && meta["source"].value("format", "") == "netcdf" &&
-            meta["source"].contains("layout"))
-            o.layoutJson = meta["source"]["layout"].dump();
+    if (in.quadstack) georef = in.quadstack->georef();
+    std::vector<convert::NetcdfVariableOut> vars;
+    for (size_t k = 0; k <= in.more.size(); ++k) {
+        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+        convert::NetcdfVariableOut o;
+        o.source = v.source.get();
+        o.layoutJson = v.layoutJson;
+        o.name = v.name.empty() ? "class" : v.name;
+        o.units = v.units;
+        if (v.sidecar) o.attributes = v.sidecar->attributes;
+        if (v.quadstack) {
+            o.attributes = v.quadstack->attributes();
+            // The layout of the variable's import: source.layouts[name] in a file of several
+            // variables, source.layout in a file of one.
+            const nlohmann::json meta = nlohmann::json::parse(v.quadstack->metadata(), nullptr, false);
+            if (meta.is_object() && meta.contains("source") && meta["source"].is_object() &&
+                meta["source"].value("format", "") == "netcdf") {
+                const nlohmann::json& src = meta["source"];
+                if (src.contains("layouts") && src["layouts"].is_object() && src["layouts"].contains(v.name))
+                    o.layoutJson = src["layouts"][v.name].dump();
+                else if (src.contains("layout") && (in.more.empty() || k == 0))
+                    o.layoutJson = src["layout"].dump();
+            }
+        }
+        vars.push_back(std::move(o));
     }
+    convert::NetcdfWriteOptions o;
     {
         ProgressBar bar("netcdf", "voxels", progress);
         o.progress = bar.callback();
-        check(convert::writeNetcdf(out, *in.source, georef, attributes, o));
+        check(convert::writeNetcdfVariables(out, vars, georef, o));
     }
     const Dims& d = in.source->desc().dims;
     std::cout << "wrote " << out << ": " << d.w << "x" << d.h << "x" << d.d << " "
-              << (o.layoutJson.empty() ? "(CF layout)" : "(the layout of the original NetCDF file)") << "\n";
+              << (vars[0].layoutJson.empty() ? "(CF layout)" : "(the layout of the original NetCDF file)");
+    if (!in.more.empty()) {
+        std::cout << ", " << vars.size() << " variables:";
+        for (const auto& v : vars) std::cout << " " << v.name;
+    }
+    std::cout << "\n";
 }
 
 }  // namespace qs::cli

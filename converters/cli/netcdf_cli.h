@@ -8,13 +8,16 @@
 
 namespace qs::cli {
 
-// Opens a CF NetCDF voxel model (`variable` empty: its only 3D variable). Import notes go
-// to stderr.
-// maxVoxelsPerByte: convert::NetcdfImportOptions (0: its default).
-VolumeInput openNetcdf(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte = 0);
+// Opens a CF NetCDF voxel model: the variables named (in that order), or without names
+// every 3D variable of the file. They must lie on one grid (the same dimensions as the
+// first): a variable on another grid is an error naming it (exit 2). Import notes go to
+// stderr. maxVoxelsPerByte: convert::NetcdfImportOptions (0: its default).
+VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& variables,
+                       uint64_t maxVoxelsPerByte = 0);
 
-// Writes an input as NetCDF-4, in the layout recorded when it was imported from NetCDF
-// (the .qs metadata's source.layout), else CF defaults.
+// Writes an input (and its `more` variables) as NetCDF-4, each variable in the layout
+// recorded when it was imported from NetCDF (the .qs metadata's source.layout, or
+// source.layouts by variable name), else CF defaults.
 void writeNetcdfOutput(const VolumeInput& in, const std::string& out, bool progress = false);
 
 }  // namespace qs::cli

@@ -720,34 +720,116 @@ nc_type defaultType(AttrType t) {
 
 }  // namespace
 
+Expected<std::vector<NetcdfVariableShape>> listNetcdfVariables(const std::string& path) {
+    QS_RETURN_IF_ERROR(checkRegularFile(path, "NetCDF file"));
+    NcHandle nc;
+    const int rc = nc_open(path.c_str(), NC_NOWRITE, &nc.id);
+    if (rc != NC_NOERR) {
+        nc.id = -1;
+        return ncStatus(rc, "cannot open '" + path + "' as NetCDF");
+    }
+    int nvars = 0;
+    nc_inq_nvars(nc.id, &nvars);
+    std::vector<NetcdfVariableShape> out;
+    for (int v = 0; v < nvars; ++v) {
+        int ndims = 0, dims[NC_MAX_VAR_DIMS];
+        nc_inq_varndims(nc.id, v, &ndims);
+        if (ndims != 3) continue;
+        char name[NC_MAX_NAME + 1];
+        nc_inq_varname(nc.id, v, name);
+        nc_inq_vardimid(nc.id, v, dims);
+        NetcdfVariableShape s;
+        s.name = name;
+        for (int d = 0; d < 3; ++d) {
+            char dn[NC_MAX_NAME + 1];
+            size_t len = 0;
+            nc_inq_dimname(nc.id, dims[d], dn);
+            nc_inq_dimlen(nc.id, dims[d], &len);
+            s.dimensions[size_t(d)] = dn;
+            s.lengths[size_t(d)] = len;
+        }
+        out.push_back(std::move(s));
+    }
+    return out;
+}
+
 Status writeNetcdf(const std::string& path, SlabSource& source, const std::optional<Georeference>& georef,
                    const AttributeTable& attributes, const NetcdfWriteOptions& options) {
-    const VolumeDesc& desc = source.desc();
-    json layout = json::object();
-    if (!options.layoutJson.empty()) {
-        layout = json::parse(options.layoutJson, nullptr, false);
-        if (layout.is_discarded() || !layout.is_object())
-            return {ErrorCode::kParseError, "the recorded NetCDF layout is not a JSON object"};
+    NetcdfVariableOut v;
+    v.source = &source;
+    v.attributes = attributes;
+    v.layoutJson = options.layoutJson;
+    v.name = options.variable;
+    return writeNetcdfVariables(path, {v}, georef, options);
+}
+
+namespace {
+
+// One variable of writeNetcdfVariables: its recorded layout read, and its netCDF id.
+struct VariablePlan {
+    const NetcdfVariableOut* in = nullptr;
+    json layout;
+    std::string varName;
+    nc_type varType = NC_UINT;
+    std::optional<double> fill;
+    double scale = 1.0, offset = 0.0;
+    int varId = -1;
+};
+
+}  // namespace
+
+Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVariableOut>& variables,
+                            const std::optional<Georeference>& georef, const NetcdfWriteOptions& options) {
+    if (variables.empty()) return {ErrorCode::kInvalidArgument, "no variable to write to '" + path + "'"};
+    std::vector<VariablePlan> plans(variables.size());
+    for (size_t i = 0; i < variables.size(); ++i) {
+        VariablePlan& p = plans[i];
+        p.in = &variables[i];
+        const VolumeDesc& d = p.in->source->desc();
+        const VolumeDesc& d0 = variables[0].source->desc();
+        if (!(d.dims == d0.dims))
+            return {ErrorCode::kInvalidArgument, "variable '" + p.in->name + "' is not on the grid of '" +
+                                                     variables[0].name + "': one NetCDF file holds one grid here"};
+        p.layout = json::object();
+        if (!p.in->layoutJson.empty()) {
+            p.layout = json::parse(p.in->layoutJson, nullptr, false);
+            if (p.layout.is_discarded() || !p.layout.is_object())
+                return {ErrorCode::kParseError, "the recorded NetCDF layout is not a JSON object"};
+        }
     }
-    auto get = [&](const char* key, auto fallback) {
+    const json& layout = plans[0].layout;
+    auto getFrom = [](const json& l, const char* key, auto fallback) {
         using T = decltype(fallback);
-        if (layout.contains(key)) {
+        if (l.contains(key)) {
             try {
-                return layout[key].get<T>();
+                return l[key].template get<T>();
             } catch (const json::exception&) {
             }
         }
         return fallback;
     };
-    const std::string varName = get("variable", options.variable);
+    auto get = [&](const char* key, auto fallback) { return getFrom(layout, key, fallback); };
+    const VolumeDesc& desc = variables[0].source->desc();
     const auto dimNames = get("dimensions", std::vector<std::string>{"z", "y", "x"});
     const auto axesText = get("axes", std::vector<std::string>{"z", "y", "x"});
     const auto reversed = get("reversed", std::vector<bool>{false, false, false});
     const bool depth = layout.contains("z_positive") ? get("z_positive", std::string("up")) == "down"
                                                      : georef && georef->vertical == VerticalAxis::kDown;
-    const nc_type varType = typeFromName(get("type", std::string())).value_or(defaultType(desc.type));
     if (dimNames.size() != 3 || axesText.size() != 3 || reversed.size() != 3)
         return {ErrorCode::kParseError, "the recorded NetCDF layout does not describe three dimensions"};
+    for (VariablePlan& p : plans) {
+        const VolumeDesc& d = p.in->source->desc();
+        p.varName = getFrom(p.layout, "variable", p.in->name);
+        p.varType = typeFromName(getFrom(p.layout, "type", std::string())).value_or(defaultType(d.type));
+        if (p.layout.contains("fill_value")) {
+            const json& f = p.layout["fill_value"];
+            p.fill = f.is_number() ? f.get<double>() : std::numeric_limits<double>::quiet_NaN();
+        } else if (d.nodata) {
+            p.fill = double(*d.nodata);
+        }
+        if (p.layout.contains("packing") && p.layout["packing"].is_array() && p.layout["packing"].size() == 2)
+            p.scale = p.layout["packing"][0].get<double>(), p.offset = p.layout["packing"][1].get<double>();
+    }
     std::array<int, 3> axisOfDim{};
     for (int d = 0; d < 3; ++d) {
         const auto it = std::find(std::begin(kAxisNames), std::end(kAxisNames), axesText[size_t(d)]);
@@ -771,16 +853,6 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
                 centres[size_t(ax)][i] = line[size_t(ax)].first + (i + 0.5) * line[size_t(ax)].second;
         }
     }
-    std::optional<double> fill;
-    if (layout.contains("fill_value")) {
-        const json& f = layout["fill_value"];
-        fill = f.is_number() ? f.get<double>() : std::numeric_limits<double>::quiet_NaN();
-    } else if (desc.nodata) {
-        fill = double(*desc.nodata);
-    }
-    double scale = 1.0, offset = 0.0;
-    if (layout.contains("packing") && layout["packing"].is_array() && layout["packing"].size() == 2)
-        scale = layout["packing"][0].get<double>(), offset = layout["packing"][1].get<double>();
 
     QS_ASSIGN_OR_RETURN(AtomicOutput file, AtomicOutput::create(path));
     NcHandle nc;
@@ -844,59 +916,65 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
         if (!attrs.contains("spatial_ref") && attrs.contains("crs_wkt")) attrs["spatial_ref"] = attrs["crs_wkt"];
         QS_RETURN_IF_ERROR(putAttributes(nc.id, crsId, attrs));
     }
-    int varId = -1;
-    QS_RETURN_IF_ERROR(check(nc_def_var(nc.id, varName.c_str(), varType, 3, dimIds.data(), &varId),
-                             "cannot define variable '" + varName + "'"));
     // Chunks: a slab of chunkPlanes voxel planes is a whole number of chunk rows, so each
     // write fills its chunks completely and the cache (two slabs) never reads one back.
     const Dims& dims = desc.dims;
     const uint32_t step = std::max<uint32_t>(1, std::min(options.chunkPlanes, dims.d));
-    std::array<size_t, 3> chunk{};
-    for (int d = 0; d < 3; ++d) {
-        const int ax = axisOfDim[size_t(d)];
-        chunk[size_t(d)] = ax == kZ ? step : std::min<size_t>(axisLen[size_t(ax)], 256);
-    }
-    QS_RETURN_IF_ERROR(check(nc_def_var_chunking(nc.id, varId, NC_CHUNKED, chunk.data()), "cannot set chunking"));
-    {
-        size_t typeSize = 8;
-        nc_inq_type(nc.id, varType, nullptr, &typeSize);
-        const uint64_t slabBytes = dims.columns() * step * typeSize;
-        const uint64_t chunks = (uint64_t(dims.w + 255) / 256) * ((dims.h + 255) / 256);
-        QS_RETURN_IF_ERROR(check(nc_set_var_chunk_cache(nc.id, varId, size_t(std::min<uint64_t>(2 * slabBytes + (1 << 20), uint64_t(1) << 30)),
-                                                        size_t(4 * chunks + 1), 1.0f),
-                                 "cannot set the chunk cache"));
-    }
-    if (options.deflateLevel > 0)
-        QS_RETURN_IF_ERROR(check(nc_def_var_deflate(nc.id, varId, 1, 1, options.deflateLevel), "cannot set deflate"));
-    if (fill) QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "_FillValue", varType, 1, &*fill), "_FillValue"));
-    if (scale != 1.0 || offset != 0.0) {
-        QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "scale_factor", NC_DOUBLE, 1, &scale), "scale_factor"));
-        QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "add_offset", NC_DOUBLE, 1, &offset), "add_offset"));
-    }
-    if (crsId >= 0) {
-        char name[NC_MAX_NAME + 1];
-        nc_inq_varname(nc.id, crsId, name);
-        QS_RETURN_IF_ERROR(check(nc_put_att_text(nc.id, varId, "grid_mapping", std::strlen(name), name), "grid_mapping"));
-    }
-    if (!attributes.empty()) {
-        std::vector<double> values;
-        std::string meanings;
-        for (const AttributeInfo& a : attributes.entries()) {
-            if (desc.nodata && a.value == *desc.nodata) continue;
-            std::string word = a.name.empty() ? "class_" + std::to_string(a.value) : a.name;
-            for (char& ch : word)
-                if (std::isspace(static_cast<unsigned char>(ch))) ch = '_';
-            values.push_back((double(a.value) - offset) / scale);
-            meanings += (meanings.empty() ? "" : " ") + word;
+    for (VariablePlan& p : plans) {
+        const VolumeDesc& vdesc = p.in->source->desc();
+        QS_RETURN_IF_ERROR(check(nc_def_var(nc.id, p.varName.c_str(), p.varType, 3, dimIds.data(), &p.varId),
+                                 "cannot define variable '" + p.varName + "'"));
+        const int varId = p.varId;
+        std::array<size_t, 3> chunk{};
+        for (int d = 0; d < 3; ++d) {
+            const int ax = axisOfDim[size_t(d)];
+            chunk[size_t(d)] = ax == kZ ? step : std::min<size_t>(axisLen[size_t(ax)], 256);
         }
-        if (!values.empty()) {
-            QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "flag_values", varType, values.size(), values.data()),
-                                     "flag_values"));
-            QS_RETURN_IF_ERROR(
-                check(nc_put_att_text(nc.id, varId, "flag_meanings", meanings.size(), meanings.c_str()), "flag_meanings"));
+        QS_RETURN_IF_ERROR(check(nc_def_var_chunking(nc.id, varId, NC_CHUNKED, chunk.data()), "cannot set chunking"));
+        {
+            size_t typeSize = 8;
+            nc_inq_type(nc.id, p.varType, nullptr, &typeSize);
+            const uint64_t slabBytes = dims.columns() * step * typeSize;
+            const uint64_t chunks = (uint64_t(dims.w + 255) / 256) * ((dims.h + 255) / 256);
+            QS_RETURN_IF_ERROR(check(nc_set_var_chunk_cache(nc.id, varId, size_t(std::min<uint64_t>(2 * slabBytes + (1 << 20), uint64_t(1) << 30)),
+                                                            size_t(4 * chunks + 1), 1.0f),
+                                     "cannot set the chunk cache"));
         }
+        if (options.deflateLevel > 0)
+            QS_RETURN_IF_ERROR(check(nc_def_var_deflate(nc.id, varId, 1, 1, options.deflateLevel), "cannot set deflate"));
+        if (p.fill)
+            QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "_FillValue", p.varType, 1, &*p.fill), "_FillValue"));
+        if (p.scale != 1.0 || p.offset != 0.0) {
+            QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "scale_factor", NC_DOUBLE, 1, &p.scale), "scale_factor"));
+            QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "add_offset", NC_DOUBLE, 1, &p.offset), "add_offset"));
+        }
+        if (crsId >= 0) {
+            char name[NC_MAX_NAME + 1];
+            nc_inq_varname(nc.id, crsId, name);
+            QS_RETURN_IF_ERROR(check(nc_put_att_text(nc.id, varId, "grid_mapping", std::strlen(name), name), "grid_mapping"));
+        }
+        if (!p.in->attributes.empty()) {
+            std::vector<double> values;
+            std::string meanings;
+            for (const AttributeInfo& a : p.in->attributes.entries()) {
+                if (vdesc.nodata && a.value == *vdesc.nodata) continue;
+                std::string word = a.name.empty() ? "class_" + std::to_string(a.value) : a.name;
+                for (char& ch : word)
+                    if (std::isspace(static_cast<unsigned char>(ch))) ch = '_';
+                values.push_back((double(a.value) - p.offset) / p.scale);
+                meanings += (meanings.empty() ? "" : " ") + word;
+            }
+            if (!values.empty()) {
+                QS_RETURN_IF_ERROR(check(nc_put_att_double(nc.id, varId, "flag_values", p.varType, values.size(), values.data()),
+                                         "flag_values"));
+                QS_RETURN_IF_ERROR(
+                    check(nc_put_att_text(nc.id, varId, "flag_meanings", meanings.size(), meanings.c_str()), "flag_meanings"));
+            }
+        }
+        json attrs = p.layout.value("attributes", json::object());
+        if (!p.in->units.empty() && attrs.is_object() && !attrs.contains("units")) attrs["units"] = p.in->units;
+        QS_RETURN_IF_ERROR(putAttributes(nc.id, varId, attrs));
     }
-    QS_RETURN_IF_ERROR(putAttributes(nc.id, varId, layout.value("attributes", json::object())));
     QS_RETURN_IF_ERROR(check(nc_enddef(nc.id), "cannot finish the definitions of '" + path + "'"));
 
     for (int d = 0; d < 3 && georef; ++d) {
@@ -906,77 +984,86 @@ Status writeNetcdf(const std::string& path, SlabSource& source, const std::optio
         QS_RETURN_IF_ERROR(check(nc_put_var_double(nc.id, coordIds[size_t(d)], c.data()),
                                  "cannot write coordinate variable '" + dimNames[size_t(d)] + "'"));
     }
-    // Data, slab by slab in voxel z order.
+    // Data, variable by variable, slab by slab in voxel z order.
     const uint64_t plane = dims.columns();
-    VolumeDesc slabDesc = desc;
-    std::vector<uint8_t> slab, flipped;
-    std::vector<double> values;
-    // Values go in as they are (netcdf-c converts to the variable's type) unless they
-    // need packing or a nodata that differs from the fill value; in the file's (z, y, x)
-    // order with x and y ascending only z may need its planes reversed.
-    const bool identity = scale == 1.0 && offset == 0.0 && (!fill || !desc.nodata || *fill == double(*desc.nodata));
-    const bool voxelOrder = axisOfDim[0] == kZ && axisOfDim[1] == kY && axisOfDim[2] == kX && !reversed[kX] &&
-                            !reversed[kY];
-    const size_t ab = attrBytes(desc.type);
-    if (options.progress) options.progress(0, dims.voxels());
-    for (uint32_t z0 = 0; z0 < dims.d; z0 += step) {
-        const uint32_t nz = std::min(step, dims.d - z0);
-        slabDesc.dims.d = nz;
-        slab.resize(size_t(plane) * nz * ab);
-        QS_RETURN_IF_ERROR(source.read(z0, nz, slab.data()));
-        const VolumeView view(slab.data(), slabDesc);
-        size_t start[3], count[3];
-        for (int d = 0; d < 3; ++d) {
-            const int ax = axisOfDim[size_t(d)];
-            if (ax == kZ) {
-                start[d] = reversed[kZ] ? dims.d - z0 - nz : z0;
-                count[d] = nz;
+    const uint64_t totalVoxels = dims.voxels() * plans.size();
+    if (options.progress) options.progress(0, totalVoxels);
+    for (size_t vi = 0; vi < plans.size(); ++vi) {
+        const VariablePlan& p = plans[vi];
+        const VolumeDesc& vdesc = p.in->source->desc();
+        const int varId = p.varId;
+        const std::string& varName = p.varName;
+        const std::optional<double>& fill = p.fill;
+        const double scale = p.scale, offset = p.offset;
+        VolumeDesc slabDesc = vdesc;
+        std::vector<uint8_t> slab, flipped;
+        std::vector<double> values;
+        // Values go in as they are (netcdf-c converts to the variable's type) unless they
+        // need packing or a nodata that differs from the fill value; in the file's (z, y, x)
+        // order with x and y ascending only z may need its planes reversed.
+        const bool identity = scale == 1.0 && offset == 0.0 && (!fill || !vdesc.nodata || *fill == double(*vdesc.nodata));
+        const bool voxelOrder = axisOfDim[0] == kZ && axisOfDim[1] == kY && axisOfDim[2] == kX && !reversed[kX] &&
+                                !reversed[kY];
+        const size_t ab = attrBytes(vdesc.type);
+        for (uint32_t z0 = 0; z0 < dims.d; z0 += step) {
+            const uint32_t nz = std::min(step, dims.d - z0);
+            slabDesc.dims.d = nz;
+            slab.resize(size_t(plane) * nz * ab);
+            QS_RETURN_IF_ERROR(p.in->source->read(z0, nz, slab.data()));
+            const VolumeView view(slab.data(), slabDesc);
+            size_t start[3], count[3];
+            for (int d = 0; d < 3; ++d) {
+                const int ax = axisOfDim[size_t(d)];
+                if (ax == kZ) {
+                    start[d] = reversed[kZ] ? dims.d - z0 - nz : z0;
+                    count[d] = nz;
+                } else {
+                    start[d] = 0;
+                    count[d] = axisLen[size_t(ax)];
+                }
+            }
+            int rc2 = NC_NOERR;
+            if (identity && voxelOrder) {
+                const uint8_t* data = slab.data();
+                if (reversed[kZ] && nz > 1) {
+                    flipped.resize(slab.size());
+                    for (uint32_t k = 0; k < nz; ++k)
+                        std::memcpy(flipped.data() + size_t(nz - 1 - k) * plane * ab, slab.data() + size_t(k) * plane * ab,
+                                    size_t(plane * ab));
+                    data = flipped.data();
+                }
+                switch (vdesc.type) {
+                    case AttrType::kU8: rc2 = nc_put_vara_uchar(nc.id, varId, start, count, data); break;
+                    case AttrType::kU16:
+                        rc2 = nc_put_vara_ushort(nc.id, varId, start, count, reinterpret_cast<const unsigned short*>(data));
+                        break;
+                    case AttrType::kU32:
+                        rc2 = nc_put_vara_uint(nc.id, varId, start, count, reinterpret_cast<const unsigned int*>(data));
+                        break;
+                }
             } else {
-                start[d] = 0;
-                count[d] = axisLen[size_t(ax)];
-            }
-        }
-        int rc2 = NC_NOERR;
-        if (identity && voxelOrder) {
-            const uint8_t* data = slab.data();
-            if (reversed[kZ] && nz > 1) {
-                flipped.resize(slab.size());
-                for (uint32_t k = 0; k < nz; ++k)
-                    std::memcpy(flipped.data() + size_t(nz - 1 - k) * plane * ab, slab.data() + size_t(k) * plane * ab,
-                                size_t(plane * ab));
-                data = flipped.data();
-            }
-            switch (desc.type) {
-                case AttrType::kU8: rc2 = nc_put_vara_uchar(nc.id, varId, start, count, data); break;
-                case AttrType::kU16:
-                    rc2 = nc_put_vara_ushort(nc.id, varId, start, count, reinterpret_cast<const unsigned short*>(data));
-                    break;
-                case AttrType::kU32:
-                    rc2 = nc_put_vara_uint(nc.id, varId, start, count, reinterpret_cast<const unsigned int*>(data));
-                    break;
-            }
-        } else {
-            values.resize(size_t(plane) * nz);
-            size_t i = 0, f[3];
-            for (f[0] = start[0]; f[0] < start[0] + count[0]; ++f[0])
-                for (f[1] = start[1]; f[1] < start[1] + count[1]; ++f[1])
-                    for (f[2] = start[2]; f[2] < start[2] + count[2]; ++f[2]) {
-                        uint32_t v[3];
-                        for (int d = 0; d < 3; ++d) {
-                            const int ax = axisOfDim[size_t(d)];
-                            v[ax] = uint32_t(reversed[size_t(ax)] ? axisLen[size_t(ax)] - 1 - f[d] : f[d]);
+                values.resize(size_t(plane) * nz);
+                size_t i = 0, f[3];
+                for (f[0] = start[0]; f[0] < start[0] + count[0]; ++f[0])
+                    for (f[1] = start[1]; f[1] < start[1] + count[1]; ++f[1])
+                        for (f[2] = start[2]; f[2] < start[2] + count[2]; ++f[2]) {
+                            uint32_t v[3];
+                            for (int d = 0; d < 3; ++d) {
+                                const int ax = axisOfDim[size_t(d)];
+                                v[ax] = uint32_t(reversed[size_t(ax)] ? axisLen[size_t(ax)] - 1 - f[d] : f[d]);
+                            }
+                            const uint32_t value = view.at(v[kX], v[kY], v[kZ] - z0);
+                            values[i++] = vdesc.nodata && value == *vdesc.nodata && fill ? *fill
+                                                                                          : (double(value) - offset) / scale;
                         }
-                        const uint32_t value = view.at(v[kX], v[kY], v[kZ] - z0);
-                        values[i++] = desc.nodata && value == *desc.nodata && fill ? *fill
-                                                                                    : (double(value) - offset) / scale;
-                    }
-            rc2 = nc_put_vara_double(nc.id, varId, start, count, values.data());
+                rc2 = nc_put_vara_double(nc.id, varId, start, count, values.data());
+            }
+            QS_RETURN_IF_ERROR(check(rc2, "cannot write variable '" + varName + "' of '" + path + "'"));
+            if (options.progress) options.progress(vi * dims.voxels() + uint64_t(z0 + nz) * plane, totalVoxels);
         }
-        QS_RETURN_IF_ERROR(check(rc2, "cannot write variable '" + varName + "' of '" + path + "'"));
-        if (options.progress) options.progress(uint64_t(z0 + nz) * plane, dims.voxels());
     }
-    // Closing writes what the chunk cache still holds of the variable.
-    QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish writing variable '" + varName + "' of '" + path + "'"));
+    // Closing writes what the chunk cache still holds of the variables.
+    QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish writing '" + path + "'"));
     return file.commit();
 }
 

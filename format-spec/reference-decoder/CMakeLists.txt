@@ -33,6 +33,24 @@ if(QS_BUILD_TESTS)
                      -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vector.cmake)
     set_tests_properties(refdec_${CMAKE_MATCH_1} PROPERTIES LABELS format)
   endforeach()
+  # Files of several variables: every variable, by the reference decoder's --var K and by
+  # `qs decode --var NAME`, to the VARIABLES hash.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vec}/VARIABLES)
+  set(variables)
+  if(EXISTS ${vec}/VARIABLES)
+    qs_manifest_lines(${vec}/VARIABLES variables)
+  endif()
+  foreach(line IN LISTS variables)
+    if(NOT line MATCHES "^([^ ]+)\\.qs ([0-9]+) ([^ ]+) u[0-9]+ ([0-9a-f]+)$")
+      message(FATAL_ERROR "bad line in ${vec}/VARIABLES: ${line}")
+    endif()
+    add_test(NAME refdec_${CMAKE_MATCH_1}_var${CMAKE_MATCH_2}
+             COMMAND ${CMAKE_COMMAND} -DREF=$<TARGET_FILE:qs_ref_decode> -DQS=$<TARGET_FILE:qs>
+                     -DIN=${vec}/${CMAKE_MATCH_1}.qs -DSHA256=${CMAKE_MATCH_4} -DVAR=${CMAKE_MATCH_2}
+                     -DVARNAME=${CMAKE_MATCH_3} -DOUT=${out}/${CMAKE_MATCH_1}_var${CMAKE_MATCH_2}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_vector.cmake)
+    set_tests_properties(refdec_${CMAKE_MATCH_1}_var${CMAKE_MATCH_2} PROPERTIES LABELS format)
+  endforeach()
   # Planes too large to decode whole: the reference decoder's columns (and `qs sample`)
   # must give the voxels of SAMPLES.
   set(sampled)

@@ -14,6 +14,8 @@
 //   qs_ref_decode FILE.qs --column X Y [--column X Y ...]
 //                                   load checks, then only the named columns (for planes
 //                                   too large to decode whole)
+//   --var K (after FILE.qs)          in a file of several variables (§15.2), decode
+//                                   variable K (default 0); every variable is checked
 //
 // Exit status 0 on success. A file the spec says to reject prints
 // "error CODE NAME: message" (CODE from §12) on stderr and exits with status 1; a usage
@@ -125,10 +127,14 @@ constexpr uint32_t id(const char (&s)[5]) {
            uint32_t(uint8_t(s[3])) << 24;
 }
 const std::set<uint32_t> kKnownSections = {id("TREE"), id("GSTK"), id("HDIR"), id("HDAT"), id("PALT"),
-                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META"), id("FEAT")};
-// FEAT Feature_Bits this decoder implements (§15.1): bit 0, Codec_5.
-constexpr uint64_t kFeatureCodec5 = 1;
-constexpr uint64_t kKnownFeatures = kFeatureCodec5;
+                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META"), id("FEAT"),
+                                           id("VARS")};
+// The sections of one variable's tree (§15.2); the others are shared.
+const std::set<uint32_t> kTreeSections = {id("TREE"), id("GSTK"), id("HDIR"), id("HDAT"),
+                                          id("PALT"), id("MIPS"), id("ATTR")};
+// FEAT Feature_Bits this decoder implements (§15.1): bit 0, Codec_5; bit 6, Variables.
+constexpr uint64_t kFeatureCodec5 = 1, kFeatureVariables = 1u << 6;
+constexpr uint64_t kKnownFeatures = kFeatureCodec5 | kFeatureVariables;
 
 std::string idText(uint32_t v) {
     std::string s;
@@ -516,8 +522,18 @@ struct File {
     struct Section {
         uint32_t id, flags;
         uint64_t offset, size;
+        uint32_t tree;  // Tree_Index, Section_Flags bits 8..15 (0 without Variables)
     };
     std::vector<Section> sections;
+    // VARS (§15.2): one entry per variable; empty without Variables.
+    struct Var {
+        uint32_t typeBytes;
+        bool hasNodata;
+        uint32_t nodata;
+        std::string name;
+    };
+    std::vector<Var> vars;
+    uint32_t tree = 0;  // the tree the arrays below hold
     // Required sections, as arrays.
     std::vector<std::pair<uint32_t, uint32_t>> nodes;      // (First_Child, First_Interval), with sentinel
     std::vector<std::pair<uint32_t, uint32_t>> intervals;  // (Attr, Top)
@@ -529,15 +545,15 @@ struct File {
     std::vector<Rect> hfRect;
     std::vector<std::vector<uint32_t>> heights;
 
-    const Section* find(uint32_t sid) const {
+    const Section* find(uint32_t sid) const {  // a section of the current tree, or a shared one
         for (const Section& s : sections)
-            if (s.id == sid) return &s;
+            if (s.id == sid && s.tree == (kTreeSections.count(sid) ? tree : 0)) return &s;
         return nullptr;
     }
     const uint8_t* at(uint64_t off) const { return bytes.data() + off; }
 };
 
-// --- §11.1 steps 1-10: header, directory, padding, checksums, required sections ---------------
+// --- §11.1 steps 1-9, FEAT (§15.1) and VARS (§15.2) -------------------------------------------
 
 void readContainer(File& f) {
     const Bytes& b = f.bytes;
@@ -578,15 +594,16 @@ void readContainer(File& f) {
     if (columns > ((uint64_t(1) << 63) - 1) / perColumn) reject(kDimsOverflow, "dimensions overflow");
 
     uint64_t end = dirEnd;
-    std::set<uint32_t> seen;
+    std::set<std::pair<uint32_t, uint32_t>> seen;  // (Section_Id, Tree_Index)
     for (uint64_t i = 0; i < count; ++i) {
         const uint8_t* e = f.at(kHeaderBytes + kEntryBytes * i);
-        File::Section s{uint32_t(le(e, 4)), uint32_t(le(e + 4, 4)), le(e + 8, 8), le(e + 16, 8)};
+        File::Section s{uint32_t(le(e, 4)), uint32_t(le(e + 4, 4)), le(e + 8, 8), le(e + 16, 8), 0};
+        s.tree = s.flags >> 8 & 0xFF;
         const std::string where = "section " + idText(s.id);
         if (s.flags & kReservedFlags) reject(kCorrupt, where + ": reserved Section_Flags bits");
         if (s.offset != align64(end)) reject(kCorrupt, where + ": Section_Offset is not canonical");
         if (s.size > size - s.offset) reject(kTruncated, where + ": runs past the end");
-        if (!seen.insert(s.id).second) reject(kCorrupt, where + ": duplicate");
+        if (!seen.insert({s.id, s.tree}).second) reject(kCorrupt, where + ": duplicate");
         if (!kKnownSections.count(s.id) && (s.flags & kRequired)) reject(kUnknownRequiredSection, where);
         end = s.offset + s.size;
         f.sections.push_back(s);
@@ -604,9 +621,84 @@ void readContainer(File& f) {
             reject(kChecksumMismatch, "section " + idText(s.id));
     }
 
+    // §15.1: FEAT, 64 bytes, only in a file of minor version 1 or later.
+    if (const File::Section* feat = f.find(id("FEAT"))) {
+        if (f.minor < 1) reject(kCorrupt, "FEAT section in a file of minor version 0");
+        if (!(feat->flags & kRequired)) reject(kCorrupt, "FEAT without the Required flag");
+        if (feat->size != 64) reject(kCorrupt, "FEAT size " + str(feat->size));
+        f.features = le(f.at(feat->offset), 8);
+        if (f.features == 0) reject(kCorrupt, "FEAT Feature_Bits is zero");
+        for (uint64_t i = 8; i < 64; ++i)
+            if (f.bytes[feat->offset + i]) reject(kCorrupt, "FEAT reserved byte " + str(i));
+        if (f.features & ~kKnownFeatures) reject(kUnsupportedVersion, "FEAT Feature_Bits " + str(f.features));
+    }
+    // §15.2: without Variables, Tree_Index is not read and ids are unique; with it, VARS.
+    if (!(f.features & kFeatureVariables)) {
+        std::set<uint32_t> ids;
+        for (File::Section& s : f.sections) {
+            if (!ids.insert(s.id).second) reject(kCorrupt, "section " + idText(s.id) + ": duplicate");
+            s.tree = 0;
+        }
+        if (f.find(id("VARS"))) reject(kCorrupt, "VARS in a file whose FEAT does not declare Variables");
+        return;
+    }
+    const File::Section* vs = f.find(id("VARS"));
+    if (!vs) reject(kCorrupt, "Variables declared, VARS missing");
+    Cursor c{f.at(vs->offset), vs->size, 0, "VARS"};
+    const uint64_t n = c.get(4, "Variable_Count");
+    if (n == 0 || n > 256) reject(kCorrupt, "VARS Variable_Count " + str(n));
+    if (n * 32 > c.left()) reject(kCorrupt, "VARS Variable_Count cannot fit");
+    for (uint64_t k = 0; k < n; ++k) {
+        File::Var v;
+        if (c.get(1, "Tree_Index") != k) reject(kCorrupt, "VARS Tree_Index of variable " + str(k));
+        v.typeBytes = uint32_t(c.get(1, "Attribute_Type"));
+        if (v.typeBytes != 1 && v.typeBytes != 2 && v.typeBytes != 4) reject(kCorrupt, "VARS Attribute_Type");
+        const uint64_t flags = c.get(1, "Variable_Flags");
+        if (flags > 1) reject(kCorrupt, "VARS reserved Variable_Flags bits");
+        if (c.get(1, "Reserved")) reject(kCorrupt, "VARS reserved byte");
+        v.hasNodata = flags & 1;
+        v.nodata = uint32_t(c.get(4, "Nodata_Value"));
+        if (!v.hasNodata && v.nodata) reject(kCorrupt, "VARS Nodata_Value without Has_Nodata");
+        if (v.typeBytes < 4 && v.nodata >> (8 * v.typeBytes)) reject(kCorrupt, "VARS Nodata_Value does not fit");
+        double scale, offset;
+        const uint64_t sb = c.get(8, "Scale_Factor");
+        std::memcpy(&scale, &sb, 8);
+        if (!std::isfinite(scale) || scale == 0) reject(kCorrupt, "VARS Scale_Factor");
+        const uint64_t ob = c.get(8, "Add_Offset");
+        std::memcpy(&offset, &ob, 8);
+        if (!std::isfinite(offset)) reject(kCorrupt, "VARS Add_Offset");
+        v.name = c.text("Name");
+        if (v.name.empty() || v.name.size() > 255) reject(kCorrupt, "VARS Name length " + str(v.name.size()));
+        for (const File::Var& o : f.vars)
+            if (o.name == v.name) reject(kCorrupt, "VARS Name '" + v.name + "' twice");
+        if (c.text("Units").size() > 255) reject(kCorrupt, "VARS Units length");
+        f.vars.push_back(v);
+    }
+    if (c.left() && f.minor <= 1) reject(kCorrupt, "VARS trailing bytes");
+    const File::Var& v0 = f.vars[0];
+    if (v0.typeBytes != f.typeBytes || v0.hasNodata != f.hasNodata || v0.nodata != f.nodata)
+        reject(kCorrupt, "VARS variable 0 differs from the header");
+    for (const File::Section& s : f.sections) {
+        if (kTreeSections.count(s.id) && s.tree >= n)
+            reject(kCorrupt, "section " + idText(s.id) + ": Tree_Index " + str(s.tree) + " names no variable");
+        if (!kTreeSections.count(s.id) && kKnownSections.count(s.id) && s.tree)
+            reject(kCorrupt, "section " + idText(s.id) + ": Tree_Index on a shared section");
+    }
+}
+
+// --- §11.1 step 10 for one tree: its required sections, as arrays ----------------------------
+
+void loadTree(File& f, uint32_t k) {
+    f.tree = k;
+    if (!f.vars.empty()) {
+        f.typeBytes = f.vars[k].typeBytes;
+        f.hasNodata = f.vars[k].hasNodata;
+        f.nodata = f.vars[k].nodata;
+    }
+    f.nodes.clear(), f.intervals.clear(), f.records.clear(), f.palette.clear();
     auto required = [&](const char (&name)[5], uint64_t record) -> const File::Section& {
         const File::Section* s = f.find(id(name));
-        if (!s) reject(kCorrupt, std::string("missing section ") + name);
+        if (!s) reject(kCorrupt, std::string("missing section ") + name + " of tree " + str(f.tree));
         if (s->size % record) reject(kCorrupt, std::string("section ") + name + " size");
         return *s;
     };
@@ -627,17 +719,6 @@ void readContainer(File& f) {
     f.hdat = f.at(hdat.offset);
     f.hdatSize = hdat.size;
     for (uint64_t i = 0; i < palt.size / 4; ++i) f.palette.push_back(uint32_t(le(f.at(palt.offset + 4 * i), 4)));
-    // §15.1: FEAT, 64 bytes, only in a file of minor version 1 or later.
-    if (const File::Section* feat = f.find(id("FEAT"))) {
-        if (f.minor < 1) reject(kCorrupt, "FEAT section in a file of minor version 0");
-        if (!(feat->flags & kRequired)) reject(kCorrupt, "FEAT without the Required flag");
-        if (feat->size != 64) reject(kCorrupt, "FEAT size " + str(feat->size));
-        f.features = le(f.at(feat->offset), 8);
-        if (f.features == 0) reject(kCorrupt, "FEAT Feature_Bits is zero");
-        for (uint64_t i = 8; i < 64; ++i)
-            if (f.bytes[feat->offset + i]) reject(kCorrupt, "FEAT reserved byte " + str(i));
-        if (f.features & ~kKnownFeatures) reject(kUnsupportedVersion, "FEAT Feature_Bits " + str(f.features));
-    }
 }
 
 // --- §11.2: structural checks ---------------------------------------------------------------
@@ -761,6 +842,10 @@ void checkOptional(const File& f) {
         }
         if (c.left() && !newerMinor) reject(kCorrupt, "ATTR trailing bytes");
     }
+}
+
+void checkGeor(const File& f) {
+    const bool newerMinor = f.minor > 0;
     if (const File::Section* s = f.find(id("GEOR"))) {
         Cursor c{f.at(s->offset), s->size, 0, "GEOR"};
         double m[16];
@@ -970,6 +1055,12 @@ int main(int argc, char** argv) {
     // qs_ref_decode FILE.qs --column X Y [--column X Y ...]: the load checks, then only
     // the named columns (no full decode, no full validation), one line each:
     // "column X Y: v0 v1 ... v(d-1)".
+    uint32_t variable = 0;
+    if (argc >= 4 && std::string(argv[2]) == "--var") {
+        variable = uint32_t(std::stoul(argv[3]));
+        for (int i = 2; i + 2 < argc; ++i) argv[i] = argv[i + 2];
+        argc -= 2;
+    }
     std::vector<std::pair<uint32_t, uint32_t>> columns;
     if (argc >= 5 && std::string(argv[2]) == "--column") {
         for (int i = 2; i < argc; i += 3) {
@@ -994,11 +1085,33 @@ int main(int argc, char** argv) {
     }
     try {
         readContainer(f);
+        // Steps 10-12 for each variable's tree in turn, then GEOR (§11.1, §15.2).
+        const uint32_t trees = uint32_t(std::max<size_t>(1, f.vars.size()));
+        if (variable >= trees) {
+            std::cerr << "the file has " << trees << " variable(s), no variable " << variable << "\n";
+            return 2;
+        }
+        for (uint32_t k = 0; k < trees; ++k) {
+            loadTree(f, k);
+            checkStructure(f);
+            if (const File::Section* m = f.find(id("MIPS"))) checkMipmaps(f, *m);
+            checkOptional(f);
+        }
+        checkGeor(f);
+        // Full validation of every tree (decoding checks the invariant), the chosen one last.
+        Bytes volume;
+        for (uint32_t k = 0; k < trees && columns.empty(); ++k) {
+            if (k == variable) continue;
+            loadTree(f, k);
+            checkStructure(f);
+            decodeVolume(f);
+            if (const File::Section* m = f.find(id("MIPS"))) checkMipmapValues(f, *m, checkMipmaps(f, *m));
+        }
+        loadTree(f, variable);
         checkStructure(f);
         const File::Section* mipsSection = f.find(id("MIPS"));
         std::vector<MipRecord> mips;
         if (mipsSection) mips = checkMipmaps(f, *mipsSection);
-        checkOptional(f);
         if (!columns.empty()) {
             for (auto [x, y] : columns) {
                 std::cout << "column " << x << " " << y << ":";
@@ -1007,7 +1120,7 @@ int main(int argc, char** argv) {
             }
             return 0;
         }
-        const Bytes volume = decodeVolume(f);
+        volume = decodeVolume(f);
         if (mipsSection) checkMipmapValues(f, *mipsSection, mips);
         if (argc == 3) {
             std::ofstream out(argv[2], std::ios::binary);
@@ -1017,7 +1130,9 @@ int main(int argc, char** argv) {
                 return 2;
             }
         }
-        std::cout << "ok " << f.w << "x" << f.h << "x" << f.d << " u" << 8 * f.typeBytes << "\n";
+        std::cout << "ok " << f.w << "x" << f.h << "x" << f.d << " u" << 8 * f.typeBytes;
+        if (!f.vars.empty()) std::cout << " variable " << variable << " '" << f.vars[variable].name << "' of " << trees;
+        std::cout << "\n";
         return 0;
     } catch (const Reject& r) {
         std::cerr << "error " << r.code << " " << codeName(r.code) << ": " << r.message << "\n";

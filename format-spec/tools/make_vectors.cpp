@@ -15,6 +15,7 @@
 // unless the defect is about the layout or a checksum. Before writing, every file is
 // checked against libqs: valid ones load with full validation and decode to the source
 // volume, invalid ones fail with the stated code.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -56,8 +57,11 @@ T orThrow(Expected<T> e, const std::string& what) {
 
 struct Valid {
     std::string name, description;
-    Volume volume;
+    Volume volume;  // variable 0's voxels (what a reader that picks no variable decodes)
     Bytes bytes;
+    // A file of several variables (§15.2): every variable, in order, with its name (the
+    // VARIABLES manifest gives each one's hash).
+    std::vector<std::pair<std::string, Volume>> variables = {};
 };
 
 BuildOptions rawCodecs() {
@@ -192,6 +196,44 @@ Georeference sampleGeoref() {
 const char* kMetadata =
     "{\"creator\":\"qs_make_vectors\",\"build\":{\"codec\":\"raw\",\"merge\":true},"
     "\"source\":{\"family\":\"layered\",\"seed\":11},\"created\":\"2024-01-01T00:00:00Z\"}";
+
+// Two variables on one 24 x 20 x 16 grid, as a voxel model of stratigraphic units and
+// lithoclasses holds them: "strat" (u16, nodata 0 above the surface, an attribute table)
+// and "lithok" (u8, classes that change inside a unit), with a MIPS section on lithok's
+// tree and a shared georeference and metadata.
+std::vector<std::pair<std::string, Volume>> twoVariables() {
+    const Volume strat0 = layered({{24, 20, 16}, AttrType::kU16, 5, 17, true, true});
+    Volume strat = Volume::create({strat0.dims(), AttrType::kU16, 0u}).value();
+    Volume lithok = Volume::create({strat0.dims(), AttrType::kU8, std::nullopt}).value();
+    const Dims d = strat0.dims();
+    for (uint32_t z = 0; z < d.d; ++z)
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                const uint32_t s = strat0.at(x, y, z);
+                strat.set(x, y, z, s);
+                lithok.set(x, y, z, s == 0 ? 0 : 1 + (s / 1000 * 3 + (z + x / 6) / 3 % 3) % 9);
+            }
+    std::vector<std::pair<std::string, Volume>> out;
+    out.emplace_back("strat", std::move(strat));
+    out.emplace_back("lithok", std::move(lithok));
+    return out;
+}
+
+Dataset twoVariableDataset(const std::vector<std::pair<std::string, Volume>>& vars) {
+    Dataset ds;
+    for (const auto& [name, v] : vars) {
+        Variable var;
+        var.name = name;
+        var.units = name == "lithok" ? "1" : "";
+        var.data = build(v, blockCodec(4));
+        ds.variables.push_back(std::move(var));
+    }
+    ds.variables[0].data.setAttributes(sampleAttributes(AttrType::kU16));
+    ds.variables[1].data = withMipmaps(std::move(ds.variables[1].data), 1);
+    ds.georef = sampleGeoref();
+    ds.metadata = kMetadata;
+    return ds;
+}
 
 // A valid vector that `dir` already holds keeps its bytes (vectors are kept forever, and
 // the builder's output may have changed since it was written); checkValid() still checks
@@ -407,6 +449,15 @@ std::vector<Valid> validVectors(const fs::path& dir) {
         Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
         add("mips_rice_37x29x24_u8.qs", "format 1.1: a MIPS section (first level 1) over codec 5 heightfields", v,
             bytesOf(withMipmaps(build(v, riceCodec(4)), 1)));
+    }
+    {
+        // Format 1.1, feature Variables (§15.2): two variables of different types, each
+        // its own tree (Tree_Index 0 and 1), VARS, ATTR on tree 0, MIPS on tree 1.
+        auto vars = twoVariables();
+        add("variables_strat_lithok_24x20x16_u16_u8.qs",
+            "format 1.1: two variables (u16 strat with nodata and ATTR, u8 lithok with MIPS), VARS", vars[0].second,
+            orThrow(serialize(twoVariableDataset(vars)), "serialize dataset"));
+        out.back().variables = std::move(vars);
     }
     return out;
 }
@@ -1199,6 +1250,123 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
         add("rice_guard", E::kCorrupt, "codec 5: the last guard byte is 1",
             riceFile([&](FileModel&, Bytes& d) { d[size_t(A.at + A.size - 1)] = 1; }));
     }
+    // Format 1.1, feature Variables (§15.2): the VARS section and Tree_Index, one defect
+    // per vector, in the two-variable file. The dimensions of a variable cannot differ
+    // from the header's (they are not stored per variable), so there is no vector for it.
+    {
+        const Bytes& two = find("variables_strat_lithok_24x20x16_u16_u8.qs");
+        auto at = [](FileModel& m, uint32_t id, uint32_t tree) -> Section& {
+            for (Section& s : m.sections)
+                if (s.id == id && (s.flags & kTreeIndexMask) >> kTreeIndexShift == tree) return s;
+            throw std::runtime_error("no section " + sectionName(id) + " of tree " + std::to_string(tree));
+        };
+        auto setTree = [](Section& s, uint32_t tree) {
+            s.flags = (s.flags & ~kTreeIndexMask) | tree << kTreeIndexShift;
+        };
+        // VARS entries as the spec lays them out, to rewrite the section field by field.
+        struct VarEntry {
+            uint8_t tree, type, flags, reserved;
+            uint32_t nodata;
+            double scale, offset;
+            std::string name, units;
+        };
+        auto readVars = [](const Bytes& b) {
+            std::vector<VarEntry> out;
+            size_t p = 4;
+            auto text = [&] {
+                const uint32_t n = rd32(b, p);
+                std::string t(b.begin() + ptrdiff_t(p + 4), b.begin() + ptrdiff_t(p + 4 + n));
+                p += 4 + n;
+                return t;
+            };
+            for (uint32_t k = 0; k < rd32(b, 0); ++k) {
+                VarEntry e{b[p], b[p + 1], b[p + 2], b[p + 3], rd32(b, p + 4), 0, 0, {}, {}};
+                uint64_t sb = rd64(b, p + 8), ob = rd64(b, p + 16);
+                std::memcpy(&e.scale, &sb, 8);
+                std::memcpy(&e.offset, &ob, 8);
+                p += 24;
+                e.name = text();
+                e.units = text();
+                out.push_back(e);
+            }
+            return out;
+        };
+        auto writeVars = [](const std::vector<VarEntry>& vars) {
+            Bytes b;
+            append32(b, uint32_t(vars.size()));
+            for (const VarEntry& e : vars) {
+                b.insert(b.end(), {e.tree, e.type, e.flags, e.reserved});
+                append32(b, e.nodata);
+                uint64_t sb, ob;
+                std::memcpy(&sb, &e.scale, 8);
+                std::memcpy(&ob, &e.offset, 8);
+                b.resize(b.size() + 16);
+                wr64(b, b.size() - 16, sb);
+                wr64(b, b.size() - 8, ob);
+                for (const std::string* t : {&e.name, &e.units}) {
+                    append32(b, uint32_t(t->size()));
+                    b.insert(b.end(), t->begin(), t->end());
+                }
+            }
+            return b;
+        };
+        auto varsFile = [&](const std::function<void(std::vector<VarEntry>&)>& patch) {
+            return parts(two, [&](FileModel& m) {
+                Bytes& b = m.get(kSectionVariables).bytes;
+                auto vars = readVars(b);
+                patch(vars);
+                b = writeVars(vars);
+            });
+        };
+        add("vars_duplicate_tree_section", E::kCorrupt,
+            "the second variable's GSTK has Tree_Index 0: (Section_Id, Tree_Index) = (GSTK, 0) twice",
+            parts(two, [&](FileModel& m) { setTree(at(m, kSectionGstacks, 1), 0); }));
+        add("vars_missing_tree_section", E::kCorrupt, "the HDAT section of the second variable (Tree_Index 1) removed",
+            parts(two, [&](FileModel& m) {
+                const Section* h = &at(m, kSectionHfData, 1);
+                m.sections.erase(m.sections.begin() + (h - m.sections.data()));
+            }));
+        add("vars_tree_index_no_variable", E::kCorrupt, "the MIPS section of Tree_Index 1 moved to Tree_Index 2, which no variable names",
+            parts(two, [&](FileModel& m) { setTree(at(m, kSectionMipmaps, 1), 2); }));
+        add("vars_shared_section_tree_index", E::kCorrupt, "the shared GEOR section with Tree_Index 1",
+            parts(two, [&](FileModel& m) { setTree(m.get(kSectionGeoref), 1); }));
+        add("vars_without_feature_bit", E::kCorrupt,
+            "a VARS section (one variable, as the header) in a file whose FEAT declares Codec_5 only",
+            parts(find("rice8_layered_64x64x32_u16.qs"), [&](FileModel& m) {
+                std::vector<VarEntry> one{{0, 2, 0, 0, 0, 1.0, 0.0, "only", ""}};
+                const auto feat = std::find_if(m.sections.begin(), m.sections.end(),
+                                               [](const Section& s) { return s.id == kSectionFeatures; });
+                m.sections.insert(feat + 1, Section{kSectionVariables, kSectionFlagRequired, writeVars(one)});
+            }));
+        add("vars_feature_without_section", E::kCorrupt, "FEAT declares Variables, the VARS section removed",
+            parts(two, [&](FileModel& m) {
+                const Section* v = &m.get(kSectionVariables);
+                m.sections.erase(m.sections.begin() + (v - m.sections.data()));
+            }));
+        add("vars_name_empty", E::kCorrupt, "VARS: the second variable's Name has length 0",
+            varsFile([](std::vector<VarEntry>& v) { v[1].name.clear(); }));
+        add("vars_name_256_bytes", E::kCorrupt, "VARS: the second variable's Name is 256 bytes (at most 255)",
+            varsFile([](std::vector<VarEntry>& v) { v[1].name.assign(256, 'n'); }));
+        add("vars_name_past_end", E::kCorrupt, "VARS: the last Units length runs past the end of the section",
+            parts(two, [&](FileModel& m) {
+                Bytes& b = m.get(kSectionVariables).bytes;
+                wr32(b, b.size() - 4 - readVars(b).back().units.size(), 1000);
+            }));
+        add("vars_name_twice", E::kCorrupt, "VARS: both variables are named 'strat'",
+            varsFile([](std::vector<VarEntry>& v) { v[1].name = v[0].name; }));
+        add("vars_count_zero", E::kCorrupt, "VARS: Variable_Count = 0",
+            parts(two, [&](FileModel& m) { m.get(kSectionVariables).bytes = Bytes(4, 0); }));
+        add("vars_entry_tree_index", E::kCorrupt, "VARS: the second variable's Tree_Index is 0 (expected 1)",
+            varsFile([](std::vector<VarEntry>& v) { v[1].tree = 0; }));
+        add("vars_type_differs_from_header", E::kCorrupt,
+            "VARS: variable 0's Attribute_Type is 4, the header's 2",
+            varsFile([](std::vector<VarEntry>& v) { v[0].type = 4; }));
+        add("vars_scale_zero", E::kCorrupt, "VARS: the second variable's Scale_Factor is 0",
+            varsFile([](std::vector<VarEntry>& v) { v[1].scale = 0; }));
+        add("vars_lithok_structure", E::kCorrupt,
+            "the second variable's tree: node 0's First_Interval is 1 (S3), reported for that variable",
+            parts(two, [&](FileModel& m) { wr32(at(m, kSectionTree, 1).bytes, 4, 1); }));
+    }
     return out;
 }
 
@@ -1210,6 +1378,15 @@ void checkValid(const Valid& v) {
     QuadStack q = orThrow(readMemory(v.bytes, ro), v.name);
     Volume back = orThrow(q.decode(1), v.name + " decode");
     if (firstDifference(v.volume.view(), back.view())) throw std::runtime_error(v.name + ": decode differs");
+    if (v.variables.empty()) return;
+    Dataset ds = orThrow(readDatasetMemory(v.bytes, ro), v.name);
+    if (ds.variables.size() != v.variables.size()) throw std::runtime_error(v.name + ": variable count");
+    for (size_t k = 0; k < v.variables.size(); ++k) {
+        const Volume got = orThrow(ds.variables[k].data.decode(1), v.name + " decode");
+        if (ds.variables[k].name != v.variables[k].first ||
+            firstDifference(v.variables[k].second.view(), got.view()))
+            throw std::runtime_error(v.name + ": variable " + std::to_string(k) + " differs");
+    }
 }
 
 void checkInvalid(const Invalid& v) {
@@ -1239,6 +1416,19 @@ int writeAll(const fs::path& dir) {
     }
     const std::string m = manifest.str();
     writeBytes(dir / "MANIFEST", Bytes(m.begin(), m.end()));
+
+    std::ostringstream varManifest;
+    varManifest << "# Valid QuadStack test vectors of several variables (format-spec/vectors/README.md): every\n"
+                   "# variable's decoded volume. MANIFEST gives variable 0's.\n"
+                   "# file variable-index name type sha256-of-decoded-volume\n";
+    for (const Valid& v : valid)
+        for (size_t k = 0; k < v.variables.size(); ++k) {
+            const Volume& vol = v.variables[k].second;
+            varManifest << v.name << ' ' << k << ' ' << v.variables[k].first << ' ' << attrTypeName(vol.type()) << ' '
+                        << sha256Hex(vol.data(), vol.byteSize()) << '\n';
+        }
+    const std::string vm = varManifest.str();
+    writeBytes(dir / "VARIABLES", Bytes(vm.begin(), vm.end()));
 
     std::ostringstream sampledManifest;
     sampledManifest << "# Valid QuadStack test vectors too large to decode whole (format-spec/vectors/README.md).\n"

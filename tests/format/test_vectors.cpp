@@ -51,10 +51,21 @@ TEST_P(ValidVectorTest, ReserialisesToSameBytes) {
     ASSERT_TRUE(q) << q.status().toString();
     const uint32_t known[] = {kSectionTree,    kSectionGstacks,    kSectionHfDirectory,
                               kSectionHfData,  kSectionPalette,    kSectionMipmaps,
-                              kSectionAttributes, kSectionGeoref,  kSectionMetadata, kSectionFeatures};
+                              kSectionAttributes, kSectionGeoref,  kSectionMetadata, kSectionFeatures,
+                              kSectionVariables};
     // 1.0, or 1.1 with the features this library writes (FEAT): written back byte for byte.
     bool onlyKnown = info.minor == 0 || (info.minor == kFormatMinorFeatures && info.features != 0);
     for (const SectionInfo& s : info.sections) onlyKnown &= std::find(std::begin(known), std::end(known), s.id) != std::end(known);
+    if (!info.variables.empty()) {
+        // Several variables: the whole dataset is written back byte for byte.
+        auto ds = readDatasetMemory(bytes);
+        ASSERT_TRUE(ds) << ds.status().toString();
+        auto again = serialize(*ds);
+        ASSERT_TRUE(again) << again.status().toString();
+        EXPECT_TRUE(onlyKnown);
+        EXPECT_EQ(*again, bytes);
+        return;
+    }
     auto again = serialize(*q);
     ASSERT_TRUE(again) << again.status().toString();
     if (onlyKnown) {
@@ -138,6 +149,44 @@ TEST_P(SampledVectorTest, SamplesMatchManifest) {
 std::string sampledName(const ::testing::TestParamInfo<test::SampledVector>& i) { return test::stem(i.param.file); }
 INSTANTIATE_TEST_SUITE_P(Vectors, SampledVectorTest, ::testing::ValuesIn(test::sampledVectors()), sampledName);
 
+// Files of several variables (spec §15.2): every variable decodes to its VARIABLES hash,
+// through readDataset and through readFile with ReadOptions::variable.
+class VariableVectorTest : public ::testing::TestWithParam<test::VariableVector> {};
+
+TEST_P(VariableVectorTest, EachVariableDecodesToItsHash) {
+    const test::VariableVector& v = GetParam();
+    const std::string path = test::kVectorDir + "/" + v.file;
+    ReadOptions ro;
+    ro.checkInvariant = true;
+    FileInfo info;
+    auto ds = readDataset(path, ro, &info);
+    ASSERT_TRUE(ds) << ds.status().toString();
+    ASSERT_LT(v.index, ds->variables.size());
+    EXPECT_TRUE(info.features & kFeatureVariables);
+    EXPECT_EQ(info.variables.size(), ds->variables.size());
+    const Variable& var = ds->variables[v.index];
+    EXPECT_EQ(var.name, v.name);
+    EXPECT_EQ(attrTypeName(var.data.type()), v.type);
+    EXPECT_EQ(var.data.georef().has_value(), ds->georef.has_value());
+    EXPECT_TRUE(validateDataset(*ds));
+    auto volume = var.data.decode();
+    ASSERT_TRUE(volume) << volume.status().toString();
+    EXPECT_EQ(test::sha256Hex(volume->data(), volume->byteSize()), v.sha256);
+    ro.variable = v.name;
+    auto one = readFile(path, ro);
+    ASSERT_TRUE(one) << one.status().toString();
+    EXPECT_EQ(one->decode().value(), *volume);
+    ro.variable = "no such variable";
+    auto none = readFile(path, ro);
+    ASSERT_FALSE(none);
+    EXPECT_EQ(none.status().code(), ErrorCode::kNotFound);
+}
+
+std::string variableName(const ::testing::TestParamInfo<test::VariableVector>& i) {
+    return test::stem(i.param.file) + "_" + std::to_string(i.param.index);
+}
+INSTANTIATE_TEST_SUITE_P(Vectors, VariableVectorTest, ::testing::ValuesIn(test::variableVectors()), variableName);
+
 std::string validName(const ::testing::TestParamInfo<ValidVector>& i) { return test::stem(i.param.file); }
 std::string invalidName(const ::testing::TestParamInfo<InvalidVector>& i) { return test::stem(i.param.file); }
 
@@ -147,6 +196,7 @@ INSTANTIATE_TEST_SUITE_P(Vectors, InvalidVectorTest, ::testing::ValuesIn(test::i
 TEST(Vectors, ManifestsAreComplete) {
     EXPECT_GE(test::validVectors().size(), 24u);
     EXPECT_GE(test::invalidVectors().size(), 116u);
+    EXPECT_GE(test::variableVectors().size(), 2u);
     for (const auto& v : test::validVectors()) EXPECT_EQ(v.sha256.size(), 64u) << v.file;
 }
 

@@ -34,6 +34,13 @@ struct SampledVector {
     std::vector<Sample> samples;
 };
 
+// One variable of a vector of several (VARIABLES: `file index name type sha256`).
+struct VariableVector {
+    std::string file;
+    uint32_t index = 0;
+    std::string name, type, sha256;
+};
+
 struct InvalidVector {
     std::string file;
     int code = 0;
@@ -77,6 +84,17 @@ inline std::vector<SampledVector> sampledVectors() {
     return out;
 }
 
+inline std::vector<VariableVector> variableVectors() {
+    std::vector<VariableVector> out;
+    for (const std::string& line : manifestLines(kVectorDir + "/VARIABLES")) {
+        std::istringstream s(line);
+        VariableVector v;
+        s >> v.file >> v.index >> v.name >> v.type >> v.sha256;
+        out.push_back(v);
+    }
+    return out;
+}
+
 inline std::vector<InvalidVector> invalidVectors() {
     std::vector<InvalidVector> out;
     for (const std::string& line : manifestLines(kVectorDir + "/invalid/MANIFEST")) {
@@ -99,6 +117,7 @@ using vectors::sha256Hex;  // format-spec/tools/sha256.h
 inline void PrintTo(const ValidVector& v, std::ostream* os) { *os << v.file; }
 inline void PrintTo(const InvalidVector& v, std::ostream* os) { *os << v.file; }
 inline void PrintTo(const SampledVector& v, std::ostream* os) { *os << v.file; }
+inline void PrintTo(const VariableVector& v, std::ostream* os) { *os << v.file << ":" << v.name; }
 
 // Test names from file names: "tiny_3x2x4_u8.qs" -> "tiny_3x2x4_u8".
 inline std::string stem(const std::string& file) { return file.substr(0, file.rfind('.')); }

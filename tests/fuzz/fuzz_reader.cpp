@@ -1,7 +1,7 @@
 // libFuzzer target for the .qs reader (format-spec/quadstack-format.md §11, §16). Any
 // input is either rejected with a Status or loads into a QuadStack on which every query
 // is memory-safe; a file that loads survives serialize -> read with checksums on and
-// decodes the same. Section checksums are off, and the custom mutator (fuzz_common.h)
+// decodes the same (a file of several variables: every variable). Section checksums are off, and the custom mutator (fuzz_common.h)
 // repairs File_Size and the header checksum of most mutants.
 #include <cstddef>
 #include <cstdint>
@@ -42,9 +42,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     ro.verifyChecksums = false;
     ro.maxColumns = 1u << 20;  // bounded work per input
     ro.maxDepth = 1u << 16;
-    auto q = qs::readMemory(std::span<const uint8_t>(data, size), ro);
+    qs::FileInfo info;
+    auto q = qs::readMemory(std::span<const uint8_t>(data, size), ro, &info);
     if (!q) return 0;
     exercise(*q);
+    if (!info.variables.empty()) {
+        // A file of several variables (VARS): every variable loads and is queried, and the
+        // dataset survives serialize -> read with checksums on.
+        auto ds = qs::readDatasetMemory(std::span<const uint8_t>(data, size), ro);
+        if (!ds || ds->variables.size() != info.variables.size()) __builtin_trap();
+        for (const qs::Variable& v : ds->variables) exercise(v.data);
+        auto dsBytes = qs::serialize(*ds);
+        if (!dsBytes || !qs::readDatasetMemory(*dsBytes)) __builtin_trap();
+    }
     std::optional<qs::Volume> volume;
     if (q->dims().voxels() <= kSmallVoxels) {
         auto v = q->decode(1);

@@ -44,17 +44,25 @@ inline constexpr uint32_t kSectionAttributes = sectionId("ATTR");  // optional
 inline constexpr uint32_t kSectionGeoref = sectionId("GEOR");      // optional
 inline constexpr uint32_t kSectionMetadata = sectionId("META");    // optional
 inline constexpr uint32_t kSectionFeatures = sectionId("FEAT");    // required where present (format 1.1)
+inline constexpr uint32_t kSectionVariables = sectionId("VARS");   // required where present (format 1.1, Variables)
 inline constexpr uint32_t kFeatureSectionSize = 64;                // Feature_Bits u64 + 56 reserved bytes
 
 // FEAT Feature_Bits (spec §15.1). kFeaturesImplemented: the bits this library reads; a
 // file with any other bit set is rejected with kUnsupportedVersion.
-inline constexpr uint64_t kFeatureCodec5 = uint64_t(1) << 0;  // heightfield records with Codec = 5 (rice)
-inline constexpr uint64_t kFeaturesImplemented = kFeatureCodec5;
+inline constexpr uint64_t kFeatureCodec5 = uint64_t(1) << 0;     // heightfield records with Codec = 5 (rice)
+inline constexpr uint64_t kFeatureVariables = uint64_t(1) << 6;  // a VARS section and one tree per variable
+inline constexpr uint64_t kFeaturesImplemented = kFeatureCodec5 | kFeatureVariables;
 
 // The Feature_Bits a file of q needs: 0 when q uses only format 1.0.
 uint64_t requiredFeatures(const QuadStack& q);
 
 inline constexpr uint32_t kSectionFlagRequired = 1u;  // Section_Flags bit 0
+// Section_Flags bits 8..15: the Tree_Index of a tree section in a file with Variables
+// (spec §15.2); 0 for the shared sections and in every other file.
+inline constexpr uint32_t kTreeIndexShift = 8;
+inline constexpr uint32_t kTreeIndexMask = 0xFF00u;
+inline constexpr uint32_t kMaxVariables = 256;       // Tree_Index is 8 bits
+inline constexpr uint32_t kMaxVariableNameBytes = 255;
 
 std::string sectionName(uint32_t id);  // "TREE", or "0x12345678" when not printable
 
@@ -81,6 +89,13 @@ struct ReadOptions {
     // With false the file is read into memory once, and later changes to it are not seen.
     // Files that are replaced by rename (every writer of this library) are safe either way.
     bool mapFile = true;
+    // A file of several variables (VARS, spec §15.2): the variable readFile returns, by
+    // name (kNotFound when the file has none of that name). Empty: variable 0, the one
+    // whose type and nodata the header holds; FileInfo::variables then lists the others,
+    // so a caller can tell that the file holds more. Ignored for a file without VARS,
+    // except that a non-empty name there is kNotFound (its one variable has no name).
+    // readDataset (qs/dataset.h) reads every variable.
+    std::string variable;
 };
 
 // One section directory entry as read from a file.
@@ -90,6 +105,21 @@ struct SectionInfo {
     uint64_t offset = 0;
     uint64_t size = 0;
     uint64_t checksum = 0;
+    uint32_t tree = 0;  // Tree_Index (Section_Flags bits 8..15) in a file with Variables, else 0
+};
+
+// One entry of the VARS section (spec §15.2): what a variable is. Its tree sections are
+// those whose Tree_Index is `tree`.
+struct VariableInfo {
+    std::string name;   // 1..255 bytes of UTF-8, unique in the file
+    std::string units;  // may be empty
+    AttrType type = AttrType::kU8;
+    std::optional<uint32_t> nodata;
+    // The value a stored code v stands for is v × scaleFactor + addOffset (CF's
+    // scale_factor / add_offset; 1 and 0 for codes that are the values themselves).
+    double scaleFactor = 1.0;
+    double addOffset = 0.0;
+    uint32_t tree = 0;
 };
 
 struct FileInfo {
@@ -97,6 +127,7 @@ struct FileInfo {
     uint64_t features = 0;  // FEAT Feature_Bits; 0 without a FEAT section
     uint64_t fileSize = 0;
     std::vector<SectionInfo> sections;
+    std::vector<VariableInfo> variables;  // the VARS entries; empty in a file without VARS
 };
 
 // Opens `path` for reading without blocking (O_NONBLOCK, so that a FIFO or a device

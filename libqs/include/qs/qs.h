@@ -4,6 +4,7 @@
 #include "qs/atomic_file.h"
 #include "qs/attributes.h"
 #include "qs/codec.h"
+#include "qs/dataset.h"
 #include "qs/geo.h"
 #include "qs/georef.h"
 #include "qs/inspect.h"

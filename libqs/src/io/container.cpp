@@ -22,7 +22,7 @@ using namespace io_detail;
 bool io_detail::isKnown(uint32_t id) {
     return id == kSectionTree || id == kSectionGstacks || id == kSectionHfDirectory || id == kSectionHfData ||
            id == kSectionPalette || id == kSectionMipmaps || id == kSectionAttributes || id == kSectionGeoref ||
-           id == kSectionMetadata || id == kSectionFeatures;
+           id == kSectionMetadata || id == kSectionFeatures || id == kSectionVariables;
 }
 
 namespace {
@@ -66,15 +66,8 @@ uint64_t requiredFeatures(const QuadStack& q) {
     return 0;
 }
 
-Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions& options) {
-    // What the reader would reject is refused before a byte is produced (qs::checkWritable,
-    // the same checks the load steps below make).
-    QS_RETURN_IF_ERROR(checkWritable(q));
-    const auto& sec = q.sections();
-    if (sec.nodes.empty() || sec.heightfields.empty())
-        return Status(ErrorCode::kInvalidArgument, "cannot serialise an empty QuadStack");
-    QS_ASSIGN_OR_RETURN(std::vector<PendingSection> sections, encodeSections(q, options));
-
+std::vector<uint8_t> io_detail::assemble(const Dims& d, AttrType type, std::optional<uint32_t> nodata, uint16_t minor,
+                                         const std::vector<PendingSection>& sections) {
     const uint64_t dirEnd = kHeaderSize + uint64_t(kDirectoryEntrySize) * sections.size();
     std::vector<uint64_t> offsets;
     uint64_t cursor = align64(dirEnd);
@@ -87,18 +80,16 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
     std::vector<uint8_t> out;
     out.reserve(size_t(fileSize));
     ByteWriter w(out);
-    const Dims& d = q.dims();
     w.bytes(kMagic, 8);
     w.u16(kFormatMajor);
-    // Format 1.1 only where a 1.1 feature is used (encodeSections adds FEAT then).
-    w.u16(requiredFeatures(q) ? kFormatMinorFeatures : kFormatMinor);
-    w.u32(q.nodata() ? kHeaderFlagNodata : 0);
+    w.u16(minor);
+    w.u32(nodata ? kHeaderFlagNodata : 0);
     w.u32(d.w);
     w.u32(d.h);
     w.u32(d.d);
-    w.u8(uint8_t(q.type()));
+    w.u8(uint8_t(type));
     w.u8(0), w.u8(0), w.u8(0);
-    w.u32(q.nodata().value_or(0));
+    w.u32(nodata.value_or(0));
     w.u32(uint32_t(sections.size()));
     w.u64(kHeaderSize);
     w.u64(fileSize);
@@ -119,10 +110,22 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
     return out;
 }
 
+Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions& options) {
+    // What the reader would reject is refused before a byte is produced (qs::checkWritable,
+    // the same checks the load steps below make).
+    QS_RETURN_IF_ERROR(checkWritable(q));
+    const auto& sec = q.sections();
+    if (sec.nodes.empty() || sec.heightfields.empty())
+        return Status(ErrorCode::kInvalidArgument, "cannot serialise an empty QuadStack");
+    QS_ASSIGN_OR_RETURN(std::vector<PendingSection> sections, encodeSections(q, options));
+    // Format 1.1 only where a 1.1 feature is used (encodeSections adds FEAT then).
+    return assemble(q.dims(), q.type(), q.nodata(), requiredFeatures(q) ? kFormatMinorFeatures : kFormatMinor,
+                    sections);
+}
+
 // The reading procedure of format-spec/quadstack-format.md §11.1: the steps run in the
 // order of the spec, so a file with one defect gives the error code the spec names.
-Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
-                          std::shared_ptr<const void> backing) {
+Expected<Container> io_detail::parseContainer(std::span<const uint8_t> file, const ReadOptions& opt) {
     auto err = [](ErrorCode c, const std::string& m) { return Status(c, m); };
     const uint64_t size = file.size();
     if (size > opt.maxBytes)
@@ -209,7 +212,9 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
     fi.minor = minor;
     fi.fileSize = size;
     ByteReader dr(file.subspan(kHeaderSize, size_t(dirEnd - kHeaderSize)), "section directory", kHeaderSize);
-    std::set<uint32_t> ids;
+    // (Section_Id, Tree_Index): a file with Variables may hold one TREE per variable; in
+    // any other file Tree_Index is not read, and the ids alone must differ (checked with FEAT).
+    std::set<std::pair<uint32_t, uint32_t>> ids;
     uint64_t end = dirEnd;
     for (uint32_t i = 0; i < count; ++i) {
         SectionInfo s;
@@ -227,7 +232,10 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
         if (s.offset > size || s.size > size - s.offset)
             return err(ErrorCode::kTruncated, where + ": bytes [" + num(s.offset) + ", " + num(s.offset + s.size) +
                                                   ") run past the end of the file (" + num(size) + " bytes)");
-        if (!ids.insert(s.id).second) return err(ErrorCode::kCorrupt, where + ": duplicate Section_Id");
+        s.tree = (s.flags & kTreeIndexMask) >> kTreeIndexShift;
+        if (!ids.insert({s.id, s.tree}).second)
+            return err(ErrorCode::kCorrupt,
+                       where + ": duplicate Section_Id" + (s.tree ? " with Tree_Index " + num(s.tree) : std::string()));
         if (!isKnown(s.id) && (s.flags & kSectionFlagRequired))
             return err(ErrorCode::kUnknownRequiredSection, where + ": unknown section marked required");
         end = s.offset + s.size;
@@ -253,36 +261,12 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
                 return err(ErrorCode::kChecksumMismatch, "section " + sectionName(s.id) + " at offset " +
                                                              num(s.offset) + ": checksum does not match");
 
-    // Step 9: the required sections and their record sizes.
+    const uint8_t* base = file.data();
     auto find = [&](uint32_t id) -> const SectionInfo* {
         for (const auto& s : fi.sections)
-            if (s.id == id) return &s;
+            if (s.id == id && s.tree == 0) return &s;
         return nullptr;
     };
-    auto need = [&](uint32_t id, size_t record, const SectionInfo*& out) -> Status {
-        out = find(id);
-        if (!out) return {ErrorCode::kCorrupt, "required section " + sectionName(id) + " is missing"};
-        if (out->size % record)
-            return {ErrorCode::kCorrupt, "section " + sectionName(id) + " size " + num(out->size) +
-                                             " is not a multiple of " + num(record) + " bytes"};
-        return Status::ok();
-    };
-    const SectionInfo *tree, *gst, *hdir, *hdat, *palt;
-    QS_RETURN_IF_ERROR(need(kSectionTree, sizeof(layout::Node), tree));
-    QS_RETURN_IF_ERROR(need(kSectionGstacks, sizeof(layout::Interval), gst));
-    QS_RETURN_IF_ERROR(need(kSectionHfDirectory, sizeof(layout::HeightfieldRecord), hdir));
-    QS_RETURN_IF_ERROR(need(kSectionHfData, 4, hdat));
-    QS_RETURN_IF_ERROR(need(kSectionPalette, 4, palt));
-    const uint8_t* base = file.data();
-    QuadStackSections sec;
-    sec.nodes = {reinterpret_cast<const layout::Node*>(base + tree->offset), size_t(tree->size / sizeof(layout::Node))};
-    sec.intervals = {reinterpret_cast<const layout::Interval*>(base + gst->offset),
-                     size_t(gst->size / sizeof(layout::Interval))};
-    sec.heightfields = {reinterpret_cast<const layout::HeightfieldRecord*>(base + hdir->offset),
-                        size_t(hdir->size / sizeof(layout::HeightfieldRecord))};
-    sec.heightfieldData = {base + hdat->offset, size_t(hdat->size)};
-    sec.palette = {reinterpret_cast<const uint32_t*>(base + palt->offset), size_t(palt->size / 4)};
-    if (const SectionInfo* mips = find(kSectionMipmaps)) sec.mipmaps = {base + mips->offset, size_t(mips->size)};
     // The FEAT gate (spec §15.1): the features the file declares, each one this reader
     // implements, and no record of an undeclared feature.
     if (const SectionInfo* feat = find(kSectionFeatures)) {
@@ -306,57 +290,206 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
                                                            hexText(kFeaturesImplemented) + ")");
         fi.features = bits;
     }
+    // Variables (spec §15.2): VARS, then every tree section's Tree_Index against it.
+    if (!(fi.features & kFeatureVariables)) {
+        // Tree_Index is an unused bit field here: sections are told apart by id alone.
+        std::set<uint32_t> seen;
+        for (auto& s : fi.sections) {
+            if (!seen.insert(s.id).second)
+                return err(ErrorCode::kCorrupt, "section " + sectionName(s.id) + " at offset " + num(s.offset) +
+                                                    ": duplicate Section_Id");
+            s.tree = 0;
+        }
+        if (const SectionInfo* v = find(kSectionVariables))
+            return err(ErrorCode::kCorrupt, "section VARS at offset " + num(v->offset) +
+                                                " in a file whose FEAT does not declare Variables (bit 6)");
+    } else {
+        const SectionInfo* v = find(kSectionVariables);
+        if (!v) return err(ErrorCode::kCorrupt, "FEAT declares Variables (bit 6) but required section VARS is missing");
+        QS_RETURN_IF_ERROR(decodeVariables(file.subspan(size_t(v->offset), size_t(v->size)), v->offset,
+                                           minor > kFormatMinorFeatures, fi.variables));
+        const VariableInfo& v0 = fi.variables[0];
+        if (v0.type != AttrType(type) || v0.nodata != (hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt))
+            return err(ErrorCode::kCorrupt, "section VARS at offset " + num(v->offset) + ": variable 0 ('" + v0.name +
+                                                "') has another Attribute_Type or nodata than the header");
+        const uint64_t count = fi.variables.size();
+        for (const auto& s : fi.sections) {
+            const bool perTree = s.id == kSectionTree || s.id == kSectionGstacks || s.id == kSectionHfDirectory ||
+                                 s.id == kSectionHfData || s.id == kSectionPalette || s.id == kSectionMipmaps ||
+                                 s.id == kSectionAttributes;
+            const std::string where = "section " + sectionName(s.id) + " at offset " + num(s.offset);
+            if (perTree && s.tree >= count)
+                return err(ErrorCode::kCorrupt, where + ": Tree_Index " + num(s.tree) + " names no variable (VARS has " +
+                                                    num(count) + ")");
+            if (!perTree && isKnown(s.id) && s.tree != 0)
+                return err(ErrorCode::kCorrupt, where + ": Tree_Index " + num(s.tree) + " on a shared section (expected 0)");
+        }
+    }
+    Container c;
+    c.file = file;
+    c.dims = dims;
+    c.type = AttrType(type);
+    c.nodata = hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt;
+    c.info = std::move(fi);
+    return c;
+}
+
+Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, const ReadOptions& opt,
+                                        std::shared_ptr<const void> backing) {
+    auto err = [](ErrorCode code, const std::string& m) { return Status(code, m); };
+    const FileInfo& fi = c.info;
+    const uint32_t tree = fi.variables.empty() ? 0 : fi.variables[variable].tree;
+    // Messages about a tree other than variable 0's name the variable.
+    const std::string who = variableContext(fi, variable);
+    auto find = [&](uint32_t id, uint32_t t) -> const SectionInfo* {
+        for (const auto& s : fi.sections)
+            if (s.id == id && s.tree == t) return &s;
+        return nullptr;
+    };
+    // Step 10: the required sections and their record sizes.
+    auto need = [&](uint32_t id, size_t record, const SectionInfo*& out) -> Status {
+        out = find(id, tree);
+        if (!out) return {ErrorCode::kCorrupt, who + "required section " + sectionName(id) + " is missing"};
+        if (out->size % record)
+            return {ErrorCode::kCorrupt, who + "section " + sectionName(id) + " size " + num(out->size) +
+                                             " is not a multiple of " + num(record) + " bytes"};
+        return Status::ok();
+    };
+    const SectionInfo *treeSec, *gst, *hdir, *hdat, *palt;
+    QS_RETURN_IF_ERROR(need(kSectionTree, sizeof(layout::Node), treeSec));
+    QS_RETURN_IF_ERROR(need(kSectionGstacks, sizeof(layout::Interval), gst));
+    QS_RETURN_IF_ERROR(need(kSectionHfDirectory, sizeof(layout::HeightfieldRecord), hdir));
+    QS_RETURN_IF_ERROR(need(kSectionHfData, 4, hdat));
+    QS_RETURN_IF_ERROR(need(kSectionPalette, 4, palt));
+    const uint8_t* base = c.file.data();
+    QuadStackSections sec;
+    sec.nodes = {reinterpret_cast<const layout::Node*>(base + treeSec->offset),
+                 size_t(treeSec->size / sizeof(layout::Node))};
+    sec.intervals = {reinterpret_cast<const layout::Interval*>(base + gst->offset),
+                     size_t(gst->size / sizeof(layout::Interval))};
+    sec.heightfields = {reinterpret_cast<const layout::HeightfieldRecord*>(base + hdir->offset),
+                        size_t(hdir->size / sizeof(layout::HeightfieldRecord))};
+    sec.heightfieldData = {base + hdat->offset, size_t(hdat->size)};
+    sec.palette = {reinterpret_cast<const uint32_t*>(base + palt->offset), size_t(palt->size / 4)};
+    if (const SectionInfo* mips = find(kSectionMipmaps, tree)) sec.mipmaps = {base + mips->offset, size_t(mips->size)};
     if (!(fi.features & kFeatureCodec5))
         for (size_t i = 0; i + 1 < sec.heightfields.size(); ++i)
             if (sec.heightfields[i].codec == uint8_t(layout::HfCodec::kRice))
-                return err(ErrorCode::kCorrupt, "heightfield record " + num(i) + " at offset " +
+                return err(ErrorCode::kCorrupt, who + "heightfield record " + num(i) + " at offset " +
                                                     num(hdir->offset + 16 * i) +
                                                     " has Codec 5 (rice), which needs FEAT bit Codec_5");
 
-    // Step 10: structure (everything a query relies on for memory safety).
-    VolumeDesc desc{dims, AttrType(type), hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt};
+    // Step 11: structure (everything a query relies on for memory safety).
+    const AttrType type = fi.variables.empty() ? c.type : fi.variables[variable].type;
+    const std::optional<uint32_t> nodata = fi.variables.empty() ? c.nodata : fi.variables[variable].nodata;
+    VolumeDesc desc{c.dims, type, nodata};
     QuadStack q = QuadStack::fromSections(desc, sec, std::move(backing));
-    QS_RETURN_IF_ERROR(validateStructure(q, opt.maxNodes));
-    // Step 11: the optional sections this reader knows: the layout of MIPS (mipmaps.md
-    // "Validation", O(records x levels); texel values are left to full validation), then
-    // ATTR and GEOR. A file of a newer minor version may append fields to ATTR and GEOR,
-    // which this reader skips.
+    if (Status st = validateStructure(q, opt.maxNodes); !st) return st.withContext(who);
+    // Step 12, the tree's part: the layout of MIPS (mipmaps.md "Validation", O(records x
+    // levels); texel values are left to full validation), then ATTR. A file of a newer
+    // minor version may append fields to ATTR (and GEOR), which this reader skips.
     if (!sec.mipmaps.empty()) {
         auto mips = MipmapView::open(q);
-        if (!mips) return mips.status();
+        if (!mips) return mips.status().withContext(who);
     }
-    const bool newerMinor = minor > kFormatMinor;
-    if (const SectionInfo* a = find(kSectionAttributes)) {
+    const bool newerMinor = fi.minor > kFormatMinor;
+    if (const SectionInfo* a = find(kSectionAttributes, tree)) {
         AttributeTable t;
-        QS_RETURN_IF_ERROR(decodeAttributes(file.subspan(size_t(a->offset), size_t(a->size)), a->offset,
-                                            AttrType(type), newerMinor, t));
+        if (Status st = decodeAttributes(c.file.subspan(size_t(a->offset), size_t(a->size)), a->offset, type,
+                                         newerMinor, t);
+            !st)
+            return st.withContext(who);
         q.setAttributes(std::move(t));
     }
-    if (const SectionInfo* g = find(kSectionGeoref)) {
-        Georeference geo;
-        QS_RETURN_IF_ERROR(decodeGeoref(file.subspan(size_t(g->offset), size_t(g->size)), g->offset, newerMinor, geo));
-        q.setGeoref(std::move(geo));
-    }
-    if (const SectionInfo* m = find(kSectionMetadata))
-        q.setMetadata(std::string(reinterpret_cast<const char*>(base + m->offset), size_t(m->size)));
-    // Step 12 (full validation): the invariant at every column, then every MIPS texel.
-    if (opt.checkInvariant) {
-        QS_RETURN_IF_ERROR(validateInvariant(q, 0, opt.maxValidationWorkPerByte));
-        if (!sec.mipmaps.empty()) QS_RETURN_IF_ERROR(verifyMipmaps(q));
-    }
-    if (info) *info = std::move(fi);
     return q;
 }
 
+Status io_detail::loadShared(const Container& c, std::vector<QuadStack>& trees) {
+    const uint8_t* base = c.file.data();
+    const bool newerMinor = c.info.minor > kFormatMinor;
+    auto find = [&](uint32_t id) -> const SectionInfo* {
+        for (const auto& s : c.info.sections)
+            if (s.id == id && s.tree == 0) return &s;
+        return nullptr;
+    };
+    std::optional<Georeference> geo;
+    if (const SectionInfo* g = find(kSectionGeoref)) {
+        Georeference r;
+        QS_RETURN_IF_ERROR(decodeGeoref(c.file.subspan(size_t(g->offset), size_t(g->size)), g->offset, newerMinor, r));
+        geo = std::move(r);
+    }
+    std::string meta;
+    if (const SectionInfo* m = find(kSectionMetadata))
+        meta.assign(reinterpret_cast<const char*>(base + m->offset), size_t(m->size));
+    for (QuadStack& q : trees) {
+        q.setGeoref(geo);
+        q.setMetadata(meta);
+    }
+    return Status::ok();
+}
+
+std::string io_detail::variableContext(const FileInfo& fi, uint32_t variable) {
+    if (fi.variables.empty()) return {};
+    return "variable '" + fi.variables[variable].name + "' (Tree_Index " + num(fi.variables[variable].tree) + "): ";
+}
+
+Status io_detail::validateTree(const QuadStack& q, const std::string& who, unsigned threads, uint64_t maxWorkPerByte) {
+    if (Status st = validateInvariant(q, threads, maxWorkPerByte); !st) return st.withContext(who);
+    if (!q.sections().mipmaps.empty())
+        if (Status st = verifyMipmaps(q); !st) return st.withContext(who);
+    return Status::ok();
+}
+
+Expected<std::vector<QuadStack>> io_detail::loadVariables(const Container& c, const ReadOptions& opt,
+                                                          std::shared_ptr<const void> backing) {
+    std::vector<QuadStack> trees;
+    const uint32_t count = uint32_t(std::max<size_t>(1, c.info.variables.size()));
+    for (uint32_t v = 0; v < count; ++v) {
+        QS_ASSIGN_OR_RETURN(QuadStack q, loadTree(c, v, opt, backing));
+        trees.push_back(std::move(q));
+    }
+    QS_RETURN_IF_ERROR(loadShared(c, trees));
+    if (opt.checkInvariant)
+        for (uint32_t v = 0; v < count; ++v)
+            QS_RETURN_IF_ERROR(validateTree(trees[v], variableContext(c.info, v), 0, opt.maxValidationWorkPerByte));
+    return trees;
+}
+
+Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
+                                     std::shared_ptr<const void> backing) {
+    QS_ASSIGN_OR_RETURN(Container c, parseContainer(file, opt));
+    uint32_t variable = 0;
+    if (!opt.variable.empty()) {
+        const auto& vars = c.info.variables;
+        auto it = std::find_if(vars.begin(), vars.end(), [&](const VariableInfo& v) { return v.name == opt.variable; });
+        if (it == vars.end()) {
+            std::string names;
+            for (const auto& v : vars) names += (names.empty() ? "" : ", ") + v.name;
+            return Status(ErrorCode::kNotFound, "no variable '" + opt.variable + "' in the file (" +
+                                                    (names.empty() ? "it holds one unnamed variable" : "it holds " + names) +
+                                                    ")");
+        }
+        variable = uint32_t(it - vars.begin());
+    }
+    // Every tree is checked (a file is valid only when each variable is); the one asked
+    // for is returned.
+    QS_ASSIGN_OR_RETURN(std::vector<QuadStack> trees, loadVariables(c, opt, backing));
+    QuadStack chosen = std::move(trees[variable]);
+    if (info) *info = std::move(c.info);
+    return chosen;
+}
+
+io_detail::FileBytes io_detail::alignedBytes(std::span<const uint8_t> bytes, std::shared_ptr<const void> keepAlive) {
+    if (keepAlive && reinterpret_cast<uintptr_t>(bytes.data()) % 8 == 0) return {bytes, std::move(keepAlive)};
+    auto copy = std::make_shared<std::vector<uint64_t>>((bytes.size() + 7) / 8);
+    if (!bytes.empty()) std::memcpy(copy->data(), bytes.data(), bytes.size());
+    return {std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(copy->data()), bytes.size()), std::move(copy)};
+}
 
 Expected<QuadStack> readMemory(std::span<const uint8_t> bytes, const ReadOptions& options, FileInfo* info,
                                std::shared_ptr<const void> keepAlive) {
-    if (keepAlive && reinterpret_cast<uintptr_t>(bytes.data()) % 8 == 0)
-        return parse(bytes, options, info, std::move(keepAlive));
-    auto copy = std::make_shared<std::vector<uint64_t>>((bytes.size() + 7) / 8);
-    if (!bytes.empty()) std::memcpy(copy->data(), bytes.data(), bytes.size());
-    std::span<const uint8_t> view(reinterpret_cast<const uint8_t*>(copy->data()), bytes.size());
-    return parse(view, options, info, std::move(copy));
+    FileBytes f = alignedBytes(bytes, std::move(keepAlive));
+    return parse(f.bytes, options, info, std::move(f.backing));
 }
 
 }  // namespace qs

@@ -37,6 +37,23 @@ struct PendingSection {
 // The sections of q in file order: the required array sections, then MIPS, ATTR, GEOR,
 // META and options.extraSections.
 Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options);
+// The pieces encodeSections is made of, for files of several variables: the five required
+// sections of one tree, and its optional MIPS and ATTR, with Tree_Index `tree`; the
+// shared GEOR, META and extra sections.
+void encodeTreeSections(const QuadStack& q, uint32_t tree, std::vector<PendingSection>& out);
+void encodeTreeOptional(const QuadStack& q, uint32_t tree, const WriteOptions& options,
+                        std::vector<PendingSection>& out);
+Status encodeShared(const std::optional<Georeference>& georef, const std::string& metadata,
+                    const WriteOptions& options, std::vector<PendingSection>& out);
+// The FEAT section for Feature_Bits `features`.
+PendingSection encodeFeatures(uint64_t features);
+// VARS (spec §15.2) and its decoder: entries in order, Tree_Index = position.
+std::vector<uint8_t> encodeVariables(const std::vector<VariableInfo>& vars);
+Status decodeVariables(std::span<const uint8_t> bytes, uint64_t offset, bool allowTrailing,
+                       std::vector<VariableInfo>& vars);
+// A variable's fields as the reader checks them (name length, type, nodata, scale and
+// offset); kInvalidArgument naming the field. The reader reports kCorrupt.
+Status checkVariableInfo(const VariableInfo& v);
 
 // allowTrailing: the file is of a newer minor version, which may append fields.
 Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttrType type, bool allowTrailing,
@@ -45,9 +62,47 @@ Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, bool allowT
 
 // --- container (container.cpp) -------------------------------------------------------
 
+// A file after the container steps of the spec's §11.1 (steps 0-9 and the FEAT and VARS
+// checks): its header fields and directory. The trees are loaded by loadTree.
+struct Container {
+    std::span<const uint8_t> file;
+    Dims dims;
+    AttrType type = AttrType::kU8;  // the header's: variable 0's
+    std::optional<uint32_t> nodata;
+    FileInfo info;
+};
+Expected<Container> parseContainer(std::span<const uint8_t> file, const ReadOptions& opt);
+// Steps 10-12 on the tree of one variable (index into info.variables; 0 for a file without
+// VARS): its required sections, structure, MIPS layout and ATTR.
+Expected<QuadStack> loadTree(const Container& c, uint32_t variable, const ReadOptions& opt,
+                             std::shared_ptr<const void> backing);
+// The end of step 12: the shared GEOR (and META), set on every tree.
+Status loadShared(const Container& c, std::vector<QuadStack>& trees);
+// loadTree for every variable in order, loadShared, then (opt.checkInvariant) validateTree
+// of each: the QuadStacks of a file's variables, index = variable.
+Expected<std::vector<QuadStack>> loadVariables(const Container& c, const ReadOptions& opt,
+                                               std::shared_ptr<const void> backing);
+// "variable 'NAME' (Tree_Index k): " for messages about a tree of a file with VARS; "" otherwise.
+std::string variableContext(const FileInfo& info, uint32_t variable);
+// Full validation (§11.3) of one tree: the invariant, then the MIPS texels; errors prefixed by who.
+Status validateTree(const QuadStack& q, const std::string& who, unsigned threads, uint64_t maxWorkPerByte);
+
 // The reading procedure of the spec's §11.1 over the bytes of a whole file; backing keeps
-// them alive for the QuadStack's sections.
+// them alive for the QuadStack's sections. The variable of opt.variable.
 Expected<QuadStack> parse(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
                           std::shared_ptr<const void> backing);
+// The bytes of a file and what keeps them alive (a mapping or a copy, 8-byte aligned).
+struct FileBytes {
+    std::span<const uint8_t> bytes;
+    std::shared_ptr<const void> backing;
+};
+// readFile's open, map or read (posix.cpp).
+Expected<FileBytes> loadFile(const std::string& path, const ReadOptions& options);
+// Bytes in memory, used in place when keepAlive owns them and they are 8-byte aligned,
+// else copied.
+FileBytes alignedBytes(std::span<const uint8_t> bytes, std::shared_ptr<const void> keepAlive);
+// The file header and directory around sections, laid out as §5 says.
+std::vector<uint8_t> assemble(const Dims& dims, AttrType type, std::optional<uint32_t> nodata, uint16_t minor,
+                              const std::vector<PendingSection>& sections);
 
 }  // namespace qs::io_detail

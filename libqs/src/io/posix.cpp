@@ -38,7 +38,7 @@ Status writeFile(const QuadStack& q, const std::string& path, const WriteOptions
     return writeFileAtomic(path, bytes).withContext("writing '" + path + "': ");
 }
 
-Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options, FileInfo* info) {
+Expected<io_detail::FileBytes> io_detail::loadFile(const std::string& path, const ReadOptions& options) {
     // Non-blocking open and fstat before any read (openRegularFile): a FIFO is refused
     // instead of waited on.
     QS_ASSIGN_OR_RETURN(const int fd, openRegularFile(path, "file"));
@@ -68,9 +68,7 @@ Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options
             done += uint64_t(n);
         }
         ::close(fd);
-        auto q = parse(std::span<const uint8_t>(dst, size_t(done)), options, info, copy);
-        if (!q) return q.status().withContext("'" + path + "': ");
-        return q;
+        return FileBytes{std::span<const uint8_t>(dst, size_t(done)), copy};
     }
     auto map = std::make_shared<Mapping>();
     map->size = size_t(sb.st_size);
@@ -85,8 +83,12 @@ Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options
         map->addr = p;
     }
     ::close(fd);
-    std::span<const uint8_t> bytes(static_cast<const uint8_t*>(map->addr), map->size);
-    auto q = parse(bytes, options, info, map);
+    return FileBytes{std::span<const uint8_t>(static_cast<const uint8_t*>(map->addr), map->size), map};
+}
+
+Expected<QuadStack> readFile(const std::string& path, const ReadOptions& options, FileInfo* info) {
+    QS_ASSIGN_OR_RETURN(io_detail::FileBytes f, io_detail::loadFile(path, options));
+    auto q = parse(f.bytes, options, info, f.backing);
     if (!q) return q.status().withContext("'" + path + "': ");
     return q;
 }

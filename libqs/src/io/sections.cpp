@@ -111,32 +111,148 @@ Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, bool allowT
     return Status::ok();
 }
 
-Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options) {
+void encodeTreeSections(const QuadStack& q, uint32_t tree, std::vector<PendingSection>& out) {
     const auto& sec = q.sections();
-    std::vector<PendingSection> sections;
-    sections.push_back({kSectionTree, kSectionFlagRequired, bytesOf(sec.nodes)});
-    sections.push_back({kSectionGstacks, kSectionFlagRequired, bytesOf(sec.intervals)});
-    sections.push_back({kSectionHfDirectory, kSectionFlagRequired, bytesOf(sec.heightfields)});
-    sections.push_back({kSectionHfData, kSectionFlagRequired, bytesOf(sec.heightfieldData)});
-    sections.push_back({kSectionPalette, kSectionFlagRequired, bytesOf(sec.palette)});
-    // Format 1.1 only where a 1.1 feature is used: FEAT right after PALT (spec §15.1).
-    if (const uint64_t features = requiredFeatures(q)) {
-        std::vector<uint8_t> feat(kFeatureSectionSize, 0);
-        for (int i = 0; i < 8; ++i) feat[size_t(i)] = uint8_t(features >> (8 * i));
-        sections.push_back({kSectionFeatures, kSectionFlagRequired, std::move(feat)});
-    }
-    if (options.writeMipmaps && !sec.mipmaps.empty()) sections.push_back({kSectionMipmaps, 0, bytesOf(sec.mipmaps)});
-    if (!q.attributes().empty()) sections.push_back({kSectionAttributes, 0, encodeAttributes(q.attributes())});
-    if (q.georef()) sections.push_back({kSectionGeoref, 0, encodeGeoref(*q.georef())});
-    if (!q.metadata().empty()) {
-        const std::string& m = q.metadata();
-        sections.push_back({kSectionMetadata, 0, std::vector<uint8_t>(m.begin(), m.end())});
-    }
+    const uint32_t flags = kSectionFlagRequired | tree << kTreeIndexShift;
+    out.push_back({kSectionTree, flags, bytesOf(sec.nodes)});
+    out.push_back({kSectionGstacks, flags, bytesOf(sec.intervals)});
+    out.push_back({kSectionHfDirectory, flags, bytesOf(sec.heightfields)});
+    out.push_back({kSectionHfData, flags, bytesOf(sec.heightfieldData)});
+    out.push_back({kSectionPalette, flags, bytesOf(sec.palette)});
+}
+
+void encodeTreeOptional(const QuadStack& q, uint32_t tree, const WriteOptions& options,
+                        std::vector<PendingSection>& out) {
+    const auto& sec = q.sections();
+    if (options.writeMipmaps && !sec.mipmaps.empty())
+        out.push_back({kSectionMipmaps, tree << kTreeIndexShift, bytesOf(sec.mipmaps)});
+    if (!q.attributes().empty())
+        out.push_back({kSectionAttributes, tree << kTreeIndexShift, encodeAttributes(q.attributes())});
+}
+
+Status encodeShared(const std::optional<Georeference>& georef, const std::string& metadata,
+                    const WriteOptions& options, std::vector<PendingSection>& out) {
+    if (georef) out.push_back({kSectionGeoref, 0, encodeGeoref(*georef)});
+    if (!metadata.empty()) out.push_back({kSectionMetadata, 0, std::vector<uint8_t>(metadata.begin(), metadata.end())});
     for (const auto& e : options.extraSections) {
         if (isKnown(e.id)) return Status(ErrorCode::kInvalidArgument, "extra section " + sectionName(e.id) + " is a known id");
-        sections.push_back({e.id, e.flags, e.bytes});
+        out.push_back({e.id, e.flags, e.bytes});
     }
+    return Status::ok();
+}
+
+PendingSection encodeFeatures(uint64_t features) {
+    std::vector<uint8_t> feat(kFeatureSectionSize, 0);
+    for (int i = 0; i < 8; ++i) feat[size_t(i)] = uint8_t(features >> (8 * i));
+    return {kSectionFeatures, kSectionFlagRequired, std::move(feat)};
+}
+
+Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options) {
+    std::vector<PendingSection> sections;
+    encodeTreeSections(q, 0, sections);
+    // Format 1.1 only where a 1.1 feature is used: FEAT right after PALT (spec §15.1).
+    if (const uint64_t features = requiredFeatures(q)) sections.push_back(encodeFeatures(features));
+    encodeTreeOptional(q, 0, options, sections);
+    QS_RETURN_IF_ERROR(encodeShared(q.georef(), q.metadata(), options, sections));
     return sections;
+}
+
+// --- VARS (spec §15.2) ------------------------------------------------------------------
+
+namespace {
+constexpr uint8_t kVariableFlagNodata = 1u;  // Variable_Flags bit 0; bits 1..7 reserved
+constexpr uint64_t kVariableEntryMinBytes = 32;  // fixed fields and two String lengths
+}  // namespace
+
+Status checkVariableInfo(const VariableInfo& v) {
+    auto bad = [&](const std::string& m) {
+        return Status(ErrorCode::kInvalidArgument, "variable '" + v.name + "': " + m);
+    };
+    if (v.name.empty() || v.name.size() > kMaxVariableNameBytes)
+        return bad("Name is " + std::to_string(v.name.size()) + " bytes (expected 1 to " +
+                   std::to_string(kMaxVariableNameBytes) + ")");
+    if (v.units.size() > kMaxVariableNameBytes)
+        return bad("Units is " + std::to_string(v.units.size()) + " bytes (at most " +
+                   std::to_string(kMaxVariableNameBytes) + ")");
+    if (v.type != AttrType::kU8 && v.type != AttrType::kU16 && v.type != AttrType::kU32)
+        return bad("Attribute_Type " + std::to_string(int(v.type)) + " (expected 1, 2 or 4)");
+    if (Status n = checkNodata(v.nodata, v.type); !n) return bad("Nodata_Value: " + n.message());
+    if (!std::isfinite(v.scaleFactor) || v.scaleFactor == 0)
+        return bad("Scale_Factor " + std::to_string(v.scaleFactor) + " (expected finite and not zero)");
+    if (!std::isfinite(v.addOffset)) return bad("Add_Offset is not finite");
+    return Status::ok();
+}
+
+std::vector<uint8_t> encodeVariables(const std::vector<VariableInfo>& vars) {
+    std::vector<uint8_t> out;
+    ByteWriter w(out);
+    w.u32(uint32_t(vars.size()));
+    for (size_t k = 0; k < vars.size(); ++k) {
+        const VariableInfo& v = vars[k];
+        w.u8(uint8_t(k));  // Tree_Index: one tree per variable
+        w.u8(uint8_t(v.type));
+        w.u8(v.nodata ? kVariableFlagNodata : 0);
+        w.u8(0);
+        w.u32(v.nodata.value_or(0));
+        w.f64(v.scaleFactor);
+        w.f64(v.addOffset);
+        w.string(v.name);
+        w.string(v.units);
+    }
+    return out;
+}
+
+Status decodeVariables(std::span<const uint8_t> bytes, uint64_t offset, bool allowTrailing,
+                       std::vector<VariableInfo>& vars) {
+    ByteReader r(bytes, "section VARS", offset);
+    uint32_t count = 0;
+    QS_RETURN_IF_ERROR(r.u32(count, "Variable_Count"));
+    if (count == 0 || count > kMaxVariables)
+        return r.error("Variable_Count", std::to_string(count) + " (expected 1 to " + std::to_string(kMaxVariables) + ")");
+    if (uint64_t(count) * kVariableEntryMinBytes > r.remaining())
+        return r.error("Variable_Count", std::to_string(count) + " variables cannot fit");
+    vars.clear();
+    for (uint32_t k = 0; k < count; ++k) {
+        VariableInfo v;
+        uint8_t tree = 0, type = 0, flags = 0, reserved = 0;
+        uint32_t nodata = 0;
+        QS_RETURN_IF_ERROR(r.u8(tree, "Tree_Index"));
+        if (tree != k) return r.error("Tree_Index", "variable " + std::to_string(k) + " names tree " +
+                                                        std::to_string(tree) + " (expected " + std::to_string(k) + ")");
+        QS_RETURN_IF_ERROR(r.u8(type, "Attribute_Type"));
+        if (type != 1 && type != 2 && type != 4)
+            return r.error("Attribute_Type", std::to_string(type) + " (expected 1, 2 or 4)");
+        QS_RETURN_IF_ERROR(r.u8(flags, "Variable_Flags"));
+        if (flags & ~kVariableFlagNodata) return r.error("Variable_Flags", "reserved bits set");
+        QS_RETURN_IF_ERROR(r.u8(reserved, "Reserved"));
+        if (reserved) return r.error("Reserved", "not zero");
+        QS_RETURN_IF_ERROR(r.u32(nodata, "Nodata_Value"));
+        if (!(flags & kVariableFlagNodata) && nodata != 0)
+            return r.error("Nodata_Value", std::to_string(nodata) + " but Has_Nodata is clear (expected 0)");
+        v.type = AttrType(type);
+        if (flags & kVariableFlagNodata) {
+            if (Status n = checkNodata(nodata, v.type); !n) return r.error("Nodata_Value", n.message());
+            v.nodata = nodata;
+        }
+        QS_RETURN_IF_ERROR(r.f64(v.scaleFactor, "Scale_Factor"));
+        if (!std::isfinite(v.scaleFactor) || v.scaleFactor == 0) return r.error("Scale_Factor", "not finite or zero");
+        QS_RETURN_IF_ERROR(r.f64(v.addOffset, "Add_Offset"));
+        if (!std::isfinite(v.addOffset)) return r.error("Add_Offset", "not finite");
+        QS_RETURN_IF_ERROR(r.string(v.name, "Name"));
+        if (v.name.empty() || v.name.size() > kMaxVariableNameBytes)
+            return r.error("Name", "length " + std::to_string(v.name.size()) + " (expected 1 to " +
+                                       std::to_string(kMaxVariableNameBytes) + ")");
+        for (const VariableInfo& o : vars)
+            if (o.name == v.name) return r.error("Name", "'" + v.name + "' names two variables");
+        QS_RETURN_IF_ERROR(r.string(v.units, "Units"));
+        if (v.units.size() > kMaxVariableNameBytes)
+            return r.error("Units", "length " + std::to_string(v.units.size()) + " (at most " +
+                                        std::to_string(kMaxVariableNameBytes) + ")");
+        v.tree = k;
+        vars.push_back(std::move(v));
+    }
+    if (r.remaining() && !allowTrailing) return r.error("end", std::to_string(r.remaining()) + " trailing bytes");
+    return Status::ok();
 }
 
 }  // namespace qs::io_detail

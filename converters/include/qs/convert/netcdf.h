@@ -82,6 +82,15 @@ private:
     std::unique_ptr<Impl> mImpl;
 };
 
+// The 3D variables of a NetCDF file, in the file's order, with their dimensions: what a
+// multi-variable import chooses from (every variable on one grid goes into one .qs).
+struct NetcdfVariableShape {
+    std::string name;
+    std::array<std::string, 3> dimensions;
+    std::array<uint64_t, 3> lengths{};
+};
+Expected<std::vector<NetcdfVariableShape>> listNetcdfVariables(const std::string& path);
+
 struct NetcdfWriteOptions {
     std::string layoutJson;   // NetcdfSource::layoutJson of the original; empty: CF defaults
     std::string variable = "class";  // variable name without a layout
@@ -100,5 +109,19 @@ struct NetcdfWriteOptions {
 // rotated or tilted (CF coordinate variables cannot express it).
 Status writeNetcdf(const std::string& path, SlabSource& source, const std::optional<Georeference>& georef,
                    const AttributeTable& attributes, const NetcdfWriteOptions& options = {});
+
+// Several variables on one grid into one file: the dimensions, coordinates, grid mapping
+// and global attributes from the first variable's layout, then each variable as
+// writeNetcdf writes one (its layout's name, type, fill value, packing and attributes).
+// Every source must have the first one's dimensions (kInvalidArgument otherwise).
+struct NetcdfVariableOut {
+    SlabSource* source = nullptr;
+    AttributeTable attributes;
+    std::string layoutJson;  // as NetcdfWriteOptions::layoutJson, for this variable
+    std::string name;        // the variable's name without a layout
+    std::string units;       // written as `units` when not empty and the layout has none
+};
+Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVariableOut>& variables,
+                            const std::optional<Georeference>& georef, const NetcdfWriteOptions& options = {});
 
 }  // namespace qs::convert
