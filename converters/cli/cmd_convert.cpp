@@ -92,8 +92,9 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
         m["source"]["generator_version"] = in.sidecar->generatorVersion;
     }
     if (in.sidecar) m["voxel_size"] = in.sidecar->voxelSize;
-    if (!in.layoutJson.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
-    // Several NetCDF variables: each one's layout by name, for the export.
+    // Several NetCDF variables: each one's layout by name (source.layouts), for the export;
+    // one: source.layout.
+    if (!in.layoutJson.empty() && in.more.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
     if (!in.more.empty() && in.format == "netcdf") {
         nlohmann::json layouts = nlohmann::json::object();
         for (size_t k = 0; k <= in.more.size(); ++k) {

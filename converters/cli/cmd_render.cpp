@@ -83,7 +83,9 @@ Input openInput(const RenderArgs& a) {
     Input in;
     if (extensionOf(a.file) == ".qs") {
         if (!std::filesystem::exists(a.file)) fail("input '" + a.file + "' does not exist");
-        in.quadstack = openQuadStack(a.file);
+        // A file of several variables: --var picks the one drawn (default: the first).
+        if (a.raw.variables.size() > 1) fail("render draws one variable: give one --var NAME");
+        in.quadstack = openQuadStack(a.file, true, a.raw.variables.empty() ? std::string() : a.raw.variables[0]);
         in.desc = in.quadstack->desc();
         in.attributes = in.quadstack->attributes();
         return in;

@@ -16,12 +16,13 @@ namespace qs::cli {
 namespace {
 
 struct UnitArgs {
-    std::string file, attr, out, occurrence = "envelope";
+    std::string file, attr, out, occurrence = "envelope", variable;
     bool json = false;
 };
 
 void addUnitOptions(CLI::App* cmd, UnitArgs& a, const char* outHelp) {
     cmd->add_option("FILE", a.file, "A .qs file")->required();
+    addVariableOption(cmd, a.variable);
     cmd->add_option("--attr", a.attr, "The unit: an attribute value or a unit name from the attribute table")
         ->required();
     cmd->add_option("-o,--output", a.out, outHelp)->required();
@@ -47,7 +48,7 @@ struct Unit {
 };
 
 Unit loadUnit(const UnitArgs& a) {
-    Unit u{openQuadStack(a.file), 0, {}, {}};
+    Unit u{openQuadStack(a.file, true, a.variable), 0, {}, {}};
     u.value = resolveUnit(u.q, a.attr);
     const std::string name = unitName(u.q, u.value);
     u.label = "unit " + std::to_string(u.value) + (name.empty() ? "" : " (" + name + ")");

@@ -31,6 +31,11 @@ VolumeInput openOne(const std::string& path, const std::string& variable, uint64
     in.source = std::move(src);
     in.format = "netcdf";
     in.name = variable;
+    // The variable's CF units (e.g. "1" for a class code or a probability), kept in VARS.
+    const nlohmann::json layout = nlohmann::json::parse(in.layoutJson, nullptr, false);
+    if (layout.is_object() && layout.contains("attributes") && layout["attributes"].is_object() &&
+        layout["attributes"].contains("units") && layout["attributes"]["units"].is_string())
+        in.units = layout["attributes"]["units"].get<std::string>();
     return in;
 }
 

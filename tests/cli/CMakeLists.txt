@@ -213,8 +213,79 @@ qs_nc_fail(nc_missing_var "variable 'nope' not found in .*\\(3D variables: litho
            ${QS} convert ${D}/geotop.nc ${D}/nc_missing.qs --var nope)
 qs_nc_fail(nc_not_3d "variable 'mask' has 2 dimensions \\(y, x\\); expected 3" ${D}/nc_mask.qs
            ${QS} convert ${D}/geotop.nc ${D}/nc_mask.qs --var mask)
-qs_nc_fail(nc_ambiguous "has 2 3D variables \\(lithok, strat\\): choose one with --var" ${D}/nc_ambiguous.qs
-           ${QS} convert ${D}/geotop.nc ${D}/nc_ambiguous.qs)
+# Without --var every 3D variable on the grid is imported, into one file of two trees.
+qs_nc_test(nc_every_variable 0 "wrote .*nc_all.qs: 12x9x20, 2 variables.*lithok: u8, [0-9]+ bytes.*strat: u16, [0-9]+ bytes"
+           ${QS} convert ${D}/geotop.nc ${D}/nc_all.qs)
+
+# Several variables on one grid (format 1.1, VARS): a GeoTOP-like model with strat (int16,
+# _FillValue, flag_values), lithok (int8, classes inside the units), two float
+# probabilities and a variable on another grid.
+function(qs_vars_step name fixture required regex)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=0 "-DREGEX=${regex}" -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_SETUP "${fixture}" FIXTURES_REQUIRED "${required}")
+endfunction()
+function(qs_vars_fail name regex output)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=2 "-DREGEX=${regex}" -DNOFILE=${output}
+           -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED cli_nc_files)
+endfunction()
+qs_vars_step(vars_import cli_vars cli_nc_files
+             "wrote .*vars.qs: 12x9x20, 2 variables.*strat: u16, [0-9]+ bytes.*lithok: u8, [0-9]+ bytes"
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars.qs --var strat,lithok)
+qs_vars_step(vars_import_repeated cli_vars_repeated cli_nc_files "wrote .*vars_repeated.qs: 12x9x20, 2 variables"
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_repeated.qs --var strat --var lithok)
+qs_vars_step(vars_strat_only cli_vars_strat cli_nc_files "wrote .*vars_strat.qs: 12x9x20 u16"
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_strat.qs --var strat)
+qs_vars_step(vars_lithok_only cli_vars_lithok cli_nc_files "wrote .*vars_lithok.qs: 12x9x20 u8"
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_lithok.qs --var lithok)
+# One file of strat and lithok is smaller than the two single-variable files together.
+add_test(NAME cli_vars_smaller COMMAND ${CMAKE_COMMAND} -DA=${D}/vars.qs -DB=${D}/vars_strat.qs -DC=${D}/vars_lithok.qs
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/size_less.cmake)
+set_tests_properties(cli_vars_smaller PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED "cli_vars;cli_vars_strat;cli_vars_lithok")
+qs_vars_step(vars_info cli_vars_info cli_vars
+             "format 1.1.*variables: 2.*strat +u16 +units - +nodata 65535 +[0-9]+ bytes.*lithok +u8 +units 1 "
+             ${QS} info ${D}/vars.qs)
+qs_vars_step(vars_info_json cli_vars_info_json cli_vars
+             "\"variables\": \\[.*\"bytes\": [0-9]+.*\"name\": \"strat\".*\"type\": \"u16\".*\"name\": \"lithok\".*\"units\": \"1\""
+             ${QS} info ${D}/vars.qs --json)
+qs_vars_step(vars_validate cli_vars_validate cli_vars "OK \\(2 variables: strat, lithok\\)" ${QS} validate ${D}/vars.qs)
+qs_vars_step(vars_sample cli_vars_sample cli_vars "^strat: 1000 NAWA; lithok: 1 veen\n" ${QS} sample ${D}/vars.qs 0 0 0)
+qs_vars_step(vars_sample_pick cli_vars_sample_pick cli_vars "^2 klei\n" ${QS} sample ${D}/vars.qs 0 0 3 --var lithok)
+qs_vars_step(vars_sample_json cli_vars_sample_json cli_vars "\"variable\": \"lithok\"" ${QS} sample ${D}/vars.qs 0 0 0 --json)
+qs_vars_step(vars_column cli_vars_column cli_vars "variable strat:.*NAWA.*variable lithok:.*veen" ${QS} column ${D}/vars.qs 1 1)
+qs_vars_step(vars_column_json cli_vars_column_json cli_vars "\"variable\": \"strat\"" ${QS} column ${D}/vars.qs 1 1 --json)
+qs_vars_step(vars_borehole cli_vars_borehole cli_vars "borehole 1 at.*variable strat:.*NAWA.*variable lithok:.*veen"
+             ${QS} borehole ${D}/vars.qs --world 120150 480250)
+qs_vars_step(vars_borehole_json cli_vars_borehole_json cli_vars "\"variables\": \\[.*\"variable\": \"lithok\""
+             ${QS} borehole ${D}/vars.qs --world 120150 480250 --json)
+qs_vars_step(vars_borehole_csv cli_vars_borehole_csv cli_vars "id,x,y,variable,value.*,lithok,1,veen,"
+             ${QS} borehole ${D}/vars.qs --world 120150 480250 --csv)
+# NetCDF out and back in: every variable with every value equal, the CRS kept.
+qs_vars_step(vars_export cli_vars_nc cli_vars "wrote .*vars_back.nc: 12x9x20 .*2 variables: strat lithok"
+             ${QS} convert ${D}/vars.qs ${D}/vars_back.nc)
+qs_vars_step(vars_reimport cli_vars_again cli_vars_nc "wrote .*vars_again.qs: 12x9x20, 2 variables"
+             ${QS} convert ${D}/vars_back.nc ${D}/vars_again.qs)
+qs_vars_step(vars_crs cli_vars_crs cli_vars_again "EPSG:28992" ${QS} georef ${D}/vars_again.qs)
+foreach(v strat lithok)
+  qs_vars_step(vars_decode_${v} cli_vars_raw_${v} cli_vars "wrote" ${QS} decode ${D}/vars.qs ${D}/vars_${v}.raw --var ${v})
+  qs_vars_step(vars_decode_again_${v} cli_vars_raw_again_${v} cli_vars_again "wrote"
+               ${QS} decode ${D}/vars_again.qs ${D}/vars_again_${v}.raw --var ${v})
+  add_test(NAME cli_vars_same_${v} COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/vars_${v}.raw ${D}/vars_again_${v}.raw)
+  set_tests_properties(cli_vars_same_${v} PROPERTIES LABELS "cli;gis"
+                       FIXTURES_REQUIRED "cli_vars_raw_${v};cli_vars_raw_again_${v}")
+endforeach()
+qs_vars_fail(vars_other_grid "variable 'dikte' \\(z_coarse 10, y 9, x 12\\) is not on the grid of 'strat'"
+             ${D}/vars_bad.qs ${QS} convert ${D}/geotop_vars.nc ${D}/vars_bad.qs --var strat,dikte)
+qs_vars_fail(vars_default_other_grid "variable 'dikte' .* is not on the grid of 'strat'" ${D}/vars_all.qs
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_all.qs)
+qs_vars_fail(vars_float_refused "variable 'kans_zand' holds the non-integral value" ${D}/vars_float.qs
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_float.qs --var strat,kans_zand)
+qs_vars_fail(vars_unknown "no variable 'nope' in the file \\(it holds strat, lithok\\)" ${D}/vars_nope.raw
+             ${QS} decode ${D}/vars.qs ${D}/vars_nope.raw --var nope)
+set_tests_properties(cli_vars_unknown PROPERTIES FIXTURES_REQUIRED cli_vars)
+qs_vars_fail(vars_to_raw "has 2 variables and .*holds one: choose it with --var" ${D}/vars_two.raw
+             ${QS} convert ${D}/vars.qs ${D}/vars_two.raw)
+set_tests_properties(cli_vars_to_raw PROPERTIES FIXTURES_REQUIRED cli_vars)
 qs_nc_fail(nc_unknown_axes "cannot tell the axis order of variable 'lithok' \\(c, b, a\\)" ${D}/nc_axes.qs
            ${QS} convert ${D}/badaxes.nc ${D}/nc_axes.qs --var lithok)
 

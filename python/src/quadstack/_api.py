@@ -384,8 +384,18 @@ def open(  # noqa: A001
     :class:`InvalidFileError` subclass naming the field when its content is rejected."""
     p = os.fspath(path)
     if mmap:
-        return QuadStack(_core.Core.open(p, verify, check_invariant))
-    return QuadStack(_core.Core.from_bytes(_read_regular_file(p), verify, check_invariant))
+        return _of_variables(_core.Core.open_variables(p, verify, check_invariant))
+    return _of_variables(_core.Core.variables_from_bytes(_read_regular_file(p), verify, check_invariant))
+
+
+def _of_variables(variables: list[tuple[str, str, float, float, _core.Core]]) -> QuadStack:
+    """The QuadStack of variable 0 of a file; with several variables it knows the others
+    (:attr:`QuadStack.variables`, ``qs["name"]``)."""
+    q = QuadStack(variables[0][4])
+    if len(variables) > 1:
+        q._vars = tuple(variables)
+        q._index = 0
+    return q
 
 
 def _read_regular_file(path: str) -> bytes:
@@ -412,8 +422,36 @@ def _read_regular_file(path: str) -> bytes:
 
 
 def from_bytes(data: bytes, verify: bool = True, *, check_invariant: bool = False) -> QuadStack:
-    """A QuadStack from the bytes of a .qs file (as :meth:`QuadStack.to_bytes` returns)."""
-    return QuadStack(_core.Core.from_bytes(bytes(data), verify, check_invariant))
+    """A QuadStack from the bytes of a .qs file (as :meth:`QuadStack.to_bytes` returns);
+    of a file of several variables, variable 0, knowing the others."""
+    return _of_variables(_core.Core.variables_from_bytes(bytes(data), verify, check_invariant))
+
+
+def combine_variables(named: list[tuple[str, QuadStack]], units: dict[str, str] | None = None) -> QuadStack:
+    """One QuadStack of several variables on one grid (a file of several variables when
+    saved): variable 0 (``named[0]``) with the others reachable by name. Every variable
+    must have the first one's shape (InvalidArgumentError naming it); names are unique and
+    non-empty. The georeference and metadata saved are the first variable's. A variable
+    built with ``quantize`` keeps its step and offset as the file's Scale_Factor and
+    Add_Offset."""
+    if not named:
+        raise InvalidArgumentError("no variable to combine")
+    shape = named[0][1].shape
+    seen: set[str] = set()
+    variables = []
+    for name, q in named:
+        if not name or name in seen:
+            raise InvalidArgumentError(f"variable names must be unique and non-empty (got {name!r})")
+        seen.add(name)
+        if q.shape != shape:
+            raise InvalidArgumentError(
+                f"variable {name!r} has shape {q.shape}, not the shape {shape} of {named[0][0]!r}: "
+                "the variables of a file share one grid"
+            )
+        quant = q.quantization
+        scale, offset = (quant[1], quant[0]) if quant is not None else (1.0, 0.0)
+        variables.append((name, (units or {}).get(name, ""), scale, offset, q._core))
+    return _of_variables(variables)
 
 
 # --- the QuadStack -----------------------------------------------------------------------
@@ -456,13 +494,48 @@ class QuadStack:
     thread-safe and release the GIL.
     """
 
-    __slots__ = ("_core", "__weakref__")
+    __slots__ = ("_core", "_vars", "_index", "__weakref__")
 
     def __init__(self, core: _core.Core) -> None:
         """Wraps a compiled QuadStack; use :func:`from_array` or :func:`open` instead."""
         if not isinstance(core, _core.Core):
             raise InvalidArgumentError("QuadStack() wraps a compiled core; use quadstack.from_array or quadstack.open")
         self._core = core
+        # A file of several variables: (name, units, scale_factor, add_offset, core) of each,
+        # and which one this is.
+        self._vars: tuple[tuple[str, str, float, float, Any], ...] | None = None
+        self._index = 0
+
+    # --- variables (a file of several: format 1.1, VARS) ---
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """The names of the file's variables in order, when it holds several (``qs["name"]``
+        gives each one; this QuadStack is :attr:`name`); ``()`` for a single-variable
+        volume."""
+        return tuple(v[0] for v in self._vars) if self._vars else ()
+
+    @property
+    def name(self) -> str | None:
+        """This variable's name in a file of several, else None."""
+        return self._vars[self._index][0] if self._vars else None
+
+    @property
+    def units(self) -> str:
+        """This variable's units in a file of several ("" when none or single-variable)."""
+        return self._vars[self._index][1] if self._vars else ""
+
+    def variable(self, name: str) -> QuadStack:
+        """The variable ``name`` of a file of several (``qs[name]``); NotFoundError names the
+        variables there are."""
+        for i, v in enumerate(self._vars or ()):
+            if v[0] == name:
+                q = QuadStack(v[4])
+                q._vars = self._vars
+                q._index = i
+                return q
+        names = ", ".join(self.variables) or "none: the volume has one unnamed variable"
+        raise NotFoundError(f"no variable {name!r} (variables: {names})")
 
     # --- description ---
 
@@ -555,6 +628,9 @@ class QuadStack:
         """``(add_offset, scale_factor)`` of a QuadStack built with ``quantize``, else None:
         a value v stands for ``add_offset + v * scale_factor``."""
         m = self.metadata
+        if self._vars:
+            _, _, scale, offset, _ = self._vars[self._index]
+            return None if (scale, offset) == (1.0, 0.0) else (offset, scale)
         q = m.get("quantize") if isinstance(m, dict) else None
         if not isinstance(q, dict):
             return None
@@ -564,20 +640,31 @@ class QuadStack:
         d, h, w = self.shape
         g = self.georef
         crs = "" if g is None else f", crs=EPSG:{g.epsg}" if g.epsg else ", georeferenced"
-        return f"<QuadStack shape=({d}, {h}, {w}) dtype={self.dtype} bpv={self.bpv:.4f}{crs}>"
+        var = f" variable={self.name!r} of {list(self.variables)}" if self._vars else ""
+        return f"<QuadStack shape=({d}, {h}, {w}) dtype={self.dtype} bpv={self.bpv:.4f}{crs}{var}>"
 
     def __len__(self) -> int:
         return self.shape[0]
 
     # --- files ---
 
+    def _variable_tuples(self) -> list[tuple[str, str, float, float, Any]]:
+        return [(n, u, s, o, self._core if i == self._index else c) for i, (n, u, s, o, c) in enumerate(self._vars or ())]
+
     def save(self, path: str | os.PathLike[str]) -> None:
         """Writes a .qs file atomically (a temporary file in the same folder, fsync,
-        rename): an interrupted save leaves any older file intact."""
+        rename): an interrupted save leaves any older file intact. A QuadStack of a file
+        of several variables writes all of them, with this one's georeference and
+        metadata as the file's."""
+        if self._vars:
+            _core.Core.save_variables(os.fspath(path), self._variable_tuples(), self.georef, self._core.metadata)
+            return
         self._core.save(os.fspath(path))
 
     def to_bytes(self) -> bytes:
-        """The bytes of the .qs file (deterministic)."""
+        """The bytes of the .qs file (deterministic; every variable, as :meth:`save`)."""
+        if self._vars:
+            return _core.Core.variables_to_bytes(self._variable_tuples(), self.georef, self._core.metadata)
         return self._core.to_bytes()
 
     def __reduce__(self) -> tuple[Any, tuple[bytes]]:
@@ -628,6 +715,8 @@ class QuadStack:
         step (negative too) and ``...`` are supported; only the bounding box of the
         selection is decoded. Integer arrays, booleans and ``None`` are not (use
         :meth:`sample` for point lists) and raise an IndexError."""
+        if isinstance(key, str):
+            return self.variable(key)  # type: ignore[return-value]
         if not isinstance(key, tuple):
             key = (key,)
         if sum(k is Ellipsis for k in key) > 1:
@@ -963,7 +1052,9 @@ class QuadStack:
         )
         return (rgba, z) if depth else rgba
 
-    def to_xarray(self, *, threads: int = 0, chunks: Any = None, mask_nodata: bool = True) -> xarray.DataArray:
+    def to_xarray(
+        self, *, threads: int = 0, chunks: Any = None, mask_nodata: bool = True
+    ) -> xarray.DataArray | xarray.Dataset:
         """The volume as an xarray.DataArray with dims ("z", "y", "x"), voxel-centre
         coordinates in CRS units when the georeference is axis-aligned, and the CRS as
         rioxarray/CF expect it (a ``spatial_ref`` coordinate holding the CF grid mapping:
@@ -981,7 +1072,20 @@ class QuadStack:
         ``scale_factor`` / ``add_offset``) as attributes. With ``chunks`` (a dask chunk
         spec: ``{}`` or ``"auto"`` for 256 x 256 columns by the full depth, an int, a
         tuple, or a dict by dim name) the data are a dask array whose chunks are box
-        decodes, run when computed: nothing is decoded here. Needs dask."""
+        decodes, run when computed: nothing is decoded here. Needs dask.
+
+        A QuadStack of a file of several variables (:attr:`variables`) gives an
+        xarray.Dataset instead: one such DataArray per variable, named by the variables,
+        on the shared coordinates."""
         from ._xarray import to_xarray
 
+        if self._vars:
+            import xarray as xr
+
+            return xr.Dataset(
+                {
+                    name: to_xarray(self.variable(name), threads=_uint("threads", threads), chunks=chunks, mask_nodata=mask_nodata)
+                    for name in self.variables
+                }
+            )
         return to_xarray(self, threads=_uint("threads", threads), chunks=chunks, mask_nodata=mask_nodata)

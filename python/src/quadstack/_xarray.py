@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import re
 import warnings
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
@@ -162,6 +162,7 @@ def from_xarray(
     variable: str | None = None,
     *,
     dims: tuple[str, str, str] | None = None,
+    vars: Sequence[str] | None = None,  # noqa: A002 - the name users write
     **kwargs: Any,
 ) -> QuadStack:
     """Builds a QuadStack from a 3D xarray.DataArray, or a variable of an xarray.Dataset
@@ -186,9 +187,34 @@ def from_xarray(
     (see the module doc) become the georeference; ``flag_values``/``flag_meanings``
     become the attribute table, ``_FillValue`` / ``nodata`` the nodata value. A z
     coordinate named "depth" or with ``positive="down"`` is a depth axis. Other keyword
-    arguments go to :func:`quadstack.from_array` (e.g. ``quantize`` for float data)."""
+    arguments go to :func:`quadstack.from_array` (e.g. ``quantize`` for float data).
+
+    Several variables: a Dataset with more than one 3D variable (and no ``variable``), or
+    ``vars=[...]`` naming some, gives one QuadStack of several variables on one grid
+    (:attr:`QuadStack.variables`; :meth:`QuadStack.save` writes them into one .qs file),
+    each built as above, with its ``units`` attribute. Every variable must have the
+    first one's dims (InvalidArgumentError naming it)."""
     xr = _require_xarray()
-    from ._api import from_array
+    from ._api import combine_variables, from_array
+
+    if isinstance(obj, xr.Dataset) and variable is None:
+        names = list(vars) if vars is not None else [str(n) for n, v in obj.data_vars.items() if v.ndim == 3]
+        if len(names) > 1 or vars is not None:
+            if not names:
+                raise InvalidArgumentError("vars=[] names no variable")
+            first = _pick_variable(obj, names[0])
+            for n in names[1:]:
+                da = _pick_variable(obj, n)
+                if dict(da.sizes) != dict(first.sizes):
+                    raise InvalidArgumentError(
+                        f"variable {n!r} has dims {dict(da.sizes)}, not those of {names[0]!r} ({dict(first.sizes)}): "
+                        "the variables of a file share one grid"
+                    )
+            built = [(n, from_xarray(obj, n, dims=dims, **kwargs)) for n in names]
+            units = {n: str(obj[n].attrs.get("units", "")) for n in names}
+            return combine_variables(built, units)
+    elif vars is not None:
+        raise InvalidArgumentError("vars= picks variables of an xarray.Dataset (without variable=)")
 
     variables = None
     if isinstance(obj, xr.Dataset):
@@ -390,7 +416,10 @@ def lazy_array(source: Any, shape: tuple[int, int, int], dtype: Any, chunks: Any
 
 def variable_name(qs: QuadStack) -> str:
     """The name of the variable the volume came from (a NetCDF import's, or a DataArray's
-    given to from_xarray), else "quadstack"."""
+    given to from_xarray; in a file of several variables, the variable's own), else
+    "quadstack"."""
+    if qs.name:
+        return qs.name
     m = qs.metadata
     src = m.get("source") if isinstance(m, dict) else None
     if isinstance(src, dict):

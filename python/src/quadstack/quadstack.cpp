@@ -100,6 +100,57 @@ Core fromBytes(nb::bytes data, bool verify, bool checkInvariant) {
     return c;
 }
 
+// A file of several variables (format 1.1, VARS): every variable as (name, units,
+// scale_factor, add_offset, Core), in the file's order; a file of one gives one entry
+// with the name "".
+using VariableTuple = std::tuple<std::string, std::string, double, double, Core>;
+
+std::vector<VariableTuple> tuplesOf(qs::Dataset ds) {
+    std::vector<VariableTuple> out;
+    for (qs::Variable& v : ds.variables) {
+        Core c;
+        c.q = std::move(v.data);
+        out.emplace_back(v.name, v.units, v.scaleFactor, v.addOffset, std::move(c));
+    }
+    return out;
+}
+
+std::vector<VariableTuple> openVariables(const std::string& path, bool verify, bool checkInvariant) {
+    qs::ReadOptions o;
+    o.verifyChecksums = verify;
+    o.checkInvariant = checkInvariant;
+    qs::Dataset ds;
+    {
+        nb::gil_scoped_release release;
+        ds = unwrap(qs::readDataset(path, o));
+    }
+    return tuplesOf(std::move(ds));
+}
+
+std::vector<VariableTuple> variablesFromBytes(nb::bytes data, bool verify, bool checkInvariant) {
+    qs::ReadOptions o;
+    o.verifyChecksums = verify;
+    o.checkInvariant = checkInvariant;
+    const auto* p = static_cast<const uint8_t*>(data.data());
+    qs::Dataset ds;
+    {
+        nb::gil_scoped_release release;
+        ds = unwrap(qs::readDatasetMemory(std::span<const uint8_t>(p, data.size()), o));  // copies the bytes
+    }
+    return tuplesOf(std::move(ds));
+}
+
+// Writes variables on one grid as one file; the georeference and metadata are shared.
+qs::Dataset datasetOf(const std::vector<VariableTuple>& vars, const std::optional<qs::Georeference>& georef,
+                      const std::string& metadata) {
+    qs::Dataset ds;
+    for (const auto& [name, units, scale, offset, core] : vars)
+        ds.variables.push_back(qs::Variable{name, units, scale, offset, core.q});
+    ds.georef = georef;
+    ds.metadata = metadata;
+    return ds;
+}
+
 nb::dict statsDict(const qs::BuildStats& st) {
     // Keys as in `qs info --json` ("structure").
     nb::dict codecs, lossy, bytes, matching, seconds, d;
@@ -200,6 +251,30 @@ nb::class_<Core> bindQuadStack(nb::module_& m) {
                     "Maps a .qs file (queries read the mapping in place).")
         .def_static("from_bytes", &fromBytes, "data"_a, "verify"_a = true, "check_invariant"_a = false,
                     "Reads the bytes of a .qs file (copied).")
+        .def_static("open_variables", &openVariables, "path"_a, "verify"_a = true, "check_invariant"_a = false,
+                    "Maps a .qs file and reads every variable: a list of (name, units, scale_factor, add_offset, "
+                    "Core); a file of one variable gives one entry named ''.")
+        .def_static("variables_from_bytes", &variablesFromBytes, "data"_a, "verify"_a = true,
+                    "check_invariant"_a = false, "open_variables of the bytes of a .qs file (copied).")
+        .def_static(
+            "save_variables",
+            [](const std::string& path, const std::vector<VariableTuple>& vars,
+               std::optional<qs::Georeference> georef, const std::string& metadata) {
+                const qs::Dataset ds = datasetOf(vars, georef, metadata);
+                nb::gil_scoped_release release;
+                check(qs::writeFile(ds, path));
+            },
+            "path"_a, "variables"_a, "georef"_a.none(), "metadata"_a,
+            "Writes variables on one grid as one .qs file (format 1.1, VARS; one variable: the single-variable "
+            "file), atomically.")
+        .def_static(
+            "variables_to_bytes",
+            [](const std::vector<VariableTuple>& vars, std::optional<qs::Georeference> georef,
+               const std::string& metadata) {
+                const std::vector<uint8_t> b = unwrap(qs::serialize(datasetOf(vars, georef, metadata)));
+                return nb::bytes(reinterpret_cast<const char*>(b.data()), b.size());
+            },
+            "variables"_a, "georef"_a.none(), "metadata"_a, "The bytes save_variables writes.")
         .def(
             "save",
             [](const Core& c, const std::string& path) {

@@ -1,7 +1,8 @@
 """xarray backend: ``xr.open_dataset("model.qs", engine="quadstack")``.
 
 Opening maps the file and reads its header, directory and optional sections; no voxel
-is decoded. The variable (``quadstack``, dims ``("z", "y", "x")``, with the coordinates
+is decoded. A file of several variables gives one data variable each, named as in the
+file. The variable (``quadstack``, dims ``("z", "y", "x")``, with the coordinates
 and CRS of :meth:`quadstack.QuadStack.to_xarray`) is lazily indexed: ``.sel()`` /
 ``.isel()`` decode only the box they select, and ``chunks=`` gives a dask array whose
 chunks are box decodes of the mapped file (``chunks={}``: whole columns of 256 x 256,
@@ -32,12 +33,15 @@ class QuadStackFileArray:
     """Numpy-style basic slicing of a .qs file by path, opened on first use in each
     process (a memory map, shared by the threads of the process)."""
 
-    def __init__(self, path: str, verify: bool = True) -> None:
+    def __init__(self, path: str, verify: bool = True, variable: str | None = None) -> None:
         from . import open as qs_open
 
         self.path = os.fspath(path)
         self.verify = verify
+        self.variable = variable  # of a file of several variables; None: variable 0
         q = qs_open(self.path, verify=verify)
+        if variable is not None:
+            q = q[variable]
         self.shape: tuple[int, int, int] = q.shape
         self.dtype = q.dtype
         self.ndim = 3
@@ -50,14 +54,15 @@ class QuadStackFileArray:
                 if self._q is None:
                     from . import open as qs_open
 
-                    self._q = qs_open(self.path, verify=self.verify)
+                    q = qs_open(self.path, verify=self.verify)
+                    self._q = q[self.variable] if self.variable is not None else q
         return self._q
 
     def __getitem__(self, key: Any) -> np.ndarray:
         return np.asarray(self._open()[key])
 
     def __getstate__(self) -> dict[str, Any]:
-        return {"path": self.path, "verify": self.verify, "shape": self.shape, "dtype": self.dtype}
+        return {"path": self.path, "verify": self.verify, "variable": self.variable, "shape": self.shape, "dtype": self.dtype}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
@@ -103,6 +108,20 @@ class QuadStackBackendEntrypoint(BackendEntrypoint):  # type: ignore[misc,valid-
         source = QuadStackFileArray(os.fspath(filename_or_obj), verify=verify)
         lazy = indexing.LazilyIndexedArray(QuadStackBackendArray(source))
         q = source._open()
+        if q.variables:
+            # A file of several variables: every one, each lazily decoded from its own tree.
+            import xarray as xr
+
+            arrays = {}
+            for v in q.variables:
+                src = QuadStackFileArray(os.fspath(filename_or_obj), verify=verify, variable=v)
+                da = to_xarray(q[v], data=indexing.LazilyIndexedArray(QuadStackBackendArray(src)), mask_nodata=False)
+                da.encoding["preferred_chunks"] = default_chunks(src.shape)
+                arrays[v] = da
+            ds = xr.Dataset(arrays)
+            if drop_variables:
+                ds = ds.drop_vars([drop_variables] if isinstance(drop_variables, str) else list(drop_variables))
+            return ds
         # The stored integers with _FillValue as an attribute (CF-encoded): the values stay
         # lazily indexed; xr.decode_cf (or xr.open_dataset's decoding of other engines) masks.
         da = to_xarray(q, data=lazy, mask_nodata=False)
