@@ -184,8 +184,10 @@ def test_from_xarray_errors_name_the_problem():
     with pytest.raises(quadstack.DtypeError, match="above the uint32 maximum"):
         quadstack.from_xarray(xr.DataArray(np.full((2, 2, 2), 2**40, np.int64), dims=("z", "y", "x")))
     ds = xr.Dataset({n: (("z", "y", "x"), np.zeros((2, 2, 2), np.uint8)) for n in ("a", "b")})
-    with pytest.raises(quadstack.InvalidArgumentError, match=r"2 3D variables \(a, b\)"):
-        quadstack.from_xarray(ds)
+    # A Dataset of several 3D variables gives all of them (one file of several variables).
+    assert quadstack.from_xarray(ds).variables == ("a", "b")
+    with pytest.raises(quadstack.InvalidArgumentError, match="variable 'c' not in the Dataset"):
+        quadstack.from_xarray(ds, vars=["a", "c"])
     with pytest.raises(quadstack.InvalidArgumentError, match="variable 'c' not in the Dataset"):
         quadstack.from_xarray(ds, "c")
     assert quadstack.from_xarray(ds, "b").shape == (2, 2, 2)

@@ -395,6 +395,7 @@ def _of_variables(variables: list[tuple[str, str, float, float, _core.Core]]) ->
     if len(variables) > 1:
         q._vars = tuple(variables)
         q._index = 0
+        q._whole = True
     return q
 
 
@@ -494,7 +495,7 @@ class QuadStack:
     thread-safe and release the GIL.
     """
 
-    __slots__ = ("_core", "_vars", "_index", "__weakref__")
+    __slots__ = ("_core", "_vars", "_index", "_whole", "__weakref__")
 
     def __init__(self, core: _core.Core) -> None:
         """Wraps a compiled QuadStack; use :func:`from_array` or :func:`open` instead."""
@@ -505,6 +506,7 @@ class QuadStack:
         # and which one this is.
         self._vars: tuple[tuple[str, str, float, float, Any], ...] | None = None
         self._index = 0
+        self._whole = False  # the file as opened (variable 0 standing for all), not qs["name"]
 
     # --- variables (a file of several: format 1.1, VARS) ---
 
@@ -1074,12 +1076,13 @@ class QuadStack:
         tuple, or a dict by dim name) the data are a dask array whose chunks are box
         decodes, run when computed: nothing is decoded here. Needs dask.
 
-        A QuadStack of a file of several variables (:attr:`variables`) gives an
-        xarray.Dataset instead: one such DataArray per variable, named by the variables,
-        on the shared coordinates."""
+        A file of several variables (:attr:`variables`) as :func:`open` returns it gives
+        an xarray.Dataset instead: one such DataArray per variable, named by the
+        variables, on the shared coordinates; ``qs["name"].to_xarray()`` is that
+        variable's DataArray."""
         from ._xarray import to_xarray
 
-        if self._vars:
+        if self._vars and self._whole:
             import xarray as xr
 
             return xr.Dataset(

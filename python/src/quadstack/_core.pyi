@@ -177,6 +177,26 @@ class Core:
     def from_bytes(data: bytes, verify: bool = True, check_invariant: bool = False) -> Core:
         """Reads the bytes of a .qs file (copied)."""
 
+    @staticmethod
+    def open_variables(path: str, verify: bool = True, check_invariant: bool = False) -> list[tuple[str, str, float, float, Core]]:
+        """
+        Maps a .qs file and reads every variable: a list of (name, units, scale_factor, add_offset, Core); a file of one variable gives one entry named ''.
+        """
+
+    @staticmethod
+    def variables_from_bytes(data: bytes, verify: bool = True, check_invariant: bool = False) -> list[tuple[str, str, float, float, Core]]:
+        """open_variables of the bytes of a .qs file (copied)."""
+
+    @staticmethod
+    def save_variables(path: str, variables: Sequence[tuple[str, str, float, float, Core]], georef: Georeference | None, metadata: str) -> None:
+        """
+        Writes variables on one grid as one .qs file (format 1.1, VARS; one variable: the single-variable file), atomically.
+        """
+
+    @staticmethod
+    def variables_to_bytes(variables: Sequence[tuple[str, str, float, float, Core]], georef: Georeference | None, metadata: str) -> bytes:
+        """The bytes save_variables writes."""
+
     def save(self, path: str) -> None:
         """Writes a .qs file atomically (temporary file, fsync, rename)."""
 

@@ -192,8 +192,9 @@ def from_xarray(
     Several variables: a Dataset with more than one 3D variable (and no ``variable``), or
     ``vars=[...]`` naming some, gives one QuadStack of several variables on one grid
     (:attr:`QuadStack.variables`; :meth:`QuadStack.save` writes them into one .qs file),
-    each built as above, with its ``units`` attribute. Every variable must have the
-    first one's dims (InvalidArgumentError naming it)."""
+    each built as above, with its ``units`` attribute; ``quantize`` may then be a dict of
+    the float variables' ``(add_offset, step)``, kept as their Scale_Factor and Add_Offset.
+    Every variable must have the first one's dims (InvalidArgumentError naming it)."""
     xr = _require_xarray()
     from ._api import combine_variables, from_array
 
@@ -210,7 +211,15 @@ def from_xarray(
                         f"variable {n!r} has dims {dict(da.sizes)}, not those of {names[0]!r} ({dict(first.sizes)}): "
                         "the variables of a file share one grid"
                     )
-            built = [(n, from_xarray(obj, n, dims=dims, **kwargs)) for n in names]
+            # quantize= may name the float variables: {"kans_zand": (add_offset, step)}.
+            quant = kwargs.pop("quantize", None)
+            built = []
+            for n in names:
+                kw = dict(kwargs)
+                q = quant.get(n) if isinstance(quant, dict) else quant
+                if q is not None:
+                    kw["quantize"] = q
+                built.append((n, from_xarray(obj, n, dims=dims, **kw)))
             units = {n: str(obj[n].attrs.get("units", "")) for n in names}
             return combine_variables(built, units)
     elif vars is not None:
