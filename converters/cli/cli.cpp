@@ -118,7 +118,7 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, cons
     }
 #ifndef QS_CLI_CORE
 #ifdef QS_HAVE_NETCDF
-    if (ext == ".nc") return openNetcdf(path, raw.variables, raw.netcdfMaxVoxelsPerByte);
+    if (ext == ".nc") return openNetcdf(path, raw.variables, raw.netcdfMaxVoxelsPerByte, raw.tolerances);
 #else
     if (ext == ".nc") fail("input '" + path + "': NetCDF files need netCDF, and this qs was " QS_NETCDF_ABSENT);
 #endif

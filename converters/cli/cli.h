@@ -6,6 +6,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -48,6 +49,9 @@ struct RawInputOptions {
     // --var: the variables to read, of a NetCDF input or of a .qs file of several
     // variables (NAME[,NAME...], repeatable; empty: all of them).
     std::vector<std::string> variables;
+    // NetCDF inputs: scalar variables stored quantised, by name: the tolerance (qs convert
+    // --attr-tolerance NAME=T; convert::NetcdfImportOptions::tolerance).
+    std::map<std::string, double> tolerances;
     uint64_t netcdfMaxVoxelsPerByte = 0;  // NetCDF inputs: --max-voxels-per-byte (0: the default)
     void add(CLI::App* cmd);
 };

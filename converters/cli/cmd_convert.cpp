@@ -1,6 +1,7 @@
 // qs convert IN OUT: between raw (+ JSON sidecar), .qs and .vdb, in every direction, and
 // to the baseline representation files (--to; see convert_formats.cpp).
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -39,6 +40,7 @@ struct ConvertArgs {
     std::string codec = "auto";
     uint32_t block = 0;  // 0: per heightfield, the smallest
     uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
+    std::vector<std::string> attrTolerances;  // --attr-tolerance: A, or NAME=T per scalar variable
     bool noMipmaps = false;
     uint32_t mipFirstLevel = MipmapOptions{}.firstLevel;
     uint32_t tile = 0;      // 0: one build of the whole volume
@@ -95,6 +97,10 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
     // Several NetCDF variables: each one's layout by name (source.layouts), for the export;
     // one: source.layout.
     if (!in.layoutJson.empty() && in.more.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
+    // One quantised scalar variable (no VARS to hold its step): the key readers of the
+    // Python package know.
+    if (in.more.empty() && (in.scaleFactor != 1.0 || in.addOffset != 0.0))
+        m["quantize"] = {{"add_offset", in.addOffset}, {"scale_factor", in.scaleFactor}};
     if (!in.more.empty() && in.format == "netcdf") {
         nlohmann::json layouts = nlohmann::json::object();
         for (size_t k = 0; k <= in.more.size(); ++k) {
@@ -275,7 +281,34 @@ void writeVariables(const ConvertArgs& a, const BuildOptions& opt, const VolumeI
     }
 }
 
-void run(const ConvertArgs& a) {
+// --attr-tolerance: a whole number merges attribute values within it (every variable);
+// NAME=T quantises the NetCDF variable NAME (a scalar field such as a probability) to
+// steps of 2T, every value within T (into RawInputOptions::tolerances).
+void parseTolerances(ConvertArgs& a) {
+    for (const std::string& t : a.attrTolerances) {
+        const size_t eq = t.find('=');
+        if (eq == std::string::npos) {
+            try {
+                size_t used = 0;
+                const unsigned long v = std::stoul(t, &used);
+                if (used != t.size() || v > 0xFFFFFFFFul) throw std::invalid_argument(t);
+                a.attrTolerance = uint32_t(v);
+            } catch (const std::exception&) {
+                fail("--attr-tolerance: '" + t + "' is neither a whole number nor NAME=T");
+            }
+            continue;
+        }
+        const std::string name = t.substr(0, eq);
+        char* end = nullptr;
+        const double v = std::strtod(t.c_str() + eq + 1, &end);
+        if (name.empty() || end == t.c_str() + eq + 1 || *end || !(v > 0) || !std::isfinite(v))
+            fail("--attr-tolerance: '" + t + "' needs NAME=T with a positive number T");
+        a.raw.tolerances[name] = v;
+    }
+}
+
+void run(ConvertArgs& a) {
+    parseTolerances(a);
     {
         // Writing over the input would replace what is being read: refuse (also through
         // links and different spellings of the path).
@@ -285,8 +318,12 @@ void run(const ConvertArgs& a) {
     }
     VolumeInput in = openVolume(a.in, a.raw, a.formats.vdb);
     if (in.georef) check(checkGeoref(*in.georef).withContext("georeference of '" + a.in + "': "));
-    if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     const std::string outExt = extensionOf(a.out);
+    // Several variables go into a .qs or a .nc; any other output holds one.
+    if (!in.more.empty() && outExt != ".qs" && outExt != ".nc")
+        fail("'" + a.in + "' has " + std::to_string(in.more.size() + 1) + " variables and '" + a.out +
+             "' holds one: choose it with --var NAME");
+    if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     if (outExt == ".qs") {
         const BuildOptions opt = buildOptionsFrom(a);
         if (!in.more.empty()) return writeVariables(a, opt, in);
@@ -310,9 +347,6 @@ void run(const ConvertArgs& a) {
                   << ")" << (st.lossy.lossy ? ", lossy" : "") << "\n";
         return;
     }
-    if (!in.more.empty() && outExt != ".nc")
-        fail("'" + a.in + "' has " + std::to_string(in.more.size() + 1) + " variables and '" + a.out +
-             "' holds one: choose it with --var NAME");
     if (outExt == ".raw" || outExt == ".bin" || outExt.empty()) {
         // Streamed slab by slab: memory is one slab whatever the volume.
         {
@@ -367,9 +401,11 @@ void registerConvert(CLI::App& app) {
     cmd->add_option("--min-thickness", a->minThickness,
                     "Lossy: fold runs thinner than T voxels into their neighbours (0: off)")
         ->default_val(0);
-    cmd->add_option("--attr-tolerance", a->attrTolerance,
-                    "Lossy: merge attribute values within A of each other, for quantised scalar fields (0: off)")
-        ->default_val(0);
+    cmd->add_option("--attr-tolerance", a->attrTolerances,
+                    "Lossy: A (a whole number): merge attribute values within A of each other (0: off); NAME=T "
+                    "(repeatable): store the NetCDF scalar variable NAME (floats such as probabilities) as codes "
+                    "in steps of 2T from its minimum, every value within T (Scale_Factor 2T, Add_Offset the "
+                    "minimum); a float variable without one is refused");
     cmd->add_flag("--no-mipmaps", a->noMipmaps, "Do not store the min-max mipmaps (readers can build them on load)");
     cmd->add_option("--mip-first-level", a->mipFirstLevel,
                     "log2 of the footprint of the finest mipmap level (1: 2x2, 2: 4x4, ...)")

@@ -110,9 +110,12 @@ void run(const InfoArgs& a) {
               << "volume: " << d.w << "x" << d.h << "x" << d.d << " " << attrTypeName(q.type()) << ", " << voxels
               << " voxels, nodata " << (q.nodata() ? std::to_string(*q.nodata()) : std::string("none")) << "\n";
     char buf[160];
+    // Dense: every variable of a file of several (the structure below is variable 0's).
+    uint64_t denseBytesPerVoxel = fi.variables.empty() ? attrBytes(q.type()) : 0;
+    for (const VariableInfo& v : fi.variables) denseBytesPerVoxel += attrBytes(v.type);
     std::snprintf(buf, sizeof buf, "size: %s bpv on disk, %s bpv in memory (dense %u bpv: %.1fx smaller)\n",
                   formatBpv(fi.fileSize, voxels).c_str(), formatBpv(st.totalBytes, voxels).c_str(),
-                  unsigned(attrBytes(q.type()) * 8), double(voxels * attrBytes(q.type())) / double(fi.fileSize));
+                  unsigned(denseBytesPerVoxel * 8), double(voxels * denseBytesPerVoxel) / double(fi.fileSize));
     std::cout << buf;
     if (!fi.variables.empty()) {
         // A file of several variables: each with its type, units and bytes; the rest of

@@ -1,6 +1,7 @@
 #include "netcdf_cli.h"
 
 #include <algorithm>
+#include <tuple>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -11,9 +12,11 @@ namespace qs::cli {
 
 namespace {
 
-VolumeInput openOne(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte) {
+VolumeInput openOne(const std::string& path, const std::string& variable, uint64_t maxVoxelsPerByte,
+                    std::optional<double> tolerance) {
     convert::NetcdfImportOptions o;
     o.variable = variable;
+    o.tolerance = tolerance;
     if (maxVoxelsPerByte) o.maxVoxelsPerByte = maxVoxelsPerByte;
     std::unique_ptr<convert::NetcdfSource> src = unwrap(convert::NetcdfSource::open(path, o));
     for (const std::string& n : src->notes()) std::cerr << "qs: note: " << path << ": " << n << "\n";
@@ -26,6 +29,7 @@ VolumeInput openOne(const std::string& path, const std::string& variable, uint64
         sc.voxelSize = {std::abs(m[0]), std::abs(m[5]), std::abs(m[10])};
     }
     in.sidecar = sc;
+    std::tie(in.scaleFactor, in.addOffset) = src->quantization();
     in.georef = src->georef();
     in.layoutJson = src->layoutJson();
     in.source = std::move(src);
@@ -48,7 +52,8 @@ std::string shapeText(const convert::NetcdfVariableShape& s) {
 
 }  // namespace
 
-VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& variables, uint64_t maxVoxelsPerByte) {
+VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& variables, uint64_t maxVoxelsPerByte,
+                       const std::map<std::string, double>& tolerances) {
     const std::vector<convert::NetcdfVariableShape> all = unwrap(convert::listNetcdfVariables(path));
     std::vector<std::string> names = variables;
     if (names.empty())
@@ -72,8 +77,16 @@ VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& 
     for (size_t i = 0; i < names.size(); ++i)
         if (std::find(names.begin(), names.begin() + ptrdiff_t(i), names[i]) != names.begin() + ptrdiff_t(i))
             fail("--var names '" + names[i] + "' twice");
-    VolumeInput in = openOne(path, names[0], maxVoxelsPerByte);
-    for (size_t i = 1; i < names.size(); ++i) in.more.push_back(openOne(path, names[i], maxVoxelsPerByte));
+    for (const auto& [name, t] : tolerances)
+        if (std::find(names.begin(), names.end(), name) == names.end())
+            fail("--attr-tolerance " + name + "=...: '" + name + "' is not a variable being imported");
+    auto toleranceOf = [&](const std::string& n) -> std::optional<double> {
+        const auto it = tolerances.find(n);
+        return it == tolerances.end() ? std::nullopt : std::optional<double>(it->second);
+    };
+    VolumeInput in = openOne(path, names[0], maxVoxelsPerByte, toleranceOf(names[0]));
+    for (size_t i = 1; i < names.size(); ++i)
+        in.more.push_back(openOne(path, names[i], maxVoxelsPerByte, toleranceOf(names[i])));
     return in;
 }
 

@@ -12,8 +12,10 @@ namespace qs::cli {
 // every 3D variable of the file. They must lie on one grid (the same dimensions as the
 // first): a variable on another grid is an error naming it (exit 2). Import notes go to
 // stderr. maxVoxelsPerByte: convert::NetcdfImportOptions (0: its default).
+// `tolerances`: the scalar variables to store quantised, with their tolerance (every one
+// must be among those imported).
 VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& variables,
-                       uint64_t maxVoxelsPerByte = 0);
+                       uint64_t maxVoxelsPerByte = 0, const std::map<std::string, double>& tolerances = {});
 
 // Writes an input (and its `more` variables) as NetCDF-4, each variable in the layout
 // recorded when it was imported from NetCDF (the .qs metadata's source.layout, or

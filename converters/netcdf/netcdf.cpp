@@ -249,6 +249,9 @@ struct NetcdfSource::Impl {
     std::optional<double> fill, missing;
     bool sawNaN = false;  // NaN marks nodata in the data
     double scale = 1.0, offset = 0.0;
+    // NetcdfImportOptions::tolerance: codes round((v - qOrigin) / qStep).
+    std::optional<double> tolerance;
+    double qStep = 1.0, qOrigin = 0.0;
     VolumeDesc desc;
     std::optional<Georeference> georef;
     AttributeTable attributes;
@@ -322,11 +325,14 @@ struct NetcdfSource::Impl {
 
     // Class value of a raw value that is not nodata.
     Status classValue(double raw, const size_t* f, uint32_t& out) const {
-        const double v = raw * scale + offset;
+        double v = raw * scale + offset;
+        if (tolerance && std::isfinite(v)) v = std::nearbyint((v - qOrigin) / qStep);
         if (!std::isfinite(v) || v != std::floor(v))
             return {ErrorCode::kInvalidArgument, "variable '" + varName + "' holds the non-integral value " +
                                                      numberText(v) + " at " + where(f) +
-                                                     ": only class (integer-coded) variables can be imported"};
+                                                     ": only class (integer-coded) variables can be imported as "
+                                                     "they are; a scalar field needs a tolerance (qs convert "
+                                                     "--attr-tolerance " + varName + "=T)"};
         if (v < 0 || v > 4294967295.0)
             return {ErrorCode::kInvalidArgument, "variable '" + varName + "' holds the value " + numberText(v) + " at " +
                                                      where(f) + ", outside 0..4294967295"};
@@ -514,6 +520,25 @@ Status NetcdfSource::Impl::scanValues() {
     uint32_t maxValue = 0;
     bool anyNodata = false;
     const uint32_t depthVoxels = axisLen(kZ);
+    if (tolerance) {
+        // The grid of the codes: from the smallest value, step twice the tolerance.
+        if (!(*tolerance > 0) || !std::isfinite(*tolerance))
+            return {ErrorCode::kInvalidArgument, "variable '" + varName + "': the tolerance must be a positive number"};
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        QS_RETURN_IF_ERROR(forPlanes(0, depthVoxels, [&](uint32_t, uint32_t, uint32_t, double raw, const size_t*) {
+            const double v = raw * scale + offset;
+            if (!isNodata(raw) && std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+            return Status::ok();
+        }));
+        qStep = 2 * *tolerance;
+        qOrigin = std::isfinite(lo) ? lo : 0.0;
+        if (std::isfinite(hi) && (hi - qOrigin) / qStep > 4294967294.0)
+            return {ErrorCode::kInvalidArgument, "variable '" + varName + "': values from " + numberText(lo) + " to " +
+                                                     numberText(hi) + " need more than 2^32 - 1 steps of " +
+                                                     numberText(qStep) + ": choose a larger tolerance"};
+        notes.push_back("variable '" + varName + "' quantised to steps of " + numberText(qStep) + " from " +
+                        numberText(qOrigin) + " (every value within " + numberText(*tolerance) + ")");
+    }
     QS_RETURN_IF_ERROR(forPlanes(0, depthVoxels, [&](uint32_t, uint32_t, uint32_t, double raw, const size_t* f) {
         if (isNodata(raw)) {
             anyNodata = true;
@@ -531,7 +556,7 @@ Status NetcdfSource::Impl::scanValues() {
     if (anyNodata) {
         const std::optional<double> candidate = fill ? fill : missing;
         if (candidate && *candidate >= 0 && *candidate <= 4294967295.0 && *candidate == std::floor(*candidate) &&
-            scale == 1.0 && offset == 0.0) {
+            scale == 1.0 && offset == 0.0 && !tolerance) {
             nodata = uint32_t(*candidate);
             top = std::max<uint64_t>(top, *nodata);
         } else {
@@ -576,6 +601,9 @@ const std::optional<Georeference>& NetcdfSource::georef() const { return mImpl->
 const AttributeTable& NetcdfSource::attributes() const { return mImpl->attributes; }
 const std::string& NetcdfSource::layoutJson() const { return mImpl->layout; }
 const std::vector<std::string>& NetcdfSource::notes() const { return mImpl->notes; }
+std::pair<double, double> NetcdfSource::quantization() const {
+    return mImpl->tolerance ? std::pair(mImpl->qStep, mImpl->qOrigin) : std::pair(1.0, 0.0);
+}
 
 Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& path, const NetcdfImportOptions& options) {
     std::unique_ptr<NetcdfSource> src(new NetcdfSource());
@@ -589,6 +617,7 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
         return ncStatus(rc, "cannot open '" + path + "' as NetCDF");
     }
     QS_RETURN_IF_ERROR(m.findVariable(options.variable));
+    m.tolerance = options.tolerance;
     QS_RETURN_IF_ERROR(m.findAxes());
     QS_RETURN_IF_ERROR(m.checkSize(options));
     std::array<double, 3> origin{}, spacing{};
@@ -658,6 +687,8 @@ Expected<std::unique_ptr<NetcdfSource>> NetcdfSource::open(const std::string& pa
     else if (m.sawNaN)
         layout["fill_value"] = "NaN";
     if (m.scale != 1.0 || m.offset != 0.0) layout["packing"] = {m.scale, m.offset};
+    // Quantised codes: the export writes code x step + origin (in the variable's type).
+    if (m.tolerance) layout["quantized"] = {{"step", m.qStep}, {"origin", m.qOrigin}, {"tolerance", *m.tolerance}};
     if (!crsJson.is_null()) layout["crs"] = crsJson;
     m.layout = layout.dump();
     return src;
@@ -773,6 +804,7 @@ struct VariablePlan {
     nc_type varType = NC_UINT;
     std::optional<double> fill;
     double scale = 1.0, offset = 0.0;
+    double qStep = 0.0, qOrigin = 0.0;  // quantised codes (layout "quantized"): value = code x step + origin
     int varId = -1;
 };
 
@@ -829,6 +861,10 @@ Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVar
         }
         if (p.layout.contains("packing") && p.layout["packing"].is_array() && p.layout["packing"].size() == 2)
             p.scale = p.layout["packing"][0].get<double>(), p.offset = p.layout["packing"][1].get<double>();
+        if (p.layout.contains("quantized") && p.layout["quantized"].is_object()) {
+            p.qStep = p.layout["quantized"].value("step", 0.0);
+            p.qOrigin = p.layout["quantized"].value("origin", 0.0);
+        }
     }
     std::array<int, 3> axisOfDim{};
     for (int d = 0; d < 3; ++d) {
@@ -995,13 +1031,15 @@ Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVar
         const std::string& varName = p.varName;
         const std::optional<double>& fill = p.fill;
         const double scale = p.scale, offset = p.offset;
+        auto value0 = [&](uint32_t code) { return p.qStep > 0 ? code * p.qStep + p.qOrigin : double(code); };
         VolumeDesc slabDesc = vdesc;
         std::vector<uint8_t> slab, flipped;
         std::vector<double> values;
         // Values go in as they are (netcdf-c converts to the variable's type) unless they
         // need packing or a nodata that differs from the fill value; in the file's (z, y, x)
         // order with x and y ascending only z may need its planes reversed.
-        const bool identity = scale == 1.0 && offset == 0.0 && (!fill || !vdesc.nodata || *fill == double(*vdesc.nodata));
+        const bool identity = scale == 1.0 && offset == 0.0 && p.qStep == 0 &&
+                              (!fill || !vdesc.nodata || *fill == double(*vdesc.nodata));
         const bool voxelOrder = axisOfDim[0] == kZ && axisOfDim[1] == kY && axisOfDim[2] == kX && !reversed[kX] &&
                                 !reversed[kY];
         const size_t ab = attrBytes(vdesc.type);
@@ -1054,7 +1092,7 @@ Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVar
                             }
                             const uint32_t value = view.at(v[kX], v[kY], v[kZ] - z0);
                             values[i++] = vdesc.nodata && value == *vdesc.nodata && fill ? *fill
-                                                                                          : (double(value) - offset) / scale;
+                                                                                          : (value0(value) - offset) / scale;
                         }
                 rc2 = nc_put_vara_double(nc.id, varId, start, count, values.data());
             }

@@ -61,3 +61,50 @@ def test_cli_file_in_python(tmp_path, cli):
     mine = quadstack.from_array(a)
     for k in ("nodes", "intervals", "heightfields", "palette_size"):
         assert mine.stats[k] == q.stats[k], k
+
+
+def test_netcdf_model_of_several_variables(tmp_path, cli):
+    """A GeoTOP-like NetCDF model (strat int16 with a fill value, lithok int8, a float
+    probability) into one .qs and back: classes equal, the probability within its
+    tolerance (stored as codes of step 2T, Scale_Factor/Add_Offset in VARS), the CRS kept."""
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("netCDF4")
+    rng = np.random.default_rng(8)
+    d, h, w = 16, 7, 9
+    z = np.arange(d)[:, None, None]
+    surface = d - 2 - (np.arange(w)[None, None, :] % 3)
+    above = np.broadcast_to(z >= surface, (d, h, w))
+    strat = np.where(above, -32768, 1000 + 100 * (z // 5)).astype(np.int16) + np.zeros((d, h, w), np.int16)
+    lithok = np.where(above, -127, 1 + (z + np.arange(w)[None, None, :] // 4) % 5).astype(np.int8) + np.zeros((d, h, w), np.int8)
+    prob = np.where(above, np.nan, rng.uniform(0, 1, (d, h, w))).astype(np.float32)
+    coords = {"z": -10 + 0.5 * (np.arange(d) + 0.5), "y": 480000 + 100 * (np.arange(h) + 0.5),
+              "x": 120000 + 100 * (np.arange(w) + 0.5)}
+    ds = xr.Dataset(
+        {"strat": (("z", "y", "x"), strat), "lithok": (("z", "y", "x"), lithok), "kans": (("z", "y", "x"), prob),
+         "crs": xr.DataArray(0, attrs={"epsg_code": 28992})},
+        coords=coords,
+    )
+    for n in ("strat", "lithok", "kans"):
+        ds[n].attrs["grid_mapping"] = "crs"
+    enc = {"strat": {"_FillValue": -32768}, "lithok": {"_FillValue": -127}, "kans": {"_FillValue": np.nan}}
+    src = tmp_path / "model.nc"
+    ds.to_netcdf(src, encoding=enc)
+    out = tmp_path / "model.qs"
+    p = subprocess.run([cli, "convert", str(src), str(out)], capture_output=True, text=True)
+    # A float variable without a tolerance is refused, naming it; nothing is written.
+    assert p.returncode == 2 and "variable 'kans' holds the non-integral value" in p.stderr
+    assert "--attr-tolerance kans=T" in p.stderr and not out.exists()
+    assert "3 variables" in run(cli, "convert", src, out, "--attr-tolerance", "kans=0.005")
+    variables = {v["name"]: v for v in json.loads(run(cli, "info", out, "--json"))["variables"]}
+    assert variables["kans"]["scale_factor"] == 0.01 and variables["kans"]["bytes"] > 0
+    back = tmp_path / "back.nc"
+    run(cli, "convert", out, back)
+    r = xr.open_dataset(back)
+    np.testing.assert_array_equal(r.strat.values, ds.strat.where(ds.strat != -32768).values)
+    np.testing.assert_array_equal(r.lithok.values, ds.lithok.where(ds.lithok != -127).values)
+    got, want = r.kans.values, ds.kans.values
+    np.testing.assert_array_equal(np.isnan(got), np.isnan(want))
+    assert np.nanmax(np.abs(got - want)) <= 0.005 + 1e-6  # the stated bound (float32 rounding aside)
+    assert int(r.crs.attrs["epsg_code"]) == 28992
+    q = quadstack.open(out)
+    assert q.variables == ("strat", "lithok", "kans") and q["kans"].quantization[1] == 0.01

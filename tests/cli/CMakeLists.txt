@@ -224,11 +224,6 @@ function(qs_vars_step name fixture required regex)
   add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=0 "-DREGEX=${regex}" -P ${EXPECT})
   set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_SETUP "${fixture}" FIXTURES_REQUIRED "${required}")
 endfunction()
-function(qs_vars_fail name regex output)
-  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=2 "-DREGEX=${regex}" -DNOFILE=${output}
-           -P ${EXPECT})
-  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;gis" FIXTURES_REQUIRED cli_nc_files)
-endfunction()
 qs_vars_step(vars_import cli_vars cli_nc_files
              "wrote .*vars.qs: 12x9x20, 2 variables.*strat: u16, [0-9]+ bytes.*lithok: u8, [0-9]+ bytes"
              ${QS} convert ${D}/geotop_vars.nc ${D}/vars.qs --var strat,lithok)
@@ -274,16 +269,26 @@ foreach(v strat lithok)
   set_tests_properties(cli_vars_same_${v} PROPERTIES LABELS "cli;gis"
                        FIXTURES_REQUIRED "cli_vars_raw_${v};cli_vars_raw_again_${v}")
 endforeach()
-qs_vars_fail(vars_other_grid "variable 'dikte' \\(z_coarse 10, y 9, x 12\\) is not on the grid of 'strat'"
+qs_nc_fail(vars_other_grid "variable 'dikte' \\(z_coarse 10, y 9, x 12\\) is not on the grid of 'strat'"
              ${D}/vars_bad.qs ${QS} convert ${D}/geotop_vars.nc ${D}/vars_bad.qs --var strat,dikte)
-qs_vars_fail(vars_default_other_grid "variable 'dikte' .* is not on the grid of 'strat'" ${D}/vars_all.qs
+qs_nc_fail(vars_default_other_grid "variable 'dikte' .* is not on the grid of 'strat'" ${D}/vars_all.qs
              ${QS} convert ${D}/geotop_vars.nc ${D}/vars_all.qs)
-qs_vars_fail(vars_float_refused "variable 'kans_zand' holds the non-integral value" ${D}/vars_float.qs
-             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_float.qs --var strat,kans_zand)
-qs_vars_fail(vars_unknown "no variable 'nope' in the file \\(it holds strat, lithok\\)" ${D}/vars_nope.raw
+qs_nc_fail(vars_float_refused "variable 'kans_zand' holds the non-integral value .*--attr-tolerance kans_zand=T"
+             ${D}/vars_float.qs ${QS} convert ${D}/geotop_vars.nc ${D}/vars_float.qs --var strat,kans_zand)
+# With a tolerance a float is stored as codes of step 2T from its minimum (VARS Scale_Factor
+# and Add_Offset); python/tests/test_cli.py checks the values of the NetCDF export against
+# the bound.
+qs_vars_step(vars_float cli_vars_float cli_nc_files "wrote .*vars_prob.qs: 12x9x20, 3 variables.*kans_zand: u8"
+             ${QS} convert ${D}/geotop_vars.nc ${D}/vars_prob.qs --var strat,lithok,kans_zand
+             --attr-tolerance kans_zand=0.005)
+qs_vars_step(vars_float_info cli_vars_float_info cli_vars_float "kans_zand +u8 +units 1 .*value = code x 0.01 \\+ 0"
+             ${QS} info ${D}/vars_prob.qs)
+qs_nc_fail(vars_tolerance_unknown "'porosity' is not a variable being imported" ${D}/vars_tol.qs
+           ${QS} convert ${D}/geotop_vars.nc ${D}/vars_tol.qs --var strat --attr-tolerance porosity=0.1)
+qs_nc_fail(vars_unknown "no variable 'nope' in the file \\(it holds strat, lithok\\)" ${D}/vars_nope.raw
              ${QS} decode ${D}/vars.qs ${D}/vars_nope.raw --var nope)
 set_tests_properties(cli_vars_unknown PROPERTIES FIXTURES_REQUIRED cli_vars)
-qs_vars_fail(vars_to_raw "has 2 variables and .*holds one: choose it with --var" ${D}/vars_two.raw
+qs_nc_fail(vars_to_raw "has 2 variables and .*holds one: choose it with --var" ${D}/vars_two.raw
              ${QS} convert ${D}/vars.qs ${D}/vars_two.raw)
 set_tests_properties(cli_vars_to_raw PROPERTIES FIXTURES_REQUIRED cli_vars)
 qs_nc_fail(nc_unknown_axes "cannot tell the axis order of variable 'lithok' \\(c, b, a\\)" ${D}/nc_axes.qs

@@ -123,11 +123,17 @@ TEST_P(InvalidVectorTest, FoundByTheRightChecks) {
 // the file's content, spec §13), then the manifest's voxels, mapped and from memory.
 class SampledVectorTest : public ::testing::TestWithParam<test::SampledVector> {};
 
+// The load checks and full validation (spec §11.1, §11.3).
+ReadOptions fullValidation() {
+    ReadOptions ro;
+    ro.checkInvariant = true;
+    return ro;
+}
+
 TEST_P(SampledVectorTest, SamplesMatchManifest) {
     const test::SampledVector& v = GetParam();
     const std::string path = test::kVectorDir + "/" + v.file;
-    ReadOptions ro;
-    ro.checkInvariant = true;
+    const ReadOptions ro = fullValidation();
     auto q = readFile(path, ro);
     ASSERT_TRUE(q) << q.status().toString();
     EXPECT_EQ(q->dims(), (Dims{v.w, v.h, v.d}));
@@ -156,8 +162,7 @@ class VariableVectorTest : public ::testing::TestWithParam<test::VariableVector>
 TEST_P(VariableVectorTest, EachVariableDecodesToItsHash) {
     const test::VariableVector& v = GetParam();
     const std::string path = test::kVectorDir + "/" + v.file;
-    ReadOptions ro;
-    ro.checkInvariant = true;
+    ReadOptions ro = fullValidation();
     FileInfo info;
     auto ds = readDataset(path, ro, &info);
     ASSERT_TRUE(ds) << ds.status().toString();

@@ -51,6 +51,12 @@ inline constexpr uint64_t kNetcdfBaseVoxels = uint64_t(1) << 24;
 struct NetcdfImportOptions {
     std::string variable;  // the variable to read; empty: the only 3D variable
     uint64_t maxVoxelsPerByte = 4096;
+    // A scalar field (floats such as probabilities): stored as codes on a grid of step
+    // 2 × tolerance from the smallest value, code = round((v − min) / step), so that every
+    // decoded value code × step + min is within `tolerance` of v (NetcdfSource::
+    // quantization gives step and min; nodata stays nodata). Without it, only values
+    // that are non-negative integers are accepted.
+    std::optional<double> tolerance;
 };
 
 // A NetCDF variable delivered as z-slabs (two passes over the file: open() scans the
@@ -75,6 +81,9 @@ public:
     const std::string& layoutJson() const;
     // Things the import decided that the user may want to know (one line each).
     const std::vector<std::string>& notes() const;
+    // With NetcdfImportOptions::tolerance: (step, origin), a code v standing for
+    // v × step + origin (VARS Scale_Factor and Add_Offset); else (1, 0).
+    std::pair<double, double> quantization() const;
 
 private:
     NetcdfSource();
