@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 
 #ifndef QS_CLI_CORE
 #include "convert_formats.h"
@@ -54,7 +55,16 @@ QuadStack openQuadStack(const std::string& path, bool verify, const std::string&
     ReadOptions ro;
     ro.verifyChecksums = verify;
     ro.variable = variable;
-    return unwrap(readFile(path, ro));
+    FileInfo info;
+    QuadStack q = unwrap(readFile(path, ro, &info));
+    // Never a silent choice: a file of several variables read without --var says which.
+    if (variable.empty() && info.variables.size() > 1) {
+        std::string names;
+        for (const VariableInfo& v : info.variables) names += (names.empty() ? "" : ", ") + v.name;
+        std::cerr << "qs: note: '" << path << "' holds " << info.variables.size() << " variables (" << names
+                  << "); using '" << info.variables[0].name << "' (choose one with --var NAME)\n";
+    }
+    return q;
 }
 
 void addVariableOption(CLI::App* cmd, std::string& variable) {

@@ -94,8 +94,8 @@ std::string extensionOf(const std::string& path);
 VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, const VdbOptions& vdb = {});
 
 // Opens a .qs file (mapped; checksums verified). In a file of several variables,
-// `variable` names the one to return (empty: variable 0; an unknown name: exit 2 with the
-// names there are).
+// `variable` names the one to return (empty: variable 0, with a note on stderr naming the
+// others; an unknown name: exit 2 with the names there are).
 QuadStack openQuadStack(const std::string& path, bool verify = true, const std::string& variable = "");
 // Adds --var NAME to a command that works on one variable (default: variable 0).
 void addVariableOption(CLI::App* cmd, std::string& variable);

@@ -1101,7 +1101,10 @@ Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVar
         }
     }
     // Closing writes what the chunk cache still holds of the variables.
-    QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish writing '" + path + "'"));
+    std::string names;
+    for (const VariablePlan& p : plans) names += (names.empty() ? "'" : ", '") + p.varName + "'";
+    QS_RETURN_IF_ERROR(check(nc.close(), "cannot finish writing variable" + std::string(plans.size() > 1 ? "s " : " ") +
+                                             names + " of '" + path + "'"));
     return file.commit();
 }
 
