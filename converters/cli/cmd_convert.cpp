@@ -1,6 +1,7 @@
 // qs convert IN OUT: between raw (+ JSON sidecar), .qs and .vdb, in every direction, and
 // to the baseline representation files (--to; see convert_formats.cpp).
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
@@ -39,6 +40,7 @@ struct ConvertArgs {
     std::string codec = "auto";
     uint32_t block = 0;  // 0: per heightfield, the smallest
     uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
+    std::vector<std::string> attrTolerances;  // --attr-tolerance: A, or NAME=T per scalar variable
     bool noMipmaps = false;
     uint32_t mipFirstLevel = MipmapOptions{}.firstLevel;
     uint32_t tile = 0;      // 0: one build of the whole volume
@@ -92,7 +94,21 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
         m["source"]["generator_version"] = in.sidecar->generatorVersion;
     }
     if (in.sidecar) m["voxel_size"] = in.sidecar->voxelSize;
-    if (!in.layoutJson.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
+    // Several NetCDF variables: each one's layout by name (source.layouts), for the export;
+    // one: source.layout.
+    if (!in.layoutJson.empty() && in.more.empty()) m["source"]["layout"] = nlohmann::json::parse(in.layoutJson);
+    // One quantised scalar variable (no VARS to hold its step): the key readers of the
+    // Python package know.
+    if (in.more.empty() && (in.scaleFactor != 1.0 || in.addOffset != 0.0))
+        m["quantize"] = {{"add_offset", in.addOffset}, {"scale_factor", in.scaleFactor}};
+    if (!in.more.empty() && in.format == "netcdf") {
+        nlohmann::json layouts = nlohmann::json::object();
+        for (size_t k = 0; k <= in.more.size(); ++k) {
+            const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+            if (!v.layoutJson.empty()) layouts[v.name] = nlohmann::json::parse(v.layoutJson);
+        }
+        m["source"]["layouts"] = layouts;
+    }
     m["build"] = {{"merge", o.merge},
                   {"absorb_pinch_outs", o.absorbPinchOuts},
                   {"codec", a.codec},
@@ -160,7 +176,139 @@ TileReader tileReaderFor(const ConvertArgs& a, const VolumeInput& in, std::share
     };
 }
 
-void run(const ConvertArgs& a) {
+// Builds the QuadStack of one input variable (whole or tiled), with its attribute table,
+// georeference and mipmaps; st receives the build's statistics, sbrKept (when given) the SBR.
+QuadStack buildOne(const ConvertArgs& a, const BuildOptions& opt, const VolumeInput& in, BuildStats& st,
+                   std::optional<Sbr>* sbrKept) {
+    const auto t0 = std::chrono::steady_clock::now();
+    QuadStack q;
+    if (a.tile) {
+        // Tiles built `workers` at a time, one thread each: the bytes depend on the
+        // tile size only.
+        TiledBuildOptions to;
+        to.tile = a.tile;
+        to.build = opt;
+        to.build.threads = 1;
+        to.workers = a.workers ? a.workers : detail::resolveThreads(a.threads);
+        std::shared_ptr<int> rawFd;
+        const TileReader reader = tileReaderFor(a, in, rawFd);
+        ProgressBar bar("build", "tiles", a.progress.enabled());
+        to.progress = bar.callback();
+        q = unwrap(buildTiled(in.source->desc(), reader, to));
+        bar.finish();
+        st = summarize(q);
+        st.peakMemoryBytes = bench::peakRssBytes();
+        st.secondsTotal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    } else {
+        SbrOptions so;
+        so.threads = a.threads;
+        Sbr sbr;
+        if (in.quadstack) {
+            // Re-encoding: the runs come straight from the tree, no dense slabs.
+            ProgressBar bar("read", "columns", a.progress.enabled());
+            sbr = unwrap(extractSbr(*in.quadstack, a.threads, bar.callback()));
+        } else {
+            ProgressBar bar("read", "voxels", a.progress.enabled());
+            ProgressSlabSource src(*in.source, bar);
+            sbr = unwrap(buildSbr(src, so));
+        }
+        const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        q = unwrap(buildQuadStack(sbr, opt, &st));
+        st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
+        st.secondsSbr = sbrSeconds;
+        st.secondsTotal += sbrSeconds;
+        if (sbrKept) *sbrKept = std::move(sbr);
+    }
+    if (in.sidecar) q.setAttributes(in.sidecar->attributes);
+    if (in.georef) q.setGeoref(in.georef);
+    if (in.quadstack) {
+        q.setAttributes(in.quadstack->attributes());
+        q.setGeoref(in.quadstack->georef());
+    }
+    if (!a.noMipmaps) {
+        MipmapOptions mo;
+        mo.firstLevel = a.mipFirstLevel;
+        mo.threads = a.threads;
+        q.setMipmaps(unwrap(buildMipmaps(q, mo)));
+        st.mipmapBytes = q.sections().mipmaps.size();
+    }
+    return q;
+}
+
+// Several variables (a NetCDF model, a .qs file of several): one tree each, in one file
+// (format 1.1, VARS); one line for the file, then one per variable with its bytes.
+void writeVariables(const ConvertArgs& a, const BuildOptions& opt, const VolumeInput& in) {
+    Dataset ds;
+    std::vector<BuildStats> stats;
+    for (size_t k = 0; k <= in.more.size(); ++k) {
+        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+        BuildStats st;
+        Variable var;
+        var.name = v.name;
+        var.units = v.units;
+        var.scaleFactor = v.scaleFactor;
+        var.addOffset = v.addOffset;
+        var.data = buildOne(a, opt, v, st, nullptr);
+        if (a.verbose) {
+            std::cout << "variable " << v.name << ":\n";
+            printBuildStats(std::cout, st);
+        }
+        stats.push_back(st);
+        ds.variables.push_back(std::move(var));
+    }
+    ds.georef = ds.variables[0].data.georef();
+    if (in.quadstack) ds.georef = in.quadstack->georef();
+    ds.metadata = buildMetadata(a, opt, in);
+    if (in.dataset) {
+        // A .qs input keeps its metadata's source (the NetCDF layouts among it).
+        nlohmann::json m = nlohmann::json::parse(ds.metadata);
+        const nlohmann::json old = nlohmann::json::parse(in.dataset->metadata, nullptr, false);
+        if (old.is_object() && old.contains("source")) m["source"] = old["source"];
+        ds.metadata = m.dump();
+    }
+    check(writeFile(ds, a.out));
+    FileInfo fi;
+    unwrap(readFile(a.out, {}, &fi));
+    const Dims d = ds.variables[0].data.dims();
+    const uint64_t voxels = d.voxels();
+    std::cout << "wrote " << a.out << ": " << d.w << "x" << d.h << "x" << d.d << ", " << ds.variables.size()
+              << " variables, " << humanBytes(fi.fileSize) << " (" << formatBpv(fi.fileSize, voxels) << " bpv)\n";
+    for (size_t k = 0; k < ds.variables.size(); ++k) {
+        const uint64_t bytes = variableBytes(fi, uint32_t(k));
+        const Variable& v = ds.variables[k];
+        std::cout << "  " << v.name << ": " << attrTypeName(v.data.type()) << ", " << bytes << " bytes ("
+                  << formatBpv(bytes, voxels) << " bpv)" << (stats[k].lossy.lossy ? ", lossy" : "") << "\n";
+    }
+}
+
+// --attr-tolerance: a whole number merges attribute values within it (every variable);
+// NAME=T quantises the NetCDF variable NAME (a scalar field such as a probability) to
+// steps of 2T, every value within T (into RawInputOptions::tolerances).
+void parseTolerances(ConvertArgs& a) {
+    for (const std::string& t : a.attrTolerances) {
+        const size_t eq = t.find('=');
+        if (eq == std::string::npos) {
+            try {
+                size_t used = 0;
+                const unsigned long v = std::stoul(t, &used);
+                if (used != t.size() || v > 0xFFFFFFFFul) throw std::invalid_argument(t);
+                a.attrTolerance = uint32_t(v);
+            } catch (const std::exception&) {
+                fail("--attr-tolerance: '" + t + "' is neither a whole number nor NAME=T");
+            }
+            continue;
+        }
+        const std::string name = t.substr(0, eq);
+        char* end = nullptr;
+        const double v = std::strtod(t.c_str() + eq + 1, &end);
+        if (name.empty() || end == t.c_str() + eq + 1 || *end || !(v > 0) || !std::isfinite(v))
+            fail("--attr-tolerance: '" + t + "' needs NAME=T with a positive number T");
+        a.raw.tolerances[name] = v;
+    }
+}
+
+void run(ConvertArgs& a) {
+    parseTolerances(a);
     {
         // Writing over the input would replace what is being read: refuse (also through
         // links and different spellings of the path).
@@ -170,65 +318,19 @@ void run(const ConvertArgs& a) {
     }
     VolumeInput in = openVolume(a.in, a.raw, a.formats.vdb);
     if (in.georef) check(checkGeoref(*in.georef).withContext("georeference of '" + a.in + "': "));
-    if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     const std::string outExt = extensionOf(a.out);
+    // Several variables go into a .qs or a .nc; any other output holds one.
+    if (!in.more.empty() && outExt != ".qs" && outExt != ".nc")
+        fail("'" + a.in + "' has " + std::to_string(in.more.size() + 1) + " variables and '" + a.out +
+             "' holds one: choose it with --var NAME");
+    if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
     if (outExt == ".qs") {
         const BuildOptions opt = buildOptionsFrom(a);
-        const auto t0 = std::chrono::steady_clock::now();
+        if (!in.more.empty()) return writeVariables(a, opt, in);
         BuildStats st;
-        QuadStack q;
         std::optional<Sbr> sbrKept;  // for -v
-        if (a.tile) {
-            // Tiles built `workers` at a time, one thread each: the bytes depend on the
-            // tile size only.
-            TiledBuildOptions to;
-            to.tile = a.tile;
-            to.build = opt;
-            to.build.threads = 1;
-            to.workers = a.workers ? a.workers : detail::resolveThreads(a.threads);
-            std::shared_ptr<int> rawFd;
-            const TileReader reader = tileReaderFor(a, in, rawFd);
-            ProgressBar bar("build", "tiles", a.progress.enabled());
-            to.progress = bar.callback();
-            q = unwrap(buildTiled(in.source->desc(), reader, to));
-            bar.finish();
-            st = summarize(q);
-            st.peakMemoryBytes = bench::peakRssBytes();
-            st.secondsTotal = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        } else {
-            SbrOptions so;
-            so.threads = a.threads;
-            Sbr sbr;
-            if (in.quadstack) {
-                // Re-encoding: the runs come straight from the tree, no dense slabs.
-                ProgressBar bar("read", "columns", a.progress.enabled());
-                sbr = unwrap(extractSbr(*in.quadstack, a.threads, bar.callback()));
-            } else {
-                ProgressBar bar("read", "voxels", a.progress.enabled());
-                ProgressSlabSource src(*in.source, bar);
-                sbr = unwrap(buildSbr(src, so));
-            }
-            const double sbrSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            q = unwrap(buildQuadStack(sbr, opt, &st));
-            st.peakMemoryBytes = bench::peakRssBytes();  // of the whole conversion so far
-            st.secondsSbr = sbrSeconds;
-            st.secondsTotal += sbrSeconds;
-            if (a.verbose) sbrKept = std::move(sbr);
-        }
-        if (in.sidecar) q.setAttributes(in.sidecar->attributes);
-        if (in.georef) q.setGeoref(in.georef);
-        if (in.quadstack) {
-            q.setAttributes(in.quadstack->attributes());
-            q.setGeoref(in.quadstack->georef());
-        }
+        QuadStack q = buildOne(a, opt, in, st, a.verbose ? &sbrKept : nullptr);
         q.setMetadata(buildMetadata(a, opt, in));
-        if (!a.noMipmaps) {
-            MipmapOptions mo;
-            mo.firstLevel = a.mipFirstLevel;
-            mo.threads = a.threads;
-            q.setMipmaps(unwrap(buildMipmaps(q, mo)));
-            st.mipmapBytes = q.sections().mipmaps.size();
-        }
         check(writeFile(q, a.out));
         const uint64_t fileBytes = std::filesystem::file_size(a.out);
         if (a.verbose) {
@@ -299,9 +401,11 @@ void registerConvert(CLI::App& app) {
     cmd->add_option("--min-thickness", a->minThickness,
                     "Lossy: fold runs thinner than T voxels into their neighbours (0: off)")
         ->default_val(0);
-    cmd->add_option("--attr-tolerance", a->attrTolerance,
-                    "Lossy: merge attribute values within A of each other, for quantised scalar fields (0: off)")
-        ->default_val(0);
+    cmd->add_option("--attr-tolerance", a->attrTolerances,
+                    "Lossy: A (a whole number): merge attribute values within A of each other (0: off); NAME=T "
+                    "(repeatable): store the NetCDF scalar variable NAME (floats such as probabilities) as codes "
+                    "in steps of 2T from its minimum, every value within T (Scale_Factor 2T, Add_Offset the "
+                    "minimum); a float variable without one is refused");
     cmd->add_flag("--no-mipmaps", a->noMipmaps, "Do not store the min-max mipmaps (readers can build them on load)");
     cmd->add_option("--mip-first-level", a->mipFirstLevel,
                     "log2 of the footprint of the finest mipmap level (1: 2x2, 2: 4x4, ...)")
@@ -334,6 +438,11 @@ void registerConvert(CLI::App& app) {
             j["type"] = std::string(attrTypeName(d.type));
             j["nodata"] = d.nodata ? nlohmann::json(*d.nodata) : nlohmann::json(nullptr);
             j["crs"] = out.quadstack ? crsJson(*out.quadstack) : nlohmann::json(nullptr);
+            if (!out.more.empty()) {
+                nlohmann::json names = {out.name};
+                for (const VolumeInput& v : out.more) names.push_back(v.name);
+                j["variables"] = names;
+            }
         } catch (const CliError&) {
             j["format"] = a->formats.to.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->formats.to);
         }

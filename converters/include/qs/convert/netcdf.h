@@ -51,6 +51,12 @@ inline constexpr uint64_t kNetcdfBaseVoxels = uint64_t(1) << 24;
 struct NetcdfImportOptions {
     std::string variable;  // the variable to read; empty: the only 3D variable
     uint64_t maxVoxelsPerByte = 4096;
+    // A scalar field (floats such as probabilities): stored as codes on a grid of step
+    // 2 × tolerance from the smallest value, code = round((v − min) / step), so that every
+    // decoded value code × step + min is within `tolerance` of v (NetcdfSource::
+    // quantization gives step and min; nodata stays nodata). Without it, only values
+    // that are non-negative integers are accepted.
+    std::optional<double> tolerance;
 };
 
 // A NetCDF variable delivered as z-slabs (two passes over the file: open() scans the
@@ -75,12 +81,24 @@ public:
     const std::string& layoutJson() const;
     // Things the import decided that the user may want to know (one line each).
     const std::vector<std::string>& notes() const;
+    // With NetcdfImportOptions::tolerance: (step, origin), a code v standing for
+    // v × step + origin (VARS Scale_Factor and Add_Offset); else (1, 0).
+    std::pair<double, double> quantization() const;
 
 private:
     NetcdfSource();
     struct Impl;
     std::unique_ptr<Impl> mImpl;
 };
+
+// The 3D variables of a NetCDF file, in the file's order, with their dimensions: what a
+// multi-variable import chooses from (every variable on one grid goes into one .qs).
+struct NetcdfVariableShape {
+    std::string name;
+    std::array<std::string, 3> dimensions;
+    std::array<uint64_t, 3> lengths{};
+};
+Expected<std::vector<NetcdfVariableShape>> listNetcdfVariables(const std::string& path);
 
 struct NetcdfWriteOptions {
     std::string layoutJson;   // NetcdfSource::layoutJson of the original; empty: CF defaults
@@ -100,5 +118,19 @@ struct NetcdfWriteOptions {
 // rotated or tilted (CF coordinate variables cannot express it).
 Status writeNetcdf(const std::string& path, SlabSource& source, const std::optional<Georeference>& georef,
                    const AttributeTable& attributes, const NetcdfWriteOptions& options = {});
+
+// Several variables on one grid into one file: the dimensions, coordinates, grid mapping
+// and global attributes from the first variable's layout, then each variable as
+// writeNetcdf writes one (its layout's name, type, fill value, packing and attributes).
+// Every source must have the first one's dimensions (kInvalidArgument otherwise).
+struct NetcdfVariableOut {
+    SlabSource* source = nullptr;
+    AttributeTable attributes;
+    std::string layoutJson;  // as NetcdfWriteOptions::layoutJson, for this variable
+    std::string name;        // the variable's name without a layout
+    std::string units;       // written as `units` when not empty and the layout has none
+};
+Status writeNetcdfVariables(const std::string& path, const std::vector<NetcdfVariableOut>& variables,
+                            const std::optional<Georeference>& georef, const NetcdfWriteOptions& options = {});
 
 }  // namespace qs::convert
