@@ -168,45 +168,74 @@ inline uint32_t bilinear(uint32_t a00, uint32_t a10, uint32_t a01, uint32_t a11,
 // Number of blocks along an axis of n samples (no overflow for n near 2^32).
 inline uint32_t blockCount(uint32_t n, uint32_t p) { return (n >> p) + ((n & ((1u << p) - 1)) != 0); }
 
+// The parts of a random access that codec 5 (qs/detail/rice_codec.h) shares: its header
+// words 0 to 3, 5 and 6 are those of block_header, and so are its groups and anchors.
+
+// Word index of the group record of block (bx, by): the header, then Row_Stride words per
+// row of blocks and groupStride words per group of 2^groupLog2 blocks.
+inline uint64_t groupRecordWord(const uint8_t* payload, uint32_t quantized, uint32_t groupLog2, uint32_t groupStride,
+                                uint32_t bx, uint32_t by) {
+    return kBlockHeaderWords + kBlockQuantWords * quantized +
+           uint64_t(by) * headerWord(payload, block_header::Row_Stride) + uint64_t(bx >> groupLog2) * groupStride;
+}
+
+// Rank of cell (u, v) in the Morton order of the cells of block (bx, by) (blocks of 2^p in
+// a w-wide heightfield of Height rows); pw, ph: the block's size.
+inline uint32_t cellRank(const uint8_t* payload, uint32_t w, uint32_t p, uint32_t bx, uint32_t by, uint32_t u,
+                         uint32_t v, uint32_t& pw, uint32_t& ph) {
+    const uint32_t B = 1u << p;
+    pw = std::min(B, w - bx * B);
+    ph = std::min(B, headerWord(payload, block_header::Height) - by * B);
+    return (pw == B && ph == B) ? morton(u, v) : blockRank(u, v, pw, ph, p);
+}
+
+// Bilinear prediction at (u, v) of block (bx, by) from the anchor grid of a validated
+// payload (Base_Bits `bb` per anchor, blockCount(w, p) + 1 anchors a row): two reads of
+// two neighbouring anchors each.
+inline uint32_t anchorPrediction(const uint8_t* payload, uint32_t bb, uint32_t w, uint32_t p, uint32_t bx, uint32_t by,
+                                 uint32_t u, uint32_t v) {
+    const uint32_t bw = blockCount(w, p);
+    const uint64_t abit =
+        uint64_t(headerWord(payload, block_header::Anchor_Offset)) * 32 + (uint64_t(by) * (bw + 1) + bx) * bb;
+    const uint64_t lo = readBits(payload, abit, 2 * bb);
+    const uint64_t hi = readBits(payload, abit + uint64_t(bw + 1) * bb, 2 * bb);
+    const uint32_t m = uint32_t(lowMask(bb));
+    return bilinear(uint32_t(lo) & m, uint32_t(lo >> bb), uint32_t(hi) & m, uint32_t(hi >> bb), u, v, p);
+}
+
+// The height of a code: code itself, or min(code × Step, Top) when quantized.
+inline uint32_t codeHeight(const uint8_t* payload, uint32_t quantized, uint32_t code) {
+    if (!quantized) return code;
+    const uint64_t value = uint64_t(code) * headerWord(payload, block_header::Step);
+    return uint32_t(std::min<uint64_t>(value, headerWord(payload, block_header::Top)));
+}
+
 // The hot path of heightfieldSample for codec 4 on a validated payload.
 inline uint32_t blockSample(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t lx,
                             uint32_t ly) {
-    namespace H = block_header;
-    const BlockInfo info = BlockInfo::unpack(headerWord(payload, H::Layout_Info));
-    const uint32_t strides = headerWord(payload, H::Strides);
+    const BlockInfo info = BlockInfo::unpack(headerWord(payload, block_header::Layout_Info));
+    const uint32_t strides = headerWord(payload, block_header::Strides);
     const uint32_t groupStride = strides & 0xFFFFu, D = strides >> 16;
     const uint32_t p = rec.param, B = 1u << p;
     const uint32_t bx = lx >> p, by = ly >> p, u = lx & (B - 1), v = ly & (B - 1);
-    const uint64_t recWord = kBlockHeaderWords + kBlockQuantWords * info.quantized +
-                             uint64_t(by) * headerWord(payload, H::Row_Stride) +
-                             uint64_t(bx >> info.groupLog2) * groupStride;
+    const uint64_t recWord = groupRecordWord(payload, info.quantized, info.groupLog2, groupStride, bx, by);
     const uint32_t groupOffset = loadLe32(payload + 4 * recWord);
     const BlockDescriptor d = unpackDescriptor(
         readBits(payload, (recWord + 1) * 32 + uint64_t(bx & ((1u << info.groupLog2) - 1)) * D, D), info);
-    const uint32_t pw = std::min(B, w - bx * B), ph = std::min(B, headerWord(payload, H::Height) - by * B);
-    const uint32_t idx = (pw == B && ph == B) ? morton(u, v) : blockRank(u, v, pw, ph, p);
+    uint32_t pw, ph;
+    const uint32_t idx = cellRank(payload, w, p, bx, by, u, v, pw, ph);
     const uint64_t bit = uint64_t(groupOffset) * 32 + uint64_t(B * ph) * d.prefix + uint64_t(idx) * d.width;
     uint32_t code = rec.base + uint32_t(readBits(payload, bit, d.width));
     if (info.hasAnchors) {
         // Both predictions, selected without a branch: the anchor reads overlap the
         // residual read.
-        const uint32_t bb = info.baseBits;
-        const uint32_t bw = blockCount(w, p);
-        const uint64_t abit = uint64_t(headerWord(payload, H::Anchor_Offset)) * 32 + (uint64_t(by) * (bw + 1) + bx) * bb;
-        const uint64_t lo = readBits(payload, abit, 2 * bb);
-        const uint64_t hi = readBits(payload, abit + uint64_t(bw + 1) * bb, 2 * bb);
-        const uint32_t m = uint32_t(lowMask(bb));
-        const uint32_t pred = bilinear(uint32_t(lo) & m, uint32_t(lo >> bb), uint32_t(hi) & m, uint32_t(hi >> bb), u, v, p);
+        const uint32_t pred = anchorPrediction(payload, info.baseBits, w, p, bx, by, u, v);
         const uint32_t sel = 0u - d.mode;  // all ones for bilinear
         code += (pred & sel) + (d.base ^ sel) + d.mode;  // bilinear: pred - base; minimum: base
     } else {
         code += d.base;
     }
-    if (info.quantized) {
-        const uint64_t value = uint64_t(code) * headerWord(payload, H::Step);
-        return uint32_t(std::min<uint64_t>(value, headerWord(payload, H::Top)));
-    }
-    return code;
+    return codeHeight(payload, info.quantized, code);
 }
 
 // Out-of-line parts (block_codec.cpp).

@@ -29,6 +29,8 @@
 
 namespace qs::detail {
 
+// The header words 0 to 3, 5 and 6 and the Height, group and anchor arithmetic are those of
+// codec 4 (groupRecordWord, cellRank, anchorPrediction, codeHeight in block_codec.h).
 inline constexpr uint32_t kRiceHeaderWords = 5;
 inline constexpr uint32_t kRiceQuantWords = 2;
 inline constexpr uint32_t kRiceGuardBytes = 8;
@@ -48,6 +50,11 @@ inline constexpr uint32_t Group_Stride = 4;
 inline constexpr uint32_t Step = 5;  // only when Quantized
 inline constexpr uint32_t Top = 6;   // only when Quantized
 }  // namespace rice_header
+static_assert(kRiceHeaderWords == kBlockHeaderWords && kRiceQuantWords == kBlockQuantWords &&
+              kRiceGuardBytes == kBlockGuardBytes && rice_header::Height == block_header::Height &&
+              rice_header::Anchor_Offset == block_header::Anchor_Offset &&
+              rice_header::Row_Stride == block_header::Row_Stride && rice_header::Step == block_header::Step &&
+              rice_header::Top == block_header::Top);
 
 // Layout_Info (header word 0) bit fields.
 struct RiceInfo {
@@ -134,44 +141,28 @@ inline uint32_t zigzag(uint32_t r) { return (r << 1) ^ (0u - (r >> 31)); }  // r
 // The hot path of heightfieldSample for codec 5 on a validated payload.
 inline uint32_t riceSample(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint32_t w, uint32_t lx,
                            uint32_t ly) {
-    namespace H = rice_header;
-    const RiceInfo info = RiceInfo::unpack(loadLe32(payload + 4 * H::Layout_Info));
+    const RiceInfo info = RiceInfo::unpack(loadLe32(payload + 4 * rice_header::Layout_Info));
     const uint32_t p = rec.param, B = 1u << p;
     const uint32_t bx = lx >> p, by = ly >> p, u = lx & (B - 1), v = ly & (B - 1);
-    const uint64_t recWord = kRiceHeaderWords + kRiceQuantWords * info.quantized +
-                             uint64_t(by) * loadLe32(payload + 4 * H::Row_Stride) +
-                             uint64_t(bx >> info.groupLog2) * loadLe32(payload + 4 * H::Group_Stride);
+    const uint64_t recWord = groupRecordWord(payload, info.quantized, info.groupLog2,
+                                             loadLe32(payload + 4 * rice_header::Group_Stride), bx, by);
     const uint32_t slot = bx & ((1u << info.groupLog2) - 1);
     const uint64_t prefix = readBits(payload, (recWord + 1) * 32 + uint64_t(slot) * info.prefixBits, info.prefixBits);
     const uint64_t start = uint64_t(loadLe32(payload + 4 * recWord)) * 32 + prefix;
     const RiceBlockHead head = riceBlockHead(payload, start, info);
     uint32_t r = 0;
     if (head.k != kRiceZeroBlock) {
-        const uint32_t pw = std::min(B, w - bx * B), ph = std::min(B, loadLe32(payload + 4 * H::Height) - by * B);
-        const uint32_t idx = (pw == B && ph == B) ? morton(u, v) : blockRank(u, v, pw, ph, p);
+        uint32_t pw, ph;
+        const uint32_t idx = cellRank(payload, w, p, bx, by, u, v, pw, ph);
         const uint64_t lowAt = start + head.bits;
         const uint32_t low = uint32_t(readBits(payload, lowAt + uint64_t(idx) * head.k, head.k));
         const uint32_t q = riceQuotient(payload, lowAt + uint64_t(pw * ph) * head.k, idx);
         const uint32_t z = uint32_t((uint64_t(q) << head.k) | low);
         r = head.mode ? unzigzag(z) : z;
     }
-    uint32_t code = rec.base + r;
-    if (head.mode) {
-        const uint32_t bb = info.baseBits;
-        const uint32_t bw = blockCount(w, p);
-        const uint64_t abit = uint64_t(loadLe32(payload + 4 * H::Anchor_Offset)) * 32 + (uint64_t(by) * (bw + 1) + bx) * bb;
-        const uint64_t lo = readBits(payload, abit, 2 * bb);
-        const uint64_t hi = readBits(payload, abit + uint64_t(bw + 1) * bb, 2 * bb);
-        const uint32_t m = uint32_t(lowMask(bb));
-        code += bilinear(uint32_t(lo) & m, uint32_t(lo >> bb), uint32_t(hi) & m, uint32_t(hi >> bb), u, v, p);
-    } else {
-        code += head.base;
-    }
-    if (info.quantized) {
-        const uint64_t value = uint64_t(code) * loadLe32(payload + 4 * H::Step);
-        return uint32_t(std::min<uint64_t>(value, loadLe32(payload + 4 * H::Top)));
-    }
-    return code;
+    const uint32_t code =
+        rec.base + r + (head.mode ? anchorPrediction(payload, info.baseBits, w, p, bx, by, u, v) : head.base);
+    return codeHeight(payload, info.quantized, code);
 }
 
 // Out-of-line parts (rice_codec.cpp), as for the block codec.
