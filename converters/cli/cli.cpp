@@ -32,6 +32,13 @@ std::string extensionOf(const std::string& path) {
     return e;
 }
 
+CLI::App* addFileCommand(CLI::App& app, const std::string& name, const std::string& description, std::string& file,
+                         const std::string& fileHelp) {
+    CLI::App* cmd = app.add_subcommand(name, description);
+    cmd->add_option("FILE", file, fileHelp)->required();
+    return cmd;
+}
+
 void addThreads(CLI::App* cmd, unsigned& threads) {
     cmd->add_option("--threads", threads, "Worker threads (0: all cores)")->default_val(0);
 }

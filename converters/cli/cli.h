@@ -83,6 +83,11 @@ VolumeInput openVolume(const std::string& path, const RawInputOptions& raw, cons
 // Opens a .qs file (mapped; checksums verified).
 QuadStack openQuadStack(const std::string& path, bool verify = true);
 
+// Adds subcommand `name` of a .qs file (or a volume): its first positional argument FILE,
+// required, into `file` (described by fileHelp). Returns the subcommand.
+CLI::App* addFileCommand(CLI::App& app, const std::string& name, const std::string& description, std::string& file,
+                         const std::string& fileHelp);
+
 // Adds --threads to a command.
 void addThreads(CLI::App* cmd, unsigned& threads);
 

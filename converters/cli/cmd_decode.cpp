@@ -38,8 +38,8 @@ void registerDecode(CLI::App& app) {
         bool json = false;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("decode", "Decode a .qs file to a dense raw volume (+ .raw.json sidecar)");
-    cmd->add_option("FILE", a->file, "A .qs file")->required();
+    CLI::App* cmd = addFileCommand(app, "decode", "Decode a .qs file to a dense raw volume (+ .raw.json sidecar)",
+                                   a->file, "A .qs file");
     cmd->add_option("OUT", a->out, "Output raw file")->required();
     addThreads(cmd, a->threads);
     cmd->add_option("--band-mb", a->bandMb, "Memory for one band of rows being decoded (MB; 0: one row at a time)")->default_val(64);

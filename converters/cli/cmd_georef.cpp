@@ -294,8 +294,8 @@ void runBorehole(const BoreholeArgs& a) {
 
 void registerGeoref(CLI::App& app) {
     auto a = std::make_shared<GeorefArgs>();
-    CLI::App* cmd = app.add_subcommand("georef", "Show the georeference of a .qs file, or set it (rewrites atomically)");
-    cmd->add_option("FILE", a->file, "A .qs file")->required();
+    CLI::App* cmd = addFileCommand(app, "georef", "Show the georeference of a .qs file, or set it (rewrites atomically)",
+                                   a->file, "A .qs file");
     cmd->add_option("--epsg", a->epsg, "EPSG code of the CRS (e.g. 28992, 32631)");
     cmd->add_option("--wkt", a->wktFile, "File holding the CRS as WKT (stored verbatim)");
     cmd->add_option("--origin", a->origin, "CRS coordinates of the corner of voxel (0,0,0): X Y Z")->expected(3);
@@ -319,8 +319,8 @@ void registerGeoref(CLI::App& app) {
     });
 
     auto b = std::make_shared<BoreholeArgs>();
-    CLI::App* bh = app.add_subcommand("borehole", "Units of the column under a world point, top-down");
-    bh->add_option("FILE", b->file, "A georeferenced .qs file")->required();
+    CLI::App* bh = addFileCommand(app, "borehole", "Units of the column under a world point, top-down",
+                                  b->file, "A georeferenced .qs file");
     bh->add_option("--world", b->world, "X Y in the file's CRS")->expected(2);
     bh->add_option("--lonlat", b->lonlat, "LON LAT (degrees, WGS84)")->expected(2);
     bh->add_option("--points", b->points,

@@ -130,8 +130,8 @@ void run(const InfoArgs& a) {
 
 void registerInfo(CLI::App& app) {
     auto a = std::make_shared<InfoArgs>();
-    CLI::App* cmd = app.add_subcommand("info", "Describe a .qs file: header, sections, structure, bpv");
-    cmd->add_option("FILE", a->file, "A .qs file (or a volume)")->required();
+    CLI::App* cmd = addFileCommand(app, "info", "Describe a .qs file: header, sections, structure, bpv",
+                                   a->file, "A .qs file (or a volume)");
     cmd->add_flag("--json", a->json, "Print JSON");
     cmd->callback([a] { run(*a); });
 }

@@ -31,8 +31,7 @@ std::string valueName(const QuadStack& q, uint32_t v) {
 
 void registerQuery(CLI::App& app) {
     auto s = std::make_shared<SampleArgs>();
-    CLI::App* cmd = app.add_subcommand("sample", "Print the value of voxel (X, Y, Z)");
-    cmd->add_option("FILE", s->file, "A .qs file")->required();
+    CLI::App* cmd = addFileCommand(app, "sample", "Print the value of voxel (X, Y, Z)", s->file, "A .qs file");
     cmd->add_option("XYZ", s->xyz, "Voxel coordinates X Y Z (several triples allowed)");
     cmd->add_option("--world", s->world, "A point X Y Z in the file's CRS (its units and vertical)")->expected(3);
     cmd->add_option("--lonlat", s->lonlat, "A point LON LAT (degrees, WGS84) and ELEV (the CRS's vertical)")
@@ -84,8 +83,7 @@ void registerQuery(CLI::App& app) {
     });
 
     auto c = std::make_shared<ColumnArgs>();
-    CLI::App* col = app.add_subcommand("column", "Print the runs of column (X, Y), bottom-up");
-    col->add_option("FILE", c->file, "A .qs file")->required();
+    CLI::App* col = addFileCommand(app, "column", "Print the runs of column (X, Y), bottom-up", c->file, "A .qs file");
     col->add_option("X", c->x, "Column x (voxels)")->required();
     col->add_option("Y", c->y, "Column y (voxels)")->required();
     col->add_flag("--json", c->json, "Print JSON");

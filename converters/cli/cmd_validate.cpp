@@ -16,8 +16,8 @@ void registerValidate(CLI::App& app) {
         bool json = false;
     };
     auto a = std::make_shared<Args>();
-    CLI::App* cmd = app.add_subcommand("validate", "Check a .qs file: checksums, structure, layer ordering, mipmaps");
-    cmd->add_option("FILE", a->file, "A .qs file")->required();
+    CLI::App* cmd = addFileCommand(app, "validate", "Check a .qs file: checksums, structure, layer ordering, mipmaps",
+                                   a->file, "A .qs file");
     addThreads(cmd, a->threads);
     cmd->add_option("--max-work-per-byte", a->maxWorkPerByte,
                     "Bound of the invariant check: columns under varying tops per byte of the core sections (a "
