@@ -2,6 +2,8 @@
 #include <exception>
 #include <iostream>
 #include <new>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -50,6 +52,34 @@ std::string absentFeatures() {
     return s.empty() ? s : "Not in this build:" + s;
 }
 
+// The commands of a feature this build lacks stay commands: whatever follows them, they
+// fail with one line that names the feature (exit code 2), as every other bad input does.
+void registerAbsentCommands(CLI::App& app) {
+    struct Absent {
+        const char* command;
+        const char* feature;
+        const char* why;
+    };
+    const std::vector<Absent> absent = {
+#ifndef QS_HAVE_GIS
+        {"surface", "GIS", QS_GIS_ABSENT},
+        {"mesh", "GIS", QS_GIS_ABSENT},
+#endif
+#ifndef QS_HAVE_GL
+        {"view", "GL", QS_GL_ABSENT},
+#endif
+    };
+    for (const Absent& a : absent) {
+        CLI::App* cmd = app.add_subcommand(a.command, std::string("(not in this build: ") + a.why + ")");
+        cmd->set_help_flag();  // `qs surface --help` says so too
+        cmd->allow_extras();
+        cmd->prefix_command();
+        const std::string message =
+            std::string("qs ") + a.command + " needs the " + a.feature + " feature; this qs was " + a.why;
+        cmd->callback([message] { fail(message); });
+    }
+}
+
 }  // namespace
 #endif
 }  // namespace qs::cli
@@ -70,6 +100,7 @@ int main(int argc, char** argv) {
     registerSurface(app);
 #endif
     for (auto reg : {registerGen, registerDemo, registerRender, registerBench}) reg(app);
+    registerAbsentCommands(app);
     app.footer(absentFeatures());
 #endif
 #ifdef QS_HAVE_GL

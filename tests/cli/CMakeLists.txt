@@ -32,6 +32,18 @@ qs_cli_test(validate 0 "OK" ${QS} validate ${D}/layered.qs)
 qs_cli_test(decode 0 "wrote" ${QS} decode ${D}/layered.qs ${D}/decoded.raw)
 add_test(NAME cli_roundtrip_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/decoded.raw)
 set_tests_properties(cli_roundtrip_bytes PROPERTIES LABELS cli DEPENDS cli_decode FIXTURES_REQUIRED cli_data)
+# A command whose feature this build lacks (cmake/QuadStackFeatures.cmake): one line that
+# names the feature and exit code 2, whatever follows it (--help too). The build with
+# every feature off runs the same checks (tests/consumer/run.cmake).
+if(NOT QS_HAVE_GIS)
+  qs_cli_test(absent_surface 2 "qs: error: qs surface needs the GIS feature; this qs was built without"
+              ${QS} surface ${D}/layered.qs --unit 1 --out ${D}/absent.asc)
+  qs_cli_test(absent_mesh 2 "qs: error: qs mesh needs the GIS feature" ${QS} mesh --help)
+endif()
+if(NOT QS_HAVE_GL)
+  qs_cli_test(absent_view 2 "qs: error: qs view needs the GL feature" ${QS} view ${D}/layered.qs)
+endif()
+
 # `ctest -L quick`: the unit tests and these CLI cases (ctest adds their fixtures' setup).
 set_property(TEST cli_help cli_info cli_info_json cli_validate cli_decode cli_roundtrip_bytes APPEND PROPERTY LABELS quick)
 

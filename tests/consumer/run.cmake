@@ -29,7 +29,8 @@ if(LAUNCHER)
   set(launch -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER} -DCMAKE_C_COMPILER_LAUNCHER=${LAUNCHER})
 endif()
 # Configured with every optional feature off (cmake/QuadStackFeatures.cmake): the smallest
-# build must still configure, and hold the CLI without the features' libraries.
+# build must still configure, and hold the CLI without the features' libraries; the CLI is
+# built and names the absent features.
 set(features VDB GIS NETCDF EMBREE GL PYTHON)
 set(off)
 foreach(f IN LISTS features)
@@ -51,7 +52,20 @@ foreach(t qsgis qsnetcdf qsgl _core)
     message(FATAL_ERROR "the build with every feature off has the target ${t}")
   endif()
 endforeach()
-run("building the static libqs" ${CMAKE_COMMAND} --build "${sbuild}" --target quadstack qsgeo)
+run("building the static libqs" ${CMAKE_COMMAND} --build "${sbuild}" --target quadstack qsgeo qs)
+# The CLI of that build: each command of an absent feature fails with one line that names
+# the feature and why it is absent, exit code 2 (tests/cli runs the same checks in any
+# build that lacks a feature).
+foreach(check "surface;GIS" "mesh;GIS" "view;GL")
+  list(GET check 0 command)
+  list(GET check 1 feature)
+  execute_process(COMMAND "${sbuild}/bin/qs" ${command} a.qs RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  set(want "^qs: error: qs ${command} needs the ${feature} feature; this qs was built without [^\n]*QS_WITH_${feature}=OFF[)]\n$")
+  if(NOT rc EQUAL 2 OR NOT err MATCHES "${want}" OR out)
+    message(FATAL_ERROR "qs ${command} in the build with every feature off: exit code ${rc}, expected 2 and one line "
+                        "matching '${want}'\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
+  endif()
+endforeach()
 file(REMOVE_RECURSE "${sprefix}")
 run("installing the static libqs" ${CMAKE_COMMAND} --install "${sbuild}" --component libqs --prefix "${sprefix}")
 file(GLOB shared_libs "${sprefix}/lib*/libquadstack*.so*")
