@@ -31,13 +31,9 @@ namespace {
 
 using namespace qs;
 
-constexpr const char* kProgram = "qs_bench_render";
+const bench::tool::Checker check{"qs_bench_render"};
 using bench::tool::median;
 using bench::tool::splitList;
-template <typename T>
-T check(Expected<T> e, const std::string& what) {
-    return bench::tool::check(kProgram, std::move(e), what);
-}
 
 uint64_t differingPixels(const Image& a, const Image& b) {
     uint64_t n = 0;

@@ -27,14 +27,9 @@ namespace {
 
 using namespace qs;
 
-constexpr const char* kProgram = "qs_bench_gl";
+const bench::tool::Checker check{"qs_bench_gl"};
 using bench::tool::median;
 using bench::tool::splitList;
-template <typename T>
-T check(Expected<T> e, const std::string& what) {
-    return bench::tool::check(kProgram, std::move(e), what);
-}
-void check(const Status& s, const std::string& what) { bench::tool::check(kProgram, s, what); }
 
 double timeFrames(gl::RayCaster& c, const RenderSettings& s, unsigned frames) {
     check(c.dispatch(s), "warm-up frame");  // first use compiles pipeline variants on some drivers

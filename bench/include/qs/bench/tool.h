@@ -38,6 +38,17 @@ T check(const char* program, Expected<T> e, const std::string& what) {
     return std::move(e).value();
 }
 
+// check() bound to one program's name: `const bench::tool::Checker check{"qs_bench_gl"};`
+// then check(status, "what") and check(expected, "what").
+struct Checker {
+    const char* program;
+    void operator()(const Status& s, const std::string& what) const { tool::check(program, s, what); }
+    template <typename T>
+    T operator()(Expected<T> e, const std::string& what) const {
+        return tool::check(program, std::move(e), what);
+    }
+};
+
 using qs::bench::median;
 
 }  // namespace qs::bench::tool
