@@ -91,14 +91,25 @@ void Profile::fault(double zf, double throwDown) {
     mSeg.swap(mTmp);
 }
 
+void RunRow::fill(uint32_t z0, uint32_t nz, uint16_t* out) const {
+    const uint32_t w = start.empty() ? 0 : uint32_t(start.size() - 1), z1 = z0 + nz;
+    for (uint32_t x = 0; x < w; ++x) {
+        uint32_t z = z0;
+        for (uint32_t r = start[x]; r < start[x + 1] && z < z1; ++r) {
+            const uint32_t top = std::min<uint32_t>(runs[r].top, z1);
+            const uint16_t v = runs[r].value;
+            for (; z < top; ++z) out[size_t(z - z0) * w + x] = v;
+        }
+    }
+}
+
 void ColumnRunModel::prepareRow(uint32_t y) {
     const uint32_t w = mFrame.dims.w;
-    Row& row = mRows[y];
-    row.runs.clear();
-    row.start.assign(size_t(w) + 1, 0);
+    RunRow& row = mRows[y];
+    row.reset(w);
     Profile prof, work;
     for (uint32_t x = 0; x < w; ++x) {
-        row.start[x] = uint32_t(row.runs.size());
+        row.startColumn(x);
         prof.reset(0);
         column(x, y, prof, work);
         uint32_t prev = 0;
@@ -113,21 +124,7 @@ void ColumnRunModel::prepareRow(uint32_t y) {
             prev = t;
         }
     }
-    row.start[w] = uint32_t(row.runs.size());
-    row.runs.shrink_to_fit();
-}
-
-void ColumnRunModel::fillRow(uint32_t y, uint32_t z0, uint32_t nz, uint16_t* out) const {
-    const uint32_t w = mFrame.dims.w, z1 = z0 + nz;
-    const Row& row = mRows[y];
-    for (uint32_t x = 0; x < w; ++x) {
-        uint32_t z = z0;
-        for (uint32_t r = row.start[x]; r < row.start[x + 1] && z < z1; ++r) {
-            const uint32_t top = std::min<uint32_t>(row.runs[r].top, z1);
-            const uint16_t v = row.runs[r].value;
-            for (; z < top; ++z) out[size_t(z - z0) * w + x] = v;
-        }
-    }
+    row.finish();
 }
 
 }  // namespace qs::gen::detail

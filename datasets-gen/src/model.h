@@ -57,6 +57,27 @@ struct PackedRun {
     uint16_t top;
 };
 
+// One row of a model cached as runs, column by column: the runs of column x are
+// runs[start[x]] .. runs[start[x + 1] - 1], bottom-up.
+struct RunRow {
+    std::vector<PackedRun> runs;
+    std::vector<uint32_t> start;  // w + 1 offsets into runs
+
+    // Starts a row of w columns; startColumn(x) before the runs of column x; finish() after
+    // the last column.
+    void reset(uint32_t w) {
+        runs.clear();
+        start.assign(size_t(w) + 1, 0);
+    }
+    void startColumn(uint32_t x) { start[x] = uint32_t(runs.size()); }
+    void finish() {
+        start.back() = uint32_t(runs.size());
+        runs.shrink_to_fit();
+    }
+    // Writes the voxels z0 .. z0 + nz - 1 of every column x to out[(z - z0) * w + x].
+    void fill(uint32_t z0, uint32_t nz, uint16_t* out) const;
+};
+
 // Piecewise-constant value along a column in continuous model heights: segments
 // bottom-up, each holding `value` up to `top` (exclusive); the last top is kTop.
 class Profile {
@@ -98,7 +119,7 @@ public:
     explicit ColumnRunModel(const Frame& frame) : mFrame(frame), mRows(frame.dims.h) {}
     bool needsPrepare() const override { return true; }
     void prepareRow(uint32_t y) override;
-    void fillRow(uint32_t y, uint32_t z0, uint32_t nz, uint16_t* out) const override;
+    void fillRow(uint32_t y, uint32_t z0, uint32_t nz, uint16_t* out) const override { mRows[y].fill(z0, nz, out); }
 
 protected:
     // Computes column (x, y) as a profile in model heights; `work` is scratch reused
@@ -107,12 +128,8 @@ protected:
     const Frame& frame() const { return mFrame; }
 
 private:
-    struct Row {
-        std::vector<PackedRun> runs;
-        std::vector<uint32_t> start;  // w + 1 offsets into runs
-    };
     Frame mFrame;
-    std::vector<Row> mRows;
+    std::vector<RunRow> mRows;
 };
 
 // A model that keeps a few parameters per column (computed once, from the column's

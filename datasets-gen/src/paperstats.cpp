@@ -65,9 +65,8 @@ public:
         const uint32_t w = mFrame.dims.w, d = mFrame.dims.d;
         std::vector<uint16_t> buf(size_t(w) * d);
         mInner->fillRow(y, 0, d, buf.data());
-        Row& row = mRows[y];
-        row.runs.clear();
-        row.start.assign(size_t(w) + 1, 0);
+        RunRow& row = mRows[y];
+        row.reset(w);
         std::vector<uint16_t> value;
         std::vector<uint32_t> len;
         for (uint32_t x = 0; x < w; ++x) {
@@ -80,29 +79,17 @@ public:
                     value.push_back(v), len.push_back(1);
             }
             simplify(value, len);
-            row.start[x] = uint32_t(row.runs.size());
+            row.startColumn(x);
             uint32_t top = 0;
             for (size_t i = 0; i < value.size(); ++i) {
                 top += len[i];
                 row.runs.push_back({value[i], uint16_t(top)});
             }
         }
-        row.start[w] = uint32_t(row.runs.size());
-        row.runs.shrink_to_fit();
+        row.finish();
     }
 
-    void fillRow(uint32_t y, uint32_t z0, uint32_t nz, uint16_t* out) const override {
-        const uint32_t w = mFrame.dims.w, z1 = z0 + nz;
-        const Row& row = mRows[y];
-        for (uint32_t x = 0; x < w; ++x) {
-            uint32_t z = z0;
-            for (uint32_t r = row.start[x]; r < row.start[x + 1] && z < z1; ++r) {
-                const uint32_t top = std::min<uint32_t>(row.runs[r].top, z1);
-                const uint16_t v = row.runs[r].value;
-                for (; z < top; ++z) out[size_t(z - z0) * w + x] = v;
-            }
-        }
-    }
+    void fillRow(uint32_t y, uint32_t z0, uint32_t nz, uint16_t* out) const override { mRows[y].fill(z0, nz, out); }
 
 private:
     void simplify(std::vector<uint16_t>& value, std::vector<uint32_t>& len) const {
@@ -132,14 +119,10 @@ private:
         }
     }
 
-    struct Row {
-        std::vector<PackedRun> runs;
-        std::vector<uint32_t> start;
-    };
     Frame mFrame;
     std::unique_ptr<Model> mInner;
     uint32_t mMaxRuns, mMinLen = 1;
-    std::vector<Row> mRows;
+    std::vector<RunRow> mRows;
 };
 
 std::string thickness(double t) {
