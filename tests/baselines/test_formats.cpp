@@ -2,6 +2,7 @@
 // and the payload validators of sbr / octree / block444 on hand-damaged files.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 
 #include "baseline_file.h"
@@ -203,50 +204,54 @@ TEST(BaselineFile, PayloadValidators) {
     EXPECT_EQ(loadAs("zstd", patched(z, 0, 0, 4)).code(), ErrorCode::kCorrupt);
 }
 
+// A volume of `dims` and `type` that holds `fill` but at the voxels of `set` ({x, y, z, value}).
+Volume filledVolume(Dims dims, AttrType type, uint32_t fill, std::initializer_list<std::array<uint32_t, 4>> set = {}) {
+    Volume v = Volume::create({dims, type, std::nullopt}).value();
+    if (fill)
+        for (uint32_t z = 0; z < dims.d; ++z)
+            for (uint32_t y = 0; y < dims.h; ++y)
+                for (uint32_t x = 0; x < dims.w; ++x) v.set(x, y, z, fill);
+    for (const auto& [x, y, z, value] : set) v.set(x, y, z, value);
+    return v;
+}
+
+// Representation `name` built from v (the build must succeed).
+std::unique_ptr<Representation> builtFrom(const std::string& name, const Volume& v) {
+    auto r = makeRepresentation(name).value();
+    const Status s = r->build(v.view());
+    EXPECT_TRUE(s) << name << ": " << s.toString();
+    return r;
+}
+
 TEST(Octree, BricksOnlyWhereSmaller) {
     // One odd voxel in a constant 16³ volume: two child blocks of 32 bytes down to a 4³
     // brick of 1-bit elements beat one 8³ brick; 200-value noise is stored as bricks (one
     // byte per voxel plus the 8 words of the root block).
-    Volume one = Volume::create({{16, 16, 16}, AttrType::kU8, std::nullopt}).value();
-    one.set(5, 6, 7, 200);
-    auto a = makeRepresentation("octree").value();
-    ASSERT_TRUE(a->build(one.view()));
+    auto a = builtFrom("octree", filledVolume({16, 16, 16}, AttrType::kU8, 0, {{5, 6, 7, 200}}));
     EXPECT_LE(a->memoryBytes(), 32u + 8u + 4u * 32u);
-    const Volume noise = test::makeNoise({16, 16, 16}, AttrType::kU8, 200, 3);
-    auto b = makeRepresentation("octree").value();
-    ASSERT_TRUE(b->build(noise.view()));
+    auto b = builtFrom("octree", test::makeNoise({16, 16, 16}, AttrType::kU8, 200, 3));
     EXPECT_LE(b->memoryBytes(), 32u + 4u * 200u + 32u + 16u * 16u * 16u);
 }
 
 TEST(GigaVoxels, NodeTilesAndBrickPool) {
     // A constant volume is the root alone: no tile, no brick (32 bytes of header).
-    Volume c = Volume::create({{40, 20, 9}, AttrType::kU8, std::nullopt}).value();
-    for (uint32_t z = 0; z < 9; ++z)
-        for (uint32_t y = 0; y < 20; ++y)
-            for (uint32_t x = 0; x < 40; ++x) c.set(x, y, z, 3);
-    auto a = makeRepresentation("gigavoxels").value();
-    ASSERT_TRUE(a->build(c.view()));
+    auto a = builtFrom("gigavoxels", filledVolume({40, 20, 9}, AttrType::kU8, 3));
     EXPECT_EQ(a->memoryBytes(), 32u);
     EXPECT_EQ(a->sample(39, 19, 8).value(), 3u);
     // One odd voxel in 16³: the root's tile (64 bytes) and one 8³ brick of u8 (512 bytes),
     // whatever the voxel's position in the brick; u16 doubles the brick.
-    Volume one = Volume::create({{16, 16, 16}, AttrType::kU8, std::nullopt}).value();
-    one.set(13, 2, 9, 200);
-    auto b = makeRepresentation("gigavoxels").value();
-    ASSERT_TRUE(b->build(one.view()));
+    auto b = builtFrom("gigavoxels", filledVolume({16, 16, 16}, AttrType::kU8, 0, {{13, 2, 9, 200}}));
     EXPECT_EQ(b->memoryBytes(), 32u + 64u + 512u);
     EXPECT_EQ(b->sample(13, 2, 9).value(), 200u);
     EXPECT_EQ(b->sample(12, 2, 9).value(), 0u);
-    Volume one16 = Volume::create({{16, 16, 16}, AttrType::kU16, std::nullopt}).value();
-    one16.set(0, 15, 15, 60000);
-    auto d = makeRepresentation("gigavoxels").value();
-    ASSERT_TRUE(d->build(one16.view()));
+    auto d = builtFrom("gigavoxels", filledVolume({16, 16, 16}, AttrType::kU16, 0, {{0, 15, 15, 60000}}));
     EXPECT_EQ(d->memoryBytes(), 32u + 64u + 1024u);
     EXPECT_EQ(d->sample(0, 15, 15).value(), 60000u);
     // A volume one voxel larger than a brick along x: two levels of cubes (root side 16),
-    // the voxels outside are "don't care", so a constant volume stays one node.
-    Volume wide = Volume::create({{9, 8, 8}, AttrType::kU8, std::nullopt}).value();
-    auto e = makeRepresentation("gigavoxels").value();
+    // the voxels outside are "don't care", so a constant volume stays one node; building
+    // again replaces the first build.
+    const Volume wide = filledVolume({9, 8, 8}, AttrType::kU8, 0);
+    auto e = builtFrom("gigavoxels", wide);
     ASSERT_TRUE(e->build(wide.view()));
     EXPECT_EQ(e->memoryBytes(), 32u);
 }

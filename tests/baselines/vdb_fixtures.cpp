@@ -20,18 +20,31 @@ void write(const std::string& path, const vdb::GridPtrVec& grids) {
     f.close();
 }
 
+// An empty grid named `name` with background value `background`.
+template <typename GridT>
+typename GridT::Ptr namedGrid(const std::string& name, const typename GridT::ValueType& background) {
+    auto g = GridT::create(background);
+    g->setName(name);
+    return g;
+}
+
+// Calls voxel(x, y, z) for the voxels of a w × h × d box from the origin.
+template <typename Voxel>
+void forBox(int w, int h, int d, Voxel&& voxel) {
+    for (int z = 0; z < d; ++z)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) voxel(x, y, z);
+}
+
 vdb::Int32Grid::Ptr strata() {
-    auto g = vdb::Int32Grid::create(0);
-    g->setName("strata");
+    auto g = namedGrid<vdb::Int32Grid>("strata", 0);
     auto acc = g->getAccessor();
     // 23 × 17 × 19 voxels from the origin: four layers whose tops wave in x and y.
-    for (int z = 0; z < 19; ++z)
-        for (int y = 0; y < 17; ++y)
-            for (int x = 0; x < 23; ++x) {
-                const int t1 = 4 + (x % 5) / 2, t2 = 9 + (y % 4), t3 = 14 + ((x + y) % 3);
-                const int v = z < t1 ? 3 : z < t2 ? 7 : z < t3 ? 2 : 0;
-                if (v) acc.setValue(vdb::Coord(kOx + x, kOy + y, kOz + z), v);
-            }
+    forBox(23, 17, 19, [&](int x, int y, int z) {
+        const int t1 = 4 + (x % 5) / 2, t2 = 9 + (y % 4), t3 = 14 + ((x + y) % 3);
+        const int v = z < t1 ? 3 : z < t2 ? 7 : z < t3 ? 2 : 0;
+        if (v) acc.setValue(vdb::Coord(kOx + x, kOy + y, kOz + z), v);
+    });
     // An active tile of a whole leaf (the 8³ cube at (0, 8, 16)) inside the box, and
     // inactive voxels with values other than the background where the layers leave air
     // below the box's top (t3 = 14 where (x + y) % 3 == 0).
@@ -42,18 +55,14 @@ vdb::Int32Grid::Ptr strata() {
 }
 
 vdb::FloatGrid::Ptr density() {
-    auto g = vdb::FloatGrid::create(0.0f);
-    g->setName("density");
+    auto g = namedGrid<vdb::FloatGrid>("density", 0.0f);
     auto acc = g->getAccessor();
-    for (int z = 0; z < 9; ++z)
-        for (int y = 0; y < 7; ++y)
-            for (int x = 0; x < 11; ++x) acc.setValue(vdb::Coord(x, y, z), float(x + y + z) / 24.0f);
+    forBox(11, 7, 9, [&](int x, int y, int z) { acc.setValue(vdb::Coord(x, y, z), float(x + y + z) / 24.0f); });
     return g;
 }
 
 vdb::Vec3SGrid::Ptr velocity() {
-    auto g = vdb::Vec3SGrid::create(vdb::Vec3s(0.0f));
-    g->setName("velocity");
+    auto g = namedGrid<vdb::Vec3SGrid>("velocity", vdb::Vec3s(0.0f));
     auto acc = g->getAccessor();
     for (int i = 0; i < 10; ++i) acc.setValue(vdb::Coord(i, 0, 0), vdb::Vec3s(float(i), 0.0f, 1.0f));
     return g;
@@ -87,13 +96,10 @@ void writeVdbFixtures(const std::string& dir) {
     write(dir + "/grids.vdb", {density(), strata(), velocity()});
     write(dir + "/vectors.vdb", {velocity()});
     write(dir + "/floats.vdb", {density()});
-    auto s = vdb::Int32Grid::create(0);
-    s->setName("signed");
+    auto s = namedGrid<vdb::Int32Grid>("signed", 0);
     for (int x = 0; x < 8; ++x) s->tree().setValue(vdb::Coord(x, 0, 0), x - 3);
     write(dir + "/negative.vdb", {s});
-    auto e = vdb::Int32Grid::create(0);
-    e->setName("nothing");
-    write(dir + "/empty.vdb", {e});
+    write(dir + "/empty.vdb", {namedGrid<vdb::Int32Grid>("nothing", 0)});
 }
 
 VdbDump dumpVdb(const std::string& path, const std::string& grid, std::array<int32_t, 3> origin, Dims dims) {

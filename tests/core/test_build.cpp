@@ -81,34 +81,23 @@ void checkRoundTrip(const Volume& v, const BuildOptions& opt) {
 
 using RoundTripParam = std::tuple<Kind, Dims, AttrType>;
 
-class RoundTrip : public ::testing::TestWithParam<RoundTripParam> {};
+class RoundTrip : public ::testing::TestWithParam<RoundTripParam> {
+protected:
+    // The parameter's volume, seeded.
+    Volume volume(uint64_t seed) const {
+        const auto [kind, dims, type] = GetParam();
+        return makeVolume(kind, dims, type, seed);
+    }
+};
 
-TEST_P(RoundTrip, BitExact) {
-    const auto [kind, dims, type] = GetParam();
-    const Volume v = makeVolume(kind, dims, type, 17);
-    BuildOptions opt;
-    checkRoundTrip(v, opt);
-}
+TEST_P(RoundTrip, BitExact) { checkRoundTrip(volume(17), {}); }
 
-TEST_P(RoundTrip, BitExactWithoutAbsorb) {
-    const auto [kind, dims, type] = GetParam();
-    const Volume v = makeVolume(kind, dims, type, 23);
-    BuildOptions opt;
-    opt.absorbPinchOuts = false;
-    checkRoundTrip(v, opt);
-}
+TEST_P(RoundTrip, BitExactWithoutAbsorb) { checkRoundTrip(volume(23), {.absorbPinchOuts = false}); }
 
-TEST_P(RoundTrip, BitExactSubdivisionOnly) {
-    const auto [kind, dims, type] = GetParam();
-    const Volume v = makeVolume(kind, dims, type, 29);
-    BuildOptions opt;
-    opt.merge = false;
-    checkRoundTrip(v, opt);
-}
+TEST_P(RoundTrip, BitExactSubdivisionOnly) { checkRoundTrip(volume(29), {.merge = false}); }
 
 TEST_P(RoundTrip, DeterministicAcrossThreadCounts) {
-    const auto [kind, dims, type] = GetParam();
-    const Volume v = makeVolume(kind, dims, type, 31);
+    const Volume v = volume(31);
     BuildOptions one, two;
     one.threads = 1;
     two.threads = 3;

@@ -74,10 +74,7 @@ TEST(Query, ColumnRangeClips) {
 }
 
 TEST(Query, BoxesEqualDenseSubvolumes) {
-    test::LayeredParams p;
-    p.dims = {45, 38, 27};
-    p.type = AttrType::kU16;
-    const Volume v = test::makeLayered(p);
+    const Volume v = test::makeLayered({.dims = {45, 38, 27}, .type = AttrType::kU16});
     const QuadStack q = buildQuadStack(v.view()).value();
     std::mt19937 rng(3);
     for (int i = 0; i < 50; ++i) {

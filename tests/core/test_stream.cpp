@@ -59,9 +59,7 @@ TEST(StreamDecode, ManyRunsAndNoiseAndConstant) {
 }
 
 TEST(StreamDecode, BandsCoverTheBoxInOrder) {
-    test::LayeredParams p;
-    p.dims = {90, 130, 33};
-    const Volume v = test::makeLayered(p);
+    const Volume v = test::makeLayered({.dims = {90, 130, 33}});
     const QuadStack q = buildQuadStack(v.view()).value();
     const Box box{5, 3, 2, 90, 129, 31};
     const Volume want = q.decodeBox(box).value();
@@ -111,10 +109,7 @@ TEST(StreamDecode, InMemoryDecodeRefusesAboveTheLimit) {
 }
 
 TEST(StreamDecode, ExtractSbrEqualsTheBuiltSbr) {
-    test::LayeredParams p;
-    p.dims = {260, 70, 40};
-    p.type = AttrType::kU16;
-    const Volume v = test::makeLayered(p);
+    const Volume v = test::makeLayered({.dims = {260, 70, 40}, .type = AttrType::kU16});
     const QuadStack q = buildQuadStack(v.view()).value();
     const Sbr want = buildSbr(v.view()).value();
     const Sbr got = extractSbr(q, 2).value();

@@ -19,9 +19,8 @@ class ValidVectorTest : public ::testing::TestWithParam<ValidVector> {};
 
 TEST_P(ValidVectorTest, DecodesToManifestHash) {
     const ValidVector& v = GetParam();
-    const std::string path = test::kVectorDir + "/" + v.file;
-    ReadOptions ro;
-    ro.checkInvariant = true;
+    const std::string path = test::pathOf(v);
+    const ReadOptions ro = test::fullValidation();
     FileInfo info;
     auto q = readFile(path, ro, &info);
     ASSERT_TRUE(q) << q.status().toString();
@@ -45,7 +44,7 @@ TEST_P(ValidVectorTest, DecodesToManifestHash) {
 // only sections libqs knows, at version 1.0, is re-serialised to the same bytes.
 TEST_P(ValidVectorTest, ReserialisesToSameBytes) {
     const ValidVector& v = GetParam();
-    const auto bytes = test::readBytes(test::kVectorDir + "/" + v.file);
+    const auto bytes = test::readBytes(test::pathOf(v));
     FileInfo info;
     auto q = readMemory(bytes, {}, &info);
     ASSERT_TRUE(q) << q.status().toString();
@@ -73,9 +72,8 @@ class InvalidVectorTest : public ::testing::TestWithParam<InvalidVector> {};
 
 TEST_P(InvalidVectorTest, RejectedWithManifestCode) {
     const InvalidVector& v = GetParam();
-    const std::string path = test::kVectorDir + "/invalid/" + v.file;
-    ReadOptions full;
-    full.checkInvariant = true;
+    const std::string path = test::pathOf(v);
+    const ReadOptions full = test::fullValidation();
     auto q = readFile(path, full);
     ASSERT_FALSE(q) << v.file << " was accepted";
     EXPECT_EQ(int(q.status().code()), v.code) << q.status().toString();
@@ -93,7 +91,7 @@ TEST_P(InvalidVectorTest, RejectedWithManifestCode) {
 // by the load checks, also without section checksums.
 TEST_P(InvalidVectorTest, FoundByTheRightChecks) {
     const InvalidVector& v = GetParam();
-    const auto bytes = test::readBytes(test::kVectorDir + "/invalid/" + v.file);
+    const auto bytes = test::readBytes(test::pathOf(v));
     ReadOptions load;
     load.verifyChecksums = v.code == int(ErrorCode::kChecksumMismatch);
     auto q = readMemory(bytes, load);
@@ -114,9 +112,8 @@ class SampledVectorTest : public ::testing::TestWithParam<test::SampledVector> {
 
 TEST_P(SampledVectorTest, SamplesMatchManifest) {
     const test::SampledVector& v = GetParam();
-    const std::string path = test::kVectorDir + "/" + v.file;
-    ReadOptions ro;
-    ro.checkInvariant = true;
+    const std::string path = test::pathOf(v);
+    const ReadOptions ro = test::fullValidation();
     auto q = readFile(path, ro);
     ASSERT_TRUE(q) << q.status().toString();
     EXPECT_EQ(q->dims(), (Dims{v.w, v.h, v.d}));

@@ -1,5 +1,5 @@
-// The test vectors of format-spec/vectors as test parameters: the two manifests parsed,
-// file reading and the SHA-256 of a decoded volume.
+// The test vectors of format-spec/vectors as test parameters: the manifests parsed, the
+// vectors' paths, file reading, the reader's options and the SHA-256 of a decoded volume.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "qs/io.h"
 #include "sha256.h"
 
 namespace qs::test {
@@ -48,23 +49,28 @@ inline std::vector<std::string> manifestLines(const std::string& path) {
     return lines;
 }
 
-inline std::vector<ValidVector> validVectors() {
-    std::vector<ValidVector> out;
-    for (const std::string& line : manifestLines(kVectorDir + "/MANIFEST")) {
+// The entries of a manifest, one per line: parse(line, entry) reads one from its line.
+template <typename Entry, typename Parse>
+std::vector<Entry> readManifest(const std::string& path, Parse&& parse) {
+    std::vector<Entry> out;
+    for (const std::string& line : manifestLines(path)) {
         std::istringstream s(line);
-        ValidVector v;
-        s >> v.file >> v.w >> v.h >> v.d >> v.type >> v.sha256;
-        out.push_back(v);
+        Entry e;
+        parse(s, e);
+        out.push_back(std::move(e));
     }
     return out;
 }
 
+inline std::vector<ValidVector> validVectors() {
+    return readManifest<ValidVector>(kVectorDir + "/MANIFEST", [](std::istream& s, ValidVector& v) {
+        s >> v.file >> v.w >> v.h >> v.d >> v.type >> v.sha256;
+    });
+}
+
 // SAMPLES: `file width height depth type x,y,z=value/x,y,z=value/... description`.
 inline std::vector<SampledVector> sampledVectors() {
-    std::vector<SampledVector> out;
-    for (const std::string& line : manifestLines(kVectorDir + "/SAMPLES")) {
-        std::istringstream s(line);
-        SampledVector v;
+    return readManifest<SampledVector>(kVectorDir + "/SAMPLES", [](std::istream& s, SampledVector& v) {
         std::string samples;
         s >> v.file >> v.w >> v.h >> v.d >> v.type >> samples;
         std::istringstream ss(samples);
@@ -72,20 +78,25 @@ inline std::vector<SampledVector> sampledVectors() {
             SampledVector::Sample p{};
             if (std::sscanf(one.c_str(), "%u,%u,%u=%u", &p.x, &p.y, &p.z, &p.value) == 4) v.samples.push_back(p);
         }
-        out.push_back(v);
-    }
-    return out;
+    });
 }
 
 inline std::vector<InvalidVector> invalidVectors() {
-    std::vector<InvalidVector> out;
-    for (const std::string& line : manifestLines(kVectorDir + "/invalid/MANIFEST")) {
-        std::istringstream s(line);
-        InvalidVector v;
+    return readManifest<InvalidVector>(kVectorDir + "/invalid/MANIFEST", [](std::istream& s, InvalidVector& v) {
         s >> v.file >> v.code >> v.codeName;
-        out.push_back(v);
-    }
-    return out;
+    });
+}
+
+// Where a vector's file is.
+inline std::string pathOf(const ValidVector& v) { return kVectorDir + "/" + v.file; }
+inline std::string pathOf(const SampledVector& v) { return kVectorDir + "/" + v.file; }
+inline std::string pathOf(const InvalidVector& v) { return kVectorDir + "/invalid/" + v.file; }
+
+// The reader's options of the vector tests: every check, full validation included.
+inline ReadOptions fullValidation() {
+    ReadOptions ro;
+    ro.checkInvariant = true;
+    return ro;
 }
 
 inline std::vector<uint8_t> readBytes(const std::string& path) {
