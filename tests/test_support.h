@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "qs/render.h"
 #include "qs/volume.h"
 
 namespace qs::test {
@@ -110,6 +111,25 @@ inline Volume makeConstant(Dims dims, AttrType type, uint32_t value) {
     Volume v = Volume::create({dims, type, std::nullopt}).value();
     for (uint64_t i = 0; i < dims.voxels(); ++i) v.set(i, value);
     return v;
+}
+
+// The wide vector (wide_4294967295x1x2_u8.qs: value 1, red, in the low child of the
+// root, 2, green, in the high child) seen from beside the root's split plane: the pixels
+// that show something, and those of them that do not show the colour of the `low` (or
+// the high) half.
+struct HalfHits {
+    uint32_t hits = 0, wrong = 0;
+};
+inline HalfHits halfHits(const Image& img, bool low) {
+    HalfHits h;
+    for (uint32_t py = 0; py < img.height; ++py)
+        for (uint32_t px = 0; px < img.width; ++px) {
+            if (!std::isfinite(img.depthAt(px, py))) continue;
+            ++h.hits;
+            const float* p = img.pixel(px, py);
+            h.wrong += low ? !(p[0] > 0 && p[1] == 0) : !(p[1] > 0 && p[0] == 0);
+        }
+    return h;
 }
 
 }  // namespace qs::test

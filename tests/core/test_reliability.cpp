@@ -399,16 +399,9 @@ TEST(Halves, RenderOfTheWideVector) {
         rs.camera.target = {x, 1, 1};
         auto img = renderer->render(rs);
         ASSERT_TRUE(img) << img.status().toString();
-        uint32_t hits = 0, wrong = 0;
-        for (uint32_t py = 0; py < rs.height; ++py)
-            for (uint32_t px = 0; px < rs.width; ++px) {
-                if (!std::isfinite(img->depthAt(px, py))) continue;
-                ++hits;
-                const float* p = img->pixel(px, py);
-                wrong += low ? !(p[0] > 0 && p[1] == 0) : !(p[1] > 0 && p[0] == 0);
-            }
-        EXPECT_GT(hits, rs.width * rs.height / 4) << "eye x " << x;
-        EXPECT_EQ(wrong, 0u) << "eye x " << x << ": " << wrong << " of " << hits << " hits show the other half";
+        const test::HalfHits h = test::halfHits(*img, low);
+        EXPECT_GT(h.hits, rs.width * rs.height / 4) << "eye x " << x;
+        EXPECT_EQ(h.wrong, 0u) << "eye x " << x << ": " << h.wrong << " of " << h.hits << " hits show the other half";
     }
 }
 

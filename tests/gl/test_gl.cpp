@@ -80,29 +80,14 @@ double maxOffPixels(size_t n) {
     return context().description().find("llvmpipe") != std::string::npos ? 0.0 : kMaxOffFraction * double(n);
 }
 
-// Pixels that differ beyond the tolerance (colour per channel, depth relative).
-struct Off {
-    uint64_t pixels = 0;
-    float maxColour = 0;
-    std::string first;
-};
-Off compareTolerant(const Image& got, const Image& want) {
-    Off o;
-    for (uint32_t y = 0; y < want.height; ++y)
-        for (uint32_t x = 0; x < want.width; ++x) {
-            float worst = 0;
-            for (int c = 0; c < 4; ++c) worst = std::max(worst, std::fabs(got.pixel(x, y)[c] - want.pixel(x, y)[c]));
-            const float a = got.depthAt(x, y), b = want.depthAt(x, y);
-            const bool depthOk = (std::isinf(a) && std::isinf(b)) || std::fabs(a - b) <= kDepthTol * std::max(1.0f, b);
-            o.maxColour = std::max(o.maxColour, worst);
-            if (worst > kColourTol || !depthOk) {
-                if (!o.pixels)
-                    o.first = "(" + std::to_string(x) + ", " + std::to_string(y) + "): depth " + std::to_string(a) +
-                              " vs " + std::to_string(b) + ", colour difference " + std::to_string(worst);
-                ++o.pixels;
-            }
-        }
-    return o;
+// Expects `got` within the tolerance of `want` (colour per channel, depth relative) on
+// all but maxOffPixels of its pixels; `what` names the comparison in the message. Returns
+// the pixels beyond the tolerance.
+uint64_t expectTolerant(const Image& got, const Image& want, const std::string& what) {
+    const ImageDiff o = compareImages(got, want, kColourTol, kDepthTol, true);
+    EXPECT_LE(double(o.pixels), maxOffPixels(want.depth.size()))
+        << what << " in " << o.pixels << " pixels, first at " << o.first;
+    return o.pixels;
 }
 
 class GlMatch : public ::testing::TestWithParam<std::string> {};
@@ -116,11 +101,7 @@ TEST_P(GlMatch, QuadStackGlEqualsCpu) {
         auto got = g.quadstack->render(v.settings);
         ASSERT_TRUE(want) << want.status().message();
         ASSERT_TRUE(got) << got.status().message();
-        const Off o = compareTolerant(*got, *want);
-        EXPECT_LE(double(o.pixels), maxOffPixels(want->depth.size()))
-            << GetParam() << ", " << v.label << ": GL differs from the CPU in " << o.pixels << " pixels, first at "
-            << o.first;
-        off += o.pixels;
+        off += expectTolerant(*got, *want, GetParam() + ", " + v.label + ": GL differs from the CPU");
         for (float z : want->depth) shown += std::isfinite(z);
     }
     if (GetParam() != "noise") {
@@ -137,10 +118,7 @@ TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
         auto b = g.dense->render(v.settings);
         ASSERT_TRUE(a) << a.status().message();
         ASSERT_TRUE(b) << b.status().message();
-        const Off o = compareTolerant(*a, *b);
-        EXPECT_LE(double(o.pixels), maxOffPixels(a->depth.size()))
-            << GetParam() << ", " << v.label << ": dense GL differs from QuadStack GL in " << o.pixels
-            << " pixels, first at " << o.first;
+        expectTolerant(*a, *b, GetParam() + ", " + v.label + ": dense GL differs from QuadStack GL");
     }
 }
 
@@ -195,9 +173,7 @@ TEST(GlLongRays, BatteryCompositeEqualsCpu) {
     auto got = (*caster)->render(s);
     ASSERT_TRUE(want) << want.status().message();
     ASSERT_TRUE(got) << got.status().message();
-    const Off o = compareTolerant(*got, *want);
-    EXPECT_LE(double(o.pixels), maxOffPixels(want->depth.size()))
-        << "GL differs from the CPU in " << o.pixels << " pixels, first at " << o.first;
+    expectTolerant(*got, *want, "GL differs from the CPU");
     EXPECT_GT((*caster)->lastDispatches(), 1u);
     RecordProperty("dispatches", std::to_string((*caster)->lastDispatches()));
 }
@@ -281,12 +257,7 @@ void main() {
     EXPECT_EQ(wrong, 0u) << "of " << want.size() << " samples";
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, GlMatch, ::testing::ValuesIn(renderCaseNames()), [](const auto& info) {
-    std::string n = info.param;
-    for (char& ch : n)
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-    return n;
-});
+INSTANTIATE_TEST_SUITE_P(Cases, GlMatch, ::testing::ValuesIn(renderCaseNames()), renderCaseTestName);
 
 // Wide planes. The GL ray caster takes dimensions below 2^31 (its plane crossings are
 // int): the 2^32 - 1 wide vector is refused with kLimitExceeded, and the same tree with
@@ -321,20 +292,10 @@ TEST(GlLimits, WidestPlanes) {
         auto got = (*caster)->render(s);
         ASSERT_TRUE(want) << want.status().message();
         ASSERT_TRUE(got) << got.status().message();
-        const Off o = compareTolerant(*got, *want);
-        EXPECT_LE(double(o.pixels), maxOffPixels(want->depth.size()))
-            << "eye x " << x << ": GL differs from the CPU in " << o.pixels << " pixels, first at " << o.first;
-        uint64_t hits = 0, wrong = 0;
-        const bool low = x < 1073741824.0;
-        for (uint32_t py = 0; py < s.height; ++py)
-            for (uint32_t px = 0; px < s.width; ++px) {
-                if (!std::isfinite(got->depthAt(px, py))) continue;
-                ++hits;
-                const float* p = got->pixel(px, py);
-                wrong += low ? !(p[0] > 0 && p[1] == 0) : !(p[1] > 0 && p[0] == 0);
-            }
-        EXPECT_GT(hits, s.width * s.height / 4u) << "eye x " << x;
-        EXPECT_EQ(wrong, 0u) << "eye x " << x;
+        expectTolerant(*got, *want, "eye x " + std::to_string(x) + ": GL differs from the CPU");
+        const test::HalfHits h = test::halfHits(*got, x < 1073741824.0);
+        EXPECT_GT(h.hits, s.width * s.height / 4u) << "eye x " << x;
+        EXPECT_EQ(h.wrong, 0u) << "eye x " << x;
     }
 }
 

@@ -1,5 +1,6 @@
 #include "render_fixtures.h"
 
+#include <cctype>
 #include <mutex>
 
 namespace qs::test {
@@ -123,7 +124,14 @@ std::vector<RenderVariant> renderVariants(const RenderCase& c, uint32_t width, u
     return out;
 }
 
-ImageDiff compareImages(const Image& a, const Image& b, float colourTol, float depthTol) {
+std::string renderCaseTestName(const ::testing::TestParamInfo<std::string>& info) {
+    std::string n = info.param;
+    for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+    return n;
+}
+
+ImageDiff compareImages(const Image& a, const Image& b, float colourTol, float depthTol, bool relativeDepth) {
     ImageDiff r;
     if (a.width != b.width || a.height != b.height) {
         r.pixels = UINT64_MAX;
@@ -135,7 +143,8 @@ ImageDiff compareImages(const Image& a, const Image& b, float colourTol, float d
             float worst = 0;
             for (int c = 0; c < 4; ++c) worst = std::max(worst, std::fabs(a.pixel(x, y)[c] - b.pixel(x, y)[c]));
             const float da = a.depthAt(x, y), db = b.depthAt(x, y);
-            const bool depthOk = (std::isinf(da) && std::isinf(db)) || std::fabs(da - db) <= depthTol;
+            const float tol = relativeDepth ? depthTol * std::max(1.0f, db) : depthTol;
+            const bool depthOk = (std::isinf(da) && std::isinf(db)) || std::fabs(da - db) <= tol;
             r.maxColour = std::max(r.maxColour, worst);
             if (worst > colourTol || !depthOk) {
                 if (!r.pixels)

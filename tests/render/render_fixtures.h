@@ -27,6 +27,10 @@ struct RenderCase {
 
 // Case names: every family of qs::gen, then "layered_u16" and "layered_u32".
 std::vector<std::string> renderCaseNames();
+
+// The name of a test over renderCaseNames(): the case name with '_' for every character
+// GoogleTest does not take.
+std::string renderCaseTestName(const ::testing::TestParamInfo<std::string>& info);
 // The case (built on first use, kept for the process).
 const RenderCase& renderCase(const std::string& name);
 // A representation of the case (built on first use, kept for the process).
@@ -46,7 +50,8 @@ struct ImageDiff {
     std::string first;         // where the first one is, for the message
 };
 // Compares colour (per channel, tolerance `colourTol`) and depth (exactly when
-// depthTol is 0; +inf must match +inf).
-ImageDiff compareImages(const Image& a, const Image& b, float colourTol, float depthTol);
+// depthTol is 0; +inf must match +inf). With relativeDepth the depth tolerance is
+// depthTol × max(1, depth of b).
+ImageDiff compareImages(const Image& a, const Image& b, float colourTol, float depthTol, bool relativeDepth = false);
 
 }  // namespace qs::test

@@ -47,12 +47,7 @@ TEST_P(EmbreeMatch, SurfaceDepthWithinOneVoxel) {
     EXPECT_GE(double(sameColour), 0.97 * double(compared)) << GetParam();
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, EmbreeMatch, ::testing::ValuesIn(renderCaseNames()), [](const auto& info) {
-    std::string n = info.param;
-    for (char& ch : n)
-        if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-    return n;
-});
+INSTANTIATE_TEST_SUITE_P(Cases, EmbreeMatch, ::testing::ValuesIn(renderCaseNames()), renderCaseTestName);
 
 TEST(Embree, RefusesOtherSettingsThanItsMesh) {
     const RenderCase& c = renderCase("strata");

@@ -39,13 +39,7 @@ TEST_P(RenderMatch, OctreeEqualsDenseDda) { expectSameImages(GetParam(), "octree
 TEST_P(RenderMatch, Block444EqualsDenseDda) { expectSameImages(GetParam(), "block444"); }
 TEST_P(RenderMatch, GigaVoxelsEqualsDenseDda) { expectSameImages(GetParam(), "gigavoxels"); }
 
-INSTANTIATE_TEST_SUITE_P(Cases, RenderMatch, ::testing::ValuesIn(renderCaseNames()),
-                         [](const auto& info) {
-                             std::string n = info.param;
-                             for (char& ch : n)
-                                 if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                             return n;
-                         });
+INSTANTIATE_TEST_SUITE_P(Cases, RenderMatch, ::testing::ValuesIn(renderCaseNames()), renderCaseTestName);
 
 }  // namespace
 }  // namespace qs::test
