@@ -60,6 +60,27 @@ inline T unwrap(qs::Expected<T> e) {
     if (!e.hasValue()) throw StatusError(e.status());
     return std::move(e).value();
 }
+
+// One name of an enum value a Python argument takes (note: what it means, or null).
+template <typename E>
+struct Named {
+    const char* name;
+    E value;
+    const char* note = nullptr;
+};
+
+// The value that `s` names; else fails with kInvalidArgument, "<what> must be 'a' or 'b'
+// (got 's')".
+template <typename E, size_t N>
+E parseNamed(const std::string& s, const Named<E> (&names)[N], const char* what) {
+    std::string choices;
+    for (size_t i = 0; i < N; ++i) {
+        if (s == names[i].name) return names[i].value;
+        choices += std::string(i == 0 ? "" : i + 1 == N ? " or " : ", ") + "'" + names[i].name + "'" +
+                   (names[i].note ? std::string(" (") + names[i].note + ")" : "");
+    }
+    fail(qs::ErrorCode::kInvalidArgument, std::string(what) + " must be " + choices + " (got '" + s + "')");
+}
 // --- arrays ---------------------------------------------------------------------------
 
 using Points = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;

@@ -7,9 +7,9 @@ namespace qspy {
 namespace {
 
 qs::VerticalAxis parseVertical(const std::string& s) {
-    if (s == "up") return qs::VerticalAxis::kUp;
-    if (s == "down") return qs::VerticalAxis::kDown;
-    fail(qs::ErrorCode::kInvalidArgument, "vertical must be 'up' (elevation) or 'down' (depth), got '" + s + "'");
+    static constexpr Named<qs::VerticalAxis> kNames[] = {{"up", qs::VerticalAxis::kUp, "elevation"},
+                                                         {"down", qs::VerticalAxis::kDown, "depth"}};
+    return parseNamed(s, kNames, "vertical");
 }
 
 const char* verticalName(qs::VerticalAxis v) { return v == qs::VerticalAxis::kDown ? "down" : "up"; }

@@ -8,16 +8,16 @@ namespace qspy {
 namespace {
 
 qs::SurfaceSide parseSide(const std::string& s) {
-    if (s == "top") return qs::SurfaceSide::kTop;
-    if (s == "bottom") return qs::SurfaceSide::kBottom;
-    fail(qs::ErrorCode::kInvalidArgument, "which must be 'top' or 'bottom' (got '" + s + "')");
+    static constexpr Named<qs::SurfaceSide> kNames[] = {{"top", qs::SurfaceSide::kTop},
+                                                        {"bottom", qs::SurfaceSide::kBottom}};
+    return parseNamed(s, kNames, "which");
 }
 
 qs::Occurrence parseOccurrence(const std::string& s) {
-    if (s == "envelope") return qs::Occurrence::kEnvelope;
-    if (s == "upper") return qs::Occurrence::kUppermost;
-    if (s == "lower") return qs::Occurrence::kLowermost;
-    fail(qs::ErrorCode::kInvalidArgument, "occurrence must be 'envelope', 'upper' or 'lower' (got '" + s + "')");
+    static constexpr Named<qs::Occurrence> kNames[] = {{"envelope", qs::Occurrence::kEnvelope},
+                                                       {"upper", qs::Occurrence::kUppermost},
+                                                       {"lower", qs::Occurrence::kLowermost}};
+    return parseNamed(s, kNames, "occurrence");
 }
 // --- queries --------------------------------------------------------------------------
 
