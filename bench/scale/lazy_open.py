@@ -10,18 +10,14 @@ import json
 import statistics
 import sys
 import time
+import timeit
 
 import numpy as np
 import xarray as xr
 
 
 def median_time(fn, n=5):
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
+    return statistics.median(timeit.repeat(fn, number=1, repeat=n))
 
 
 def main() -> None:
