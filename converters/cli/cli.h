@@ -117,6 +117,11 @@ bool isTreeSection(uint32_t id);
 // Adds --var NAME[,NAME...] (repeatable) to a command that reports several variables.
 void addVariablesOption(CLI::App* cmd, std::vector<std::string>& names);
 
+// Adds subcommand `name` of a .qs file (or a volume): its first positional argument FILE,
+// required, into `file` (described by fileHelp). Returns the subcommand.
+CLI::App* addFileCommand(CLI::App& app, const std::string& name, const std::string& description, std::string& file,
+                         const std::string& fileHelp);
+
 // Adds --threads to a command.
 void addThreads(CLI::App* cmd, unsigned& threads);
 
