@@ -10,6 +10,7 @@ set(QS_SOURCES
   src/matching.cpp
   src/codec.cpp
   src/block_codec.cpp
+  src/brick_codec.cpp
   src/rice_codec.cpp
   src/lossy.cpp
   src/mipmap.cpp

@@ -1,113 +1,16 @@
-// The baseline file formats: the 4×4×4 block codec's modes, the common header's checks,
-// and the payload validators of sbr / octree / block444 on hand-damaged files.
+// The baseline file formats: the common header's checks and the payload validators of
+// sbr / octree / block444 on hand-damaged files (the block codec itself: tests/codec).
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "baseline_file.h"
-#include "block444.h"
 #include "qs/convert/representation.h"
 #include "qs/io.h"
 #include "test_support.h"
 
 namespace qs::convert {
 namespace {
-
-namespace b4 = detail::block444;
-
-using Block = uint32_t[b4::kBlockVoxels];
-
-struct Coded {
-    uint8_t header;
-    std::vector<uint8_t> payload;
-};
-
-Coded encode(const Block& v, AttrType t) {
-    Coded c;
-    c.header = b4::encodeBlock(v, t, c.payload);
-    EXPECT_EQ(c.payload.size(), b4::sizeTable(t).size[c.header]) << "header 0x" << std::hex << int(c.header);
-    c.payload.resize(c.payload.size() + b4::kPadBytes, 0);
-    return c;
-}
-
-void expectRoundTrip(const Block& v, AttrType t, const Coded& c) {
-    uint32_t back[b4::kBlockVoxels];
-    b4::decodeBlock(c.header, c.payload.data(), t, back);
-    for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
-        ASSERT_EQ(back[i], v[i]) << "decode, value " << i << ", header 0x" << std::hex << int(c.header);
-        ASSERT_EQ(b4::sampleBlock(c.header, c.payload.data(), t, i), v[i]) << "sample, value " << i;
-    }
-}
-
-class Block444Test : public ::testing::TestWithParam<AttrType> {};
-
-TEST_P(Block444Test, EachModeWinsWhereItShould) {
-    const AttrType t = GetParam();
-    const uint32_t m = uint32_t(attrMaxValue(t));
-    struct Case {
-        const char* what;
-        b4::Mode mode;
-        uint32_t (*value)(uint32_t i, uint32_t max);
-    };
-    const Case cases[] = {
-        {"small constant (inline)", b4::Mode::kConstant, [](uint32_t, uint32_t) { return 5u; }},
-        {"large constant", b4::Mode::kConstant, [](uint32_t, uint32_t mx) { return mx; }},
-        {"noise", b4::Mode::kMinDelta, [](uint32_t i, uint32_t) { return (i * 37u + 11u) % 13u; }},
-        {"plane", b4::Mode::kGradient,
-         [](uint32_t i, uint32_t) { return 9u + 3u * (i & 3) + 5u * ((i >> 2) & 3) + 7u * (i >> 4); }},
-        {"two layers, boundary at z = 2", b4::Mode::kHaar, [](uint32_t i, uint32_t mx) { return i >> 4 < 2 ? 0u : mx; }},
-    };
-    for (const Case& c : cases) {
-        SCOPED_TRACE(c.what);
-        Block v;
-        for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) v[i] = c.value(i, m);
-        const Coded coded = encode(v, t);
-        EXPECT_EQ(b4::modeOf(coded.header), c.mode);
-        expectRoundTrip(v, t, coded);
-    }
-    Block small;
-    for (uint32_t& x : small) x = 5;
-    EXPECT_EQ(encode(small, t).payload.size(), b4::kPadBytes) << "a small constant takes no payload";
-}
-
-TEST_P(Block444Test, RandomBlocksRoundTrip) {
-    const AttrType t = GetParam();
-    const uint64_t m = attrMaxValue(t);
-    std::mt19937_64 rng(uint64_t(t) * 1000 + 1);
-    std::array<int, 4> used{};
-    for (int n = 0; n < 4000; ++n) {
-        Block v;
-        const int kind = n % 5;
-        const uint64_t a = rng() % (m + 1), b = rng() % (m + 1);
-        const uint32_t split = uint32_t(rng() % 64);
-        const int64_t gx = int64_t(rng() % 9) - 4, gy = int64_t(rng() % 9) - 4, gz = int64_t(rng() % 9) - 4;
-        const uint64_t amp = uint64_t(1) << (rng() % (8 * attrBytes(t)));
-        for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
-            int64_t x = 0;
-            switch (kind) {
-                case 0: x = int64_t(rng() % (m + 1)); break;                  // full-range noise
-                case 1: x = int64_t(i < split ? a : b); break;                // two values, any boundary
-                case 2:                                                        // plane + small noise
-                    x = int64_t(a) + gx * int64_t(i & 3) + gy * int64_t((i >> 2) & 3) + gz * int64_t(i >> 4) +
-                        int64_t(rng() % 3);
-                    break;
-                case 3: x = int64_t(rng() % 2 ? 0 : m); break;                // extremes
-                default: x = int64_t(a) + int64_t(rng() % amp); break;        // noise of any amplitude
-            }
-            v[i] = uint32_t(std::clamp<int64_t>(x, 0, int64_t(m)));
-        }
-        const Coded c = encode(v, t);
-        ++used[size_t(b4::modeOf(c.header))];
-        expectRoundTrip(v, t, c);
-        if (HasFatalFailure()) return;
-    }
-    for (int mode = 0; mode < 4; ++mode) EXPECT_GT(used[size_t(mode)], 0) << "mode " << mode << " never chosen";
-}
-
-INSTANTIATE_TEST_SUITE_P(Types, Block444Test, ::testing::Values(AttrType::kU8, AttrType::kU16, AttrType::kU32),
-                         [](const auto& info) { return std::string(attrTypeName(info.param)); });
-
-// --- files -----------------------------------------------------------------------------
 
 std::vector<uint8_t> fileOf(const std::string& name, const Volume& v) {
     auto rep = makeRepresentation(name).value();

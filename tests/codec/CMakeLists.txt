@@ -1,6 +1,7 @@
 # Heightfield codecs, lossy builds and mipmaps: unit tests and CLI tests.
 add_executable(qs_codec_tests
   test_codec.cpp
+  test_brick_codec.cpp
   test_lossy.cpp
   test_mipmap.cpp
   test_end_to_end.cpp

@@ -1,0 +1,153 @@
+// QuadStack — the brick codec: a w × h × d grid of values in 4 × 4 × 4 blocks, each
+// block coded on its own with a one-byte header, after Guthe & Goesele, "Variable length
+// coding for GPU-based direct volume rendering" (VMV 2016), as the QuadStack paper (§7.2)
+// describes it. Lossless, random access to a voxel. Normative description:
+// format-spec/codec-brick.md. It codes the brick intervals of format 1.1 (feature
+// Brick_Intervals, values are palette indices) and the block444 baseline (values are the
+// volume's values), so that a brick over the whole volume is exactly a block444 payload.
+//
+//   brick payload (arrays start at multiples of 8)
+//   +------------------+-------------------+----------------------+-------------------+------+
+//   | Num_Blocks (u64) | Headers           | Group_Offsets        | Block_Data        | zero |
+//   | Offset_Bytes(u8) | 1 byte per block  | (groups + 1) × 4|8   | payloads in block | pad  |
+//   | Reserved (7)     |                   | last = data size     | order, 8 zero B   | to 8 |
+//   +------------------+-------------------+----------------------+-------------------+------+
+//
+// Blocks are in order bx fastest, then by, then bz; a group is 16 consecutive blocks.
+// A block's payload starts at its group's offset plus the sizes of the blocks before it
+// in the group (at most 15 table look-ups); a payload's size follows from its header byte
+// and the value type alone. Edge blocks (w, h or d not a multiple of 4) are completed by
+// repeating the last voxel along each axis, which adds no new value to a block.
+//
+// Header byte: mode in bits 7..6, a 6-bit parameter in bits 5..0 (A = bytes per value,
+// k = a bit width):
+//   0 constant   all 64 values equal; parameter < 63: the value itself, no payload;
+//                63: the value follows in A bytes.
+//   1 min delta  min (A bytes), then 64 residuals v − min of k bits (1 <= k <= 8A).
+//   2 gradient   a plane base + gx·x + gy·y + gz·z over the block's coordinates (0..3),
+//                slopes fitted by least squares and rounded, base the minimum residual:
+//                base (signed, 2A bytes), gx, gy, gz (signed, A bytes each), 64 residuals
+//                of k bits (0 <= k <= 8A).
+//   3 Haar       a two-level lossless integer 3D Haar transform (the S-transform) on
+//                2 × 2 × 2 cells, then on the cell averages: DC (A bytes), 7 level-2
+//                details at w2 bits, 56 level-1 details at w1 bits, zigzag-coded; the
+//                parameter is c1 << 3 | c2, codes into an 8-entry width table per type.
+// The smallest payload wins; ties go to the lower mode. Values in a block are in
+// x-fastest order (i = x + 4y + 16z); bit fields are packed LSB first.
+//
+// Safety: checkBrick() validates a payload completely (sizes, headers, offsets, padding);
+// after it succeeds every BrickView query reads inside the payload, whatever the values.
+// Decoders read at most 8 bytes past a block's last payload byte, which the 8 zero bytes
+// after Block_Data cover.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "qs/status.h"
+#include "qs/volume.h"
+
+namespace qs::detail::brick {
+
+enum class Mode : uint8_t { kConstant = 0, kMinDelta = 1, kGradient = 2, kHaar = 3 };
+
+inline constexpr uint32_t kBlockVoxels = 64;
+inline constexpr uint32_t kGroupBlocks = 16;
+inline constexpr uint32_t kInlineConstants = 63;  // constant parameters 0..62 hold the value
+inline constexpr uint32_t kPadBytes = 8;          // zero bytes after the block data
+inline constexpr uint32_t kHeaderBytes = 16;      // Num_Blocks, Offset_Bytes, Reserved
+
+inline Mode modeOf(uint8_t header) { return Mode(header >> 6); }
+inline uint32_t paramOf(uint8_t header) { return header & 63u; }
+inline uint8_t makeHeader(Mode m, uint32_t param) { return uint8_t(uint32_t(m) << 6 | (param & 63u)); }
+
+// Payload size in bytes of every header byte for a type; kInvalidSize where the header
+// is not valid for that type.
+inline constexpr uint16_t kInvalidSize = 0xFFFF;
+struct SizeTable {
+    uint16_t size[256];
+};
+const SizeTable& sizeTable(AttrType type);
+
+// Width in bits of Haar width code c (0..7) for a type.
+uint32_t haarWidth(AttrType type, uint32_t code);
+
+// Encodes one block of 64 values (each within the type's range, x fastest), appends its
+// payload to `out` and returns its header byte.
+uint8_t encodeBlock(const uint32_t (&values)[kBlockVoxels], AttrType type, std::vector<uint8_t>& out);
+
+// Decodes the 64 values of a block. `payload` must have sizeTable(type).size[header] + 8
+// readable bytes; the header must be valid for the type.
+void decodeBlock(uint8_t header, const uint8_t* payload, AttrType type, uint32_t (&values)[kBlockVoxels]);
+
+// Value i (x + 4y + 16z) of a block; same preconditions as decodeBlock.
+uint32_t sampleBlock(uint8_t header, const uint8_t* payload, AttrType type, uint32_t i);
+
+// Extent of a brick in voxels; each of w, h, d at least 1.
+struct BrickDims {
+    uint32_t w = 0, h = 0, d = 0;
+    uint32_t nbx() const { return (w + 3) / 4; }
+    uint32_t nby() const { return (h + 3) / 4; }
+    uint32_t nbz() const { return (d + 3) / 4; }
+    uint64_t blocks() const { return uint64_t(nbx()) * nby() * nbz(); }
+};
+
+// Offsets of the arrays of a brick payload whose Block_Data holds dataSize bytes.
+struct Layout {
+    uint64_t blocks = 0, groups = 0;
+    uint32_t offsetBytes = 4;  // 4 when dataSize < 2^32, else 8
+    uint64_t headers = kHeaderBytes, groupOffsets = 0, data = 0, dataSize = 0, total = 0;
+};
+Layout layoutFor(const BrickDims& dims, uint64_t dataSize);  // .total: the payload's size
+
+// Fills the 64 values of block (bx, by, bz), edge voxels clamped (x fastest). Must be
+// safe to call from several threads at once.
+using BlockGather = std::function<void(uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&values)[kBlockVoxels])>;
+
+// Encodes a brick: the payload of format-spec/codec-brick.md, `threads` workers (0: all).
+// Errors: kOutOfMemory.
+Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
+                   std::vector<uint8_t>& payload);
+
+// Checks that `payload` is a complete, canonical brick payload for these dims and type
+// (codec-brick.md "Checks"). Errors: kTruncated (shorter than its own arrays), kCorrupt;
+// the message starts with `what` and names the field and its offset.
+Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrType type, const std::string& what);
+
+// Random access to a brick payload that passed checkBrick (or that encodeBrick wrote).
+// Holds pointers into the payload, which must outlive it.
+class BrickView {
+public:
+    BrickView() = default;
+    BrickView(const uint8_t* payload, const BrickDims& dims, AttrType type);
+
+    const BrickDims& dims() const { return mDims; }
+    uint64_t blockIndex(uint32_t bx, uint32_t by, uint32_t bz) const {
+        return (uint64_t(bz) * mDims.nby() + by) * mDims.nbx() + bx;
+    }
+    uint8_t header(uint64_t block) const { return mHeaders[block]; }
+    const uint8_t* blockData(uint64_t block) const;
+    // Voxel (x, y, z) of the brick, 0 <= x < w, 0 <= y < h, 0 <= z < d.
+    uint32_t sample(uint32_t x, uint32_t y, uint32_t z) const {
+        const uint64_t b = blockIndex(x >> 2, y >> 2, z >> 2);
+        return sampleBlock(mHeaders[b], blockData(b), mType, (x & 3) | (y & 3) << 2 | (z & 3) << 4);
+    }
+    void decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
+        decodeBlock(mHeaders[block], blockData(block), mType, values);
+    }
+    AttrType type() const { return mType; }
+
+private:
+    BrickDims mDims;
+    AttrType mType = AttrType::kU8;
+    uint32_t mOffsetBytes = 4;
+    const uint8_t* mHeaders = nullptr;
+    const uint8_t* mGroupOffsets = nullptr;
+    const uint8_t* mData = nullptr;
+    const SizeTable* mSizes = nullptr;
+};
+
+}  // namespace qs::detail::brick

@@ -1,0 +1,264 @@
+// The brick codec (qs/detail/brick_codec.h, format-spec/codec-brick.md): each block mode
+// where it should win, random blocks, bricks of every shape round trip and sample, and
+// every kind of damage to a brick payload is caught by checkBrick.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "qs/detail/brick_codec.h"
+
+namespace qs {
+namespace {
+
+namespace b4 = qs::detail::brick;
+
+using Block = uint32_t[b4::kBlockVoxels];
+
+struct Coded {
+    uint8_t header;
+    std::vector<uint8_t> payload;
+};
+
+Coded encode(const Block& v, AttrType t) {
+    Coded c;
+    c.header = b4::encodeBlock(v, t, c.payload);
+    EXPECT_EQ(c.payload.size(), b4::sizeTable(t).size[c.header]) << "header 0x" << std::hex << int(c.header);
+    c.payload.resize(c.payload.size() + b4::kPadBytes, 0);
+    return c;
+}
+
+void expectRoundTrip(const Block& v, AttrType t, const Coded& c) {
+    uint32_t back[b4::kBlockVoxels];
+    b4::decodeBlock(c.header, c.payload.data(), t, back);
+    for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
+        ASSERT_EQ(back[i], v[i]) << "decode, value " << i << ", header 0x" << std::hex << int(c.header);
+        ASSERT_EQ(b4::sampleBlock(c.header, c.payload.data(), t, i), v[i]) << "sample, value " << i;
+    }
+}
+
+class BrickBlockTest : public ::testing::TestWithParam<AttrType> {};
+
+TEST_P(BrickBlockTest, EachModeWinsWhereItShould) {
+    const AttrType t = GetParam();
+    const uint32_t m = uint32_t(attrMaxValue(t));
+    struct Case {
+        const char* what;
+        b4::Mode mode;
+        uint32_t (*value)(uint32_t i, uint32_t max);
+    };
+    const Case cases[] = {
+        {"small constant (inline)", b4::Mode::kConstant, [](uint32_t, uint32_t) { return 5u; }},
+        {"large constant", b4::Mode::kConstant, [](uint32_t, uint32_t mx) { return mx; }},
+        {"noise", b4::Mode::kMinDelta, [](uint32_t i, uint32_t) { return (i * 37u + 11u) % 13u; }},
+        {"plane", b4::Mode::kGradient,
+         [](uint32_t i, uint32_t) { return 9u + 3u * (i & 3) + 5u * ((i >> 2) & 3) + 7u * (i >> 4); }},
+        {"two layers, boundary at z = 2", b4::Mode::kHaar, [](uint32_t i, uint32_t mx) { return i >> 4 < 2 ? 0u : mx; }},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what);
+        Block v;
+        for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) v[i] = c.value(i, m);
+        const Coded coded = encode(v, t);
+        EXPECT_EQ(b4::modeOf(coded.header), c.mode);
+        expectRoundTrip(v, t, coded);
+    }
+    Block small;
+    for (uint32_t& x : small) x = 5;
+    EXPECT_EQ(encode(small, t).payload.size(), b4::kPadBytes) << "a small constant takes no payload";
+}
+
+TEST_P(BrickBlockTest, RandomBlocksRoundTrip) {
+    const AttrType t = GetParam();
+    const uint64_t m = attrMaxValue(t);
+    std::mt19937_64 rng(uint64_t(t) * 1000 + 1);
+    std::array<int, 4> used{};
+    for (int n = 0; n < 4000; ++n) {
+        Block v;
+        const int kind = n % 5;
+        const uint64_t a = rng() % (m + 1), b = rng() % (m + 1);
+        const uint32_t split = uint32_t(rng() % 64);
+        const int64_t gx = int64_t(rng() % 9) - 4, gy = int64_t(rng() % 9) - 4, gz = int64_t(rng() % 9) - 4;
+        const uint64_t amp = uint64_t(1) << (rng() % (8 * attrBytes(t)));
+        for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
+            int64_t x = 0;
+            switch (kind) {
+                case 0: x = int64_t(rng() % (m + 1)); break;                  // full-range noise
+                case 1: x = int64_t(i < split ? a : b); break;                // two values, any boundary
+                case 2:                                                        // plane + small noise
+                    x = int64_t(a) + gx * int64_t(i & 3) + gy * int64_t((i >> 2) & 3) + gz * int64_t(i >> 4) +
+                        int64_t(rng() % 3);
+                    break;
+                case 3: x = int64_t(rng() % 2 ? 0 : m); break;                // extremes
+                default: x = int64_t(a) + int64_t(rng() % amp); break;        // noise of any amplitude
+            }
+            v[i] = uint32_t(std::clamp<int64_t>(x, 0, int64_t(m)));
+        }
+        const Coded c = encode(v, t);
+        ++used[size_t(b4::modeOf(c.header))];
+        expectRoundTrip(v, t, c);
+        if (HasFatalFailure()) return;
+    }
+    for (int mode = 0; mode < 4; ++mode) EXPECT_GT(used[size_t(mode)], 0) << "mode " << mode << " never chosen";
+}
+
+INSTANTIATE_TEST_SUITE_P(Types, BrickBlockTest, ::testing::Values(AttrType::kU8, AttrType::kU16, AttrType::kU32),
+                         [](const auto& info) { return std::string(attrTypeName(info.param)); });
+
+// --- bricks ----------------------------------------------------------------------------
+
+struct BrickCase {
+    b4::BrickDims dims;
+    AttrType type;
+    int kind;  // 0 layers, 1 noise, 2 constant, 3 plane
+};
+
+// A deterministic test volume: value of voxel (x, y, z).
+uint32_t valueAt(const BrickCase& c, uint32_t x, uint32_t y, uint32_t z) {
+    const uint64_t m = attrMaxValue(c.type);
+    switch (c.kind) {
+        case 0: return uint32_t((z * 3 + (x + y) / 5) % 7 * (m / 7));
+        case 1: return uint32_t((uint64_t(x) * 2654435761u ^ uint64_t(y) * 40503u ^ uint64_t(z) * 9973u) % (m + 1));
+        case 2: return uint32_t(m / 3);
+        default: return uint32_t(std::min<uint64_t>(m, 5 + 2 * x + 3 * y + z));
+    }
+}
+
+std::vector<uint8_t> encodeCase(const BrickCase& c, unsigned threads = 0) {
+    std::vector<uint8_t> payload;
+    const Status st = b4::encodeBrick(
+        c.dims, c.type,
+        [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[b4::kBlockVoxels]) {
+            for (uint32_t i = 0; i < b4::kBlockVoxels; ++i)
+                v[i] = valueAt(c, std::min(4 * bx + (i & 3), c.dims.w - 1), std::min(4 * by + ((i >> 2) & 3), c.dims.h - 1),
+                               std::min(4 * bz + (i >> 4), c.dims.d - 1));
+        },
+        threads, payload);
+    EXPECT_TRUE(st) << st.toString();
+    return payload;
+}
+
+class BrickTest : public ::testing::TestWithParam<std::tuple<AttrType, int>> {};
+
+TEST_P(BrickTest, EveryShapeRoundTripsAndSamples) {
+    const auto [type, kind] = GetParam();
+    for (const b4::BrickDims d : {b4::BrickDims{1, 1, 1}, b4::BrickDims{4, 4, 4}, b4::BrickDims{5, 3, 9},
+                                  b4::BrickDims{1, 37, 6}, b4::BrickDims{37, 1, 2}, b4::BrickDims{33, 29, 19}}) {
+        SCOPED_TRACE(std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d));
+        const BrickCase c{d, type, kind};
+        const std::vector<uint8_t> p = encodeCase(c);
+        ASSERT_TRUE(b4::checkBrick(p, d, type, "brick"));
+        EXPECT_EQ(p.size() % 8, 0u);
+        EXPECT_EQ(encodeCase(c, 1), p) << "the encoding does not depend on the number of threads";
+        const b4::BrickView view(p.data(), d, type);
+        for (uint32_t z = 0; z < d.d; ++z)
+            for (uint32_t y = 0; y < d.h; ++y)
+                for (uint32_t x = 0; x < d.w; ++x)
+                    ASSERT_EQ(view.sample(x, y, z), valueAt(c, x, y, z)) << x << "," << y << "," << z;
+        uint32_t v[b4::kBlockVoxels];
+        for (uint32_t bz = 0; bz < d.nbz(); ++bz)
+            for (uint32_t by = 0; by < d.nby(); ++by)
+                for (uint32_t bx = 0; bx < d.nbx(); ++bx) {
+                    view.decode(view.blockIndex(bx, by, bz), v);
+                    for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
+                        const uint32_t x = 4 * bx + (i & 3), y = 4 * by + ((i >> 2) & 3), z = 4 * bz + (i >> 4);
+                        const uint32_t want = valueAt(c, std::min(x, d.w - 1), std::min(y, d.h - 1), std::min(z, d.d - 1));
+                        ASSERT_EQ(v[i], want) << "block " << bx << "," << by << "," << bz << " value " << i;
+                    }
+                }
+    }
+}
+
+std::string brickCaseName(const ::testing::TestParamInfo<std::tuple<AttrType, int>>& info) {
+    static const char* const kKinds[] = {"layers", "noise", "constant", "plane"};
+    return std::string(attrTypeName(std::get<0>(info.param))) + "_" + kKinds[std::get<1>(info.param)];
+}
+
+INSTANTIATE_TEST_SUITE_P(TypesKinds, BrickTest,
+                         ::testing::Combine(::testing::Values(AttrType::kU8, AttrType::kU16, AttrType::kU32),
+                                            ::testing::Values(0, 1, 2, 3)),
+                         brickCaseName);
+
+// A payload with exactly one defect, and the code checkBrick must give.
+struct Damage {
+    const char* what;
+    ErrorCode code;
+    std::vector<uint8_t> payload;
+};
+
+TEST(Brick, EveryDefectIsCaught) {
+    const BrickCase c{{13, 11, 10}, AttrType::kU8, 0};
+    const std::vector<uint8_t> good = encodeCase(c);
+    ASSERT_TRUE(b4::checkBrick(good, c.dims, c.type, "brick"));
+    const b4::Layout l = b4::layoutFor(c.dims, 0);
+    ASSERT_EQ(l.offsetBytes, 4u);
+    auto with = [&](size_t at, uint64_t value, size_t size) {
+        std::vector<uint8_t> p = good;
+        std::memcpy(p.data() + at, &value, size);
+        return p;
+    };
+    std::vector<Damage> cases = {
+        {"Num_Blocks one too many", ErrorCode::kCorrupt, with(0, l.blocks + 1, 8)},
+        {"Offset_Bytes 5", ErrorCode::kCorrupt, with(8, 5, 1)},
+        {"a reserved byte", ErrorCode::kCorrupt, with(12, 1, 1)},
+        {"header 0x40 (min delta, k = 0)", ErrorCode::kCorrupt, with(l.headers, 0x40, 1)},
+        {"header 0x7F (min delta, k = 63 > 8A)", ErrorCode::kCorrupt, with(l.headers + 1, 0x7F, 1)},
+        {"a header that changes the data size", ErrorCode::kCorrupt, with(l.headers, 0x3F, 1)},
+        {"Group_Offsets[1] wrong", ErrorCode::kCorrupt, with(l.groupOffsets + 4, 0x00FFFFFF, 4)},
+        {"Block_Data_Size past the payload", ErrorCode::kTruncated, with(l.groupOffsets + 4 * l.groups, 1u << 30, 4)},
+        {"a non-zero guard byte", ErrorCode::kCorrupt, with(good.size() - 1, 1, 1)},
+        {"one byte more", ErrorCode::kCorrupt, [&] { auto p = good; p.push_back(0); return p; }()},
+    };
+    if (l.groupOffsets > l.headers + l.blocks)
+        cases.push_back({"padding after Headers", ErrorCode::kCorrupt, with(l.headers + l.blocks, 1, 1)});
+    for (const Damage& d : cases) {
+        const Status st = b4::checkBrick(d.payload, c.dims, c.type, "brick 7");
+        EXPECT_EQ(st.code(), d.code) << d.what << ": " << st.toString();
+        EXPECT_NE(st.message().find("brick 7, offset "), std::string::npos) << d.what << ": " << st.toString();
+    }
+    // Every proper prefix is rejected (and a short one as truncated).
+    for (size_t n = 0; n < good.size(); ++n) {
+        const Status st = b4::checkBrick(std::span(good).first(n), c.dims, c.type, "brick");
+        ASSERT_FALSE(st) << "prefix " << n;
+        ASSERT_EQ(st.code(), ErrorCode::kTruncated) << "prefix " << n << ": " << st.toString();
+    }
+    // Offset_Bytes 8 reads the offsets at another width: rejected, with whichever check
+    // the misread values fail first. Another shape or type is caught too.
+    EXPECT_FALSE(b4::checkBrick(with(8, 8, 1), c.dims, c.type, "brick"));
+    EXPECT_FALSE(b4::checkBrick(good, {13, 11, 13}, c.type, "brick"));
+    EXPECT_FALSE(b4::checkBrick(good, c.dims, AttrType::kU16, "brick"));
+}
+
+// Under a check that passes, any header bytes decode inside the payload: every header
+// byte valid for the type, in every block, with the data sizes fixed up to match.
+TEST(Brick, AnyValidHeadersDecodeInBounds) {
+    for (const AttrType t : {AttrType::kU8, AttrType::kU16, AttrType::kU32}) {
+        const b4::BrickDims d{8, 4, 4};  // two blocks, one group
+        const b4::SizeTable& sizes = b4::sizeTable(t);
+        for (uint32_t h = 0; h < 256; ++h) {
+            if (sizes.size[h] == b4::kInvalidSize) continue;
+            const uint64_t dataSize = 2 * uint64_t(sizes.size[h]);
+            const b4::Layout l = b4::layoutFor(d, dataSize);
+            std::vector<uint8_t> p(l.total, 0xA5);
+            std::memset(p.data(), 0, l.data);
+            const uint64_t blocks = 2;
+            std::memcpy(p.data(), &blocks, 8);
+            p[8] = 4;
+            p[l.headers] = p[l.headers + 1] = uint8_t(h);
+            const uint32_t ds = uint32_t(dataSize);
+            std::memcpy(p.data() + l.groupOffsets + 4, &ds, 4);
+            std::fill(p.begin() + long(l.data + dataSize), p.end(), 0);
+            ASSERT_TRUE(b4::checkBrick(p, d, t, "brick")) << "header " << h;
+            const b4::BrickView view(p.data(), d, t);
+            uint32_t v[b4::kBlockVoxels];
+            view.decode(1, v);  // under ASan: no read past the payload
+            EXPECT_EQ(view.sample(7, 3, 3), v[63]);
+        }
+    }
+}
+
+}  // namespace
+}  // namespace qs
