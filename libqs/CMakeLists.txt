@@ -21,6 +21,7 @@ set(QS_SOURCES
   src/build/layout.cpp
   src/build/encode.cpp
   src/build/stats.cpp
+  src/build/bricks.cpp
   src/query.cpp
   src/stream.cpp
   src/tiled_build.cpp

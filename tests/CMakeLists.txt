@@ -22,6 +22,7 @@ add_executable(qs_core_tests
   core/test_query.cpp
   core/test_stream.cpp
   core/test_reliability.cpp
+  core/test_bricks.cpp
 )
 target_include_directories(qs_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(qs_core_tests PRIVATE QS_VECTOR_DIR="${PROJECT_SOURCE_DIR}/format-spec/vectors")

@@ -76,8 +76,15 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
        << humanBytes(st.gstackBytes) << " " << pct(st.gstackBytes) << ", heightfield directory "
        << humanBytes(st.heightfieldDirBytes) << " " << pct(st.heightfieldDirBytes) << ", heightfield data "
        << humanBytes(st.heightfieldDataBytes) << " " << pct(st.heightfieldDataBytes) << ", palette "
-       << humanBytes(st.paletteBytes) << " " << pct(st.paletteBytes) << "\n"
+       << humanBytes(st.paletteBytes) << " " << pct(st.paletteBytes);
+    if (st.bricks)
+        os << ", brick directory " << humanBytes(st.brickDirBytes) << " " << pct(st.brickDirBytes) << ", brick data "
+           << humanBytes(st.brickDataBytes) << " " << pct(st.brickDataBytes);
+    os << "\n"
        << "total: " << humanBytes(st.totalBytes) << " = " << formatBpv(st.totalBytes, st.voxels) << " bpv\n";
+    if (st.bricks)
+        os << "bricks: " << st.bricks << " (format 1.1), " << st.brickVoxels << " voxels at "
+           << formatBpv(st.brickDataBytes, st.brickVoxels) << " bpv\n";
     if (st.mipmapBytes)
         os << "mipmaps: " << humanBytes(st.mipmapBytes) << " = " << formatBpv(st.mipmapBytes, st.voxels)
            << " bpv (optional section)\n";
@@ -116,6 +123,8 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
             {"heightfield_samples", st.heightfieldSamples},
             {"raw_heightfield_bytes", st.rawHeightfieldBytes},
             {"palette_size", st.paletteSize},
+            {"bricks", st.bricks},
+            {"brick_voxels", st.brickVoxels},
             {"codecs", codecCountsJson(st)},
             {"mipmap_bytes", st.mipmapBytes},
             {"lossy",
@@ -141,6 +150,8 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
               {"heightfield_directory", st.heightfieldDirBytes},
               {"heightfield_data", st.heightfieldDataBytes},
               {"palette", st.paletteBytes},
+              {"brick_directory", st.brickDirBytes},
+              {"brick_data", st.brickDataBytes},
               {"total", st.totalBytes}}},
             {"bpv", st.bitsPerVoxel()},
             {"matching",
@@ -188,6 +199,7 @@ void printSizeBreakdown(std::ostream& os, const SizeBreakdown& b, uint64_t fileB
             " (" + pctOf(b.blockHeaders, b.payloads) + " of the payloads), anchors " + std::to_string(b.blockAnchors) +
             ", residuals " + std::to_string(b.blockResiduals) + ", raw samples " + std::to_string(b.rawSamples) +
             ", padding " + std::to_string(b.padding));
+    if (b.bricks) row("bricks", b.bricks, "brick directory and data (format 1.1)");
     row("mipmaps", b.mipmaps, b.mipmaps ? std::string("optional section") : std::string("absent (built on load)"));
     row("total", total, formatBpv(total, voxels) + " bpv");
     if (fileBytes)
@@ -212,6 +224,7 @@ nlohmann::json sizeBreakdownJson(const SizeBreakdown& b) {
             {"blocks", b.blocks},
             {"blocks_bilinear", b.blocksBilinear},
             {"blocks_flat", b.blocksFlat},
+            {"bricks", b.bricks},
             {"mipmaps", b.mipmaps},
             {"total", b.total()}};
 }

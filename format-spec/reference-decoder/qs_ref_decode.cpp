@@ -1,6 +1,7 @@
 // qs_ref_decode: the reference decoder of the QuadStack file format, version 1.0.
 //
-// Written from format-spec/quadstack-format.md, codec-block.md and mipmaps.md alone: it
+// Written from format-spec/quadstack-format.md, codec-block.md, codec-rice.md,
+// codec-brick.md and mipmaps.md alone: it
 // includes nothing of libqs and uses only the C++ standard library and xxHash (for the
 // checksums). It favours being obviously right over being fast: every heightfield is
 // decoded whole (codec 4 sample by sample, as codec-block.md's "Decoding one sample"), then
@@ -125,10 +126,13 @@ constexpr uint32_t id(const char (&s)[5]) {
            uint32_t(uint8_t(s[3])) << 24;
 }
 const std::set<uint32_t> kKnownSections = {id("TREE"), id("GSTK"), id("HDIR"), id("HDAT"), id("PALT"),
-                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META"), id("FEAT")};
-// FEAT Feature_Bits this decoder implements (§15.1): bit 0, Codec_5.
+                                           id("MIPS"), id("ATTR"), id("GEOR"), id("META"), id("FEAT"),
+                                           id("BDIR"), id("BDAT")};
+// FEAT Feature_Bits this decoder implements (§15.1): bit 0, Codec_5; bit 4, Brick_Intervals.
 constexpr uint64_t kFeatureCodec5 = 1;
-constexpr uint64_t kKnownFeatures = kFeatureCodec5;
+constexpr uint64_t kFeatureBricks = 16;
+constexpr uint64_t kKnownFeatures = kFeatureCodec5 | kFeatureBricks;
+constexpr uint32_t kBrickAttr = 0x80000000u;
 
 std::string idText(uint32_t v) {
     std::string s;
@@ -506,6 +510,131 @@ void decodeRice(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w
 // Index = Codec id (§7.1); codec 5 only under FEAT Codec_5.
 const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, decodeBlock, decodeRice};
 
+// --- format-spec/codec-brick.md: the bricks of brick intervals (§15.2) ---------------------
+
+// The payload of one brick: checked as codec-brick.md "Checks" says (every failure is
+// "corrupt" in a file, §15.2), then decoded whole into its W x H x D values (x fastest).
+std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, uint32_t H, uint32_t D, uint32_t A) {
+    auto bad = [](const std::string& m) { reject(kCorrupt, "brick: " + m); };
+    auto align8 = [](uint64_t v) { return (v + 7) / 8 * 8; };
+    const uint64_t bxN = ceilDiv(W, 4), byN = ceilDiv(H, 4), bzN = ceilDiv(D, 4);
+    if (size < 16) bad("shorter than its header");
+    if (bxN * byN > size || bzN > size / (bxN * byN)) bad("more blocks than bytes");
+    const uint64_t n = bxN * byN * bzN, groups = ceilDiv(n, 16);
+    if (le(p, 8) != n) bad("Num_Blocks");
+    const uint32_t ob = p[8];
+    if (ob != 4 && ob != 8) bad("Offset_Bytes");
+    for (int i = 9; i < 16; ++i)
+        if (p[i]) bad("reserved byte");
+    const uint64_t G = align8(16 + n), offsetsEnd = G + (groups + 1) * ob;
+    if (offsetsEnd > size) bad("headers and group offsets do not fit");
+    for (uint64_t i = 16 + n; i < G; ++i)
+        if (p[i]) bad("padding after Headers");
+    const uint64_t dataSize = le(p + G + groups * ob, int(ob));
+    if (dataSize > size) bad("Block_Data_Size");
+    if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
+    const uint64_t P = align8(offsetsEnd);
+    if (size != align8(P + dataSize + 8)) bad("size " + str(size));
+    for (uint64_t i = offsetsEnd; i < P; ++i)
+        if (p[i]) bad("padding after Group_Offsets");
+    // Payload sizes of the header bytes (codec-brick.md "Blocks").
+    static const uint32_t kWidths[3][8] = {{0, 1, 2, 3, 4, 6, 8, 11}, {0, 1, 2, 3, 5, 8, 12, 19}, {0, 1, 2, 4, 8, 16, 24, 35}};
+    const uint32_t* width = kWidths[A == 1 ? 0 : A == 2 ? 1 : 2];
+    auto payloadSize = [&](uint8_t hdr) -> int64_t {
+        const uint32_t mode = hdr >> 6, q = hdr & 63;
+        switch (mode) {
+            case 0: return q < 63 ? 0 : A;
+            case 1: return q >= 1 && q <= 8 * A ? int64_t(A + 8 * q) : -1;
+            case 2: return q <= 8 * A ? int64_t(5 * A + 8 * q) : -1;
+            default: return A + (7 * width[q & 7] + 56 * width[q >> 3] + 7) / 8;
+        }
+    };
+    std::vector<uint64_t> start(n);
+    uint64_t pos = 0;
+    for (uint64_t b = 0; b < n; ++b) {
+        if (b % 16 == 0 && le(p + G + (b / 16) * ob, int(ob)) != pos) bad("Group_Offsets[" + str(b / 16) + "]");
+        const int64_t sz = payloadSize(p[16 + b]);
+        if (sz < 0) bad("block " + str(b) + ": header byte " + str(p[16 + b]));
+        start[b] = pos;
+        pos += uint64_t(sz);
+    }
+    if (pos != dataSize) bad("the blocks do not end at Block_Data_Size");
+    for (uint64_t i = P + dataSize; i < size; ++i)
+        if (p[i]) bad("guard or padding not zero");
+    // Decoding (codec-brick.md "Blocks"): bit field j of width k of the array at byte q.
+    auto bits = [&](const uint8_t* q, uint64_t j, uint32_t k) {
+        uint64_t v = 0;
+        for (uint32_t t = 0; t < k; ++t) {
+            const uint64_t bit = j * k + t;
+            v |= uint64_t(q[bit / 8] >> (bit % 8) & 1) << t;
+        }
+        return v;
+    };
+    auto value = [&](const uint8_t* q, uint32_t bytes) { return le(q, int(bytes)); };
+    auto sgn = [&](const uint8_t* q, uint32_t bytes) {
+        const uint64_t v = le(q, int(bytes));
+        const uint64_t m = uint64_t(1) << (8 * bytes - 1);
+        return bytes == 8 ? int64_t(v) : int64_t(v ^ m) - int64_t(m);
+    };
+    auto unzig = [](uint64_t u) { return int64_t(u >> 1) ^ -int64_t(u & 1); };
+    auto inverse8 = [](int64_t (&c)[8]) {
+        for (int stride : {4, 2, 1})
+            for (int j = 0; j < 8; ++j) {
+                if (j & stride) continue;
+                const int64_t l = c[j], h = c[j + stride];
+                const int64_t b = l - (h >> 1);  // floor(h / 2): arithmetic shift
+                c[j] = h + b;
+                c[j + stride] = b;
+            }
+    };
+    std::vector<uint32_t> out(size_t(uint64_t(W) * H * D));
+    for (uint64_t b = 0; b < n; ++b) {
+        const uint64_t bx = b % bxN, by = b / bxN % byN, bz = b / (bxN * byN);
+        const uint8_t hdr = p[16 + b];
+        const uint32_t mode = hdr >> 6, q = hdr & 63;
+        const uint8_t* pay = p + P + start[b];
+        uint32_t v[64];
+        if (mode == 0) {
+            for (uint32_t& x : v) x = q < 63 ? q : uint32_t(value(pay, A));
+        } else if (mode == 1) {
+            for (uint32_t i = 0; i < 64; ++i) v[i] = uint32_t(value(pay, A) + bits(pay + A, i, q));
+        } else if (mode == 2) {
+            const int64_t base = sgn(pay, 2 * A), gx = sgn(pay + 2 * A, A), gy = sgn(pay + 3 * A, A), gz = sgn(pay + 4 * A, A);
+            for (uint32_t i = 0; i < 64; ++i)
+                v[i] = uint32_t(uint64_t(base) + uint64_t(gx) * (i & 3) + uint64_t(gy) * (i >> 2 & 3) +
+                                uint64_t(gz) * (i >> 4) + bits(pay + 5 * A, i, q));
+        } else {
+            const uint32_t w1 = width[q >> 3], w2 = width[q & 7];
+            int64_t L[8] = {int64_t(value(pay, A))};
+            for (uint32_t j = 0; j < 7; ++j) L[j + 1] = unzig(bits(pay + A, j, w2));
+            inverse8(L);
+            // Level-1 details: field j of width w1 of the array starting 7 w2 bits after the level-2 fields.
+            const uint64_t off = 7 * uint64_t(w2);
+            for (uint32_t c = 0; c < 8; ++c) {
+                int64_t cell[8] = {L[c]};
+                for (uint32_t j = 0; j < 7; ++j) {
+                    uint64_t u = 0;
+                    for (uint32_t t = 0; t < w1; ++t) {
+                        const uint64_t bit = off + (7 * c + j) * uint64_t(w1) + t;
+                        u |= uint64_t(pay[A + bit / 8] >> (bit % 8) & 1) << t;
+                    }
+                    cell[j + 1] = unzig(u);
+                }
+                inverse8(cell);
+                for (uint32_t dd = 0; dd < 8; ++dd) {
+                    const uint32_t lx = 2 * (c & 1) + (dd & 1), ly = 2 * (c >> 1 & 1) + (dd >> 1 & 1), lz = 2 * (c >> 2) + (dd >> 2);
+                    v[lx + 4 * ly + 16 * lz] = uint32_t(cell[dd]);
+                }
+            }
+        }
+        for (uint32_t i = 0; i < 64; ++i) {
+            const uint64_t x = 4 * bx + (i & 3), y = 4 * by + (i >> 2 & 3), z = 4 * bz + (i >> 4);
+            if (x < W && y < H && z < D) out[size_t((z * H + y) * W + x)] = v[i];
+        }
+    }
+    return out;
+}
+
 struct File {
     Bytes bytes;
     uint16_t minor = 0;
@@ -525,6 +654,17 @@ struct File {
     const uint8_t* hdat = nullptr;
     uint64_t hdatSize = 0;
     std::vector<uint32_t> palette;
+    // §15.2: brick records (Z0, Depth, Offset) with the sentinel, BDAT, and per brick its
+    // node's rectangle and decoded palette indices (filled by the structural walk).
+    struct BrickRecord {
+        uint32_t z0, depth;
+        uint64_t offset;
+    };
+    std::vector<BrickRecord> bricks;
+    const uint8_t* bdat = nullptr;
+    uint64_t bdatSize = 0;
+    std::vector<Rect> brickRect;
+    std::vector<std::vector<uint32_t>> brickVoxels;
     // Per heightfield: its rectangle and decoded heights (filled by the structural walk).
     std::vector<Rect> hfRect;
     std::vector<std::vector<uint32_t>> heights;
@@ -638,6 +778,21 @@ void readContainer(File& f) {
             if (f.bytes[feat->offset + i]) reject(kCorrupt, "FEAT reserved byte " + str(i));
         if (f.features & ~kKnownFeatures) reject(kUnsupportedVersion, "FEAT Feature_Bits " + str(f.features));
     }
+    // §15.2: BDIR and BDAT exactly when FEAT declares Brick_Intervals.
+    const File::Section* bdir = f.find(id("BDIR"));
+    const File::Section* bdat = f.find(id("BDAT"));
+    if (!(f.features & kFeatureBricks)) {
+        if (bdir || bdat) reject(kCorrupt, "BDIR or BDAT without FEAT Brick_Intervals");
+    } else {
+        if (!bdir || !bdat) reject(kCorrupt, "FEAT Brick_Intervals without BDIR and BDAT");
+        if (bdir->size % 16 || bdir->size < 32) reject(kCorrupt, "BDIR size " + str(bdir->size));
+        for (uint64_t i = 0; i < bdir->size / 16; ++i) {
+            const uint8_t* r = f.at(bdir->offset + 16 * i);
+            f.bricks.push_back({uint32_t(le(r, 4)), uint32_t(le(r + 4, 4)), le(r + 8, 8)});
+        }
+        f.bdat = f.at(bdat->offset);
+        f.bdatSize = bdat->size;
+    }
 }
 
 // --- §11.2: structural checks ---------------------------------------------------------------
@@ -667,6 +822,23 @@ void checkStructure(File& f) {
     if (f.records[0].offset != 0) reject(kCorrupt, "first heightfield Offset is not 0");
     const HfRecord& s = f.records[numHf];
     if (s.codec || s.depth || s.param || s.base || s.offset != f.hdatSize) reject(kCorrupt, "heightfield sentinel");
+    // §15.2: the brick directory.
+    const uint64_t numBricks = f.bricks.empty() ? 0 : f.bricks.size() - 1;
+    if (numBricks >= 0x7FFFFFFFu) reject(kCorrupt, "too many bricks");
+    for (uint64_t i = 0; i < f.bricks.size(); ++i) {
+        const File::BrickRecord& b = f.bricks[i];
+        if (b.offset % 8) reject(kCorrupt, "brick Offset alignment");
+        if (i < numBricks && f.bricks[i + 1].offset < b.offset) reject(kCorrupt, "brick offsets decrease");
+        if (i < numBricks && (b.depth == 0 || uint64_t(b.z0) + b.depth > f.d)) reject(kCorrupt, "brick z range");
+    }
+    if (numBricks) {
+        if (f.bricks[0].offset != 0) reject(kCorrupt, "first brick Offset is not 0");
+        const File::BrickRecord& bs = f.bricks[numBricks];
+        if (bs.z0 || bs.depth || bs.offset != f.bdatSize) reject(kCorrupt, "brick sentinel");
+    }
+    f.brickRect.assign(numBricks, Rect{0, 0, 0, 0});
+    f.brickVoxels.assign(numBricks, {});
+    std::vector<bool> named(numBricks, false);
 
     // Depth-first, pre-order, children in index order (§11.2, S6).
     f.hfRect.assign(numHf, Rect{0, 0, 0, 0});
@@ -708,6 +880,14 @@ void checkStructure(File& f) {
             const auto [attr, top] = f.intervals[i];
             if (attr == kWildcard) {
                 if (leaf) reject(kCorrupt, "wildcard in a leaf");
+            } else if (attr >= kBrickAttr) {
+                const uint32_t k = attr - kBrickAttr;
+                if (k >= numBricks) reject(kCorrupt, "Brick_Index outside the brick directory");
+                if (named[k]) reject(kCorrupt, "a brick named twice");
+                named[k] = true;
+                const File::BrickRecord& b = f.bricks[k];
+                f.brickVoxels[k] = decodeBrick(f.bdat + b.offset, f.bricks[k + 1].offset - b.offset, r.w, r.h, b.depth, f.typeBytes);
+                f.brickRect[k] = r;
             } else if (attr >= f.palette.size()) {
                 reject(kCorrupt, "Attr outside the palette");
             }
@@ -733,6 +913,8 @@ void checkStructure(File& f) {
         if (!reached[n]) reject(kCorrupt, "unreachable node");
     for (uint64_t i = 0; i < numHf; ++i)
         if (owner[i] < 0) reject(kCorrupt, "unreferenced heightfield");
+    for (uint64_t i = 0; i < numBricks; ++i)
+        if (!named[i]) reject(kCorrupt, "a brick no interval names");
 }
 
 // --- §6.6, §6.7: the optional sections this decoder knows --------------------------------------
@@ -910,10 +1092,21 @@ struct ColumnDecoder {
             if (t < bottom) reject(kInvariantViolation, "tops decrease");
             const uint32_t z0 = std::max(bottom, lo), z1 = std::min(t, hi);
             if (z0 < z1) {
-                if (f.intervals[i].first == kWildcard)
+                const uint32_t attr = f.intervals[i].first;
+                if (attr == kWildcard) {
                     descend(n, z0, z1);
-                else
-                    std::fill(values.begin() + z0, values.begin() + z1, f.palette[f.intervals[i].first]);
+                } else if (attr >= kBrickAttr) {  // §15.2: voxel by voxel from the brick, I4
+                    const File::BrickRecord& b = f.bricks[attr - kBrickAttr];
+                    const Rect& r = path.back();
+                    if (z0 < b.z0 || z1 - b.z0 > b.depth) reject(kInvariantViolation, "a brick interval outside its brick");
+                    for (uint32_t z = z0; z < z1; ++z) {
+                        const uint32_t v = f.brickVoxels[attr - kBrickAttr][(uint64_t(z - b.z0) * r.h + (y - r.y0)) * r.w + (x - r.x0)];
+                        if (v >= f.palette.size()) reject(kInvariantViolation, "a brick voxel outside the palette");
+                        values[z] = f.palette[v];
+                    }
+                } else {
+                    std::fill(values.begin() + z0, values.begin() + z1, f.palette[attr]);
+                }
             }
             bottom = t;
         }
@@ -1008,6 +1201,9 @@ int main(int argc, char** argv) {
             return 0;
         }
         const Bytes volume = decodeVolume(f);
+        for (const auto& voxels : f.brickVoxels)  // §15.2, I4: every brick voxel is a palette index
+            for (uint32_t v : voxels)
+                if (v >= f.palette.size()) reject(kInvariantViolation, "a brick voxel outside the palette");
         if (mipsSection) checkMipmapValues(f, *mipsSection, mips);
         if (argc == 3) {
             std::ofstream out(argv[2], std::ios::binary);

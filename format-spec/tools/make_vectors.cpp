@@ -25,6 +25,7 @@
 
 #include "file_model.h"
 #include "hexdump.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/qs.h"
 #include "sha256.h"
 #include "volumes.h"
@@ -64,6 +65,41 @@ BuildOptions rawCodecs() {
     BuildOptions o;
     o.threads = 1;
     o.heightfields.codec = CodecChoice::kRaw;
+    o.brickLeaves = false;  // the 1.0 vectors; brick leaves (format 1.1) where asked for
+    return o;
+}
+
+// A volume whose left half is not layered, its right half and its bottom are: the
+// builder puts brick leaves in the left quadrants (rectangles 23 x 14 and 23 x 13 at
+// y0 = 14, z range [6, 20)); the first one's 4 x 4 x 4 blocks are of every kind of the brick codec
+// (codec-brick.md) in palette indices 0 .. 99 (all present, so indices equal values):
+// full-range noise (min delta), a plane (gradient), two layers per block (Haar), and one
+// value: 5 (constant, inline) and 95 > 62 (constant with the value in the payload).
+Volume brickKindsVolume() {
+    const Dims d{45, 27, 20};
+    Volume v = Volume::create({d, AttrType::kU8, std::nullopt}).value();
+    Lcg rng{7};
+    for (uint32_t z = 0; z < d.d; ++z)
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                uint32_t value;
+                if (z < 6) value = 99;
+                else if (x >= 23) value = 40 + z % 3;                           // thin flat layers
+                else if (y >= 14) value = rng.next(60);                         // noise
+                else if (y < 4) value = rng.next(100);                          // noise
+                else if (y < 8) value = x + 2 * (y - 4) + 3 * (z - 6);          // a plane
+                else if (y < 12) value = (z - 6) % 4 < 2 ? 10 : 90;             // two layers in every block
+                else value = z < 14 ? 95 : 5;                                   // constants
+                v.set(x, y, z, value);
+            }
+    for (uint32_t i = 0; i < 100; ++i) v.set(i % 23, i / 23 % 4, 6, i);  // every value 0 .. 99 in the noise
+    return v;
+}
+
+// The builder with brick leaves on (format 1.1, Brick_Intervals).
+BuildOptions brickLeaves() {
+    BuildOptions o = rawCodecs();
+    o.brickLeaves = true;
     return o;
 }
 
@@ -377,6 +413,18 @@ std::vector<Valid> validVectors(const fs::path& dir) {
         Volume v = layered({{70, 50, 48}, AttrType::kU8, 5, 21, true, true});
         add("rice16_layered_70x50x48_u8.qs", "format 1.1: codec 5 with 16 x 16 blocks, partial blocks at the borders",
             v, bytesOf(build(v, riceCodec(16))));
+    }
+    // Format 1.1, brick intervals (quadstack-format.md §15.2, codec-brick.md): the builder's
+    // brick leaves over a plane that is not a power of two, with every kind of block.
+    {
+        Volume v = brickKindsVolume();
+        add("bricks_kinds_45x27x20_u8.qs", "format 1.1: brick leaves (FEAT Brick_Intervals) with every kind of block", v,
+            bytesOf(build(v, brickLeaves())));
+    }
+    {
+        Volume v = noise({29, 23, 17}, AttrType::kU16, 700, 3);
+        add("bricks_noise_29x23x17_u16.qs", "format 1.1: brick leaves over a noise volume of 700 values (u16)", v,
+            bytesOf(build(v, brickLeaves())));
     }
     {
         Volume v = constantBlocksVolume();
@@ -1115,6 +1163,58 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
         add("column_not_covered", E::kInvariantViolation, "the root's last top is d - 1",
             parts(base, [&](FileModel& m) {
                 setInterval(m, lastRoot, P.interval(lastRoot).attr, layout::kInlineTop | (d - 1));
+            }));
+    }
+    // Format 1.1: brick intervals (quadstack-format.md §15.2, codec-brick.md), one defect per
+    // vector, in the file with every kind of block.
+    {
+        const Bytes& bricks = find("bricks_kinds_45x27x20_u8.qs");
+        const QuadStack q = orThrow(readMemory(bricks), "brick vector");
+        if (q.brickCount() < 2) throw std::runtime_error("the brick vector has fewer than two bricks");
+        uint32_t brickInterval = UINT32_MAX;
+        for (uint32_t i = 0; i < q.intervalCount(); ++i)
+            if (layout::isBrickAttr(q.sections().intervals[i].attr)) brickInterval = i;
+        const layout::BrickRecord b0 = q.sections().bricks[0];
+        {
+            // Every kind of block: constant (inline and not), min delta, gradient, Haar.
+            const std::vector<layout::Rect> rects = q.nodeRects();
+            bool seen[5] = {};
+            for (uint64_t n = 0; n < q.nodeCount(); ++n)
+                for (uint32_t i = q.sections().nodes[n].firstInterval; i < q.sections().nodes[n + 1].firstInterval; ++i) {
+                    const uint32_t attr = q.sections().intervals[i].attr;
+                    if (!layout::isBrickAttr(attr)) continue;
+                    const layout::BrickRecord& r = q.sections().bricks[attr - layout::kBrickAttr];
+                    const detail::brick::BrickDims bd{rects[n].w, rects[n].h, r.depth};
+                    const uint8_t* headers = q.sections().brickData.data() + r.offset + detail::brick::kHeaderBytes;
+                    for (uint64_t k = 0; k < bd.blocks(); ++k) {
+                        const uint8_t h = headers[k];
+                        seen[h == 0x3F ? 4 : h >> 6] = true;
+                    }
+                }
+            for (int k = 0; k < 5; ++k)
+                if (!seen[k]) throw std::runtime_error("the brick vector lacks block kind " + std::to_string(k));
+        }
+        add("brick_index_outside", E::kCorrupt, "a brick interval whose Brick_Index is the number of bricks",
+            parts(bricks, [&](FileModel& m) {
+                wr32(m.get(kSectionGstacks).bytes, 8 * size_t(brickInterval), layout::kBrickAttr + uint32_t(q.brickCount()));
+            }));
+        add("brick_payload_short", E::kCorrupt, "brick 0's payload without its last 8 bytes (offsets moved down)",
+            parts(bricks, [&](FileModel& m) {
+                Bytes& dir = m.get(kSectionBrickDirectory).bytes;
+                Bytes& data = m.get(kSectionBrickData).bytes;
+                const uint64_t end = rd64(dir, 16 + 8);
+                data.erase(data.begin() + ptrdiff_t(end - 8), data.begin() + ptrdiff_t(end));
+                for (size_t r = 1; r < dir.size() / 16; ++r) wr64(dir, 16 * r + 8, rd64(dir, 16 * r + 8) - 8);
+            }));
+        add("brick_header_byte", E::kCorrupt, "brick 0's first block header is 0x40 (min delta with k = 0)",
+            parts(bricks, [&](FileModel& m) { m.get(kSectionBrickData).bytes[size_t(b0.offset) + 16] = 0x40; }));
+        add("brick_z_range", E::kCorrupt, "brick 0's Z0 + Depth is d + 1",
+            parts(bricks, [&](FileModel& m) {
+                wr32(m.get(kSectionBrickDirectory).bytes, 0, q.dims().d + 1 - b0.depth);
+            }));
+        add("brick_feat_missing", E::kCorrupt, "a file with BDIR and BDAT whose FEAT section was removed",
+            parts(bricks, [&](FileModel& m) {
+                std::erase_if(m.sections, [](const Section& x) { return x.id == kSectionFeatures; });
             }));
     }
     // Format 1.1: the FEAT gate (quadstack-format.md §15.1) and codec 5 (codec-rice.md

@@ -398,6 +398,14 @@ Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrT
     auto bad = [&](uint64_t offset, const std::string& m) { return Status(ErrorCode::kCorrupt, at(offset) + m); };
     if (payload.size() < kHeaderBytes)
         return {ErrorCode::kTruncated, at(0) + "a brick needs its 16-byte header, " + std::to_string(payload.size()) + " bytes"};
+    // Every block has a header byte: a grid whose blocks outnumber the payload's bytes
+    // (whose count may not even fit 64 bits) is truncated.
+    const uint64_t blocksXY = uint64_t(dims.nbx()) * dims.nby();
+    if (blocksXY == 0 || dims.nbz() == 0) return {ErrorCode::kCorrupt, at(0) + "a brick has no voxel"};
+    if (blocksXY > payload.size() || dims.nbz() > payload.size() / blocksXY)
+        return {ErrorCode::kTruncated, at(kHeaderBytes) + "a brick of " + std::to_string(dims.w) + "x" + std::to_string(dims.h) +
+                                           "x" + std::to_string(dims.d) + " voxels needs more than its " +
+                                           std::to_string(payload.size()) + " bytes"};
     const uint8_t* p = payload.data();
     const uint64_t blocks = loadLe<uint64_t>(p);
     const uint32_t offsetBytes = p[8];

@@ -35,6 +35,7 @@ Expected<SizeBreakdown> sizeBreakdown(const QuadStack& q) {
     b.tree = s.nodes.size_bytes();
     b.gstacks = s.intervals.size_bytes();
     b.palette = s.palette.size_bytes();
+    b.bricks = s.bricks.size_bytes() + s.brickData.size_bytes();
     b.directory = s.heightfields.size_bytes();
     b.payloads = s.heightfieldData.size_bytes();
     b.mipmaps = s.mipmaps.size_bytes();

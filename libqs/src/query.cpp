@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <string>
 
+#include "qs/detail/brick_codec.h"
 #include "qs/detail/interval_search.h"
 #include "qs/detail/parallel.h"
 #include "qs/quadstack.h"
@@ -56,9 +57,67 @@ void QuadStack::setMipmaps(std::vector<uint8_t> bytes) {
     mSections.mipmaps = *mOwnedMipmaps;
 }
 
+void QuadStack::setBricks(std::vector<layout::BrickRecord> records, std::vector<uint8_t> data) {
+    if (records.empty()) {
+        mOwnedBricks.reset();
+        mSections.bricks = {};
+        mSections.brickData = {};
+        return;
+    }
+    struct Storage {
+        std::vector<layout::BrickRecord> records;
+        std::vector<uint8_t> data;
+    };
+    auto s = std::make_shared<Storage>(Storage{std::move(records), std::move(data)});
+    mSections.bricks = s->records;
+    mSections.brickData = s->data;
+    mOwnedBricks = std::move(s);
+}
+
 uint64_t QuadStack::coreBytes() const {
     return mSections.nodes.size_bytes() + mSections.intervals.size_bytes() + mSections.heightfields.size_bytes() +
-           mSections.heightfieldData.size_bytes() + mSections.palette.size_bytes();
+           mSections.heightfieldData.size_bytes() + mSections.palette.size_bytes() + mSections.bricks.size_bytes() +
+           mSections.brickData.size_bytes();
+}
+
+namespace {
+
+// The brick of a brick interval over a node rectangle (validateStructure checked the
+// index and the payload for this rectangle).
+detail::brick::BrickView brickOf(const QuadStackSections& s, AttrType type, uint32_t attr, const Rect& rect,
+                                 uint32_t& z0) {
+    const layout::BrickRecord& rec = s.bricks[attr - layout::kBrickAttr];
+    z0 = rec.z0;
+    return detail::brick::BrickView(s.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, type);
+}
+
+}  // namespace
+
+uint32_t QuadStack::brickValue(uint32_t attr, const Rect& rect, uint32_t x, uint32_t y, uint32_t z) const {
+    uint32_t z0 = 0;
+    const detail::brick::BrickView b = brickOf(mSections, mDesc.type, attr, rect, z0);
+    const uint32_t fill = mDesc.nodata.value_or(0);
+    if (z - z0 >= b.dims().d) return fill;  // outside the brick: only in a file that fails §10
+    const uint32_t i = b.sample(x - rect.x0, y - rect.y0, z - z0);
+    return i < mSections.palette.size() ? mSections.palette[i] : fill;
+}
+
+void QuadStack::appendBrickRuns(uint32_t attr, const Rect& rect, uint32_t x, uint32_t y, uint32_t z0, uint32_t z1,
+                                std::vector<ColumnRun>& out) const {
+    uint32_t bz = 0;
+    const detail::brick::BrickView b = brickOf(mSections, mDesc.type, attr, rect, bz);
+    const uint32_t fill = mDesc.nodata.value_or(0);
+    for (uint32_t z = z0; z < z1; ++z) {
+        uint32_t value = fill;
+        if (z - bz < b.dims().d) {
+            const uint32_t i = b.sample(x - rect.x0, y - rect.y0, z - bz);
+            if (i < mSections.palette.size()) value = mSections.palette[i];
+        }
+        if (!out.empty() && out.back().value == value && out.back().top == z)
+            ++out.back().top;
+        else
+            out.push_back({value, z, z + 1});
+    }
 }
 
 inline uint32_t QuadStack::topAt(uint32_t interval, const Rect* path, uint32_t x, uint32_t y) const {
@@ -78,7 +137,9 @@ uint32_t QuadStack::sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const {
     for (uint32_t depth = 0;; ++depth) {
         const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
         const uint32_t lo = detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAt(i, path, x, y) > z; });
-        if (lo < e && iv[lo].attr != layout::kWildcard) return mSections.palette[iv[lo].attr];
+        if (lo < e && iv[lo].attr != layout::kWildcard)
+            return layout::isBrickAttr(iv[lo].attr) ? brickValue(iv[lo].attr, path[depth], x, y, z)
+                                                    : mSections.palette[iv[lo].attr];
         const uint32_t child = nodes[node].firstChild;
         if (child == 0 || depth + 1 >= layout::kMaxDepth) return mDesc.nodata.value_or(0);  // invalid file
         const uint32_t ci = layout::childIndexOf(path[depth], x, y);
@@ -115,7 +176,9 @@ void QuadStack::columnVisit(uint32_t node, uint32_t depth, Rect* path, uint32_t 
     for (uint32_t i = first; i < e && bottom < hi; ++i) {
         const uint32_t top = std::min(topAt(i, path, x, y), hi);
         if (top <= bottom) continue;  // zero thickness here (or out of order: skipped)
-        if (iv[i].attr != layout::kWildcard) {
+        if (layout::isBrickAttr(iv[i].attr)) {
+            appendBrickRuns(iv[i].attr, path[depth], x, y, bottom, top, out);
+        } else if (iv[i].attr != layout::kWildcard) {
             const uint32_t value = mSections.palette[iv[i].attr];
             if (!out.empty() && out.back().value == value && out.back().top == bottom)
                 out.back().top = top;

@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "qs/detail/interval_search.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/detail/render_kernel.h"
 #include "qs/mipmap.h"
 #include "qs/render.h"
@@ -76,7 +77,9 @@ public:
           mMips(mips.data()),
           mDims(q.dims()),
           mClip(clip),
-          mSurface(s.mode == RenderMode::kSurface) {
+          mSurface(s.mode == RenderMode::kSurface),
+          mQs(&q) {
+        if (q.brickCount()) mNodeRects = q.nodeRects();
         const auto palette = q.sections().palette;
         mTexels.reserve(palette.size());
         for (uint32_t v : palette) mTexels.push_back(makeTexel(s.tf.lookup(v)));
@@ -181,7 +184,32 @@ private:
     Dims mDims;
     Box mClip;
     bool mSurface;
+    const QuadStack* mQs;
+    std::vector<Rect> mNodeRects;  // where the file has bricks: a brick's domain is its node's rectangle
     std::vector<TfTexel> mTexels;
+
+    // The piece [p0, p1) of column (x, y) inside brick interval `attr` of node n, voxel by
+    // voxel (each with its palette index, as the dense DDA meets them).
+    template <typename Sink>
+    bool walkBrick(const Ray& r, uint32_t n, uint32_t attr, uint32_t x, uint32_t y, float p0, float p1, Sink& sink) const {
+        const Rect& rect = mNodeRects[n];
+        const auto& sec = mQs->sections();
+        const layout::BrickRecord& rec = sec.bricks[attr - layout::kBrickAttr];
+        const detail::brick::BrickView view(sec.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, mQs->type());
+        int64_t z = slabAfter(r, 2, p0);
+        float t = p0;
+        for (;;) {
+            const float te = std::min(slabExit(r, 2, z), p1);
+            if (te > t && z >= rec.z0 && z - rec.z0 < rec.depth) {
+                const uint32_t i = view.sample(x - rect.x0, y - rect.y0, uint32_t(z - rec.z0));
+                if (i < mTexels.size() && sink.add(i, mTexels[i], t, te, [&] { return voxelEntryAxis(r, x, y, z, t); }))
+                    return true;
+            }
+            if (te >= p1) return false;
+            z += r.pos[2] ? 1 : -1;
+            t = te;
+        }
+    }
 };
 
 Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, float a, float b) const {
@@ -237,14 +265,14 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
                 if (shown) break;  // no level walk
                 nLo = std::min(nLo, std::max<int64_t>(wLo, below.min));
                 nHi = std::max(nHi, std::min<int64_t>(wHi, int64_t(top.max) - 1));
-            } else if (mTexels[attr].k != 0.0f) {
+            } else if (layout::isBrickAttr(attr) || mTexels[attr].k != 0.0f) {
                 shown = true;
                 if (wildcard || !levelWalk || (touched == 1 && covers)) break;
             }
             below = top;
         }
         if (shown) {
-            if (certain && touched == 1 && firstCovers && !mSurface) {
+            if (certain && touched == 1 && firstCovers && !mSurface && !layout::isBrickAttr(mIv[lo].attr)) {
                 out.verdict = Verdict::kCovered;
                 out.attr = mIv[lo].attr;
             } else {
@@ -326,7 +354,9 @@ bool Caster::walkColumn(const Ray& r, const Level* lv, uint32_t D, uint32_t j0, 
         }
         if (!(p1 > p0)) continue;
         const uint32_t attr = mIv[i].attr;
-        if (attr != layout::kWildcard) {
+        if (layout::isBrickAttr(attr)) {
+            if (walkBrick(r, lv[j].node, attr, x, y, p0, p1, sink)) return true;
+        } else if (attr != layout::kWildcard) {
             if (sink.add(attr, mTexels[attr], p0, p1, [&] { return columnEntryAxis(r, x, y, p0); })) return true;
         } else if (j < D && sp + 1 < int(kMaxLevels)) {
             open(j + 1, p0, p1);

@@ -262,7 +262,9 @@ private:
         for (uint32_t k = first; k < m && bottom < hi; ++k) {
             const uint32_t top = std::min(topOf(k), hi);
             if (top <= bottom) continue;
-            if (iv[k].attr != layout::kWildcard) {
+            if (layout::isBrickAttr(iv[k].attr)) {
+                for (uint32_t z = bottom; z < top; ++z) push(mQ.brickValue(iv[k].attr, L.r, x, y, z), z, z + 1);
+            } else if (iv[k].attr != layout::kWildcard) {
                 push(iv[k].attr < mSec.palette.size() ? mSec.palette[iv[k].attr] : mFill, bottom, top);
             } else if (d < mLeafDepth) {
                 visit(d + 1, x, y, bottom, top);

@@ -27,6 +27,8 @@ BuildStats summarize(const QuadStack& q) {
         for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
             const auto& iv = s.intervals[i];
             (iv.attr == layout::kWildcard ? st.wildcardIntervals : st.terminalIntervals)++;
+            if (layout::isBrickAttr(iv.attr) && iv.attr - layout::kBrickAttr < q.brickCount())
+                st.brickVoxels += rects[n].area() * s.bricks[iv.attr - layout::kBrickAttr].depth;
             if (iv.top & layout::kInlineTop) {
                 ++st.inlineTops;
                 continue;
@@ -48,7 +50,11 @@ BuildStats summarize(const QuadStack& q) {
     st.heightfieldDirBytes = s.heightfields.size_bytes();
     st.heightfieldDataBytes = s.heightfieldData.size_bytes();
     st.paletteBytes = s.palette.size_bytes();
-    st.totalBytes = st.treeBytes + st.gstackBytes + st.heightfieldDirBytes + st.heightfieldDataBytes + st.paletteBytes;
+    st.bricks = q.brickCount();
+    st.brickDirBytes = s.bricks.size_bytes();
+    st.brickDataBytes = s.brickData.size_bytes();
+    st.totalBytes = st.treeBytes + st.gstackBytes + st.heightfieldDirBytes + st.heightfieldDataBytes + st.paletteBytes +
+                    st.brickDirBytes + st.brickDataBytes;
     return st;
 }
 

@@ -165,6 +165,10 @@ private:
 }  // namespace
 
 Expected<UnitExtent> unitExtent(const QuadStack& q, uint32_t value, Occurrence occurrence) {
+    if (q.brickCount())
+        return Status(ErrorCode::kUnsupported, "unit surfaces are not extracted from brick intervals (format 1.1, feature "
+                                               "Brick_Intervals) yet; this file has " +
+                                                   std::to_string(q.brickCount()) + " bricks");
     const Dims& d = q.dims();
     UnitExtent ext;
     ext.width = d.w;

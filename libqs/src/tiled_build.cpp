@@ -59,7 +59,10 @@ Expected<TileGrid> tileGrid(const Dims& dims, uint32_t tile) {
 }
 
 Expected<std::vector<uint8_t>> buildTile(const Sbr& sbr, const BuildOptions& options) {
-    QS_ASSIGN_OR_RETURN(QuadStack q, buildQuadStack(sbr, options));
+    // Tiles are assembled into one tree (TileAssembler), which relocates stacks, not bricks.
+    BuildOptions o = options;
+    o.brickLeaves = false;
+    QS_ASSIGN_OR_RETURN(QuadStack q, buildQuadStack(sbr, o));
     WriteOptions wo;
     wo.writeMipmaps = false;
     return serialize(q, wo);
@@ -108,6 +111,8 @@ Expected<QuadStack> TileAssembler::finish() {
                                   std::to_string(td.d) + " " + std::string(attrTypeName(q->type())) + ", expected " +
                                   std::to_string(r.w) + "x" + std::to_string(r.h) + "x" +
                                   std::to_string(mDesc.dims.d) + " " + std::string(attrTypeName(mDesc.type)));
+            if (q->brickCount())
+                return Status(ErrorCode::kUnsupported, what + "tiles with brick intervals (format 1.1) are not assembled");
             for (const auto& h : q->sections().heightfields)
                 if (uint32_t(h.depth) + k >= layout::kMaxDepth)
                     return Status(ErrorCode::kLimitExceeded, what + "tree too deep below depth " + std::to_string(k));

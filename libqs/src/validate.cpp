@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "qs/detail/brick_codec.h"
 #include "qs/detail/parallel.h"
 #include "qs/io.h"
 #include "qs/quadstack.h"
@@ -23,6 +24,45 @@ std::string rectString(const Rect& r) {
 }
 
 Status corrupt(std::string msg) { return {ErrorCode::kCorrupt, std::move(msg)}; }
+
+// Empty when the range [bottom, top) that brick interval i holds at a column lies in its
+// brick's z range (spec §10, I4); else what is wrong.
+std::string brickRangeError(const QuadStackSections& s, uint32_t i, uint32_t bottom, uint32_t top) {
+    const layout::BrickRecord& b = s.bricks[s.intervals[i].attr - layout::kBrickAttr];
+    if (bottom >= b.z0 && top - b.z0 <= b.depth) return {};
+    return "brick interval " + std::to_string(i) + " holds z in [" + std::to_string(bottom) + ", " + std::to_string(top) +
+           ") outside its brick's [" + std::to_string(b.z0) + ", " + std::to_string(uint64_t(b.z0) + b.depth) + ")";
+}
+
+// Every voxel of every brick is a palette index (spec §10, I4): O(brick voxels).
+Status checkBrickIndices(const QuadStack& q) {
+    const auto& s = q.sections();
+    if (s.bricks.empty()) return Status::ok();
+    const std::vector<Rect> rects = q.nodeRects();
+    for (uint64_t n = 0; n < q.nodeCount(); ++n)
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
+            if (!layout::isBrickAttr(s.intervals[i].attr)) continue;
+            const uint32_t k = s.intervals[i].attr - layout::kBrickAttr;
+            const Rect& r = rects[n];
+            const detail::brick::BrickDims d{r.w, r.h, s.bricks[k].depth};
+            const detail::brick::BrickView view(s.brickData.data() + s.bricks[k].offset, d, q.type());
+            uint32_t v[detail::brick::kBlockVoxels];
+            for (uint32_t bz = 0; bz < d.nbz(); ++bz)
+                for (uint32_t by = 0; by < d.nby(); ++by)
+                    for (uint32_t bx = 0; bx < d.nbx(); ++bx) {
+                        view.decode(view.blockIndex(bx, by, bz), v);
+                        for (uint32_t j = 0; j < detail::brick::kBlockVoxels; ++j) {
+                            const uint32_t x = 4 * bx + (j & 3), y = 4 * by + ((j >> 2) & 3), z = 4 * bz + (j >> 4);
+                            if (x >= d.w || y >= d.h || z >= d.d || v[j] < s.palette.size()) continue;
+                            return {ErrorCode::kInvariantViolation,
+                                    "brick " + std::to_string(k) + ", voxel (" + std::to_string(x) + ", " +
+                                        std::to_string(y) + ", " + std::to_string(z) + "): palette index " +
+                                        std::to_string(v[j]) + " outside the palette of " + std::to_string(s.palette.size())};
+                        }
+                    }
+        }
+    return Status::ok();
+}
 
 }  // namespace
 
@@ -72,6 +112,34 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
         return corrupt("heightfield directory sentinel offset " + std::to_string(hfSentinel.offset) +
                        " differs from the data size " + std::to_string(s.heightfieldData.size()));
 
+    // Brick directory (format 1.1, Brick_Intervals, spec §15.2): like the heightfield
+    // directory, payload offsets (multiples of 8) from 0 to the data size, and each brick's
+    // z range inside the volume.
+    const uint64_t numBricks = q.brickCount();
+    if (numBricks > layout::kMaxBricks)
+        return corrupt("brick directory has " + std::to_string(numBricks) + " bricks (at most 2^31 - 1)");
+    if (!s.bricks.empty()) {
+        for (uint64_t i = 0; i <= numBricks; ++i) {
+            const auto& b = s.bricks[i];
+            const std::string where = "brick " + std::to_string(i) + ": ";
+            if (b.offset % 8) return corrupt(where + "payload offset " + std::to_string(b.offset) + " is not 8-aligned");
+            if (i < numBricks && s.bricks[i + 1].offset < b.offset) return corrupt(where + "payload offsets decrease");
+            if (i == numBricks) break;
+            if (b.depth == 0) return corrupt(where + "Depth is 0");
+            if (uint64_t(b.z0) + b.depth > dims.d)
+                return corrupt(where + "z range [" + std::to_string(b.z0) + ", " + std::to_string(uint64_t(b.z0) + b.depth) +
+                               ") leaves the volume (d = " + std::to_string(dims.d) + ")");
+        }
+        if (s.bricks[0].offset != 0)
+            return corrupt("brick 0: payload offset " + std::to_string(s.bricks[0].offset) + " (the payloads start at 0)");
+        const auto& bs = s.bricks[numBricks];
+        if (bs.z0 | bs.depth) return corrupt("brick directory sentinel: Z0 and Depth must be zero");
+        if (bs.offset != s.brickData.size())
+            return corrupt("brick directory sentinel offset " + std::to_string(bs.offset) + " differs from the data size " +
+                           std::to_string(s.brickData.size()));
+    }
+    std::vector<uint8_t> named(numBricks, 0);
+
     // Depth-first walk: every node reached exactly once through forward child links.
     // The stack holds at most 3 entries per level, and each node's rectangle travels
     // with it, so the walk needs one byte per node and four per heightfield.
@@ -117,6 +185,20 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
             const layout::Interval& iv = s.intervals[i];
             if (iv.attr == layout::kWildcard) {
                 if (leaf) return corrupt("interval " + std::to_string(i) + ": wildcard in leaf node " + std::to_string(n));
+            } else if (layout::isBrickAttr(iv.attr)) {
+                const uint64_t k = iv.attr - layout::kBrickAttr;
+                if (k >= numBricks)
+                    return corrupt("interval " + std::to_string(i) + ": brick index " + std::to_string(k) +
+                                   " outside the brick directory of " + std::to_string(numBricks));
+                if (named[k]) return corrupt("brick " + std::to_string(k) + " is named by two intervals");
+                named[k] = 1;
+                const auto& br = s.bricks[k];
+                const std::span<const uint8_t> payload =
+                    s.brickData.subspan(size_t(br.offset), size_t(s.bricks[k + 1].offset - br.offset));
+                const std::string what = "brick " + std::to_string(k) + " over " + rectString(r) + " x [" +
+                                         std::to_string(br.z0) + ", " + std::to_string(uint64_t(br.z0) + br.depth) + ")";
+                if (Status st = detail::brick::checkBrick(payload, {r.w, r.h, br.depth}, q.type(), what); !st)
+                    return corrupt(st.message());
             } else if (iv.attr >= s.palette.size()) {
                 return corrupt("interval " + std::to_string(i) + ": attribute index " + std::to_string(iv.attr) +
                                " outside the palette of " + std::to_string(s.palette.size()));
@@ -154,6 +236,8 @@ Status validateStructure(const QuadStack& q, uint64_t maxNodes) {
         if (!seen[i]) return corrupt("node " + std::to_string(i) + " is not reachable from the root");
     for (uint64_t i = 0; i < numHf; ++i)
         if (owner[i] == UINT32_MAX) return corrupt("heightfield " + std::to_string(i) + " is not referenced");
+    for (uint64_t i = 0; i < numBricks; ++i)
+        if (!named[i]) return corrupt("brick " + std::to_string(i) + " is not named by an interval");
     return Status::ok();
 }
 
@@ -203,6 +287,10 @@ struct InvariantChecker {
             }
             const uint32_t bottom = std::max(prev, lo), clipped = std::min(t, hi);
             if (clipped > bottom && s.intervals[i].attr == layout::kWildcard && !descend(bottom, clipped)) return false;
+            if (clipped > bottom && layout::isBrickAttr(s.intervals[i].attr)) {
+                error = brickRangeError(s, i, bottom, clipped);
+                if (!error.empty()) return false;
+            }
             prev = t;
         }
         if (prev < hi) {
@@ -288,6 +376,10 @@ struct RectWalker {
                                 std::to_string(i) + " (" + std::to_string(prev) + " then " + std::to_string(t) + ")");
             const uint32_t bottom = std::max(prev, lo), clipped = std::min(t, hi);
             if (clipped > bottom && s.intervals[i].attr == layout::kWildcard && !descend(bottom, clipped)) return false;
+            if (clipped > bottom && layout::isBrickAttr(s.intervals[i].attr)) {
+                const std::string e = brickRangeError(s, i, bottom, clipped);
+                if (!e.empty()) return fail(ErrorCode::kInvariantViolation, r, e);
+            }
             prev = t;
         }
         if (prev < hi)
@@ -359,7 +451,8 @@ Status validateInvariant(const QuadStack& q, unsigned threads, uint64_t maxWorkP
     RectWalker w{q, q.sections(), threads, budget};
     w.path[0] = {0, 0, dims.w, dims.h};
     w.walk(0, 0, 0, dims.d);
-    return w.status;
+    QS_RETURN_IF_ERROR(w.status);
+    return checkBrickIndices(q);
 }
 
 // --- Field checks shared by the reader and the writers ----------------------------

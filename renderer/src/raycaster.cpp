@@ -230,6 +230,10 @@ struct QuadStackGl::State {
 QuadStackGl::~QuadStackGl() = default;
 
 Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, std::span<const uint8_t> mips) {
+    if (q.brickCount())
+        return Status(ErrorCode::kUnsupported, "the GL ray caster does not render brick intervals (format 1.1, feature "
+                                               "Brick_Intervals) yet; this file has " +
+                                                   std::to_string(q.brickCount()) + " bricks");
     QS_RETURN_IF_ERROR(checkCurrentVersion());
     const Dims& d = q.dims();
     if (d.w > uint32_t(INT32_MAX) || d.h > uint32_t(INT32_MAX) || d.d > uint32_t(INT32_MAX))

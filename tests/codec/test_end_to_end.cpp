@@ -81,6 +81,7 @@ TEST(EndToEnd, AutoIsNeverLargerThanRawOrBlock) {
         uint64_t bytes[std::size(kSettings)];
         for (size_t i = 0; i < std::size(kSettings); ++i) {
             BuildOptions o;
+            o.brickLeaves = false;  // the same heightfields under every codec
             o.heightfields.codec = kSettings[i].codec;
             o.heightfields.blockSize = kSettings[i].blockSize;
             BuildStats st;

@@ -85,9 +85,11 @@ struct Built {
 };
 
 // collapse: the cost-based collapse of leaf children depends on the heights, so a test
-// that compares the lossy tree with the lossless one node for node turns it off.
+// that compares the lossy tree with the lossless one node for node turns it off. Brick
+// leaves (which replace heights by voxels where cheaper) are off: these tests measure heights.
 Built build(const Volume& v, const LossyOptions& lossy, CodecChoice codec = CodecChoice::kAuto, bool collapse = true) {
     BuildOptions o;
+    o.brickLeaves = false;
     o.lossy = lossy;
     o.collapseLeaves = collapse;
     o.heightfields.codec = codec;

@@ -61,7 +61,8 @@ void checkRoundTrip(const Volume& v, const BuildOptions& opt) {
     ASSERT_FALSE(diff.has_value()) << "voxel " << *diff << " differs";
     // Build statistics add up and agree with a summary of the result.
     EXPECT_EQ(st.totalBytes, st.treeBytes + st.gstackBytes + st.heightfieldDirBytes + st.heightfieldDataBytes +
-                                 st.paletteBytes);
+                                 st.paletteBytes + st.brickDirBytes + st.brickDataBytes);
+    EXPECT_EQ(st.bricks, q->brickCount());
     EXPECT_EQ(st.totalBytes, q->coreBytes());
     EXPECT_EQ(st.intervals, st.terminalIntervals + st.wildcardIntervals);
     EXPECT_EQ(st.intervals, q->intervalCount());

@@ -51,7 +51,8 @@ TEST_P(ValidVectorTest, ReserialisesToSameBytes) {
     ASSERT_TRUE(q) << q.status().toString();
     const uint32_t known[] = {kSectionTree,    kSectionGstacks,    kSectionHfDirectory,
                               kSectionHfData,  kSectionPalette,    kSectionMipmaps,
-                              kSectionAttributes, kSectionGeoref,  kSectionMetadata, kSectionFeatures};
+                              kSectionAttributes, kSectionGeoref,  kSectionMetadata, kSectionFeatures,
+                              kSectionBrickDirectory, kSectionBrickData};
     // 1.0, or 1.1 with the features this library writes (FEAT): written back byte for byte.
     bool onlyKnown = info.minor == 0 || (info.minor == kFormatMinorFeatures && info.features != 0);
     for (const SectionInfo& s : info.sections) onlyKnown &= std::find(std::begin(known), std::end(known), s.id) != std::end(known);

@@ -37,11 +37,13 @@ struct SizeBreakdown {
     uint64_t codecCount[layout::kHfCodecSlots] = {};  // records per codecSlot() of their id
     uint64_t blockSizeCount[5] = {};  // block records per log2 of the block size (2..4)
     uint64_t blocks = 0, blocksBilinear = 0, blocksFlat = 0;
+    // Bricks (format 1.1, Brick_Intervals): the brick directory and data; 0 without them.
+    uint64_t bricks = 0;
     // Min–max mipmaps (the optional MIPS section; 0 when absent).
     uint64_t mipmaps = 0;
     // Total of the parts above (the sections other than attribute table, georeference and
     // metadata, without file header and alignment).
-    uint64_t total() const { return treeAndAttributes() + heightfieldsCompressed() + mipmaps; }
+    uint64_t total() const { return treeAndAttributes() + heightfieldsCompressed() + bricks + mipmaps; }
 };
 
 // The breakdown of q (validates every payload it analyses).

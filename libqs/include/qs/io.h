@@ -44,12 +44,15 @@ inline constexpr uint32_t kSectionAttributes = sectionId("ATTR");  // optional
 inline constexpr uint32_t kSectionGeoref = sectionId("GEOR");      // optional
 inline constexpr uint32_t kSectionMetadata = sectionId("META");    // optional
 inline constexpr uint32_t kSectionFeatures = sectionId("FEAT");    // required where present (format 1.1)
+inline constexpr uint32_t kSectionBrickDirectory = sectionId("BDIR");  // format 1.1, Brick_Intervals
+inline constexpr uint32_t kSectionBrickData = sectionId("BDAT");       // format 1.1, Brick_Intervals
 inline constexpr uint32_t kFeatureSectionSize = 64;                // Feature_Bits u64 + 56 reserved bytes
 
 // FEAT Feature_Bits (spec §15.1). kFeaturesImplemented: the bits this library reads; a
 // file with any other bit set is rejected with kUnsupportedVersion.
 inline constexpr uint64_t kFeatureCodec5 = uint64_t(1) << 0;  // heightfield records with Codec = 5 (rice)
-inline constexpr uint64_t kFeaturesImplemented = kFeatureCodec5;
+inline constexpr uint64_t kFeatureBricks = uint64_t(1) << 4;  // brick intervals, BDIR and BDAT
+inline constexpr uint64_t kFeaturesImplemented = kFeatureCodec5 | kFeatureBricks;
 
 // The Feature_Bits a file of q needs: 0 when q uses only format 1.0.
 uint64_t requiredFeatures(const QuadStack& q);

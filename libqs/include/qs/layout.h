@@ -31,6 +31,11 @@ inline constexpr uint32_t kWildcard = 0xFFFFFFFFu;  // Interval::attr of a *-int
 inline constexpr uint32_t kInlineTop = 0x80000000u;  // Interval::top flag: inline height
 inline constexpr uint32_t kMaxInlineHeight = 0x7FFFFFFFu;
 inline constexpr uint32_t kMaxDepth = 64;  // a reader rejects deeper trees
+// Interval::attr of a brick interval (format 1.1, feature Brick_Intervals): kBrickAttr +
+// the index of its BrickRecord, below kWildcard.
+inline constexpr uint32_t kBrickAttr = 0x80000000u;
+inline constexpr uint32_t kMaxBricks = 0x7FFFFFFFu;
+inline constexpr bool isBrickAttr(uint32_t attr) { return attr >= kBrickAttr && attr != kWildcard; }
 
 // One quadtree node. The tree section holds numNodes + 1 records; the last one is a
 // sentinel whose firstInterval is the number of intervals (and firstChild is 0).
@@ -76,6 +81,19 @@ struct HeightfieldRecord {
                       // a multiple of 4; payload size = next record's offset - offset
 };
 static_assert(sizeof(HeightfieldRecord) == 16 && offsetof(HeightfieldRecord, offset) == 8);
+
+// One brick (format 1.1, feature Brick_Intervals; spec §15.2): the voxels of a brick
+// interval, block-coded (format-spec/codec-brick.md) over the rectangle of the node
+// whose interval names it × [z0, z0 + depth); its values are palette indices. The brick
+// directory (BDIR) holds numBricks + 1 records; the sentinel's offset is the size of the
+// brick data (BDAT).
+struct BrickRecord {
+    uint32_t z0;      // offset 0, size 4: first z of the brick
+    uint32_t depth;   // offset 4, size 4: extent along z, >= 1, z0 + depth <= Depth
+    uint64_t offset;  // offset 8, size 8: payload offset in BDAT, a multiple of 8;
+                      // payload size = next record's offset - offset
+};
+static_assert(sizeof(BrickRecord) == 16 && offsetof(BrickRecord, offset) == 8);
 
 // Axis-aligned rectangle of columns [x0, x0 + w) × [y0, y0 + h). A trivial aggregate
 // (like the records above): `Rect r{}` is zero, `Rect r;` is uninitialised, which keeps

@@ -49,6 +49,10 @@ struct QuadStackSections {
     std::span<const uint8_t> heightfieldData;            // payloads
     std::span<const uint32_t> palette;                   // palette index -> value
     std::span<const uint8_t> mipmaps;                    // optional min–max mipmaps (MIPS)
+    // Format 1.1, feature Brick_Intervals (spec §15.2): both empty when the file has no
+    // brick; else numBricks + 1 records (sentinel) and the payloads.
+    std::span<const layout::BrickRecord> bricks;
+    std::span<const uint8_t> brickData;
 };
 
 class QuadStack {
@@ -77,6 +81,20 @@ public:
     void setMetadata(std::string json) { mMetadata = std::move(json); }
     // Attaches a min–max mipmap section (see qs/mipmap.h); empty to drop it.
     void setMipmaps(std::vector<uint8_t> bytes);
+    // Attaches bricks (records with their sentinel, and payloads); both empty to drop them.
+    // Performs no validation; see validateStructure().
+    void setBricks(std::vector<layout::BrickRecord> records, std::vector<uint8_t> data);
+    uint64_t brickCount() const { return mSections.bricks.empty() ? 0 : mSections.bricks.size() - 1; }
+    // The value of voxel (x, y, z) of the brick interval whose Attr is `attr`, in a node
+    // whose rectangle is `rect`: PALT[brick voxel (x - x0, y - y0, z - z0)]. Safe on any
+    // QuadStack that passed validateStructure: a voxel outside the brick, or a palette
+    // index outside the palette (which full validation rejects), gives the nodata value
+    // (0 without one).
+    uint32_t brickValue(uint32_t attr, const layout::Rect& rect, uint32_t x, uint32_t y, uint32_t z) const;
+    // Appends the runs of brick interval `attr` at column (x, y) for z in [z0, z1) to
+    // out, merged with the last run and with each other where the values are equal.
+    void appendBrickRuns(uint32_t attr, const layout::Rect& rect, uint32_t x, uint32_t y, uint32_t z0, uint32_t z1,
+                         std::vector<ColumnRun>& out) const;
 
     // --- Queries (paper Alg. 2 with binary search over interval tops) -------------
     // Value of voxel (x, y, z). Precondition: inside dims. O(log n + log m).
@@ -104,7 +122,8 @@ public:
     std::vector<uint32_t> nodeDepths() const;
 
     // Total bytes of the core sections (tree, gstack table, heightfield directory and
-    // data, palette) as laid out in memory: the size used for bpv.
+    // data, palette, and the brick directory and data where present) as laid out in
+    // memory: the size used for bpv.
     uint64_t coreBytes() const;
 
     // Builds from owned arrays (used by the builder and by tests that craft trees).
@@ -126,6 +145,7 @@ private:
     QuadStackSections mSections;
     std::shared_ptr<const void> mBacking;
     std::shared_ptr<const std::vector<uint8_t>> mOwnedMipmaps;
+    std::shared_ptr<const void> mOwnedBricks;
     AttributeTable mAttributes;
     std::optional<Georeference> mGeoref;
     std::string mMetadata;
@@ -190,6 +210,11 @@ struct BuildOptions {
     // polynomial heuristic (progressive pairwise LCS) is used.
     uint32_t exactMaxMatchPoints = 512;
     uint32_t exactMaxLength = 48;   // sequences longer than this use the heuristic
+    // After the build, replace a subtree by a leaf with one brick interval (its voxels
+    // block-coded, format-spec/codec-brick.md) where that is smaller: for volumes, or
+    // regions, that are not layered. Exact either way. A file with a brick is a format
+    // 1.1 file (feature Brick_Intervals); without one, nothing changes.
+    bool brickLeaves = true;
     HfEncodeOptions heightfields;   // codec choice for the stored heightfields
     // Lossy transforms of the SBR before the build (qs/lossy.h); all 0: lossless. With
     // maxError > 0 the block codec stores quantisation indices (heightfields.quant* are
@@ -210,6 +235,7 @@ struct BuildStats {
     uint64_t inlineTops = 0;          // tops stored inline in the interval (constant)
     uint64_t heightfieldSamples = 0;  // samples over all stored heightfields
     uint64_t paletteSize = 0;
+    uint64_t bricks = 0, brickVoxels = 0;  // brick intervals (format 1.1) and the voxels of their bricks
     // Matching (bottom-up merge)
     uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0;
     uint64_t matchedIntervals = 0;    // terminal intervals moved up (child copies)
@@ -218,7 +244,7 @@ struct BuildStats {
     uint32_t longestMatchedSequence = 0;
     // Bytes per part (in memory = on disk section payloads)
     uint64_t treeBytes = 0, gstackBytes = 0, heightfieldDirBytes = 0, heightfieldDataBytes = 0,
-             paletteBytes = 0;
+             paletteBytes = 0, brickDirBytes = 0, brickDataBytes = 0;
     uint64_t rawHeightfieldBytes = 0;  // the same samples stored raw (16 or 32 bit)
     uint64_t totalBytes = 0;           // sum of the parts above (= QuadStack::coreBytes)
     // Stored heightfields per codec id (index = layout::HfCodec value; 0 unused) and, for

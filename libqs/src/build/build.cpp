@@ -9,6 +9,8 @@
 //    stored heightfield or is inline (layout.cpp).
 // 5. The stored heightfields are encoded in first-reference order (encode.cpp): the
 //    output does not depend on thread count.
+// 6. Subtrees whose stacks cost more than their voxels block-coded become brick leaves
+//    (bricks.cpp, format 1.1), unless BuildOptions::brickLeaves is off.
 #include <algorithm>
 
 #include "internal.h"
@@ -100,8 +102,15 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         addSizeStats(tree, hfs, palette.size(), st);
         // Free the build structures before assembling (lower peak memory).
         arenas.clear();
+        std::vector<uint32_t> paletteCopy = options.brickLeaves ? palette : std::vector<uint32_t>();
         QuadStack result = QuadStack::fromArrays(sbr.desc(), std::move(tree.nodes), std::move(tree.intervals),
                                                  std::move(hfs.records), std::move(hfs.data), std::move(palette));
+        if (options.brickLeaves) {
+            const auto tBricks = Clock::now();
+            QS_ASSIGN_OR_RETURN(result, addBrickLeaves(std::move(result), sbr, paletteCopy, options.threads));
+            if (result.brickCount()) addStructureStats(result, st);
+            st.secondsEncode += secondsSince(tBricks);
+        }
         st.secondsTotal = secondsSince(t0);
         if (stats) *stats = st;
         return result;

@@ -5,6 +5,7 @@
 //   tree.cpp       subdivision and bottom-up merge into a tree of BNodes
 //   layout.cpp     breadth-first node layout, gstacks, the heightfields to store
 //   encode.cpp     heightfield encoding (in parallel) and concatenation
+//   bricks.cpp     brick leaves where they are smaller than subtrees (format 1.1)
 //   stats.cpp      BuildStats from the steps' results
 #pragma once
 
@@ -127,6 +128,15 @@ struct EncodedHeightfields {
 // them; counts codecs and samples into st.
 Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const BuildOptions& options,
                           EncodedHeightfields& out, BuildStats& st);
+
+// --- bricks.cpp --------------------------------------------------------------------
+
+// The last step (format 1.1, Brick_Intervals): subtrees replaced by brick leaves where
+// that is smaller; q unchanged where no brick pays for the sections it needs. palette:
+// q's palette (ascending values), sbr: the volume q was built from.
+Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads);
+// Counts and byte sizes of the structure of q (after addBrickLeaves).
+void addStructureStats(const QuadStack& q, BuildStats& st);
 
 // --- stats.cpp ---------------------------------------------------------------------
 

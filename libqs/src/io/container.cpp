@@ -22,7 +22,7 @@ using namespace io_detail;
 bool io_detail::isKnown(uint32_t id) {
     return id == kSectionTree || id == kSectionGstacks || id == kSectionHfDirectory || id == kSectionHfData ||
            id == kSectionPalette || id == kSectionMipmaps || id == kSectionAttributes || id == kSectionGeoref ||
-           id == kSectionMetadata || id == kSectionFeatures;
+           id == kSectionMetadata || id == kSectionFeatures || id == kSectionBrickDirectory || id == kSectionBrickData;
 }
 
 namespace {
@@ -61,9 +61,10 @@ std::string sectionName(uint32_t id) {
 }
 
 uint64_t requiredFeatures(const QuadStack& q) {
+    uint64_t bits = q.sections().bricks.empty() ? 0 : kFeatureBricks;
     for (const auto& r : q.sections().heightfields)
-        if (r.codec == uint8_t(layout::HfCodec::kRice)) return kFeatureCodec5;
-    return 0;
+        if (r.codec == uint8_t(layout::HfCodec::kRice)) return bits | kFeatureCodec5;
+    return bits;
 }
 
 Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions& options) {
@@ -312,6 +313,28 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
                 return err(ErrorCode::kCorrupt, "heightfield record " + num(i) + " at offset " +
                                                     num(hdir->offset + 16 * i) +
                                                     " has Codec 5 (rice), which needs FEAT bit Codec_5");
+
+    // Brick_Intervals (spec §15.2): BDIR and BDAT exactly when FEAT declares the feature;
+    // brick intervals without them are caught by the structural checks.
+    {
+        const SectionInfo* bdir = find(kSectionBrickDirectory);
+        const SectionInfo* bdat = find(kSectionBrickData);
+        const bool declared = fi.features & kFeatureBricks;
+        if (!declared && (bdir || bdat))
+            return err(ErrorCode::kCorrupt, "section " + sectionName(bdir ? kSectionBrickDirectory : kSectionBrickData) +
+                                                " needs FEAT bit Brick_Intervals");
+        if (declared) {
+            if (!bdir || !bdat)
+                return err(ErrorCode::kCorrupt, std::string("FEAT declares Brick_Intervals but section ") +
+                                                    (bdir ? "BDAT" : "BDIR") + " is missing");
+            if (bdir->size % sizeof(layout::BrickRecord) || bdir->size < 2 * sizeof(layout::BrickRecord))
+                return err(ErrorCode::kCorrupt, "section BDIR size " + num(bdir->size) +
+                                                    " is not a multiple of 16 bytes holding a brick and the sentinel");
+            sec.bricks = {reinterpret_cast<const layout::BrickRecord*>(base + bdir->offset),
+                          size_t(bdir->size / sizeof(layout::BrickRecord))};
+            sec.brickData = {base + bdat->offset, size_t(bdat->size)};
+        }
+    }
 
     // Step 10: structure (everything a query relies on for memory safety).
     VolumeDesc desc{dims, AttrType(type), hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt};

@@ -125,6 +125,11 @@ Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const W
         for (int i = 0; i < 8; ++i) feat[size_t(i)] = uint8_t(features >> (8 * i));
         sections.push_back({kSectionFeatures, kSectionFlagRequired, std::move(feat)});
     }
+    // Brick_Intervals (spec §15.2): the brick directory and data right after FEAT.
+    if (!sec.bricks.empty()) {
+        sections.push_back({kSectionBrickDirectory, kSectionFlagRequired, bytesOf(sec.bricks)});
+        sections.push_back({kSectionBrickData, kSectionFlagRequired, bytesOf(sec.brickData)});
+    }
     if (options.writeMipmaps && !sec.mipmaps.empty()) sections.push_back({kSectionMipmaps, 0, bytesOf(sec.mipmaps)});
     if (!q.attributes().empty()) sections.push_back({kSectionAttributes, 0, encodeAttributes(q.attributes())});
     if (q.georef()) sections.push_back({kSectionGeoref, 0, encodeGeoref(*q.georef())});

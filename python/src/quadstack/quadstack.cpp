@@ -129,6 +129,8 @@ nb::dict statsDict(const qs::BuildStats& st) {
     bytes["heightfield_directory"] = st.heightfieldDirBytes;
     bytes["heightfield_data"] = st.heightfieldDataBytes;
     bytes["palette"] = st.paletteBytes;
+    bytes["brick_directory"] = st.brickDirBytes;
+    bytes["brick_data"] = st.brickDataBytes;
     bytes["total"] = st.totalBytes;
     matching["exact"] = st.mergesExact;
     matching["heuristic"] = st.mergesHeuristic;
@@ -158,6 +160,7 @@ nb::dict statsDict(const qs::BuildStats& st) {
     d["heightfield_samples"] = st.heightfieldSamples;
     d["raw_heightfield_bytes"] = st.rawHeightfieldBytes;
     d["palette_size"] = st.paletteSize;
+    d["bricks"] = st.bricks;
     d["codecs"] = codecs;
     d["mipmap_bytes"] = st.mipmapBytes;
     d["lossy"] = lossy;

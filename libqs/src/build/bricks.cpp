@@ -1,0 +1,325 @@
+// QuadStack construction, last step: brick leaves (format 1.1, feature Brick_Intervals;
+// spec §15.2, format-spec/codec-brick.md).
+//
+// Where a volume is not layered, a subtree of stacks costs more than the voxels it
+// describes. After the tree is built, one bottom-up pass decides per node whether to
+// keep its gstack and subtree or to replace them by a leaf with one brick interval:
+// its top is the inline top d (the leaf holds every z its parent hands it, whatever the
+// parent's tops, so also a node with an empty gstack can become one), its brick the
+// node's rectangle × the z range the node is asked for, over all its columns; the
+// brick's voxels are the volume's values (palette indices), also where a column does not
+// visit the brick, which keeps blocks uniform. Exact either way.
+//
+// Cost of keeping: the node's records, its subtree's, and the heightfields owned in it
+// (record and payload). Cost of a brick: a node, an interval, a BDIR record and the
+// payload. The payload is estimated from
+// the sizes of the volume's aligned 4 × 4 × 4 blocks, each encoded once (O(voxels)),
+// weighted by their overlap with the brick (O(blocks) per tree level). Then, top-down,
+// a chosen brick is encoded and kept only where it is smaller than the node's subtree of
+// stacks; else its children are considered. So no region grows, and a file whose savings
+// do not pay for the 1.1 sections stays a 1.0 file, byte for byte.
+#include <algorithm>
+#include <cstring>
+
+#include "internal.h"
+#include "qs/detail/brick_codec.h"
+#include "qs/detail/parallel.h"
+
+namespace qs::build_detail {
+
+namespace {
+
+namespace bk = detail::brick;
+
+// Bytes the sections of the feature add to a file besides their records: FEAT, the BDIR
+// sentinel, three directory entries and up to 63 bytes of padding after each section.
+constexpr uint64_t kFeatureOverhead = 64 + 16 + 3 * 32 + 3 * 63;
+constexpr uint64_t kBrickRecordBytes = sizeof(layout::Node) + sizeof(layout::Interval) + sizeof(layout::BrickRecord);
+
+// Palette indices of the SBR's voxels, one column at a time.
+class IndexColumns {
+public:
+    IndexColumns(const Sbr& sbr, const std::vector<uint32_t>& palette) : mSbr(sbr), mPalette(palette) {}
+    // The 64 values of the block at (x0 + 4bx, y0 + 4by, z0 + 4bz) of a w × h × d brick
+    // whose corner is (x0, y0, z0), edges clamped.
+    void block(uint32_t x0, uint32_t y0, uint32_t z0, const bk::BrickDims& d, uint32_t bx, uint32_t by, uint32_t bz,
+               uint32_t (&v)[bk::kBlockVoxels]) const {
+        const uint32_t w = mSbr.dims().w;
+        for (uint32_t ly = 0; ly < 4; ++ly)
+            for (uint32_t lx = 0; lx < 4; ++lx) {
+                const uint32_t x = x0 + std::min(4 * bx + lx, d.w - 1), y = y0 + std::min(4 * by + ly, d.h - 1);
+                const uint64_t c = uint64_t(y) * w + x;
+                const auto tops = mSbr.tops(c);
+                const auto attrs = mSbr.attrs(c);
+                uint32_t z = z0 + std::min(4 * bz, d.d - 1);
+                size_t r = size_t(std::upper_bound(tops.begin(), tops.end(), z) - tops.begin());
+                uint32_t idx = index(attrs[std::min(r, tops.size() - 1)]);
+                for (uint32_t lz = 0; lz < 4; ++lz) {
+                    z = z0 + std::min(4 * bz + lz, d.d - 1);
+                    if (r < tops.size() && z >= tops[r]) {
+                        while (r < tops.size() && z >= tops[r]) ++r;
+                        idx = index(attrs[std::min(r, tops.size() - 1)]);
+                    }
+                    v[lx + 4 * ly + 16 * lz] = idx;
+                }
+            }
+    }
+
+private:
+    uint32_t index(uint32_t value) const {
+        return uint32_t(std::lower_bound(mPalette.begin(), mPalette.end(), value) - mPalette.begin());
+    }
+    const Sbr& mSbr;
+    const std::vector<uint32_t>& mPalette;
+};
+
+// The z range [lo, hi) each node is asked for, over all its columns (empty: lo >= hi).
+void visitedRanges(const QuadStack& q, std::vector<uint32_t>& lo, std::vector<uint32_t>& hi, unsigned threads) {
+    const auto& s = q.sections();
+    const uint64_t n = q.nodeCount();
+    const Dims d = q.dims();
+    lo.assign(n, UINT32_MAX);
+    hi.assign(n, 0);
+    const unsigned workers = unsigned(std::min<uint64_t>(detail::resolveThreads(threads), d.h));
+    std::vector<std::vector<uint32_t>> los(workers, std::vector<uint32_t>(n, UINT32_MAX)), his(workers, std::vector<uint32_t>(n, 0));
+    detail::parallelFor(workers, workers, [&](uint64_t wi) {
+        std::vector<uint32_t>& L = los[wi];
+        std::vector<uint32_t>& H = his[wi];
+        Rect path[layout::kMaxDepth];
+        auto top = [&](uint32_t i, uint32_t x, uint32_t y) {
+            const uint32_t t = s.intervals[i].top;
+            if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
+            const auto& rec = s.heightfields[t];
+            const Rect& r = path[rec.depth];
+            return heightfieldSample(rec, s.heightfieldData.data() + rec.offset, r.w, x - r.x0, y - r.y0);
+        };
+        auto visit = [&](auto&& self, uint32_t node, uint32_t depth, uint32_t x, uint32_t y, uint32_t l, uint32_t h) -> void {
+            L[node] = std::min(L[node], l);
+            H[node] = std::max(H[node], h);
+            const uint32_t b = s.nodes[node].firstInterval, e = s.nodes[node + 1].firstInterval;
+            const uint32_t child = s.nodes[node].firstChild;
+            auto descend = [&](uint32_t cl, uint32_t ch) {
+                if (!child) return;
+                const uint32_t ci = layout::childIndexOf(path[depth], x, y);
+                path[depth + 1] = layout::childRect(path[depth], ci);
+                self(self, child + ci, depth + 1, x, y, cl, ch);
+            };
+            if (b == e) return descend(l, h);
+            uint32_t bottom = 0;
+            for (uint32_t i = b; i < e && bottom < h; ++i) {
+                const uint32_t t = top(i, x, y);
+                const uint32_t z0 = std::max(bottom, l), z1 = std::min(t, h);
+                if (z0 < z1 && s.intervals[i].attr == layout::kWildcard) descend(z0, z1);
+                bottom = std::max(bottom, t);
+            }
+        };
+        for (uint32_t y = uint32_t(wi); y < d.h; y += workers)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                path[0] = {0, 0, d.w, d.h};
+                visit(visit, 0, 0, x, y, 0, d.d);
+            }
+    });
+    for (unsigned wi = 0; wi < workers; ++wi)
+        for (uint64_t i = 0; i < n; ++i) lo[i] = std::min(lo[i], los[wi][i]), hi[i] = std::max(hi[i], his[wi][i]);
+}
+
+}  // namespace
+
+Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads) {
+    const auto& s = q.sections();
+    const uint64_t n = q.nodeCount();
+    const Dims d = q.dims();
+    const AttrType type = q.type();
+    if (n == 0 || palette.empty()) return q;
+    const std::vector<Rect> rects = q.nodeRects();
+    const std::vector<uint32_t> depths = q.nodeDepths();
+    std::vector<uint32_t> parent(n, 0);
+    for (uint64_t i = 0; i < n; ++i)
+        if (const uint32_t c = s.nodes[i].firstChild)
+            for (uint32_t k = 0; k < layout::childCount(rects[i]); ++k) parent[c + k] = uint32_t(i);
+    auto ancestorAt = [&](uint32_t node, uint32_t depth) {
+        while (depths[node] > depth) node = parent[node];
+        return node;
+    };
+    const uint64_t numHf = q.heightfieldCount();
+    auto hfBytes = [&](uint32_t r) { return sizeof(layout::HeightfieldRecord) + (s.heightfields[r + 1].offset - s.heightfields[r].offset); };
+    std::vector<uint32_t> hfOwner(numHf, UINT32_MAX);
+    for (uint64_t i = 0; i < n; ++i)
+        for (uint32_t k = s.nodes[i].firstInterval; k < s.nodes[i + 1].firstInterval; ++k) {
+            const uint32_t t = s.intervals[k].top;
+            if (!(t & layout::kInlineTop) && hfOwner[t] == UINT32_MAX) hfOwner[t] = ancestorAt(uint32_t(i), s.heightfields[t].depth);
+        }
+
+    // Stack cost of every subtree (exact), children after parents in the layout.
+    std::vector<uint64_t> stack(n, 0);
+    for (uint64_t i = 0; i < n; ++i)
+        stack[i] = sizeof(layout::Node) + sizeof(layout::Interval) * (s.nodes[i + 1].firstInterval - s.nodes[i].firstInterval);
+    for (uint64_t r = 0; r < numHf; ++r)
+        if (hfOwner[r] != UINT32_MAX) stack[hfOwner[r]] += hfBytes(uint32_t(r));
+    for (uint64_t i = n; i-- > 1;) stack[parent[i]] += stack[i];
+
+    std::vector<uint32_t> zlo, zhi;
+    visitedRanges(q, zlo, zhi, threads);
+
+    // The size of each aligned 4 × 4 × 4 block of the volume (header, payload, its share
+    // of a group offset), encoded once.
+    const IndexColumns columns(sbr, palette);
+    const bk::BrickDims whole{d.w, d.h, d.d};
+    std::vector<float> blockBytes(size_t(whole.blocks()));
+    const bk::SizeTable& sizes = bk::sizeTable(type);
+    detail::parallelFor(whole.nbz(), threads, [&](uint64_t bz) {
+        uint32_t v[bk::kBlockVoxels];
+        std::vector<uint8_t> scratch;
+        for (uint32_t by = 0; by < whole.nby(); ++by)
+            for (uint32_t bx = 0; bx < whole.nbx(); ++bx) {
+                columns.block(0, 0, 0, whole, bx, by, uint32_t(bz), v);
+                scratch.clear();
+                const uint8_t h = bk::encodeBlock(v, type, scratch);
+                blockBytes[size_t((bz * whole.nby() + by) * whole.nbx() + bx)] = 1.25f + float(sizes.size[h]);
+            }
+    });
+    auto estimate = [&](const Rect& r, uint32_t z0, uint32_t z1) {
+        double sum = 0;
+        for (uint32_t bz = z0 / 4; bz <= (z1 - 1) / 4; ++bz) {
+            const double fz = double(std::min(z1, 4 * bz + 4) - std::max(z0, 4 * bz)) / 4;
+            for (uint32_t by = r.y0 / 4; by <= (r.y0 + r.h - 1) / 4; ++by) {
+                const double fy = double(std::min(r.y0 + r.h, 4 * by + 4) - std::max(r.y0, 4 * by)) / 4;
+                for (uint32_t bx = r.x0 / 4; bx <= (r.x0 + r.w - 1) / 4; ++bx) {
+                    const double fx = double(std::min(r.x0 + r.w, 4 * bx + 4) - std::max(r.x0, 4 * bx)) / 4;
+                    sum += fx * fy * fz * blockBytes[size_t((uint64_t(bz) * whole.nby() + by) * whole.nbx() + bx)];
+                }
+            }
+        }
+        return uint64_t(sum) + bk::kHeaderBytes + 16;
+    };
+    auto candidate = [&](uint64_t i) { return zlo[i] < zhi[i] && stack[i] > kBrickRecordBytes + bk::kHeaderBytes; };
+
+    // Bottom-up: the estimated best of keeping (with the children's best) and a brick.
+    std::vector<uint64_t> best(n, 0);
+    std::vector<uint8_t> chosen(n, 0);
+    for (uint64_t i = n; i-- > 0;) {
+        uint64_t keep = stack[i];
+        if (const uint32_t c = s.nodes[i].firstChild) {
+            for (uint32_t k = 0; k < layout::childCount(rects[i]); ++k) keep -= stack[c + k] - best[c + k];
+        }
+        best[i] = keep;
+        if (!candidate(i)) continue;
+        const uint64_t brick = kBrickRecordBytes + estimate(rects[i], zlo[i], zhi[i]);
+        if (brick < keep) best[i] = brick, chosen[i] = 1;
+    }
+
+    // Top-down: encode the chosen bricks; keep one only where it beats its stacks.
+    struct Kept {
+        uint32_t node;
+        layout::BrickRecord rec;
+        std::vector<uint8_t> payload;
+    };
+    std::vector<Kept> kept;
+    std::vector<uint8_t> isBrick(n, 0), removed(n, 0);
+    uint64_t saved = 0;
+    std::vector<uint32_t> todo{0};
+    while (!todo.empty()) {
+        const uint32_t i = todo.back();
+        todo.pop_back();
+        if (chosen[i]) {
+            const Rect& r = rects[i];
+            const bk::BrickDims bd{r.w, r.h, zhi[i] - zlo[i]};
+            std::vector<uint8_t> payload;
+            QS_RETURN_IF_ERROR(bk::encodeBrick(
+                bd, type,
+                [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
+                    columns.block(r.x0, r.y0, zlo[i], bd, bx, by, bz, v);
+                },
+                threads, payload));
+            const uint64_t cost = kBrickRecordBytes + payload.size();
+            if (cost < stack[i]) {
+                saved += stack[i] - cost;
+                isBrick[i] = 1;
+                kept.push_back({i, {zlo[i], zhi[i] - zlo[i], 0}, std::move(payload)});
+                continue;
+            }
+        }
+        if (const uint32_t c = s.nodes[i].firstChild)
+            for (uint32_t k = layout::childCount(rects[i]); k-- > 0;) todo.push_back(c + k);
+    }
+    if (kept.empty() || saved <= kFeatureOverhead || kept.size() > layout::kMaxBricks) return q;
+
+    // Rebuild the arrays without the bricks' subtrees, in the same (breadth-first) order.
+    std::vector<uint32_t> newNode(n, UINT32_MAX);
+    uint32_t count = 0;
+    for (uint64_t i = 0; i < n; ++i) {
+        if (i && (removed[parent[i]] || isBrick[parent[i]])) removed[i] = 1;
+        if (!removed[i]) newNode[i] = count++;
+    }
+    std::vector<uint8_t> hfUsed(numHf, 0);
+    for (uint64_t i = 0; i < n; ++i) {
+        if (removed[i]) continue;
+        if (isBrick[i]) continue;
+        for (uint32_t k = s.nodes[i].firstInterval; k < s.nodes[i + 1].firstInterval; ++k)
+            if (!(s.intervals[k].top & layout::kInlineTop)) hfUsed[s.intervals[k].top] = 1;
+    }
+    std::vector<uint32_t> newHf(numHf, UINT32_MAX);
+    std::vector<layout::HeightfieldRecord> records;
+    std::vector<uint8_t> hfData;
+    for (uint64_t r = 0; r < numHf; ++r) {
+        if (!hfUsed[r]) continue;
+        newHf[r] = uint32_t(records.size());
+        layout::HeightfieldRecord rec = s.heightfields[r];
+        rec.offset = hfData.size();
+        records.push_back(rec);
+        hfData.insert(hfData.end(), s.heightfieldData.begin() + long(s.heightfields[r].offset),
+                      s.heightfieldData.begin() + long(s.heightfields[r + 1].offset));
+    }
+    records.push_back({0, 0, 0, 0, 0, hfData.size()});
+    std::sort(kept.begin(), kept.end(), [](const Kept& a, const Kept& b) { return a.node < b.node; });
+    std::vector<uint32_t> brickOf(n, UINT32_MAX);
+    std::vector<layout::BrickRecord> bricks;
+    std::vector<uint8_t> brickData;
+    for (Kept& k : kept) {
+        brickOf[k.node] = uint32_t(bricks.size());
+        k.rec.offset = brickData.size();
+        bricks.push_back(k.rec);
+        brickData.insert(brickData.end(), k.payload.begin(), k.payload.end());
+    }
+    bricks.push_back({0, 0, brickData.size()});
+    auto topWord = [&](uint32_t t) { return (t & layout::kInlineTop) ? t : newHf[t]; };
+    std::vector<layout::Node> nodes;
+    std::vector<layout::Interval> intervals;
+    for (uint64_t i = 0; i < n; ++i) {
+        if (removed[i]) continue;
+        const uint32_t c = s.nodes[i].firstChild;
+        nodes.push_back({isBrick[i] || !c ? 0u : newNode[c], uint32_t(intervals.size())});
+        if (isBrick[i]) {
+            intervals.push_back({layout::kBrickAttr + brickOf[i], layout::kInlineTop | d.d});
+            continue;
+        }
+        for (uint32_t k = s.nodes[i].firstInterval; k < s.nodes[i + 1].firstInterval; ++k)
+            intervals.push_back({s.intervals[k].attr, topWord(s.intervals[k].top)});
+    }
+    nodes.push_back({0, uint32_t(intervals.size())});
+    QuadStack out = QuadStack::fromArrays(q.desc(), std::move(nodes), std::move(intervals), std::move(records),
+                                          std::move(hfData), std::vector<uint32_t>(s.palette.begin(), s.palette.end()));
+    out.setBricks(std::move(bricks), std::move(brickData));
+    return out;
+}
+
+void addStructureStats(const QuadStack& q, BuildStats& st) {
+    const BuildStats s = summarize(q);
+    st.nodes = s.nodes, st.leaves = s.leaves, st.emptyNodes = s.emptyNodes, st.depth = s.depth;
+    st.intervals = s.intervals, st.terminalIntervals = s.terminalIntervals, st.wildcardIntervals = s.wildcardIntervals;
+    st.heightfields = s.heightfields, st.inlineTops = s.inlineTops;
+    st.heightfieldSamples = s.heightfieldSamples, st.rawHeightfieldBytes = s.rawHeightfieldBytes;
+    st.bricks = s.bricks, st.brickVoxels = s.brickVoxels;
+    st.treeBytes = s.treeBytes, st.gstackBytes = s.gstackBytes, st.heightfieldDirBytes = s.heightfieldDirBytes;
+    st.heightfieldDataBytes = s.heightfieldDataBytes, st.paletteBytes = s.paletteBytes;
+    st.brickDirBytes = s.brickDirBytes, st.brickDataBytes = s.brickDataBytes, st.totalBytes = s.totalBytes;
+    std::fill(std::begin(st.codecCount), std::end(st.codecCount), 0);
+    std::fill(std::begin(st.blockSizeCount), std::end(st.blockSizeCount), 0);
+    const auto& recs = q.sections().heightfields;
+    for (size_t i = 0; i + 1 < recs.size(); ++i) {
+        ++st.codecCount[codecSlot(recs[i].codec)];
+        if (recs[i].codec == uint8_t(layout::HfCodec::kBlock)) ++st.blockSizeCount[recs[i].param];
+    }
+}
+
+}  // namespace qs::build_detail
