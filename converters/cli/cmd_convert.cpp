@@ -35,7 +35,7 @@ struct ConvertArgs {
     FormatOptions formats;
     bool verbose = false;
     unsigned threads = 0;
-    bool noMerge = false, noAbsorb = false;
+    bool noMerge = false, noAbsorb = false, noBricks = false;
     std::string codec = "auto";
     uint32_t block = 0;  // 0: per heightfield, the smallest
     uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
@@ -61,6 +61,7 @@ BuildOptions buildOptionsFrom(const ConvertArgs& a) {
     o.threads = a.threads;
     o.merge = !a.noMerge;
     o.absorbPinchOuts = !a.noAbsorb;
+    o.brickLeaves = !a.noBricks;
     if (a.codec == "raw")
         o.heightfields.codec = CodecChoice::kRaw;
     else if (a.codec == "block")
@@ -287,6 +288,9 @@ void registerConvert(CLI::App& app) {
     addThreads(cmd, a->threads);
     cmd->add_flag("--no-merge", a->noMerge, "Skip the bottom-up merge (subdivision only)");
     cmd->add_flag("--no-absorb", a->noAbsorb, "Do not absorb pinch-outs as zero-thickness intervals");
+    cmd->add_flag("--no-bricks", a->noBricks,
+                  "Do not replace subtrees by brick leaves where their voxels block-coded are smaller (brick "
+                  "leaves make a format 1.1 file, which the GL ray caster does not render yet)");
     cmd->add_option("--codec", a->codec,
                     "Heightfield codec: auto (per heightfield the smallest of raw and block), raw, block, rice "
                     "(format 1.1) or best (the smallest of all, format 1.1 where rice is chosen)")

@@ -141,8 +141,12 @@ private:
                         const uint32_t top = std::min(t, hi);
                         if (top > bottom) {
                             const uint32_t attr = mS.intervals[b + k].attr;
-                            if (attr == mAttr)
+                            if (attr == mAttr) {
                                 mOcc.push_back({column, bottom, top});
+                            } else if (layout::isBrickAttr(attr)) {  // the unit's voxels of a brick (format 1.1)
+                                for (uint32_t z = bottom; z < top; ++z)
+                                    if (mQ.brickValue(attr, r, gx, gy, z) == mS.palette[mAttr]) mOcc.push_back({column, z, z + 1});
+                            }
                             else if (attr == layout::kWildcard && o)
                                 o[2 * ordinal[k]] = bottom, o[2 * ordinal[k] + 1] = top;
                             bottom = top;
@@ -165,10 +169,6 @@ private:
 }  // namespace
 
 Expected<UnitExtent> unitExtent(const QuadStack& q, uint32_t value, Occurrence occurrence) {
-    if (q.brickCount())
-        return Status(ErrorCode::kUnsupported, "unit surfaces are not extracted from brick intervals (format 1.1, feature "
-                                               "Brick_Intervals) yet; this file has " +
-                                                   std::to_string(q.brickCount()) + " bricks");
     const Dims& d = q.dims();
     UnitExtent ext;
     ext.width = d.w;

@@ -312,6 +312,21 @@ set_tests_properties(cli_gen_raw cli_gen_qs PROPERTIES FIXTURES_SETUP gen_data)
 qs_cli_test(gen_validate 0 "OK" ${QS} validate ${D}/gen_strata.qs)
 qs_cli_test(gen_decode 0 "wrote" ${QS} decode ${D}/gen_strata.qs ${D}/gen_strata_decoded.raw)
 qs_cli_test(gen_info 0 "volume: 64x64x64 u8" ${QS} info ${D}/gen_strata.qs)
+# Brick leaves (format 1.1): a noise volume becomes bricks, which info counts and validate
+# checks; --no-bricks builds stacks only (format 1.0).
+qs_cli_test(bricks_gen_raw 0 "wrote" ${QS} gen noise ${D}/gen_noise.raw --scale 0.125)
+set_tests_properties(cli_bricks_gen_raw PROPERTIES FIXTURES_SETUP bricks_raw)
+qs_cli_test(bricks_convert 0 "wrote .*bpv" ${QS} convert ${D}/gen_noise.raw ${D}/bricks.qs)
+qs_cli_test(bricks_convert_off 0 "wrote .*bpv" ${QS} convert --no-bricks ${D}/gen_noise.raw ${D}/no_bricks.qs)
+set_tests_properties(cli_bricks_convert cli_bricks_convert_off PROPERTIES FIXTURES_REQUIRED "cli_data;bricks_raw"
+                     FIXTURES_SETUP bricks_qs)
+qs_cli_test(bricks_info 0 "format 1.1.*BDIR required.*BDAT required.*bricks: 1 \\(format 1.1\\)" ${QS} info ${D}/bricks.qs)
+qs_cli_test(bricks_info_json 0 "\"brick_data\": [1-9]" ${QS} info --json ${D}/bricks.qs)
+qs_cli_test(bricks_info_off 0 "format 1.0" ${QS} info ${D}/no_bricks.qs)
+qs_cli_test(bricks_validate 0 "OK" ${QS} validate ${D}/bricks.qs)
+qs_cli_test(bricks_render_cpu 0 "wrote" ${QS} render ${D}/bricks.qs -o ${D}/bricks.png --size 48x32)
+set_tests_properties(cli_bricks_info cli_bricks_info_json cli_bricks_info_off cli_bricks_validate cli_bricks_render_cpu
+                     PROPERTIES FIXTURES_REQUIRED "cli_data;bricks_qs")
 set_tests_properties(cli_gen_validate cli_gen_decode cli_gen_info PROPERTIES FIXTURES_REQUIRED "cli_data;gen_data")
 add_test(NAME cli_gen_same_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/gen_strata.raw ${D}/gen_strata_decoded.raw)
 set_tests_properties(cli_gen_same_bytes PROPERTIES LABELS cli DEPENDS cli_gen_decode FIXTURES_REQUIRED "cli_data;gen_data")

@@ -164,14 +164,33 @@ TEST(BrickLeaves, ChecksCatchDamage) {
     EXPECT_EQ(validateStructure(none).code(), ErrorCode::kCorrupt);
 }
 
-TEST(BrickLeaves, RenderersAndSurfacesSayWhatTheyDoNotHandle) {
+// Unit surfaces read a brick interval voxel by voxel: the extent equals the columns'.
+TEST(BrickLeaves, SurfacesAndTheCpuRayCasterReadBricks) {
     const Volume v = mixedVolume(AttrType::kU8);
     const QuadStack q = buildQuadStack(v.view(), withBricks(true)).value();
     ASSERT_GT(q.brickCount(), 0u);
-    auto ext = unitExtent(q, v.view().at(0), Occurrence::kEnvelope);
-    ASSERT_FALSE(ext);
-    EXPECT_EQ(ext.status().code(), ErrorCode::kUnsupported);
-    EXPECT_NE(ext.status().message().find("brick"), std::string::npos);
+    const Dims d = v.dims();
+    for (const uint32_t value : {v.view().at(0), v.view().at(uint64_t(10) * d.h * d.w + 5 * d.w + 7), uint32_t(17)}) {
+        auto ext = unitExtent(q, value, Occurrence::kEnvelope);
+        ASSERT_TRUE(ext) << ext.status().toString();
+        std::vector<ColumnRun> runs;
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                ASSERT_TRUE(q.column(x, y, runs));
+                uint32_t n = 0, lo = 0, hi = 0;
+                for (const ColumnRun& r : runs)
+                    if (r.value == value) {
+                        if (!n) lo = r.bottom;
+                        hi = r.top, ++n;
+                    }
+                const uint64_t i = ext->index(x, y);
+                ASSERT_EQ(ext->runs[i], n) << x << "," << y << " value " << value;
+                if (n) {
+                    ASSERT_EQ(ext->bottom[i], lo);
+                    ASSERT_EQ(ext->top[i], hi);
+                }
+            }
+    }
     RenderSettings rs;
     rs.width = 32, rs.height = 24;
     rs.camera = standardView(q.dims(), 0).value();

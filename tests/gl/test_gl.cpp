@@ -50,6 +50,14 @@ gl::Context& context() {
     return *ctx;
 }
 
+// The GL ray caster does not render brick intervals (format 1.1) yet: the cases are built
+// without them (GlBricks checks the refusal).
+BuildOptions noBricks() {
+    BuildOptions o;
+    o.brickLeaves = false;
+    return o;
+}
+
 struct GlCase {
     QuadStack qs;
     std::unique_ptr<QuadStackRenderer> cpu;
@@ -64,7 +72,7 @@ const GlCase& glCase(const std::string& name) {
     if (slot) return *slot;
     slot = std::make_unique<GlCase>();
     const RenderCase& c = renderCase(name);
-    slot->qs = buildQuadStack(c.volume).value();
+    slot->qs = buildQuadStack(c.volume.view(), noBricks()).value();
     slot->cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(slot->qs).value());
     auto q = gl::QuadStackGl::create(slot->qs, slot->cpu->mipmaps());
     EXPECT_TRUE(q) << q.status().message();
@@ -180,7 +188,7 @@ TEST(GlLongRays, BatteryCompositeEqualsCpu) {
     p.scale = 0.5;
     p.seed = 3;
     const Volume v = gen::generate(p).value();
-    const QuadStack q = buildQuadStack(v).value();
+    const QuadStack q = buildQuadStack(v.view(), noBricks()).value();
     const QuadStackRenderer cpu = QuadStackRenderer::create(q).value();
     auto caster = gl::QuadStackGl::create(q, cpu.mipmaps());
     ASSERT_TRUE(caster) << caster.status().message();
@@ -336,6 +344,20 @@ TEST(GlLimits, WidestPlanes) {
         EXPECT_GT(hits, s.width * s.height / 4u) << "eye x " << x;
         EXPECT_EQ(wrong, 0u) << "eye x " << x;
     }
+}
+
+// A file with brick intervals is refused with a message that says so (before any GL call).
+TEST(GlBricks, RefusedWithAClearError) {
+    gen::GenParams p;
+    p.family = "noise";
+    p.scale = 0.125;
+    const QuadStack q = buildQuadStack(gen::generate(p).value().view()).value();
+    ASSERT_GT(q.brickCount(), 0u);
+    const QuadStackRenderer cpu = QuadStackRenderer::create(q).value();
+    auto caster = gl::QuadStackGl::create(q, cpu.mipmaps());
+    ASSERT_FALSE(caster);
+    EXPECT_EQ(caster.status().code(), ErrorCode::kUnsupported);
+    EXPECT_NE(caster.status().message().find("brick intervals"), std::string::npos) << caster.status().message();
 }
 
 TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {

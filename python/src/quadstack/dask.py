@@ -47,7 +47,8 @@ def tile_grid(shape: tuple[int, int, int], tile: int = 1024) -> list[tuple[int, 
 def _build_tile(block: Any, options: Mapping[str, Any]) -> bytes:
     """One task: the tile's voxels (d, th, tw) -> the bytes of the tile's .qs."""
     a = np.ascontiguousarray(np.asarray(block))
-    core = _core.Core.build(a, mipmaps=False, threads=int(options.get("threads", 1)), **options["build"])
+    # Tiles are assembled into one tree, which relocates stacks, not brick leaves (format 1.1).
+    core = _core.Core.build(a, mipmaps=False, threads=int(options.get("threads", 1)), bricks=False, **options["build"])
     return core.to_bytes()
 
 

@@ -11,7 +11,7 @@ struct BuildArgs {
     std::string codec = "auto";
     uint32_t blockSize = 0;
     uint32_t maxError = 0, minThickness = 0, attrTolerance = 0;
-    bool merge = true, absorbPinchOuts = true;
+    bool merge = true, absorbPinchOuts = true, bricks = true;
     std::optional<uint32_t> nodata;
     bool mipmaps = true;
     uint32_t mipFirstLevel = qs::MipmapOptions{}.firstLevel;
@@ -23,6 +23,7 @@ qs::BuildOptions buildOptions(const BuildArgs& a) {
     o.threads = a.threads;
     o.merge = a.merge;
     o.absorbPinchOuts = a.absorbPinchOuts;
+    o.brickLeaves = a.bricks;
     if (a.codec == "raw")
         o.heightfields.codec = qs::CodecChoice::kRaw;
     else if (a.codec == "block")
@@ -187,8 +188,9 @@ nb::class_<Core> bindQuadStack(nb::module_& m) {
             "build",
             [](const VolumeIn& a, const std::string& codec, uint32_t blockSize, uint32_t maxError, uint32_t minThickness,
                uint32_t attrTolerance, bool merge, bool absorb, std::optional<uint32_t> nodata, bool mipmaps,
-               uint32_t mipFirstLevel, unsigned threads) {
+               uint32_t mipFirstLevel, unsigned threads, bool bricks) {
                 BuildArgs b;
+                b.bricks = bricks;
                 b.codec = codec, b.blockSize = blockSize, b.maxError = maxError, b.minThickness = minThickness;
                 b.attrTolerance = attrTolerance, b.merge = merge, b.absorbPinchOuts = absorb, b.nodata = nodata;
                 b.mipmaps = mipmaps, b.mipFirstLevel = mipFirstLevel, b.threads = threads;
@@ -196,7 +198,7 @@ nb::class_<Core> bindQuadStack(nb::module_& m) {
             },
             "array"_a, "codec"_a = "auto", "block_size"_a = 0, "max_error"_a = 0, "min_thickness"_a = 0,
             "attr_tolerance"_a = 0, "merge"_a = true, "absorb_pinch_outs"_a = true, "nodata"_a = nb::none(),
-            "mipmaps"_a = true, "mip_first_level"_a = qs::MipmapOptions{}.firstLevel, "threads"_a = 0,
+            "mipmaps"_a = true, "mip_first_level"_a = qs::MipmapOptions{}.firstLevel, "threads"_a = 0, "bricks"_a = true,
             "Builds from a C-contiguous (z, y, x) uint8/uint16/uint32 array, used in place (no copy); the GIL is "
             "released during the build.")
         .def_static("open", &openFile, "path"_a, "verify"_a = true, "check_invariant"_a = false,
