@@ -10,6 +10,7 @@ set(QS_SOURCES
   src/matching.cpp
   src/codec.cpp
   src/block_codec.cpp
+  src/brick_codec.cpp
   src/rice_codec.cpp
   src/lossy.cpp
   src/mipmap.cpp
@@ -20,6 +21,7 @@ set(QS_SOURCES
   src/build/layout.cpp
   src/build/encode.cpp
   src/build/stats.cpp
+  src/build/bricks.cpp
   src/query.cpp
   src/stream.cpp
   src/tiled_build.cpp

@@ -141,8 +141,12 @@ private:
                         const uint32_t top = std::min(t, hi);
                         if (top > bottom) {
                             const uint32_t attr = mS.intervals[b + k].attr;
-                            if (attr == mAttr)
+                            if (attr == mAttr) {
                                 mOcc.push_back({column, bottom, top});
+                            } else if (layout::isBrickAttr(attr)) {  // the unit's voxels of a brick (format 1.1)
+                                for (uint32_t z = bottom; z < top; ++z)
+                                    if (mQ.brickValue(attr, r, gx, gy, z) == mS.palette[mAttr]) mOcc.push_back({column, z, z + 1});
+                            }
                             else if (attr == layout::kWildcard && o)
                                 o[2 * ordinal[k]] = bottom, o[2 * ordinal[k] + 1] = top;
                             bottom = top;

@@ -22,7 +22,8 @@ using namespace io_detail;
 bool io_detail::isKnown(uint32_t id) {
     return id == kSectionTree || id == kSectionGstacks || id == kSectionHfDirectory || id == kSectionHfData ||
            id == kSectionPalette || id == kSectionMipmaps || id == kSectionAttributes || id == kSectionGeoref ||
-           id == kSectionMetadata || id == kSectionFeatures || id == kSectionVariables;
+           id == kSectionMetadata || id == kSectionFeatures || id == kSectionVariables || id == kSectionBrickDirectory ||
+           id == kSectionBrickData;
 }
 
 namespace {
@@ -61,9 +62,10 @@ std::string sectionName(uint32_t id) {
 }
 
 uint64_t requiredFeatures(const QuadStack& q) {
+    uint64_t bits = q.sections().bricks.empty() ? 0 : kFeatureBricks;
     for (const auto& r : q.sections().heightfields)
-        if (r.codec == uint8_t(layout::HfCodec::kRice)) return kFeatureCodec5;
-    return 0;
+        if (r.codec == uint8_t(layout::HfCodec::kRice)) return bits | kFeatureCodec5;
+    return bits;
 }
 
 std::vector<uint8_t> io_detail::assemble(const Dims& d, AttrType type, std::optional<uint32_t> nodata, uint16_t minor,
@@ -316,7 +318,8 @@ Expected<Container> io_detail::parseContainer(std::span<const uint8_t> file, con
         for (const auto& s : fi.sections) {
             const bool perTree = s.id == kSectionTree || s.id == kSectionGstacks || s.id == kSectionHfDirectory ||
                                  s.id == kSectionHfData || s.id == kSectionPalette || s.id == kSectionMipmaps ||
-                                 s.id == kSectionAttributes;
+                                 s.id == kSectionAttributes || s.id == kSectionBrickDirectory ||
+                                 s.id == kSectionBrickData;
             const std::string where = "section " + sectionName(s.id) + " at offset " + num(s.offset);
             if (perTree && s.tree >= count)
                 return err(ErrorCode::kCorrupt, where + ": Tree_Index " + num(s.tree) + " names no variable (VARS has " +
@@ -378,6 +381,29 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
                 return err(ErrorCode::kCorrupt, who + "heightfield record " + num(i) + " at offset " +
                                                     num(hdir->offset + 16 * i) +
                                                     " has Codec 5 (rice), which needs FEAT bit Codec_5");
+
+    // Brick_Intervals (spec §15.3): BDIR and BDAT of this tree exactly when FEAT declares the
+    // feature; brick intervals without them are caught by the structural checks.
+    {
+        const SectionInfo* bdir = find(kSectionBrickDirectory, tree);
+        const SectionInfo* bdat = find(kSectionBrickData, tree);
+        const bool declared = fi.features & kFeatureBricks;
+        if (!declared && (bdir || bdat))
+            return err(ErrorCode::kCorrupt, who + "section " +
+                                                sectionName(bdir ? kSectionBrickDirectory : kSectionBrickData) +
+                                                " needs FEAT bit Brick_Intervals");
+        if (bdir || bdat) {
+            if (!bdir || !bdat)
+                return err(ErrorCode::kCorrupt, who + "section " + std::string(bdir ? "BDAT" : "BDIR") +
+                                                    " is missing beside " + (bdir ? "BDIR" : "BDAT"));
+            if (bdir->size % sizeof(layout::BrickRecord) || bdir->size < 2 * sizeof(layout::BrickRecord))
+                return err(ErrorCode::kCorrupt, who + "section BDIR size " + num(bdir->size) +
+                                                    " is not a multiple of 16 bytes holding a brick and the sentinel");
+            sec.bricks = {reinterpret_cast<const layout::BrickRecord*>(base + bdir->offset),
+                          size_t(bdir->size / sizeof(layout::BrickRecord))};
+            sec.brickData = {base + bdat->offset, size_t(bdat->size)};
+        }
+    }
 
     // Step 11: structure (everything a query relies on for memory safety).
     const AttrType type = fi.variables.empty() ? c.type : fi.variables[variable].type;
@@ -444,10 +470,14 @@ Expected<std::vector<QuadStack>> io_detail::loadVariables(const Container& c, co
                                                           std::shared_ptr<const void> backing) {
     std::vector<QuadStack> trees;
     const uint32_t count = uint32_t(std::max<size_t>(1, c.info.variables.size()));
+    bool bricks = false;
     for (uint32_t v = 0; v < count; ++v) {
         QS_ASSIGN_OR_RETURN(QuadStack q, loadTree(c, v, opt, backing));
+        bricks |= !q.sections().bricks.empty();
         trees.push_back(std::move(q));
     }
+    if ((c.info.features & kFeatureBricks) && !bricks)
+        return Status(ErrorCode::kCorrupt, "FEAT declares Brick_Intervals but no tree has sections BDIR and BDAT");
     QS_RETURN_IF_ERROR(loadShared(c, trees));
     if (opt.checkInvariant)
         for (uint32_t v = 0; v < count; ++v)

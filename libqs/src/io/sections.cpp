@@ -124,6 +124,13 @@ void encodeTreeSections(const QuadStack& q, uint32_t tree, std::vector<PendingSe
 void encodeTreeOptional(const QuadStack& q, uint32_t tree, const WriteOptions& options,
                         std::vector<PendingSection>& out) {
     const auto& sec = q.sections();
+    // Brick_Intervals (spec §15.3): the tree's brick directory and data, required, right
+    // after FEAT (or after the previous tree's sections).
+    if (!sec.bricks.empty()) {
+        const uint32_t flags = kSectionFlagRequired | tree << kTreeIndexShift;
+        out.push_back({kSectionBrickDirectory, flags, bytesOf(sec.bricks)});
+        out.push_back({kSectionBrickData, flags, bytesOf(sec.brickData)});
+    }
     if (options.writeMipmaps && !sec.mipmaps.empty())
         out.push_back({kSectionMipmaps, tree << kTreeIndexShift, bytesOf(sec.mipmaps)});
     if (!q.attributes().empty())
