@@ -80,6 +80,9 @@ TEST(Dataset, RoundTripEveryVariable) {
 
 TEST(Dataset, OneVariableIsTheSingleVariableFile) {
     TwoVariables t = twoVariables();
+    BuildOptions stacksOnly;  // no brick leaves: no 1.1 feature at all
+    stacksOnly.brickLeaves = false;
+    t.ds.variables[1].data = buildQuadStack(t.lithok.view(), stacksOnly).value();
     Dataset one;
     one.variables = {t.ds.variables[1]};
     one.georef = t.ds.georef;
@@ -149,9 +152,26 @@ TEST(Dataset, WriterRefusesWhatAReaderWouldReject) {
 
 TEST(Dataset, CodecFeaturesOfEveryVariableAreDeclared) {
     TwoVariables t = twoVariables();
+    // Brick leaves in a variable's tree: the file declares Brick_Intervals and each tree's
+    // BDIR/BDAT carry its Tree_Index.
+    const bool bricks0 = !t.ds.variables[0].data.sections().bricks.empty();
+    const bool bricks1 = !t.ds.variables[1].data.sections().bricks.empty();
+    ASSERT_TRUE(bricks0 || bricks1) << "the lithoclass of this model should take brick leaves";
+    {
+        FileInfo info;
+        auto back = readDatasetMemory(serialize(t.ds).value(), {}, &info);
+        ASSERT_TRUE(back) << back.status().toString();
+        EXPECT_EQ(info.features & (kFeatureVariables | kFeatureBricks), kFeatureVariables | kFeatureBricks);
+        for (const SectionInfo& sec : info.sections)
+            if (sec.id == kSectionBrickDirectory) EXPECT_EQ(sec.tree == 0 ? bricks0 : bricks1, true) << sec.tree;
+        EXPECT_FALSE(firstDifference(t.lithok.view(), back->variables[1].data.decode().value().view()));
+        EXPECT_FALSE(firstDifference(t.strat.view(), back->variables[0].data.decode().value().view()));
+    }
     BuildOptions rice;
     rice.heightfields.codec = CodecChoice::kRice;
+    rice.brickLeaves = false;
     t.ds.variables[1].data = buildQuadStack(t.lithok.view(), rice).value();
+    if (bricks0) t.ds.variables[0].data = buildQuadStack(t.strat.view(), rice).value();
     FileInfo info;
     auto back = readDatasetMemory(serialize(t.ds).value(), {}, &info);
     ASSERT_TRUE(back) << back.status().toString();
