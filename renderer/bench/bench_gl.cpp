@@ -102,7 +102,9 @@ int main(int argc, char** argv) {
         p.scale = scale;
         const Volume v = check(gen::generate(p), "generating " + f);
         const gen::FamilyInfo info = check(gen::familyInfo(f), f);
-        const QuadStack q = check(buildQuadStack(v), "building " + f);
+        BuildOptions bo;
+        bo.brickLeaves = false;  // the GL ray caster has no brick sampler yet (renderer/README.md)
+        const QuadStack q = check(buildQuadStack(v, bo), "building " + f);
         const QuadStackRenderer cpu = check(QuadStackRenderer::create(q), "mipmaps of " + f);
         auto qgl = check(gl::QuadStackGl::create(q, cpu.mipmaps()), "QuadStack GL on " + f);
         qgl->setStepsPerDispatch(steps);
