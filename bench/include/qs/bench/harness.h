@@ -53,8 +53,10 @@ struct Variant {
     bool lossy = false;           // decode() differs from the input by design
     uint32_t maxError = 0;        // lossy height error bound E (voxels)
     std::string description;      // one line for the report
-    uint64_t maxQueries = 0;      // at most this many point queries of each kind and column
-                                  // queries (0: all), for variants that decompress a chunk per query
+    uint64_t maxQueries = 0;      // at most this many point queries of each kind and an eighth as
+                                  // many column queries (0: all), in batches a tenth (points) or an
+                                  // eighth (columns) of the usual: for variants that decompress a
+                                  // chunk per query (bench/src/measure.cpp)
 };
 
 // Every variant, in table order: dense, sbr, octree, gigavoxels, block444, openvdb, zstd (-19), xz
