@@ -46,7 +46,7 @@ if(QS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-add_subdirectory(bench)  # the suite's library always (qs bench); its programs with QS_BUILD_BENCH
+add_subdirectory(bench)  # the suite (qs bench) and its programs with QS_BUILD_BENCH
 add_subdirectory(format-spec)
 
 # --- install + export: find_package(QuadStack) gives QuadStack::qs ------------------

@@ -99,9 +99,14 @@ add_executable(qs
   cli/cmd_gen.cpp
   cli/cmd_demo.cpp
   cli/cmd_render.cpp
-  cli/cmd_bench.cpp
 )
-target_link_libraries(qs PRIVATE qsconvert qsrender qsgen qsbench CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(qs PRIVATE qsconvert qsrender qsgen qsbench_headers CLI11::CLI11 nlohmann_json::nlohmann_json)
+# qs bench, the benchmark suite, with QS_BUILD_BENCH (the demo's build leaves it out).
+if(QS_BUILD_BENCH)
+  target_sources(qs PRIVATE cli/cmd_bench.cpp)
+  target_link_libraries(qs PRIVATE qsbench)
+  target_compile_definitions(qs PRIVATE QS_HAVE_BENCH=1)
+endif()
 # The subcommands and formats of the optional features (QS_HAVE_<NAME>, QS_<NAME>_ABSENT).
 qs_feature_definitions(qs)
 if(QS_HAVE_GIS)

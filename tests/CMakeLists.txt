@@ -78,46 +78,49 @@ endif()
 add_subdirectory(format)
 add_subdirectory(fuzz)
 
-# The benchmark suite (qs bench): usage errors, a tiny complete run (every output file,
-# no timing checked), and the deterministic sizes of the --quick datasets against the
-# committed bench/results/quick-sizes.csv: a commit that changes a size must update it.
-set(QS_BENCH_OUT ${CMAKE_CURRENT_BINARY_DIR}/bench)
-# qs_bench_test(NAME RC REGEX ARG...): `qs ARG...` exits with RC and prints REGEX.
-function(qs_bench_test name rc regex)
-  add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
-           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
-endfunction()
-qs_bench_test(bench_help 0 "--paper" bench --help)
-qs_bench_test(bench_bad_family 2 "unknown dataset family 'nope'" bench --families nope --out ${QS_BENCH_OUT}/bad)
-qs_bench_test(bench_tiny_run 0 "wrote .*report.md" bench --scale 0.0625 --families strata,wing --builds 1
-              --queries 5000 --columns 64 --decodes 1 --no-plots --out ${QS_BENCH_OUT}/tiny)
-add_test(NAME bench_quick_sizes COMMAND qs bench --quick --compare ${PROJECT_SOURCE_DIR}/bench/results/quick-sizes.csv
-         --out ${QS_BENCH_OUT}/quick-sizes)
-# qs bench compare: the logic on hand-written runs (qs_bench_tests), the CLI on two tiny
-# runs of different seeds (sizes change: exit 1) and on a run against itself (exit 0).
-find_package(nlohmann_json REQUIRED)
-add_executable(qs_bench_tests bench/test_compare.cpp)
-target_link_libraries(qs_bench_tests PRIVATE qsbench nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
-qs_apply_options(qs_bench_tests)
-add_test(NAME bench_compare_logic COMMAND qs_bench_tests)
-set(qs_cmp_run bench --scale 0.0625 --families strata --reps dense,sbr,gigavoxels --builds 2 --queries 2000 --columns 16
-    --decodes 1 --render-size 32x18 --no-plots --no-vtk --no-images)
-qs_bench_test(bench_compare_run_a 0 "load guard: " ${qs_cmp_run} --out ${QS_BENCH_OUT}/cmp-a)
-qs_bench_test(bench_compare_run_b 0 "load guard: " ${qs_cmp_run} --seed 2 --out ${QS_BENCH_OUT}/cmp-b)
-set_tests_properties(bench_compare_run_a bench_compare_run_b PROPERTIES FIXTURES_SETUP bench_cmp_runs)
-qs_bench_test(bench_compare_itself 0 "same: 0 sizes changed, 0 timings slower"
-              bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-a)
-qs_bench_test(bench_compare_seeds 1 "SIZE CHANGED strata/sbr/memory_bytes"
-              bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-b)
-qs_bench_test(bench_compare_json 1 "\"sizes_changed\": [1-9]" bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-b --json)
-qs_bench_test(bench_compare_missing 2 "cannot read .*no-such-run/results.json"
-              bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/no-such-run)
-set_tests_properties(bench_compare_itself bench_compare_seeds bench_compare_json bench_compare_missing
-  PROPERTIES FIXTURES_REQUIRED bench_cmp_runs)
-set_tests_properties(bench_help bench_bad_family bench_tiny_run bench_quick_sizes bench_compare_logic
-  bench_compare_run_a bench_compare_run_b bench_compare_itself bench_compare_seeds bench_compare_json
-  bench_compare_missing PROPERTIES LABELS bench)
-set_tests_properties(bench_quick_sizes PROPERTIES PASS_REGULAR_EXPRESSION "sizes match" TIMEOUT 600)
+# The benchmark suite (QS_BUILD_BENCH).
+if(QS_BUILD_BENCH)
+  # The benchmark suite (qs bench): usage errors, a tiny complete run (every output file,
+  # no timing checked), and the deterministic sizes of the --quick datasets against the
+  # committed bench/results/quick-sizes.csv: a commit that changes a size must update it.
+  set(QS_BENCH_OUT ${CMAKE_CURRENT_BINARY_DIR}/bench)
+  # qs_bench_test(NAME RC REGEX ARG...): `qs ARG...` exits with RC and prints REGEX.
+  function(qs_bench_test name rc regex)
+    add_test(NAME ${name} COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:qs>;${ARGN}" -DRC=${rc} "-DREGEX=${regex}"
+             -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
+  endfunction()
+  qs_bench_test(bench_help 0 "--paper" bench --help)
+  qs_bench_test(bench_bad_family 2 "unknown dataset family 'nope'" bench --families nope --out ${QS_BENCH_OUT}/bad)
+  qs_bench_test(bench_tiny_run 0 "wrote .*report.md" bench --scale 0.0625 --families strata,wing --builds 1
+                --queries 5000 --columns 64 --decodes 1 --no-plots --out ${QS_BENCH_OUT}/tiny)
+  add_test(NAME bench_quick_sizes COMMAND qs bench --quick --compare ${PROJECT_SOURCE_DIR}/bench/results/quick-sizes.csv
+           --out ${QS_BENCH_OUT}/quick-sizes)
+  # qs bench compare: the logic on hand-written runs (qs_bench_tests), the CLI on two tiny
+  # runs of different seeds (sizes change: exit 1) and on a run against itself (exit 0).
+  find_package(nlohmann_json REQUIRED)
+  add_executable(qs_bench_tests bench/test_compare.cpp)
+  target_link_libraries(qs_bench_tests PRIVATE qsbench nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  qs_apply_options(qs_bench_tests)
+  add_test(NAME bench_compare_logic COMMAND qs_bench_tests)
+  set(qs_cmp_run bench --scale 0.0625 --families strata --reps dense,sbr,gigavoxels --builds 2 --queries 2000 --columns 16
+      --decodes 1 --render-size 32x18 --no-plots --no-vtk --no-images)
+  qs_bench_test(bench_compare_run_a 0 "load guard: " ${qs_cmp_run} --out ${QS_BENCH_OUT}/cmp-a)
+  qs_bench_test(bench_compare_run_b 0 "load guard: " ${qs_cmp_run} --seed 2 --out ${QS_BENCH_OUT}/cmp-b)
+  set_tests_properties(bench_compare_run_a bench_compare_run_b PROPERTIES FIXTURES_SETUP bench_cmp_runs)
+  qs_bench_test(bench_compare_itself 0 "same: 0 sizes changed, 0 timings slower"
+                bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-a)
+  qs_bench_test(bench_compare_seeds 1 "SIZE CHANGED strata/sbr/memory_bytes"
+                bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-b)
+  qs_bench_test(bench_compare_json 1 "\"sizes_changed\": [1-9]" bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/cmp-b --json)
+  qs_bench_test(bench_compare_missing 2 "cannot read .*no-such-run/results.json"
+                bench compare ${QS_BENCH_OUT}/cmp-a ${QS_BENCH_OUT}/no-such-run)
+  set_tests_properties(bench_compare_itself bench_compare_seeds bench_compare_json bench_compare_missing
+    PROPERTIES FIXTURES_REQUIRED bench_cmp_runs)
+  set_tests_properties(bench_help bench_bad_family bench_tiny_run bench_quick_sizes bench_compare_logic
+    bench_compare_run_a bench_compare_run_b bench_compare_itself bench_compare_seeds bench_compare_json
+    bench_compare_missing PROPERTIES LABELS bench)
+  set_tests_properties(bench_quick_sizes PROPERTIES PASS_REGULAR_EXPRESSION "sizes match" TIMEOUT 600)
+endif()
 
 # Python bindings (python/, QS_BUILD_PYTHON): every pytest file is one ctest test so that
 # they run in parallel; the package is imported from the build tree, the CLI comes from

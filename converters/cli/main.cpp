@@ -21,13 +21,20 @@ void registerSurface(CLI::App& app);  // qs surface, qs mesh (QS_WITH_GIS)
 void registerGen(CLI::App& app);
 void registerDemo(CLI::App& app);
 void registerRender(CLI::App& app);
-void registerBench(CLI::App& app);
+#ifdef QS_HAVE_BENCH
+void registerBench(CLI::App& app);  // bench/ (QS_BUILD_BENCH)
+#endif
 #ifdef QS_HAVE_GL
 void registerView(CLI::App& app);  // renderer/ (QS_WITH_GL)
 #endif
 
 #ifndef QS_CLI_CORE
 namespace {
+
+#ifndef QS_HAVE_BENCH
+// The demo's build (./quadstack.sh demo) is configured without the benchmark suite.
+constexpr const char* kBenchAbsent = "built without the benchmark suite (QS_BUILD_BENCH=OFF; ./quadstack.sh bench builds it)";
+#endif
 
 // The optional parts this build of qs lacks (cmake/QuadStackFeatures.cmake), for --help.
 std::string absentFeatures() {
@@ -48,6 +55,9 @@ std::string absentFeatures() {
 #ifndef QS_HAVE_GL
     absent("qs view, qs render --backend gl", QS_GL_ABSENT);
 #endif
+#ifndef QS_HAVE_BENCH
+    absent("qs bench", kBenchAbsent);
+#endif
     (void)absent;
     return s.empty() ? s : "Not in this build:" + s;
 }
@@ -67,6 +77,9 @@ void registerAbsentCommands(CLI::App& app) {
 #endif
 #ifndef QS_HAVE_GL
         {"view", "GL", QS_GL_ABSENT},
+#endif
+#ifndef QS_HAVE_BENCH
+        {"bench", "bench", kBenchAbsent},
 #endif
     };
     for (const Absent& a : absent) {
@@ -99,7 +112,10 @@ int main(int argc, char** argv) {
 #ifdef QS_HAVE_GIS
     registerSurface(app);
 #endif
-    for (auto reg : {registerGen, registerDemo, registerRender, registerBench}) reg(app);
+    for (auto reg : {registerGen, registerDemo, registerRender}) reg(app);
+#ifdef QS_HAVE_BENCH
+    registerBench(app);
+#endif
     registerAbsentCommands(app);
     app.footer(absentFeatures());
 #endif

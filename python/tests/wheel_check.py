@@ -6,7 +6,9 @@ Builds the wheel without build isolation (the environment already has scikit-bui
 and nanobind, so nothing is downloaded), installs it into WORK_DIR/site with pip
 --target, then imports it from there in a fresh interpreter that cannot see the build
 tree, and round-trips an array through a file. Prints the wheel's name, size and the
-seconds each step took.
+seconds each step took. The wheel is compiled without optimisation (build type Debug at
+-O0, assertions on): this checks the packaging, and -O0 compiles libqs and the module in a
+fraction of the Release build's time; a release wheel is `pip wheel ./python` as it stands.
 """
 
 from __future__ import annotations
@@ -41,7 +43,10 @@ def main() -> int:
     t0 = time.perf_counter()
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "--disable-pip-version-check",
-         "-q", "-w", str(work / "dist"), str(source / "python")],
+         "-q", "--config-settings=cmake.build-type=Debug",
+         "--config-settings=cmake.define.CMAKE_CXX_FLAGS_DEBUG=-O0",
+         "--config-settings=cmake.define.CMAKE_C_FLAGS_DEBUG=-O0",
+         "-w", str(work / "dist"), str(source / "python")],
         check=True, env=env,
     )
     t1 = time.perf_counter()

@@ -34,6 +34,17 @@ target_compile_features(qs_asan PRIVATE cxx_std_20)
 target_compile_options(qs_asan PRIVATE -O1 -g0 -fsanitize=address,undefined -fno-sanitize-recover=all
                        -fno-omit-frame-pointer -Wno-missing-field-initializers)
 target_link_options(qs_asan PRIVATE -fsanitize=address,undefined)
+# As in the qs target: the CLI's units share one precompiled CLI11 + nlohmann/json and are
+# compiled five to a translation unit (two unity groups, one per core), which more than
+# halves this target's build; libqs's own files stay one unit each.
+target_precompile_headers(qs_asan PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)
+qs_ccache_pch_launcher(qs_asan)
+set_source_files_properties(${qs_asan_libqs} TARGET_DIRECTORY qs_asan PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_target_properties(qs_asan PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(${qs_cli_dir}/main.cpp ${qs_cli_dir}/cli.cpp ${qs_cli_dir}/report.cpp
+  ${qs_cli_dir}/world.cpp ${qs_cli_dir}/progress.cpp TARGET_DIRECTORY qs_asan PROPERTIES UNITY_GROUP cli_a)
+set_source_files_properties(${qs_cli_dir}/cmd_info.cpp ${qs_cli_dir}/cmd_query.cpp ${qs_cli_dir}/cmd_decode.cpp
+  ${qs_cli_dir}/cmd_validate.cpp ${qs_cli_dir}/cmd_georef.cpp TARGET_DIRECTORY qs_asan PROPERTIES UNITY_GROUP cli_b)
 
 set(QSA $<TARGET_FILE:qs_asan>)
 set(qs_asan_env "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1" "UBSAN_OPTIONS=print_stacktrace=1")

@@ -36,7 +36,10 @@ set(off)
 foreach(f IN LISTS features)
   list(APPEND off -DQS_WITH_${f}=OFF)
 endforeach()
-run("configuring the static libqs" ${CMAKE_COMMAND} -G Ninja -S "${SRC}" -B "${sbuild}" -DCMAKE_BUILD_TYPE=Release
+# Compiled without optimisation (and with assertions): it checks what links and runs, not
+# speed, and -O0 compiles in a fraction of the time.
+run("configuring the static libqs" ${CMAKE_COMMAND} -G Ninja -S "${SRC}" -B "${sbuild}" -DCMAKE_BUILD_TYPE=Debug
+    -DCMAKE_CXX_FLAGS_DEBUG=-O0 -DCMAKE_C_FLAGS_DEBUG=-O0
     -DQS_SHARED=OFF -DQS_BUILD_TESTS=OFF -DQS_BUILD_BENCH=OFF -DQS_BUILD_FUZZERS=OFF ${off} ${launch})
 execute_process(COMMAND ${CMAKE_COMMAND} --build "${sbuild}" --target help OUTPUT_VARIABLE targets RESULT_VARIABLE rc)
 if(rc)
@@ -47,7 +50,7 @@ foreach(t quadstack qsgeo qsconvert qsrender qs)
     message(FATAL_ERROR "the build with every feature off has no target ${t}")
   endif()
 endforeach()
-foreach(t qsgis qsnetcdf qsgl _core)
+foreach(t qsgis qsnetcdf qsgl _core qsbench)
   if(targets MATCHES "(^|\n)${t}: ")
     message(FATAL_ERROR "the build with every feature off has the target ${t}")
   endif()
@@ -56,11 +59,12 @@ run("building the static libqs" ${CMAKE_COMMAND} --build "${sbuild}" --target qu
 # The CLI of that build: each command of an absent feature fails with one line that names
 # the feature and why it is absent, exit code 2 (tests/cli runs the same checks in any
 # build that lacks a feature).
-foreach(check "surface;GIS" "mesh;GIS" "view;GL")
+foreach(check "surface;GIS;QS_WITH_GIS" "mesh;GIS;QS_WITH_GIS" "view;GL;QS_WITH_GL" "bench;bench;QS_BUILD_BENCH")
   list(GET check 0 command)
   list(GET check 1 feature)
+  list(GET check 2 option)
   execute_process(COMMAND "${sbuild}/bin/qs" ${command} a.qs RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  set(want "^qs: error: qs ${command} needs the ${feature} feature; this qs was built without [^\n]*QS_WITH_${feature}=OFF[)]\n$")
+  set(want "^qs: error: qs ${command} needs the ${feature} feature; this qs was built without [^\n]*${option}=OFF[;)][^\n]*\n$")
   if(NOT rc EQUAL 2 OR NOT err MATCHES "${want}" OR out)
     message(FATAL_ERROR "qs ${command} in the build with every feature off: exit code ${rc}, expected 2 and one line "
                         "matching '${want}'\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
