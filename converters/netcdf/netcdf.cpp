@@ -367,8 +367,9 @@ Status NetcdfSource::Impl::checkSize(const NetcdfImportOptions& options) const {
                                                std::to_string(memory) + " bytes)"};
     struct stat st;
     const uint64_t fileBytes = ::stat(path.c_str(), &st) == 0 ? uint64_t(st.st_size) : 0;
-    unsigned __int128 voxels = (unsigned __int128)dimLen[0] * dimLen[1] * dimLen[2];
-    unsigned __int128 allowed = (unsigned __int128)fileBytes * options.maxVoxelsPerByte + kNetcdfBaseVoxels;
+    __extension__ using u128 = unsigned __int128;  // GCC and Clang; -Wpedantic knows it as an extension
+    const u128 voxels = u128(dimLen[0]) * dimLen[1] * dimLen[2];
+    const u128 allowed = u128(fileBytes) * options.maxVoxelsPerByte + kNetcdfBaseVoxels;
     if (voxels > allowed)
         return {ErrorCode::kLimitExceeded, what + " in a file of " + std::to_string(fileBytes) +
                                                " bytes: more than " + std::to_string(options.maxVoxelsPerByte) +
