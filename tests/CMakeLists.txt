@@ -47,6 +47,25 @@ add_test(NAME consumer_find_package
                  "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer_find_package PROPERTIES LABELS install)
 
+# libqs's file code (format/libqs_sources.cmake: what reading, querying and writing files
+# calls) compiled once under AddressSanitizer and UndefinedBehaviorSanitizer, at -O1 without
+# debug info, inside this (Release) build: shared by the sanitized format tests
+# (format/CMakeLists.txt) and the sanitized CLI (cli/sanitized.cmake), which link it with
+# the same flags.
+option(QS_FORMAT_SANITIZED_TESTS "Build and run the format tests under ASan + UBSan" ON)
+option(QS_CLI_SANITIZED_TESTS "Build qs_asan and run CLI tests under ASan + UBSan" ON)
+if(QS_FORMAT_SANITIZED_TESTS OR QS_CLI_SANITIZED_TESTS)
+  include(format/libqs_sources.cmake)
+  add_library(qs_libqs_asan OBJECT ${QS_LIBQS_SOURCES})
+  target_include_directories(qs_libqs_asan PUBLIC ${QS_LIBQS_INCLUDES})
+  target_link_libraries(qs_libqs_asan PUBLIC ${QS_LIBQS_LINK})
+  target_compile_features(qs_libqs_asan PUBLIC cxx_std_20)
+  qs_apply_options(qs_libqs_asan)
+  target_compile_options(qs_libqs_asan PUBLIC -O1 -g0 -fsanitize=address,undefined -fno-sanitize-recover=all
+                         -fno-omit-frame-pointer)
+  target_link_options(qs_libqs_asan PUBLIC -fsanitize=address,undefined)
+endif()
+
 add_subdirectory(baselines)
 add_subdirectory(cli)
 

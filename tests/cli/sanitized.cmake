@@ -5,20 +5,21 @@
 # (borehole --points, through GDAL) at -O1 without debug info, so that the extra build
 # stays small; it runs the CLI cases below, the hostile inputs of reliability.cmake and
 # every golden vector through `qs validate`.
-option(QS_CLI_SANITIZED_TESTS "Build qs_asan and run CLI tests under ASan + UBSan" ON)
-if(NOT QS_CLI_SANITIZED_TESTS)
+if(NOT QS_CLI_SANITIZED_TESTS)  # tests/CMakeLists.txt
   return()
 endif()
 find_package(CLI11 CONFIG REQUIRED)
 find_package(PROJ CONFIG REQUIRED)
 find_package(GeographicLib REQUIRED)  # cmake/FindGeographicLib.cmake
 find_package(GDAL CONFIG REQUIRED)    # borehole --points reads CSV through GDAL (converters/gis/points.cpp)
-# libqs and its georeferencing target (qsgeo: the same folder).
+# libqs and its georeferencing target (qsgeo: the same folder): the file code from the
+# shared sanitized objects (qs_libqs_asan, tests/CMakeLists.txt), the rest compiled here.
 get_target_property(qs_asan_libqs quadstack SOURCES)
 get_target_property(qs_asan_geo qsgeo SOURCES)
 list(APPEND qs_asan_libqs ${qs_asan_geo})
 get_target_property(qs_asan_libqs_dir quadstack SOURCE_DIR)
 list(TRANSFORM qs_asan_libqs PREPEND ${qs_asan_libqs_dir}/)
+list(REMOVE_ITEM qs_asan_libqs ${QS_LIBQS_SOURCES})
 set(qs_cli_dir ${PROJECT_SOURCE_DIR}/converters/cli)
 add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw.cpp
   ${qs_cli_dir}/main.cpp ${qs_cli_dir}/cli.cpp ${qs_cli_dir}/report.cpp ${qs_cli_dir}/world.cpp
@@ -28,12 +29,9 @@ add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw
 target_include_directories(qs_asan PRIVATE $<TARGET_PROPERTY:quadstack,INCLUDE_DIRECTORIES>
                            ${PROJECT_SOURCE_DIR}/converters/include)
 target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE QS_HAVE_GIS=1)  # GIS: the CSV points above
-target_link_libraries(qs_asan PRIVATE Threads::Threads PkgConfig::XXHASH PROJ::proj GeographicLib::GeographicLib
+target_link_libraries(qs_asan PRIVATE qs_libqs_asan Threads::Threads PkgConfig::XXHASH PROJ::proj GeographicLib::GeographicLib
                       CLI11::CLI11 nlohmann_json::nlohmann_json GDAL::GDAL)
-target_compile_features(qs_asan PRIVATE cxx_std_20)
-target_compile_options(qs_asan PRIVATE -O1 -g0 -fsanitize=address,undefined -fno-sanitize-recover=all
-                       -fno-omit-frame-pointer -Wno-missing-field-initializers)
-target_link_options(qs_asan PRIVATE -fsanitize=address,undefined)
+target_compile_options(qs_asan PRIVATE -Wno-missing-field-initializers)  # the sanitizer flags: qs_libqs_asan
 # As in the qs target: the CLI's units share one precompiled CLI11 + nlohmann/json and are
 # compiled five to a translation unit (two unity groups, one per core), which more than
 # halves this target's build; libqs's own files stay one unit each.

@@ -15,22 +15,14 @@ qs_apply_options(qs_format_tests)
 gtest_discover_tests(qs_format_tests DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS format)
 
 # The vector and robustness tests once more under AddressSanitizer and
-# UndefinedBehaviorSanitizer, inside this (Release) build: the libqs sources that file
-# code uses are compiled into the test executable with the sanitizers (at -O1, without
-# debug info, to keep the extra compile time small). libqs_sources.cmake takes the sources, include paths and
-# link libraries from the quadstack target.
-option(QS_FORMAT_SANITIZED_TESTS "Build and run the format tests under ASan + UBSan" ON)
+# UndefinedBehaviorSanitizer, with libqs's file code compiled with the sanitizers
+# (qs_libqs_asan, tests/CMakeLists.txt).
 if(QS_FORMAT_SANITIZED_TESTS)
-  include(libqs_sources.cmake)
-  add_executable(qs_format_asan_tests ${QS_LIBQS_SOURCES} test_vectors.cpp test_robustness.cpp)
-  target_include_directories(qs_format_asan_tests PRIVATE ${QS_LIBQS_INCLUDES} ${PROJECT_SOURCE_DIR}/format-spec/tools)
+  add_executable(qs_format_asan_tests test_vectors.cpp test_robustness.cpp)
+  target_include_directories(qs_format_asan_tests PRIVATE ${PROJECT_SOURCE_DIR}/format-spec/tools)
   target_compile_definitions(qs_format_asan_tests PRIVATE ${qs_format_defs})
-  target_link_libraries(qs_format_asan_tests PRIVATE ${QS_LIBQS_LINK} OpenSSL::Crypto GTest::gtest GTest::gtest_main)
-  target_compile_features(qs_format_asan_tests PRIVATE cxx_std_20)
+  target_link_libraries(qs_format_asan_tests PRIVATE qs_libqs_asan OpenSSL::Crypto GTest::gtest GTest::gtest_main)
   qs_apply_options(qs_format_asan_tests)
-  target_compile_options(qs_format_asan_tests PRIVATE -O1 -g0 -fsanitize=address,undefined
-                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
-  target_link_options(qs_format_asan_tests PRIVATE -fsanitize=address,undefined)
   gtest_discover_tests(qs_format_asan_tests TEST_PREFIX sanitized. DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
                        PROPERTIES LABELS "format;sanitize" ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1")
 endif()

@@ -27,7 +27,9 @@ TEST_P(ValidVectorTest, DecodesToManifestHash) {
     EXPECT_EQ(q->dims(), (Dims{v.w, v.h, v.d}));
     EXPECT_EQ(attrTypeName(q->type()), v.type);
     EXPECT_TRUE(validateInvariant(*q));
-    if (!q->sections().mipmaps.empty()) EXPECT_TRUE(verifyMipmaps(*q));
+    if (!q->sections().mipmaps.empty()) {
+        EXPECT_TRUE(verifyMipmaps(*q));
+    }
     auto volume = q->decode();
     ASSERT_TRUE(volume) << volume.status().toString();
     EXPECT_EQ(test::sha256Hex(volume->data(), volume->byteSize()), v.sha256);
