@@ -2,8 +2,10 @@
 // ray caster on the file's sections against the dense-grid baseline (3D texture, DDA),
 // same camera and transfer function — over the five standard views and both modes.
 // Prints per family, view and mode the median ms/frame (dispatch to completion, no
-// readback) and M rays/s of each, their ratio, the GPU memory each holds, and the pixels
-// where the two images differ beyond 1/255 or in depth. Optionally writes a CSV.
+// readback) and M rays/s of each, their ratio, the GPU memory each holds (QuadStack GL's
+// brick pool on a line per family), and the pixels where the two images differ beyond
+// 1/255 or in depth. The QuadStacks are the default builds (brick leaves where they pay).
+// Optionally writes a CSV.
 //
 //   qs_bench_gl [--scale 0.25] [--families strata,terrain1,...] [--size 1280x720]
 //               [--frames 3] [--views 0,1,2,3,4] [--modes surface,composite] [--csv out.csv]
@@ -102,12 +104,13 @@ int main(int argc, char** argv) {
         p.scale = scale;
         const Volume v = check(gen::generate(p), "generating " + f);
         const gen::FamilyInfo info = check(gen::familyInfo(f), f);
-        BuildOptions bo;
-        bo.brickLeaves = false;  // the GL ray caster has no brick sampler yet (renderer/README.md)
-        const QuadStack q = check(buildQuadStack(v, bo), "building " + f);
+        const QuadStack q = check(buildQuadStack(v), "building " + f);
         const QuadStackRenderer cpu = check(QuadStackRenderer::create(q), "mipmaps of " + f);
         auto qgl = check(gl::QuadStackGl::create(q, cpu.mipmaps()), "QuadStack GL on " + f);
         qgl->setStepsPerDispatch(steps);
+        std::printf("# %s: %llu brick intervals, brick pool %llu of the %llu bytes QuadStack GL holds\n", f.c_str(),
+                    static_cast<unsigned long long>(q.brickCount()), static_cast<unsigned long long>(qgl->brickPoolBytes()),
+                    static_cast<unsigned long long>(qgl->deviceBytes()));
         auto dgl = check(gl::DenseGl::create(v.view()), "dense GL on " + f);
         const Dims d = v.dims();
         std::vector<double> qsAll, dnAll;

@@ -18,8 +18,16 @@
 layout(std430, binding = 1) readonly buffer Tree { uvec2 treeNode[]; };      // firstChild, firstInterval
 layout(std430, binding = 2) readonly buffer Gstacks { uvec2 interval[]; };  // attr, top
 layout(std430, binding = 5) readonly buffer Mips { uint mips[]; };          // the MIPS section
+// The brick pool (format 1.1, Brick_Intervals): every brick's voxels decoded at upload into
+// palette indices, x fastest, then y, then z, uBrickIndexBytes (1, 2, 4) each, packed
+// little-endian in words; per brick two rows: pool offset (indices), w, h, depth; z0,
+// rectangle x0, y0, 0. The payload layout of the brick codec never reaches the shader.
+layout(std430, binding = 9) readonly buffer BrickTable { uvec4 brickTable[]; };
+layout(std430, binding = 10) readonly buffer BrickPool { uint brickPool[]; };
 
 uniform uvec3 uDims;  // w, h, d (voxels)
+uniform uint uPaletteCount;     // palette indices below it have a texel
+uniform uint uBrickIndexBytes;  // bytes of a pool index
 
 // The frame is cast in bands of rows [uBandY0, uBandY0 + uBandRows); a ray left
 // unfinished keeps its state between dispatches, indexed by its pixel in the band (row
@@ -46,6 +54,7 @@ const uint kNoLevel = 0xFFFFFFFFu;
 const float kSlabMargin = 1.0 / 64.0;
 const uint kWildcard = 0xFFFFFFFFu;
 const uint kInlineTop = 0x80000000u;
+const uint kBrickAttr = 0x80000000u;  // Attr of brick interval b: kBrickAttr + b
 const uint kMipmapHeaderWords = 4u;
 const uint kMipmapEntryWords = 4u;
 const int kIntMax = 0x7FFFFFFF;
@@ -58,6 +67,7 @@ int minTopMinus1(int w, uint top) {                        // min(w, int64(top) 
     return (w < 0 || uint(w) <= top - 1u) ? w : int(top - 1u);
 }
 
+bool isBrickAttr(uint attr) { return attr >= kBrickAttr && attr != kWildcard; }
 uint firstChildOf(uint n) { return treeNode[n].x; }
 uint firstIntervalOf(uint n) { return treeNode[n].y; }
 
@@ -228,14 +238,14 @@ Analysis analyse(uint k, uint D, float a, float b) {
                 if (shown) break;
                 nLo = min(nLo, max(wLo, int(below.x)));  // below.x <= wHi here
                 nHi = max(nHi, minTopMinus1(wHi, top.y));
-            } else if (tfTexel[attr].w != 0.0) {
+            } else if (isBrickAttr(attr) || tfTexel[attr].w != 0.0) {
                 shown = true;
                 if (wildcard || !levelWalk || (touched == 1u && covers)) break;
             }
             below = top;
         }
         if (shown) {
-            if (certain && touched == 1u && firstCovers && uMode != 0u) {
+            if (certain && touched == 1u && firstCovers && uMode != 0u && !isBrickAttr(interval[lo].x)) {
                 outA.verdict = kCovered;
                 outA.attr = interval[lo].x;
             } else {
@@ -308,6 +318,39 @@ void openLevel(uint j, float pa, float pb, uint D, uint j0, uvec2 span, uint x, 
     st[++sp] = Frame(j, lo, ib, ie, pa, pb, up ? hiTop : loBottom, up ? hiKnown : loKnown);
 }
 
+// --- Brick intervals -----------------------------------------------------------------
+uint poolIndex(uint e) {
+    if (uBrickIndexBytes == 1u) return (brickPool[e >> 2] >> (8u * (e & 3u))) & 0xFFu;
+    if (uBrickIndexBytes == 2u) return (brickPool[e >> 1] >> (16u * (e & 1u))) & 0xFFFFu;
+    return brickPool[e];
+}
+
+// The piece [p0, p1) of column (x, y) inside brick interval `attr`, voxel by voxel, each
+// with its palette index, as the dense DDA meets them (walkBrick of the CPU). It may stop
+// on the budget at a voxel's entry: resuming there reopens the same interval and goes on
+// with the next voxel. kGoOn, kFinished or kSuspended.
+int walkBrick(uint attr, uint x, uint y, float p0, float p1) {
+    const uint b = attr - kBrickAttr;
+    const uvec4 dims = brickTable[2u * b];    // pool offset, w, h, depth
+    const uvec4 place = brickTable[2u * b + 1u];  // z0, x0, y0
+    const uint column = dims.x + (y - place.z) * dims.y + (x - place.y);
+    const uint slice = dims.y * dims.z;
+    int z = slabAfter(2, p0);
+    float t = p0;
+    for (;;) {
+        if (suspendAt(t)) return kSuspended;
+        gSteps += 2u;
+        const float te = min(slabExit(2, z), p1);
+        if (te > t && z >= int(place.x) && uint(z) - place.x < dims.w) {
+            const uint i = poolIndex(column + (uint(z) - place.x) * slice);
+            if (i < uPaletteCount && sinkAdd(i, tfTexel[i], t, te, kAxisVoxel, ivec3(int(x), int(y), z))) return kFinished;
+        }
+        if (te >= p1) return kGoOn;
+        z += rPos.z ? 1 : -1;
+        t = te;
+    }
+}
+
 // Walks column (x, y) over [a, b): kGoOn, kFinished (the sink is done) or kSuspended.
 int walkColumn(uint D, uint j0, uvec2 span, uint x, uint y, float a, float b) {
     sp = -1;
@@ -338,7 +381,10 @@ int walkColumn(uint D, uint j0, uvec2 span, uint x, uint y, float a, float b) {
         }
         if (!(p1 > p0)) continue;
         const uint attr = interval[i].x;
-        if (attr != kWildcard) {
+        if (isBrickAttr(attr)) {
+            const int r = walkBrick(attr, x, y, p0, p1);
+            if (r != kGoOn) return r;
+        } else if (attr != kWildcard) {
             if (sinkAdd(attr, tfTexel[attr], p0, p1, kAxisColumn, ivec3(int(x), int(y), 0))) return kFinished;
         } else if (j < D && sp + 1 < int(kMaxLevels)) {
             openLevel(j + 1u, p0, p1, D, j0, span, x, y);

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "qs/codec.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/detail/render_kernel.h"
 #include "qs/gl/context.h"
 #include "qs/inspect.h"
@@ -80,15 +81,20 @@ Status glStatus(const std::string& what) {
             }()};
 }
 
+// kLimitExceeded naming the section when `bytes` is above GL_MAX_SHADER_STORAGE_BLOCK_SIZE.
+Status checkStorageLimit(const char* section, uint64_t bytes) {
+    GLint64 limit = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
+    if (bytes <= uint64_t(limit)) return Status::ok();
+    return {ErrorCode::kLimitExceeded, std::string("the ") + section + " (" + bytesText(bytes) +
+                                           ") exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" + bytesText(uint64_t(limit)) +
+                                           ") of " + currentRendererString()};
+}
+
 // A shader storage buffer holding `bytes` bytes of `data` (at least 16 bytes: GL buffers
 // cannot be empty). kLimitExceeded naming the section when it is above the GL limit.
 Expected<GLuint> storageBuffer(const char* section, const void* data, uint64_t bytes) {
-    GLint64 limit = 0;
-    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
-    if (bytes > uint64_t(limit))
-        return {ErrorCode::kLimitExceeded, std::string("the ") + section + " (" + bytesText(bytes) +
-                                               ") exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" + bytesText(uint64_t(limit)) +
-                                               ") of " + currentRendererString()};
+    QS_RETURN_IF_ERROR(checkStorageLimit(section, bytes));
     std::vector<uint8_t> pad;
     if (bytes < 16) {
         pad.assign(16, 0);
@@ -113,6 +119,95 @@ std::vector<float> flatten(const std::vector<kr::TfTexel>& t) {
         out[4 * i + 3] = t[i].k;
     }
     return out;
+}
+
+// The brick pool (GigaVoxels-style, Crassin et al. 2009): the voxels of every brick
+// interval decoded at upload through libqs's brick codec into one buffer of palette
+// indices, so the shaders read a brick voxel with one load and never see the payload
+// layout (format-spec/codec-brick.md). Per brick a table row of two uvec4: pool offset
+// (indices), w, h, depth; z0, rectangle x0, y0, 0. Bricks are stored x fastest, then y,
+// then z; indices are indexBytes wide (1, 2 or 4: the narrowest that holds every stored
+// index), packed little-endian into 32-bit words.
+struct BrickPool {
+    std::vector<uint32_t> table;
+    std::vector<uint32_t> words;
+    uint32_t indexBytes = 1;
+    uint64_t voxels = 0;
+    uint64_t bytes() const { return voxels * indexBytes; }
+};
+
+uint32_t indexBytesFor(uint32_t maxIndex) { return maxIndex < 256u ? 1 : maxIndex < 65536u ? 2 : 4; }
+
+// The rectangle of the node whose interval names each brick (spec §15.3: exactly one).
+std::vector<layout::Rect> brickRects(const QuadStack& q) {
+    const QuadStackSections& s = q.sections();
+    const std::vector<layout::Rect> rects = q.nodeRects();
+    std::vector<layout::Rect> out(q.brickCount(), layout::Rect{0, 0, 0, 0});
+    for (uint64_t n = 0; n < q.nodeCount(); ++n)
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i)
+            if (layout::isBrickAttr(s.intervals[i].attr)) out[s.intervals[i].attr - layout::kBrickAttr] = rects[n];
+    return out;
+}
+
+// Decodes brick b (rectangle rect) into `out` (w × h × depth indices, x fastest).
+void decodeBrick(const QuadStack& q, uint64_t b, const layout::Rect& rect, std::vector<uint32_t>& out) {
+    namespace bc = qs::detail::brick;
+    const QuadStackSections& s = q.sections();
+    const layout::BrickRecord& rec = s.bricks[b];
+    const bc::BrickDims dims{rect.w, rect.h, rec.depth};
+    const bc::BrickView view(s.brickData.data() + rec.offset, dims, q.type());
+    out.resize(size_t(uint64_t(dims.w) * dims.h * dims.d));
+    uint32_t v[bc::kBlockVoxels];
+    for (uint32_t bz = 0; bz < dims.nbz(); ++bz)
+        for (uint32_t by = 0; by < dims.nby(); ++by)
+            for (uint32_t bx = 0; bx < dims.nbx(); ++bx) {
+                view.decode(view.blockIndex(bx, by, bz), v);
+                for (uint32_t j = 0; j < bc::kBlockVoxels; ++j) {
+                    const uint32_t x = 4 * bx + (j & 3), y = 4 * by + ((j >> 2) & 3), z = 4 * bz + (j >> 4);
+                    if (x < dims.w && y < dims.h && z < dims.d) out[(size_t(z) * dims.h + y) * dims.w + x] = v[j];
+                }
+            }
+}
+
+// Builds the pool of q's bricks (empty without bricks). kLimitExceeded, before decoding,
+// when the pool would exceed GL_MAX_SHADER_STORAGE_BLOCK_SIZE or 2^32 indices.
+Expected<BrickPool> makeBrickPool(const QuadStack& q) {
+    BrickPool pool;
+    const uint64_t count = q.brickCount();
+    if (!count) return pool;
+    const QuadStackSections& s = q.sections();
+    const std::vector<layout::Rect> rects = brickRects(q);
+    for (uint64_t b = 0; b < count; ++b) pool.voxels += uint64_t(rects[b].w) * rects[b].h * s.bricks[b].depth;
+    const std::string what = std::to_string(count) + " bricks, " + std::to_string(pool.voxels) + " voxels";
+    if (pool.voxels > UINT32_MAX)
+        return {ErrorCode::kLimitExceeded, "the brick pool (" + what + ") exceeds the 2^32 indices the GL ray caster addresses"};
+    // Valid files hold indices below the palette's size; the first pass finds the largest
+    // index, so that a file that fails only full validation (§10, I4) keeps its
+    // out-of-palette indices distinct (the shader skips them, as the CPU does).
+    std::vector<uint32_t> voxels;
+    uint32_t maxIndex = s.palette.empty() ? 0 : uint32_t(s.palette.size() - 1);
+    QS_RETURN_IF_ERROR(checkStorageLimit(("brick pool (" + what + ")").c_str(), pool.voxels * indexBytesFor(maxIndex)));
+    for (uint64_t b = 0; b < count; ++b) {
+        decodeBrick(q, b, rects[b], voxels);
+        for (uint32_t v : voxels) maxIndex = std::max(maxIndex, v);
+    }
+    pool.indexBytes = indexBytesFor(maxIndex);
+    QS_RETURN_IF_ERROR(checkStorageLimit(("brick pool (" + what + ")").c_str(), pool.bytes()));
+    pool.words.assign(size_t((pool.bytes() + 3) / 4), 0u);
+    pool.table.reserve(size_t(8 * count));
+    const uint32_t perWord = 4 / pool.indexBytes, bits = 8 * pool.indexBytes;
+    uint64_t at = 0;
+    for (uint64_t b = 0; b < count; ++b) {
+        const layout::Rect& r = rects[b];
+        const layout::BrickRecord& rec = s.bricks[b];
+        pool.table.insert(pool.table.end(), {uint32_t(at), r.w, r.h, rec.depth, rec.z0, r.x0, r.y0, 0u});
+        decodeBrick(q, b, r, voxels);
+        for (uint32_t v : voxels) {
+            pool.words[size_t(at / perWord)] |= v << (bits * uint32_t(at % perWord));
+            ++at;
+        }
+    }
+    return pool;
 }
 
 }  // namespace
@@ -214,14 +309,17 @@ void RayCaster::finish() const { glFinish(); }
 
 struct QuadStackGl::State {
     Program program;
-    GLuint buffers[5] = {0, 0, 0, 0, 0};  // tree, gstacks, heightfields, heightfield data, mips
+    // tree, gstacks, heightfields, heightfield data, mips, brick table, brick pool
+    static constexpr int kBuffers = 7;
+    GLuint buffers[kBuffers] = {0, 0, 0, 0, 0, 0, 0};
     std::vector<uint32_t> palette;
+    uint32_t brickIndexBytes = 1;
     // The resumable traversal: ray states and two lists of unfinished rays (a count, then
     // band pixel indices), sized for `bandPixels`.
     GLuint rays = 0, lists[2] = {0, 0};
     uint64_t bandPixels = 0;
     ~State() {
-        glDeleteBuffers(5, buffers);
+        glDeleteBuffers(kBuffers, buffers);
         glDeleteBuffers(1, &rays);
         glDeleteBuffers(2, lists);
     }
@@ -230,10 +328,6 @@ struct QuadStackGl::State {
 QuadStackGl::~QuadStackGl() = default;
 
 Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, std::span<const uint8_t> mips) {
-    if (q.brickCount())
-        return Status(ErrorCode::kUnsupported, "the GL ray caster does not render brick intervals (format 1.1, feature "
-                                               "Brick_Intervals) yet; this file has " +
-                                                   std::to_string(q.brickCount()) + " bricks");
     QS_RETURN_IF_ERROR(checkCurrentVersion());
     const Dims& d = q.dims();
     if (d.w > uint32_t(INT32_MAX) || d.h > uint32_t(INT32_MAX) || d.d > uint32_t(INT32_MAX))
@@ -251,22 +345,27 @@ Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, s
     std::span<const layout::HeightfieldRecord> directory = s.heightfields;
     std::span<const uint8_t> data = s.heightfieldData;
     if (transcoded) directory = transcoded->directory, data = transcoded->data;
+    QS_ASSIGN_OR_RETURN(const BrickPool pool, makeBrickPool(q));
     struct Section {
         const char* name;
         const void* data;
         uint64_t bytes;
     };
-    const Section sections[5] = {
+    const Section sections[State::kBuffers] = {
         {"tree section", s.nodes.data(), s.nodes.size_bytes()},
         {"gstack table", s.intervals.data(), s.intervals.size_bytes()},
         {"heightfield directory", directory.data(), directory.size_bytes()},
         {"heightfield data section", data.data(), data.size_bytes()},
         {"MIPS section", mips.data(), mips.size_bytes()},
+        {"brick table", pool.table.data(), pool.table.size() * sizeof(uint32_t)},
+        {"brick pool", pool.words.data(), pool.words.size() * sizeof(uint32_t)},
     };
-    for (int i = 0; i < 5; ++i) {
+    for (int i = 0; i < State::kBuffers; ++i) {
         QS_ASSIGN_OR_RETURN(st.buffers[i], storageBuffer(sections[i].name, sections[i].data, sections[i].bytes));
         r->mDeviceBytes += sections[i].bytes;
     }
+    r->mBrickPoolBytes = pool.words.size() * sizeof(uint32_t);
+    st.brickIndexBytes = pool.indexBytes;
     st.palette.assign(s.palette.begin(), s.palette.end());
     return r;
 }
@@ -279,8 +378,13 @@ std::vector<float> QuadStackGl::texels(const TransferFunction& tf) const {
 }
 
 void QuadStackGl::bindData() const {
-    for (GLuint i = 0; i < 5; ++i) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i + 1, mState->buffers[i]);
+    // Bindings 1-5: the sections; 9, 10: the brick table and pool (6-8 are the ray states
+    // and the lists of unfinished rays, bound by launch()).
+    for (GLuint i = 0; i < State::kBuffers; ++i)
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, i < 5 ? i + 1 : i + 4, mState->buffers[i]);
     glProgramUniform3ui(mProgram, glGetUniformLocation(mProgram, "uDims"), mDims.w, mDims.h, mDims.d);
+    glProgramUniform1ui(mProgram, glGetUniformLocation(mProgram, "uPaletteCount"), uint32_t(mState->palette.size()));
+    glProgramUniform1ui(mProgram, glGetUniformLocation(mProgram, "uBrickIndexBytes"), mState->brickIndexBytes);
 }
 
 Status QuadStackGl::launch(uint32_t width, uint32_t height) {

@@ -26,6 +26,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <random>
 
 #include "file_model.h"
 #include "qs/gl/context.h"
@@ -50,8 +51,8 @@ gl::Context& context() {
     return *ctx;
 }
 
-// The GL ray caster does not render brick intervals (format 1.1) yet: the cases are built
-// without them (GlBricks checks the refusal).
+// The sweep over every family builds without brick leaves, so that it tests the stack
+// traversal everywhere; GlBrickMatch renders the default builds, with bricks.
 BuildOptions noBricks() {
     BuildOptions o;
     o.brickLeaves = false;
@@ -307,19 +308,127 @@ TEST(GlLimits, WidestPlanes) {
     }
 }
 
-// A file with brick intervals is refused with a message that says so (before any GL call).
-TEST(GlBricks, RefusedWithAClearError) {
-    gen::GenParams p;
-    p.family = "noise";
-    p.scale = 0.125;
-    const QuadStack q = buildQuadStack(gen::generate(p).value().view()).value();
-    ASSERT_GT(q.brickCount(), 0u);
-    const QuadStackRenderer cpu = QuadStackRenderer::create(q).value();
-    auto caster = gl::QuadStackGl::create(q, cpu.mipmaps());
-    ASSERT_FALSE(caster);
-    EXPECT_EQ(caster.status().code(), ErrorCode::kUnsupported);
-    EXPECT_NE(caster.status().message().find("brick intervals"), std::string::npos) << caster.status().message();
+// Brick intervals (format 1.1, Brick_Intervals), rendered from the brick pool: the
+// families whose default build has bricks (battery, magnetic, noise, checker), a noise
+// block in a layered u16 volume with more than 256 palette entries (2-byte pool indices)
+// and a u32 volume of 41^3 distinct values (4-byte indices). The sweep of variants of
+// GlMatch at 64 × 48: five views in both modes, layers hidden, opacities overridden, a
+// clip box, the eye inside.
+RenderCase makeBrickCase(const std::string& name) {
+    if (name != "mixed_u16" && name != "distinct_u32") return renderCase(name);
+    RenderCase c;
+    c.name = name;
+    std::mt19937 rng(7);
+    if (name == "mixed_u16") {
+        LayeredParams p;
+        p.dims = {45, 33, 29};
+        p.type = AttrType::kU16;
+        p.seed = 13;
+        c.volume = makeLayered(p);
+        for (uint32_t z = 4; z < 26; ++z)
+            for (uint32_t y = 2; y < 22; ++y)
+                for (uint32_t x = 0; x < 28; ++x) c.volume.set((uint64_t(z) * p.dims.h + y) * p.dims.w + x, 100 + rng() % 400);
+    } else {
+        const Dims d{41, 41, 41};
+        c.volume = Volume::create({d, AttrType::kU32, std::nullopt}).value();
+        std::vector<uint32_t> values(size_t(d.voxels()));
+        for (size_t i = 0; i < values.size(); ++i) values[i] = uint32_t(3 * i + 1);
+        std::shuffle(values.begin(), values.end(), rng);
+        for (size_t i = 0; i < values.size(); ++i) c.volume.set(i, values[i]);
+    }
+    c.tf = TransferFunction::fromAttributes({}, std::nullopt);
+    return c;
 }
+
+struct BrickCase {
+    RenderCase source;
+    GlCase gl;
+};
+
+const BrickCase& brickCase(const std::string& name) {
+    context();
+    static std::map<std::string, std::unique_ptr<BrickCase>> cache;
+    auto& slot = cache[name];
+    if (slot) return *slot;
+    slot = std::make_unique<BrickCase>();
+    slot->source = makeBrickCase(name);
+    GlCase& g = slot->gl;
+    g.qs = buildQuadStack(slot->source.volume.view()).value();
+    g.cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(g.qs).value());
+    auto q = gl::QuadStackGl::create(g.qs, g.cpu->mipmaps());
+    EXPECT_TRUE(q) << q.status().message();
+    if (q) g.quadstack = std::move(*q);
+    return *slot;
+}
+
+class GlBrickMatch : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GlBrickMatch, QuadStackGlEqualsCpu) {
+    const BrickCase& c = brickCase(GetParam());
+    ASSERT_GT(c.gl.qs.brickCount(), 0u) << "the default build should choose brick leaves here";
+    ASSERT_TRUE(c.gl.quadstack);
+    uint64_t shown = 0, off = 0;
+    for (const RenderVariant& v : renderVariants(c.source, 64, 48)) {
+        auto want = c.gl.cpu->render(v.settings);
+        auto got = c.gl.quadstack->render(v.settings);
+        ASSERT_TRUE(want) << want.status().message();
+        ASSERT_TRUE(got) << got.status().message();
+        off += expectTolerant(*got, *want, GetParam() + ", " + v.label + ": GL differs from the CPU");
+        for (float z : want->depth) shown += std::isfinite(z);
+    }
+    EXPECT_GT(shown, 0u);
+    RecordProperty("off_pixels", std::to_string(off));
+}
+
+// Rays stopped on the budget inside a brick's voxel march resume at the next voxel.
+TEST_P(GlBrickMatch, StepBudgetDoesNotChangeTheImage) {
+    const BrickCase& c = brickCase(GetParam());
+    ASSERT_TRUE(c.gl.quadstack);
+    uint32_t most = 0;
+    for (const RenderVariant& v : renderVariants(c.source, 48, 32)) {
+        c.gl.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        auto a = c.gl.quadstack->render(v.settings);
+        c.gl.quadstack->setStepsPerDispatch(24);
+        auto b = c.gl.quadstack->render(v.settings);
+        most = std::max(most, c.gl.quadstack->lastDispatches());
+        c.gl.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        ASSERT_TRUE(a) << a.status().message();
+        ASSERT_TRUE(b) << b.status().message();
+        EXPECT_EQ(a->rgba, b->rgba) << GetParam() << ", " << v.label;
+        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
+            << GetParam() << ", " << v.label;
+    }
+    EXPECT_GT(most, 2u) << "the small budget should stop rays";
+    RecordProperty("dispatches", std::to_string(most));
+}
+
+// The pool holds every brick voxel once, at the narrowest index width for the palette.
+TEST_P(GlBrickMatch, PoolHoldsEveryBrickVoxel) {
+    const BrickCase& c = brickCase(GetParam());
+    ASSERT_GT(c.gl.qs.brickCount(), 0u);
+    ASSERT_TRUE(c.gl.quadstack);
+    const QuadStackSections& s = c.gl.qs.sections();
+    const std::vector<layout::Rect> rects = c.gl.qs.nodeRects();
+    uint64_t voxels = 0;
+    for (uint64_t n = 0; n < c.gl.qs.nodeCount(); ++n)
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i)
+            if (layout::isBrickAttr(s.intervals[i].attr))
+                voxels += uint64_t(rects[n].w) * rects[n].h * s.bricks[s.intervals[i].attr - layout::kBrickAttr].depth;
+    const uint64_t palette = s.palette.size();
+    const uint64_t indexBytes = palette <= 256 ? 1 : palette <= 65536 ? 2 : 4;
+    if (GetParam() == "mixed_u16") {
+        EXPECT_EQ(indexBytes, 2u);
+    } else if (GetParam() == "distinct_u32") {
+        EXPECT_EQ(indexBytes, 4u);
+    }
+    EXPECT_EQ(c.gl.quadstack->brickPoolBytes(), (voxels * indexBytes + 3) / 4 * 4);
+    EXPECT_GE(c.gl.quadstack->deviceBytes(), c.gl.quadstack->brickPoolBytes());
+    RecordProperty("pool_bytes", std::to_string(c.gl.quadstack->brickPoolBytes()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, GlBrickMatch,
+                         ::testing::Values("battery", "magnetic", "noise", "checker", "mixed_u16", "distinct_u32"),
+                         renderCaseTestName);
 
 TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {
     context();

@@ -1,7 +1,8 @@
 // QuadStack GL — GPU ray casters that compute the image of qs/render.h: the QuadStack ray
 // caster on the file's sections (tree, gstack table, heightfield directory and data,
-// MIPS) uploaded unchanged as shader storage buffers, and the dense-grid baseline (a 3D
-// texture walked by a voxel DDA). Both read the transfer function as a buffer of
+// MIPS) uploaded unchanged as shader storage buffers, its bricks decoded into a pool of
+// palette indices, and the dense-grid baseline (a 3D texture walked by a voxel DDA).
+// Both read the transfer function as a buffer of
 // {r, g, b, k} texels built with the CPU's detail::render::makeTexel, and write an RGBA32F
 // colour and an R32F depth texture that readback() turns into a qs::Image.
 //
@@ -89,13 +90,20 @@ public:
     static constexpr uint32_t kBandPixels = 1u << 20;
 
     // Uploads q's sections and `mips` (q's MIPS section or one built for it, e.g.
-    // QuadStackRenderer::mipmaps()). kLimitExceeded when a section exceeds
-    // GL_MAX_SHADER_STORAGE_BLOCK_SIZE (the message names the section, its size and the
-    // limit) or the volume's dimensions exceed 2^31 - 1; kUnsupported without a GL 4.5
-    // context. q must outlive the caster only during create (the sections are copied).
+    // QuadStackRenderer::mipmaps()), and the brick pool: the voxels of q's brick
+    // intervals (format 1.1, Brick_Intervals) decoded into palette indices. q must have
+    // passed validateStructure (as every QuadStack read or built has). kLimitExceeded when
+    // a section or the brick pool exceeds GL_MAX_SHADER_STORAGE_BLOCK_SIZE (the message
+    // names it, its size and the limit), the pool holds 2^32 voxels or more, or the
+    // volume's dimensions exceed 2^31 - 1; kUnsupported without a GL 4.5 context. q must
+    // outlive the caster only during create (the sections are copied).
     static Expected<std::unique_ptr<QuadStackGl>> create(const QuadStack& q, std::span<const uint8_t> mips);
     ~QuadStackGl() override;
 
+    // Bytes of the brick pool: the voxels of every brick interval, decoded at upload into
+    // palette indices of 1, 2 or 4 bytes (brick voxels × index bytes, rounded up to 4);
+    // 0 without bricks. Part of deviceBytes().
+    uint64_t brickPoolBytes() const { return mBrickPoolBytes; }
     // Dispatches the last frame took (one per band at least).
     uint32_t lastDispatches() const { return mDispatches; }
     // Sets the steps a ray takes per dispatch (at least 1; kStepsPerDispatch by default).
@@ -108,6 +116,7 @@ private:
     void bindData() const override;
     Status launch(uint32_t width, uint32_t height) override;
     uint32_t mDispatches = 0;
+    uint64_t mBrickPoolBytes = 0;
     uint32_t mSteps = kStepsPerDispatch;
     struct State;
     std::unique_ptr<State> mState;
