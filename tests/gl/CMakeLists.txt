@@ -20,8 +20,10 @@ set(RUN ${PROJECT_SOURCE_DIR}/tests/cli/expect.cmake)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME gl_cli_setup COMMAND ${CMAKE_COMMAND} -E make_directory ${GD})
 add_test(NAME gl_cli_data COMMAND qs gen strata ${GD}/strata.qs --dims 48 40 24 --seed 5)
+# A file with brick intervals (format 1.1): the battery family at this size is one brick.
+add_test(NAME gl_cli_data_bricks COMMAND qs gen battery ${GD}/battery.qs --dims 40 40 32 --seed 5)
 set_tests_properties(gl_cli_setup PROPERTIES FIXTURES_SETUP gl_dir)
-set_tests_properties(gl_cli_data PROPERTIES FIXTURES_SETUP gl_data FIXTURES_REQUIRED gl_dir)
+set_tests_properties(gl_cli_data gl_cli_data_bricks PROPERTIES FIXTURES_SETUP gl_data FIXTURES_REQUIRED gl_dir)
 
 # qs_gl_cli_test(NAME RC REGEX FILE COMMAND...): FILE "" when the command writes none.
 function(qs_gl_cli_test name rc regex out)
@@ -37,6 +39,8 @@ qs_gl_cli_test(render 0 "on OpenGL \\(.*4\\.[5-9]" ${GD}/gl.png
   ${QS} render ${GD}/strata.qs -o ${GD}/gl.png --size 128x72 --view 1 --backend gl)
 qs_gl_cli_test(render_composite_exr 0 "composite.*on OpenGL" ${GD}/gl.exr
   ${QS} render ${GD}/strata.qs -o ${GD}/gl.exr --size 96x64 --mode composite --backend gl --hide 1)
+qs_gl_cli_test(render_bricks 0 "composite, view 2, quadstack on OpenGL" ${GD}/gl_bricks.png
+  ${QS} render ${GD}/battery.qs -o ${GD}/gl_bricks.png --size 64x48 --view 2 --mode composite --backend gl)
 qs_gl_cli_test(render_dense 0 "dense on OpenGL" ${GD}/gl_dense.png
   ${QS} render ${GD}/strata.qs -o ${GD}/gl_dense.png --size 96x64 --backend gl --repr dense)
 qs_gl_cli_test(render_octree_refused 2 "--backend gl renders --repr quadstack or dense" ""
