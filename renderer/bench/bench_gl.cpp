@@ -108,8 +108,11 @@ int main(int argc, char** argv) {
         const QuadStackRenderer cpu = check(QuadStackRenderer::create(q), "mipmaps of " + f);
         auto qgl = check(gl::QuadStackGl::create(q, cpu.mipmaps()), "QuadStack GL on " + f);
         qgl->setStepsPerDispatch(steps);
-        std::printf("# %s: %llu brick intervals, brick pool %llu of the %llu bytes QuadStack GL holds\n", f.c_str(),
-                    static_cast<unsigned long long>(q.brickCount()), static_cast<unsigned long long>(qgl->brickPoolBytes()),
+        std::printf("# %s: bricks %llu (%llu bytes of brick data in the file), brick pool %llu of the %llu bytes "
+                    "QuadStack GL holds\n",
+                    f.c_str(), static_cast<unsigned long long>(q.brickCount()),
+                    static_cast<unsigned long long>(q.sections().brickData.size()),
+                    static_cast<unsigned long long>(qgl->brickPoolBytes()),
                     static_cast<unsigned long long>(qgl->deviceBytes()));
         auto dgl = check(gl::DenseGl::create(v.view()), "dense GL on " + f);
         const Dims d = v.dims();
