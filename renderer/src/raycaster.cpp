@@ -157,16 +157,18 @@ void decodeBrick(const QuadStack& q, uint64_t b, const layout::Rect& rect, std::
     const bc::BrickDims dims{rect.w, rect.h, rec.depth};
     const bc::BrickView view(s.brickData.data() + rec.offset, dims, q.type());
     out.resize(size_t(uint64_t(dims.w) * dims.h * dims.d));
+    // Blocks in their order (bx fastest, then by, then bz); edge blocks' padding is dropped.
     uint32_t v[bc::kBlockVoxels];
-    for (uint32_t bz = 0; bz < dims.nbz(); ++bz)
-        for (uint32_t by = 0; by < dims.nby(); ++by)
-            for (uint32_t bx = 0; bx < dims.nbx(); ++bx) {
-                view.decode(view.blockIndex(bx, by, bz), v);
-                for (uint32_t j = 0; j < bc::kBlockVoxels; ++j) {
-                    const uint32_t x = 4 * bx + (j & 3), y = 4 * by + ((j >> 2) & 3), z = 4 * bz + (j >> 4);
-                    if (x < dims.w && y < dims.h && z < dims.d) out[(size_t(z) * dims.h + y) * dims.w + x] = v[j];
-                }
-            }
+    const uint64_t nbx = dims.nbx(), nby = dims.nby();
+    for (uint64_t block = 0; block < dims.blocks(); ++block) {
+        view.decode(block, v);
+        const uint32_t x0 = uint32_t(block % nbx) * 4, y0 = uint32_t(block / nbx % nby) * 4;
+        const uint32_t z0 = uint32_t(block / (nbx * nby)) * 4;
+        for (uint32_t j = 0; j < bc::kBlockVoxels; ++j) {
+            const uint32_t x = x0 + (j & 3), y = y0 + ((j >> 2) & 3), z = z0 + (j >> 4);
+            if (x < dims.w && y < dims.h && z < dims.d) out[(size_t(z) * dims.h + y) * dims.w + x] = v[j];
+        }
+    }
 }
 
 // Builds the pool of q's bricks (empty without bricks). kLimitExceeded, before decoding,
@@ -178,21 +180,21 @@ Expected<BrickPool> makeBrickPool(const QuadStack& q) {
     const QuadStackSections& s = q.sections();
     const std::vector<layout::Rect> rects = brickRects(q);
     for (uint64_t b = 0; b < count; ++b) pool.voxels += uint64_t(rects[b].w) * rects[b].h * s.bricks[b].depth;
-    const std::string what = std::to_string(count) + " bricks, " + std::to_string(pool.voxels) + " voxels";
+    const std::string what = "brick pool of " + std::to_string(count) + " bricks and " + std::to_string(pool.voxels) + " voxels";
     if (pool.voxels > UINT32_MAX)
-        return {ErrorCode::kLimitExceeded, "the brick pool (" + what + ") exceeds the 2^32 indices the GL ray caster addresses"};
+        return {ErrorCode::kLimitExceeded, "the " + what + " exceeds the 2^32 indices the GL ray caster addresses"};
     // Valid files hold indices below the palette's size; the first pass finds the largest
     // index, so that a file that fails only full validation (§10, I4) keeps its
     // out-of-palette indices distinct (the shader skips them, as the CPU does).
     std::vector<uint32_t> voxels;
     uint32_t maxIndex = s.palette.empty() ? 0 : uint32_t(s.palette.size() - 1);
-    QS_RETURN_IF_ERROR(checkStorageLimit(("brick pool (" + what + ")").c_str(), pool.voxels * indexBytesFor(maxIndex)));
+    QS_RETURN_IF_ERROR(checkStorageLimit(what.c_str(), pool.voxels * indexBytesFor(maxIndex)));
     for (uint64_t b = 0; b < count; ++b) {
         decodeBrick(q, b, rects[b], voxels);
         for (uint32_t v : voxels) maxIndex = std::max(maxIndex, v);
     }
     pool.indexBytes = indexBytesFor(maxIndex);
-    QS_RETURN_IF_ERROR(checkStorageLimit(("brick pool (" + what + ")").c_str(), pool.bytes()));
+    QS_RETURN_IF_ERROR(checkStorageLimit(what.c_str(), pool.bytes()));
     pool.words.assign(size_t((pool.bytes() + 3) / 4), 0u);
     pool.table.reserve(size_t(8 * count));
     const uint32_t perWord = 4 / pool.indexBytes, bits = 8 * pool.indexBytes;

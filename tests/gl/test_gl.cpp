@@ -101,22 +101,54 @@ uint64_t expectTolerant(const Image& got, const Image& want, const std::string& 
 
 class GlMatch : public ::testing::TestWithParam<std::string> {};
 
+// Renders every variant of case c (width × height) on the CPU and on g's QuadStack GL
+// caster and expects them within the tolerance; returns the pixels the CPU shows
+// something in, over all variants.
+uint64_t expectQuadStackGlEqualsCpu(const RenderCase& c, const GlCase& g, uint32_t width, uint32_t height) {
+    uint64_t shown = 0, off = 0;
+    for (const RenderVariant& v : renderVariants(c, width, height)) {
+        auto want = g.cpu->render(v.settings);
+        auto got = g.quadstack->render(v.settings);
+        EXPECT_TRUE(want) << want.status().message();
+        EXPECT_TRUE(got) << got.status().message();
+        if (!want || !got) break;
+        off += expectTolerant(*got, *want, c.name + ", " + v.label + ": GL differs from the CPU");
+        for (float z : want->depth) shown += std::isfinite(z);
+    }
+    ::testing::Test::RecordProperty("off_pixels", std::to_string(off));
+    return shown;
+}
+
+// The resumable traversal: a tiny step budget (many dispatches per frame, rays resumed at
+// every kind of stop: region, column, piece and brick voxel starts) gives the default
+// budget's image bit for bit, at 48 × 32. Returns the most dispatches a frame took.
+uint32_t expectStepBudgetKeepsTheImage(const RenderCase& c, gl::QuadStackGl& caster) {
+    uint32_t most = 0;
+    for (const RenderVariant& v : renderVariants(c, 48, 32)) {
+        caster.setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        auto a = caster.render(v.settings);
+        caster.setStepsPerDispatch(24);
+        auto b = caster.render(v.settings);
+        most = std::max(most, caster.lastDispatches());
+        caster.setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        EXPECT_TRUE(a) << a.status().message();
+        EXPECT_TRUE(b) << b.status().message();
+        if (!a || !b) break;
+        EXPECT_EQ(a->rgba, b->rgba) << c.name << ", " << v.label;
+        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
+            << c.name << ", " << v.label;
+    }
+    ::testing::Test::RecordProperty("dispatches", std::to_string(most));
+    return most;
+}
+
 TEST_P(GlMatch, QuadStackGlEqualsCpu) {
     const GlCase& g = glCase(GetParam());
     ASSERT_TRUE(g.quadstack);
-    uint64_t shown = 0, off = 0;
-    for (const RenderVariant& v : renderVariants(renderCase(GetParam()))) {
-        auto want = g.cpu->render(v.settings);
-        auto got = g.quadstack->render(v.settings);
-        ASSERT_TRUE(want) << want.status().message();
-        ASSERT_TRUE(got) << got.status().message();
-        off += expectTolerant(*got, *want, GetParam() + ", " + v.label + ": GL differs from the CPU");
-        for (float z : want->depth) shown += std::isfinite(z);
-    }
+    const uint64_t shown = expectQuadStackGlEqualsCpu(renderCase(GetParam()), g, 96, 64);
     if (GetParam() != "noise") {
         EXPECT_GT(shown, 0u);
     }
-    RecordProperty("off_pixels", std::to_string(off));
 }
 
 TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
@@ -131,30 +163,13 @@ TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
     }
 }
 
-// The resumable traversal: a tiny step budget (many dispatches per frame, rays resumed at
-// every kind of stop: region, column and piece starts) gives the default budget's image
-// bit for bit.
 TEST_P(GlMatch, StepBudgetDoesNotChangeTheImage) {
     const GlCase& g = glCase(GetParam());
     ASSERT_TRUE(g.quadstack);
-    uint32_t most = 0;
-    for (const RenderVariant& v : renderVariants(renderCase(GetParam()), 48, 32)) {
-        g.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
-        auto a = g.quadstack->render(v.settings);
-        g.quadstack->setStepsPerDispatch(24);
-        auto b = g.quadstack->render(v.settings);
-        most = std::max(most, g.quadstack->lastDispatches());
-        g.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
-        ASSERT_TRUE(a) << a.status().message();
-        ASSERT_TRUE(b) << b.status().message();
-        EXPECT_EQ(a->rgba, b->rgba) << GetParam() << ", " << v.label;
-        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
-            << GetParam() << ", " << v.label;
-    }
+    const uint32_t most = expectStepBudgetKeepsTheImage(renderCase(GetParam()), *g.quadstack);
     if (GetParam() != "noise" && GetParam() != "constant") {
         EXPECT_GT(most, 2u) << "the small budget should stop rays";
     }
-    RecordProperty("dispatches", std::to_string(most));
 }
 
 // Rays long enough to run past llvmpipe's loop limit in one invocation: the battery family
@@ -367,39 +382,14 @@ TEST_P(GlBrickMatch, QuadStackGlEqualsCpu) {
     const BrickCase& c = brickCase(GetParam());
     ASSERT_GT(c.gl.qs.brickCount(), 0u) << "the default build should choose brick leaves here";
     ASSERT_TRUE(c.gl.quadstack);
-    uint64_t shown = 0, off = 0;
-    for (const RenderVariant& v : renderVariants(c.source, 64, 48)) {
-        auto want = c.gl.cpu->render(v.settings);
-        auto got = c.gl.quadstack->render(v.settings);
-        ASSERT_TRUE(want) << want.status().message();
-        ASSERT_TRUE(got) << got.status().message();
-        off += expectTolerant(*got, *want, GetParam() + ", " + v.label + ": GL differs from the CPU");
-        for (float z : want->depth) shown += std::isfinite(z);
-    }
-    EXPECT_GT(shown, 0u);
-    RecordProperty("off_pixels", std::to_string(off));
+    EXPECT_GT(expectQuadStackGlEqualsCpu(c.source, c.gl, 64, 48), 0u);
 }
 
 // Rays stopped on the budget inside a brick's voxel march resume at the next voxel.
 TEST_P(GlBrickMatch, StepBudgetDoesNotChangeTheImage) {
     const BrickCase& c = brickCase(GetParam());
     ASSERT_TRUE(c.gl.quadstack);
-    uint32_t most = 0;
-    for (const RenderVariant& v : renderVariants(c.source, 48, 32)) {
-        c.gl.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
-        auto a = c.gl.quadstack->render(v.settings);
-        c.gl.quadstack->setStepsPerDispatch(24);
-        auto b = c.gl.quadstack->render(v.settings);
-        most = std::max(most, c.gl.quadstack->lastDispatches());
-        c.gl.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
-        ASSERT_TRUE(a) << a.status().message();
-        ASSERT_TRUE(b) << b.status().message();
-        EXPECT_EQ(a->rgba, b->rgba) << GetParam() << ", " << v.label;
-        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
-            << GetParam() << ", " << v.label;
-    }
-    EXPECT_GT(most, 2u) << "the small budget should stop rays";
-    RecordProperty("dispatches", std::to_string(most));
+    EXPECT_GT(expectStepBudgetKeepsTheImage(c.source, *c.gl.quadstack), 2u) << "the small budget should stop rays";
 }
 
 // The pool holds every brick voxel once, at the narrowest index width for the palette.
