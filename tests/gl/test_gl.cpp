@@ -1,7 +1,8 @@
 // The OpenGL ray casters against the CPU reference (tests/render's fixtures: every
 // dataset family at a small scale and u16 / u32 volumes; the five standard views in both
-// modes, layers hidden, opacities overridden, a clip box, the eye inside), the dense GL
-// baseline against the QuadStack GL ray caster, and shader compile errors.
+// modes, layers hidden, opacities overridden, a clip box, the eye inside), built without
+// and with brick leaves (format 1.1: the brick pool), the dense GL baseline against the
+// QuadStack GL ray caster, and shader compile errors.
 //
 // Tolerance. The shaders evaluate the CPU's float expressions in the same order, but a
 // GLSL implementation need not round division, sqrt, exp2 and log2 as IEEE does (the
