@@ -30,6 +30,7 @@
 #include <random>
 
 #include "file_model.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/gl/context.h"
 #include "qs/gl/program.h"
 #include "qs/gl/raycaster.h"
@@ -420,6 +421,77 @@ TEST_P(GlBrickMatch, PoolHoldsEveryBrickVoxel) {
 INSTANTIATE_TEST_SUITE_P(Cases, GlBrickMatch,
                          ::testing::Values("battery", "magnetic", "noise", "checker", "mixed_u16", "distinct_u32"),
                          renderCaseTestName);
+
+// Bricks that pass the structural checks but not the invariant (§15.3, I4) render as on
+// the CPU, which skips a voxel outside its brick's z range or whose index is outside the
+// palette: a brick moved one voxel up (columns reach below it), and a u16 brick of a
+// 40-entry palette re-coded with indices from 1000 (the pool widens to 2-byte indices to
+// keep them apart from the palette's).
+QuadStack withBricks(const QuadStack& q, std::vector<layout::BrickRecord> records, std::vector<uint8_t> data) {
+    const QuadStackSections& s = q.sections();
+    QuadStack out = QuadStack::fromArrays(
+        q.desc(), {s.nodes.begin(), s.nodes.end()}, {s.intervals.begin(), s.intervals.end()},
+        {s.heightfields.begin(), s.heightfields.end()}, {s.heightfieldData.begin(), s.heightfieldData.end()},
+        {s.palette.begin(), s.palette.end()});
+    out.setBricks(std::move(records), std::move(data));
+    return out;
+}
+
+TEST(GlBricks, DamagedBricksRenderAsOnTheCpu) {
+    namespace bc = qs::detail::brick;
+    context();
+    // A noise block in a layered u8 volume: its brick, one voxel higher.
+    LayeredParams p;
+    p.dims = {45, 33, 29};
+    p.seed = 13;
+    RenderCase high{"brick moved up", makeLayered(p), TransferFunction::fromAttributes({}, std::nullopt)};
+    std::mt19937 rng(5);
+    for (uint32_t z = 0; z < 22; ++z)
+        for (uint32_t y = 2; y < 22; ++y)
+            for (uint32_t x = 0; x < 28; ++x) high.volume.set((uint64_t(z) * p.dims.h + y) * p.dims.w + x, 10 + rng() % 40);
+    const QuadStack built = buildQuadStack(high.volume.view()).value();
+    ASSERT_GT(built.brickCount(), 0u);
+    std::vector<layout::BrickRecord> moved(built.sections().bricks.begin(), built.sections().bricks.end());
+    for (size_t k = 0; k + 1 < moved.size(); ++k)
+        if (moved[k].z0 + moved[k].depth < p.dims.d) ++moved[k].z0;
+    GlCase a;
+    a.qs = withBricks(built, moved, {built.sections().brickData.begin(), built.sections().brickData.end()});
+
+    // u16 noise of 40 values: one brick over the volume, re-coded with indices >= 1000.
+    RenderCase wide{"indices outside the palette", makeNoise({24, 20, 16}, AttrType::kU16, 40, 9),
+                    TransferFunction::fromAttributes({}, std::nullopt)};
+    const QuadStack noise = buildQuadStack(wide.volume.view()).value();
+    ASSERT_EQ(noise.brickCount(), 1u);
+    ASSERT_EQ(noise.nodeCount(), 1u) << "the root is the brick leaf";
+    const Dims d = wide.volume.dims();
+    const bc::BrickDims dims{d.w, d.h, noise.sections().bricks[0].depth};
+    const bc::BrickView view(noise.sections().brickData.data(), dims, AttrType::kU16);
+    std::vector<uint8_t> payload;
+    ASSERT_TRUE(bc::encodeBrick(
+        dims, AttrType::kU16,
+        [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t(&v)[bc::kBlockVoxels]) {
+            for (uint32_t i = 0; i < bc::kBlockVoxels; ++i) {
+                const uint32_t x = std::min(4 * bx + (i & 3), d.w - 1), y = std::min(4 * by + ((i >> 2) & 3), d.h - 1);
+                const uint32_t z = std::min(4 * bz + (i >> 4), dims.d - 1);
+                v[i] = (x + 2 * y + 3 * z) % 5 == 0 ? 1000 + x : view.sample(x, y, z);
+            }
+        },
+        1, payload));
+    GlCase b;
+    b.qs = withBricks(noise, {{0, dims.d, 0}, {0, 0, payload.size()}}, payload);
+
+    for (auto [c, g] : {std::pair{&high, &a}, std::pair{&wide, &b}}) {
+        SCOPED_TRACE(c->name);
+        ASSERT_TRUE(validateStructure(g->qs)) << validateStructure(g->qs).message();
+        EXPECT_EQ(validateInvariant(g->qs).code(), ErrorCode::kInvariantViolation);
+        g->cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(g->qs).value());
+        auto q = gl::QuadStackGl::create(g->qs, g->cpu->mipmaps());
+        ASSERT_TRUE(q) << q.status().message();
+        g->quadstack = std::move(*q);
+        EXPECT_GT(expectQuadStackGlEqualsCpu(*c, *g, 64, 48), 0u);
+    }
+    EXPECT_EQ(b.quadstack->brickPoolBytes(), d.voxels() * 2) << "2-byte indices for indices from 1000";
+}
 
 TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {
     context();
