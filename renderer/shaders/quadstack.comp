@@ -1,19 +1,20 @@
-// QuadStack GL — the QuadStack ray caster (paper §6.2, §7.1) on the file's sections as
-// shader storage buffers: the port of libqs/src/render_quadstack.cpp, the traversal that
-// qs/render.h ("The QuadStack traversal") writes down. Per ray a fixed path of levels and
-// a fixed stack of column frames, no recursion; 32-bit integers throughout (slab indices
-// are int: dimensions below 2^31).
+// QuadStack GL — the QuadStack ray caster (paper §6.2, §7.1; brick intervals as §7.2
+// codes them) on the file's sections as shader storage buffers: the port of
+// libqs/src/render_quadstack.cpp, the traversal that qs/render.h ("The QuadStack
+// traversal") writes down. Per ray a fixed path of levels and a fixed stack of column
+// frames, no recursion; 32-bit integers throughout (slab indices are int: dimensions
+// below 2^31).
 //
 // Resumable. An invocation runs at most uBudget steps of the traversal (loop iterations,
 // weighted by the loops nested in them) and then stops at the next point where the rest
-// of the ray can be started afresh: the start of a region, of a column, or of a piece in
-// a column, whose t it stores in rayState with the sink's state. The host dispatches
-// again over the rays left unfinished (resumeOut) until none is left. Restarting at t
-// gives the same runs as going on: the image of qs/render.h does not depend on where the
-// traversal splits the ray (split pieces of one value are merged again by the sink, and
-// every piece end is the same plane crossing either way). This keeps every invocation
-// far below loop limits such as llvmpipe's 65535 iterations per invocation, and the
-// length of one dispatch bounded on any GPU.
+// of the ray can be started afresh: the start of a region, of a column, of a piece in a
+// column, or of a voxel in a brick interval's piece, whose t it stores in rayState with
+// the sink's state. The host dispatches again over the rays left unfinished (resumeOut)
+// until none is left. Restarting at t gives the same runs as going on: the image of
+// qs/render.h does not depend on where the traversal splits the ray (split pieces of one
+// value are merged again by the sink, and every piece end is the same plane crossing
+// either way). This keeps every invocation far below loop limits such as llvmpipe's
+// 65535 iterations per invocation, and the length of one dispatch bounded on any GPU.
 
 layout(std430, binding = 1) readonly buffer Tree { uvec2 treeNode[]; };      // firstChild, firstInterval
 layout(std430, binding = 2) readonly buffer Gstacks { uvec2 interval[]; };  // attr, top
