@@ -493,6 +493,40 @@ TEST(GlBricks, DamagedBricksRenderAsOnTheCpu) {
     EXPECT_EQ(b.quadstack->brickPoolBytes(), d.voxels() * 2) << "2-byte indices for indices from 1000";
 }
 
+// A brick pool above GL_MAX_SHADER_STORAGE_BLOCK_SIZE is refused before anything is
+// decoded, with a message that names the pool and the limit: one constant brick (a small
+// payload) over a plane just large enough, where the GL's limit is small enough to exceed
+// in a test (llvmpipe: 128 MiB).
+TEST(GlBricks, PoolAboveTheStorageLimitIsRefused) {
+    namespace bc = qs::detail::brick;
+    context();
+    GLint64 limit = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
+    if (limit > (GLint64(1) << 30)) GTEST_SKIP() << "GL_MAX_SHADER_STORAGE_BLOCK_SIZE is " << limit;
+    const QuadStack noise = buildQuadStack(makeNoise({16, 16, 64}, AttrType::kU8, 40, 3).view()).value();
+    ASSERT_EQ(noise.nodeCount(), 1u) << "the root is the brick leaf";
+    const uint32_t side = (uint32_t(std::sqrt(double(limit) / 64.0)) + 4) & ~3u;  // side² × 64 > limit
+    const bc::BrickDims dims{side, side, 64};
+    std::vector<uint8_t> payload;
+    ASSERT_TRUE(bc::encodeBrick(
+        dims, AttrType::kU8, [](uint32_t, uint32_t, uint32_t, uint32_t(&v)[bc::kBlockVoxels]) { std::fill_n(v, 64, 1u); },
+        0, payload));
+    VolumeDesc desc = noise.desc();
+    desc.dims = {side, side, 64};
+    const QuadStackSections& s = noise.sections();
+    QuadStack big = QuadStack::fromArrays(desc, {s.nodes.begin(), s.nodes.end()}, {s.intervals.begin(), s.intervals.end()},
+                                          {s.heightfields.begin(), s.heightfields.end()}, {}, {s.palette.begin(), s.palette.end()});
+    big.setBricks({{0, 64, 0}, {0, 0, payload.size()}}, payload);
+    ASSERT_TRUE(validateStructure(big)) << validateStructure(big).message();
+    const QuadStackRenderer cpu = QuadStackRenderer::create(big).value();
+    auto caster = gl::QuadStackGl::create(big, cpu.mipmaps());
+    ASSERT_FALSE(caster);
+    EXPECT_EQ(caster.status().code(), ErrorCode::kLimitExceeded);
+    const std::string m = caster.status().message();
+    EXPECT_NE(m.find("brick pool of 1 bricks and " + std::to_string(dims.blocks() * 64) + " voxels"), std::string::npos) << m;
+    EXPECT_NE(m.find("GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" + std::to_string(limit) + " bytes)"), std::string::npos) << m;
+}
+
 TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {
     context();
     const gl::ShaderSource common = gl::embeddedShader("common.glsl").value();
