@@ -503,6 +503,7 @@ TEST(GlBricks, PoolAboveTheStorageLimitIsRefused) {
     GLint64 limit = 0;
     glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
     if (limit > (GLint64(1) << 30)) GTEST_SKIP() << "GL_MAX_SHADER_STORAGE_BLOCK_SIZE is " << limit;
+    RecordProperty("limit_bytes", std::to_string(limit));
     const QuadStack noise = buildQuadStack(makeNoise({16, 16, 64}, AttrType::kU8, 40, 3).view()).value();
     ASSERT_EQ(noise.nodeCount(), 1u) << "the root is the brick leaf";
     const uint32_t side = (uint32_t(std::sqrt(double(limit) / 64.0)) + 4) & ~3u;  // side² × 64 > limit
