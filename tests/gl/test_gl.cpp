@@ -1,7 +1,8 @@
 // The OpenGL ray casters against the CPU reference (tests/render's fixtures: every
 // dataset family at a small scale and u16 / u32 volumes; the five standard views in both
-// modes, layers hidden, opacities overridden, a clip box, the eye inside), the dense GL
-// baseline against the QuadStack GL ray caster, and shader compile errors.
+// modes, layers hidden, opacities overridden, a clip box, the eye inside), built without
+// and with brick leaves (format 1.1: the brick pool), the dense GL baseline against the
+// QuadStack GL ray caster, and shader compile errors.
 //
 // Tolerance. The shaders evaluate the CPU's float expressions in the same order, but a
 // GLSL implementation need not round division, sqrt, exp2 and log2 as IEEE does (the
@@ -26,8 +27,10 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <random>
 
 #include "file_model.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/gl/context.h"
 #include "qs/gl/program.h"
 #include "qs/gl/raycaster.h"
@@ -50,8 +53,8 @@ gl::Context& context() {
     return *ctx;
 }
 
-// The GL ray caster does not render brick intervals (format 1.1) yet: the cases are built
-// without them (GlBricks checks the refusal).
+// The sweep over every family builds without brick leaves, so that it tests the stack
+// traversal everywhere; GlBrickMatch renders the default builds, with bricks.
 BuildOptions noBricks() {
     BuildOptions o;
     o.brickLeaves = false;
@@ -100,22 +103,54 @@ uint64_t expectTolerant(const Image& got, const Image& want, const std::string& 
 
 class GlMatch : public ::testing::TestWithParam<std::string> {};
 
+// Renders every variant of case c (width × height) on the CPU and on g's QuadStack GL
+// caster and expects them within the tolerance; returns the pixels the CPU shows
+// something in, over all variants.
+uint64_t expectQuadStackGlEqualsCpu(const RenderCase& c, const GlCase& g, uint32_t width, uint32_t height) {
+    uint64_t shown = 0, off = 0;
+    for (const RenderVariant& v : renderVariants(c, width, height)) {
+        auto want = g.cpu->render(v.settings);
+        auto got = g.quadstack->render(v.settings);
+        EXPECT_TRUE(want) << want.status().message();
+        EXPECT_TRUE(got) << got.status().message();
+        if (!want || !got) break;
+        off += expectTolerant(*got, *want, c.name + ", " + v.label + ": GL differs from the CPU");
+        for (float z : want->depth) shown += std::isfinite(z);
+    }
+    ::testing::Test::RecordProperty("off_pixels", std::to_string(off));
+    return shown;
+}
+
+// The resumable traversal: a tiny step budget (many dispatches per frame, rays resumed at
+// every kind of stop: region, column, piece and brick voxel starts) gives the default
+// budget's image bit for bit, at 48 × 32. Returns the most dispatches a frame took.
+uint32_t expectStepBudgetKeepsTheImage(const RenderCase& c, gl::QuadStackGl& caster) {
+    uint32_t most = 0;
+    for (const RenderVariant& v : renderVariants(c, 48, 32)) {
+        caster.setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        auto a = caster.render(v.settings);
+        caster.setStepsPerDispatch(24);
+        auto b = caster.render(v.settings);
+        most = std::max(most, caster.lastDispatches());
+        caster.setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
+        EXPECT_TRUE(a) << a.status().message();
+        EXPECT_TRUE(b) << b.status().message();
+        if (!a || !b) break;
+        EXPECT_EQ(a->rgba, b->rgba) << c.name << ", " << v.label;
+        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
+            << c.name << ", " << v.label;
+    }
+    ::testing::Test::RecordProperty("dispatches", std::to_string(most));
+    return most;
+}
+
 TEST_P(GlMatch, QuadStackGlEqualsCpu) {
     const GlCase& g = glCase(GetParam());
     ASSERT_TRUE(g.quadstack);
-    uint64_t shown = 0, off = 0;
-    for (const RenderVariant& v : renderVariants(renderCase(GetParam()))) {
-        auto want = g.cpu->render(v.settings);
-        auto got = g.quadstack->render(v.settings);
-        ASSERT_TRUE(want) << want.status().message();
-        ASSERT_TRUE(got) << got.status().message();
-        off += expectTolerant(*got, *want, GetParam() + ", " + v.label + ": GL differs from the CPU");
-        for (float z : want->depth) shown += std::isfinite(z);
-    }
+    const uint64_t shown = expectQuadStackGlEqualsCpu(renderCase(GetParam()), g, 96, 64);
     if (GetParam() != "noise") {
         EXPECT_GT(shown, 0u);
     }
-    RecordProperty("off_pixels", std::to_string(off));
 }
 
 TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
@@ -130,30 +165,13 @@ TEST_P(GlMatch, DenseGlEqualsQuadStackGl) {
     }
 }
 
-// The resumable traversal: a tiny step budget (many dispatches per frame, rays resumed at
-// every kind of stop: region, column and piece starts) gives the default budget's image
-// bit for bit.
 TEST_P(GlMatch, StepBudgetDoesNotChangeTheImage) {
     const GlCase& g = glCase(GetParam());
     ASSERT_TRUE(g.quadstack);
-    uint32_t most = 0;
-    for (const RenderVariant& v : renderVariants(renderCase(GetParam()), 48, 32)) {
-        g.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
-        auto a = g.quadstack->render(v.settings);
-        g.quadstack->setStepsPerDispatch(24);
-        auto b = g.quadstack->render(v.settings);
-        most = std::max(most, g.quadstack->lastDispatches());
-        g.quadstack->setStepsPerDispatch(gl::QuadStackGl::kStepsPerDispatch);
-        ASSERT_TRUE(a) << a.status().message();
-        ASSERT_TRUE(b) << b.status().message();
-        EXPECT_EQ(a->rgba, b->rgba) << GetParam() << ", " << v.label;
-        EXPECT_EQ(std::memcmp(a->depth.data(), b->depth.data(), a->depth.size() * sizeof(float)), 0)
-            << GetParam() << ", " << v.label;
-    }
+    const uint32_t most = expectStepBudgetKeepsTheImage(renderCase(GetParam()), *g.quadstack);
     if (GetParam() != "noise" && GetParam() != "constant") {
         EXPECT_GT(most, 2u) << "the small budget should stop rays";
     }
-    RecordProperty("dispatches", std::to_string(most));
 }
 
 // Rays long enough to run past llvmpipe's loop limit in one invocation: the battery family
@@ -307,18 +325,207 @@ TEST(GlLimits, WidestPlanes) {
     }
 }
 
-// A file with brick intervals is refused with a message that says so (before any GL call).
-TEST(GlBricks, RefusedWithAClearError) {
-    gen::GenParams p;
-    p.family = "noise";
-    p.scale = 0.125;
-    const QuadStack q = buildQuadStack(gen::generate(p).value().view()).value();
-    ASSERT_GT(q.brickCount(), 0u);
-    const QuadStackRenderer cpu = QuadStackRenderer::create(q).value();
-    auto caster = gl::QuadStackGl::create(q, cpu.mipmaps());
+// Brick intervals (format 1.1, Brick_Intervals), rendered from the brick pool: the
+// families whose default build has bricks (battery, magnetic, noise, checker), a noise
+// block in a layered u16 volume with more than 256 palette entries (2-byte pool indices)
+// and a u32 volume of 41^3 distinct values (4-byte indices). The sweep of variants of
+// GlMatch at 64 × 48: five views in both modes, layers hidden, opacities overridden, a
+// clip box, the eye inside.
+RenderCase makeBrickCase(const std::string& name) {
+    if (name != "mixed_u16" && name != "distinct_u32") return renderCase(name);
+    RenderCase c;
+    c.name = name;
+    std::mt19937 rng(7);
+    if (name == "mixed_u16") {
+        LayeredParams p;
+        p.dims = {45, 33, 29};
+        p.type = AttrType::kU16;
+        p.seed = 13;
+        c.volume = makeLayered(p);
+        for (uint32_t z = 4; z < 26; ++z)
+            for (uint32_t y = 2; y < 22; ++y)
+                for (uint32_t x = 0; x < 28; ++x) c.volume.set((uint64_t(z) * p.dims.h + y) * p.dims.w + x, 100 + rng() % 400);
+    } else {
+        const Dims d{41, 41, 41};
+        c.volume = Volume::create({d, AttrType::kU32, std::nullopt}).value();
+        std::vector<uint32_t> values(size_t(d.voxels()));
+        for (size_t i = 0; i < values.size(); ++i) values[i] = uint32_t(3 * i + 1);
+        std::shuffle(values.begin(), values.end(), rng);
+        for (size_t i = 0; i < values.size(); ++i) c.volume.set(i, values[i]);
+    }
+    c.tf = TransferFunction::fromAttributes({}, std::nullopt);
+    return c;
+}
+
+struct BrickCase {
+    RenderCase source;
+    GlCase gl;
+};
+
+const BrickCase& brickCase(const std::string& name) {
+    context();
+    static std::map<std::string, std::unique_ptr<BrickCase>> cache;
+    auto& slot = cache[name];
+    if (slot) return *slot;
+    slot = std::make_unique<BrickCase>();
+    slot->source = makeBrickCase(name);
+    GlCase& g = slot->gl;
+    g.qs = buildQuadStack(slot->source.volume.view()).value();
+    g.cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(g.qs).value());
+    auto q = gl::QuadStackGl::create(g.qs, g.cpu->mipmaps());
+    EXPECT_TRUE(q) << q.status().message();
+    if (q) g.quadstack = std::move(*q);
+    return *slot;
+}
+
+class GlBrickMatch : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GlBrickMatch, QuadStackGlEqualsCpu) {
+    const BrickCase& c = brickCase(GetParam());
+    ASSERT_GT(c.gl.qs.brickCount(), 0u) << "the default build should choose brick leaves here";
+    ASSERT_TRUE(c.gl.quadstack);
+    EXPECT_GT(expectQuadStackGlEqualsCpu(c.source, c.gl, 64, 48), 0u);
+}
+
+// Rays stopped on the budget inside a brick's voxel march resume at the next voxel.
+TEST_P(GlBrickMatch, StepBudgetDoesNotChangeTheImage) {
+    const BrickCase& c = brickCase(GetParam());
+    ASSERT_TRUE(c.gl.quadstack);
+    EXPECT_GT(expectStepBudgetKeepsTheImage(c.source, *c.gl.quadstack), 2u) << "the small budget should stop rays";
+}
+
+// The pool holds every brick voxel once, at the narrowest index width for the palette.
+TEST_P(GlBrickMatch, PoolHoldsEveryBrickVoxel) {
+    const BrickCase& c = brickCase(GetParam());
+    ASSERT_GT(c.gl.qs.brickCount(), 0u);
+    ASSERT_TRUE(c.gl.quadstack);
+    const QuadStackSections& s = c.gl.qs.sections();
+    const std::vector<layout::Rect> rects = c.gl.qs.nodeRects();
+    uint64_t voxels = 0;
+    for (uint64_t n = 0; n < c.gl.qs.nodeCount(); ++n)
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i)
+            if (layout::isBrickAttr(s.intervals[i].attr))
+                voxels += uint64_t(rects[n].w) * rects[n].h * s.bricks[s.intervals[i].attr - layout::kBrickAttr].depth;
+    const uint64_t palette = s.palette.size();
+    const uint64_t indexBytes = palette <= 256 ? 1 : palette <= 65536 ? 2 : 4;
+    if (GetParam() == "mixed_u16") {
+        EXPECT_EQ(indexBytes, 2u);
+    } else if (GetParam() == "distinct_u32") {
+        EXPECT_EQ(indexBytes, 4u);
+    }
+    EXPECT_EQ(c.gl.quadstack->brickPoolBytes(), (voxels * indexBytes + 3) / 4 * 4);
+    EXPECT_GE(c.gl.quadstack->deviceBytes(), c.gl.quadstack->brickPoolBytes());
+    RecordProperty("pool_bytes", std::to_string(c.gl.quadstack->brickPoolBytes()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, GlBrickMatch,
+                         ::testing::Values("battery", "magnetic", "noise", "checker", "mixed_u16", "distinct_u32"),
+                         renderCaseTestName);
+
+// Bricks that pass the structural checks but not the invariant (§15.3, I4) render as on
+// the CPU, which skips a voxel outside its brick's z range or whose index is outside the
+// palette: a brick moved one voxel up (columns reach below it), and a u16 brick of a
+// 40-entry palette re-coded with indices from 1000 (the pool widens to 2-byte indices to
+// keep them apart from the palette's).
+QuadStack withBricks(const QuadStack& q, std::vector<layout::BrickRecord> records, std::vector<uint8_t> data) {
+    const QuadStackSections& s = q.sections();
+    QuadStack out = QuadStack::fromArrays(
+        q.desc(), {s.nodes.begin(), s.nodes.end()}, {s.intervals.begin(), s.intervals.end()},
+        {s.heightfields.begin(), s.heightfields.end()}, {s.heightfieldData.begin(), s.heightfieldData.end()},
+        {s.palette.begin(), s.palette.end()});
+    out.setBricks(std::move(records), std::move(data));
+    return out;
+}
+
+TEST(GlBricks, DamagedBricksRenderAsOnTheCpu) {
+    namespace bc = qs::detail::brick;
+    context();
+    // A noise block in a layered u8 volume: its brick, one voxel higher.
+    LayeredParams p;
+    p.dims = {45, 33, 29};
+    p.seed = 13;
+    RenderCase high{"brick moved up", makeLayered(p), TransferFunction::fromAttributes({}, std::nullopt)};
+    std::mt19937 rng(5);
+    for (uint32_t z = 0; z < 22; ++z)
+        for (uint32_t y = 2; y < 22; ++y)
+            for (uint32_t x = 0; x < 28; ++x) high.volume.set((uint64_t(z) * p.dims.h + y) * p.dims.w + x, 10 + rng() % 40);
+    const QuadStack built = buildQuadStack(high.volume.view()).value();
+    ASSERT_GT(built.brickCount(), 0u);
+    std::vector<layout::BrickRecord> moved(built.sections().bricks.begin(), built.sections().bricks.end());
+    for (size_t k = 0; k + 1 < moved.size(); ++k)
+        if (moved[k].z0 + moved[k].depth < p.dims.d) ++moved[k].z0;
+    GlCase a;
+    a.qs = withBricks(built, moved, {built.sections().brickData.begin(), built.sections().brickData.end()});
+
+    // u16 noise of 40 values: one brick over the volume, re-coded with indices >= 1000.
+    RenderCase wide{"indices outside the palette", makeNoise({24, 20, 16}, AttrType::kU16, 40, 9),
+                    TransferFunction::fromAttributes({}, std::nullopt)};
+    const QuadStack noise = buildQuadStack(wide.volume.view()).value();
+    ASSERT_EQ(noise.brickCount(), 1u);
+    ASSERT_EQ(noise.nodeCount(), 1u) << "the root is the brick leaf";
+    const Dims d = wide.volume.dims();
+    const bc::BrickDims dims{d.w, d.h, noise.sections().bricks[0].depth};
+    const bc::BrickView view(noise.sections().brickData.data(), dims, AttrType::kU16);
+    std::vector<uint8_t> payload;
+    ASSERT_TRUE(bc::encodeBrick(
+        dims, AttrType::kU16,
+        [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t(&v)[bc::kBlockVoxels]) {
+            for (uint32_t i = 0; i < bc::kBlockVoxels; ++i) {
+                const uint32_t x = std::min(4 * bx + (i & 3), d.w - 1), y = std::min(4 * by + ((i >> 2) & 3), d.h - 1);
+                const uint32_t z = std::min(4 * bz + (i >> 4), dims.d - 1);
+                v[i] = (x + 2 * y + 3 * z) % 5 == 0 ? 1000 + x : view.sample(x, y, z);
+            }
+        },
+        1, payload));
+    GlCase b;
+    b.qs = withBricks(noise, {{0, dims.d, 0}, {0, 0, payload.size()}}, payload);
+
+    for (auto [c, g] : {std::pair{&high, &a}, std::pair{&wide, &b}}) {
+        SCOPED_TRACE(c->name);
+        ASSERT_TRUE(validateStructure(g->qs)) << validateStructure(g->qs).message();
+        EXPECT_EQ(validateInvariant(g->qs).code(), ErrorCode::kInvariantViolation);
+        g->cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(g->qs).value());
+        auto q = gl::QuadStackGl::create(g->qs, g->cpu->mipmaps());
+        ASSERT_TRUE(q) << q.status().message();
+        g->quadstack = std::move(*q);
+        EXPECT_GT(expectQuadStackGlEqualsCpu(*c, *g, 64, 48), 0u);
+    }
+    EXPECT_EQ(b.quadstack->brickPoolBytes(), d.voxels() * 2) << "2-byte indices for indices from 1000";
+}
+
+// A brick pool above GL_MAX_SHADER_STORAGE_BLOCK_SIZE is refused before anything is
+// decoded, with a message that names the pool and the limit: one constant brick (a small
+// payload) over a plane just large enough, where the GL's limit is small enough to exceed
+// in a test (llvmpipe: 128 MiB).
+TEST(GlBricks, PoolAboveTheStorageLimitIsRefused) {
+    namespace bc = qs::detail::brick;
+    context();
+    GLint64 limit = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &limit);
+    if (limit > (GLint64(1) << 30)) GTEST_SKIP() << "GL_MAX_SHADER_STORAGE_BLOCK_SIZE is " << limit;
+    RecordProperty("limit_bytes", std::to_string(limit));
+    const QuadStack noise = buildQuadStack(makeNoise({16, 16, 64}, AttrType::kU8, 40, 3).view()).value();
+    ASSERT_EQ(noise.nodeCount(), 1u) << "the root is the brick leaf";
+    const uint32_t side = (uint32_t(std::sqrt(double(limit) / 64.0)) + 4) & ~3u;  // side² × 64 > limit
+    const bc::BrickDims dims{side, side, 64};
+    std::vector<uint8_t> payload;
+    ASSERT_TRUE(bc::encodeBrick(
+        dims, AttrType::kU8, [](uint32_t, uint32_t, uint32_t, uint32_t(&v)[bc::kBlockVoxels]) { std::fill_n(v, 64, 1u); },
+        0, payload));
+    VolumeDesc desc = noise.desc();
+    desc.dims = {side, side, 64};
+    const QuadStackSections& s = noise.sections();
+    QuadStack big = QuadStack::fromArrays(desc, {s.nodes.begin(), s.nodes.end()}, {s.intervals.begin(), s.intervals.end()},
+                                          {s.heightfields.begin(), s.heightfields.end()}, {}, {s.palette.begin(), s.palette.end()});
+    big.setBricks({{0, 64, 0}, {0, 0, payload.size()}}, payload);
+    ASSERT_TRUE(validateStructure(big)) << validateStructure(big).message();
+    const QuadStackRenderer cpu = QuadStackRenderer::create(big).value();
+    auto caster = gl::QuadStackGl::create(big, cpu.mipmaps());
     ASSERT_FALSE(caster);
-    EXPECT_EQ(caster.status().code(), ErrorCode::kUnsupported);
-    EXPECT_NE(caster.status().message().find("brick intervals"), std::string::npos) << caster.status().message();
+    EXPECT_EQ(caster.status().code(), ErrorCode::kLimitExceeded);
+    const std::string m = caster.status().message();
+    EXPECT_NE(m.find("brick pool of 1 bricks and " + std::to_string(dims.blocks() * 64) + " voxels"), std::string::npos) << m;
+    EXPECT_NE(m.find("GL_MAX_SHADER_STORAGE_BLOCK_SIZE (" + std::to_string(limit) + " bytes)"), std::string::npos) << m;
 }
 
 TEST(GlShaders, BrokenShaderFailsWithTheCompilersMessage) {
