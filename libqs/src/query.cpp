@@ -5,11 +5,13 @@
 // path (path[depth]); a heightfield record names the depth of its owning node, whose
 // rectangle is its domain.
 #include <algorithm>
+#include <mutex>
 #include <string>
 
 #include "qs/detail/brick_codec.h"
 #include "qs/detail/interval_search.h"
 #include "qs/detail/parallel.h"
+#include "qs/mipmap.h"
 #include "qs/quadstack.h"
 #include "qs/stream.h"
 
@@ -44,7 +46,83 @@ QuadStack QuadStack::fromSections(const VolumeDesc& desc, const QuadStackSection
     q.mDesc = desc;
     q.mSections = sections;
     q.mBacking = std::move(backing);
+    q.mHeightBounds = std::make_shared<HeightBounds>();
     return q;
+}
+
+struct QuadStack::HeightBounds {
+    std::once_flag once;
+    std::vector<uint32_t> minMax;
+};
+
+namespace {
+
+// The least and greatest height of every heightfield record (QuadStack::heightBounds()):
+// from the 1 × 1 level of the MIPS section where there is one (O(records)), else by
+// decoding each record once over its domain, found by walking the tree (O(samples)).
+// Records that no interval references keep the bounds [0, 2^32 - 1], which decide nothing.
+std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
+    const QuadStackSections& s = q.sections();
+    const size_t records = s.heightfields.size();
+    std::vector<uint32_t> mm(2 * records);
+    for (size_t r = 0; r < records; ++r) mm[2 * r + 1] = UINT32_MAX;
+    std::vector<uint8_t> done(records, 0);
+    for (size_t r = 0; r < records; ++r)
+        if (s.heightfields[r].codec == uint8_t(layout::HfCodec::kConstant)) {
+            mm[2 * r] = mm[2 * r + 1] = s.heightfields[r].base;
+            done[r] = 1;
+        }
+    if (!s.mipmaps.empty()) {
+        if (auto view = MipmapView::open(q)) {
+            for (uint32_t r = 0; r < records; ++r) {
+                const uint32_t levels = view->levelCount(r);
+                if (done[r] || levels == 0) continue;
+                const MinMax t = view->texel(r, levels - 1, 0, 0);
+                mm[2 * r] = t.min;
+                mm[2 * r + 1] = t.max;
+                done[r] = 1;
+            }
+        }
+    }
+    // The rest by decoding: the domain of a record is the rectangle of its owning node on
+    // the path of any node that references it.
+    const std::vector<Rect> rects = q.nodeRects();
+    const std::vector<uint32_t> depths = q.nodeDepths();
+    std::vector<uint32_t> parent(rects.size(), 0);
+    for (uint32_t n = 0; n < rects.size(); ++n) {
+        const uint32_t c = s.nodes[n].firstChild;
+        if (c == 0) continue;
+        const uint32_t k = layout::childCount(rects[n]);
+        for (uint32_t i = 0; i < k && c + i < rects.size(); ++i) parent[c + i] = n;
+    }
+    std::vector<uint32_t> heights;
+    for (uint32_t n = 0; n < rects.size(); ++n) {
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
+            const uint32_t t = s.intervals[i].top;
+            if ((t & layout::kInlineTop) || t >= records || done[t]) continue;
+            const layout::HeightfieldRecord& rec = s.heightfields[t];
+            uint32_t owner = n;
+            while (depths[owner] > rec.depth && owner != 0) owner = parent[owner];
+            const Rect& r = rects[owner];
+            const CodecInfo* codec = findCodec(rec.codec);
+            if (!codec || r.w == 0 || r.h == 0) continue;
+            heights.resize(uint64_t(r.w) * r.h);
+            codec->decodeRect(rec, s.heightfieldData.data() + rec.offset, r.w, r.h, {0, 0, r.w, r.h}, heights.data());
+            const auto [lo, hi] = std::minmax_element(heights.begin(), heights.end());
+            mm[2 * t] = *lo;
+            mm[2 * t + 1] = *hi;
+            done[t] = 1;
+        }
+    }
+    return mm;
+}
+
+}  // namespace
+
+const uint32_t* QuadStack::heightBounds() const {
+    if (!mHeightBounds) return nullptr;
+    std::call_once(mHeightBounds->once, [this] { mHeightBounds->minMax = computeHeightBounds(*this); });
+    return mHeightBounds->minMax.data();
 }
 
 void QuadStack::setMipmaps(std::vector<uint8_t> bytes) {
@@ -128,15 +206,30 @@ inline uint32_t QuadStack::topAt(uint32_t interval, const Rect* path, uint32_t x
     return heightfieldSample(rec, mSections.heightfieldData.data() + rec.offset, r.w, x - r.x0, y - r.y0);
 }
 
+inline bool QuadStack::topAbove(uint32_t interval, const Rect* path, uint32_t x, uint32_t y, uint32_t z,
+                                const uint32_t* bounds) const {
+    const uint32_t t = mSections.intervals[interval].top;
+    if (t & layout::kInlineTop) return (t & layout::kMaxInlineHeight) > z;
+    if (bounds) {
+        if (z < bounds[2 * uint64_t(t)]) return true;
+        if (z >= bounds[2 * uint64_t(t) + 1]) return false;
+    }
+    const layout::HeightfieldRecord& rec = mSections.heightfields[t];
+    const Rect& r = path[rec.depth];
+    return heightfieldSample(rec, mSections.heightfieldData.data() + rec.offset, r.w, x - r.x0, y - r.y0) > z;
+}
+
 uint32_t QuadStack::sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const {
     Rect path[layout::kMaxDepth];
     path[0] = {0, 0, mDesc.dims.w, mDesc.dims.h};
     const layout::Node* nodes = mSections.nodes.data();
     const layout::Interval* iv = mSections.intervals.data();
+    const uint32_t* bounds = heightBounds();
     uint32_t node = 0;
     for (uint32_t depth = 0;; ++depth) {
         const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
-        const uint32_t lo = detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAt(i, path, x, y) > z; });
+        const uint32_t lo =
+            detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAbove(i, path, x, y, z, bounds); });
         if (lo < e && iv[lo].attr != layout::kWildcard)
             return layout::isBrickAttr(iv[lo].attr) ? brickValue(iv[lo].attr, path[depth], x, y, z)
                                                     : mSections.palette[iv[lo].attr];
@@ -171,7 +264,9 @@ void QuadStack::columnVisit(uint32_t node, uint32_t depth, Rect* path, uint32_t 
         columnVisit(child + ci, depth + 1, path, x, y, lo, hi, out);
         return;
     }
-    const uint32_t first = detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAt(i, path, x, y) > lo; });
+    const uint32_t* bounds = heightBounds();
+    const uint32_t first =
+        detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAbove(i, path, x, y, lo, bounds); });
     uint32_t bottom = lo;
     for (uint32_t i = first; i < e && bottom < hi; ++i) {
         const uint32_t top = std::min(topAt(i, path, x, y), hi);

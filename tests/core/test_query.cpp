@@ -40,6 +40,37 @@ TEST(Query, MillionRandomVoxelsOfPaperSizedVolume) {
     }
 }
 
+// The point query decides intervals from the least and greatest height of their
+// heightfields (QuadStack::heightBounds): built by decoding, or read from the MIPS
+// section's 1 × 1 level when the QuadStack has mipmaps. Either way every voxel is the
+// dense volume's, for every heightfield codec.
+TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
+    for (CodecChoice codec : {CodecChoice::kAuto, CodecChoice::kRaw, CodecChoice::kBlock, CodecChoice::kRice}) {
+        for (uint64_t seed = 1; seed <= 3; ++seed) {
+            test::LayeredParams p;
+            p.dims = {uint32_t(20 + seed * 7), uint32_t(17 + seed * 5), 40};
+            p.layers = 6;
+            p.seed = seed;
+            const Volume v = test::makeLayered(p);
+            BuildOptions o;
+            o.heightfields.codec = codec;
+            const QuadStack decoded = buildQuadStack(v.view(), o).value();
+            QuadStack withMips = buildQuadStack(v.view(), o).value();
+            withMips.setMipmaps(buildMipmaps(withMips).value());
+            ASSERT_FALSE(withMips.sections().mipmaps.empty());
+            EXPECT_EQ(decoded.queryIndexBytes(), 8 * decoded.sections().heightfields.size());
+            const QuadStack copy = decoded;  // shares the bounds, built at its first query
+            for (uint32_t z = 0; z < p.dims.d; ++z)
+                for (uint32_t y = 0; y < p.dims.h; ++y)
+                    for (uint32_t x = 0; x < p.dims.w; ++x) {
+                        ASSERT_EQ(copy.sampleUnchecked(x, y, z), v.at(x, y, z)) << x << "," << y << "," << z;
+                        ASSERT_EQ(decoded.sampleUnchecked(x, y, z), v.at(x, y, z));
+                        ASSERT_EQ(withMips.sampleUnchecked(x, y, z), v.at(x, y, z));
+                    }
+        }
+    }
+}
+
 TEST(Query, ColumnsEqualDenseColumns) {
     const Volume v = test::makeManyRuns({31, 17, 90}, AttrType::kU16, 8);
     const QuadStack q = buildQuadStack(v.view()).value();

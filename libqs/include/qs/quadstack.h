@@ -125,6 +125,9 @@ public:
     // data, palette, and the brick directory and data where present) as laid out in
     // memory: the size used for bpv.
     uint64_t coreBytes() const;
+    // Bytes of the point query's derived index of heightfield bounds (8 per heightfield
+    // record; not in the file, built at the first query).
+    uint64_t queryIndexBytes() const { return 8 * uint64_t(mSections.heightfields.size()); }
 
     // Builds from owned arrays (used by the builder and by tests that craft trees).
     // Performs no validation; see validateStructure().
@@ -138,6 +141,18 @@ public:
 
 private:
     uint32_t topAt(uint32_t interval, const layout::Rect* path, uint32_t x, uint32_t y) const;
+    // Whether interval's top at column (x, y) is above z, deciding from the heightfield's
+    // bounds where they suffice (bounds: heightBounds(), may be null without heightfields).
+    bool topAbove(uint32_t interval, const layout::Rect* path, uint32_t x, uint32_t y, uint32_t z,
+                  const uint32_t* bounds) const;
+    // Per heightfield record, the least and the greatest height over its domain (words 2r
+    // and 2r + 1): a derived index of 8 bytes a record, not in the file, built once at the
+    // first query that needs it (from the MIPS section's 1 × 1 level where the QuadStack
+    // has one, else by decoding every heightfield once). A gstack's tops ascend at every
+    // column, so where z is below an interval's least top or at or above its greatest,
+    // the binary search decides that interval without sampling its heightfield.
+    struct HeightBounds;
+    const uint32_t* heightBounds() const;
     void columnVisit(uint32_t node, uint32_t depth, layout::Rect* path, uint32_t x, uint32_t y,
                      uint32_t lo, uint32_t hi, std::vector<ColumnRun>& out) const;
 
@@ -146,6 +161,7 @@ private:
     std::shared_ptr<const void> mBacking;
     std::shared_ptr<const std::vector<uint8_t>> mOwnedMipmaps;
     std::shared_ptr<const void> mOwnedBricks;
+    std::shared_ptr<HeightBounds> mHeightBounds;  // shared by copies: the sections are too
     AttributeTable mAttributes;
     std::optional<Georeference> mGeoref;
     std::string mMetadata;
