@@ -8,11 +8,12 @@
 #   NETCDF   netCDF-C: .nc models in and out
 #   EMBREE   Embree 3: the B-rep baseline of qs render (--repr embree)
 #   GL       OpenGL 4.5 (epoxy, GLFW, Dear ImGui): renderer/, qs view, qs render --backend gl
+#   TEXT     FreeType and the DejaVu Sans font: qs render --legend / --scale-bar
 #   PYTHON   a Python with nanobind: the bindings (python/)
 #
 # The core (libqs) needs Threads and xxhash only, whatever is chosen here.
 
-set(QS_FEATURES VDB GIS NETCDF EMBREE GL PYTHON)
+set(QS_FEATURES VDB GIS NETCDF EMBREE GL TEXT PYTHON)
 set(QS_FEATURE_VDB_NAME "OpenVDB")
 set(QS_FEATURE_VDB_DOC "OpenVDB (.vdb in and out, the openvdb baseline)")
 set(QS_FEATURE_GIS_NAME "GDAL and CGAL")
@@ -23,6 +24,8 @@ set(QS_FEATURE_EMBREE_NAME "Embree")
 set(QS_FEATURE_EMBREE_DOC "Embree 3 (qs render --repr embree)")
 set(QS_FEATURE_GL_NAME "OpenGL")
 set(QS_FEATURE_GL_DOC "OpenGL: epoxy, GLFW, Dear ImGui (renderer/, qs view, qs render --backend gl)")
+set(QS_FEATURE_TEXT_NAME "FreeType")
+set(QS_FEATURE_TEXT_DOC "FreeType and the DejaVu Sans font (qs render --legend, --scale-bar)")
 set(QS_FEATURE_PYTHON_NAME "Python")
 set(QS_FEATURE_PYTHON_DOC "a Python with nanobind (the bindings, python/)")
 
@@ -100,6 +103,15 @@ if(NOT QS_WITH_GL STREQUAL "OFF")
 endif()
 qs_feature_found(GL "EPOXY_FOUND;GLFW_FOUND;IMGUI_FOUND"
                  "epoxy, GLFW or Dear ImGui (libepoxy-dev, libglfw3-dev, libimgui-dev)")
+
+if(NOT QS_WITH_TEXT STREQUAL "OFF")
+  find_package(Freetype QUIET)
+  # The font file is read at run time: its path is compiled in (qs/convert/overlay.h).
+  find_file(QS_FONT_FILE NAMES DejaVuSans.ttf PATHS /usr/share/fonts /usr/local/share/fonts
+            PATH_SUFFIXES truetype/dejavu dejavu TTF DOC "The TrueType font of qs render's legend and scale bar")
+endif()
+qs_feature_found(TEXT "FREETYPE_FOUND;QS_FONT_FILE"
+                 "FreeType or the DejaVu Sans font (libfreetype-dev, fonts-dejavu-core)")
 
 # PYTHON is settled in python/CMakeLists.txt (the interpreter and nanobind are found there,
 # also for the standalone `pip install ./python`); the sanitizer builds leave AUTO off.

@@ -72,6 +72,11 @@ if(QS_HAVE_EMBREE)
   target_link_libraries(qsrender PRIVATE embree)
   set_source_files_properties(render/embree.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 endif()
+if(QS_HAVE_TEXT)
+  target_sources(qsrender PRIVATE render/overlay.cpp)
+  target_link_libraries(qsrender PRIVATE Freetype::Freetype)
+  set_source_files_properties(render/overlay.cpp PROPERTIES COMPILE_DEFINITIONS "QS_FONT_FILE=\"${QS_FONT_FILE}\"")
+endif()
 qs_apply_options(qsrender)
 
 # NetCDF (CF) voxel models in and out (QS_WITH_NETCDF).

@@ -1,4 +1,5 @@
-// qs sample FILE X Y Z and qs column FILE X Y (voxel coordinates).
+// qs sample FILE X Y Z and qs column FILE X Y (voxel coordinates, or a world point through
+// --world / --lonlat).
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -20,7 +21,8 @@ struct SampleArgs {
 struct ColumnArgs {
     std::string file;
     std::vector<std::string> variables;
-    uint32_t x = 0, y = 0;
+    std::optional<uint32_t> x, y;
+    std::vector<double> world, lonlat;
     bool json = false;
 };
 
@@ -135,20 +137,51 @@ void registerQuery(CLI::App& app) {
 
     auto c = std::make_shared<ColumnArgs>();
     CLI::App* col = addFileCommand(app, "column", "Print the runs of column (X, Y), bottom-up", c->file, "A .qs file");
-    col->add_option("X", c->x, "Column x (voxels)")->required();
-    col->add_option("Y", c->y, "Column y (voxels)")->required();
+    col->add_option("X", c->x, "Column x (voxels)");
+    col->add_option("Y", c->y, "Column y (voxels)");
+    col->add_option("--world", c->world, "The column under a point X Y in the file's CRS (its units)")->expected(2);
+    col->add_option("--lonlat", c->lonlat, "The column under a point LON LAT (degrees, WGS84)")->expected(2);
     addVariablesOption(col, c->variables);
     col->add_flag("--json", c->json,
-                  "Print JSON: {x, y, runs: [{value, bottom, top, name}]}; of several variables, {x, y, variables: "
-                  "[{variable, runs}, ...]}");
+                  "Print JSON: {x, y, runs: [{value, bottom, top, name}]} (and world / lonlat for --world / "
+                  "--lonlat); of several variables, {x, y, variables: [{variable, runs}, ...]}");
     col->callback([c] {
         const Picked picked{openVariables(c->file, c->variables)};
+        const bool located = !c->world.empty() || !c->lonlat.empty();
+        if (located && (c->x || c->y)) fail("column takes voxel coordinates X Y or --world / --lonlat, not both");
+        if (!c->world.empty() && !c->lonlat.empty()) fail("give --world or --lonlat, not both");
+        if (!located && !(c->x && c->y)) fail("column needs voxel coordinates X Y, or --world X Y / --lonlat LON LAT");
+        nlohmann::json where = nlohmann::json::object();
+        if (located) {
+            const QuadStack& q = picked.first();
+            Vec3 p{};
+            if (!c->world.empty()) {
+                p = {c->world[0], c->world[1], 0.0};
+            } else {
+                p = unwrap(requireGeoTransform(q).fromGeographic({c->lonlat[0], c->lonlat[1], 0.0}));
+                where["lonlat"] = c->lonlat;
+            }
+            where["world"] = {p[0], p[1]};
+            const auto ij = worldColumn(q, p[0], p[1]);
+            c->x = ij[0];
+            c->y = ij[1];
+            if (!c->json) {
+                char buf[128];
+                std::snprintf(buf, sizeof buf, "column (%u, %u) under (%.10g, %.10g)\n", ij[0], ij[1], p[0], p[1]);
+                std::cout << buf;
+            }
+        }
+        const uint32_t cx = *c->x, cy = *c->y;
+        auto header = [&](nlohmann::json j) {
+            j.update(where);
+            return j;
+        };
         std::vector<ColumnRun> runs;
         if (picked.several()) {
             nlohmann::json vars = nlohmann::json::array();
             for (size_t i : picked.opened.picked) {
                 const Variable& v = picked.opened.dataset.variables[i];
-                check(v.data.column(c->x, c->y, runs));
+                check(v.data.column(cx, cy, runs));
                 nlohmann::json j = nlohmann::json::array();
                 if (!c->json) std::cout << "variable " << v.name << ":\n" << "value  bottom     top  thickness  name\n";
                 for (const auto& r : runs) {
@@ -159,16 +192,16 @@ void registerQuery(CLI::App& app) {
                 }
                 vars.push_back({{"variable", v.name}, {"runs", j}});
             }
-            if (c->json) std::cout << nlohmann::json{{"x", c->x}, {"y", c->y}, {"variables", vars}}.dump(2) << "\n";
+            if (c->json) std::cout << header({{"x", cx}, {"y", cy}, {"variables", vars}}).dump(2) << "\n";
             return;
         }
         const QuadStack& q = picked.first();
-        check(q.column(c->x, c->y, runs));
+        check(q.column(cx, cy, runs));
         if (c->json) {
             nlohmann::json j = nlohmann::json::array();
             for (const auto& r : runs)
                 j.push_back({{"value", r.value}, {"bottom", r.bottom}, {"top", r.top}, {"name", valueName(q, r.value)}});
-            std::cout << nlohmann::json{{"x", c->x}, {"y", c->y}, {"runs", j}}.dump(2) << "\n";
+            std::cout << header({{"x", cx}, {"y", cy}, {"runs", j}}).dump(2) << "\n";
             return;
         }
         std::cout << "value  bottom     top  thickness  name\n";

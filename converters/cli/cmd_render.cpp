@@ -3,21 +3,33 @@
 // file) is converted on the fly. --repr picks the baselines' ray casters (dense DDA,
 // octree, block444) or the Embree B-rep baseline instead, with the same camera, transfer
 // function and integration.
+//
+// Proportions: the model is shown in display space, voxel coordinates times the scale
+// (1, dy / dx, E · dz / dx) of its georeference's spacing (dx, dy, dz) and a vertical
+// exaggeration E (--exaggeration; unit spacing without a georeference); the camera
+// carries that scale and the ray casters keep working in voxel space (qs/render.h
+// "Camera"). --eye / --target and --clip-world take CRS coordinates. --legend and
+// --scale-bar draw beside the image (qs/convert/overlay.h, feature TEXT).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <sstream>
 
 #include "cli.h"
 #include "convert_formats.h"
 #include "qs/convert/embree.h"
+#ifdef QS_HAVE_TEXT
+#include "qs/convert/overlay.h"
+#endif
 #include "qs/convert/render_io.h"
 #include "qs/bench/median.h"
 #include "qs/convert/representation.h"
 #include "qs/detail/parallel.h"
+#include "world.h"
 #ifdef QS_HAVE_GL
 #include "qs/gl/headless.h"  // renderer/ (QS_BUILD_RENDERER)
 #endif
@@ -29,9 +41,11 @@ namespace {
 struct RenderArgs {
     std::string file, out, size = "1280x720", mode = "surface", backend = "cpu", repr = "quadstack";
     std::string camera, tf, hide, opacity, clip, background;
+    std::string exaggeration = "auto", eye, target, clipWorld;
     std::optional<uint32_t> view;
     double fov = kDefaultFovY;
     unsigned threads = 0, frames = 1;
+    bool legend = false, scaleBar = false, json = false;
     RawInputOptions raw;
     VdbOptions vdb;
 };
@@ -104,6 +118,138 @@ const Volume& denseOf(Input& in, unsigned threads) {
 
 using bench::median;
 
+// The largest 1, 2 or 5 × 10^k that is not above x (x > 0); a relative 1e-9 absorbs the
+// rounding of x (a ratio of spacings) and of log10.
+double niceBelow(double x) {
+    double p = std::pow(10.0, std::floor(std::log10(x)));
+    const double x1 = x * (1 + 1e-9);
+    if (p > x1) p /= 10;
+    if (p * 10 <= x1) p *= 10;
+    const double m = x1 / p;
+    return (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p;
+}
+
+// How the model is shown: its spacing (CRS units per voxel; 1 without a georeference)
+// and the vertical exaggeration. Display space is voxel space times scale().
+struct Proportions {
+    std::array<double, 3> spacing{1, 1, 1};
+    std::string unit;  // the CRS's linear unit; "" without a georeference
+    double exaggeration = 1;
+    bool automatic = false;
+    std::array<double, 3> scale() const {
+        return {1.0, spacing[1] / spacing[0], exaggeration * spacing[2] / spacing[0]};
+    }
+};
+
+// --exaggeration auto: with a georeference, the largest nice E (1, 2, 5 × 10^k) whose
+// displayed height E · d · dz is at most half the larger horizontal extent (w · dx,
+// h · dy), so the height shown is 1/5 .. 1/2 of it; without one (true proportions
+// unknown) E = 1, voxel proportions.
+Proportions proportionsOf(const std::string& option, const std::optional<Georeference>& g, const Dims& d) {
+    Proportions p;
+    if (g) {
+        p.spacing = voxelSpacing(*g);
+        p.unit = g->linearUnit;
+        for (double v : p.spacing)
+            if (!(v > 0 && std::isfinite(v))) fail("the georeference's voxel spacing is not positive");
+    }
+    if (option == "auto") {
+        p.automatic = true;
+        if (g) {
+            const double height = d.d * p.spacing[2], across = std::max(d.w * p.spacing[0], d.h * p.spacing[1]);
+            p.exaggeration = niceBelow(across / (2 * height));
+        }
+        return p;
+    }
+    p.exaggeration = numberList(option, 1, "--exaggeration", "auto or a positive number")[0];
+    if (!(p.exaggeration > 0)) fail("--exaggeration must be auto or a positive number (got '" + option + "')");
+    return p;
+}
+
+// The .qs input with a georeference, for the options that take CRS coordinates.
+const QuadStack& georeferenced(const Input& in, const std::string& option) {
+    if (!in.quadstack) fail(option + " takes CRS coordinates: it needs a .qs file with a georeference");
+    requireGeoref(*in.quadstack);
+    return *in.quadstack;
+}
+
+// A camera at world point `eye` looking at world point `target` (CRS coordinates), up
+// the vertical (+y of the model when looking straight down or up).
+Camera worldCamera(const QuadStack& q, const std::vector<double>& eye, const std::vector<double>& target,
+                   const std::array<double, 3>& scale, double fovY) {
+    auto display = [&](const std::vector<double>& p) {
+        const Vec3 v = unwrap(crsToVoxel(*q.georef(), {p[0], p[1], p[2]}));
+        return std::array<double, 3>{v[0] * scale[0], v[1] * scale[1], v[2] * scale[2]};
+    };
+    Camera c;
+    c.eye = display(eye);
+    c.target = display(target);
+    c.fovY = fovY;
+    c.scale = scale;
+    const double fx = c.target[0] - c.eye[0], fy = c.target[1] - c.eye[1], fz = c.target[2] - c.eye[2];
+    if (std::hypot(fx, fy) <= 1e-9 * std::abs(fz)) c.up = {0, 1, 0};
+    return c;
+}
+
+// The scale bar of a perspective view: a nice length (at most a third of the image width)
+// in the plane through the target facing the camera, where one display unit is spacing[0]
+// CRS units.
+struct ScaleBar {
+    double length = 0, pixels = 0;
+    std::string label;
+};
+ScaleBar scaleBarOf(const Camera& c, uint32_t width, uint32_t height, const Proportions& p) {
+    const double dist = std::hypot(c.target[0] - c.eye[0], c.target[1] - c.eye[1], c.target[2] - c.eye[2]);
+    const double pixelsPerUnit = height / (2.0 * dist * std::tan(c.fovY * 3.14159265358979323846 / 360.0)) / p.spacing[0];
+    ScaleBar b;
+    b.length = niceBelow(width / 3.0 / pixelsPerUnit);
+    b.pixels = b.length * pixelsPerUnit;
+    std::string unit = p.unit.empty() ? "voxels" : p.unit;
+    double shown = b.length;
+    if (unit == "metre" || unit == "meter" || unit == "m") {
+        unit = b.length >= 1000 ? "km" : "m";
+        if (b.length >= 1000) shown /= 1000;
+    } else if (unit == "foot" || unit == "US survey foot") {
+        unit = "ft";
+    }
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g %s", shown, unit.c_str());
+    b.label = buf;
+    return b;
+}
+
+// The units a legend lists: the values the variable holds (a .qs file's palette, else
+// every voxel), in increasing order, those the transfer function shows.
+std::vector<uint32_t> shownValues(const Input& in, const TransferFunction& tf) {
+    std::vector<uint32_t> values;
+    if (in.quadstack) {
+        const auto pal = in.quadstack->sections().palette;
+        values.assign(pal.begin(), pal.end());
+    } else {
+        const VolumeView v = in.volume->view();
+        for (uint64_t i = 0; i < v.desc().dims.voxels(); ++i) values.push_back(v.at(i));
+    }
+    std::sort(values.begin(), values.end());
+    values.erase(std::unique(values.begin(), values.end()), values.end());
+    std::erase_if(values, [&](uint32_t v) { return !tf.lookup(v).shown(); });
+    return values;
+}
+
+// The first and last rows and columns of the image that show something (null when none).
+nlohmann::json shownSpan(const Image& img) {
+    int64_t r0 = -1, r1 = -1, c0 = int64_t(img.width), c1 = -1;
+    for (uint32_t y = 0; y < img.height; ++y)
+        for (uint32_t x = 0; x < img.width; ++x)
+            if (std::isfinite(img.depthAt(x, y))) {
+                if (r0 < 0) r0 = y;
+                r1 = y;
+                c0 = std::min<int64_t>(c0, x);
+                c1 = std::max<int64_t>(c1, x);
+            }
+    if (r0 < 0) return nullptr;
+    return {{"rows", {r0, r1}}, {"columns", {c0, c1}}};
+}
+
 void run(RenderArgs& a) {
     // Everything that can be checked without the input first.
     const std::string ext = extensionOf(a.out);
@@ -126,6 +272,22 @@ void run(RenderArgs& a) {
     if (a.repr == "embree") fail("--repr embree needs Embree: this qs was " QS_EMBREE_ABSENT);
 #endif
     if (a.view && !a.camera.empty()) fail("give --view or --camera, not both");
+    if (a.eye.empty() != a.target.empty()) fail("--eye and --target go together");
+    if (!a.eye.empty() && (a.view || !a.camera.empty())) fail("give --view, --camera or --eye/--target, not several");
+    if (!a.clip.empty() && !a.clipWorld.empty()) fail("give --clip or --clip-world, not both");
+    const bool overlay = a.legend || a.scaleBar;
+#ifdef QS_HAVE_TEXT
+    if (overlay && ext != ".png") fail("--legend and --scale-bar draw beside a PNG image (the output is '" + ext + "')");
+#else
+    if (overlay) fail("--legend and --scale-bar need text rendering: this qs was " QS_TEXT_ABSENT);
+#endif
+    std::vector<double> eye, target, clipWorld;
+    if (!a.eye.empty()) {
+        eye = numberList(a.eye, 3, "--eye", "X,Y,Z (CRS coordinates)");
+        target = numberList(a.target, 3, "--target", "X,Y,Z (CRS coordinates)");
+    }
+    if (!a.clipWorld.empty())
+        clipWorld = numberList(a.clipWorld, 6, "--clip-world", "X0,Y0,Z0,X1,Y1,Z1 (CRS coordinates of opposite corners)");
     if (a.view && *a.view >= kStandardViewCount)
         fail("--view must be 0.." + std::to_string(kStandardViewCount - 1) + " (got " + std::to_string(*a.view) + ")");
     if (a.frames < 1) fail("--frames must be at least 1");
@@ -146,6 +308,12 @@ void run(RenderArgs& a) {
 
     Input in = openInput(a);
     const Dims& dims = in.desc.dims;
+    const std::optional<Georeference> noGeoref;
+    const Proportions prop = proportionsOf(a.exaggeration, in.quadstack ? in.quadstack->georef() : noGeoref, dims);
+    if (!clipWorld.empty())
+        clip = worldBoxToVoxels(georeferenced(in, "--clip-world"), {clipWorld[0], clipWorld[1], clipWorld[2],
+                                                                    clipWorld[3], clipWorld[4], clipWorld[5]},
+                                "--clip-world");
     RenderSettings s;
     s.width = width;
     s.height = height;
@@ -160,10 +328,12 @@ void run(RenderArgs& a) {
     if (!orbit.empty()) {
         if (!(orbit[1] > -90 && orbit[1] < 90) || !(orbit[2] > 0))
             fail("--camera: the elevation must be in (-90, 90) degrees and the distance positive");
-        s.camera = orbitCamera(dims, orbit[0], orbit[1], orbit[2], a.fov);
+        s.camera = orbitCamera(dims, prop.scale(), orbit[0], orbit[1], orbit[2], a.fov);
+    } else if (!eye.empty()) {
+        s.camera = worldCamera(georeferenced(in, "--eye"), eye, target, prop.scale(), a.fov);
     } else {
         const OrbitParams p = unwrap(standardViewParams(a.view.value_or(0)));
-        s.camera = orbitCamera(dims, p.azimuth, p.elevation, p.distance, a.fov);
+        s.camera = orbitCamera(dims, prop.scale(), p.azimuth, p.elevation, p.distance, a.fov);
     }
     check(checkRenderSettings(s, dims));
 
@@ -225,17 +395,69 @@ void run(RenderArgs& a) {
 #ifdef QS_HAVE_GL
     if (glr) check(glr->readback(img));
 #endif
-    check(convert::writeImage(a.out, img));
     uint64_t shown = 0;
     for (float z : img.depth) shown += std::isfinite(z);
+    nlohmann::json report = {{"output", a.out},
+                             {"render", {{"width", width}, {"height", height}}},
+                             {"mode", renderModeName(mode)},
+                             {"repr", a.repr},
+                             {"backend", a.backend},
+                             {"exaggeration", prop.exaggeration},
+                             {"exaggeration_auto", prop.automatic},
+                             {"spacing", prop.spacing},
+                             {"scale", s.camera.scale},
+                             {"camera", {{"eye", s.camera.eye}, {"target", s.camera.target}, {"up", s.camera.up},
+                                         {"fov", s.camera.fovY}, {"space", "display"}}},
+                             {"shown", shownSpan(img)},
+                             {"shown_fraction", double(shown) / double(img.depth.size())}};
+    if (s.clip) report["clip"] = {s.clip->x0, s.clip->y0, s.clip->z0, s.clip->x1, s.clip->y1, s.clip->z1};
+#ifdef QS_HAVE_TEXT
+    if (overlay) {
+        convert::OverlaySpec spec;
+        nlohmann::json legend = nlohmann::json::array();
+        if (a.legend)
+            for (uint32_t v : shownValues(in, s.tf)) {
+                const AttributeInfo* info = in.attributes.find(v);
+                const std::string name = info && !info->name.empty() ? info->name : "value " + std::to_string(v);
+                spec.legend.push_back({v, name, s.tf.lookup(v).rgb});
+            }
+        std::optional<ScaleBar> bar;
+        if (a.scaleBar) {
+            bar = scaleBarOf(s.camera, width, height, prop);
+            spec.scaleBar = convert::ScaleBarSpec{bar->pixels, bar->label, "at the target's depth"};
+        }
+        convert::OverlayReport drawn;
+        img = unwrap(convert::drawOverlay(img, spec, &drawn));
+        auto rect = [](const convert::PixelRect& r) { return nlohmann::json{r.x, r.y, r.w, r.h}; };
+        for (size_t i = 0; i < spec.legend.size(); ++i)
+            legend.push_back({{"value", spec.legend[i].value}, {"name", spec.legend[i].name},
+                              {"rgb", spec.legend[i].rgb}, {"swatch", rect(drawn.swatches[i])}});
+        if (a.legend) report["legend"] = legend;
+        if (bar)
+            report["scale_bar"] = {{"length", bar->length}, {"unit", prop.unit.empty() ? "voxel" : prop.unit},
+                                   {"label", bar->label}, {"pixels", bar->pixels}, {"at", "target depth"},
+                                   {"bar", rect(*drawn.bar)}};
+    }
+#endif
+    report["width"] = img.width;
+    report["height"] = img.height;
+    check(convert::writeImage(a.out, img));
     const double t = median(ms);
+    report["ms_per_frame"] = t;
+    if (a.json) {
+        std::cout << report.dump(2) << "\n";
+        return;
+    }
+    char exaggeration[64];
+    std::snprintf(exaggeration, sizeof exaggeration, "%g%s", prop.exaggeration, prop.automatic ? " (auto)" : "");
+    const std::string camera = !a.camera.empty() ? "camera " + a.camera
+                               : !a.eye.empty()  ? "eye " + a.eye + " target " + a.target
+                                                 : "view " + std::to_string(a.view.value_or(0));
     std::printf("wrote %s: %ux%u %s, %s, %s on %s, %s held): %.1f ms/frame%s, %.2f M rays/s, %.1f%% of "
-                "pixels show something\n",
-                a.out.c_str(), width, height, renderModeName(mode),
-                a.camera.empty() ? ("view " + std::to_string(a.view.value_or(0))).c_str() : ("camera " + a.camera).c_str(),
-                a.repr.c_str(), where.c_str(), humanBytes(memory).c_str(), t,
-                a.frames > 1 ? (" (median of " + std::to_string(a.frames) + ")").c_str() : "",
-                double(width) * height / (t * 1e3), 100.0 * double(shown) / double(img.depth.size()));
+                "pixels show something; vertical exaggeration %s\n",
+                a.out.c_str(), width, height, renderModeName(mode), camera.c_str(), a.repr.c_str(), where.c_str(),
+                humanBytes(memory).c_str(), t, a.frames > 1 ? (" (median of " + std::to_string(a.frames) + ")").c_str() : "",
+                double(width) * height / (t * 1e3), 100.0 * double(shown) / double(width * height), exaggeration);
 }
 
 }  // namespace
@@ -267,6 +489,23 @@ void registerRender(CLI::App& app) {
     cmd->add_option("--hide", a->hide, "Hide these units: attribute values or unit names, e.g. 3,5 or Clay,Peat");
     cmd->add_option("--opacity", a->opacity, "Opacity per voxel of path length of these units (values or names), e.g. 7=0.2,Clay=1");
     cmd->add_option("--clip", a->clip, "Clip box X0,Y0,Z0,X1,Y1,Z1 (voxel indices, upper bounds exclusive)");
+    cmd->add_option("--clip-world", a->clipWorld,
+                    "Clip box X0,Y0,Z0,X1,Y1,Z1 in the file's CRS (opposite corners): the voxels it covers");
+    cmd->add_option("--exaggeration", a->exaggeration,
+                    "Vertical exaggeration of the model shown with its real proportions (the georeference's spacing; "
+                    "unit spacing without one): a number, or auto (with a georeference the largest 1, 2, 5 x 10^k "
+                    "showing the height at most half the larger horizontal extent; without one 1)")
+        ->default_val("auto");
+    cmd->add_option("--eye", a->eye, "Camera position X,Y,Z in the file's CRS (with --target)");
+    cmd->add_option("--target", a->target, "Point looked at X,Y,Z in the file's CRS (with --eye)");
+    cmd->add_flag("--legend", a->legend,
+                  "Draw a legend beside the image: the units the variable holds that are shown (name, colour)");
+    cmd->add_flag("--scale-bar", a->scaleBar,
+                  "Draw a scale bar below the image, in the CRS's horizontal unit (voxels without a "
+                  "georeference), true at the target's depth");
+    cmd->add_flag("--json", a->json,
+                  "Print JSON: {output, width, height, render, exaggeration, scale, camera, shown, legend, "
+                  "scale_bar, ...}");
     cmd->add_option("--background", a->background, "Background R,G,B,A in 0..1 (default 0,0,0,0: transparent)");
     cmd->add_option("--frames", a->frames, "Render this many frames and report the median time")->default_val(1);
     addThreads(cmd, a->threads);

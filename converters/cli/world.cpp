@@ -88,6 +88,68 @@ nlohmann::json unitsJson(const QuadStack& q) {
     return units;
 }
 
+std::array<double, 3> voxelSpacing(const Georeference& g) {
+    const auto& m = g.voxelToCrs;
+    std::array<double, 3> s{};
+    for (size_t c = 0; c < 3; ++c) s[c] = std::sqrt(m[c] * m[c] + m[4 + c] * m[4 + c] + m[8 + c] * m[8 + c]);
+    return s;
+}
+
+namespace {
+
+std::string number(double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.10g", v);
+    return buf;
+}
+
+}  // namespace
+
+std::string extentText(const QuadStack& q) {
+    const nlohmann::json e = extentJson(q);
+    if (e.is_null()) return "no georeference";
+    std::string s;
+    for (const char* a : {"x", "y", "z"})
+        s += std::string(s.empty() ? "" : ", ") + a + " [" + number(e[a][0].get<double>()) + ", " +
+             number(e[a][1].get<double>()) + "]";
+    return s + " (" + e["unit"].get<std::string>() + ")";
+}
+
+std::array<uint32_t, 2> worldColumn(const QuadStack& q, double x, double y) {
+    requireGeoref(q);
+    std::array<uint32_t, 2> column{};
+    auto runs = boreholeAt(q, x, y, &column);
+    if (!runs) fail(runs.status().message() + "; the model's extent is " + extentText(q));
+    return column;
+}
+
+Box worldBoxToVoxels(const QuadStack& q, const std::array<double, 6>& c, const std::string& option) {
+    const Georeference& g = requireGeoref(q);
+    const Dims& d = q.dims();
+    std::array<double, 3> lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+    for (int k = 0; k < 8; ++k) {
+        const Vec3 p{c[k & 1 ? 3 : 0], c[k & 2 ? 4 : 1], c[k & 4 ? 5 : 2]};
+        const Vec3 v = unwrap(crsToVoxel(g, p));
+        for (size_t a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+    }
+    auto snap = [](double v) { return std::abs(v - std::round(v)) <= 1e-6 ? std::round(v) : v; };
+    const double size[3] = {double(d.w), double(d.h), double(d.d)};
+    std::array<uint32_t, 3> b0{}, b1{};
+    for (size_t a = 0; a < 3; ++a) {
+        const double l = std::floor(snap(lo[a])), h = std::ceil(snap(hi[a]));
+        if (!(l >= 0 && h <= size[a] && l < h))
+            fail(option + " (" + number(c[0]) + ", " + number(c[1]) + ", " + number(c[2]) + ") .. (" + number(c[3]) +
+                 ", " + number(c[4]) + ", " + number(c[5]) + ") is " + (l < h ? "not inside" : "empty within") +
+                 " the model: it maps to voxels [" + number(lo[0]) + ", " + number(hi[0]) + "] x [" + number(lo[1]) +
+                 ", " + number(hi[1]) + "] x [" + number(lo[2]) + ", " + number(hi[2]) + "] of " +
+                 std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d) +
+                 "; the model's extent is " + extentText(q));
+        b0[a] = uint32_t(l);
+        b1[a] = uint32_t(h);
+    }
+    return Box{b0[0], b0[1], b0[2], b1[0], b1[1], b1[2]};
+}
+
 std::string captureStdout(const std::function<void()>& fn) {
     std::ostringstream captured;
     struct Restore {

@@ -33,6 +33,23 @@ nlohmann::json crsJson(const QuadStack& q);
 nlohmann::json extentJson(const QuadStack& q);
 nlohmann::json unitsJson(const QuadStack& q);
 
+// CRS units per voxel along i, j and k: the lengths of the columns of the affine map.
+std::array<double, 3> voxelSpacing(const Georeference& g);
+
+// The model's world extent for messages: "x [lo, hi], y [lo, hi], z [lo, hi] (UNIT)".
+std::string extentText(const QuadStack& q);
+
+// The voxel column (i, j) holding the world point (x, y) (CRS units), as `qs borehole`
+// finds it; a CliError outside the footprint names the point, the column and the extent.
+std::array<uint32_t, 2> worldColumn(const QuadStack& q, double x, double y);
+
+// The voxels a world box covers: corners (X0, Y0, Z0) and (X1, Y1, Z1) in CRS units, in any
+// order, mapped to voxel space (the box's eight corners, so a rotated map gives their
+// bounding box), widened to whole voxels ([floor, ceil), within 1e-6 voxel of an integer
+// counting as on it). A CliError naming `option`, the box and the extent when the box is
+// empty or not inside the volume.
+Box worldBoxToVoxels(const QuadStack& q, const std::array<double, 6>& corners, const std::string& option);
+
 // Runs fn with std::cout captured (for --json, which prints one JSON document instead
 // of the text fn prints); returns the captured text. cout is restored on every path out.
 std::string captureStdout(const std::function<void()>& fn);

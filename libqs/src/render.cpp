@@ -17,8 +17,13 @@ Expected<RenderMode> parseRenderMode(const std::string& name) {
 }
 
 Camera orbitCamera(const Dims& dims, double azimuth, double elevation, double distance, double fovY) {
+    return orbitCamera(dims, {1, 1, 1}, azimuth, elevation, distance, fovY);
+}
+
+Camera orbitCamera(const Dims& dims, const std::array<double, 3>& scale, double azimuth, double elevation,
+                   double distance, double fovY) {
     constexpr double kDeg = 3.14159265358979323846 / 180.0;
-    const std::array<double, 3> c{dims.w / 2.0, dims.h / 2.0, dims.d / 2.0};
+    const std::array<double, 3> c{dims.w * scale[0] / 2.0, dims.h * scale[1] / 2.0, dims.d * scale[2] / 2.0};
     const double radius = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
     const double fit = radius / std::sin(fovY * kDeg / 2.0);
     const double dist = distance * fit;
@@ -29,6 +34,7 @@ Camera orbitCamera(const Dims& dims, double azimuth, double elevation, double di
                c[2] + dist * std::sin(elevation * kDeg)};
     cam.up = {0, 0, 1};
     cam.fovY = fovY;
+    cam.scale = scale;
     return cam;
 }
 
@@ -115,6 +121,8 @@ Status checkRenderSettings(const RenderSettings& s, const Dims& dims) {
                        std::to_string(kMaxImageSide) + " per side");
     const Camera& c = s.camera;
     if (!finite3(c.eye) || !finite3(c.target) || !finite3(c.up)) return invalid("camera coordinates are not finite");
+    for (double v : c.scale)
+        if (!(std::isfinite(v) && v > 0.0)) return invalid("camera scale components must be finite and positive");
     if (!(c.fovY > 0.0 && c.fovY < 180.0)) return invalid("fovY " + std::to_string(c.fovY) + " is not in (0, 180) degrees");
     const std::array<double, 3> f{c.target[0] - c.eye[0], c.target[1] - c.eye[1], c.target[2] - c.eye[2]};
     const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);

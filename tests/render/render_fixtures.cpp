@@ -112,6 +112,14 @@ std::vector<RenderVariant> renderVariants(const RenderCase& c, uint32_t width, u
             s.tf = opacities;
             out.push_back({"view " + std::to_string(v) + " " + renderModeName(m) + " opacities", s});
         }
+    // Real proportions with a vertical exaggeration: a display-space camera whose frame is
+    // neither orthonormal nor of unit length in voxel space.
+    for (RenderMode m : {RenderMode::kSurface, RenderMode::kComposite}) {
+        RenderSettings s = base;
+        s.camera = orbitCamera(d, {1.0, 1.5, 4.0}, 35, 30, 1.0);
+        s.mode = m;
+        out.push_back({std::string("view 0 ") + renderModeName(m) + " scaled 1,1.5,4", s});
+    }
     // The eye inside the volume, looking along a diagonal.
     RenderSettings inside = base;
     inside.camera.eye = {d.w * 0.3 + 0.37, d.h * 0.4 + 0.21, d.d * 0.7 + 0.13};

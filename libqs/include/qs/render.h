@@ -9,20 +9,28 @@
 //
 // ## Image formation
 //
-// Frame. The volume occupies [0, w] × [0, h] × [0, d] in voxel units (the georeference's
-// spacing is not applied: a voxel is a unit cube); voxel (i, j, k) is the cube
-// [i, i+1] × [j, j+1] × [k, k+1] and z points up.
+// Frame. The volume occupies [0, w] × [0, h] × [0, d] in voxel units (a voxel is a unit
+// cube; real proportions, the georeference's spacing, enter only through the camera's
+// scale below); voxel (i, j, k) is the cube [i, i+1] × [j, j+1] × [k, k+1] and z points up.
 //
 // Camera. A pinhole at Camera::eye looking at Camera::target with up vector Camera::up
-// and vertical field of view fovY. With f = normalize(target − eye),
-// r = normalize(f × up), u = r × f (computed in double, then rounded to float),
-// tanY = tan(fovY / 2), tanX = tanY · width / height, pixel (px, py) (py = 0 is the top
-// row) casts the ray through its centre:
+// and vertical field of view fovY, all in *display space*: voxel coordinates times
+// Camera::scale per axis (s = (1, 1, 1) by default, display space is then the voxel
+// frame). A display space of real proportions and a vertical exaggeration is
+// s = (dx, dy, E · dz) / dx for a spacing (dx, dy, dz). With f = normalize(target − eye),
+// r = normalize(f × up), u = r × f (in display space, computed in double), the
+// voxel-space frame is eye' = eye / s, f' = f / s, r' = r / s, u' = u / s (per axis, in
+// double, then rounded to float; dividing by 1 changes nothing, so s = (1, 1, 1) is
+// the unscaled camera bit for bit). With tanY = tan(fovY / 2), tanX = tanY · width /
+// height, pixel (px, py) (py = 0 is the top row) casts the ray through its centre:
 //     sx = ((px + 0.5) · (2 / width) − 1) · tanX,  sy = (1 − (py + 0.5) · (2 / height)) · tanY
-//     dir = normalize(f + sx · r + sy · u)
-// in 32-bit float in this order. A direction component whose magnitude is below 1e-12 is
+//     dir = normalize(f' + sx · r' + sy · u')
+// in 32-bit float in this order: the display-space ray mapped to voxel space (the map is
+// linear) and normalised there. A direction component whose magnitude is below 1e-12 is
 // replaced by ±1e-12 (its sign; + for zero), so 1 / dir is finite. The ray parameter t
-// is the Euclidean distance from the eye in voxel units.
+// is the Euclidean distance from the eye in voxel units, whatever the scale: depth,
+// path lengths and so the opacity per voxel of path length are voxel-space quantities
+// (a scale changes where rays go, not what a run of voxels absorbs).
 //
 // Plane crossings. The ray meets the plane {axis = k} (k an integer) at
 //     t = (float(k) − eye[axis]) · (1 / dir[axis])            (float32, never incremental)
@@ -161,12 +169,14 @@ const char* renderModeName(RenderMode mode);
 // Parses "surface" or "composite"; kInvalidArgument otherwise.
 Expected<RenderMode> parseRenderMode(const std::string& name);
 
-// A pinhole camera in the volume frame (voxel units).
+// A pinhole camera in display space: voxel coordinates times `scale` per axis (with the
+// default scale, the volume frame in voxel units).
 struct Camera {
-    std::array<double, 3> eye{0, 0, 0};     // position (voxel units)
-    std::array<double, 3> target{0, 0, 0};  // point looked at (voxel units)
-    std::array<double, 3> up{0, 0, 1};      // up vector (not parallel to target − eye)
+    std::array<double, 3> eye{0, 0, 0};     // position (display units)
+    std::array<double, 3> target{0, 0, 0};  // point looked at (display units)
+    std::array<double, 3> up{0, 0, 1};      // up vector (display space; not parallel to target − eye)
     double fovY = 40.0;                     // vertical field of view (degrees, in (0, 180))
+    std::array<double, 3> scale{1, 1, 1};   // display units per voxel along x, y, z (finite, > 0)
 };
 
 inline constexpr double kDefaultFovY = 40.0;  // degrees
@@ -178,6 +188,11 @@ inline constexpr double kDefaultFovY = 40.0;  // degrees
 // vertical field of view (radius / sin(fovY / 2)); up is +z.
 Camera orbitCamera(const Dims& dims, double azimuth, double elevation, double distance,
                    double fovY = kDefaultFovY);
+// The same around the display-space box [0, w · scale[0]] × [0, h · scale[1]] ×
+// [0, d · scale[2]]; the camera carries `scale`. With scale (1, 1, 1) it is the camera
+// above, bit for bit.
+Camera orbitCamera(const Dims& dims, const std::array<double, 3>& scale, double azimuth, double elevation,
+                   double distance, double fovY = kDefaultFovY);
 
 // The five standard views used by the benchmarks, defined from the bounding box so that
 // they fit any dataset (orbitCamera parameters azimuth, elevation, distance):
@@ -255,6 +270,7 @@ inline constexpr uint32_t kMaxImageSide = 16384;
 
 // Checks the settings against a volume's dims: size 1..kMaxImageSide, a finite camera
 // whose eye differs from its target and whose up is not parallel to the view direction,
+// a finite positive scale,
 // fovY in (0, 180), a non-empty clip box inside the volume, background in [0, 1], and
 // opacities in [0, 1]. kInvalidArgument naming the field.
 Status checkRenderSettings(const RenderSettings& settings, const Dims& dims);

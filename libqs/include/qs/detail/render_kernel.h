@@ -268,11 +268,12 @@ inline CameraFrame makeCameraFrame(const Camera& c, uint32_t width, uint32_t hei
     const auto r = norm(cross(f, c.up));
     const auto u = cross(r, f);
     CameraFrame cf;
-    for (int a = 0; a < 3; ++a) {
-        cf.eye[a] = float(c.eye[a]);
-        cf.f[a] = float(f[a]);
-        cf.r[a] = float(r[a]);
-        cf.u[a] = float(u[a]);
+    for (int a = 0; a < 3; ++a) {  // display space -> voxel space (qs/render.h "Camera")
+        const double s = c.scale[size_t(a)];
+        cf.eye[a] = float(c.eye[a] / s);
+        cf.f[a] = float(f[a] / s);
+        cf.r[a] = float(r[a] / s);
+        cf.u[a] = float(u[a] / s);
     }
     const double tanY = std::tan(c.fovY * 3.14159265358979323846 / 360.0);
     cf.tanY = float(tanY);
