@@ -511,4 +511,96 @@ qs_cli_fail(render_embree_composite "--repr embree renders --mode surface only" 
             ${QS} render ${D}/layered.qs -o ${D}/bad_render.png --repr embree --mode composite)
 qs_cli_fail(render_missing_input "does not exist" ${D}/bad_render.png ${QS} render ${D}/nope.qs -o ${D}/bad_render.png)
 
+# Real proportions, world coordinates, legend and scale bar. geo.qs is layered.qs with a
+# GeoTOP-like georeference (100 m x 100 m x 0.5 m voxels, origin 120000 480000 -12).
+set(JSON_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/json_check.cmake)
+set(GOLDEN ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+# qs_json_test(NAME "CMD" ["CMD2"] [CHECKS ...] [SAME ...] [SAME_FILES A B] [TALLER MEMBER]): json_check.cmake.
+function(qs_json_test name cmd)
+  cmake_parse_arguments(PARSE_ARGV 2 J "" "CMD2;CHECKS;SAME;TALLER" "SAME_FILES")
+  # Lists travel with '|' between their items: add_test would split them at ';'.
+  string(REPLACE ";" "|" cmd "${cmd}")
+  set(args "-DCMD=${cmd}")
+  foreach(k CMD2 CHECKS SAME TALLER SAME_FILES)
+    if(DEFINED J_${k})
+      string(REPLACE ";" "|" v "${J_${k}}")
+      list(APPEND args "-D${k}=${v}")
+    endif()
+  endforeach()
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} ${args} -P ${JSON_CHECK})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;render;geo" FIXTURES_REQUIRED cli_geo)
+endfunction()
+set(R ${QS} render)
+# Exaggeration 1 on a file without a georeference (unit spacing) is the image the voxel-space
+# camera gave, byte for byte (the golden PNG); so is 200 on geo.qs, where 200 x 0.5 m = 100 m.
+qs_json_test(render_exaggeration_1 "${R};${D}/layered.qs;-o;${D}/render_e1.png;--size;96x64;--exaggeration;1;--json"
+             CHECKS "exaggeration=1.0|scale.2=1.0" SAME_FILES ${D}/render_e1.png ${GOLDEN}/render_layered_view0_96x64.png)
+qs_json_test(render_exaggeration_200 "${R};${D}/geo.qs;-o;${D}/render_e200.png;--size;96x64;--exaggeration;200;--json"
+             CHECKS "spacing.2=0.5|scale.1=1.0|scale.2=1.0"
+             SAME_FILES ${D}/render_e200.png ${GOLDEN}/render_layered_view0_96x64.png)
+# auto: 37 x 100 m across, 24 x 0.5 m high: the largest nice E with 12 m x E <= 3700 m / 2 is 100.
+qs_json_test(render_exaggeration_auto "${R};${D}/geo.qs;-o;${D}/render_auto.png;--size;96x64;--json"
+             CHECKS "exaggeration=100.0|exaggeration_auto=ON|scale.2=0.5")
+qs_geo_test(render_exaggeration_auto_text 0 "vertical exaggeration 100 \\(auto\\)" ${R} ${D}/geo.qs
+            -o ${D}/render_auto.png --size 96x64)
+qs_json_test(render_exaggeration_no_georef "${R};${D}/layered.qs;-o;${D}/render_auto1.png;--size;96x64;--json"
+             CHECKS "exaggeration=1.0|exaggeration_auto=ON")
+# A side view: the model's rows grow from E = 50 to E = 200.
+qs_json_test(render_exaggeration_taller
+             "${R};${D}/geo.qs;-o;${D}/render_e50.png;--size;160x120;--camera;20,5,1;--exaggeration;50;--json"
+             CMD2 "${R};${D}/geo.qs;-o;${D}/render_e200s.png;--size;160x120;--camera;20,5,1;--exaggeration;200;--json"
+             TALLER shown.rows)
+# A top view from 10 km above the model's bottom, fov 90 on 200 rows: 0.01 pixels per metre
+# at the target's depth, a bar of 10 km in 100 pixels, and the 3700 m x 2900 m model spans
+# 38 x 30 pixel columns and rows (its top is 12 m nearer).
+qs_json_test(render_scale_bar
+             "${R};${D}/geo.qs;-o;${D}/render_bar.png;--eye;121850,481450,9988;--target;121850,481450,-12;--fov;90;--size;300x200;--exaggeration;1;--scale-bar;--json"
+             CHECKS "scale_bar.label=10 km|scale_bar.length=10000.0|scale_bar.bar.2=100|camera.eye.2=100.0|shown.columns.0=131|shown.columns.1=168|shown.rows.0=85|shown.rows.1=114")
+# The legend lists the shown units the variable holds: the hidden ones are left out.
+qs_json_test(render_legend "${R};${D}/geo.qs;-o;${D}/render_legend.png;--size;160x100;--legend;--hide;2,unit one;--json"
+             CHECKS "legend#=4|legend.0.value=0|legend.1.value=3|legend.2.value=4|legend.3.value=5|legend.0.name=value 0")
+qs_json_test(render_legend_all "${R};${D}/geo.qs;-o;${D}/render_legend_all.png;--size;160x100;--legend;--json"
+             CHECKS "legend#=6|legend.1.name=unit one|legend.1.swatch.0=175")
+# --clip-world covers the voxels of the voxel clip: the same image.
+qs_json_test(render_clip_world
+             "${R};${D}/geo.qs;-o;${D}/render_clipw.png;--size;96x64;--clip-world;120500,480300,-10,123000,482000,-3;--json"
+             CMD2 "${R};${D}/geo.qs;-o;${D}/render_clipv.png;--size;96x64;--clip;5,3,4,30,20,18;--json"
+             CHECKS "clip.0=5|clip.2=4|clip.5=18" SAME clip SAME_FILES ${D}/render_clipw.png ${D}/render_clipv.png)
+# qs column --world: the runs of the column that holds the point.
+qs_json_test(column_world "${QS};column;${D}/geo.qs;--world;120150;480250;--json"
+             CMD2 "${QS};column;${D}/geo.qs;1;2;--json" CHECKS "x=1|y=2|world.0=120150.0" SAME runs)
+qs_json_test(column_lonlat "${QS};column;${D}/geo.qs;--lonlat;4.8762;52.3092;--json"
+             CMD2 "${QS};column;${D}/geo.qs;1;2;--json" CHECKS "x=1|y=2" SAME runs)
+function(qs_geo_fail name regex output)
+  add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=2 "-DREGEX=${regex}" -DNOFILE=${output}
+           -P ${EXPECT})
+  set_tests_properties(cli_${name} PROPERTIES LABELS "cli;geo" FIXTURES_REQUIRED cli_geo)
+endfunction()
+qs_geo_fail(column_world_outside "point \\(0, 0\\) is outside the model's footprint.*extent is x \\[120000, 123700\\], y \\[480000, 482900\\]"
+            ${D}/none ${QS} column ${D}/geo.qs --world 0 0)
+qs_geo_fail(column_world_and_voxel "not both" ${D}/none ${QS} column ${D}/geo.qs 1 2 --world 120150 480250)
+qs_geo_fail(column_no_position "needs voxel coordinates X Y, or --world" ${D}/none ${QS} column ${D}/geo.qs)
+qs_geo_fail(render_clip_world_outside
+            "--clip-world \\(120500, 480300, -10\\) .. \\(130000, 482000, -3\\) is not inside the model.*extent is x \\[120000, 123700\\]"
+            ${D}/bad_render.png ${R} ${D}/geo.qs -o ${D}/bad_render.png --clip-world 120500,480300,-10,130000,482000,-3)
+qs_geo_fail(render_clip_world_nogeoref "no georeference" ${D}/bad_render.png
+            ${R} ${D}/layered.qs -o ${D}/bad_render.png --clip-world 0,0,0,1,1,1)
+qs_geo_fail(render_eye_nogeoref "no georeference" ${D}/bad_render.png
+            ${R} ${D}/layered.qs -o ${D}/bad_render.png --eye 0,0,100 --target 1,1,1)
+qs_geo_fail(render_eye_alone "--eye and --target go together" ${D}/bad_render.png
+            ${R} ${D}/geo.qs -o ${D}/bad_render.png --eye 0,0,100)
+qs_geo_fail(render_eye_and_view "not several" ${D}/bad_render.png
+            ${R} ${D}/geo.qs -o ${D}/bad_render.png --eye 0,0,100 --target 1,1,1 --view 2)
+qs_geo_fail(render_bad_exaggeration "--exaggeration must be auto or a positive number \\(got '-2'\\)" ${D}/bad_render.png
+            ${R} ${D}/geo.qs -o ${D}/bad_render.png --exaggeration -2)
+qs_geo_fail(render_word_exaggeration "--exaggeration must be auto or a positive number" ${D}/bad_render.png
+            ${R} ${D}/geo.qs -o ${D}/bad_render.png --exaggeration tall)
+if(QS_HAVE_TEXT)
+  qs_geo_fail(render_legend_exr "--legend and --scale-bar draw beside a PNG image" ${D}/bad_render.exr
+              ${R} ${D}/geo.qs -o ${D}/bad_render.exr --legend)
+else()
+  qs_geo_fail(render_legend_absent "^qs: error: --legend and --scale-bar need text rendering: this qs was built without"
+              ${D}/bad_render.png ${R} ${D}/geo.qs -o ${D}/bad_render.png --legend)
+endif()
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/reliability.cmake)
