@@ -32,6 +32,7 @@ DEPS=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenvdb-tools geographiclib-tools gdal-bin netcdf-bin
   libgl1-mesa-dri libegl-mesa0 xvfb xauth
+  libfreetype-dev fonts-dejavu-core
   clang libclang-rt-14-dev
   python3-dev python3-venv python3-pip
   zstd xz-utils
