@@ -18,6 +18,7 @@
 #include <functional>
 #include <iostream>
 #include <sstream>
+#include <tuple>
 
 #include "cli.h"
 #include "convert_formats.h"
@@ -279,7 +280,9 @@ void run(RenderArgs& a) {
 #ifdef QS_HAVE_TEXT
     if (overlay && ext != ".png") fail("--legend and --scale-bar draw beside a PNG image (the output is '" + ext + "')");
 #else
-    if (overlay) fail("--legend and --scale-bar need text rendering: this qs was " QS_TEXT_ABSENT);
+    if (overlay)
+        fail(std::string("qs render ") + (a.legend ? "--legend" : "--scale-bar") +
+             " needs the TEXT feature; this qs was " QS_TEXT_ABSENT);
 #endif
     std::vector<double> eye, target, clipWorld;
     if (!a.eye.empty()) {
@@ -489,23 +492,25 @@ void registerRender(CLI::App& app) {
     cmd->add_option("--hide", a->hide, "Hide these units: attribute values or unit names, e.g. 3,5 or Clay,Peat");
     cmd->add_option("--opacity", a->opacity, "Opacity per voxel of path length of these units (values or names), e.g. 7=0.2,Clay=1");
     cmd->add_option("--clip", a->clip, "Clip box X0,Y0,Z0,X1,Y1,Z1 (voxel indices, upper bounds exclusive)");
-    cmd->add_option("--clip-world", a->clipWorld,
-                    "Clip box X0,Y0,Z0,X1,Y1,Z1 in the file's CRS (opposite corners): the voxels it covers");
     cmd->add_option("--exaggeration", a->exaggeration,
                     "Vertical exaggeration of the model shown with its real proportions (the georeference's spacing; "
                     "unit spacing without one): a number, or auto (with a georeference the largest 1, 2, 5 x 10^k "
                     "showing the height at most half the larger horizontal extent; without one 1)")
         ->default_val("auto");
-    cmd->add_option("--eye", a->eye, "Camera position X,Y,Z in the file's CRS (with --target)");
-    cmd->add_option("--target", a->target, "Point looked at X,Y,Z in the file's CRS (with --eye)");
-    cmd->add_flag("--legend", a->legend,
-                  "Draw a legend beside the image: the units the variable holds that are shown (name, colour)");
-    cmd->add_flag("--scale-bar", a->scaleBar,
-                  "Draw a scale bar below the image, in the CRS's horizontal unit (voxels without a "
-                  "georeference), true at the target's depth");
-    cmd->add_flag("--json", a->json,
-                  "Print JSON: {output, width, height, render, exaggeration, scale, camera, shown, legend, "
-                  "scale_bar, ...}");
+    // Proportions and world coordinates (CRS units), and what is drawn beside the image.
+    const std::tuple<const char*, std::string*, const char*> world[] = {
+        {"--clip-world", &a->clipWorld, "Clip box X0,Y0,Z0,X1,Y1,Z1 in the file's CRS (opposite corners): the voxels it covers"},
+        {"--eye", &a->eye, "Camera position X,Y,Z in the file's CRS (with --target)"},
+        {"--target", &a->target, "Point looked at X,Y,Z in the file's CRS (with --eye)"}};
+    for (const auto& [name, value, help] : world) cmd->add_option(name, *value, help);
+    const std::tuple<const char*, bool*, const char*> flags[] = {
+        {"--legend", &a->legend, "Draw a legend beside the image: the units the variable holds that are shown (name, colour)"},
+        {"--scale-bar", &a->scaleBar,
+         "Draw a scale bar below the image, in the CRS's horizontal unit (voxels without a georeference), true at the "
+         "target's depth"},
+        {"--json", &a->json,
+         "Print JSON: {output, width, height, render, exaggeration, scale, camera, shown, legend, scale_bar, ...}"}};
+    for (const auto& [name, flag, help] : flags) cmd->add_flag(name, *flag, help);
     cmd->add_option("--background", a->background, "Background R,G,B,A in 0..1 (default 0,0,0,0: transparent)");
     cmd->add_option("--frames", a->frames, "Render this many frames and report the median time")->default_val(1);
     addThreads(cmd, a->threads);

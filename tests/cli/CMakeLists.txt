@@ -583,6 +583,9 @@ qs_geo_fail(column_no_position "needs voxel coordinates X Y, or --world" ${D}/no
 qs_geo_fail(render_clip_world_outside
             "--clip-world \\(120500, 480300, -10\\) .. \\(130000, 482000, -3\\) is not inside the model.*extent is x \\[120000, 123700\\]"
             ${D}/bad_render.png ${R} ${D}/geo.qs -o ${D}/bad_render.png --clip-world 120500,480300,-10,130000,482000,-3)
+qs_geo_fail(render_clip_world_empty "--clip-world .* is empty within the model: it maps to voxels \\[5, 5\\]" ${D}/bad_render.png
+            ${R} ${D}/geo.qs -o ${D}/bad_render.png --clip-world 120500,480300,-10,120500,482000,-3)
+qs_geo_fail(column_world_nogeoref "no georeference" ${D}/none ${QS} column ${D}/layered.qs --world 1 2)
 qs_geo_fail(render_clip_world_nogeoref "no georeference" ${D}/bad_render.png
             ${R} ${D}/layered.qs -o ${D}/bad_render.png --clip-world 0,0,0,1,1,1)
 qs_geo_fail(render_eye_nogeoref "no georeference" ${D}/bad_render.png
@@ -599,7 +602,7 @@ if(QS_HAVE_TEXT)
   qs_geo_fail(render_legend_exr "--legend and --scale-bar draw beside a PNG image" ${D}/bad_render.exr
               ${R} ${D}/geo.qs -o ${D}/bad_render.exr --legend)
 else()
-  qs_geo_fail(render_legend_absent "^qs: error: --legend and --scale-bar need text rendering: this qs was built without"
+  qs_geo_fail(render_legend_absent "^qs: error: qs render --legend needs the TEXT feature; this qs was built without"
               ${D}/bad_render.png ${R} ${D}/geo.qs -o ${D}/bad_render.png --legend)
 endif()
 

@@ -31,7 +31,7 @@ endif()
 # Configured with every optional feature off (cmake/QuadStackFeatures.cmake): the smallest
 # build must still configure, and hold the CLI without the features' libraries; the CLI is
 # built and names the absent features.
-set(features VDB GIS NETCDF EMBREE GL PYTHON)
+set(features VDB GIS NETCDF EMBREE GL TEXT PYTHON)
 set(off)
 foreach(f IN LISTS features)
   list(APPEND off -DQS_WITH_${f}=OFF)
@@ -56,10 +56,11 @@ run("building the static libqs" ${CMAKE_COMMAND} --build "${sbuild}" --target qu
 # The CLI of that build: each command of an absent feature fails with one line that names
 # the feature and why it is absent, exit code 2 (tests/cli runs the same checks in any
 # build that lacks a feature).
-foreach(check "surface;GIS" "mesh;GIS" "view;GL")
+foreach(check "surface;GIS" "mesh;GIS" "view;GL" "render --legend;TEXT")
   list(GET check 0 command)
   list(GET check 1 feature)
-  execute_process(COMMAND "${sbuild}/bin/qs" ${command} a.qs RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  string(REPLACE " " ";" args "${command}")
+  execute_process(COMMAND "${sbuild}/bin/qs" ${args} a.qs -o a.png RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   set(want "^qs: error: qs ${command} needs the ${feature} feature; this qs was built without [^\n]*QS_WITH_${feature}=OFF[)]\n$")
   if(NOT rc EQUAL 2 OR NOT err MATCHES "${want}" OR out)
     message(FATAL_ERROR "qs ${command} in the build with every feature off: exit code ${rc}, expected 2 and one line "
