@@ -45,11 +45,11 @@ std::string absentFeatures() {
 #ifndef QS_HAVE_EMBREE
     absent("qs render --repr embree", QS_EMBREE_ABSENT);
 #endif
-#ifndef QS_HAVE_GL
-    absent("qs view, qs render --backend gl", QS_GL_ABSENT);
-#endif
 #ifndef QS_HAVE_TEXT
     absent("qs render --legend, --scale-bar", QS_TEXT_ABSENT);
+#endif
+#ifndef QS_HAVE_GL
+    absent("qs view, qs render --backend gl", QS_GL_ABSENT);
 #endif
     (void)absent;
     return s.empty() ? s : "Not in this build:" + s;

@@ -56,17 +56,24 @@ run("building the static libqs" ${CMAKE_COMMAND} --build "${sbuild}" --target qu
 # The CLI of that build: each command of an absent feature fails with one line that names
 # the feature and why it is absent, exit code 2 (tests/cli runs the same checks in any
 # build that lacks a feature).
-foreach(check "surface;GIS" "mesh;GIS" "view;GL" "render --legend;TEXT")
+foreach(check "surface;GIS" "mesh;GIS" "view;GL")
   list(GET check 0 command)
   list(GET check 1 feature)
-  string(REPLACE " " ";" args "${command}")
-  execute_process(COMMAND "${sbuild}/bin/qs" ${args} a.qs -o a.png RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  execute_process(COMMAND "${sbuild}/bin/qs" ${command} a.qs RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   set(want "^qs: error: qs ${command} needs the ${feature} feature; this qs was built without [^\n]*QS_WITH_${feature}=OFF[)]\n$")
   if(NOT rc EQUAL 2 OR NOT err MATCHES "${want}" OR out)
     message(FATAL_ERROR "qs ${command} in the build with every feature off: exit code ${rc}, expected 2 and one line "
                         "matching '${want}'\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
   endif()
 endforeach()
+# An option of an absent feature says so in one line as well.
+execute_process(COMMAND "${sbuild}/bin/qs" render a.qs -o a.png --legend RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR out OR NOT err MATCHES
+   "^qs: error: qs render --legend needs the TEXT feature; this qs was built without [^\n]*QS_WITH_TEXT=OFF[)]\n$")
+  message(FATAL_ERROR "qs render --legend in the build with every feature off: exit code ${rc}, expected 2 and one "
+                      "line naming the TEXT feature\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
+endif()
 file(REMOVE_RECURSE "${sprefix}")
 run("installing the static libqs" ${CMAKE_COMMAND} --install "${sbuild}" --component libqs --prefix "${sprefix}")
 file(GLOB shared_libs "${sprefix}/lib*/libquadstack*.so*")
