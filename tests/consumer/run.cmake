@@ -31,7 +31,7 @@ endif()
 # Configured with every optional feature off (cmake/QuadStackFeatures.cmake): the smallest
 # build must still configure, and hold the CLI without the features' libraries; the CLI is
 # built and names the absent features.
-set(features VDB GIS NETCDF EMBREE GL PYTHON)
+set(features VDB GIS NETCDF EMBREE GL TEXT PYTHON)
 set(off)
 foreach(f IN LISTS features)
   list(APPEND off -DQS_WITH_${f}=OFF)
@@ -70,6 +70,14 @@ foreach(check "surface;GIS;QS_WITH_GIS" "mesh;GIS;QS_WITH_GIS" "view;GL;QS_WITH_
                         "matching '${want}'\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
   endif()
 endforeach()
+# An option of an absent feature says so in one line as well.
+execute_process(COMMAND "${sbuild}/bin/qs" render a.qs -o a.png --legend RESULT_VARIABLE rc OUTPUT_VARIABLE out
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 2 OR out OR NOT err MATCHES
+   "^qs: error: qs render --legend needs the TEXT feature; this qs was built without [^\n]*QS_WITH_TEXT=OFF[)]\n$")
+  message(FATAL_ERROR "qs render --legend in the build with every feature off: exit code ${rc}, expected 2 and one "
+                      "line naming the TEXT feature\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
+endif()
 file(REMOVE_RECURSE "${sprefix}")
 run("installing the static libqs" ${CMAKE_COMMAND} --install "${sbuild}" --component libqs --prefix "${sprefix}")
 file(GLOB shared_libs "${sprefix}/lib*/libquadstack*.so*")
