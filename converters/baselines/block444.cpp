@@ -1,7 +1,8 @@
 // Baseline "block444": the 4×4×4 block codec (Guthe & Goesele 2016 as described in the
 // QuadStack paper §7.2) over the whole volume: the payload is one brick of libqs's brick
 // codec (qs/detail/brick_codec.h, format-spec/codec-brick.md), whose values are the
-// volume's values. A brick interval of a .qs file (format 1.1) uses the same codec.
+// volume's values, always in the codec's block layout (Layout 0). A brick interval of a .qs
+// file (format 1.1) uses the same codec, and also its packed and dictionary layouts.
 //
 // Payload (after the baseline header, Kind "B444"); arrays start at multiples of 8:
 //
@@ -9,7 +10,9 @@
 //   0      8                                 Num_Blocks     ceil(w/4)·ceil(h/4)·ceil(d/4)
 //   8      1                                 Offset_Bytes   4 when Block_Data_Size < 2^32,
 //                                                           else 8
-//   9      7                                 Reserved       zero
+//   9      1                                 Layout         0 (the brick codec's block
+//                                                           layout, the only one here)
+//   10     6                                 Reserved       zero
 //   16     Num_Blocks                        Headers        one byte per block
 //   pad    (ceil(Num_Blocks/16) + 1) × Offset_Bytes
 //                                            Group_Offsets  offset in Block_Data of each
@@ -70,6 +73,9 @@ protected:
 
     Status adoptPayload(std::span<const uint8_t> payload, const VolumeDesc& desc) override {
         QS_RETURN_IF_ERROR(checkBrick(payload, brickDims(desc.dims), desc.type, "B444 payload"));
+        if (payload[9] != uint8_t(PayloadLayout::kBlocks))
+            return {ErrorCode::kCorrupt, "B444 payload, offset 9: Layout " + std::to_string(payload[9]) +
+                                             " is not 0 (block444 stores the block layout)"};
         adopt(std::vector<uint8_t>(payload.begin(), payload.end()), desc.dims, desc.type);
         return Status::ok();
     }
@@ -160,7 +166,7 @@ private:
                             vals[lx + 4 * ly + 16 * lz] = loadLe<T>(row + std::min(4 * bx + lx, d.w - 1) * sizeof(T));
                     }
             },
-            options().threads, payload));
+            options().threads, payload, kBlocksOnly));
         adopt(std::move(payload), d, v.type());
         return Status::ok();
     }

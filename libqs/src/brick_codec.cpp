@@ -9,6 +9,7 @@
 #include <cstring>
 #include <initializer_list>
 #include <new>
+#include <unordered_map>
 
 #include "qs/detail/bytes.h"
 #include "qs/detail/parallel.h"
@@ -338,17 +339,81 @@ Layout layoutFor(const BrickDims& dims, uint64_t dataSize) {
     return l;
 }
 
+namespace {
+
+// Bytes of n bit fields of k bits; UINT64_MAX where n·k does not fit 64 bits.
+uint64_t fieldBytes(uint64_t n, uint32_t k) {
+    uint64_t bits = 0;
+    if (__builtin_mul_overflow(n, uint64_t(k), &bits)) return UINT64_MAX;
+    return bits / 8 + (bits % 8 != 0);
+}
+
+uint64_t voxelCount(const BrickDims& d) {
+    uint64_t n = 0;
+    if (__builtin_mul_overflow(uint64_t(d.w) * d.h, uint64_t(d.d), &n)) return UINT64_MAX;
+    return n;
+}
+
+// ORs a field of k <= 32 bits into a zeroed bit array (8 writable bytes after its byte).
+inline void orBits(uint8_t* p, uint64_t pos, uint64_t v) {
+    uint64_t word = loadLe<uint64_t>(p + (pos >> 3));
+    word |= v << (pos & 7);
+    std::memcpy(p + (pos >> 3), &word, 8);
+}
+
+// A block's code (header byte, payload) as the dictionary compares them.
+struct BlockCode {
+    uint8_t header;
+    const uint8_t* payload;
+    uint32_t size;
+    bool operator==(const BlockCode& o) const {
+        return header == o.header && size == o.size && std::memcmp(payload, o.payload, size) == 0;
+    }
+};
+struct BlockCodeHash {
+    size_t operator()(const BlockCode& c) const {
+        uint64_t h = 1469598103934665603ull ^ c.header;  // FNV-1a
+        for (uint32_t i = 0; i < c.size; ++i) h = (h ^ c.payload[i]) * 1099511628211ull;
+        return size_t(h);
+    }
+};
+
+}  // namespace
+
+uint64_t packedSize(const BrickDims& dims, uint32_t bits) {
+    const uint64_t bytes = fieldBytes(voxelCount(dims), bits);
+    return bytes > UINT64_MAX / 2 ? UINT64_MAX : align8(kHeaderBytes + bytes + kPadBytes);
+}
+
+DictionaryLayout dictionaryLayoutFor(const BrickDims& dims, uint64_t entries, uint64_t entryDataSize) {
+    DictionaryLayout l;
+    l.blocks = dims.blocks();
+    l.entries = entries;
+    l.indexBits = bitWidth(entries - 1);
+    l.offsetBytes = entryDataSize <= UINT32_MAX ? 4 : 8;
+    l.entryOffsets = align8(l.indices + fieldBytes(l.blocks, l.indexBits));
+    l.data = align8(l.entryOffsets + (entries + 1) * l.offsetBytes);
+    l.dataSize = entryDataSize;
+    l.total = align8(l.data + entryDataSize + kPadBytes);
+    return l;
+}
+
 Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
-                   std::vector<uint8_t>& payload) {
+                   std::vector<uint8_t>& payload, uint32_t layouts) {
     const uint64_t blocks = dims.blocks();
     const uint32_t nbx = dims.nbx(), nby = dims.nby();
+    auto blockAt = [&](uint64_t b, uint32_t (&vals)[kBlockVoxels]) {
+        gather(uint32_t(b % nbx), uint32_t((b / nbx) % nby), uint32_t(b / (uint64_t(nbx) * nby)), vals);
+    };
     // Chunks of whole groups, encoded in parallel, then concatenated in block order.
     constexpr uint64_t kChunkBlocks = 256 * kGroupBlocks;
     const uint64_t chunks = (blocks + kChunkBlocks - 1) / kChunkBlocks;
     std::vector<std::vector<uint8_t>> data;
+    std::vector<uint32_t> chunkMax;
     std::vector<uint8_t> headers;
     try {
         data.resize(size_t(chunks));
+        chunkMax.assign(size_t(chunks), 0);
         headers.assign(size_t(blocks), 0);
     } catch (const std::bad_alloc&) {
         return {ErrorCode::kOutOfMemory, "cannot allocate the headers of a brick of " + std::to_string(blocks) + " blocks"};
@@ -358,7 +423,8 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
         uint32_t vals[kBlockVoxels];
         try {
             for (uint64_t b = c * kChunkBlocks; b < std::min(blocks, (c + 1) * kChunkBlocks); ++b) {
-                gather(uint32_t(b % nbx), uint32_t((b / nbx) % nby), uint32_t(b / (uint64_t(nbx) * nby)), vals);
+                blockAt(b, vals);
+                chunkMax[c] = std::max(chunkMax[c], *std::max_element(vals, vals + kBlockVoxels));
                 headers[b] = encodeBlock(vals, type, data[c]);
             }
         } catch (const std::bad_alloc&) {
@@ -367,109 +433,342 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     });
     if (oom) return {ErrorCode::kOutOfMemory, "cannot allocate the block data of a brick"};
     uint64_t dataSize = 0;
-    for (const auto& c : data) dataSize += c.size();
+    uint32_t maxValue = 0;
+    for (uint64_t c = 0; c < chunks; ++c) dataSize += data[c].size(), maxValue = std::max(maxValue, chunkMax[c]);
+    const SizeTable& sizes = sizeTable(type);
+
+    // The exact size of every allowed layout; the smallest wins, ties to the lower one.
+    uint64_t size[kLayoutCount] = {UINT64_MAX, UINT64_MAX, UINT64_MAX};
     const Layout l = layoutFor(dims, dataSize);
+    if (layouts & kBlocksOnly) size[0] = l.total;
+    const uint32_t bits = bitWidth(maxValue);
+    if (layouts & (1u << uint32_t(PayloadLayout::kPacked))) size[1] = packedSize(dims, bits);
+    std::vector<uint32_t> entryOf;
+    std::vector<BlockCode> entries;
+    uint64_t entryDataSize = 0;
+    if (layouts & (1u << uint32_t(PayloadLayout::kDictionary))) {
+        try {
+            entryOf.resize(size_t(blocks));
+            std::unordered_map<BlockCode, uint32_t, BlockCodeHash> index;
+            // Num_Entries is a u32: with more distinct blocks the layout is not a candidate.
+            uint64_t b = 0;
+            for (uint64_t c = 0; c < chunks && entries.size() <= UINT32_MAX; ++c) {
+                const uint8_t* p = data[c].data();
+                for (; b < std::min(blocks, (c + 1) * kChunkBlocks); ++b) {
+                    const BlockCode code{headers[b], p, sizes.size[headers[b]]};
+                    p += code.size;
+                    const auto [it, added] = index.try_emplace(code, uint32_t(entries.size()));
+                    if (added) entries.push_back(code), entryDataSize += 1 + code.size;
+                    entryOf[b] = it->second;
+                }
+            }
+            if (entries.size() <= UINT32_MAX) size[2] = dictionaryLayoutFor(dims, entries.size(), entryDataSize).total;
+        } catch (const std::bad_alloc&) {
+            return {ErrorCode::kOutOfMemory, "cannot allocate the block dictionary of a brick"};
+        }
+    }
+    uint32_t chosen = 0;
+    for (uint32_t k = 1; k < kLayoutCount; ++k)
+        if (size[k] < size[chosen]) chosen = k;
     try {
-        payload.assign(size_t(l.total), 0);
+        payload.assign(size_t(size[chosen]), 0);
     } catch (const std::bad_alloc&) {
-        return {ErrorCode::kOutOfMemory, "cannot allocate " + std::to_string(l.total) + " bytes for a brick"};
+        return {ErrorCode::kOutOfMemory, "cannot allocate " + std::to_string(size[chosen]) + " bytes for a brick"};
     }
     uint8_t* p = payload.data();
     std::memcpy(p, &blocks, 8);
-    p[8] = uint8_t(l.offsetBytes);
-    std::memcpy(p + l.headers, headers.data(), headers.size());
-    uint64_t pos = 0;
-    for (const auto& c : data) {
-        if (!c.empty()) std::memcpy(p + l.data + pos, c.data(), c.size());
-        pos += c.size();
+    p[9] = uint8_t(chosen);
+    switch (PayloadLayout(chosen)) {
+        case PayloadLayout::kBlocks: {
+            p[8] = uint8_t(l.offsetBytes);
+            std::memcpy(p + l.headers, headers.data(), headers.size());
+            uint64_t pos = 0;
+            for (const auto& c : data) {
+                if (!c.empty()) std::memcpy(p + l.data + pos, c.data(), c.size());
+                pos += c.size();
+            }
+            pos = 0;
+            for (uint64_t b = 0; b < blocks; ++b) {
+                if (b % kGroupBlocks == 0) storeOffset(p + l.groupOffsets + (b / kGroupBlocks) * l.offsetBytes, pos, l.offsetBytes);
+                pos += sizes.size[headers[b]];
+            }
+            storeOffset(p + l.groupOffsets + l.groups * l.offsetBytes, pos, l.offsetBytes);
+            break;
+        }
+        case PayloadLayout::kPacked: {
+            // The voxels once more, in grid order (the bit fields share bytes: one writer).
+            p[10] = uint8_t(bits);
+            uint8_t* values = p + kHeaderBytes;
+            uint32_t vals[kBlockVoxels];
+            for (uint64_t b = 0; b < blocks && bits; ++b) {
+                blockAt(b, vals);
+                const uint32_t bx = uint32_t(b % nbx), by = uint32_t((b / nbx) % nby), bz = uint32_t(b / (uint64_t(nbx) * nby));
+                for (uint32_t i = 0; i < kBlockVoxels; ++i) {
+                    const uint32_t x = 4 * bx + (i & 3), y = 4 * by + ((i >> 2) & 3), z = 4 * bz + (i >> 4);
+                    if (x >= dims.w || y >= dims.h || z >= dims.d) continue;
+                    orBits(values, ((uint64_t(z) * dims.h + y) * dims.w + x) * bits, vals[i]);
+                }
+            }
+            break;
+        }
+        case PayloadLayout::kDictionary: {
+            const DictionaryLayout dl = dictionaryLayoutFor(dims, entries.size(), entryDataSize);
+            p[8] = uint8_t(dl.offsetBytes);
+            p[10] = uint8_t(dl.indexBits);
+            const uint32_t count = uint32_t(entries.size());
+            std::memcpy(p + 12, &count, 4);
+            if (dl.indexBits)
+                for (uint64_t b = 0; b < blocks; ++b) orBits(p + dl.indices, b * dl.indexBits, entryOf[b]);
+            uint64_t pos = 0;
+            for (uint64_t e = 0; e < entries.size(); ++e) {
+                storeOffset(p + dl.entryOffsets + e * dl.offsetBytes, pos, dl.offsetBytes);
+                p[dl.data + pos] = entries[e].header;
+                if (entries[e].size) std::memcpy(p + dl.data + pos + 1, entries[e].payload, entries[e].size);
+                pos += 1 + entries[e].size;
+            }
+            storeOffset(p + dl.entryOffsets + entries.size() * dl.offsetBytes, pos, dl.offsetBytes);
+            break;
+        }
     }
-    const SizeTable& sizes = sizeTable(type);
-    pos = 0;
-    for (uint64_t b = 0; b < blocks; ++b) {
-        if (b % kGroupBlocks == 0) storeOffset(p + l.groupOffsets + (b / kGroupBlocks) * l.offsetBytes, pos, l.offsetBytes);
-        pos += sizes.size[headers[b]];
-    }
-    storeOffset(p + l.groupOffsets + l.groups * l.offsetBytes, pos, l.offsetBytes);
     return Status::ok();
 }
 
-Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrType type, const std::string& what) {
-    auto at = [&](uint64_t offset) { return what + ", offset " + std::to_string(offset) + ": "; };
-    auto bad = [&](uint64_t offset, const std::string& m) { return Status(ErrorCode::kCorrupt, at(offset) + m); };
-    if (payload.size() < kHeaderBytes)
-        return {ErrorCode::kTruncated, at(0) + "a brick needs its 16-byte header, " + std::to_string(payload.size()) + " bytes"};
-    // Every block has a header byte: a grid whose blocks outnumber the payload's bytes
-    // (whose count may not even fit 64 bits) is truncated.
-    const uint64_t blocksXY = uint64_t(dims.nbx()) * dims.nby();
-    if (blocksXY == 0 || dims.nbz() == 0) return {ErrorCode::kCorrupt, at(0) + "a brick has no voxel"};
-    if (blocksXY > payload.size() || dims.nbz() > payload.size() / blocksXY)
-        return {ErrorCode::kTruncated, at(kHeaderBytes) + "a brick of " + std::to_string(dims.w) + "x" + std::to_string(dims.h) +
-                                           "x" + std::to_string(dims.d) + " voxels needs more than its " +
-                                           std::to_string(payload.size()) + " bytes"};
-    const uint8_t* p = payload.data();
-    const uint64_t blocks = loadLe<uint64_t>(p);
-    const uint32_t offsetBytes = p[8];
-    Layout l = layoutFor(dims, 0);
-    if (blocks != l.blocks) return bad(0, "Num_Blocks " + std::to_string(blocks) + " is not " + std::to_string(l.blocks));
+namespace {
+
+// The checks of one layout (codec-brick.md "Checks", step 3 on), after the common header.
+class BrickChecker {
+public:
+    BrickChecker(std::span<const uint8_t> payload, const BrickDims& dims, AttrType type, const std::string& what)
+        : mPayload(payload), mP(payload.data()), mDims(dims), mType(type), mWhat(what) {}
+
+    Status blocks(uint64_t blocks) const;
+    Status packed() const;
+    Status dictionary(uint64_t blocks) const;
+
+    std::string at(uint64_t offset) const { return mWhat + ", offset " + std::to_string(offset) + ": "; }
+    Status bad(uint64_t offset, const std::string& m) const { return {ErrorCode::kCorrupt, at(offset) + m}; }
+    Status truncated(uint64_t offset, const std::string& m) const { return {ErrorCode::kTruncated, at(offset) + m}; }
+    uint64_t size() const { return mPayload.size(); }
+    // The first non-zero byte of [from, to), or `to`.
+    uint64_t nonZero(uint64_t from, uint64_t to) const {
+        for (uint64_t i = from; i < to; ++i)
+            if (mP[i]) return i;
+        return to;
+    }
+    Status zeros(uint64_t from, uint64_t to, const char* what) const {
+        const uint64_t i = nonZero(from, to);
+        return i == to ? Status::ok() : bad(i, std::string(what) + " is not zero");
+    }
+    // The bits of byte (bits / 8) at and above bit (bits % 8) are zero.
+    Status zeroTail(uint64_t start, uint64_t bits, const char* what) const {
+        if (bits % 8 && mP[start + bits / 8] >> (bits % 8)) return bad(start + bits / 8, std::string(what) + " is not zero");
+        return Status::ok();
+    }
+    Status totalSize(uint64_t total, uint64_t dataStart) const {
+        if (size() < total)
+            return truncated(dataStart, "the brick is " + std::to_string(size()) + " bytes, its arrays need " + std::to_string(total));
+        if (size() > total) return bad(total, "the brick is " + std::to_string(size()) + " bytes, expected " + std::to_string(total));
+        return Status::ok();
+    }
+
+private:
+    std::span<const uint8_t> mPayload;
+    const uint8_t* mP;
+    BrickDims mDims;
+    AttrType mType;
+    const std::string& mWhat;
+};
+
+Status BrickChecker::blocks(uint64_t blocks) const {
+    // Every block has a header byte: more blocks than bytes is a truncated payload.
+    if (blocks > size())
+        return truncated(kHeaderBytes, "a brick of " + std::to_string(blocks) + " blocks needs more than its " +
+                                           std::to_string(size()) + " bytes");
+    const uint32_t offsetBytes = mP[8];
+    Layout l = layoutFor(mDims, 0);
     if (offsetBytes != 4 && offsetBytes != 8) return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not 4 or 8");
-    for (uint32_t i = 9; i < kHeaderBytes; ++i)
-        if (p[i]) return bad(i, "Reserved byte is not zero");
+    QS_RETURN_IF_ERROR(zeros(10, kHeaderBytes, "Reserved byte"));
     const uint64_t offsetsEnd = l.groupOffsets + (l.groups + 1) * offsetBytes;
-    if (payload.size() < offsetsEnd)
-        return {ErrorCode::kTruncated, at(l.headers) + "the headers and group offsets need " + std::to_string(offsetsEnd) +
-                                           " bytes, the brick has " + std::to_string(payload.size())};
-    for (uint64_t i = l.headers + l.blocks; i < l.groupOffsets; ++i)
-        if (p[i]) return bad(i, "padding after Headers is not zero");
-    const uint64_t dataSize = loadOffset(p + l.groupOffsets + offsetBytes * l.groups, offsetBytes);
-    if (dataSize > payload.size())
-        return {ErrorCode::kTruncated, at(l.groupOffsets + offsetBytes * l.groups) + "Block_Data_Size " +
-                                           std::to_string(dataSize) + " exceeds the brick's " +
-                                           std::to_string(payload.size()) + " bytes"};
-    l = layoutFor(dims, dataSize);
+    if (size() < offsetsEnd)
+        return truncated(l.headers, "the headers and group offsets need " + std::to_string(offsetsEnd) + " bytes, the brick has " +
+                                        std::to_string(size()));
+    QS_RETURN_IF_ERROR(zeros(l.headers + l.blocks, l.groupOffsets, "padding after Headers"));
+    const uint64_t dataSize = loadOffset(mP + l.groupOffsets + offsetBytes * l.groups, offsetBytes);
+    if (dataSize > size())
+        return truncated(l.groupOffsets + offsetBytes * l.groups,
+                         "Block_Data_Size " + std::to_string(dataSize) + " exceeds the brick's " + std::to_string(size()) + " bytes");
+    l = layoutFor(mDims, dataSize);
     if (offsetBytes != l.offsetBytes)
         return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(l.offsetBytes));
-    if (payload.size() < l.total)
-        return {ErrorCode::kTruncated,
-                at(l.data) + "the brick is " + std::to_string(payload.size()) + " bytes, its arrays need " + std::to_string(l.total)};
-    if (payload.size() > l.total)
-        return bad(l.total, "the brick is " + std::to_string(payload.size()) + " bytes, expected " + std::to_string(l.total));
-    for (uint64_t i = offsetsEnd; i < l.data; ++i)
-        if (p[i]) return bad(i, "padding after Group_Offsets is not zero");
-    const SizeTable& sizes = sizeTable(type);
+    QS_RETURN_IF_ERROR(totalSize(l.total, l.data));
+    QS_RETURN_IF_ERROR(zeros(offsetsEnd, l.data, "padding after Group_Offsets"));
+    const SizeTable& sizes = sizeTable(mType);
     uint64_t pos = 0;
     for (uint64_t g = 0; g < l.groups; ++g) {
-        const uint64_t start = loadOffset(p + l.groupOffsets + offsetBytes * g, offsetBytes);
+        const uint64_t start = loadOffset(mP + l.groupOffsets + offsetBytes * g, offsetBytes);
         if (start != pos)
             return bad(l.groupOffsets + offsetBytes * g, "Group_Offsets[" + std::to_string(g) + "] = " + std::to_string(start) +
                                                              ", the blocks before it end at " + std::to_string(pos));
         for (uint64_t b = g * kGroupBlocks; b < std::min(l.blocks, (g + 1) * kGroupBlocks); ++b) {
-            const uint16_t s = sizes.size[p[l.headers + b]];
-            if (s == kInvalidSize) return bad(l.headers + b, "block " + std::to_string(b) + " has invalid header " + hex(p[l.headers + b]));
+            const uint16_t s = sizes.size[mP[l.headers + b]];
+            if (s == kInvalidSize) return bad(l.headers + b, "block " + std::to_string(b) + " has invalid header " + hex(mP[l.headers + b]));
             pos += s;
         }
     }
     if (pos != dataSize)
         return bad(l.groupOffsets + offsetBytes * l.groups,
                    "the blocks end at " + std::to_string(pos) + ", Block_Data_Size is " + std::to_string(dataSize));
-    for (uint64_t i = l.data + dataSize; i < l.total; ++i)
-        if (p[i]) return bad(i, "the padding after Block_Data is not zero");
-    return Status::ok();
+    return zeros(l.data + dataSize, l.total, "the padding after Block_Data");
+}
+
+Status BrickChecker::packed() const {
+    if (mP[8]) return bad(8, "Offset_Bytes " + std::to_string(mP[8]) + " is not 0 in a packed brick");
+    const uint32_t bits = mP[10];
+    if (bits > 8 * attrBytes(mType))
+        return bad(10, "Bits " + std::to_string(bits) + " exceeds the " + std::to_string(8 * attrBytes(mType)) + " bits of the values");
+    QS_RETURN_IF_ERROR(zeros(11, kHeaderBytes, "Reserved byte"));
+    const uint64_t total = packedSize(mDims, bits);
+    if (total > size())
+        return truncated(kHeaderBytes, "the values of " + std::to_string(mDims.w) + "x" + std::to_string(mDims.h) + "x" +
+                                           std::to_string(mDims.d) + " voxels at " + std::to_string(bits) +
+                                           " bits need more than the brick's " + std::to_string(size()) + " bytes");
+    QS_RETURN_IF_ERROR(totalSize(total, kHeaderBytes));
+    const uint64_t valueBits = voxelCount(mDims) * bits;
+    QS_RETURN_IF_ERROR(zeroTail(kHeaderBytes, valueBits, "the padding after the last value"));
+    return zeros(kHeaderBytes + (valueBits + 7) / 8, total, "the padding after Values");
+}
+
+Status BrickChecker::dictionary(uint64_t blocks) const {
+    const uint32_t offsetBytes = mP[8];
+    if (offsetBytes != 4 && offsetBytes != 8) return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not 4 or 8");
+    if (mP[11]) return bad(11, "Reserved byte is not zero");
+    const uint64_t entries = loadLe<uint32_t>(mP + 12);
+    if (entries == 0 || entries > blocks)
+        return bad(12, "Num_Entries " + std::to_string(entries) + " is not in [1, " + std::to_string(blocks) + "]");
+    DictionaryLayout l = dictionaryLayoutFor(mDims, entries, 0);
+    if (mP[10] != l.indexBits)
+        return bad(10, "Index_Bits " + std::to_string(mP[10]) + " is not " + std::to_string(l.indexBits) + " for " +
+                           std::to_string(entries) + " entries");
+    const uint64_t offsetsEnd = l.entryOffsets + (entries + 1) * offsetBytes;
+    if (fieldBytes(blocks, l.indexBits) > size() || size() < offsetsEnd)
+        return truncated(l.indices, "the indices and entry offsets need " + std::to_string(offsetsEnd) + " bytes, the brick has " +
+                                        std::to_string(size()));
+    const uint64_t indexBits = blocks * l.indexBits;
+    QS_RETURN_IF_ERROR(zeroTail(l.indices, indexBits, "the padding after the last index"));
+    QS_RETURN_IF_ERROR(zeros(l.indices + (indexBits + 7) / 8, l.entryOffsets, "padding after Indices"));
+    const uint64_t dataSize = loadOffset(mP + l.entryOffsets + offsetBytes * entries, offsetBytes);
+    if (dataSize > size())
+        return truncated(l.entryOffsets + offsetBytes * entries,
+                         "Entry_Data_Size " + std::to_string(dataSize) + " exceeds the brick's " + std::to_string(size()) + " bytes");
+    l = dictionaryLayoutFor(mDims, entries, dataSize);
+    if (offsetBytes != l.offsetBytes)
+        return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(l.offsetBytes));
+    QS_RETURN_IF_ERROR(totalSize(l.total, l.data));
+    QS_RETURN_IF_ERROR(zeros(offsetsEnd, l.data, "padding after Entry_Offsets"));
+    const SizeTable& sizes = sizeTable(mType);
+    uint64_t pos = 0;
+    for (uint64_t e = 0; e < entries; ++e) {
+        const uint64_t at = l.entryOffsets + offsetBytes * e;
+        const uint64_t start = loadOffset(mP + at, offsetBytes);
+        if (start != pos)
+            return bad(at, "Entry_Offsets[" + std::to_string(e) + "] = " + std::to_string(start) + ", the entries before it end at " +
+                               std::to_string(pos));
+        if (pos >= dataSize)
+            return bad(at, "entry " + std::to_string(e) + " starts at " + std::to_string(pos) + ", Entry_Data_Size is " +
+                               std::to_string(dataSize));
+        const uint8_t h = mP[l.data + pos];
+        if (sizes.size[h] == kInvalidSize) return bad(l.data + pos, "entry " + std::to_string(e) + " has invalid header " + hex(h));
+        pos += 1 + sizes.size[h];
+    }
+    if (pos != dataSize)
+        return bad(l.entryOffsets + offsetBytes * entries,
+                   "the entries end at " + std::to_string(pos) + ", Entry_Data_Size is " + std::to_string(dataSize));
+    // Entries in order of first use, every one used.
+    uint64_t next = 0;
+    for (uint64_t b = 0; b < blocks; ++b) {
+        const uint64_t e = readBits(mP + l.indices, b * l.indexBits, l.indexBits);
+        if (e > next)
+            return bad(l.indices + b * l.indexBits / 8, "block " + std::to_string(b) + " names entry " + std::to_string(e) +
+                                                           ", the next unused entry is " + std::to_string(next));
+        if (e == next) ++next;
+    }
+    if (next != entries)
+        return bad(12, "Num_Entries is " + std::to_string(entries) + ", the blocks use " + std::to_string(next));
+    return zeros(l.data + dataSize, l.total, "the padding after Entry_Data");
+}
+
+}  // namespace
+
+Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrType type, const std::string& what) {
+    const BrickChecker c(payload, dims, type, what);
+    if (payload.size() < kHeaderBytes)
+        return c.truncated(0, "a brick needs its 16-byte header, " + std::to_string(payload.size()) + " bytes");
+    if (dims.w == 0 || dims.h == 0 || dims.d == 0) return c.bad(0, "a brick has no voxel");
+    uint64_t blocks = 0;
+    const bool overflow = __builtin_mul_overflow(uint64_t(dims.nbx()) * dims.nby(), uint64_t(dims.nbz()), &blocks);
+    const uint64_t stored = loadLe<uint64_t>(payload.data());
+    if (overflow || stored != blocks)
+        return c.bad(0, "Num_Blocks " + std::to_string(stored) + " is not the " + std::to_string(dims.w) + "x" +
+                            std::to_string(dims.h) + "x" + std::to_string(dims.d) + " voxels' " +
+                            (overflow ? std::string("more than 2^64") : std::to_string(blocks)));
+    switch (payload[9]) {
+        case uint8_t(PayloadLayout::kBlocks): return c.blocks(blocks);
+        case uint8_t(PayloadLayout::kPacked): return c.packed();
+        case uint8_t(PayloadLayout::kDictionary): return c.dictionary(blocks);
+        default: return c.bad(9, "Layout " + std::to_string(payload[9]) + " is not 0, 1 or 2");
+    }
 }
 
 BrickView::BrickView(const uint8_t* payload, const BrickDims& dims, AttrType type)
-    : mDims(dims), mType(type), mOffsetBytes(payload[8]), mSizes(&sizeTable(type)) {
-    Layout l = layoutFor(dims, 0);
-    l.groupOffsets = align8(l.headers + l.blocks);
-    mHeaders = payload + l.headers;
-    mGroupOffsets = payload + l.groupOffsets;
-    mData = payload + align8(l.groupOffsets + (l.groups + 1) * mOffsetBytes);
+    : mDims(dims), mType(type), mLayout(PayloadLayout(payload[9])), mOffsetBytes(payload[8]), mBits(payload[10]),
+      mSizes(&sizeTable(type)) {
+    switch (mLayout) {
+        case PayloadLayout::kBlocks: {
+            const Layout l = layoutFor(dims, 0);
+            mHeaders = payload + l.headers;
+            mOffsets = payload + l.groupOffsets;
+            mData = payload + align8(l.groupOffsets + (l.groups + 1) * mOffsetBytes);
+            break;
+        }
+        case PayloadLayout::kPacked: mFields = payload + kHeaderBytes; break;
+        case PayloadLayout::kDictionary: {
+            const DictionaryLayout l = dictionaryLayoutFor(dims, loadLe<uint32_t>(payload + 12), 0);
+            mFields = payload + l.indices;
+            mOffsets = payload + l.entryOffsets;
+            mData = payload + align8(l.entryOffsets + (l.entries + 1) * mOffsetBytes);
+            break;
+        }
+    }
 }
 
+uint64_t BrickView::entryOffset(uint64_t b) const {
+    const uint64_t e = readBits(mFields, b * mBits, mBits);
+    return loadOffset(mOffsets + mOffsetBytes * e, mOffsetBytes);
+}
+
+uint32_t BrickView::packedValue(uint64_t voxel) const { return uint32_t(readBits(mFields, voxel * mBits, mBits)); }
+
 const uint8_t* BrickView::blockData(uint64_t b) const {
+    if (mLayout == PayloadLayout::kDictionary) return mData + entryOffset(b) + 1;
     const uint64_t g = b / kGroupBlocks;
-    uint64_t off = loadOffset(mGroupOffsets + mOffsetBytes * g, mOffsetBytes);
+    uint64_t off = loadOffset(mOffsets + mOffsetBytes * g, mOffsetBytes);
     for (uint64_t i = g * kGroupBlocks; i < b; ++i) off += mSizes->size[mHeaders[i]];
     return mData + off;
+}
+
+void BrickView::decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
+    if (mLayout != PayloadLayout::kPacked) {
+        if (mLayout == PayloadLayout::kBlocks) return decodeBlock(mHeaders[block], blockData(block), mType, values);
+        const uint8_t* entry = mData + entryOffset(block);
+        return decodeBlock(entry[0], entry + 1, mType, values);
+    }
+    const uint32_t nbx = mDims.nbx(), nby = mDims.nby();
+    const uint32_t bx = uint32_t(block % nbx), by = uint32_t((block / nbx) % nby), bz = uint32_t(block / (uint64_t(nbx) * nby));
+    for (uint32_t i = 0; i < kBlockVoxels; ++i) {
+        const uint32_t x = std::min(4 * bx + (i & 3), mDims.w - 1), y = std::min(4 * by + ((i >> 2) & 3), mDims.h - 1),
+                       z = std::min(4 * bz + (i >> 4), mDims.d - 1);
+        values[i] = packedValue((uint64_t(z) * mDims.h + y) * mDims.w + x);
+    }
 }
 
 }  // namespace qs::detail::brick

@@ -1,6 +1,7 @@
 // The brick codec (qs/detail/brick_codec.h, format-spec/codec-brick.md): each block mode
-// where it should win, random blocks, bricks of every shape round trip and sample, and
-// every kind of damage to a brick payload is caught by checkBrick.
+// where it should win, random blocks, bricks of every shape round trip and sample in every
+// payload layout, the encoder's choice and the size formulas, and every kind of damage to
+// a brick payload of each layout is caught by checkBrick.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -113,7 +114,7 @@ INSTANTIATE_TEST_SUITE_P(Types, BrickBlockTest, ::testing::Values(AttrType::kU8,
 struct BrickCase {
     b4::BrickDims dims;
     AttrType type;
-    int kind;  // 0 layers, 1 noise, 2 constant, 3 plane
+    int kind;  // 0 layers, 1 noise, 2 constant, 3 plane, 4 tiles, 5 curved layers
 };
 
 // A deterministic test volume: value of voxel (x, y, z).
@@ -123,11 +124,13 @@ uint32_t valueAt(const BrickCase& c, uint32_t x, uint32_t y, uint32_t z) {
         case 0: return uint32_t((z * 3 + (x + y) / 5) % 7 * (m / 7));
         case 1: return uint32_t((uint64_t(x) * 2654435761u ^ uint64_t(y) * 40503u ^ uint64_t(z) * 9973u) % (m + 1));
         case 2: return uint32_t(m / 3);
-        default: return uint32_t(std::min<uint64_t>(m, 5 + 2 * x + 3 * y + z));
+        case 3: return uint32_t(std::min<uint64_t>(m, 5 + 2 * x + 3 * y + z));
+        case 5: return uint32_t((z + (x * x + 2 * y * y) / 23) / 3 % 9);  // curved layers
+        default: return uint32_t(((x & 3) * 5 + (y & 3) * 3 + (z & 3) * 7) % 11 * (m / 11));  // 4 x 4 x 4 tiles
     }
 }
 
-std::vector<uint8_t> encodeCase(const BrickCase& c, unsigned threads = 0) {
+std::vector<uint8_t> encodeCase(const BrickCase& c, unsigned threads = 0, uint32_t layouts = b4::kAllLayouts) {
     std::vector<uint8_t> payload;
     const Status st = b4::encodeBrick(
         c.dims, c.type,
@@ -136,51 +139,123 @@ std::vector<uint8_t> encodeCase(const BrickCase& c, unsigned threads = 0) {
                 v[i] = valueAt(c, std::min(4 * bx + (i & 3), c.dims.w - 1), std::min(4 * by + ((i >> 2) & 3), c.dims.h - 1),
                                std::min(4 * bz + (i >> 4), c.dims.d - 1));
         },
-        threads, payload);
+        threads, payload, layouts);
     EXPECT_TRUE(st) << st.toString();
     return payload;
 }
 
 class BrickTest : public ::testing::TestWithParam<std::tuple<AttrType, int>> {};
 
+const b4::BrickDims kShapes[] = {{1, 1, 1}, {4, 4, 4}, {5, 3, 9}, {1, 37, 6}, {37, 1, 2}, {33, 29, 19}};
+
+// Every voxel sampled and every block decoded (edges clamped) equal the case's values.
+void expectBrickHolds(const BrickCase& c, const std::vector<uint8_t>& p) {
+    const b4::BrickDims d = c.dims;
+    ASSERT_TRUE(b4::checkBrick(p, d, c.type, "brick"));
+    EXPECT_EQ(p.size() % 8, 0u);
+    const b4::BrickView view(p.data(), d, c.type);
+    EXPECT_EQ(uint32_t(view.layout()), p[9]);
+    for (uint32_t z = 0; z < d.d; ++z)
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) ASSERT_EQ(view.sample(x, y, z), valueAt(c, x, y, z)) << x << "," << y << "," << z;
+    uint32_t v[b4::kBlockVoxels];
+    for (uint32_t bz = 0; bz < d.nbz(); ++bz)
+        for (uint32_t by = 0; by < d.nby(); ++by)
+            for (uint32_t bx = 0; bx < d.nbx(); ++bx) {
+                view.decode(view.blockIndex(bx, by, bz), v);
+                for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
+                    const uint32_t x = 4 * bx + (i & 3), y = 4 * by + ((i >> 2) & 3), z = 4 * bz + (i >> 4);
+                    const uint32_t want = valueAt(c, std::min(x, d.w - 1), std::min(y, d.h - 1), std::min(z, d.d - 1));
+                    ASSERT_EQ(v[i], want) << "block " << bx << "," << by << "," << bz << " value " << i;
+                }
+            }
+}
+
 TEST_P(BrickTest, EveryShapeRoundTripsAndSamples) {
     const auto [type, kind] = GetParam();
-    for (const b4::BrickDims d : {b4::BrickDims{1, 1, 1}, b4::BrickDims{4, 4, 4}, b4::BrickDims{5, 3, 9},
-                                  b4::BrickDims{1, 37, 6}, b4::BrickDims{37, 1, 2}, b4::BrickDims{33, 29, 19}}) {
+    for (const b4::BrickDims d : kShapes) {
         SCOPED_TRACE(std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d));
         const BrickCase c{d, type, kind};
         const std::vector<uint8_t> p = encodeCase(c);
-        ASSERT_TRUE(b4::checkBrick(p, d, type, "brick"));
-        EXPECT_EQ(p.size() % 8, 0u);
+        expectBrickHolds(c, p);
         EXPECT_EQ(encodeCase(c, 1), p) << "the encoding does not depend on the number of threads";
-        const b4::BrickView view(p.data(), d, type);
+    }
+}
+
+// Each layout on its own: bit-exact, and of the size its formula gives (computed here from
+// the values: the widest value for packed, the distinct blocks for the dictionary).
+TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
+    const auto [type, kind] = GetParam();
+    for (const b4::BrickDims d : kShapes) {
+        SCOPED_TRACE(std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d));
+        const BrickCase c{d, type, kind};
+        uint32_t maxValue = 0;
         for (uint32_t z = 0; z < d.d; ++z)
             for (uint32_t y = 0; y < d.h; ++y)
-                for (uint32_t x = 0; x < d.w; ++x)
-                    ASSERT_EQ(view.sample(x, y, z), valueAt(c, x, y, z)) << x << "," << y << "," << z;
-        uint32_t v[b4::kBlockVoxels];
+                for (uint32_t x = 0; x < d.w; ++x) maxValue = std::max(maxValue, valueAt(c, x, y, z));
+        std::vector<std::vector<uint8_t>> distinct;  // header byte + payload of each distinct block
+        uint64_t blockData = 0, entryData = 0;
         for (uint32_t bz = 0; bz < d.nbz(); ++bz)
             for (uint32_t by = 0; by < d.nby(); ++by)
                 for (uint32_t bx = 0; bx < d.nbx(); ++bx) {
-                    view.decode(view.blockIndex(bx, by, bz), v);
-                    for (uint32_t i = 0; i < b4::kBlockVoxels; ++i) {
-                        const uint32_t x = 4 * bx + (i & 3), y = 4 * by + ((i >> 2) & 3), z = 4 * bz + (i >> 4);
-                        const uint32_t want = valueAt(c, std::min(x, d.w - 1), std::min(y, d.h - 1), std::min(z, d.d - 1));
-                        ASSERT_EQ(v[i], want) << "block " << bx << "," << by << "," << bz << " value " << i;
+                    Block v;
+                    for (uint32_t i = 0; i < b4::kBlockVoxels; ++i)
+                        v[i] = valueAt(c, std::min(4 * bx + (i & 3), d.w - 1), std::min(4 * by + ((i >> 2) & 3), d.h - 1),
+                                       std::min(4 * bz + (i >> 4), d.d - 1));
+                    std::vector<uint8_t> code(1);
+                    code[0] = b4::encodeBlock(v, type, code);
+                    blockData += code.size() - 1;
+                    if (std::find(distinct.begin(), distinct.end(), code) == distinct.end()) {
+                        entryData += code.size();
+                        distinct.push_back(std::move(code));
                     }
                 }
+        const uint32_t bits = maxValue ? 32u - uint32_t(__builtin_clz(maxValue)) : 0u;
+        const uint64_t expected[b4::kLayoutCount] = {b4::layoutFor(d, blockData).total, b4::packedSize(d, bits),
+                                                     b4::dictionaryLayoutFor(d, distinct.size(), entryData).total};
+        EXPECT_EQ(b4::packedSize(d, bits), (16 + (uint64_t(d.w) * d.h * d.d * bits + 7) / 8 + 8 + 7) / 8 * 8);
+        std::vector<uint8_t> forced[b4::kLayoutCount];
+        for (uint32_t layout = 0; layout < b4::kLayoutCount; ++layout) {
+            SCOPED_TRACE("layout " + std::to_string(layout));
+            forced[layout] = encodeCase(c, 0, 1u << layout);
+            ASSERT_EQ(forced[layout][9], layout);
+            EXPECT_EQ(forced[layout].size(), expected[layout]);
+            if (layout == 1) EXPECT_EQ(forced[layout][10], bits);
+            if (layout == 2) EXPECT_EQ(forced[layout][12] | forced[layout][13] << 8, int(distinct.size()));
+            expectBrickHolds(c, forced[layout]);
+            if (HasFatalFailure()) return;
+            EXPECT_EQ(encodeCase(c, 1, 1u << layout), forced[layout]) << "the encoding does not depend on the number of threads";
+        }
+        // The encoder's choice: the smallest, ties to the lower layout number.
+        uint32_t best = 0;
+        for (uint32_t layout = 1; layout < b4::kLayoutCount; ++layout)
+            if (expected[layout] < expected[best]) best = layout;
+        EXPECT_EQ(encodeCase(c), forced[best]);
     }
 }
 
 std::string brickCaseName(const ::testing::TestParamInfo<std::tuple<AttrType, int>>& info) {
-    static const char* const kKinds[] = {"layers", "noise", "constant", "plane"};
+    static const char* const kKinds[] = {"layers", "noise", "constant", "plane", "tiles", "curved"};
     return std::string(attrTypeName(std::get<0>(info.param))) + "_" + kKinds[std::get<1>(info.param)];
 }
 
 INSTANTIATE_TEST_SUITE_P(TypesKinds, BrickTest,
                          ::testing::Combine(::testing::Values(AttrType::kU8, AttrType::kU16, AttrType::kU32),
-                                            ::testing::Values(0, 1, 2, 3)),
+                                            ::testing::Values(0, 1, 2, 3, 4, 5)),
                          brickCaseName);
+
+// Each layout wins where it should.
+TEST(Brick, EachLayoutWinsWhereItShould) {
+    const b4::BrickDims d{33, 29, 19};
+    EXPECT_EQ(encodeCase({d, AttrType::kU8, 5})[9], 0) << "curved layers: the block codes";
+    EXPECT_EQ(encodeCase({d, AttrType::kU16, 5})[9], 1) << "the same in u16: packed at 4 bits beats min delta's 16-bit Min";
+    EXPECT_EQ(encodeCase({d, AttrType::kU8, 0})[9], 2) << "layers repeating along x and y: the dictionary";
+    EXPECT_EQ(encodeCase({d, AttrType::kU32, 2}).size(), 40u) << "a constant brick: one entry, no indices";
+    EXPECT_EQ(encodeCase({d, AttrType::kU8, 1})[9], 1) << "noise over every value: packed";
+    EXPECT_EQ(encodeCase({d, AttrType::kU16, 4})[9], 2) << "repeated tiles: the dictionary";
+    // A packed u8 noise brick costs one byte a voxel and 24 bytes more, at most.
+    EXPECT_LE(encodeCase({d, AttrType::kU8, 1}).size(), uint64_t(d.w) * d.h * d.d + 24 + 7);
+}
 
 // A payload with exactly one defect, and the code checkBrick must give.
 struct Damage {
@@ -191,7 +266,7 @@ struct Damage {
 
 TEST(Brick, EveryDefectIsCaught) {
     const BrickCase c{{13, 11, 10}, AttrType::kU8, 0};
-    const std::vector<uint8_t> good = encodeCase(c);
+    const std::vector<uint8_t> good = encodeCase(c, 0, b4::kBlocksOnly);
     ASSERT_TRUE(b4::checkBrick(good, c.dims, c.type, "brick"));
     const b4::Layout l = b4::layoutFor(c.dims, 0);
     ASSERT_EQ(l.offsetBytes, 4u);
@@ -204,6 +279,7 @@ TEST(Brick, EveryDefectIsCaught) {
         {"Num_Blocks one too many", ErrorCode::kCorrupt, with(0, l.blocks + 1, 8)},
         {"Offset_Bytes 5", ErrorCode::kCorrupt, with(8, 5, 1)},
         {"a reserved byte", ErrorCode::kCorrupt, with(12, 1, 1)},
+        {"Layout 3", ErrorCode::kCorrupt, with(9, 3, 1)},
         {"header 0x40 (min delta, k = 0)", ErrorCode::kCorrupt, with(l.headers, 0x40, 1)},
         {"header 0x7F (min delta, k = 63 > 8A)", ErrorCode::kCorrupt, with(l.headers + 1, 0x7F, 1)},
         {"a header that changes the data size", ErrorCode::kCorrupt, with(l.headers, 0x3F, 1)},
@@ -230,6 +306,79 @@ TEST(Brick, EveryDefectIsCaught) {
     EXPECT_FALSE(b4::checkBrick(with(8, 8, 1), c.dims, c.type, "brick"));
     EXPECT_FALSE(b4::checkBrick(good, {13, 11, 13}, c.type, "brick"));
     EXPECT_FALSE(b4::checkBrick(good, c.dims, AttrType::kU16, "brick"));
+}
+
+// Damage to a payload of layout 1 or 2, one defect each; and every prefix is truncated.
+void expectDefectsCaught(const std::vector<uint8_t>& good, const BrickCase& c, const std::vector<Damage>& cases) {
+    ASSERT_TRUE(b4::checkBrick(good, c.dims, c.type, "brick"));
+    for (const Damage& d : cases) {
+        const Status st = b4::checkBrick(d.payload, c.dims, c.type, "brick 7");
+        EXPECT_EQ(st.code(), d.code) << d.what << ": " << st.toString();
+        EXPECT_NE(st.message().find("brick 7, offset "), std::string::npos) << d.what << ": " << st.toString();
+    }
+    for (size_t n = 0; n < good.size(); ++n) {
+        const Status st = b4::checkBrick(std::span(good).first(n), c.dims, c.type, "brick");
+        ASSERT_EQ(st.code(), ErrorCode::kTruncated) << "prefix " << n << ": " << st.toString();
+    }
+}
+
+std::vector<uint8_t> patched(std::vector<uint8_t> p, size_t at, uint64_t value, size_t size) {
+    std::memcpy(p.data() + at, &value, size);
+    return p;
+}
+
+TEST(Brick, EveryPackedDefectIsCaught) {
+    const BrickCase c{{13, 11, 9}, AttrType::kU8, 5};  // 1287 voxels at 3 bits: 3 bits after the last
+    const std::vector<uint8_t> good = encodeCase(c, 0, 1u << 1);
+    ASSERT_EQ(good[9], 1);
+    ASSERT_EQ(good[10], 3);
+    const size_t valuesEnd = 16 + 1287 * 3 / 8;  // the byte that holds the last value
+    expectDefectsCaught(good, c,
+                        {
+                            {"Offset_Bytes 4 in a packed brick", ErrorCode::kCorrupt, patched(good, 8, 4, 1)},
+                            {"Bits 9 > 8A", ErrorCode::kCorrupt, patched(good, 10, 9, 1)},
+                            {"Bits 2: the payload is longer than its values", ErrorCode::kCorrupt, patched(good, 10, 2, 1)},
+                            {"Bits 4: the payload is shorter than its values", ErrorCode::kTruncated, patched(good, 10, 4, 1)},
+                            {"a reserved byte", ErrorCode::kCorrupt, patched(good, 11, 1, 1)},
+                            {"a bit after the last value", ErrorCode::kCorrupt, patched(good, valuesEnd, good[valuesEnd] | 0x80, 1)},
+                            {"a non-zero guard byte", ErrorCode::kCorrupt, patched(good, good.size() - 1, 1, 1)},
+                            {"Layout 0 over packed values", ErrorCode::kCorrupt, patched(good, 9, 0, 1)},
+                            {"one byte more", ErrorCode::kCorrupt, [&] { auto p = good; p.push_back(0); return p; }()},
+                        });
+}
+
+TEST(Brick, EveryDictionaryDefectIsCaught) {
+    const BrickCase c{{13, 11, 9}, AttrType::kU8, 4};  // 4 x 4 x 4 tiles: a few distinct blocks
+    const std::vector<uint8_t> good = encodeCase(c, 0, 1u << 2);
+    ASSERT_EQ(good[9], 2);
+    uint32_t entries = 0;
+    std::memcpy(&entries, good.data() + 12, 4);
+    ASSERT_GE(entries, 2u);
+    const b4::DictionaryLayout l = b4::dictionaryLayoutFor(c.dims, entries, 0);
+    ASSERT_EQ(good[10], l.indexBits);
+    const uint64_t indexEnd = 16 + (l.blocks * l.indexBits + 7) / 8;
+    std::vector<Damage> cases = {
+        {"Offset_Bytes 5", ErrorCode::kCorrupt, patched(good, 8, 5, 1)},
+        {"Index_Bits one more", ErrorCode::kCorrupt, patched(good, 10, l.indexBits + 1, 1)},
+        {"a reserved byte", ErrorCode::kCorrupt, patched(good, 11, 1, 1)},
+        {"Num_Entries 0", ErrorCode::kCorrupt, patched(good, 12, 0, 4)},
+        {"Num_Entries above Num_Blocks", ErrorCode::kCorrupt, patched(good, 12, l.blocks + 1, 4)},
+        {"block 0 names entry 1 (not in order of first use)", ErrorCode::kCorrupt, patched(good, 16, good[16] | 1, 1)},
+        {"Entry_Offsets[1] one more", ErrorCode::kCorrupt, patched(good, l.entryOffsets + 4, good[l.entryOffsets + 4] + 1u, 1)},
+        {"entry 0's header 0x40 (min delta, k = 0)", ErrorCode::kCorrupt, patched(good, l.data, 0x40, 1)},
+        {"Entry_Data_Size past the payload", ErrorCode::kTruncated, patched(good, l.entryOffsets + 4 * entries, 1u << 30, 4)},
+        {"a non-zero guard byte", ErrorCode::kCorrupt, patched(good, good.size() - 1, 1, 1)},
+        {"one byte more", ErrorCode::kCorrupt, [&] { auto p = good; p.push_back(0); return p; }()},
+    };
+    if ((l.blocks * l.indexBits) % 8)
+        cases.push_back({"a bit after the last index", ErrorCode::kCorrupt, patched(good, indexEnd - 1, good[indexEnd - 1] | 0x80, 1)});
+    if (l.entryOffsets > indexEnd)
+        cases.push_back({"padding after Indices", ErrorCode::kCorrupt, patched(good, indexEnd, 1, 1)});
+    // The last entry is never named: every index to entry 0.
+    std::vector<uint8_t> unused = good;
+    std::fill(unused.begin() + 16, unused.begin() + long(indexEnd), 0);
+    cases.push_back({"an entry no block names", ErrorCode::kCorrupt, unused});
+    expectDefectsCaught(good, c, cases);
 }
 
 // Under a check that passes, any header bytes decode inside the payload: every header

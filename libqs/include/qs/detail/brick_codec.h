@@ -6,12 +6,24 @@
 // Brick_Intervals, values are palette indices) and the block444 baseline (values are the
 // volume's values), so that a brick over the whole volume is exactly a block444 payload.
 //
-//   brick payload (arrays start at multiples of 8)
+//   brick payload, Layout 0 (blocks; arrays start at multiples of 8)
 //   +------------------+-------------------+----------------------+-------------------+------+
 //   | Num_Blocks (u64) | Headers           | Group_Offsets        | Block_Data        | zero |
 //   | Offset_Bytes(u8) | 1 byte per block  | (groups + 1) × 4|8   | payloads in block | pad  |
-//   | Reserved (7)     |                   | last = data size     | order, 8 zero B   | to 8 |
+//   | Layout = 0, zero |                   | last = data size     | order, 8 zero B   | to 8 |
 //   +------------------+-------------------+----------------------+-------------------+------+
+//
+//   Layout 1 (packed): the 16-byte header (Bits at byte 10), then every voxel of the grid at
+//   Bits bits, x fastest, then 8 zero bytes and padding: no block headers, no offsets.
+//
+//   Layout 2 (block dictionary): the 16-byte header (Offset_Bytes, Index_Bits at byte 10,
+//   Num_Entries at byte 12), one Index_Bits-bit entry index per block, Entry_Offsets
+//   ((entries + 1) × 4|8), then the distinct blocks, each its header byte and payload, in
+//   order of first use, 8 zero bytes and padding. A block is index → offset → entry.
+//
+// The encoder sizes every layout exactly and writes the smallest (ties to the lower
+// Layout): packed wins on noise (about Bits bits per voxel), the dictionary on repetitive
+// data (a few bits per block).
 //
 // Blocks are in order bx fastest, then by, then bz; a group is 16 consecutive blocks.
 // A block's payload starts at its group's offset plus the sizes of the blocks before it
@@ -35,10 +47,10 @@
 // The smallest payload wins; ties go to the lower mode. Values in a block are in
 // x-fastest order (i = x + 4y + 16z); bit fields are packed LSB first.
 //
-// Safety: checkBrick() validates a payload completely (sizes, headers, offsets, padding);
-// after it succeeds every BrickView query reads inside the payload, whatever the values.
-// Decoders read at most 8 bytes past a block's last payload byte, which the 8 zero bytes
-// after Block_Data cover.
+// Safety: checkBrick() validates a payload completely (sizes, headers, offsets, indices,
+// padding); after it succeeds every BrickView query reads inside the payload, whatever the
+// values. Decoders read at most 8 bytes past a bit field's or a block's last byte, which the
+// 8 zero bytes after the data cover.
 #pragma once
 
 #include <cstdint>
@@ -58,7 +70,14 @@ inline constexpr uint32_t kBlockVoxels = 64;
 inline constexpr uint32_t kGroupBlocks = 16;
 inline constexpr uint32_t kInlineConstants = 63;  // constant parameters 0..62 hold the value
 inline constexpr uint32_t kPadBytes = 8;          // zero bytes after the block data
-inline constexpr uint32_t kHeaderBytes = 16;      // Num_Blocks, Offset_Bytes, Reserved
+inline constexpr uint32_t kHeaderBytes = 16;      // Num_Blocks, Offset_Bytes, Layout, ...
+
+// The Layout byte (offset 9) of a brick payload.
+enum class PayloadLayout : uint8_t { kBlocks = 0, kPacked = 1, kDictionary = 2 };
+inline constexpr uint32_t kLayoutCount = 3;
+// Sets of layouts an encoder may choose from: bit L stands for layout L.
+inline constexpr uint32_t kAllLayouts = (1u << kLayoutCount) - 1;
+inline constexpr uint32_t kBlocksOnly = 1u << uint32_t(PayloadLayout::kBlocks);
 
 inline Mode modeOf(uint8_t header) { return Mode(header >> 6); }
 inline uint32_t paramOf(uint8_t header) { return header & 63u; }
@@ -95,7 +114,7 @@ struct BrickDims {
     uint64_t blocks() const { return uint64_t(nbx()) * nby() * nbz(); }
 };
 
-// Offsets of the arrays of a brick payload whose Block_Data holds dataSize bytes.
+// Offsets of the arrays of a Layout 0 payload whose Block_Data holds dataSize bytes.
 struct Layout {
     uint64_t blocks = 0, groups = 0;
     uint32_t offsetBytes = 4;  // 4 when dataSize < 2^32, else 8
@@ -103,50 +122,77 @@ struct Layout {
 };
 Layout layoutFor(const BrickDims& dims, uint64_t dataSize);  // .total: the payload's size
 
+// Size in bytes of a Layout 1 payload of `bits` bits per voxel (0 <= bits <= 32);
+// UINT64_MAX where the grid's bits do not fit 64 bits.
+uint64_t packedSize(const BrickDims& dims, uint32_t bits);
+
+// Offsets of the arrays of a Layout 2 payload of `entries` distinct blocks (at least 1)
+// whose Entry_Data (each entry's header byte and payload) holds entryDataSize bytes.
+struct DictionaryLayout {
+    uint64_t blocks = 0, entries = 0;
+    uint32_t indexBits = 0;    // bit width of entries − 1
+    uint32_t offsetBytes = 4;  // 4 when entryDataSize < 2^32, else 8
+    uint64_t indices = kHeaderBytes, entryOffsets = 0, data = 0, dataSize = 0, total = 0;
+};
+DictionaryLayout dictionaryLayoutFor(const BrickDims& dims, uint64_t entries, uint64_t entryDataSize);
+
 // Fills the 64 values of block (bx, by, bz), edge voxels clamped (x fastest). Must be
 // safe to call from several threads at once.
 using BlockGather = std::function<void(uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&values)[kBlockVoxels])>;
 
-// Encodes a brick: the payload of format-spec/codec-brick.md, `threads` workers (0: all).
+// Encodes a brick: the payload of format-spec/codec-brick.md, `threads` workers (0: all),
+// in the smallest of the layouts in `layouts` (bit L: layout L; ties to the lower number).
+// The file format's writer uses kAllLayouts; the block444 baseline kBlocksOnly.
 // Errors: kOutOfMemory.
 Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
-                   std::vector<uint8_t>& payload);
+                   std::vector<uint8_t>& payload, uint32_t layouts = kAllLayouts);
 
 // Checks that `payload` is a complete, canonical brick payload for these dims and type
 // (codec-brick.md "Checks"). Errors: kTruncated (shorter than its own arrays), kCorrupt;
 // the message starts with `what` and names the field and its offset.
 Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrType type, const std::string& what);
 
-// Random access to a brick payload that passed checkBrick (or that encodeBrick wrote).
-// Holds pointers into the payload, which must outlive it.
+// Random access to a brick payload that passed checkBrick (or that encodeBrick wrote), in
+// any layout. Holds pointers into the payload, which must outlive it.
 class BrickView {
 public:
     BrickView() = default;
     BrickView(const uint8_t* payload, const BrickDims& dims, AttrType type);
 
     const BrickDims& dims() const { return mDims; }
+    PayloadLayout layout() const { return mLayout; }
     uint64_t blockIndex(uint32_t bx, uint32_t by, uint32_t bz) const {
         return (uint64_t(bz) * mDims.nby() + by) * mDims.nbx() + bx;
     }
-    uint8_t header(uint64_t block) const { return mHeaders[block]; }
+    // The header byte and the payload of a block: layouts 0 and 2 (a packed payload has
+    // no block codes).
+    uint8_t header(uint64_t block) const {
+        return mLayout == PayloadLayout::kBlocks ? mHeaders[block] : mData[entryOffset(block)];
+    }
     const uint8_t* blockData(uint64_t block) const;
     // Voxel (x, y, z) of the brick, 0 <= x < w, 0 <= y < h, 0 <= z < d.
     uint32_t sample(uint32_t x, uint32_t y, uint32_t z) const {
+        if (mLayout == PayloadLayout::kPacked) return packedValue((uint64_t(z) * mDims.h + y) * mDims.w + x);
         const uint64_t b = blockIndex(x >> 2, y >> 2, z >> 2);
-        return sampleBlock(mHeaders[b], blockData(b), mType, (x & 3) | (y & 3) << 2 | (z & 3) << 4);
+        return sampleBlock(header(b), blockData(b), mType, (x & 3) | (y & 3) << 2 | (z & 3) << 4);
     }
-    void decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
-        decodeBlock(mHeaders[block], blockData(block), mType, values);
-    }
+    // The 64 values of a block, edge voxels clamped as the encoder completes them.
+    void decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const;
     AttrType type() const { return mType; }
 
 private:
+    uint32_t packedValue(uint64_t voxel) const;
+    uint64_t entryOffset(uint64_t block) const;  // layout 2: the block's entry in mData
+
     BrickDims mDims;
     AttrType mType = AttrType::kU8;
+    PayloadLayout mLayout = PayloadLayout::kBlocks;
     uint32_t mOffsetBytes = 4;
-    const uint8_t* mHeaders = nullptr;
-    const uint8_t* mGroupOffsets = nullptr;
-    const uint8_t* mData = nullptr;
+    uint32_t mBits = 0;                   // layout 1: Bits; layout 2: Index_Bits
+    const uint8_t* mHeaders = nullptr;    // layout 0: Headers
+    const uint8_t* mOffsets = nullptr;    // layout 0: Group_Offsets; layout 2: Entry_Offsets
+    const uint8_t* mFields = nullptr;     // layout 1: the values; layout 2: the indices
+    const uint8_t* mData = nullptr;       // layout 0: Block_Data; layout 2: Entry_Data
     const SizeTable* mSizes = nullptr;
 };
 
