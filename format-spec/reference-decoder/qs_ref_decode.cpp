@@ -522,26 +522,49 @@ const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, deco
 std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, uint32_t H, uint32_t D, uint32_t A) {
     auto bad = [](const std::string& m) { reject(kCorrupt, "brick: " + m); };
     auto align8 = [](uint64_t v) { return (v + 7) / 8 * 8; };
+    auto bitWidth = [](uint64_t v) { uint32_t k = 0; for (; v; v >>= 1) ++k; return k; };
+    auto zeros = [&](uint64_t from, uint64_t to, const char* what) {
+        for (uint64_t i = from; i < to; ++i)
+            if (p[i]) bad(std::string(what) + " not zero");
+    };
+    // Bit field j of width k of the array at byte q (LSB first).
+    auto bits = [&](const uint8_t* q, uint64_t j, uint32_t k) {
+        uint64_t v = 0;
+        for (uint32_t t = 0; t < k; ++t) {
+            const uint64_t bit = j * k + t;
+            v |= uint64_t(q[bit / 8] >> (bit % 8) & 1) << t;
+        }
+        return v;
+    };
+    // The unused bits of the last byte of an array of `nbits` bits at byte q are zero.
+    auto zeroTail = [&](uint64_t q, uint64_t nbits, const char* what) {
+        if (nbits % 8 && p[q + nbits / 8] >> (nbits % 8)) bad(std::string(what) + " not zero");
+    };
     const uint64_t bxN = ceilDiv(W, 4), byN = ceilDiv(H, 4), bzN = ceilDiv(D, 4);
     if (size < 16) bad("shorter than its header");
-    if (bxN * byN > size || bzN > size / (bxN * byN)) bad("more blocks than bytes");
-    const uint64_t n = bxN * byN * bzN, groups = ceilDiv(n, 16);
-    if (le(p, 8) != n) bad("Num_Blocks");
-    const uint32_t ob = p[8];
-    if (ob != 4 && ob != 8) bad("Offset_Bytes");
-    for (int i = 9; i < 16; ++i)
-        if (p[i]) bad("reserved byte");
-    const uint64_t G = align8(16 + n), offsetsEnd = G + (groups + 1) * ob;
-    if (offsetsEnd > size) bad("headers and group offsets do not fit");
-    for (uint64_t i = 16 + n; i < G; ++i)
-        if (p[i]) bad("padding after Headers");
-    const uint64_t dataSize = le(p + G + groups * ob, int(ob));
-    if (dataSize > size) bad("Block_Data_Size");
-    if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
-    const uint64_t P = align8(offsetsEnd);
-    if (size != align8(P + dataSize + 8)) bad("size " + str(size));
-    for (uint64_t i = offsetsEnd; i < P; ++i)
-        if (p[i]) bad("padding after Group_Offsets");
+    // Num_Blocks (a grid of more than 2^64 blocks matches no u64).
+    if (bxN * byN > UINT64_MAX / bzN || le(p, 8) != bxN * byN * bzN) bad("Num_Blocks");
+    const uint64_t n = bxN * byN * bzN, voxels = uint64_t(W) * H * D;
+    const uint32_t layout = p[9];
+    if (layout > 2) bad("Layout " + str(layout));
+    std::vector<uint32_t> out;  // allocated once the checks passed
+
+    // Layout 1 (packed): every value at Bits bits, x fastest.
+    if (layout == 1) {
+        if (p[8]) bad("Offset_Bytes of a packed brick");
+        const uint32_t k = p[10];
+        if (k > 8 * A) bad("Bits");
+        zeros(11, 16, "reserved byte");
+        if (k && (voxels / W / H != D || voxels > (size * 8) / k)) bad("the values do not fit");
+        const uint64_t valueBytes = ceilDiv(voxels * k, 8);
+        if (size != align8(16 + valueBytes + 8)) bad("size " + str(size));
+        zeroTail(16, voxels * k, "bits after the last value");
+        zeros(16 + valueBytes, size, "guard or padding");
+        out.resize(size_t(voxels));
+        for (uint64_t i = 0; i < voxels; ++i) out[size_t(i)] = uint32_t(bits(p + 16, i, k));
+        return out;
+    }
+
     // Payload sizes of the header bytes (codec-brick.md "Blocks").
     static const uint32_t kWidths[3][8] = {{0, 1, 2, 3, 4, 6, 8, 11}, {0, 1, 2, 3, 5, 8, 12, 19}, {0, 1, 2, 4, 8, 16, 24, 35}};
     const uint32_t* width = kWidths[A == 1 ? 0 : A == 2 ? 1 : 2];
@@ -554,27 +577,79 @@ std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, u
             default: return A + (7 * width[q & 7] + 56 * width[q >> 3] + 7) / 8;
         }
     };
-    std::vector<uint64_t> start(n);
-    uint64_t pos = 0;
-    for (uint64_t b = 0; b < n; ++b) {
-        if (b % 16 == 0 && le(p + G + (b / 16) * ob, int(ob)) != pos) bad("Group_Offsets[" + str(b / 16) + "]");
-        const int64_t sz = payloadSize(p[16 + b]);
-        if (sz < 0) bad("block " + str(b) + ": header byte " + str(p[16 + b]));
-        start[b] = pos;
-        pos += uint64_t(sz);
-    }
-    if (pos != dataSize) bad("the blocks do not end at Block_Data_Size");
-    for (uint64_t i = P + dataSize; i < size; ++i)
-        if (p[i]) bad("guard or padding not zero");
-    // Decoding (codec-brick.md "Blocks"): bit field j of width k of the array at byte q.
-    auto bits = [&](const uint8_t* q, uint64_t j, uint32_t k) {
-        uint64_t v = 0;
-        for (uint32_t t = 0; t < k; ++t) {
-            const uint64_t bit = j * k + t;
-            v |= uint64_t(q[bit / 8] >> (bit % 8) & 1) << t;
+    // Each block's header byte and the position of its payload (layouts 0 and 2).
+    std::vector<uint8_t> header;
+    std::vector<uint64_t> start;
+    const uint32_t ob = p[8];
+    if (layout == 0) {
+        if (n > size) bad("more blocks than bytes");
+        header.resize(n), start.resize(n);
+        const uint64_t groups = ceilDiv(n, 16);
+        if (ob != 4 && ob != 8) bad("Offset_Bytes");
+        zeros(10, 16, "reserved byte");
+        const uint64_t G = align8(16 + n), offsetsEnd = G + (groups + 1) * ob;
+        if (offsetsEnd > size) bad("headers and group offsets do not fit");
+        zeros(16 + n, G, "padding after Headers");
+        const uint64_t dataSize = le(p + G + groups * ob, int(ob));
+        if (dataSize > size) bad("Block_Data_Size");
+        if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
+        const uint64_t P = align8(offsetsEnd);
+        if (size != align8(P + dataSize + 8)) bad("size " + str(size));
+        zeros(offsetsEnd, P, "padding after Group_Offsets");
+        uint64_t pos = 0;
+        for (uint64_t b = 0; b < n; ++b) {
+            if (b % 16 == 0 && le(p + G + (b / 16) * ob, int(ob)) != pos) bad("Group_Offsets[" + str(b / 16) + "]");
+            const int64_t sz = payloadSize(p[16 + b]);
+            if (sz < 0) bad("block " + str(b) + ": header byte " + str(p[16 + b]));
+            header[b] = p[16 + b];
+            start[b] = P + pos;
+            pos += uint64_t(sz);
         }
-        return v;
-    };
+        if (pos != dataSize) bad("the blocks do not end at Block_Data_Size");
+        zeros(P + dataSize, size, "guard or padding");
+    } else {  // layout 2: the block dictionary
+        if (ob != 4 && ob != 8) bad("Offset_Bytes");
+        if (p[11]) bad("reserved byte");
+        const uint64_t m = le(p + 12, 4);
+        if (m == 0 || m > n) bad("Num_Entries " + str(m));
+        const uint32_t k = p[10];
+        if (k != bitWidth(m - 1)) bad("Index_Bits");
+        if (k && n > (size * 8) / k) bad("the indices do not fit");
+        const uint64_t indexBytes = ceilDiv(n * k, 8), E = align8(16 + indexBytes), offsetsEnd = E + (m + 1) * ob;
+        if (offsetsEnd > size) bad("indices and entry offsets do not fit");
+        zeroTail(16, n * k, "bits after the last index");
+        zeros(16 + indexBytes, E, "padding after Indices");
+        const uint64_t dataSize = le(p + E + m * ob, int(ob));
+        if (dataSize > size) bad("Entry_Data_Size");
+        if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
+        const uint64_t P = align8(offsetsEnd);
+        if (size != align8(P + dataSize + 8)) bad("size " + str(size));
+        zeros(offsetsEnd, P, "padding after Entry_Offsets");
+        std::vector<uint64_t> entry(m);
+        uint64_t pos = 0;
+        for (uint64_t e = 0; e < m; ++e) {
+            if (le(p + E + e * ob, int(ob)) != pos) bad("Entry_Offsets[" + str(e) + "]");
+            if (pos >= dataSize) bad("entry " + str(e) + " past Entry_Data");
+            const int64_t sz = payloadSize(p[P + pos]);
+            if (sz < 0) bad("entry " + str(e) + ": header byte " + str(p[P + pos]));
+            entry[e] = P + pos;
+            pos += 1 + uint64_t(sz);
+        }
+        if (pos != dataSize) bad("the entries do not end at Entry_Data_Size");
+        uint64_t next = 0;  // entries in order of first use, each named
+        header.resize(n), start.resize(n);
+        for (uint64_t b = 0; b < n; ++b) {
+            const uint64_t i = bits(p + 16, b, k);
+            if (i > next) bad("block " + str(b) + " names entry " + str(i) + " before entry " + str(next));
+            if (i == next) ++next;
+            header[b] = p[entry[i]];
+            start[b] = entry[i] + 1;
+        }
+        if (next != m) bad("an entry no block names");
+        zeros(P + dataSize, size, "guard or padding");
+    }
+    // Decoding (codec-brick.md "Blocks").
+    out.resize(size_t(voxels));
     auto value = [&](const uint8_t* q, uint32_t bytes) { return le(q, int(bytes)); };
     auto sgn = [&](const uint8_t* q, uint32_t bytes) {
         const uint64_t v = le(q, int(bytes));
@@ -592,12 +667,11 @@ std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, u
                 c[j + stride] = b;
             }
     };
-    std::vector<uint32_t> out(size_t(uint64_t(W) * H * D));
     for (uint64_t b = 0; b < n; ++b) {
         const uint64_t bx = b % bxN, by = b / bxN % byN, bz = b / (bxN * byN);
-        const uint8_t hdr = p[16 + b];
+        const uint8_t hdr = header[b];
         const uint32_t mode = hdr >> 6, q = hdr & 63;
-        const uint8_t* pay = p + P + start[b];
+        const uint8_t* pay = p + start[b];
         uint32_t v[64];
         if (mode == 0) {
             for (uint32_t& x : v) x = q < 63 ? q : uint32_t(value(pay, A));

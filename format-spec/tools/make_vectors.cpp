@@ -107,6 +107,25 @@ BuildOptions brickLeaves() {
     return o;
 }
 
+// The first brick whose payload is in `layout` (codec-brick.md "Payload"), as its index;
+// throws where the file has none.
+uint32_t brickInLayout(const Bytes& bytes, detail::brick::PayloadLayout layout) {
+    const QuadStack q = orThrow(readMemory(bytes), "brick vector");
+    const auto& s = q.sections();
+    for (uint32_t k = 0; k < q.brickCount(); ++k)
+        if (s.brickData[size_t(s.bricks[k].offset) + 9] == uint8_t(layout)) return k;
+    throw std::runtime_error("no brick in layout " + std::to_string(int(layout)));
+}
+
+// A checkerboard of two values in 2 x 2 x 2 cubes: every whole 4 x 4 x 4 block the same.
+Volume checkerVolume(Dims d, AttrType type) {
+    Volume v = Volume::create({d, type, std::nullopt}).value();
+    for (uint32_t z = 0; z < d.d; ++z)
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) v.set(x, y, z, (x / 2 + y / 2 + z / 2) % 2 ? 1000 : 3);
+    return v;
+}
+
 QuadStack build(const Volume& v, const BuildOptions& o = rawCodecs()) {
     return orThrow(buildQuadStack(v.view(), o), "build");
 }
@@ -467,6 +486,27 @@ std::vector<Valid> validVectors(const fs::path& dir) {
         Volume v = noise({29, 23, 17}, AttrType::kU16, 700, 3);
         add("bricks_noise_29x23x17_u16.qs", "format 1.1: brick leaves over a noise volume of 700 values (u16)", v,
             bytesOf(build(v, brickLeaves())));
+    }
+    // Format 1.1, the payload layouts of codec-brick.md beside the blocks: packed values
+    // (noise over every value) and the block dictionary (one block repeated).
+    {
+        Volume v = noise({29, 23, 17}, AttrType::kU8, 256, 5);
+        add("bricks_packed_29x23x17_u8.qs", "format 1.1: brick leaves in the packed layout (Layout 1), noise over 256 values", v,
+            bytesOf(build(v, brickLeaves())));
+        brickInLayout(out.back().bytes, detail::brick::PayloadLayout::kPacked);
+    }
+    {
+        Volume v = noise({21, 19, 13}, AttrType::kU32, 1000, 11);
+        add("bricks_packed_21x19x13_u32.qs", "format 1.1: brick leaves in the packed layout, 10 bits per u32 value", v,
+            bytesOf(build(v, brickLeaves())));
+        brickInLayout(out.back().bytes, detail::brick::PayloadLayout::kPacked);
+    }
+    {
+        Volume v = checkerVolume({37, 29, 19}, AttrType::kU16);
+        add("bricks_dictionary_37x29x19_u16.qs",
+            "format 1.1: brick leaves in the block dictionary layout (Layout 2), a checkerboard of 2-voxel cubes", v,
+            bytesOf(build(v, brickLeaves())));
+        brickInLayout(out.back().bytes, detail::brick::PayloadLayout::kDictionary);
     }
     {
         Volume v = constantBlocksVolume();
@@ -1267,6 +1307,45 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
             parts(bricks, [&](FileModel& m) {
                 std::erase_if(m.sections, [](const Section& x) { return x.id == kSectionFeatures; });
             }));
+    }
+    // The payload layouts (codec-brick.md "Checks"), one defect per vector.
+    {
+        namespace bk = detail::brick;
+        const Bytes& packed = find("bricks_packed_29x23x17_u8.qs");
+        const uint64_t p0 = orThrow(readMemory(packed), "packed vector")
+                                .sections()
+                                .bricks[brickInLayout(packed, bk::PayloadLayout::kPacked)]
+                                .offset;
+        auto packedByte = [&](size_t at, uint8_t value) {
+            return parts(packed, [&, at, value](FileModel& m) { m.get(kSectionBrickData).bytes[size_t(p0) + at] = value; });
+        };
+        add("brick_layout_unknown", E::kCorrupt, "a packed brick whose Layout byte is 3", packedByte(9, 3));
+        add("brick_packed_bits", E::kCorrupt, "a packed u8 brick with Bits = 9", packedByte(10, 9));
+        add("brick_packed_bits_short", E::kCorrupt, "a packed u8 brick with Bits = 7: its values end 1/8 early",
+            packedByte(10, 7));
+        add("brick_packed_offset_bytes", E::kCorrupt, "a packed brick with Offset_Bytes = 4", packedByte(8, 4));
+
+        const Bytes& dict = find("bricks_dictionary_37x29x19_u16.qs");
+        const QuadStack q = orThrow(readMemory(dict), "dictionary vector");
+        const uint64_t d0 = q.sections().bricks[brickInLayout(dict, bk::PayloadLayout::kDictionary)].offset;
+        const uint8_t* payload = q.sections().brickData.data() + d0;
+        uint32_t entries = 0;
+        std::memcpy(&entries, payload + 12, 4);
+        if (entries < 2 || payload[10] == 0) throw std::runtime_error("the dictionary vector's brick has one entry");
+        uint64_t blocks = 0;
+        std::memcpy(&blocks, payload, 8);
+        const uint64_t entryOffsets = (16 + (blocks * payload[10] + 7) / 8 + 7) / 8 * 8;  // E of codec-brick.md
+        auto dictFile = [&](const std::function<void(uint8_t*)>& patch) {
+            return parts(dict, [&](FileModel& m) { patch(m.get(kSectionBrickData).bytes.data() + d0); });
+        };
+        add("brick_dictionary_first_use", E::kCorrupt, "a dictionary brick whose block 0 names entry 1 (not in order of first use)",
+            dictFile([](uint8_t* p) { p[16] |= 1; }));
+        add("brick_dictionary_no_entries", E::kCorrupt, "a dictionary brick with Num_Entries = 0",
+            dictFile([](uint8_t* p) { std::memset(p + 12, 0, 4); }));
+        add("brick_dictionary_index_bits", E::kCorrupt, "a dictionary brick whose Index_Bits is one more than it needs",
+            dictFile([](uint8_t* p) { ++p[10]; }));
+        add("brick_dictionary_entry_offset", E::kCorrupt, "a dictionary brick whose Entry_Offsets[1] is one more",
+            dictFile([&](uint8_t* p) { ++p[entryOffsets + payload[8]]; }));
     }
     // Format 1.1: the FEAT gate (quadstack-format.md §15.1) and codec 5 (codec-rice.md
     // "Validation"), one defect per vector, in files whose heightfields are Rice payloads.

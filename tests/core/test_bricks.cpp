@@ -108,6 +108,54 @@ TEST(BrickLeaves, NoiseBecomesOneBrick) {
     expectExact(*q, v);
 }
 
+// Flat slabs (one value over the whole plane) at the bottom, in the middle and at the top of
+// a noise volume, as a battery's collectors and separator: no brick holds them, whether the
+// root's stack or a brick leaf's cut takes them out; exact, and smaller than the same noise
+// without the slabs.
+TEST_P(BrickLeaves, FlatSlabsAreCutOutOfBricks) {
+    const Dims d{37, 29, 43};
+    Volume v = test::makeNoise(d, GetParam(), 200, 4);
+    auto slab = [&](uint32_t z0, uint32_t z1, uint32_t value) {
+        for (uint32_t z = z0; z < z1; ++z)
+            for (uint64_t i = 0; i < uint64_t(d.w) * d.h; ++i) v.set(uint64_t(z) * d.w * d.h + i, value);
+    };
+    slab(0, 3, 201), slab(20, 25, 202), slab(39, 43, 203);
+    auto q = buildQuadStack(v.view(), withBricks(true));
+    ASSERT_TRUE(q) << q.status().toString();
+    ASSERT_GE(q->brickCount(), 2u);
+    // No brick holds a slice of a slab: the noise between them is in bricks, the slabs are
+    // terminal intervals (of the root or of the brick leaves).
+    const auto& s = q->sections();
+    for (uint32_t k = 0; k < q->brickCount(); ++k) {
+        const uint32_t z0 = s.bricks[k].z0, z1 = z0 + s.bricks[k].depth;
+        EXPECT_TRUE((z0 >= 3 && z1 <= 20) || (z0 >= 25 && z1 <= 39)) << "brick " << k << " over [" << z0 << ", " << z1 << ")";
+    }
+    // Here the root's stack takes the bottom and top slabs, and each brick leaf cuts the
+    // middle one out: a leaf of brick, slab, brick.
+    bool cut = false;
+    for (uint64_t n = 0; n < q->nodeCount(); ++n) {
+        bool brick = false, terminal = false;
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
+            brick |= layout::isBrickAttr(s.intervals[i].attr);
+            terminal |= !layout::isBrickAttr(s.intervals[i].attr) && s.intervals[i].attr != layout::kWildcard;
+        }
+        cut |= brick && terminal;
+    }
+    EXPECT_TRUE(cut) << "no leaf holds both a brick and a slab";
+    ASSERT_TRUE(validateStructure(*q));
+    ASSERT_TRUE(validateInvariant(*q));
+    expectExact(*q, v);
+    auto back = readMemory(serialize(*q).value());
+    ASSERT_TRUE(back) << back.status().toString();
+    expectExact(*back, v);
+    // Without the slabs' voxels to cut (noise there too) the leaf is one brick, larger.
+    Volume noisy = test::makeNoise(d, GetParam(), 200, 4);
+    auto one = buildQuadStack(noisy.view(), withBricks(true));
+    ASSERT_TRUE(one);
+    EXPECT_EQ(one->brickCount(), 1u);
+    EXPECT_LT(q->coreBytes(), one->coreBytes());
+}
+
 TEST(BrickLeaves, LayeredVolumesStayFormat10ByteForByte) {
     test::LayeredParams p;
     p.dims = {61, 43, 30};
@@ -146,7 +194,8 @@ TEST(BrickLeaves, ChecksCatchDamage) {
     EXPECT_EQ(validateStructure(rebuilt([&](IV& iv, BR& br, BD&) { iv[bi].attr = layout::kBrickAttr + uint32_t(br.size() - 1); })).code(),
               ErrorCode::kCorrupt);
     EXPECT_EQ(validateStructure(rebuilt([&](IV&, BR& br, BD&) { br[k].z0 = v.dims().d; })).code(), ErrorCode::kCorrupt);
-    EXPECT_EQ(validateStructure(rebuilt([&](IV&, BR& br, BD& bd) { bd[br[k].offset + 16] = 0x40; })).code(), ErrorCode::kCorrupt);
+    EXPECT_EQ(validateStructure(rebuilt([&](IV&, BR& br, BD& bd) { bd[br[k].offset + 9] = 3; })).code(), ErrorCode::kCorrupt)
+        << "a payload Layout that does not exist";
     EXPECT_EQ(validateStructure(rebuilt([&](IV&, BR& br, BD&) { br.back().offset += 8; })).code(), ErrorCode::kCorrupt);
     // A brick that starts one voxel higher: structurally sound, but a column reaches below it.
     const QuadStack high = rebuilt([&](IV&, BR& br, BD&) {

@@ -3,7 +3,7 @@
 //
 // Where a volume is not layered, a subtree of stacks costs more than the voxels it
 // describes. After the tree is built, one bottom-up pass decides per node whether to
-// keep its gstack and subtree or to replace them by a leaf with one brick interval:
+// keep its gstack and subtree or to replace them by a leaf with a brick interval:
 // its top is the inline top d (the leaf holds every z its parent hands it, whatever the
 // parent's tops, so also a node with an empty gstack can become one), its brick the
 // node's rectangle × the z range the node is asked for, over all its columns; the
@@ -15,9 +15,16 @@
 // payload. The payload is estimated from
 // the sizes of the volume's aligned 4 × 4 × 4 blocks, each encoded once (O(voxels)),
 // weighted by their overlap with the brick (O(blocks) per tree level). Then, top-down,
-// a chosen brick is encoded and kept only where it is smaller than the node's subtree of
-// stacks; else its children are considered. So no region grows, and a file whose savings
-// do not pay for the 1.1 sections stays a 1.0 file, byte for byte.
+// a chosen brick is encoded (in the smallest of the codec's payload layouts: block codes,
+// packed values, a block dictionary) and kept only where it is smaller than the node's
+// subtree of stacks; else its children are considered. So no region grows, and a file
+// whose savings do not pay for the 1.1 sections stays a 1.0 file, byte for byte.
+//
+// A chosen leaf may cut flat slabs out of its z range: z slices of one value over the
+// whole rectangle (a battery's current collectors and separator) become terminal
+// intervals, which cost 8 bytes where a layer of blocks costs over a byte per block. The
+// leaf's arrangements (one brick; bricks between the bottom and top slabs; a brick per gap
+// between slabs) are each encoded and priced exactly, and the smallest is kept.
 #include <algorithm>
 #include <cstring>
 
@@ -63,6 +70,30 @@ public:
                     v[lx + 4 * ly + 16 * lz] = idx;
                 }
             }
+    }
+
+    // For z in [z0, z1): the palette index of slice z of rectangle r where every column of
+    // r holds the same one there, else UINT32_MAX. O(columns × (z1 − z0)).
+    std::vector<uint32_t> uniformSlices(const Rect& r, uint32_t z0, uint32_t z1) const {
+        std::vector<uint32_t> slice(z1 - z0, UINT32_MAX);
+        const uint32_t w = mSbr.dims().w;
+        for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
+            for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
+                const uint64_t c = uint64_t(y) * w + x;
+                const auto tops = mSbr.tops(c);
+                const auto attrs = mSbr.attrs(c);
+                size_t k = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
+                for (uint32_t z = z0; z < z1; ++z) {
+                    while (k < tops.size() && z >= tops[k]) ++k;
+                    const uint32_t idx = index(attrs[std::min(k, tops.size() - 1)]);
+                    uint32_t& s = slice[z - z0];
+                    if (x == r.x0 && y == r.y0) s = idx;
+                    else if (s != idx) s = UINT32_MAX - 1;  // mixed
+                }
+            }
+        for (uint32_t& s : slice)
+            if (s == UINT32_MAX - 1) s = UINT32_MAX;
+        return slice;
     }
 
 private:
@@ -208,41 +239,98 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         if (brick < keep) best[i] = brick, chosen[i] = 1;
     }
 
-    // Top-down: encode the chosen bricks; keep one only where it beats its stacks.
+    // Top-down: encode the chosen bricks; keep one only where it beats its stacks. A brick
+    // leaf may also cut the flat slabs out of its z range (slices of one value over the
+    // whole rectangle, such as a battery's current collectors): each slab becomes a
+    // terminal interval and the rest one brick per gap between slabs, or one brick between
+    // the bottom and top slabs. Every arrangement is priced exactly; the smallest is kept
+    // (ties to the fewer pieces).
+    struct Piece {
+        uint32_t z1;     // top (exclusive)
+        uint32_t value;  // palette index of a slab; UINT32_MAX for a brick
+    };
     struct Kept {
         uint32_t node;
-        layout::BrickRecord rec;
-        std::vector<uint8_t> payload;
+        std::vector<Piece> pieces;  // bottom-up, ending at zhi
+        std::vector<layout::BrickRecord> recs;
+        std::vector<std::vector<uint8_t>> payloads;  // one per brick piece, in z order
     };
     std::vector<Kept> kept;
     std::vector<uint8_t> isBrick(n, 0), removed(n, 0);
     uint64_t saved = 0;
+    auto encodeRange = [&](const Rect& r, uint32_t z0, uint32_t z1, std::vector<uint8_t>& payload) {
+        const bk::BrickDims bd{r.w, r.h, z1 - z0};
+        return bk::encodeBrick(
+            bd, type,
+            [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) { columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v); },
+            threads, payload);
+    };
+    // A leaf of `pieces` over [z0, ...): its bricks encoded, its cost (node, intervals,
+    // brick records and payloads).
+    auto makeLeaf = [&](uint32_t node, uint32_t z0, std::vector<Piece> pieces, Kept& out, uint64_t& cost) -> Status {
+        out = {node, std::move(pieces), {}, {}};
+        cost = sizeof(layout::Node) + sizeof(layout::Interval) * out.pieces.size();
+        uint32_t bottom = z0;
+        for (const Piece& p : out.pieces) {
+            if (p.value == UINT32_MAX) {
+                std::vector<uint8_t> payload;
+                QS_RETURN_IF_ERROR(encodeRange(rects[node], bottom, p.z1, payload));
+                cost += sizeof(layout::BrickRecord) + payload.size();
+                out.recs.push_back({bottom, p.z1 - bottom, 0});
+                out.payloads.push_back(std::move(payload));
+            }
+            bottom = p.z1;
+        }
+        return Status::ok();
+    };
     std::vector<uint32_t> todo{0};
     while (!todo.empty()) {
         const uint32_t i = todo.back();
         todo.pop_back();
         if (chosen[i]) {
-            const Rect& r = rects[i];
-            const bk::BrickDims bd{r.w, r.h, zhi[i] - zlo[i]};
-            std::vector<uint8_t> payload;
-            QS_RETURN_IF_ERROR(bk::encodeBrick(
-                bd, type,
-                [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
-                    columns.block(r.x0, r.y0, zlo[i], bd, bx, by, bz, v);
-                },
-                threads, payload));
-            const uint64_t cost = kBrickRecordBytes + payload.size();
-            if (cost < stack[i]) {
-                saved += stack[i] - cost;
+            const uint32_t z0 = zlo[i], z1 = zhi[i];
+            Kept best;
+            uint64_t bestCost = 0;
+            QS_RETURN_IF_ERROR(makeLeaf(i, z0, {{z1, UINT32_MAX}}, best, bestCost));
+            // Slabs: maximal runs of uniform slices of one value.
+            const std::vector<uint32_t> slice = columns.uniformSlices(rects[i], z0, z1);
+            std::vector<Piece> split;  // every slab cut out
+            for (uint32_t z = z0; z < z1; ++z) {
+                const uint32_t v = slice[z - z0];
+                if (!split.empty() && split.back().value == v) ++split.back().z1;
+                else split.push_back({z + 1, v});
+            }
+            const bool anyBrick = std::any_of(split.begin(), split.end(), [](const Piece& p) { return p.value == UINT32_MAX; });
+            if (split.size() > 1 && anyBrick) {
+                std::vector<Piece> ends;  // only the bottom and top slabs cut out
+                for (size_t k = 0; k < split.size(); ++k) {
+                    const bool end = split[k].value != UINT32_MAX &&
+                                     (std::all_of(split.begin(), split.begin() + long(k), [](const Piece& p) { return p.value != UINT32_MAX; }) ||
+                                      std::all_of(split.begin() + long(k) + 1, split.end(), [](const Piece& p) { return p.value != UINT32_MAX; }));
+                    if (end || ends.empty() || ends.back().value != UINT32_MAX) ends.push_back(end ? split[k] : Piece{split[k].z1, UINT32_MAX});
+                    else ends.back().z1 = split[k].z1;
+                }
+                for (std::vector<Piece>* arrangement : {&ends, &split}) {
+                    if (arrangement == &split && split.size() == ends.size()) break;
+                    Kept leaf;
+                    uint64_t cost = 0;
+                    QS_RETURN_IF_ERROR(makeLeaf(i, z0, *arrangement, leaf, cost));
+                    if (cost < bestCost) best = std::move(leaf), bestCost = cost;
+                }
+            }
+            if (bestCost < stack[i]) {
+                saved += stack[i] - bestCost;
                 isBrick[i] = 1;
-                kept.push_back({i, {zlo[i], zhi[i] - zlo[i], 0}, std::move(payload)});
+                kept.push_back(std::move(best));
                 continue;
             }
         }
         if (const uint32_t c = s.nodes[i].firstChild)
             for (uint32_t k = layout::childCount(rects[i]); k-- > 0;) todo.push_back(c + k);
     }
-    if (kept.empty() || saved <= kFeatureOverhead || kept.size() > layout::kMaxBricks) return q;
+    uint64_t brickCount = 0;
+    for (const Kept& k : kept) brickCount += k.recs.size();
+    if (kept.empty() || saved <= kFeatureOverhead || brickCount > layout::kMaxBricks) return q;
 
     // Rebuild the arrays without the bricks' subtrees, in the same (breadth-first) order.
     std::vector<uint32_t> newNode(n, UINT32_MAX);
@@ -272,14 +360,18 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
     }
     records.push_back({0, 0, 0, 0, 0, hfData.size()});
     std::sort(kept.begin(), kept.end(), [](const Kept& a, const Kept& b) { return a.node < b.node; });
-    std::vector<uint32_t> brickOf(n, UINT32_MAX);
+    std::vector<uint32_t> keptOf(n, UINT32_MAX), firstBrick(kept.size(), 0);
     std::vector<layout::BrickRecord> bricks;
     std::vector<uint8_t> brickData;
-    for (Kept& k : kept) {
-        brickOf[k.node] = uint32_t(bricks.size());
-        k.rec.offset = brickData.size();
-        bricks.push_back(k.rec);
-        brickData.insert(brickData.end(), k.payload.begin(), k.payload.end());
+    for (size_t j = 0; j < kept.size(); ++j) {
+        Kept& k = kept[j];
+        keptOf[k.node] = uint32_t(j);
+        firstBrick[j] = uint32_t(bricks.size());
+        for (size_t b = 0; b < k.recs.size(); ++b) {
+            k.recs[b].offset = brickData.size();
+            bricks.push_back(k.recs[b]);
+            brickData.insert(brickData.end(), k.payloads[b].begin(), k.payloads[b].end());
+        }
     }
     bricks.push_back({0, 0, brickData.size()});
     auto topWord = [&](uint32_t t) { return (t & layout::kInlineTop) ? t : newHf[t]; };
@@ -290,7 +382,15 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         const uint32_t c = s.nodes[i].firstChild;
         nodes.push_back({isBrick[i] || !c ? 0u : newNode[c], uint32_t(intervals.size())});
         if (isBrick[i]) {
-            intervals.push_back({layout::kBrickAttr + brickOf[i], layout::kInlineTop | d.d});
+            // The last piece's top is the inline top d: the leaf holds whatever its parent
+            // hands it above its last slab or brick's bottom.
+            const Kept& k = kept[keptOf[i]];
+            uint32_t brick = firstBrick[keptOf[i]];
+            for (size_t p = 0; p < k.pieces.size(); ++p) {
+                const uint32_t top = p + 1 == k.pieces.size() ? d.d : k.pieces[p].z1;
+                const uint32_t attr = k.pieces[p].value == UINT32_MAX ? layout::kBrickAttr + brick++ : k.pieces[p].value;
+                intervals.push_back({attr, layout::kInlineTop | top});
+            }
             continue;
         }
         for (uint32_t k = s.nodes[i].firstInterval; k < s.nodes[i + 1].firstInterval; ++k)
