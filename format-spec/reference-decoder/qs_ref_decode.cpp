@@ -581,6 +581,17 @@ std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, u
     std::vector<uint8_t> header;
     std::vector<uint64_t> start;
     const uint32_t ob = p[8];
+    // Layouts 0 and 2 after their offsets: the data size (the last offset, at byte `last`),
+    // canonical Offset_Bytes, the payload's size and the zeros up to the data at P.
+    auto dataArrays = [&](uint64_t last, uint64_t offsetsEnd, const char* name, const char* padding, uint64_t& P) {
+        const uint64_t dataSize = le(p + last, int(ob));
+        if (dataSize > size) bad(name);
+        if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
+        P = align8(offsetsEnd);
+        if (size != align8(P + dataSize + 8)) bad("size " + str(size));
+        zeros(offsetsEnd, P, padding);
+        return dataSize;
+    };
     if (layout == 0) {
         if (n > size) bad("more blocks than bytes");
         header.resize(n), start.resize(n);
@@ -590,12 +601,8 @@ std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, u
         const uint64_t G = align8(16 + n), offsetsEnd = G + (groups + 1) * ob;
         if (offsetsEnd > size) bad("headers and group offsets do not fit");
         zeros(16 + n, G, "padding after Headers");
-        const uint64_t dataSize = le(p + G + groups * ob, int(ob));
-        if (dataSize > size) bad("Block_Data_Size");
-        if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
-        const uint64_t P = align8(offsetsEnd);
-        if (size != align8(P + dataSize + 8)) bad("size " + str(size));
-        zeros(offsetsEnd, P, "padding after Group_Offsets");
+        uint64_t P = 0;
+        const uint64_t dataSize = dataArrays(G + groups * ob, offsetsEnd, "Block_Data_Size", "padding after Group_Offsets", P);
         uint64_t pos = 0;
         for (uint64_t b = 0; b < n; ++b) {
             if (b % 16 == 0 && le(p + G + (b / 16) * ob, int(ob)) != pos) bad("Group_Offsets[" + str(b / 16) + "]");
@@ -619,12 +626,8 @@ std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, u
         if (offsetsEnd > size) bad("indices and entry offsets do not fit");
         zeroTail(16, n * k, "bits after the last index");
         zeros(16 + indexBytes, E, "padding after Indices");
-        const uint64_t dataSize = le(p + E + m * ob, int(ob));
-        if (dataSize > size) bad("Entry_Data_Size");
-        if (ob != (dataSize < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
-        const uint64_t P = align8(offsetsEnd);
-        if (size != align8(P + dataSize + 8)) bad("size " + str(size));
-        zeros(offsetsEnd, P, "padding after Entry_Offsets");
+        uint64_t P = 0;
+        const uint64_t dataSize = dataArrays(E + m * ob, offsetsEnd, "Entry_Data_Size", "padding after Entry_Offsets", P);
         std::vector<uint64_t> entry(m);
         uint64_t pos = 0;
         for (uint64_t e = 0; e < m; ++e) {

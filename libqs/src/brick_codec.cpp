@@ -564,6 +564,26 @@ public:
         if (bits % 8 && mP[start + bits / 8] >> (bits % 8)) return bad(start + bits / 8, std::string(what) + " is not zero");
         return Status::ok();
     }
+    // Layouts 0 and 2 after their offsets: the data size (the last offset, at `at`), then
+    // from the arrays it gives (`arraysFor`) the canonical Offset_Bytes, the payload's size
+    // and the zero bytes between the offsets and the data.
+    struct Arrays {
+        uint32_t offsetBytes;
+        uint64_t data, total;
+    };
+    template <typename ArraysFor>
+    Status dataArrays(uint64_t at, const char* name, uint32_t offsetBytes, uint64_t offsetsEnd, const char* padding,
+                      ArraysFor arraysFor, uint64_t& dataSize) const {
+        dataSize = loadOffset(mP + at, offsetBytes);
+        if (dataSize > size())
+            return truncated(at, std::string(name) + " " + std::to_string(dataSize) + " exceeds the brick's " +
+                                     std::to_string(size()) + " bytes");
+        const Arrays a = arraysFor(dataSize);
+        if (offsetBytes != a.offsetBytes)
+            return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(a.offsetBytes));
+        QS_RETURN_IF_ERROR(totalSize(a.total, a.data));
+        return zeros(offsetsEnd, a.data, padding);
+    }
     Status totalSize(uint64_t total, uint64_t dataStart) const {
         if (size() < total)
             return truncated(dataStart, "the brick is " + std::to_string(size()) + " bytes, its arrays need " + std::to_string(total));
@@ -593,15 +613,13 @@ Status BrickChecker::blocks(uint64_t blocks) const {
         return truncated(l.headers, "the headers and group offsets need " + std::to_string(offsetsEnd) + " bytes, the brick has " +
                                         std::to_string(size()));
     QS_RETURN_IF_ERROR(zeros(l.headers + l.blocks, l.groupOffsets, "padding after Headers"));
-    const uint64_t dataSize = loadOffset(mP + l.groupOffsets + offsetBytes * l.groups, offsetBytes);
-    if (dataSize > size())
-        return truncated(l.groupOffsets + offsetBytes * l.groups,
-                         "Block_Data_Size " + std::to_string(dataSize) + " exceeds the brick's " + std::to_string(size()) + " bytes");
-    l = layoutFor(mDims, dataSize);
-    if (offsetBytes != l.offsetBytes)
-        return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(l.offsetBytes));
-    QS_RETURN_IF_ERROR(totalSize(l.total, l.data));
-    QS_RETURN_IF_ERROR(zeros(offsetsEnd, l.data, "padding after Group_Offsets"));
+    uint64_t dataSize = 0;
+    auto arrays = [&](uint64_t bytes) {
+        l = layoutFor(mDims, bytes);
+        return Arrays{l.offsetBytes, l.data, l.total};
+    };
+    QS_RETURN_IF_ERROR(dataArrays(l.groupOffsets + offsetBytes * l.groups, "Block_Data_Size", offsetBytes, offsetsEnd,
+                                  "padding after Group_Offsets", arrays, dataSize));
     const SizeTable& sizes = sizeTable(mType);
     uint64_t pos = 0;
     for (uint64_t g = 0; g < l.groups; ++g) {
@@ -611,7 +629,8 @@ Status BrickChecker::blocks(uint64_t blocks) const {
                                                              ", the blocks before it end at " + std::to_string(pos));
         for (uint64_t b = g * kGroupBlocks; b < std::min(l.blocks, (g + 1) * kGroupBlocks); ++b) {
             const uint16_t s = sizes.size[mP[l.headers + b]];
-            if (s == kInvalidSize) return bad(l.headers + b, "block " + std::to_string(b) + " has invalid header " + hex(mP[l.headers + b]));
+            if (s == kInvalidSize)
+                return bad(l.headers + b, "block " + std::to_string(b) + " has invalid header " + hex(mP[l.headers + b]));
             pos += s;
         }
     }
@@ -656,15 +675,13 @@ Status BrickChecker::dictionary(uint64_t blocks) const {
     const uint64_t indexBits = blocks * l.indexBits;
     QS_RETURN_IF_ERROR(zeroTail(l.indices, indexBits, "the padding after the last index"));
     QS_RETURN_IF_ERROR(zeros(l.indices + (indexBits + 7) / 8, l.entryOffsets, "padding after Indices"));
-    const uint64_t dataSize = loadOffset(mP + l.entryOffsets + offsetBytes * entries, offsetBytes);
-    if (dataSize > size())
-        return truncated(l.entryOffsets + offsetBytes * entries,
-                         "Entry_Data_Size " + std::to_string(dataSize) + " exceeds the brick's " + std::to_string(size()) + " bytes");
-    l = dictionaryLayoutFor(mDims, entries, dataSize);
-    if (offsetBytes != l.offsetBytes)
-        return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(l.offsetBytes));
-    QS_RETURN_IF_ERROR(totalSize(l.total, l.data));
-    QS_RETURN_IF_ERROR(zeros(offsetsEnd, l.data, "padding after Entry_Offsets"));
+    uint64_t dataSize = 0;
+    auto arrays = [&](uint64_t bytes) {
+        l = dictionaryLayoutFor(mDims, entries, bytes);
+        return Arrays{l.offsetBytes, l.data, l.total};
+    };
+    QS_RETURN_IF_ERROR(dataArrays(l.entryOffsets + offsetBytes * entries, "Entry_Data_Size", offsetBytes, offsetsEnd,
+                                  "padding after Entry_Offsets", arrays, dataSize));
     const SizeTable& sizes = sizeTable(mType);
     uint64_t pos = 0;
     for (uint64_t e = 0; e < entries; ++e) {

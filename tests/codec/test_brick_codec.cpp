@@ -220,8 +220,11 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
             forced[layout] = encodeCase(c, 0, 1u << layout);
             ASSERT_EQ(forced[layout][9], layout);
             EXPECT_EQ(forced[layout].size(), expected[layout]);
-            if (layout == 1) EXPECT_EQ(forced[layout][10], bits);
-            if (layout == 2) EXPECT_EQ(forced[layout][12] | forced[layout][13] << 8, int(distinct.size()));
+            if (layout == 1) {
+                EXPECT_EQ(forced[layout][10], bits);
+            } else if (layout == 2) {
+                EXPECT_EQ(forced[layout][12] | forced[layout][13] << 8, int(distinct.size()));
+            }
             expectBrickHolds(c, forced[layout]);
             if (HasFatalFailure()) return;
             EXPECT_EQ(encodeCase(c, 1, 1u << layout), forced[layout]) << "the encoding does not depend on the number of threads";
@@ -264,6 +267,21 @@ struct Damage {
     std::vector<uint8_t> payload;
 };
 
+// Each damaged payload fails with its code, its message naming the brick and an offset;
+// and every proper prefix of the good one is truncated.
+void expectDefectsCaught(const std::vector<uint8_t>& good, const BrickCase& c, const std::vector<Damage>& cases) {
+    ASSERT_TRUE(b4::checkBrick(good, c.dims, c.type, "brick"));
+    for (const Damage& d : cases) {
+        const Status st = b4::checkBrick(d.payload, c.dims, c.type, "brick 7");
+        EXPECT_EQ(st.code(), d.code) << d.what << ": " << st.toString();
+        EXPECT_NE(st.message().find("brick 7, offset "), std::string::npos) << d.what << ": " << st.toString();
+    }
+    for (size_t n = 0; n < good.size(); ++n) {
+        const Status st = b4::checkBrick(std::span(good).first(n), c.dims, c.type, "brick");
+        ASSERT_EQ(st.code(), ErrorCode::kTruncated) << "prefix " << n << ": " << st.toString();
+    }
+}
+
 TEST(Brick, EveryDefectIsCaught) {
     const BrickCase c{{13, 11, 10}, AttrType::kU8, 0};
     const std::vector<uint8_t> good = encodeCase(c, 0, b4::kBlocksOnly);
@@ -290,36 +308,12 @@ TEST(Brick, EveryDefectIsCaught) {
     };
     if (l.groupOffsets > l.headers + l.blocks)
         cases.push_back({"padding after Headers", ErrorCode::kCorrupt, with(l.headers + l.blocks, 1, 1)});
-    for (const Damage& d : cases) {
-        const Status st = b4::checkBrick(d.payload, c.dims, c.type, "brick 7");
-        EXPECT_EQ(st.code(), d.code) << d.what << ": " << st.toString();
-        EXPECT_NE(st.message().find("brick 7, offset "), std::string::npos) << d.what << ": " << st.toString();
-    }
-    // Every proper prefix is rejected (and a short one as truncated).
-    for (size_t n = 0; n < good.size(); ++n) {
-        const Status st = b4::checkBrick(std::span(good).first(n), c.dims, c.type, "brick");
-        ASSERT_FALSE(st) << "prefix " << n;
-        ASSERT_EQ(st.code(), ErrorCode::kTruncated) << "prefix " << n << ": " << st.toString();
-    }
+    expectDefectsCaught(good, c, cases);
     // Offset_Bytes 8 reads the offsets at another width: rejected, with whichever check
     // the misread values fail first. Another shape or type is caught too.
     EXPECT_FALSE(b4::checkBrick(with(8, 8, 1), c.dims, c.type, "brick"));
     EXPECT_FALSE(b4::checkBrick(good, {13, 11, 13}, c.type, "brick"));
     EXPECT_FALSE(b4::checkBrick(good, c.dims, AttrType::kU16, "brick"));
-}
-
-// Damage to a payload of layout 1 or 2, one defect each; and every prefix is truncated.
-void expectDefectsCaught(const std::vector<uint8_t>& good, const BrickCase& c, const std::vector<Damage>& cases) {
-    ASSERT_TRUE(b4::checkBrick(good, c.dims, c.type, "brick"));
-    for (const Damage& d : cases) {
-        const Status st = b4::checkBrick(d.payload, c.dims, c.type, "brick 7");
-        EXPECT_EQ(st.code(), d.code) << d.what << ": " << st.toString();
-        EXPECT_NE(st.message().find("brick 7, offset "), std::string::npos) << d.what << ": " << st.toString();
-    }
-    for (size_t n = 0; n < good.size(); ++n) {
-        const Status st = b4::checkBrick(std::span(good).first(n), c.dims, c.type, "brick");
-        ASSERT_EQ(st.code(), ErrorCode::kTruncated) << "prefix " << n << ": " << st.toString();
-    }
 }
 
 std::vector<uint8_t> patched(std::vector<uint8_t> p, size_t at, uint64_t value, size_t size) {

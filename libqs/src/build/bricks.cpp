@@ -262,7 +262,9 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         const bk::BrickDims bd{r.w, r.h, z1 - z0};
         return bk::encodeBrick(
             bd, type,
-            [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) { columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v); },
+            [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
+                columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v);
+            },
             threads, payload);
     };
     // A leaf of `pieces` over [z0, ...): its bricks encoded, its cost (node, intervals,
@@ -300,18 +302,18 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
                 if (!split.empty() && split.back().value == v) ++split.back().z1;
                 else split.push_back({z + 1, v});
             }
-            const bool anyBrick = std::any_of(split.begin(), split.end(), [](const Piece& p) { return p.value == UINT32_MAX; });
-            if (split.size() > 1 && anyBrick) {
-                std::vector<Piece> ends;  // only the bottom and top slabs cut out
-                for (size_t k = 0; k < split.size(); ++k) {
-                    const bool end = split[k].value != UINT32_MAX &&
-                                     (std::all_of(split.begin(), split.begin() + long(k), [](const Piece& p) { return p.value != UINT32_MAX; }) ||
-                                      std::all_of(split.begin() + long(k) + 1, split.end(), [](const Piece& p) { return p.value != UINT32_MAX; }));
-                    if (end || ends.empty() || ends.back().value != UINT32_MAX) ends.push_back(end ? split[k] : Piece{split[k].z1, UINT32_MAX});
-                    else ends.back().z1 = split[k].z1;
-                }
-                for (std::vector<Piece>* arrangement : {&ends, &split}) {
-                    if (arrangement == &split && split.size() == ends.size()) break;
+            auto isBrickPiece = [](const Piece& p) { return p.value == UINT32_MAX; };
+            const auto firstGap = std::find_if(split.begin(), split.end(), isBrickPiece);
+            if (split.size() > 1 && firstGap != split.end()) {
+                // Only the bottom and top slabs cut out: one brick from the first gap to the last.
+                const auto lastGap = std::find_if(split.rbegin(), split.rend(), isBrickPiece).base() - 1;
+                std::vector<Piece> ends(split.begin(), firstGap);
+                ends.push_back({lastGap->z1, UINT32_MAX});
+                ends.insert(ends.end(), lastGap + 1, split.end());
+                for (const std::vector<Piece>* arrangement : {&ends, &split}) {
+                    // Each arrangement once: `ends` of one piece is the whole brick, `split`
+                    // of as many pieces as `ends` is `ends`.
+                    if (arrangement == &ends ? ends.size() == 1 : split.size() == ends.size()) continue;
                     Kept leaf;
                     uint64_t cost = 0;
                     QS_RETURN_IF_ERROR(makeLeaf(i, z0, *arrangement, leaf, cost));
