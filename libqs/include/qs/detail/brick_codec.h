@@ -1,10 +1,12 @@
 // QuadStack — the brick codec: a w × h × d grid of values in 4 × 4 × 4 blocks, each
 // block coded on its own with a one-byte header, after Guthe & Goesele, "Variable length
 // coding for GPU-based direct volume rendering" (VMV 2016), as the QuadStack paper (§7.2)
-// describes it. Lossless, random access to a voxel. Normative description:
-// format-spec/codec-brick.md. It codes the brick intervals of format 1.1 (feature
-// Brick_Intervals, values are palette indices) and the block444 baseline (values are the
-// volume's values), so that a brick over the whole volume is exactly a block444 payload.
+// describes it, or in two other payload layouts (packed values, a block dictionary).
+// Lossless, random access to a voxel. Normative description: format-spec/codec-brick.md.
+// It codes the brick intervals of format 1.1 (feature Brick_Intervals, values are palette
+// indices, every layout) and the block444 baseline (values are the volume's values, the
+// block layout only), so that a block-layout brick over the whole volume is exactly a
+// block444 payload.
 //
 //   brick payload, Layout 0 (blocks; arrays start at multiples of 8)
 //   +------------------+-------------------+----------------------+-------------------+------+
