@@ -20,7 +20,8 @@ set(RUN ${PROJECT_SOURCE_DIR}/tests/cli/expect.cmake)
 find_program(XVFB_RUN xvfb-run REQUIRED)
 add_test(NAME gl_cli_setup COMMAND ${CMAKE_COMMAND} -E make_directory ${GD})
 add_test(NAME gl_cli_data COMMAND qs gen strata ${GD}/strata.qs --dims 48 40 24 --seed 5)
-# A file with brick intervals (format 1.1): the battery family at this size is one brick.
+# A file with brick intervals (format 1.1): at this size the battery family is brick leaves
+# between flat slabs (terminal intervals cut out of the bricks).
 add_test(NAME gl_cli_data_bricks COMMAND qs gen battery ${GD}/battery.qs --dims 40 40 32 --seed 5)
 set_tests_properties(gl_cli_setup PROPERTIES FIXTURES_SETUP gl_dir)
 set_tests_properties(gl_cli_data gl_cli_data_bricks PROPERTIES FIXTURES_SETUP gl_data FIXTURES_REQUIRED gl_dir)
