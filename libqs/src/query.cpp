@@ -63,18 +63,18 @@ namespace {
 // Records that no interval references keep the bounds [0, 2^32 - 1], which decide nothing.
 std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
     const QuadStackSections& s = q.sections();
-    const size_t records = s.heightfields.size();
+    const uint64_t records = q.heightfieldCount();  // the directory's records, without its sentinel
     std::vector<uint32_t> mm(2 * records);
-    for (size_t r = 0; r < records; ++r) mm[2 * r + 1] = UINT32_MAX;
+    for (uint64_t r = 0; r < records; ++r) mm[2 * r + 1] = UINT32_MAX;
     std::vector<uint8_t> done(records, 0);
-    for (size_t r = 0; r < records; ++r)
+    for (uint64_t r = 0; r < records; ++r)
         if (s.heightfields[r].codec == uint8_t(layout::HfCodec::kConstant)) {
             mm[2 * r] = mm[2 * r + 1] = s.heightfields[r].base;
             done[r] = 1;
         }
     if (!s.mipmaps.empty()) {
         if (auto view = MipmapView::open(q)) {
-            for (uint32_t r = 0; r < records; ++r) {
+            for (uint32_t r = 0; r < view->recordCount() && r < records; ++r) {
                 const uint32_t levels = view->levelCount(r);
                 if (done[r] || levels == 0) continue;
                 const MinMax t = view->texel(r, levels - 1, 0, 0);

@@ -58,7 +58,11 @@ TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
             QuadStack withMips = buildQuadStack(v.view(), o).value();
             withMips.setMipmaps(buildMipmaps(withMips).value());
             ASSERT_FALSE(withMips.sections().mipmaps.empty());
-            EXPECT_EQ(decoded.queryIndexBytes(), 8 * decoded.sections().heightfields.size());
+            // and read back from a file's bytes (the MIPS section parsed, not built here)
+            const std::vector<uint8_t> bytes = serialize(withMips).value();
+            const QuadStack read = readMemory(bytes).value();
+            ASSERT_FALSE(read.sections().mipmaps.empty());
+            EXPECT_EQ(decoded.queryIndexBytes(), 8 * decoded.heightfieldCount());
             const QuadStack copy = decoded;  // shares the bounds, built at its first query
             for (uint32_t z = 0; z < p.dims.d; ++z)
                 for (uint32_t y = 0; y < p.dims.h; ++y)
@@ -66,6 +70,7 @@ TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
                         ASSERT_EQ(copy.sampleUnchecked(x, y, z), v.at(x, y, z)) << x << "," << y << "," << z;
                         ASSERT_EQ(decoded.sampleUnchecked(x, y, z), v.at(x, y, z));
                         ASSERT_EQ(withMips.sampleUnchecked(x, y, z), v.at(x, y, z));
+                        ASSERT_EQ(read.sampleUnchecked(x, y, z), v.at(x, y, z));
                     }
         }
     }

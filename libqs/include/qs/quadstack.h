@@ -127,7 +127,7 @@ public:
     uint64_t coreBytes() const;
     // Bytes of the point query's derived index of heightfield bounds (8 per heightfield
     // record; not in the file, built at the first query).
-    uint64_t queryIndexBytes() const { return 8 * uint64_t(mSections.heightfields.size()); }
+    uint64_t queryIndexBytes() const { return 8 * heightfieldCount(); }
 
     // Builds from owned arrays (used by the builder and by tests that craft trees).
     // Performs no validation; see validateStructure().
