@@ -6,11 +6,13 @@
 // rectangle is its domain.
 #include <algorithm>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "qs/detail/brick_codec.h"
 #include "qs/detail/interval_search.h"
 #include "qs/detail/parallel.h"
+#include "qs/inspect.h"
 #include "qs/mipmap.h"
 #include "qs/quadstack.h"
 #include "qs/stream.h"
@@ -59,60 +61,34 @@ namespace {
 
 // The least and greatest height of every heightfield record (QuadStack::heightBounds()):
 // from the 1 × 1 level of the MIPS section where there is one (O(records)), else by
-// decoding each record once over its domain, found by walking the tree (O(samples)).
-// Records that no interval references keep the bounds [0, 2^32 - 1], which decide nothing.
+// decoding the record once over its domain (O(samples)). Records that no interval
+// references keep the bounds [0, 2^32 - 1], which decide nothing.
 std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
     const QuadStackSections& s = q.sections();
     const uint64_t records = q.heightfieldCount();  // the directory's records, without its sentinel
-    std::vector<uint32_t> mm(2 * records);
-    for (uint64_t r = 0; r < records; ++r) mm[2 * r + 1] = UINT32_MAX;
-    std::vector<uint8_t> done(records, 0);
-    for (uint64_t r = 0; r < records; ++r)
-        if (s.heightfields[r].codec == uint8_t(layout::HfCodec::kConstant)) {
-            mm[2 * r] = mm[2 * r + 1] = s.heightfields[r].base;
-            done[r] = 1;
-        }
-    if (!s.mipmaps.empty()) {
-        if (auto view = MipmapView::open(q)) {
-            for (uint32_t r = 0; r < view->recordCount() && r < records; ++r) {
-                const uint32_t levels = view->levelCount(r);
-                if (done[r] || levels == 0) continue;
-                const MinMax t = view->texel(r, levels - 1, 0, 0);
-                mm[2 * r] = t.min;
-                mm[2 * r + 1] = t.max;
-                done[r] = 1;
-            }
-        }
-    }
-    // The rest by decoding: the domain of a record is the rectangle of its owning node on
-    // the path of any node that references it.
-    const std::vector<Rect> rects = q.nodeRects();
-    const std::vector<uint32_t> depths = q.nodeDepths();
-    std::vector<uint32_t> parent(rects.size(), 0);
-    for (uint32_t n = 0; n < rects.size(); ++n) {
-        const uint32_t c = s.nodes[n].firstChild;
-        if (c == 0) continue;
-        const uint32_t k = layout::childCount(rects[n]);
-        for (uint32_t i = 0; i < k && c + i < rects.size(); ++i) parent[c + i] = n;
-    }
-    std::vector<uint32_t> heights;
-    for (uint32_t n = 0; n < rects.size(); ++n) {
-        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
-            const uint32_t t = s.intervals[i].top;
-            if ((t & layout::kInlineTop) || t >= records || done[t]) continue;
-            const layout::HeightfieldRecord& rec = s.heightfields[t];
-            uint32_t owner = n;
-            while (depths[owner] > rec.depth && owner != 0) owner = parent[owner];
-            const Rect& r = rects[owner];
-            const CodecInfo* codec = findCodec(rec.codec);
-            if (!codec || r.w == 0 || r.h == 0) continue;
-            heights.resize(uint64_t(r.w) * r.h);
-            codec->decodeRect(rec, s.heightfieldData.data() + rec.offset, r.w, r.h, {0, 0, r.w, r.h}, heights.data());
+    const std::vector<Rect> domains = heightfieldDomains(q);
+    std::optional<MipmapView> mips;
+    if (!s.mipmaps.empty())
+        if (auto view = MipmapView::open(q)) mips = std::move(*view);
+    std::vector<uint32_t> mm(2 * records), heights;
+    for (uint64_t r = 0; r < records; ++r) {
+        const layout::HeightfieldRecord& rec = s.heightfields[r];
+        const Rect& d = domains[r];
+        MinMax b{0, UINT32_MAX};
+        if (rec.codec == uint8_t(layout::HfCodec::kConstant)) {
+            b = {rec.base, rec.base};
+        } else if (d.w == 0) {
+            // unreferenced
+        } else if (mips && mips->levelCount(uint32_t(r))) {
+            b = mips->texel(uint32_t(r), mips->levelCount(uint32_t(r)) - 1, 0, 0);
+        } else if (const CodecInfo* codec = findCodec(rec.codec)) {
+            heights.resize(size_t(d.area()));
+            codec->decodeRect(rec, s.heightfieldData.data() + rec.offset, d.w, d.h, {0, 0, d.w, d.h}, heights.data());
             const auto [lo, hi] = std::minmax_element(heights.begin(), heights.end());
-            mm[2 * t] = *lo;
-            mm[2 * t + 1] = *hi;
-            done[t] = 1;
+            b = {*lo, *hi};
         }
+        mm[2 * r] = b.min;
+        mm[2 * r + 1] = b.max;
     }
     return mm;
 }
@@ -214,9 +190,7 @@ inline bool QuadStack::topAbove(uint32_t interval, const Rect* path, uint32_t x,
         if (z < bounds[2 * uint64_t(t)]) return true;
         if (z >= bounds[2 * uint64_t(t) + 1]) return false;
     }
-    const layout::HeightfieldRecord& rec = mSections.heightfields[t];
-    const Rect& r = path[rec.depth];
-    return heightfieldSample(rec, mSections.heightfieldData.data() + rec.offset, r.w, x - r.x0, y - r.y0) > z;
+    return topAt(interval, path, x, y) > z;
 }
 
 uint32_t QuadStack::sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const {
