@@ -227,8 +227,12 @@ std::vector<uint32_t> shownValues(const Input& in, const TransferFunction& tf) {
         const auto pal = in.quadstack->sections().palette;
         values.assign(pal.begin(), pal.end());
     } else {
+        // the distinct values, without a copy of the volume: runs along x are long
         const VolumeView v = in.volume->view();
-        for (uint64_t i = 0; i < v.desc().dims.voxels(); ++i) values.push_back(v.at(i));
+        std::set<uint32_t> seen;
+        for (uint64_t i = 0; i < v.desc().dims.voxels(); ++i)
+            if (const uint32_t value = v.at(i); i == 0 || value != v.at(i - 1)) seen.insert(value);
+        values.assign(seen.begin(), seen.end());
     }
     std::sort(values.begin(), values.end());
     values.erase(std::unique(values.begin(), values.end()), values.end());

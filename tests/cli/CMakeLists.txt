@@ -561,6 +561,9 @@ qs_json_test(render_legend "${R};${D}/geo.qs;-o;${D}/render_legend.png;--size;16
              CHECKS "legend#=4|legend.0.value=0|legend.1.value=3|legend.2.value=4|legend.3.value=5|legend.0.name=value 0")
 qs_json_test(render_legend_all "${R};${D}/geo.qs;-o;${D}/render_legend_all.png;--size;160x100;--legend;--json"
              CHECKS "legend#=6|legend.1.name=unit one|legend.1.swatch.0=175")
+# A raw input's legend: the distinct values of its voxels (the same model, the same units).
+qs_json_test(render_legend_raw "${R};${D}/layered.raw;-o;${D}/render_legend_raw.png;--size;160x100;--legend;--json"
+             CHECKS "legend#=6|legend.0.value=0|legend.5.value=5")
 # --clip-world covers the voxels of the voxel clip: the same image.
 qs_json_test(render_clip_world
              "${R};${D}/geo.qs;-o;${D}/render_clipw.png;--size;96x64;--clip-world;120500,480300,-10,123000,482000,-3;--json"
