@@ -3,8 +3,10 @@
 #include "qs/bench/harness.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <set>
+#include <thread>
 
 #include "child.h"
 #include "qs/gen/generate.h"
@@ -227,18 +229,33 @@ Expected<Results> run(const BenchOptions& options) {
     const Progress say{options, start};
     // The load guard (sizes-only runs time nothing and are never loaded).
     res.load.limit = options.maxLoadPerCore * std::max(1u, res.machine.cores);
+    CpuTimes lastCpu;
     auto sampleLoad = [&](const std::string& step) -> Status {
         if (options.sizesOnly) return Status::ok();
-        const double l = loadAverage1();
+        CpuTimes now = cpuTimes();
+        if (res.load.samples == 0) {
+            // The start: other work over a short window (the 1-minute average would still
+            // hold a build that has just finished, and not yet one that has just started).
+            lastCpu = now;
+            std::this_thread::sleep_for(std::chrono::seconds(2));
+            now = cpuTimes();
+        } else if (now.wall - lastCpu.wall < 1.0) {
+            return Status::ok();  // too short to tell 10-ms ticks from work: measured at the next step
+        }
+        const double l = otherCores(lastCpu, now);
+        lastCpu = now;
         if (l < 0) return Status::ok();
-        if (res.load.samples++ == 0) res.load.atStart = l;
+        const double average = loadAverage1();
+        if (res.load.samples++ == 0) res.load.atStart = l, res.load.averageAtStart = average;
         res.load.max = std::max(res.load.max, l);
+        res.load.averageMax = std::max(res.load.averageMax, average);
         if (l > res.load.limit && !res.load.loaded) {
             res.load.loaded = true;
             res.load.firstExceeded = step;
-            char buf[160];
-            std::snprintf(buf, sizeof buf, "load average %.2f exceeds %.2f (%.2f per core on %u cores) at %s", l,
-                          res.load.limit, options.maxLoadPerCore, res.machine.cores, step.c_str());
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "other processes used %.2f cores, above %.2f (%.2f per core on %u cores), %s",
+                          l, res.load.limit, options.maxLoadPerCore, res.machine.cores,
+                          res.load.samples == 1 ? "at the start" : ("before " + step).c_str());
             if (options.refuseLoaded)
                 return Status(ErrorCode::kUnsupported,
                               std::string(buf) + ": --refuse-loaded does not time on a loaded machine (without it "

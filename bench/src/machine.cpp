@@ -1,11 +1,14 @@
 // QuadStack benchmark suite — the machine and build line of every result file.
 #include <lzma.h>
 #include <oneapi/tbb/version.h>
+#include <sys/resource.h>
 #include <sys/utsname.h>
 #include <unistd.h>
 #include <zstd.h>
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -112,6 +115,33 @@ double loadAverage1() {
     double a = -1;
     if (!(f >> a)) return -1;
     return a;
+}
+
+CpuTimes cpuTimes() {
+    CpuTimes t;
+    t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+    {
+        std::ifstream f("/proc/stat");
+        std::string cpu;
+        double user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+        if (f >> cpu >> user >> nice >> system >> idle >> iowait >> irq >> softirq >> steal && cpu == "cpu") {
+            const long hz = ::sysconf(_SC_CLK_TCK);
+            if (hz > 0) t.machine = (user + nice + system + irq + softirq + steal) / double(hz);
+        }
+    }
+    auto seconds = [](const timeval& v) { return double(v.tv_sec) + double(v.tv_usec) * 1e-6; };
+    rusage self {}, children {};
+    if (::getrusage(RUSAGE_SELF, &self) == 0) t.own += seconds(self.ru_utime) + seconds(self.ru_stime);
+    if (::getrusage(RUSAGE_CHILDREN, &children) == 0)
+        t.own += seconds(children.ru_utime) + seconds(children.ru_stime);
+    return t;
+}
+
+double otherCores(const CpuTimes& a, const CpuTimes& b) {
+    if (a.machine < 0 || b.machine < 0 || !(b.wall > a.wall)) return -1;
+    // /proc/stat counts in clock ticks (10 ms) and getrusage in microseconds: the
+    // difference is clamped at 0 rather than reported as negative work.
+    return std::max(0.0, ((b.machine - a.machine) - (b.own - a.own)) / (b.wall - a.wall));
 }
 
 bool isTimingUnit(const std::string& unit) {

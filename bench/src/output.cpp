@@ -49,9 +49,11 @@ nlohmann::json machineJson(const MachineInfo& m) {
 std::string loadLine(const Results& r) {
     const LoadRecord& l = r.load;
     if (l.samples == 0) return "load guard: no timings (sizes only)";
-    char buf[256];
-    std::snprintf(buf, sizeof buf, "load guard: 1-minute load average %.2f at the start, at most %.2f over %u samples; limit %.2f (%.2f per core)",
-                  l.atStart, l.max, l.samples, l.limit, r.options.maxLoadPerCore);
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "load guard: other processes used %.2f cores at the start, at most %.2f between %u samples; limit %.2f "
+                  "(%.2f per core); 1-minute load average with this run %.2f at the start, at most %.2f",
+                  l.atStart, l.max, l.samples, l.limit, r.options.maxLoadPerCore, l.averageAtStart, l.averageMax);
     return std::string(buf) + (l.loaded ? "; LOADED from " + l.firstExceeded + ": every timing is marked loaded"
                                         : "; quiet");
 }
@@ -99,6 +101,9 @@ Status writeJson(const Results& r, const std::string& path) {
                  {"max_load_per_core", o.maxLoadPerCore},
                  {"at_start", r.load.atStart},
                  {"max", r.load.max},
+                 {"measure", "cores used by other processes (/proc/stat minus getrusage of the run)"},
+                 {"load_average_at_start", r.load.averageAtStart},
+                 {"load_average_max", r.load.averageMax},
                  {"samples", r.load.samples},
                  {"loaded", r.load.loaded},
                  {"first_exceeded", r.load.firstExceeded}};

@@ -271,8 +271,8 @@ void registerBench(CLI::App& app) {
     cmd->add_flag("--no-images", a->noImages,
                   "Do not save the ray casters' images (default: OUT/images/DATASET/VARIANT_MODE_viewN.png)");
     cmd->add_option("--max-load", a->maxLoad,
-                    "Load guard: 1-minute load average per core above which the machine counts as loaded (every "
-                    "timing marked loaded)")
+                    "Load guard: CPU used by other processes, in cores per core, above which the machine counts as "
+                    "loaded (every timing marked loaded); this run's own threads do not count")
         ->capture_default_str();
     cmd->add_flag("--refuse-loaded", a->refuseLoaded,
                   "Do not time on a loaded machine: exit 2 at the start, or where the load rises during the run");

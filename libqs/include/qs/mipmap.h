@@ -30,8 +30,10 @@ inline constexpr uint32_t kMipmapEntryWords = 4;
 struct MipmapOptions {
     // log2 of the footprint of the finest stored level (0: the heights themselves, 1: 2×2,
     // 2: 4×4, ...). Finer levels skip more of a ray's heightfield tests and cost more:
-    // about (4/3) / 4^firstLevel texels per height.
-    uint32_t firstLevel = 2;
+    // about (4/3) / 4^firstLevel texels per height. The default, 16×16 footprints, keeps
+    // the section at a few percent of a layered file; the ray casters' frame times were the
+    // same within noise at 4×4 (bench/README.md, "Mipmap first level").
+    uint32_t firstLevel = 4;
     unsigned threads = 0;  // 0: all cores
 };
 

@@ -164,7 +164,7 @@ class Core:
     """
 
     @staticmethod
-    def build(array: Annotated[NDArray, dict(shape=(None, None, None), order='C', device='cpu', writable=False)], codec: str = 'auto', block_size: int = 0, max_error: int = 0, min_thickness: int = 0, attr_tolerance: int = 0, merge: bool = True, absorb_pinch_outs: bool = True, nodata: int | None = None, mipmaps: bool = True, mip_first_level: int = 2, threads: int = 0, bricks: bool = True) -> Core:
+    def build(array: Annotated[NDArray, dict(shape=(None, None, None), order='C', device='cpu', writable=False)], codec: str = 'auto', block_size: int = 0, max_error: int = 0, min_thickness: int = 0, attr_tolerance: int = 0, merge: bool = True, absorb_pinch_outs: bool = True, nodata: int | None = None, mipmaps: bool = True, mip_first_level: int = 4, threads: int = 0, bricks: bool = True) -> Core:
         """
         Builds from a C-contiguous (z, y, x) uint8/uint16/uint32 array, used in place (no copy); the GIL is released during the build.
         """

@@ -79,11 +79,15 @@ struct BenchOptions {
     uint32_t threads = 0;             // build, full-decode and render threads (0: all cores)
     uint32_t renderWidth = 320, renderHeight = 180;  // frame size of the rendering rows (0: no rendering)
     bool sizesOnly = false;           // one build per variant, sizes and errors only
-    // Load guard: a run is "loaded" when the 1-minute load average exceeds
-    // maxLoadPerCore × cores at the start or at any step of the run (sampled in the parent
-    // before and after every variant). Every timing of a loaded run is marked "loaded" in
-    // the CSV, the JSON and the report. With refuseLoaded the run does not time at all
-    // then: run() fails at the start, or stops at the step where the load rose.
+    // Load guard: a run is "loaded" when other work on the machine takes more than
+    // maxLoadPerCore × cores: at the start (over a 2-second window) or between two steps
+    // of the run (sampled in the parent before every variant and at the end). "Other
+    // work" is the machine's busy CPU time (/proc/stat, steal included) minus this
+    // process's and its children's (getrusage), in cores, so the run's own threads do
+    // not count; the 1-minute load average, which does count them, is recorded beside it.
+    // Every timing of a loaded run is marked "loaded" in the CSV, the JSON and the report.
+    // With refuseLoaded the run does not time at all then: run() fails at the start, or
+    // stops at the step where the load rose.
     double maxLoadPerCore = 0.5;
     bool refuseLoaded = false;
     // VTK's GPU volume ray caster (bench/vtk/render_vtk.py) on the dense grid, rows of
@@ -146,8 +150,10 @@ struct DatasetInfo {
 // What the load guard saw (BenchOptions::maxLoadPerCore).
 struct LoadRecord {
     double limit = 0;          // maxLoadPerCore × cores
-    double atStart = 0;        // 1-minute load average when the run started
-    double max = 0;            // the highest sample of the run
+    double atStart = 0;        // other work at the start, in cores (2-second window)
+    double max = 0;            // the most other work over one interval between samples, in cores
+    double averageAtStart = 0;  // 1-minute load average at the start (this run included)
+    double averageMax = 0;      // the highest 1-minute load average sampled (this run included)
     uint32_t samples = 0;
     bool loaded = false;       // some sample exceeded the limit
     std::string firstExceeded;  // the step at which the limit was first exceeded ("" if never)
@@ -155,6 +161,19 @@ struct LoadRecord {
 
 // The 1-minute load average (/proc/loadavg); negative when it cannot be read.
 double loadAverage1();
+
+// CPU time spent so far, for the load guard: by the whole machine (the busy fields of the
+// "cpu" line of /proc/stat: user, nice, system, irq, softirq, steal) and by this process
+// with its waited-for children (getrusage). machine < 0 when /proc/stat cannot be read.
+struct CpuTimes {
+    double wall = 0;     // steady clock, seconds
+    double machine = -1; // CPU-seconds, all cores
+    double own = 0;      // CPU-seconds of this process and its children
+};
+CpuTimes cpuTimes();
+// The CPU used by other processes between a and b, in cores (≥ 0); negative when it
+// cannot be told (no /proc/stat, or b not after a).
+double otherCores(const CpuTimes& a, const CpuTimes& b);
 
 // Whether a row is a timing (its unit is s, ms, us, ns, Mvoxel/s or Mrays/s): the rows a
 // loaded run marks and `qs bench compare` compares by spread.
