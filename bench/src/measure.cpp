@@ -126,6 +126,21 @@ Status columnDecodes(const Variant& v, const convert::Representation& rep, const
     }, out);
 }
 
+// The paper's Table 2 breakdown of qs, with the mipmaps built (deterministic: sizes only).
+Status appendBreakdown(QuadStack& qs, uint64_t voxels, std::string& out) {
+    QS_ASSIGN_OR_RETURN(std::vector<uint8_t> mips, buildMipmaps(qs));
+    qs.setMipmaps(std::move(mips));
+    QS_ASSIGN_OR_RETURN(SizeBreakdown b, sizeBreakdown(qs));
+    appendRow(out, "qs_tree_attr_bytes", double(b.treeAndAttributes()), "bytes");
+    appendRow(out, "qs_hf_raw_bytes", double(b.heightfieldsRaw), "bytes");
+    appendRow(out, "qs_hf_stored_bytes", double(b.heightfieldsCompressed()), "bytes");
+    appendRow(out, "qs_block_header_bytes", double(b.blockHeaders), "bytes");
+    appendRow(out, "qs_brick_bytes", double(b.bricks), "bytes");
+    appendRow(out, "qs_mipmap_bytes", double(b.mipmaps), "bytes");
+    appendRow(out, "qs_total_with_mipmaps_bpv", bpv(b.total(), voxels), "bpv");
+    return Status::ok();
+}
+
 // QuadStack's own column query (runs, the "virtual borehole"), its build statistics
 // (phase times, merge paths) and the paper's Table 2 breakdown with mipmaps.
 Status quadstackExtras(const Variant& v, const VolumeView& input, const VolumeView& truth, const QuerySet& q,
@@ -144,15 +159,7 @@ Status quadstackExtras(const Variant& v, const VolumeView& input, const VolumeVi
     appendRow(out, "qs_encode_s", st.secondsEncode, "s");
     if (st.lossy.lossy) appendRow(out, "max_height_error", st.lossy.maxHeightError, "voxels");
 
-    QS_ASSIGN_OR_RETURN(std::vector<uint8_t> mips, buildMipmaps(qs));
-    qs.setMipmaps(std::move(mips));
-    QS_ASSIGN_OR_RETURN(SizeBreakdown b, sizeBreakdown(qs));
-    appendRow(out, "qs_tree_attr_bytes", double(b.treeAndAttributes()), "bytes");
-    appendRow(out, "qs_hf_raw_bytes", double(b.heightfieldsRaw), "bytes");
-    appendRow(out, "qs_hf_stored_bytes", double(b.heightfieldsCompressed()), "bytes");
-    appendRow(out, "qs_block_header_bytes", double(b.blockHeaders), "bytes");
-    appendRow(out, "qs_mipmap_bytes", double(b.mipmaps), "bytes");
-    appendRow(out, "qs_total_with_mipmaps_bpv", bpv(b.total(), input.dims().voxels()), "bpv");
+    QS_RETURN_IF_ERROR(appendBreakdown(qs, input.dims().voxels(), out));
 
     std::vector<ColumnRun> runs;
     return timeColumns(v, truth, q, "column_runs", [&](uint32_t x, uint32_t y, uint64_t& sum) {
@@ -224,6 +231,13 @@ Status measureSizes(const Variant& v, const VolumeView& input, const Sbr& inputS
     if (v.lossy) {
         QS_ASSIGN_OR_RETURN(Volume decoded, rep->decode());
         QS_RETURN_IF_ERROR(appendDecodeCheck(v, input, inputSbr, decoded, out));
+    }
+    if (v.representation == "quadstack") {
+        rep.reset();
+        BuildOptions o = v.options.quadstack;
+        o.threads = v.options.threads;
+        QS_ASSIGN_OR_RETURN(QuadStack qs, buildQuadStack(input, o));
+        QS_RETURN_IF_ERROR(appendBreakdown(qs, input.dims().voxels(), out));
     }
     return Status::ok();
 }

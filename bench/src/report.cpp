@@ -265,18 +265,20 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
         // --- Table 2 ---------------------------------------------------------------------
         if (r.find(r.datasets.empty() ? "" : r.datasets[0].name, "quadstack", "qs_tree_attr_bytes")) {
             os << "## QuadStack memory breakdown (the paper's Table 2, variant `quadstack`, mipmaps built)\n\n"
-               << "| dataset | tree + attributes [MB (%)] | heightfields [MB raw / stored (%)] | mipmaps [MB (%)] | total "
-                  "[MB / bpv] |\n|---|---:|---:|---:|---:|\n";
+               << "| dataset | tree + attributes [MB (%)] | heightfields [MB raw / stored (%)] | bricks [MB (%)] | mipmaps "
+                  "[MB (%)] | total [MB / bpv] |\n|---|---:|---:|---:|---:|---:|\n";
             for (const DatasetInfo& d : r.datasets) {
                 const auto t = get(d.name, "quadstack", "qs_tree_attr_bytes");
                 const auto hr = get(d.name, "quadstack", "qs_hf_raw_bytes");
                 const auto hs = get(d.name, "quadstack", "qs_hf_stored_bytes");
                 const auto m = get(d.name, "quadstack", "qs_mipmap_bytes");
+                const double br = get(d.name, "quadstack", "qs_brick_bytes").value_or(0);  // 0: a run without bricks
                 if (!t || !hr || !hs || !m) continue;
-                const double total = *t + *hs + *m;
+                const double total = *t + *hs + br + *m;
                 auto pct = [&](double x) { return fmt("%.0f%%", total > 0 ? 100.0 * x / total : 0.0); };
                 os << "| " << d.name << " | " << megabytes(*t) << " (" << pct(*t) << ") | " << megabytes(*hr) << " / "
-                   << megabytes(*hs) << " (" << pct(*hs) << ") | " << megabytes(*m) << " (" << pct(*m) << ") | "
+                   << megabytes(*hs) << " (" << pct(*hs) << ") | " << megabytes(br) << " (" << pct(br) << ") | "
+                   << megabytes(*m) << " (" << pct(*m) << ") | "
                    << megabytes(total) << " / " << fmt("%.3f", total * 8 / double(d.voxels)) << " |\n";
             }
             os << "\n";

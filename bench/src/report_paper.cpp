@@ -267,8 +267,8 @@ std::string paperComparisonMarkdown(const Results& r) {
     os << "## Beside the paper's Table 2 (QuadStack's memory)\n\n"
        << "MB, with the share of the total and, after the slash, the share of the own voxel grid (the paper's "
           "grid: its Table 1 memory; ours: the dense u8 grid). Ours: variant `quadstack`, mipmaps built.\n\n"
-       << "| dataset | source | tree + attributes | heightfields raw | heightfields stored | mipmaps | total |\n"
-       << "|---|---|---:|---:|---:|---:|---:|\n";
+       << "| dataset | source | tree + attributes | heightfields raw | heightfields stored | bricks | mipmaps | total |\n"
+       << "|---|---|---:|---:|---:|---:|---:|---:|\n";
     auto cell = [](double mbv, double total, double grid) {
         return general(mbv) + " (" + fmt("%.0f%%", total > 0 ? 100 * mbv / total : 0.0) + " / " +
                (grid > 0 ? pct(mbv / grid) : std::string("—")) + ")";
@@ -281,7 +281,7 @@ std::string paperComparisonMarkdown(const Results& r) {
             const Table2Row& x = p->second;
             const double g = grid ? *grid : 0;
             os << "| " << ds << " | paper | " << cell(x.attributes, x.total, g) << " | " << cell(x.hfRaw, x.total, g)
-               << " | " << cell(x.hfCompressed, x.total, g) << " | " << cell(x.mipmaps, x.total, g) << " | "
+               << " | " << cell(x.hfCompressed, x.total, g) << " | — | " << cell(x.mipmaps, x.total, g) << " | "
                << general(x.total) << " (" << (g > 0 ? pct(x.total / g) : "—") << ") |\n";
             printed = true;
         }
@@ -290,10 +290,12 @@ std::string paperComparisonMarkdown(const Results& r) {
             const auto tA = get(name, "quadstack", "qs_tree_attr_bytes"), hr = get(name, "quadstack", "qs_hf_raw_bytes");
             const auto hs = get(name, "quadstack", "qs_hf_stored_bytes"), mm = get(name, "quadstack", "qs_mipmap_bytes");
             const auto dense = get(name, "dense", "memory_bytes");
+            const double br = get(name, "quadstack", "qs_brick_bytes").value_or(0);  // 0: a run without bricks
             if (!tA || !hr || !hs || !mm) continue;
-            const double total = (*tA + *hs + *mm) / 1e6, g = dense ? *dense / 1e6 : 0;
+            const double total = (*tA + *hs + br + *mm) / 1e6, g = dense ? *dense / 1e6 : 0;
             os << "| " << (printed ? "" : ds) << " | `" << name << "` | " << cell(*tA / 1e6, total, g) << " | "
-               << cell(*hr / 1e6, total, g) << " | " << cell(*hs / 1e6, total, g) << " | " << cell(*mm / 1e6, total, g)
+               << cell(*hr / 1e6, total, g) << " | " << cell(*hs / 1e6, total, g) << " | " << cell(br / 1e6, total, g)
+               << " | " << cell(*mm / 1e6, total, g)
                << " | " << general(total) << " (" << (g > 0 ? pct(total / g) : "—") << ") |\n";
             printed = true;
         }
