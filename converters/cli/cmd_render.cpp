@@ -46,7 +46,7 @@ struct RenderArgs {
     std::optional<uint32_t> view;
     double fov = kDefaultFovY;
     unsigned threads = 0, frames = 1;
-    bool legend = false, scaleBar = false, json = false;
+    bool legend = false, scaleBar = false, json = false, ortho = false;
     RawInputOptions raw;
     VdbOptions vdb;
 };
@@ -119,54 +119,6 @@ const Volume& denseOf(Input& in, unsigned threads) {
 
 using bench::median;
 
-// The largest 1, 2 or 5 × 10^k that is not above x (x > 0); a relative 1e-9 absorbs the
-// rounding of x (a ratio of spacings) and of log10.
-double niceBelow(double x) {
-    double p = std::pow(10.0, std::floor(std::log10(x)));
-    const double x1 = x * (1 + 1e-9);
-    if (p > x1) p /= 10;
-    if (p * 10 <= x1) p *= 10;
-    const double m = x1 / p;
-    return (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p;
-}
-
-// How the model is shown: its spacing (CRS units per voxel; 1 without a georeference)
-// and the vertical exaggeration. Display space is voxel space times scale().
-struct Proportions {
-    std::array<double, 3> spacing{1, 1, 1};
-    std::string unit;  // the CRS's linear unit; "" without a georeference
-    double exaggeration = 1;
-    bool automatic = false;
-    std::array<double, 3> scale() const {
-        return {1.0, spacing[1] / spacing[0], exaggeration * spacing[2] / spacing[0]};
-    }
-};
-
-// --exaggeration auto: with a georeference, the largest nice E (1, 2, 5 × 10^k) whose
-// displayed height E · d · dz is at most half the larger horizontal extent (w · dx,
-// h · dy), so the height shown is 1/5 .. 1/2 of it; without one (true proportions
-// unknown) E = 1, voxel proportions.
-Proportions proportionsOf(const std::string& option, const std::optional<Georeference>& g, const Dims& d) {
-    Proportions p;
-    if (g) {
-        p.spacing = voxelSpacing(*g);
-        p.unit = g->linearUnit;
-        for (double v : p.spacing)
-            if (!(v > 0 && std::isfinite(v))) fail("the georeference's voxel spacing is not positive");
-    }
-    if (option == "auto") {
-        p.automatic = true;
-        if (g) {
-            const double height = d.d * p.spacing[2], across = std::max(d.w * p.spacing[0], d.h * p.spacing[1]);
-            p.exaggeration = niceBelow(across / (2 * height));
-        }
-        return p;
-    }
-    p.exaggeration = numberList(option, 1, "--exaggeration", "auto or a positive number")[0];
-    if (!(p.exaggeration > 0)) fail("--exaggeration must be auto or a positive number (got '" + option + "')");
-    return p;
-}
-
 // The .qs input with a georeference, for the options that take CRS coordinates.
 const QuadStack& georeferenced(const Input& in, const std::string& option) {
     if (!in.quadstack) fail(option + " takes CRS coordinates: it needs a .qs file with a georeference");
@@ -192,16 +144,18 @@ Camera worldCamera(const QuadStack& q, const std::vector<double>& eye, const std
     return c;
 }
 
-// The scale bar of a perspective view: a nice length (at most a third of the image width)
-// in the plane through the target facing the camera, where one display unit is spacing[0]
-// CRS units.
+// The scale bar: a nice length (at most a third of the image width) in the plane through
+// the target facing the camera (an orthographic view: anywhere), where one display unit
+// is spacing[0] CRS units.
 struct ScaleBar {
     double length = 0, pixels = 0;
     std::string label;
 };
 ScaleBar scaleBarOf(const Camera& c, uint32_t width, uint32_t height, const Proportions& p) {
     const double dist = std::hypot(c.target[0] - c.eye[0], c.target[1] - c.eye[1], c.target[2] - c.eye[2]);
-    const double pixelsPerUnit = height / (2.0 * dist * std::tan(c.fovY * 3.14159265358979323846 / 360.0)) / p.spacing[0];
+    const double viewHeight =
+        c.orthographic() ? c.orthoHeight : 2.0 * dist * std::tan(c.fovY * 3.14159265358979323846 / 360.0);
+    const double pixelsPerUnit = height / viewHeight / p.spacing[0];
     ScaleBar b;
     b.length = niceBelow(width / 3.0 / pixelsPerUnit);
     b.pixels = b.length * pixelsPerUnit;
@@ -342,6 +296,7 @@ void run(RenderArgs& a) {
         const OrbitParams p = unwrap(standardViewParams(a.view.value_or(0)));
         s.camera = orbitCamera(dims, prop.scale(), p.azimuth, p.elevation, p.distance, a.fov);
     }
+    if (a.ortho) s.camera = orthographicCamera(s.camera);
     check(checkRenderSettings(s, dims));
 
     // One renderer, timed over --frames frames.
@@ -414,7 +369,9 @@ void run(RenderArgs& a) {
                              {"spacing", prop.spacing},
                              {"scale", s.camera.scale},
                              {"camera", {{"eye", s.camera.eye}, {"target", s.camera.target}, {"up", s.camera.up},
-                                         {"fov", s.camera.fovY}, {"space", "display"}}},
+                                         {"fov", s.camera.fovY}, {"space", "display"},
+                                         {"projection", s.camera.orthographic() ? "orthographic" : "perspective"},
+                                         {"ortho_height", s.camera.orthoHeight}}},
                              {"shown", shownSpan(img)},
                              {"shown_fraction", double(shown) / double(img.depth.size())}};
     if (s.clip) report["clip"] = {s.clip->x0, s.clip->y0, s.clip->z0, s.clip->x1, s.clip->y1, s.clip->z1};
@@ -431,7 +388,8 @@ void run(RenderArgs& a) {
         std::optional<ScaleBar> bar;
         if (a.scaleBar) {
             bar = scaleBarOf(s.camera, width, height, prop);
-            spec.scaleBar = convert::ScaleBarSpec{bar->pixels, bar->label, "at the target's depth"};
+            spec.scaleBar = convert::ScaleBarSpec{bar->pixels, bar->label,
+                                                  s.camera.orthographic() ? "orthographic view" : "at the target's depth"};
         }
         convert::OverlayReport drawn;
         img = unwrap(convert::drawOverlay(img, spec, &drawn));
@@ -442,7 +400,8 @@ void run(RenderArgs& a) {
         if (a.legend) report["legend"] = legend;
         if (bar)
             report["scale_bar"] = {{"length", bar->length}, {"unit", prop.unit.empty() ? "voxel" : prop.unit},
-                                   {"label", bar->label}, {"pixels", bar->pixels}, {"at", "target depth"},
+                                   {"label", bar->label}, {"pixels", bar->pixels},
+                                   {"at", s.camera.orthographic() ? "everywhere" : "target depth"},
                                    {"bar", rect(*drawn.bar)}};
     }
 #endif
@@ -483,6 +442,9 @@ void registerRender(CLI::App& app) {
                     "AZIMUTH,ELEVATION,DISTANCE: orbit around the volume's centre (degrees from +x towards +y, degrees "
                     "above the xy plane, multiples of the distance at which the volume just fits)");
     cmd->add_option("--fov", a->fov, "Vertical field of view (degrees)")->default_val(kDefaultFovY);
+    cmd->add_flag("--ortho", a->ortho,
+                  "Orthographic projection: parallel rays; the plane through the target is framed as the perspective "
+                  "camera (--view, --camera or --eye/--target, --fov) frames it, and the scale bar holds everywhere");
     cmd->add_option("--mode", a->mode, "surface (first shown voxel, shaded) or composite (front-to-back, translucent)")
         ->default_val("surface");
     cmd->add_option("--backend", a->backend, "Where to render: cpu, or gl (OpenGL 4.5 compute shaders, headless through EGL or an X display; --repr quadstack or dense)")->default_val("cpu");
@@ -511,7 +473,7 @@ void registerRender(CLI::App& app) {
         {"--legend", &a->legend, "Draw a legend beside the image: the units the variable holds that are shown (name, colour)"},
         {"--scale-bar", &a->scaleBar,
          "Draw a scale bar below the image, in the CRS's horizontal unit (voxels without a georeference), true at the "
-         "target's depth"},
+         "target's depth (with --ortho: everywhere)"},
         {"--json", &a->json,
          "Print JSON: {output, width, height, render, exaggeration, scale, camera, shown, legend, scale_bar, ...}"}};
     for (const auto& [name, flag, help] : flags) cmd->add_flag(name, *flag, help);

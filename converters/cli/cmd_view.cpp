@@ -1,8 +1,9 @@
 // qs view FILE: an interactive viewer on the GL QuadStack ray caster (renderer/). A GLFW
 // window shows the frame; a Dear ImGui panel lists the units (attribute values present in
 // the file) by name and colour with a visibility toggle and an opacity slider each, the
-// mode and the frame time. Drag to orbit, wheel to zoom, right or middle drag to pan,
-// S to save a screenshot. A .qs file is rendered from its sections; a .vdb or raw input is
+// mode, the projection and the frame time. Drag to orbit, wheel to zoom, right or middle
+// drag to pan, S to save a screenshot. The model is shown with its real proportions and a
+// vertical exaggeration, as by qs render (--exaggeration, --ortho). A .qs file is rendered from its sections; a .vdb or raw input is
 // converted on the fly. --frames N renders N frames and exits (with --screenshot, after
 // saving the last one): the scripted mode of the tests.
 #include <epoxy/gl.h>
@@ -21,15 +22,17 @@
 #include "qs/convert/render_io.h"
 #include "qs/gl/context.h"
 #include "qs/gl/raycaster.h"
+#include "world.h"
 
 namespace qs::cli {
 
 namespace {
 
 struct ViewArgs {
-    std::string file, screenshot, mode = "surface", size = "1280x720", tf, hide, opacity;
+    std::string file, screenshot, mode = "surface", size = "1280x720", tf, hide, opacity, exaggeration = "auto";
     uint32_t view = 0;
     unsigned frames = 0, threads = 0;
+    bool ortho = false;
     RawInputOptions raw;
     VdbOptions vdb;
 };
@@ -40,16 +43,19 @@ struct PanelUnit {
     std::string name;
 };
 
-// Orbit camera state: orbitCamera's parameters plus a pan offset of eye and target.
+// Orbit camera state: orbitCamera's parameters plus a pan offset of eye and target (display
+// space), the display scale of the model's proportions and the projection.
 struct Orbit {
     double azimuth = 35, elevation = 30, distance = 1;
     std::array<double, 3> pan{0, 0, 0};
+    std::array<double, 3> scale{1, 1, 1};
+    bool ortho = false;
 };
 
 Camera cameraOf(const Dims& d, const Orbit& o) {
-    Camera c = orbitCamera(d, o.azimuth, o.elevation, o.distance);
+    Camera c = orbitCamera(d, o.scale, o.azimuth, o.elevation, o.distance);
     for (int a = 0; a < 3; ++a) c.eye[a] += o.pan[a], c.target[a] += o.pan[a];
-    return c;
+    return o.ortho ? orthographicCamera(c) : c;
 }
 
 // The camera's right and up vectors (voxel units per unit).
@@ -127,6 +133,7 @@ void panel(Viewer& v) {
     ImGui::SameLine();
     ImGui::RadioButton("composite", &mode, 1);
     v.settings.mode = mode == 0 ? RenderMode::kSurface : RenderMode::kComposite;
+    ImGui::Checkbox("orthographic", &v.orbit.ortho);
     ImGui::Separator();
     for (const PanelUnit& u : v.units) {
         TfEntry e = v.settings.tf.lookup(u.value);
@@ -186,6 +193,8 @@ void run(Viewer& v) {
     if (!a.screenshot.empty() && extensionOf(a.screenshot) != ".png" && extensionOf(a.screenshot) != ".exr")
         fail("--screenshot must name a .png or .exr file (got '" + a.screenshot + "')");
     openInput(v);
+    v.orbit.scale = proportionsOf(a.exaggeration, v.qs.georef(), v.qs.dims()).scale();
+    v.orbit.ortho = a.ortho;
     v.settings.tf = TransferFunction::fromAttributes(v.attributes, v.qs.nodata());
     v.settings.background = {0.12f, 0.12f, 0.14f, 1.0f};
     if (!a.tf.empty())
@@ -283,6 +292,10 @@ void registerView(CLI::App& app) {
     cmd->add_option("--mode", v->args.mode, "Initial mode: surface or composite")->default_val("surface");
     cmd->add_option("--view", v->args.view, "Initial standard view 0..4")->default_val(0);
     cmd->add_option("--size", v->args.size, "Window size WIDTHxHEIGHT")->default_val("1280x720");
+    cmd->add_option("--exaggeration", v->args.exaggeration,
+                    "Vertical exaggeration of the model shown with its real proportions (as for qs render): E or auto")
+        ->default_val("auto");
+    cmd->add_flag("--ortho", v->args.ortho, "Start with an orthographic camera (the panel toggles it)");
     cmd->add_option("--tf", v->args.tf, "Transfer function JSON (as for qs render)");
     cmd->add_option("--hide", v->args.hide, "Hide these units: attribute values or unit names, e.g. 3,5 or Clay,Peat");
     cmd->add_option("--opacity", v->args.opacity, "Opacity per voxel of these values, e.g. 7=0.2");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 
@@ -88,11 +89,24 @@ nlohmann::json unitsJson(const QuadStack& q) {
     return units;
 }
 
-std::array<double, 3> voxelSpacing(const Georeference& g) {
-    const auto& m = g.voxelToCrs;
-    std::array<double, 3> s{};
-    for (size_t c = 0; c < 3; ++c) s[c] = std::sqrt(m[c] * m[c] + m[4 + c] * m[4 + c] + m[8 + c] * m[8 + c]);
-    return s;
+Proportions proportionsOf(const std::string& option, const std::optional<Georeference>& g, const Dims& d) {
+    Proportions p;
+    if (g) {
+        p.spacing = voxelSpacing(*g);
+        p.unit = g->linearUnit;
+        for (double v : p.spacing)
+            if (!(v > 0 && std::isfinite(v))) fail("the georeference's voxel spacing is not positive");
+    }
+    if (option == "auto") {
+        p.automatic = true;
+        if (g) p.exaggeration = autoExaggeration(d, p.spacing);
+        return p;
+    }
+    char* end = nullptr;
+    p.exaggeration = std::strtod(option.c_str(), &end);
+    if (option.empty() || end != option.c_str() + option.size() || !(p.exaggeration > 0) || !std::isfinite(p.exaggeration))
+        fail("--exaggeration must be auto or a positive number (got '" + option + "')");
+    return p;
 }
 
 namespace {

@@ -31,6 +31,13 @@ bool invert3(const std::array<double, 16>& m, std::array<double, 9>& inv) {
 
 }  // namespace
 
+std::array<double, 3> voxelSpacing(const Georeference& g) {
+    const auto& m = g.voxelToCrs;
+    std::array<double, 3> s{};
+    for (size_t c = 0; c < 3; ++c) s[c] = std::sqrt(m[c] * m[c] + m[4 + c] * m[4 + c] + m[8 + c] * m[8 + c]);
+    return s;
+}
+
 Georeference Georeference::fromOriginSpacing(std::array<double, 3> origin, std::array<double, 3> spacing,
                                              double rotationDegrees, VerticalAxis vertical) {
     Georeference g;

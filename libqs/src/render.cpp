@@ -38,6 +38,32 @@ Camera orbitCamera(const Dims& dims, const std::array<double, 3>& scale, double 
     return cam;
 }
 
+std::array<double, 3> proportionalScale(const std::array<double, 3>& spacing, double exaggeration) {
+    return {1.0, spacing[1] / spacing[0], exaggeration * spacing[2] / spacing[0]};
+}
+
+double niceBelow(double x) {
+    double p = std::pow(10.0, std::floor(std::log10(x)));
+    const double x1 = x * (1 + 1e-9);
+    if (p > x1) p /= 10;
+    if (p * 10 <= x1) p *= 10;
+    const double m = x1 / p;
+    return (m >= 5 ? 5 : m >= 2 ? 2 : 1) * p;
+}
+
+double autoExaggeration(const Dims& d, const std::array<double, 3>& spacing) {
+    const double height = d.d * spacing[2], across = std::max(d.w * spacing[0], d.h * spacing[1]);
+    return niceBelow(across / (2 * height));
+}
+
+Camera orthographicCamera(const Camera& c) {
+    if (c.orthographic()) return c;
+    Camera o = c;
+    const double dx = c.target[0] - c.eye[0], dy = c.target[1] - c.eye[1], dz = c.target[2] - c.eye[2];
+    o.orthoHeight = 2.0 * std::sqrt(dx * dx + dy * dy + dz * dz) * std::tan(c.fovY * 3.14159265358979323846 / 360.0);
+    return o;
+}
+
 Expected<OrbitParams> standardViewParams(uint32_t view) {
     static constexpr OrbitParams kViews[kStandardViewCount] = {
         {35, 30, 1.0}, {125, 18, 0.9}, {215, 55, 0.6}, {300, 8, 1.0}, {60, -35, 1.0}};
@@ -124,6 +150,8 @@ Status checkRenderSettings(const RenderSettings& s, const Dims& dims) {
     for (double v : c.scale)
         if (!(std::isfinite(v) && v > 0.0)) return invalid("camera scale components must be finite and positive");
     if (!(c.fovY > 0.0 && c.fovY < 180.0)) return invalid("fovY " + std::to_string(c.fovY) + " is not in (0, 180) degrees");
+    if (!(std::isfinite(c.orthoHeight) && c.orthoHeight >= 0.0))
+        return invalid("orthoHeight " + std::to_string(c.orthoHeight) + " is not finite and >= 0 (0: perspective)");
     const std::array<double, 3> f{c.target[0] - c.eye[0], c.target[1] - c.eye[1], c.target[2] - c.eye[2]};
     const double fl = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
     const double ul = std::sqrt(c.up[0] * c.up[0] + c.up[1] * c.up[1] + c.up[2] * c.up[2]);

@@ -149,6 +149,29 @@ def test_bad_arguments(qs_render):
         qs_render.render((40, 30), hide=["Basalt"])
 
 
+@pytest.mark.parametrize("exaggeration", ["auto", 3.0])
+@pytest.mark.parametrize("ortho", [False, True])
+def test_real_proportions_and_orthographic_as_the_cli(cli, tmp_path, exaggeration, ortho):
+    g = quadstack.Georeference.from_origin_spacing((120000.0, 480000.0, -12.0), (100.0, 100.0, 0.5), epsg=28992)
+    q = quadstack.from_array(layered((24, 29, 37), np.uint8, seed=5), georef=g)
+    path = tmp_path / "g.qs"
+    q.save(str(path))
+    png = tmp_path / "g.png"
+    args = [cli, "render", str(path), "-o", str(png), "--size", "40x30", "--view", "1", "--exaggeration", str(exaggeration)]
+    subprocess.run(args + (["--ortho"] if ortho else []), check=True, capture_output=True)
+    rgba = q.render((40, 30), view=1, exaggeration=exaggeration, ortho=ortho)
+    np.testing.assert_array_equal(read_png_rgba(png), png_bytes(rgba))
+    # Another exaggeration, or the other projection, is another image.
+    assert not np.array_equal(rgba, q.render((40, 30), view=1, exaggeration=1.0, ortho=ortho))
+    assert not np.array_equal(rgba, q.render((40, 30), view=1, exaggeration=exaggeration, ortho=not ortho))
+
+
+def test_bad_exaggeration(qs_render):
+    for bad in ("tall", 0.0, -2.0, float("inf")):
+        with pytest.raises(quadstack.InvalidArgumentError, match="exaggeration"):
+            qs_render.render((8, 8), exaggeration=bad)
+
+
 def test_render_releases_the_gil():
     q = quadstack.from_array(layered((64, 96, 128), np.uint8, seed=21))
     q.render((8, 8))  # the renderer (and its mipmaps) is made once, outside the measured call

@@ -20,6 +20,7 @@ layout(std430, binding = 0) readonly buffer TfTexels { vec4 tfTexel[]; };
 uniform uvec2 uSize;       // image width, height (pixels)
 uniform vec3 uEye, uF, uR, uU;
 uniform vec4 uScale;       // tanX, tanY, 2 / width, 2 / height
+uniform uint uOrtho;       // 1: orthographic (tanX, tanY: the view's half extents)
 uniform ivec3 uClipLo;     // clip box [lo, hi) (voxels)
 uniform ivec3 uClipHi;
 uniform uint uMode;        // 0 surface, 1 composite
@@ -145,12 +146,19 @@ void sinkFinish(ivec2 px) {
 void makeRayAt(ivec2 px) {
     precise float sx = ((float(px.x) + 0.5) * uScale.z - 1.0) * uScale.x;
     precise float sy = (1.0 - (float(px.y) + 0.5) * uScale.w) * uScale.y;
-    precise vec3 d = uF + sx * uR + sy * uU;
+    precise vec3 d, o;
+    if (uOrtho != 0u) {
+        o = uEye + sx * uR + sy * uU;
+        d = uF;
+    } else {
+        o = uEye;
+        d = uF + sx * uR + sy * uU;
+    }
     precise float len = sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
     for (int a = 0; a < 3; ++a) {
         precise float v = d[a] / len;
         if (abs(v) < kMinDirection) v = v < 0.0 ? -kMinDirection : kMinDirection;
-        rO[a] = uEye[a];
+        rO[a] = o[a];
         rD[a] = v;
         rInv[a] = 1.0 / v;
         rPos[a] = v > 0.0;

@@ -267,6 +267,7 @@ Status RayCaster::dispatch(const RenderSettings& s) {
     glProgramUniform3fv(p, loc("uR"), 1, cf.r);
     glProgramUniform3fv(p, loc("uU"), 1, cf.u);
     glProgramUniform4f(p, loc("uScale"), cf.tanX, cf.tanY, cf.sxScale, cf.syScale);
+    glProgramUniform1ui(p, loc("uOrtho"), cf.ortho ? 1u : 0u);
     glProgramUniform3i(p, loc("uClipLo"), GLint(clip.x0), GLint(clip.y0), GLint(clip.z0));
     glProgramUniform3i(p, loc("uClipHi"), GLint(clip.x1), GLint(clip.y1), GLint(clip.z1));
     glProgramUniform1ui(p, loc("uMode"), s.mode == RenderMode::kSurface ? 0u : 1u);

@@ -556,6 +556,12 @@ qs_json_test(render_exaggeration_taller
 qs_json_test(render_scale_bar
              "${R};${D}/geo.qs;-o;${D}/render_bar.png;--eye;121850,481450,9988;--target;121850,481450,-12;--fov;90;--size;300x200;--exaggeration;1;--scale-bar;--json"
              CHECKS "scale_bar.label=10 km|scale_bar.length=10000.0|scale_bar.bar.2=100|camera.eye.2=100.0|shown.columns.0=131|shown.columns.1=168|shown.rows.0=85|shown.rows.1=114")
+# The same top view, orthographic: 0.01 pixels per metre everywhere, so the model covers
+# exactly 37 x 29 pixels (the eye 5 m off the grid's lines, so that no pixel centre lies on
+# a voxel face: columns 131..167 show x = px - 131 + 0.05, rows 86..114 y = 114.05 - py).
+qs_json_test(render_scale_bar_ortho
+             "${R};${D}/geo.qs;-o;${D}/render_bar_ortho.png;--eye;121855,481455,9988;--target;121855,481455,-12;--fov;90;--size;300x200;--exaggeration;1;--scale-bar;--ortho;--json"
+             CHECKS "camera.projection=orthographic|scale_bar.label=10 km|scale_bar.bar.2=100|scale_bar.at=everywhere|shown.columns.0=131|shown.columns.1=167|shown.rows.0=86|shown.rows.1=114")
 # The legend lists the shown units the variable holds: the hidden ones are left out.
 qs_json_test(render_legend "${R};${D}/geo.qs;-o;${D}/render_legend.png;--size;160x100;--legend;--hide;2,unit one;--json"
              CHECKS "legend#=4|legend.0.value=0|legend.1.value=3|legend.2.value=4|legend.3.value=5|legend.0.name=value 0")

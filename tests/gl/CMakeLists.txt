@@ -52,5 +52,10 @@ qs_gl_cli_test(render_no_display 2 "no OpenGL 4.5 core context.*DISPLAY is not s
   env -u DISPLAY QS_GL_PLATFORM=x11 ${QS} render ${GD}/strata.qs -o ${GD}/gl_none.png --backend gl)
 qs_gl_cli_test(view_scripted 0 "rendered 3 frames" ${GD}/view.png
   ${XVFB_RUN} -a -s "-screen 0 640x480x24" ${QS} view ${GD}/strata.qs --size 200x150 --frames 3 --screenshot ${GD}/view.png)
+qs_gl_cli_test(view_ortho 0 "rendered 2 frames" ${GD}/view_ortho.png
+  ${XVFB_RUN} -a -s "-screen 0 640x480x24" ${QS} view ${GD}/strata.qs --size 200x150 --frames 2 --ortho --exaggeration 3
+  --screenshot ${GD}/view_ortho.png)
+qs_gl_cli_test(view_bad_exaggeration 2 "--exaggeration must be auto or a positive number \\(got '-1'\\)" ""
+  env -u DISPLAY ${QS} view ${GD}/strata.qs --frames 1 --exaggeration=-1)
 qs_gl_cli_test(view_no_display 2 "qs view needs a display" ""
   env -u DISPLAY ${QS} view ${GD}/strata.qs --frames 1)

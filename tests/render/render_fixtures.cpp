@@ -120,6 +120,19 @@ std::vector<RenderVariant> renderVariants(const RenderCase& c, uint32_t width, u
         s.mode = m;
         out.push_back({std::string("view 0 ") + renderModeName(m) + " scaled 1,1.5,4", s});
     }
+    // Orthographic: parallel rays from the plane through the eye, a standard view and an
+    // exaggerated one.
+    for (RenderMode m : {RenderMode::kSurface, RenderMode::kComposite}) {
+        RenderSettings s = base;
+        s.camera = orthographicCamera(standardView(d, 1).value());
+        s.mode = m;
+        out.push_back({std::string("view 1 ") + renderModeName(m) + " orthographic", s});
+    }
+    {
+        RenderSettings s = base;
+        s.camera = orthographicCamera(orbitCamera(d, {1.0, 1.5, 4.0}, 35, 30, 1.0));
+        out.push_back({"view 0 surface scaled 1,1.5,4 orthographic", s});
+    }
     // The eye inside the volume, looking along a diagonal.
     RenderSettings inside = base;
     inside.camera.eye = {d.w * 0.3 + 0.37, d.h * 0.4 + 0.21, d.d * 0.7 + 0.13};

@@ -37,7 +37,8 @@ const RenderCase& renderCase(const std::string& name);
 const convert::Representation& renderRepresentation(const std::string& caseName, const std::string& repr);
 
 // A settings sweep: the five standard views × both modes, plus variants with layers hidden,
-// an opacity override, a clip box, a scaled (display-space) camera and the eye inside.
+// an opacity override, a clip box, a scaled (display-space) camera, orthographic cameras
+// and the eye inside.
 struct RenderVariant {
     std::string label;
     RenderSettings settings;

@@ -42,4 +42,7 @@ struct Georeference {
                                           VerticalAxis vertical = VerticalAxis::kUp);
 };
 
+// CRS units per voxel along i, j and k: the lengths of the columns of the affine map.
+std::array<double, 3> voxelSpacing(const Georeference& g);
+
 }  // namespace qs

@@ -26,9 +26,14 @@
 //     sx = ((px + 0.5) · (2 / width) − 1) · tanX,  sy = (1 − (py + 0.5) · (2 / height)) · tanY
 //     dir = normalize(f' + sx · r' + sy · u')
 // in 32-bit float in this order: the display-space ray mapped to voxel space (the map is
-// linear) and normalised there. A direction component whose magnitude is below 1e-12 is
+// linear) and normalised there. An orthographic camera (Camera::orthoHeight = H > 0, the
+// view's height in display units) has tanY = H / 2 instead, and every pixel casts a ray
+// along the view direction from its point on the plane through the eye:
+//     origin = eye' + sx · r' + sy · u',  dir = normalize(f')
+// (the same float order). A direction component whose magnitude is below 1e-12 is
 // replaced by ±1e-12 (its sign; + for zero), so 1 / dir is finite. The ray parameter t
-// is the Euclidean distance from the eye in voxel units, whatever the scale: depth,
+// is the Euclidean distance from the ray's origin (the eye; for an orthographic camera
+// its point on the eye's plane) in voxel units, whatever the scale: depth,
 // path lengths and so the opacity per voxel of path length are voxel-space quantities
 // (a scale changes where rays go, not what a run of voxels absorbs).
 //
@@ -177,6 +182,10 @@ struct Camera {
     std::array<double, 3> up{0, 0, 1};      // up vector (display space; not parallel to target − eye)
     double fovY = 40.0;                     // vertical field of view (degrees, in (0, 180))
     std::array<double, 3> scale{1, 1, 1};   // display units per voxel along x, y, z (finite, > 0)
+    // 0: perspective (the pinhole above). > 0: orthographic, parallel rays along the view
+    // direction; the view is orthoHeight display units high (fovY is then not used).
+    double orthoHeight = 0;
+    bool orthographic() const { return orthoHeight > 0; }
 };
 
 inline constexpr double kDefaultFovY = 40.0;  // degrees
@@ -193,6 +202,23 @@ Camera orbitCamera(const Dims& dims, double azimuth, double elevation, double di
 // above, bit for bit.
 Camera orbitCamera(const Dims& dims, const std::array<double, 3>& scale, double azimuth, double elevation,
                    double distance, double fovY = kDefaultFovY);
+// Real proportions: display units per voxel (1, dy / dx, E · dz / dx) for a voxel spacing
+// (dx, dy, dz) (a georeference's: qs/georef.h voxelSpacing) and a vertical exaggeration E,
+// the Camera::scale of a model shown as it is in the world, E times taller.
+std::array<double, 3> proportionalScale(const std::array<double, 3>& spacing, double exaggeration);
+// The vertical exaggeration that shows a model neither flat nor needle-thin: the largest
+// E = 1, 2 or 5 × 10^k whose displayed height E · d · dz is at most half the larger
+// horizontal extent max(w · dx, h · dy), so the height shown is 1/5 .. 1/2 of it.
+double autoExaggeration(const Dims& dims, const std::array<double, 3>& spacing);
+// The largest 1, 2 or 5 × 10^k that is not above x (x > 0; a relative 1e-9 absorbs the
+// rounding of x and of log10): scale bars, exaggerations.
+double niceBelow(double x);
+
+// The orthographic camera that shows the plane through c.target, perpendicular to the view,
+// as the perspective camera c does: orthoHeight = 2 · |target − eye| · tan(fovY / 2) in
+// display space; eye, target, up, fovY and scale are kept. A camera that is orthographic
+// already is returned as it is.
+Camera orthographicCamera(const Camera& c);
 
 // The five standard views used by the benchmarks, defined from the bounding box so that
 // they fit any dataset (orbitCamera parameters azimuth, elevation, distance):

@@ -1004,6 +1004,8 @@ class QuadStack:
         background: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
         depth: bool = False,
         threads: int = 0,
+        exaggeration: float | Literal["auto"] = "auto",
+        ortho: bool = False,
     ) -> npt.NDArray[np.float32] | tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
         """Ray casts one frame directly from the compressed sections on the CPU (the
         image ``qs render`` writes; no voxel decode), with the GIL released.
@@ -1019,6 +1021,13 @@ class QuadStack:
         0..1), ``visible``, ``hide`` and ``opacity`` (0..1). ``clip=(lo, hi)`` keeps the
         voxels ``lo <= (x, y, z) < hi``. ``background`` is straight RGBA in 0..1.
 
+        As ``qs render``, the model is shown with its real proportions (the georeference's
+        voxel spacing) times ``exaggeration`` vertically: "auto" (the default) takes the
+        largest 1, 2 or 5 × 10^k that keeps the height at most half the larger horizontal
+        extent, and 1 (voxel proportions) without a georeference. ``ortho=True`` casts
+        parallel rays (an orthographic view framing the plane through the camera's target
+        as the perspective camera would).
+
         Returns the (height, width, 4) float32 premultiplied RGBA image, row 0 at the top;
         with ``depth=True`` also the (height, width) float32 distance from the eye in voxel
         units (inf where the ray shows nothing)."""
@@ -1028,6 +1037,14 @@ class QuadStack:
         if len(size) != 2:
             raise InvalidArgumentError(f"size must be (width, height) (got {size!r})")
         width, height = (int(v) for v in size)
+        if isinstance(exaggeration, str):
+            if exaggeration != "auto":
+                raise InvalidArgumentError(f'exaggeration must be "auto" or a positive number (got {exaggeration!r})')
+            exag = None
+        else:
+            exag = float(exaggeration)
+            if not exag > 0 or exag == float("inf"):
+                raise InvalidArgumentError(f'exaggeration must be "auto" or a positive number (got {exaggeration!r})')
         if width < 1 or height < 1:
             raise InvalidArgumentError(f"size must be positive (got {size!r})")
         box = None
@@ -1052,6 +1069,8 @@ class QuadStack:
             clip=box,
             background=tuple(float(v) for v in background),
             threads=threads,
+            exaggeration=exag,
+            ortho=bool(ortho),
         )
         return (rgba, z) if depth else rgba
 

@@ -275,9 +275,9 @@ class Core:
         The column under CRS point (x, y), top-down: (values, tops, bottoms, thicknesses, (i, j)).
         """
 
-    def render(self, width: int, height: int, view: int | None = None, camera: Sequence[float] | None = None, fov: float = 40.0, mode: str = 'surface', hide: Sequence[int] = [], opacity: Mapping[int, float] = {}, colors: Mapping[int, Sequence[float]] = {}, visible: Mapping[int, bool] = {}, clip: Sequence[int] | None = None, background: Sequence[float] = [0.0, 0.0, 0.0, 0.0], threads: int = 0) -> tuple[NDArray[numpy.float32], NDArray[numpy.float32]]:
+    def render(self, width: int, height: int, view: int | None = None, camera: Sequence[float] | None = None, fov: float = 40.0, mode: str = 'surface', hide: Sequence[int] = [], opacity: Mapping[int, float] = {}, colors: Mapping[int, Sequence[float]] = {}, visible: Mapping[int, bool] = {}, clip: Sequence[int] | None = None, background: Sequence[float] = [0.0, 0.0, 0.0, 0.0], threads: int = 0, exaggeration: float | None = None, ortho: bool = False) -> tuple[NDArray[numpy.float32], NDArray[numpy.float32]]:
         """
-        Ray casts a frame on the CPU from the sections (qs/render.h): ((h, w, 4) float32 premultiplied RGBA, (h, w) float32 depth in voxel units, inf where nothing is shown); the GIL is released.
+        Ray casts a frame on the CPU from the sections (qs/render.h): ((h, w, 4) float32 premultiplied RGBA, (h, w) float32 depth in voxel units, inf where nothing is shown); the GIL is released. exaggeration: the vertical exaggeration of the model shown with its georeference's spacing (None: auto, 1 without a georeference); ortho: an orthographic camera.
         """
 
     def surface(self, value: int, which: str = 'top', occurrence: str = 'envelope', world: bool = False) -> NDArray[numpy.float64]:

@@ -1,6 +1,8 @@
 // quadstack._core: frames of the CPU ray caster (qs/render.h) from a Core.
 #include "bindings.h"
 
+#include <cmath>
+
 namespace qspy {
 
 namespace {
@@ -19,6 +21,8 @@ struct RenderArgs {
     std::optional<std::array<uint32_t, 6>> clip;  // x0, y0, z0, x1, y1, z1 (upper bounds exclusive)
     std::array<float, 4> background{0, 0, 0, 0};
     unsigned threads = 0;
+    std::optional<double> exaggeration;  // none: auto
+    bool ortho = false;
 };
 
 // The settings of a frame: the file's transfer function with the overrides applied in the
@@ -48,16 +52,26 @@ qs::RenderSettings renderSettings(const Core& c, const RenderArgs& a) {
     }
     const qs::Dims& d = c.q.dims();
     if (a.view && a.orbit) fail(qs::ErrorCode::kInvalidArgument, "give view or camera, not both");
+    // Real proportions from the georeference's spacing, as qs render --exaggeration.
+    std::array<double, 3> spacing{1, 1, 1};
+    const auto& g = c.q.georef();
+    if (g) spacing = qs::voxelSpacing(*g);
+    for (double v : spacing)
+        if (!(v > 0 && std::isfinite(v))) fail(qs::ErrorCode::kInvalidArgument, "the georeference's voxel spacing is not positive");
+    const double e = a.exaggeration ? *a.exaggeration : g ? qs::autoExaggeration(d, spacing) : 1.0;
+    if (!(e > 0 && std::isfinite(e))) fail(qs::ErrorCode::kInvalidArgument, "exaggeration must be \"auto\" or a positive number");
+    const std::array<double, 3> scale = qs::proportionalScale(spacing, e);
     if (a.orbit) {
         const auto& o = *a.orbit;
         if (!(o[1] > -90 && o[1] < 90) || !(o[2] > 0))
             fail(qs::ErrorCode::kInvalidArgument,
                  "camera: the elevation must be in (-90, 90) degrees and the distance positive");
-        s.camera = qs::orbitCamera(d, o[0], o[1], o[2], a.fov);
+        s.camera = qs::orbitCamera(d, scale, o[0], o[1], o[2], a.fov);
     } else {
         const qs::OrbitParams p = unwrap(qs::standardViewParams(a.view.value_or(0)));
-        s.camera = qs::orbitCamera(d, p.azimuth, p.elevation, p.distance, a.fov);
+        s.camera = qs::orbitCamera(d, scale, p.azimuth, p.elevation, p.distance, a.fov);
     }
+    if (a.ortho) s.camera = qs::orthographicCamera(s.camera);
     check(qs::checkRenderSettings(s, d));
     return s;
 }
@@ -93,19 +107,23 @@ void bindRender(nb::class_<Core>& core) {
                std::optional<std::array<double, 3>> camera, double fov, const std::string& mode,
                std::vector<uint32_t> hide, std::map<uint32_t, float> opacity,
                std::map<uint32_t, std::array<float, 3>> colors, std::map<uint32_t, bool> visible,
-               std::optional<std::array<uint32_t, 6>> clip, std::array<float, 4> background, unsigned threads) {
+               std::optional<std::array<uint32_t, 6>> clip, std::array<float, 4> background, unsigned threads,
+               std::optional<double> exaggeration, bool ortho) {
                 RenderArgs a;
                 a.width = width, a.height = height, a.view = view, a.orbit = camera, a.fov = fov, a.mode = mode;
                 a.hide = std::move(hide), a.opacity = std::move(opacity), a.colors = std::move(colors);
                 a.visible = std::move(visible), a.clip = clip, a.background = background, a.threads = threads;
+                a.exaggeration = exaggeration, a.ortho = ortho;
                 return render(c, a);
             },
             "width"_a, "height"_a, "view"_a = nb::none(), "camera"_a = nb::none(), "fov"_a = qs::kDefaultFovY,
             "mode"_a = "surface", "hide"_a = std::vector<uint32_t>{}, "opacity"_a = std::map<uint32_t, float>{},
             "colors"_a = std::map<uint32_t, std::array<float, 3>>{}, "visible"_a = std::map<uint32_t, bool>{},
             "clip"_a = nb::none(), "background"_a = std::array<float, 4>{0, 0, 0, 0}, "threads"_a = 0,
+            "exaggeration"_a = nb::none(), "ortho"_a = false,
             "Ray casts a frame on the CPU from the sections (qs/render.h): ((h, w, 4) float32 premultiplied RGBA, "
-            "(h, w) float32 depth in voxel units, inf where nothing is shown); the GIL is released.");
+            "(h, w) float32 depth in voxel units, inf where nothing is shown); the GIL is released. exaggeration: the vertical exaggeration of the model shown with its "
+            "georeference's spacing (None: auto, 1 without a georeference); ortho: an orthographic camera.");
 }
 
 }  // namespace qspy

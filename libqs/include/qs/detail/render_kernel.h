@@ -251,6 +251,7 @@ bool voxelDda(const Ray& r, const int64_t (&b0)[3], const int64_t (&b1)[3], floa
 struct CameraFrame {
     float eye[3], f[3], r[3], u[3];
     float tanX = 0, tanY = 0, sxScale = 0, syScale = 0;
+    bool ortho = false;  // orthographic: tanX, tanY are the view's half extents (display units)
 };
 
 inline CameraFrame makeCameraFrame(const Camera& c, uint32_t width, uint32_t height) {
@@ -275,7 +276,8 @@ inline CameraFrame makeCameraFrame(const Camera& c, uint32_t width, uint32_t hei
         cf.r[a] = float(r[a] / s);
         cf.u[a] = float(u[a] / s);
     }
-    const double tanY = std::tan(c.fovY * 3.14159265358979323846 / 360.0);
+    cf.ortho = c.orthographic();
+    const double tanY = cf.ortho ? c.orthoHeight / 2.0 : std::tan(c.fovY * 3.14159265358979323846 / 360.0);
     cf.tanY = float(tanY);
     cf.tanX = float(tanY * width / height);
     cf.sxScale = float(2.0 / width);
@@ -286,14 +288,22 @@ inline CameraFrame makeCameraFrame(const Camera& c, uint32_t width, uint32_t hei
 inline Ray pixelRay(const CameraFrame& c, uint32_t px, uint32_t py) {
     const float sx = ((float(px) + 0.5f) * c.sxScale - 1.0f) * c.tanX;
     const float sy = (1.0f - (float(py) + 0.5f) * c.syScale) * c.tanY;
-    float d[3];
-    for (int a = 0; a < 3; ++a) d[a] = c.f[a] + sx * c.r[a] + sy * c.u[a];
+    float d[3], o[3];
+    for (int a = 0; a < 3; ++a) {
+        if (c.ortho) {
+            o[a] = c.eye[a] + sx * c.r[a] + sy * c.u[a];
+            d[a] = c.f[a];
+        } else {
+            o[a] = c.eye[a];
+            d[a] = c.f[a] + sx * c.r[a] + sy * c.u[a];
+        }
+    }
     const float len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     Ray ray;
     for (int a = 0; a < 3; ++a) {
         float v = d[a] / len;
         if (std::fabs(v) < kMinDirection) v = v < 0.0f ? -kMinDirection : kMinDirection;
-        ray.o[a] = c.eye[a];
+        ray.o[a] = o[a];
         ray.d[a] = v;
         ray.inv[a] = 1.0f / v;
         ray.pos[a] = v > 0.0f;
