@@ -50,7 +50,9 @@ void expectExact(const QuadStack& q, const Volume& v) {
             uint32_t z = 0;
             for (size_t k = 0; k < runs.size(); ++k) {
                 ASSERT_EQ(runs[k].bottom, z);
-                if (k) ASSERT_NE(runs[k].value, runs[k - 1].value) << "equal neighbours are merged";
+                if (k) {
+                    ASSERT_NE(runs[k].value, runs[k - 1].value) << "equal neighbours are merged";
+                }
                 for (; z < runs[k].top; ++z) ASSERT_EQ(runs[k].value, v.view().at((uint64_t(z) * d.h + y) * d.w + x));
             }
             ASSERT_EQ(z, d.d);

@@ -163,7 +163,9 @@ TEST(Dataset, CodecFeaturesOfEveryVariableAreDeclared) {
         ASSERT_TRUE(back) << back.status().toString();
         EXPECT_EQ(info.features & (kFeatureVariables | kFeatureBricks), kFeatureVariables | kFeatureBricks);
         for (const SectionInfo& sec : info.sections)
-            if (sec.id == kSectionBrickDirectory) EXPECT_EQ(sec.tree == 0 ? bricks0 : bricks1, true) << sec.tree;
+            if (sec.id == kSectionBrickDirectory) {
+                EXPECT_EQ(sec.tree == 0 ? bricks0 : bricks1, true) << sec.tree;
+            }
         EXPECT_FALSE(firstDifference(t.lithok.view(), back->variables[1].data.decode().value().view()));
         EXPECT_FALSE(firstDifference(t.strat.view(), back->variables[0].data.decode().value().view()));
     }

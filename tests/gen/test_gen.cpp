@@ -265,7 +265,9 @@ TEST_P(PaperStats, MatchThePapersMaxLayersAtScale1) {
     ASSERT_TRUE(st.hasValue()) << st.status().toString();
     EXPECT_NEAR(st->meanRunsPerColumn, w.mean, 0.005) << p.family;
     EXPECT_LE(st->maxRunsPerColumn, w.paperLayers) << p.family;
-    if (GetParam() != "wing") EXPECT_GE(double(st->maxRunsPerColumn), 0.9 * w.paperLayers) << p.family;
+    if (GetParam() != "wing") {
+        EXPECT_GE(double(st->maxRunsPerColumn), 0.9 * w.paperLayers) << p.family;
+    }
     GenParams base;
     base.family = GetParam();
     const auto harder = familyStats(base);
