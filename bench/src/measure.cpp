@@ -227,16 +227,14 @@ Status measureBuild(const Variant& v, const VolumeView& input, std::string& out)
 
 Status measureSizes(const Variant& v, const VolumeView& input, const Sbr& inputSbr, std::string& out) {
     QS_ASSIGN_OR_RETURN(auto rep, buildVariant(v, input, v.options.threads));
-    QS_RETURN_IF_ERROR(appendSizes(*rep, input, out).status());
+    QS_ASSIGN_OR_RETURN(std::vector<uint8_t> file, appendSizes(*rep, input, out));
     if (v.lossy) {
         QS_ASSIGN_OR_RETURN(Volume decoded, rep->decode());
         QS_RETURN_IF_ERROR(appendDecodeCheck(v, input, inputSbr, decoded, out));
     }
-    if (v.representation == "quadstack") {
+    if (v.representation == "quadstack") {  // the breakdown of the file just written
         rep.reset();
-        BuildOptions o = v.options.quadstack;
-        o.threads = v.options.threads;
-        QS_ASSIGN_OR_RETURN(QuadStack qs, buildQuadStack(input, o));
+        QS_ASSIGN_OR_RETURN(QuadStack qs, readMemory(file));
         QS_RETURN_IF_ERROR(appendBreakdown(qs, input.dims().voxels(), out));
     }
     return Status::ok();

@@ -3,8 +3,8 @@
 // the file) by name and colour with a visibility toggle and an opacity slider each, the
 // mode, the projection and the frame time. Drag to orbit, wheel to zoom, right or middle
 // drag to pan, S to save a screenshot. The model is shown with its real proportions and a
-// vertical exaggeration, as by qs render (--exaggeration, --ortho). A .qs file is rendered from its sections; a .vdb or raw input is
-// converted on the fly. --frames N renders N frames and exits (with --screenshot, after
+// vertical exaggeration, as by qs render (--exaggeration, --ortho). A .qs file is rendered
+// from its sections; a .vdb or raw input is converted on the fly. --frames N renders N frames and exits (with --screenshot, after
 // saving the last one): the scripted mode of the tests.
 #include <epoxy/gl.h>
 #define GLFW_INCLUDE_NONE

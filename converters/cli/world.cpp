@@ -90,23 +90,14 @@ nlohmann::json unitsJson(const QuadStack& q) {
 }
 
 Proportions proportionsOf(const std::string& option, const std::optional<Georeference>& g, const Dims& d) {
-    Proportions p;
-    if (g) {
-        p.spacing = voxelSpacing(*g);
-        p.unit = g->linearUnit;
-        for (double v : p.spacing)
-            if (!(v > 0 && std::isfinite(v))) fail("the georeference's voxel spacing is not positive");
+    std::optional<double> e;
+    if (option != "auto") {
+        char* end = nullptr;
+        e = std::strtod(option.c_str(), &end);
+        if (option.empty() || end != option.c_str() + option.size() || !(*e > 0) || !std::isfinite(*e))
+            fail("--exaggeration must be auto or a positive number (got '" + option + "')");
     }
-    if (option == "auto") {
-        p.automatic = true;
-        if (g) p.exaggeration = autoExaggeration(d, p.spacing);
-        return p;
-    }
-    char* end = nullptr;
-    p.exaggeration = std::strtod(option.c_str(), &end);
-    if (option.empty() || end != option.c_str() + option.size() || !(p.exaggeration > 0) || !std::isfinite(p.exaggeration))
-        fail("--exaggeration must be auto or a positive number (got '" + option + "')");
-    return p;
+    return unwrap(qs::proportionsOf(g, d, e));
 }
 
 namespace {

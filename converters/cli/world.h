@@ -33,19 +33,8 @@ nlohmann::json crsJson(const QuadStack& q);
 nlohmann::json extentJson(const QuadStack& q);
 nlohmann::json unitsJson(const QuadStack& q);
 
-// How the model is shown (qs render, qs view): its spacing (CRS units per voxel; 1 without
-// a georeference) and the vertical exaggeration. Display space is voxel space times scale().
-struct Proportions {
-    std::array<double, 3> spacing{1, 1, 1};
-    std::string unit;  // the CRS's linear unit; "" without a georeference
-    double exaggeration = 1;
-    bool automatic = false;
-    std::array<double, 3> scale() const { return proportionalScale(spacing, exaggeration); }
-};
-
-// --exaggeration E|auto: "auto" is autoExaggeration (qs/render.h) with a georeference and
-// 1 (voxel proportions: the true ones are unknown) without; otherwise a positive number,
-// else a CliError.
+// --exaggeration E|auto (qs render, qs view): qs::proportionsOf (qs/render.h) with "auto"
+// or a positive number, else a CliError.
 Proportions proportionsOf(const std::string& option, const std::optional<Georeference>& g, const Dims& d);
 
 // The model's world extent for messages: "x [lo, hi], y [lo, hi], z [lo, hi] (UNIT)".

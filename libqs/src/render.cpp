@@ -56,6 +56,24 @@ double autoExaggeration(const Dims& d, const std::array<double, 3>& spacing) {
     return niceBelow(across / (2 * height));
 }
 
+Expected<Proportions> proportionsOf(const std::optional<Georeference>& g, const Dims& dims,
+                                    std::optional<double> exaggeration) {
+    Proportions p;
+    if (g) {
+        p.spacing = voxelSpacing(*g);
+        p.unit = g->linearUnit;
+        for (double v : p.spacing)
+            if (!(v > 0 && std::isfinite(v)))
+                return Status(ErrorCode::kInvalidArgument, "the georeference's voxel spacing is not positive");
+    }
+    p.automatic = !exaggeration;
+    p.exaggeration = exaggeration ? *exaggeration : g ? autoExaggeration(dims, p.spacing) : 1.0;
+    if (!(p.exaggeration > 0 && std::isfinite(p.exaggeration)))
+        return Status(ErrorCode::kInvalidArgument, "the exaggeration must be auto or a finite positive number (got " +
+                                                       std::to_string(p.exaggeration) + ")");
+    return p;
+}
+
 Camera orthographicCamera(const Camera& c) {
     if (c.orthographic()) return c;
     Camera o = c;

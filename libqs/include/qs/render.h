@@ -214,6 +214,23 @@ double autoExaggeration(const Dims& dims, const std::array<double, 3>& spacing);
 // rounding of x and of log10): scale bars, exaggerations.
 double niceBelow(double x);
 
+// How a model is shown with its real proportions (qs render, qs view, Python render()):
+// the voxel spacing (CRS units per voxel; 1 without a georeference), the CRS's linear unit
+// ("" without one) and the vertical exaggeration. Display space is voxel space times scale().
+struct Proportions {
+    std::array<double, 3> spacing{1, 1, 1};
+    std::string unit;
+    double exaggeration = 1;
+    bool automatic = false;  // the exaggeration was chosen ("auto")
+    std::array<double, 3> scale() const { return proportionalScale(spacing, exaggeration); }
+};
+// The proportions of a model with georeference g (none: voxel proportions). exaggeration
+// none is "auto": autoExaggeration with a georeference, 1 without one (the true proportions
+// are unknown). kInvalidArgument when the georeference's spacing or the exaggeration is not
+// finite and positive.
+Expected<Proportions> proportionsOf(const std::optional<Georeference>& g, const Dims& dims,
+                                    std::optional<double> exaggeration);
+
 // The orthographic camera that shows the plane through c.target, perpendicular to the view,
 // as the perspective camera c does: orthoHeight = 2 · |target − eye| · tan(fovY / 2) in
 // display space; eye, target, up, fovY and scale are kept. A camera that is orthographic

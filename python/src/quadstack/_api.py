@@ -1037,14 +1037,9 @@ class QuadStack:
         if len(size) != 2:
             raise InvalidArgumentError(f"size must be (width, height) (got {size!r})")
         width, height = (int(v) for v in size)
-        if isinstance(exaggeration, str):
-            if exaggeration != "auto":
-                raise InvalidArgumentError(f'exaggeration must be "auto" or a positive number (got {exaggeration!r})')
-            exag = None
-        else:
-            exag = float(exaggeration)
-            if not exag > 0 or exag == float("inf"):
-                raise InvalidArgumentError(f'exaggeration must be "auto" or a positive number (got {exaggeration!r})')
+        if isinstance(exaggeration, str) and exaggeration != "auto":
+            raise InvalidArgumentError(f'exaggeration must be "auto" or a positive number (got {exaggeration!r})')
+        exag = None if isinstance(exaggeration, str) else float(exaggeration)  # checked by the core
         if width < 1 or height < 1:
             raise InvalidArgumentError(f"size must be positive (got {size!r})")
         box = None

@@ -1,8 +1,6 @@
 // quadstack._core: frames of the CPU ray caster (qs/render.h) from a Core.
 #include "bindings.h"
 
-#include <cmath>
-
 namespace qspy {
 
 namespace {
@@ -53,14 +51,7 @@ qs::RenderSettings renderSettings(const Core& c, const RenderArgs& a) {
     const qs::Dims& d = c.q.dims();
     if (a.view && a.orbit) fail(qs::ErrorCode::kInvalidArgument, "give view or camera, not both");
     // Real proportions from the georeference's spacing, as qs render --exaggeration.
-    std::array<double, 3> spacing{1, 1, 1};
-    const auto& g = c.q.georef();
-    if (g) spacing = qs::voxelSpacing(*g);
-    for (double v : spacing)
-        if (!(v > 0 && std::isfinite(v))) fail(qs::ErrorCode::kInvalidArgument, "the georeference's voxel spacing is not positive");
-    const double e = a.exaggeration ? *a.exaggeration : g ? qs::autoExaggeration(d, spacing) : 1.0;
-    if (!(e > 0 && std::isfinite(e))) fail(qs::ErrorCode::kInvalidArgument, "exaggeration must be \"auto\" or a positive number");
-    const std::array<double, 3> scale = qs::proportionalScale(spacing, e);
+    const std::array<double, 3> scale = unwrap(qs::proportionsOf(c.q.georef(), d, a.exaggeration)).scale();
     if (a.orbit) {
         const auto& o = *a.orbit;
         if (!(o[1] > -90 && o[1] < 90) || !(o[2] > 0))
