@@ -9,7 +9,6 @@
 #include <cstring>
 #include <initializer_list>
 #include <new>
-#include <unordered_map>
 
 #include "qs/detail/bytes.h"
 #include "qs/detail/parallel.h"
@@ -50,20 +49,26 @@ inline uint64_t readBits(const uint8_t* p, uint64_t pos, uint32_t k) {
     return k == 0 ? 0 : word & (~uint64_t(0) >> (64 - k));
 }
 
+// LSB-first bit fields appended to a byte vector; flush() writes the last partial byte.
 class BitWriter {
 public:
     explicit BitWriter(std::vector<uint8_t>& out) : mOut(out) {}
-    void put(uint64_t v, uint32_t k) {
-        for (uint32_t i = 0; i < k; ++i) {
-            if (mBit == 0) mOut.push_back(0);
-            mOut.back() |= uint8_t(((v >> i) & 1u) << mBit);
-            mBit = (mBit + 1) & 7;
-        }
+    void put(uint64_t v, uint32_t k) {  // k <= 56
+        if (!k) return;
+        mAcc |= (v & (~uint64_t(0) >> (64 - k))) << mFill;
+        mFill += k;
+        for (; mFill >= 8; mFill -= 8, mAcc >>= 8) mOut.push_back(uint8_t(mAcc));
+    }
+    void flush() {
+        if (mFill) mOut.push_back(uint8_t(mAcc));
+        mAcc = 0;
+        mFill = 0;
     }
 
 private:
     std::vector<uint8_t>& mOut;
-    uint32_t mBit = 0;
+    uint64_t mAcc = 0;
+    uint32_t mFill = 0;
 };
 
 void putValue(std::vector<uint8_t>& out, uint64_t v, size_t bytes) {
@@ -80,25 +85,30 @@ int64_t getSigned(const uint8_t* p, size_t bytes) {
     return int64_t(v << shift) >> shift;
 }
 
-// One lifting pass per axis over a 2×2×2 cell (index z*4 + y*2 + x), in the order of
-// `strides`; step(low, high) transforms one pair in place.
-template <typename Step>
-void lift8(const int64_t (&in)[8], int64_t (&out)[8], std::initializer_list<int> strides, Step step) {
+// One lifting pass per axis over a 2×2×2 cell (index z*4 + y*2 + x), in the order of the
+// strides; step(low, high) transforms one pair in place.
+template <int Stride, typename Step>
+inline void liftPass(int64_t (&v)[8], Step step) {
+    for (int i = 0; i < 8; ++i)
+        if (!(i & Stride)) step(v[i], v[i + Stride]);
+}
+template <int S0, int S1, int S2, typename Step>
+inline void lift8(const int64_t (&in)[8], int64_t (&out)[8], Step step) {
     for (int i = 0; i < 8; ++i) out[i] = in[i];
-    for (int stride : strides)
-        for (int i = 0; i < 8; ++i)
-            if (!(i & stride)) step(out[i], out[i + stride]);
+    liftPass<S0>(out, step);
+    liftPass<S1>(out, step);
+    liftPass<S2>(out, step);
 }
 // S-transform of a cell: in[z*4 + y*2 + x] -> out[hz*4 + hy*2 + hx] (out[0] the low).
 void forward8(const int64_t (&in)[8], int64_t (&out)[8]) {
-    lift8(in, out, {1, 2, 4}, [](int64_t& a, int64_t& b) {
+    lift8<1, 2, 4>(in, out, [](int64_t& a, int64_t& b) {
         const int64_t h = a - b;
         a = b + (h >> 1);
         b = h;
     });
 }
 void inverse8(const int64_t (&in)[8], int64_t (&out)[8]) {
-    lift8(in, out, {4, 2, 1}, [](int64_t& l, int64_t& h) {
+    lift8<4, 2, 1>(in, out, [](int64_t& l, int64_t& h) {
         const int64_t b = l - (h >> 1);
         l = h + b;
         h = b;
@@ -242,6 +252,7 @@ uint8_t encodeBlock(const uint32_t (&v)[kBlockVoxels], AttrType t, std::vector<u
         case Mode::kMinDelta:
             putValue(out, *mn, a);
             for (uint32_t i = 0; i < kBlockVoxels; ++i) bits.put(v[i] - *mn, kMin);
+            bits.flush();
             return makeHeader(mode, kMin);
         case Mode::kGradient:
             putValue(out, uint64_t(plane.base), 2 * a);
@@ -251,12 +262,14 @@ uint8_t encodeBlock(const uint32_t (&v)[kBlockVoxels], AttrType t, std::vector<u
                                      plane.gz * int64_t(i >> 4);
                 bits.put(uint64_t(int64_t(v[i]) - pred), plane.k);
             }
+            bits.flush();
             return makeHeader(mode, plane.k);
         default:
             putValue(out, uint64_t(haar.dc), a);
             for (int64_t d : haar.level2) bits.put(zigzag(d), w2);
             for (const auto& cell : haar.level1)
                 for (int64_t d : cell) bits.put(zigzag(d), w1);
+            bits.flush();
             return makeHeader(Mode::kHaar, c1 << 3 | c2);
     }
 }
@@ -370,12 +383,54 @@ struct BlockCode {
         return header == o.header && size == o.size && std::memcmp(payload, o.payload, size) == 0;
     }
 };
-struct BlockCodeHash {
-    size_t operator()(const BlockCode& c) const {
-        uint64_t h = 1469598103934665603ull ^ c.header;  // FNV-1a
-        for (uint32_t i = 0; i < c.size; ++i) h = (h ^ c.payload[i]) * 1099511628211ull;
-        return size_t(h);
+// A block code's hash: 8 bytes at a time, multiplied and folded.
+uint64_t hashCode(const BlockCode& c) {
+    constexpr uint64_t kMul = 0x9E3779B97F4A7C15ull;
+    uint64_t h = (uint64_t(c.header) << 32 | c.size) * kMul;
+    uint32_t i = 0;
+    for (; i + 8 <= c.size; i += 8) h = (h ^ loadLe<uint64_t>(c.payload + i)) * kMul, h ^= h >> 29;
+    if (i < c.size) {
+        uint64_t tail = 0;
+        std::memcpy(&tail, c.payload + i, c.size - i);
+        h = (h ^ tail) * kMul, h ^= h >> 29;
     }
+    return h ^ (h >> 32);
+}
+
+// The distinct codes of a sequence, numbered in first-seen order (open addressing, at
+// most half full).
+class CodeIndex {
+public:
+    // The number of code among entries, appending it when new.
+    uint32_t find(const BlockCode& code, std::vector<BlockCode>& entries) {
+        if (2 * (entries.size() + 1) > mSlots.size()) grow(entries.size());
+        const uint64_t h = hashCode(code);
+        const uint64_t mask = mSlots.size() - 1;
+        for (uint64_t i = h & mask;; i = (i + 1) & mask) {
+            uint32_t& slot = mSlots[size_t(i)];
+            if (slot == UINT32_MAX) {
+                slot = uint32_t(entries.size());
+                entries.push_back(code);
+                mHashes.push_back(h);
+                return slot;
+            }
+            if (mHashes[slot] == h && entries[slot] == code) return slot;
+        }
+    }
+
+private:
+    void grow(size_t entries) {
+        std::vector<uint32_t> slots(std::max<size_t>(1024, 2 * mSlots.size()), UINT32_MAX);
+        const uint64_t mask = slots.size() - 1;
+        for (size_t e = 0; e < entries; ++e) {
+            uint64_t i = mHashes[e] & mask;
+            while (slots[size_t(i)] != UINT32_MAX) i = (i + 1) & mask;
+            slots[size_t(i)] = uint32_t(e);
+        }
+        mSlots.swap(slots);
+    }
+    std::vector<uint32_t> mSlots;
+    std::vector<uint64_t> mHashes;
 };
 
 }  // namespace
@@ -449,20 +504,22 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     if (layouts & (1u << uint32_t(PayloadLayout::kDictionary))) {
         try {
             entryOf.resize(size_t(blocks));
-            std::unordered_map<BlockCode, uint32_t, BlockCodeHash> index;
             // Num_Entries is a u32: with more distinct blocks the layout is not a candidate.
-            uint64_t b = 0;
-            for (uint64_t c = 0; c < chunks && entries.size() <= UINT32_MAX; ++c) {
-                const uint8_t* p = data[c].data();
-                for (; b < std::min(blocks, (c + 1) * kChunkBlocks); ++b) {
-                    const BlockCode code{headers[b], p, sizes.size[headers[b]]};
-                    p += code.size;
-                    const auto [it, added] = index.try_emplace(code, uint32_t(entries.size()));
-                    if (added) entries.push_back(code), entryDataSize += 1 + code.size;
-                    entryOf[b] = it->second;
+            if (blocks < UINT32_MAX) {
+                CodeIndex index;
+                uint64_t b = 0;
+                for (uint64_t c = 0; c < chunks; ++c) {
+                    const uint8_t* p = data[c].data();
+                    for (; b < std::min(blocks, (c + 1) * kChunkBlocks); ++b) {
+                        const BlockCode code{headers[b], p, sizes.size[headers[b]]};
+                        p += code.size;
+                        const size_t before = entries.size();
+                        entryOf[b] = index.find(code, entries);
+                        if (entries.size() > before) entryDataSize += 1 + code.size;
+                    }
                 }
             }
-            if (entries.size() <= UINT32_MAX) size[2] = dictionaryLayoutFor(dims, entries.size(), entryDataSize).total;
+            if (blocks < UINT32_MAX) size[2] = dictionaryLayoutFor(dims, entries.size(), entryDataSize).total;
         } catch (const std::bad_alloc&) {
             return {ErrorCode::kOutOfMemory, "cannot allocate the block dictionary of a brick"};
         }

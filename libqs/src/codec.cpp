@@ -166,6 +166,12 @@ Status encodeHeightfield(std::span<const uint32_t> heights, uint32_t w, uint32_t
         return Status::ok();
     }
     if (options.codec == CodecChoice::kRaw) return encodeRaw(heights, mn, mx, rec, out);
+    // Under auto and best, raw wins ties; a block or Rice payload is never smaller than its
+    // header words and guard, so a field whose raw payload fits in that needs no trial.
+    const uint64_t rawSize = rawPayloadSize(uint64_t(mx) - mn <= 0xFFFF ? HfCodec::kRaw16 : HfCodec::kRaw32, n);
+    const bool rawAllowed = options.codec == CodecChoice::kAuto || options.codec == CodecChoice::kBest;
+    if (rawAllowed && rawSize <= 4 * detail::kBlockHeaderWords + detail::kBlockGuardBytes)
+        return encodeRaw(heights, mn, mx, rec, out);
 
     // Block candidates in code space; the smallest payload wins (raw too under auto).
     std::vector<uint32_t> gridCodes;
@@ -200,10 +206,7 @@ Status encodeHeightfield(std::span<const uint32_t> heights, uint32_t w, uint32_t
             }
         }
     }
-    if (options.codec == CodecChoice::kAuto || options.codec == CodecChoice::kBest) {
-        const uint64_t rawSize = rawPayloadSize(uint64_t(mx) - mn <= 0xFFFF ? HfCodec::kRaw16 : HfCodec::kRaw32, n);
-        if (best.empty() || rawSize <= best.size()) return encodeRaw(heights, mn, mx, rec, out);
-    }
+    if (rawAllowed && (best.empty() || rawSize <= best.size())) return encodeRaw(heights, mn, mx, rec, out);
     if (best.empty()) return lastError;
     rec.codec = uint8_t(bestCodec);
     rec.param = uint8_t(bestLog2);

@@ -26,7 +26,9 @@
 // leaf's arrangements (one brick; bricks between the bottom and top slabs; a brick per gap
 // between slabs) are each encoded and priced exactly, and the smallest is kept.
 #include <algorithm>
+#include <atomic>
 #include <cstring>
+#include <mutex>
 
 #include "internal.h"
 #include "qs/detail/brick_codec.h"
@@ -43,33 +45,105 @@ namespace bk = detail::brick;
 constexpr uint64_t kFeatureOverhead = 64 + 16 + 3 * 32 + 3 * 63;
 constexpr uint64_t kBrickRecordBytes = sizeof(layout::Node) + sizeof(layout::Interval) + sizeof(layout::BrickRecord);
 
-// Palette indices of the SBR's voxels, one column at a time.
+// Palette indices of the SBR's voxels, one column at a time. Where it costs no more than
+// the SBR's own arrays, every voxel's index is expanded once (x fastest, then y, then z, one
+// or two bytes a voxel), and blocks and slices are read from there instead of searching runs.
 class IndexColumns {
 public:
-    IndexColumns(const Sbr& sbr, const std::vector<uint32_t>& palette) : mSbr(sbr), mPalette(palette) {}
+    IndexColumns(const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads) : mSbr(sbr), mPalette(palette) {
+        // u8 and u16 values: the palette index of every value by table.
+        if (sbr.type() != AttrType::kU32) {
+            mTable.assign(sbr.type() == AttrType::kU8 ? 256 : 65536, 0);
+            for (size_t i = 0; i < palette.size(); ++i) mTable[palette[i]] = uint32_t(i);
+        }
+        const Dims d = sbr.dims();
+        const uint32_t bytes = palette.size() <= 256 ? 1 : palette.size() <= 65536 ? 2 : 0;
+        if (!bytes || d.voxels() * bytes > sbr.memoryBytes()) return;
+        try {
+            if (bytes == 1) mDense8.resize(size_t(d.voxels()));
+            else mDense16.resize(size_t(d.voxels()));
+        } catch (const std::bad_alloc&) {
+            return;  // searched runs instead
+        }
+        // Plane by plane (z-major, as the blocks are read), a run cursor per column of a row.
+        detail::parallelFor(d.h, threads, [&](uint64_t y) {
+            std::vector<uint32_t> run(d.w, 0);
+            for (uint32_t z = 0; z < d.d; ++z) {
+                const uint64_t row = (uint64_t(z) * d.h + y) * d.w;
+                for (uint32_t x = 0; x < d.w; ++x) {
+                    const uint64_t c = y * d.w + x;
+                    const auto tops = mSbr.tops(c);
+                    while (z >= tops[run[x]]) ++run[x];
+                    const uint32_t idx = index(mSbr.attrs(c)[run[x]]);
+                    if (bytes == 1) mDense8[row + x] = uint8_t(idx);
+                    else mDense16[row + x] = uint16_t(idx);
+                }
+            }
+        });
+    }
     // The 64 values of the block at (x0 + 4bx, y0 + 4by, z0 + 4bz) of a w × h × d brick
     // whose corner is (x0, y0, z0), edges clamped.
     void block(uint32_t x0, uint32_t y0, uint32_t z0, const bk::BrickDims& d, uint32_t bx, uint32_t by, uint32_t bz,
                uint32_t (&v)[bk::kBlockVoxels]) const {
         const uint32_t w = mSbr.dims().w;
+        const uint64_t plane = uint64_t(w) * mSbr.dims().h;
+        uint64_t zs[4];
+        for (uint32_t lz = 0; lz < 4; ++lz) zs[lz] = z0 + std::min(4 * bz + lz, d.d - 1);
         for (uint32_t ly = 0; ly < 4; ++ly)
             for (uint32_t lx = 0; lx < 4; ++lx) {
                 const uint32_t x = x0 + std::min(4 * bx + lx, d.w - 1), y = y0 + std::min(4 * by + ly, d.h - 1);
                 const uint64_t c = uint64_t(y) * w + x;
+                uint32_t* out = v + lx + 4 * ly;
+                if (!mDense8.empty()) {
+                    for (uint32_t lz = 0; lz < 4; ++lz) out[16 * lz] = mDense8[zs[lz] * plane + c];
+                    continue;
+                }
+                if (!mDense16.empty()) {
+                    for (uint32_t lz = 0; lz < 4; ++lz) out[16 * lz] = mDense16[zs[lz] * plane + c];
+                    continue;
+                }
                 const auto tops = mSbr.tops(c);
                 const auto attrs = mSbr.attrs(c);
-                uint32_t z = z0 + std::min(4 * bz, d.d - 1);
-                size_t r = size_t(std::upper_bound(tops.begin(), tops.end(), z) - tops.begin());
+                size_t r = size_t(std::upper_bound(tops.begin(), tops.end(), zs[0]) - tops.begin());
                 uint32_t idx = index(attrs[std::min(r, tops.size() - 1)]);
                 for (uint32_t lz = 0; lz < 4; ++lz) {
-                    z = z0 + std::min(4 * bz + lz, d.d - 1);
+                    const uint32_t z = uint32_t(zs[lz]);
                     if (r < tops.size() && z >= tops[r]) {
                         while (r < tops.size() && z >= tops[r]) ++r;
                         idx = index(attrs[std::min(r, tops.size() - 1)]);
                     }
-                    v[lx + 4 * ly + 16 * lz] = idx;
+                    out[16 * lz] = idx;
                 }
             }
+    }
+
+    // Every aligned block of the volume's column of blocks (bx, by), bottom to top:
+    // f(bz, values), edges clamped; one pass up each voxel column's runs.
+    template <typename F>
+    void blockColumn(uint32_t bx, uint32_t by, F&& f) const {
+        const Dims dims = mSbr.dims();
+        const bk::BrickDims whole{dims.w, dims.h, dims.d};
+        uint32_t v[bk::kBlockVoxels];
+        if (!mDense8.empty() || !mDense16.empty()) {
+            for (uint32_t bz = 0; bz < whole.nbz(); ++bz) block(0, 0, 0, whole, bx, by, bz, v), f(bz, v);
+            return;
+        }
+        uint64_t col[16];
+        size_t run[16] = {};
+        for (uint32_t k = 0; k < 16; ++k)
+            col[k] = uint64_t(std::min(4 * by + k / 4, dims.h - 1)) * dims.w + std::min(4 * bx + k % 4, dims.w - 1);
+        for (uint32_t bz = 0; bz < whole.nbz(); ++bz) {
+            for (uint32_t k = 0; k < 16; ++k) {
+                const auto tops = mSbr.tops(col[k]);
+                const auto attrs = mSbr.attrs(col[k]);
+                for (uint32_t lz = 0; lz < 4; ++lz) {
+                    const uint32_t z = std::min(4 * bz + lz, dims.d - 1);
+                    while (z >= tops[run[k]]) ++run[k];
+                    v[k + 16 * lz] = index(attrs[run[k]]);
+                }
+            }
+            f(bz, v);
+        }
     }
 
     // For z in [z0, z1): the palette index of slice z of rectangle r where every column of
@@ -77,18 +151,27 @@ public:
     std::vector<uint32_t> uniformSlices(const Rect& r, uint32_t z0, uint32_t z1) const {
         std::vector<uint32_t> slice(z1 - z0, UINT32_MAX);
         const uint32_t w = mSbr.dims().w;
+        const uint64_t plane = uint64_t(w) * mSbr.dims().h;
         for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
             for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
                 const uint64_t c = uint64_t(y) * w + x;
+                const bool first = x == r.x0 && y == r.y0;
+                auto put = [&](uint32_t z, uint32_t idx) {
+                    uint32_t& s = slice[z - z0];
+                    if (first) s = idx;
+                    else if (s != idx) s = UINT32_MAX - 1;  // mixed
+                };
+                if (!mDense8.empty() || !mDense16.empty()) {
+                    for (uint32_t z = z0; z < z1; ++z)
+                        put(z, mDense8.empty() ? mDense16[z * plane + c] : mDense8[z * plane + c]);
+                    continue;
+                }
                 const auto tops = mSbr.tops(c);
                 const auto attrs = mSbr.attrs(c);
                 size_t k = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
                 for (uint32_t z = z0; z < z1; ++z) {
                     while (k < tops.size() && z >= tops[k]) ++k;
-                    const uint32_t idx = index(attrs[std::min(k, tops.size() - 1)]);
-                    uint32_t& s = slice[z - z0];
-                    if (x == r.x0 && y == r.y0) s = idx;
-                    else if (s != idx) s = UINT32_MAX - 1;  // mixed
+                    put(z, index(attrs[std::min(k, tops.size() - 1)]));
                 }
             }
         for (uint32_t& s : slice)
@@ -98,14 +181,49 @@ public:
 
 private:
     uint32_t index(uint32_t value) const {
+        if (!mTable.empty()) return mTable[value];
         return uint32_t(std::lower_bound(mPalette.begin(), mPalette.end(), value) - mPalette.begin());
     }
     const Sbr& mSbr;
     const std::vector<uint32_t>& mPalette;
+    std::vector<uint32_t> mTable;
+    std::vector<uint8_t> mDense8;
+    std::vector<uint16_t> mDense16;
 };
 
 // The z range [lo, hi) each node is asked for, over all its columns (empty: lo >= hi).
-void visitedRanges(const QuadStack& q, std::vector<uint32_t>& lo, std::vector<uint32_t>& hi, unsigned threads) {
+// Every stored heightfield of q decoded (over its owner's rectangle), at offset[r].
+struct DecodedHeightfields {
+    std::vector<uint64_t> offset;
+    std::vector<uint32_t> samples;
+};
+
+Status decodeAll(const QuadStack& q, const std::vector<Rect>& rects, const std::vector<uint32_t>& owner,
+                 unsigned threads, DecodedHeightfields& out) {
+    const auto& s = q.sections();
+    const uint64_t n = owner.size();
+    out.offset.assign(n + 1, 0);
+    for (uint64_t r = 0; r < n; ++r) out.offset[r + 1] = out.offset[r] + (owner[r] == UINT32_MAX ? 0 : rects[owner[r]].area());
+    out.samples.resize(size_t(out.offset[n]));
+    std::atomic<bool> failed{false};
+    Status firstError;
+    std::mutex m;
+    detail::parallelFor(n, threads, [&](uint64_t r) {
+        if (owner[r] == UINT32_MAX || failed) return;
+        const Rect& rect = rects[owner[r]];
+        const auto& rec = s.heightfields[r];
+        Status st = decodeHeightfield(rec, s.heightfieldData.data() + rec.offset, s.heightfields[r + 1].offset - rec.offset,
+                                      rect.w, rect.h, std::span<uint32_t>(out.samples.data() + out.offset[r], rect.area()));
+        if (!st.isOk()) {
+            std::lock_guard<std::mutex> lock(m);
+            if (!failed) firstError = st, failed = true;
+        }
+    });
+    return failed ? firstError : Status::ok();
+}
+
+void visitedRanges(const QuadStack& q, const DecodedHeightfields& hf, std::vector<uint32_t>& lo, std::vector<uint32_t>& hi,
+                   unsigned threads) {
     const auto& s = q.sections();
     const uint64_t n = q.nodeCount();
     const Dims d = q.dims();
@@ -120,9 +238,8 @@ void visitedRanges(const QuadStack& q, std::vector<uint32_t>& lo, std::vector<ui
         auto top = [&](uint32_t i, uint32_t x, uint32_t y) {
             const uint32_t t = s.intervals[i].top;
             if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
-            const auto& rec = s.heightfields[t];
-            const Rect& r = path[rec.depth];
-            return heightfieldSample(rec, s.heightfieldData.data() + rec.offset, r.w, x - r.x0, y - r.y0);
+            const Rect& r = path[s.heightfields[t].depth];
+            return hf.samples[hf.offset[t] + uint64_t(y - r.y0) * r.w + (x - r.x0)];
         };
         auto visit = [&](auto&& self, uint32_t node, uint32_t depth, uint32_t x, uint32_t y, uint32_t l, uint32_t h) -> void {
             L[node] = std::min(L[node], l);
@@ -190,24 +307,26 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
     for (uint64_t i = n; i-- > 1;) stack[parent[i]] += stack[i];
 
     std::vector<uint32_t> zlo, zhi;
-    visitedRanges(q, zlo, zhi, threads);
+    {
+        DecodedHeightfields decoded;
+        QS_RETURN_IF_ERROR(decodeAll(q, rects, hfOwner, threads, decoded));
+        visitedRanges(q, decoded, zlo, zhi, threads);
+    }
 
     // The size of each aligned 4 × 4 × 4 block of the volume (header, payload, its share
     // of a group offset), encoded once.
-    const IndexColumns columns(sbr, palette);
+    const IndexColumns columns(sbr, palette, threads);
     const bk::BrickDims whole{d.w, d.h, d.d};
     std::vector<float> blockBytes(size_t(whole.blocks()));
     const bk::SizeTable& sizes = bk::sizeTable(type);
-    detail::parallelFor(whole.nbz(), threads, [&](uint64_t bz) {
-        uint32_t v[bk::kBlockVoxels];
+    detail::parallelFor(whole.nby(), threads, [&](uint64_t by) {
         std::vector<uint8_t> scratch;
-        for (uint32_t by = 0; by < whole.nby(); ++by)
-            for (uint32_t bx = 0; bx < whole.nbx(); ++bx) {
-                columns.block(0, 0, 0, whole, bx, by, uint32_t(bz), v);
+        for (uint32_t bx = 0; bx < whole.nbx(); ++bx)
+            columns.blockColumn(bx, uint32_t(by), [&](uint32_t bz, const uint32_t (&v)[bk::kBlockVoxels]) {
                 scratch.clear();
                 const uint8_t h = bk::encodeBlock(v, type, scratch);
-                blockBytes[size_t((bz * whole.nby() + by) * whole.nbx() + bx)] = 1.25f + float(sizes.size[h]);
-            }
+                blockBytes[size_t((uint64_t(bz) * whole.nby() + by) * whole.nbx() + bx)] = 1.25f + float(sizes.size[h]);
+            });
     });
     auto estimate = [&](const Rect& r, uint32_t z0, uint32_t z1) {
         double sum = 0;
