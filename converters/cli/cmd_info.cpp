@@ -41,11 +41,33 @@ void run(const InfoArgs& a) {
     FileInfo fi;
     ReadOptions ro;
     QuadStack q = unwrap(readFile(a.file, ro, &fi));
-    const SizeBreakdown breakdown = unwrap(sizeBreakdown(q));
-    BuildStats st = summarize(q);
-    std::copy(std::begin(breakdown.codecCount), std::end(breakdown.codecCount), st.codecCount);
-    std::copy(std::begin(breakdown.blockSizeCount), std::end(breakdown.blockSizeCount), st.blockSizeCount);
-    st.mipmapBytes = breakdown.mipmaps;
+    // Structure and breakdown of every variable (of variable 0 alone in a file without VARS).
+    struct Report {
+        std::string name;
+        QuadStack q;
+        SizeBreakdown breakdown;
+        BuildStats st;
+    };
+    auto report = [](std::string name, QuadStack qv) {
+        Report r{std::move(name), std::move(qv), {}, {}};
+        r.breakdown = unwrap(sizeBreakdown(r.q));
+        r.st = summarize(r.q);
+        std::copy(std::begin(r.breakdown.codecCount), std::end(r.breakdown.codecCount), r.st.codecCount);
+        std::copy(std::begin(r.breakdown.blockSizeCount), std::end(r.breakdown.blockSizeCount), r.st.blockSizeCount);
+        r.st.mipmapBytes = r.breakdown.mipmaps;
+        return r;
+    };
+    std::vector<Report> reports;
+    reports.push_back(report(fi.variables.empty() ? std::string() : fi.variables[0].name, q));
+    for (size_t i = 1; i < fi.variables.size(); ++i) {
+        ReadOptions rv = ro;
+        rv.variable = fi.variables[i].name;
+        reports.push_back(report(fi.variables[i].name, unwrap(readFile(a.file, rv))));
+    }
+    const SizeBreakdown& breakdown = reports[0].breakdown;
+    const BuildStats& st = reports[0].st;
+    uint64_t memoryBytes = 0;
+    for (const Report& r : reports) memoryBytes += r.st.totalBytes;
     const Dims& d = q.dims();
     const uint64_t voxels = d.voxels();
     if (a.json) {
@@ -58,7 +80,7 @@ void run(const InfoArgs& a) {
         j["nodata"] = q.nodata() ? nlohmann::json(*q.nodata()) : nlohmann::json(nullptr);
         j["voxels"] = voxels;
         j["bpv_file"] = double(fi.fileSize) * 8.0 / double(voxels);
-        j["bpv_memory"] = st.bitsPerVoxel();
+        j["bpv_memory"] = double(memoryBytes) * 8.0 / double(voxels);
         nlohmann::json secs = nlohmann::json::array();
         for (const auto& s : fi.sections)
             secs.push_back({{"id", sectionName(s.id)},
@@ -70,7 +92,9 @@ void run(const InfoArgs& a) {
                             {"checksum", s.checksum}});
         j["sections"] = secs;
         nlohmann::json vars = nlohmann::json::array();
-        for (const VariableInfo& v : fi.variables)
+        for (size_t i = 0; i < fi.variables.size(); ++i) {
+            const VariableInfo& v = fi.variables[i];
+            const Report& r = reports[i];
             vars.push_back({{"name", v.name},
                             {"type", std::string(attrTypeName(v.type))},
                             {"nodata", v.nodata ? nlohmann::json(*v.nodata) : nlohmann::json(nullptr)},
@@ -78,7 +102,12 @@ void run(const InfoArgs& a) {
                             {"scale_factor", v.scaleFactor},
                             {"add_offset", v.addOffset},
                             {"tree_index", v.tree},
-                            {"bytes", variableBytes(fi, v.tree)}});
+                            {"bytes", variableBytes(fi, v.tree)},
+                            {"structure", buildStatsJson(r.st)},
+                            {"breakdown", sizeBreakdownJson(r.breakdown)},
+                            {"attributes", r.q.attributes().size()},
+                            {"attribute_table", unitsJson(r.q)}});
+        }
         // Always present: one entry per variable (a file without VARS holds one unnamed one,
         // whose bytes are its tree's).
         if (vars.empty())
@@ -89,8 +118,13 @@ void run(const InfoArgs& a) {
                             {"scale_factor", 1.0},
                             {"add_offset", 0.0},
                             {"tree_index", 0},
-                            {"bytes", variableBytes(fi, 0)}});
+                            {"bytes", variableBytes(fi, 0)},
+                            {"structure", buildStatsJson(st)},
+                            {"breakdown", sizeBreakdownJson(breakdown)},
+                            {"attributes", q.attributes().size()},
+                            {"attribute_table", unitsJson(q)}});
         j["variables"] = vars;
+        // Variable 0's, as in a file of one variable (every variable's: "variables").
         j["structure"] = buildStatsJson(st);
         j["breakdown"] = sizeBreakdownJson(breakdown);
         j["attributes"] = q.attributes().size();
@@ -110,17 +144,17 @@ void run(const InfoArgs& a) {
               << "volume: " << d.w << "x" << d.h << "x" << d.d << " " << attrTypeName(q.type()) << ", " << voxels
               << " voxels, nodata " << (q.nodata() ? std::to_string(*q.nodata()) : std::string("none")) << "\n";
     char buf[160];
-    // Dense: every variable of a file of several (the structure below is variable 0's).
+    // Dense and in memory: every variable of a file of several.
     uint64_t denseBytesPerVoxel = fi.variables.empty() ? attrBytes(q.type()) : 0;
     for (const VariableInfo& v : fi.variables) denseBytesPerVoxel += attrBytes(v.type);
     std::snprintf(buf, sizeof buf, "size: %s bpv on disk, %s bpv in memory (dense %u bpv: %.1fx smaller)\n",
-                  formatBpv(fi.fileSize, voxels).c_str(), formatBpv(st.totalBytes, voxels).c_str(),
+                  formatBpv(fi.fileSize, voxels).c_str(), formatBpv(memoryBytes, voxels).c_str(),
                   unsigned(denseBytesPerVoxel * 8), double(voxels * denseBytesPerVoxel) / double(fi.fileSize));
     std::cout << buf;
     if (!fi.variables.empty()) {
-        // A file of several variables: each with its type, units and bytes; the rest of
-        // this report (structure, attributes) is variable 0's.
-        std::cout << "variables: " << fi.variables.size() << " (structure below: " << fi.variables[0].name << ")\n";
+        // A file of several variables: each with its type, units and bytes; its structure
+        // and attributes follow the sections.
+        std::cout << "variables: " << fi.variables.size() << "\n";
         for (const VariableInfo& v : fi.variables) {
             const uint64_t bytes = variableBytes(fi, v.tree);
             std::snprintf(buf, sizeof buf, "  %-16s %-4s units %-8s nodata %-10s %12llu bytes  %5.1f%%",
@@ -142,13 +176,18 @@ void run(const InfoArgs& a) {
         if (!fi.variables.empty() && isTreeSection(s.id)) std::cout << "  " << fi.variables[s.tree].name;
         std::cout << "\n";
     }
-    printBuildStats(std::cout, st);
-    printSizeBreakdown(std::cout, breakdown, fi.fileSize, voxels);
-    if (!q.attributes().empty()) {
-        std::cout << "attributes: " << q.attributes().size() << " described:";
-        for (const AttributeInfo& u : q.attributes().entries())
-            std::cout << " " << u.value << (u.name.empty() ? "" : " " + u.name) << (&u == &q.attributes().entries().back() ? "" : ",");
-        std::cout << "\n";
+    for (const Report& r : reports) {
+        if (reports.size() > 1 || !r.name.empty()) std::cout << "variable " << r.name << ":\n";
+        printBuildStats(std::cout, r.st);
+        // The whole file's line once, after the last variable's breakdown.
+        printSizeBreakdown(std::cout, r.breakdown, &r == &reports.back() ? fi.fileSize : 0, voxels);
+        if (!r.q.attributes().empty()) {
+            std::cout << "attributes: " << r.q.attributes().size() << " described:";
+            for (const AttributeInfo& u : r.q.attributes().entries())
+                std::cout << " " << u.value << (u.name.empty() ? "" : " " + u.name)
+                          << (&u == &r.q.attributes().entries().back() ? "" : ",");
+            std::cout << "\n";
+        }
     }
     const nlohmann::json crs = crsJson(q), extent = extentJson(q);
     if (q.georef()) {

@@ -259,6 +259,13 @@ qs_vars_step(vars_info cli_vars_info cli_vars
 qs_vars_step(vars_info_json cli_vars_info_json cli_vars
              "\"variables\": \\[.*\"bytes\": [0-9]+.*\"name\": \"strat\".*\"type\": \"u16\".*\"name\": \"lithok\".*\"units\": \"1\""
              ${QS} info ${D}/vars.qs --json)
+# Every variable's structure, breakdown and attribute table, in the text and in JSON.
+qs_vars_step(vars_info_structure cli_vars_info_structure cli_vars
+             "variable strat:\nstructure: [0-9]+ nodes.*attributes: 3 described: 1000 NAWA.*variable lithok:\nstructure: [0-9]+ nodes.*file [0-9]+ bytes.*attributes: 5 described: 1 veen"
+             ${QS} info ${D}/vars.qs)
+qs_vars_step(vars_info_structure_json cli_vars_info_structure_json cli_vars
+             "\"attribute_table\": \\[.*\"name\": \"veen\".*\"attributes\": 5,.*\"breakdown\": {.*\"name\": \"lithok\".*\"structure\": {.*\"nodes\": [1-9]"
+             ${QS} info ${D}/vars.qs --json)
 qs_vars_step(vars_validate cli_vars_validate cli_vars "OK \\(2 variables: strat, lithok\\)" ${QS} validate ${D}/vars.qs)
 qs_vars_step(vars_sample cli_vars_sample cli_vars "^strat: 1000 NAWA; lithok: 1 veen\n" ${QS} sample ${D}/vars.qs 0 0 0)
 qs_vars_step(vars_sample_pick cli_vars_sample_pick cli_vars "^2 klei\n" ${QS} sample ${D}/vars.qs 0 0 3 --var lithok)
