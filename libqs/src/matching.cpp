@@ -70,8 +70,16 @@ Matching exactMatch(std::span<const std::span<const uint32_t>> seqs, const std::
 // LCS of a (positions into the consensus) and b, wildcards never matching.
 // Returns pairs (index in a, index in b).
 std::vector<std::pair<uint32_t, uint32_t>> lcsPairs(std::span<const uint32_t> a, std::span<const uint32_t> b) {
-    const size_t n = a.size(), m = b.size();
-    std::vector<uint32_t> dp((n + 1) * (m + 1), 0);
+    std::vector<std::pair<uint32_t, uint32_t>> out;
+    // A common prefix is matched as the full table's walk would match it (an equal first
+    // pair always starts a longest common subsequence, and the walk takes it first).
+    size_t p = 0;
+    while (p < a.size() && p < b.size() && a[p] == b[p] && a[p] != layout::kWildcard) out.emplace_back(uint32_t(p), uint32_t(p)), ++p;
+    const size_t n = a.size() - p, m = b.size() - p;
+    a = a.subspan(p), b = b.subspan(p);
+    if (n == 0 || m == 0) return out;
+    thread_local std::vector<uint32_t> dp;
+    dp.assign((n + 1) * (m + 1), 0);
     auto at = [&](size_t i, size_t j) -> uint32_t& { return dp[i * (m + 1) + j]; };
     for (size_t i = n; i-- > 0;)
         for (size_t j = m; j-- > 0;) {
@@ -80,11 +88,10 @@ std::vector<std::pair<uint32_t, uint32_t>> lcsPairs(std::span<const uint32_t> a,
             else
                 at(i, j) = std::max(at(i + 1, j), at(i, j + 1));
         }
-    std::vector<std::pair<uint32_t, uint32_t>> out;
     size_t i = 0, j = 0;
     while (i < n && j < m) {
         if (a[i] == b[j] && a[i] != layout::kWildcard && at(i, j) == at(i + 1, j + 1) + 1) {
-            out.emplace_back(uint32_t(i), uint32_t(j));
+            out.emplace_back(uint32_t(i + p), uint32_t(j + p));
             ++i, ++j;
         } else if (at(i + 1, j) >= at(i, j + 1)) {
             ++i;
