@@ -367,7 +367,7 @@ uint64_t voxelCount(const BrickDims& d) {
     return n;
 }
 
-// ORs a field of k <= 32 bits into a zeroed bit array (8 writable bytes after its byte).
+// ORs a field of k <= 57 bits into a zeroed bit array (8 writable bytes after its byte).
 inline void orBits(uint8_t* p, uint64_t pos, uint64_t v) {
     uint64_t word = loadLe<uint64_t>(p + (pos >> 3));
     word |= v << (pos & 7);
@@ -453,8 +453,28 @@ DictionaryLayout dictionaryLayoutFor(const BrickDims& dims, uint64_t entries, ui
     return l;
 }
 
+RunsLayout runsLayoutFor(const BrickDims& dims, uint32_t valueBits, uint32_t countBits, uint64_t runs) {
+    RunsLayout l;
+    l.columns = uint64_t(dims.w) * dims.h;
+    l.groups = (l.columns + kGroupBlocks - 1) / kGroupBlocks;
+    l.runs = runs;
+    l.valueBits = valueBits;
+    l.topBits = bitWidth(dims.d - 1);
+    l.countBits = countBits;
+    l.offsetBytes = runs <= UINT32_MAX ? 4 : 8;
+    const uint64_t countBytes = fieldBytes(l.columns, countBits), runBytes = fieldBytes(runs, l.runBits());
+    if (countBytes > UINT64_MAX / 4 || runBytes > UINT64_MAX / 4) {
+        l.groupOffsets = l.data = l.total = UINT64_MAX;
+        return l;
+    }
+    l.groupOffsets = align8(l.counts + countBytes);
+    l.data = align8(l.groupOffsets + (l.groups + 1) * l.offsetBytes);
+    l.total = align8(l.data + runBytes + kPadBytes);
+    return l;
+}
+
 Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
-                   std::vector<uint8_t>& payload, uint32_t layouts) {
+                   std::vector<uint8_t>& payload, uint32_t layouts, const ColumnGather* columns) {
     const uint64_t blocks = dims.blocks();
     const uint32_t nbx = dims.nbx(), nby = dims.nby();
     auto blockAt = [&](uint64_t b, uint32_t (&vals)[kBlockVoxels]) {
@@ -524,6 +544,47 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
             return {ErrorCode::kOutOfMemory, "cannot allocate the block dictionary of a brick"};
         }
     }
+    // Layout 3: the runs of every column, from `columns` or read off the blocks.
+    ColumnGather fromBlocks = [&](uint32_t x, uint32_t y, std::vector<Run>& runs) {
+        runs.clear();
+        uint32_t v[kBlockVoxels];
+        for (uint32_t bz = 0; bz < dims.nbz(); ++bz) {
+            gather(x >> 2, y >> 2, bz, v);
+            for (uint32_t lz = 0; lz < 4 && 4 * bz + lz < dims.d; ++lz) {
+                const uint32_t value = v[(x & 3) + 4 * (y & 3) + 16 * lz];
+                if (!runs.empty() && runs.back().value == value) runs.back().lastZ = 4 * bz + lz;
+                else runs.push_back({value, 4 * bz + lz});
+            }
+        }
+    };
+    const ColumnGather& columnRuns = columns ? *columns : fromBlocks;
+    std::vector<uint32_t> runCount;
+    RunsLayout rl;
+    if (layouts & (1u << uint32_t(PayloadLayout::kColumnRuns))) {
+        try {
+            runCount.resize(size_t(uint64_t(dims.w) * dims.h));
+        } catch (const std::bad_alloc&) {
+            return {ErrorCode::kOutOfMemory, "cannot allocate the run counts of a brick"};
+        }
+        std::vector<uint64_t> rowRuns(dims.h, 0);
+        std::vector<uint32_t> rowMax(dims.h, 0), rowMaxCount(dims.h, 0);
+        parallelFor(dims.h, threads, [&](uint64_t y) {
+            std::vector<Run> runs;
+            for (uint32_t x = 0; x < dims.w; ++x) {
+                columnRuns(x, uint32_t(y), runs);
+                runCount[size_t(y * dims.w + x)] = uint32_t(runs.size());
+                rowRuns[y] += runs.size();
+                rowMaxCount[y] = std::max(rowMaxCount[y], uint32_t(runs.size()));
+                for (const Run& r : runs) rowMax[y] = std::max(rowMax[y], r.value);
+            }
+        });
+        uint64_t total = 0;
+        uint32_t maxRunValue = 0, maxCount = 0;
+        for (uint32_t y = 0; y < dims.h; ++y)
+            total += rowRuns[y], maxRunValue = std::max(maxRunValue, rowMax[y]), maxCount = std::max(maxCount, rowMaxCount[y]);
+        rl = runsLayoutFor(dims, bitWidth(maxRunValue), bitWidth(maxCount), total);
+        if (rl.runBits() <= kMaxRunBits) size[3] = rl.total;
+    }
     uint32_t chosen = 0;
     for (uint32_t k = 1; k < kLayoutCount; ++k)
         if (size[k] < size[chosen]) chosen = k;
@@ -586,6 +647,27 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
             storeOffset(p + dl.entryOffsets + entries.size() * dl.offsetBytes, pos, dl.offsetBytes);
             break;
         }
+        case PayloadLayout::kColumnRuns: {
+            p[8] = uint8_t(rl.offsetBytes);
+            p[10] = uint8_t(rl.valueBits);
+            p[11] = uint8_t(rl.topBits);
+            p[12] = uint8_t(rl.countBits);
+            uint64_t pos = 0;
+            for (uint64_t c = 0; c < rl.columns; ++c) {
+                if (c % kGroupBlocks == 0) storeOffset(p + rl.groupOffsets + (c / kGroupBlocks) * rl.offsetBytes, pos, rl.offsetBytes);
+                orBits(p + rl.counts, c * rl.countBits, runCount[size_t(c)]);
+                pos += runCount[size_t(c)];
+            }
+            storeOffset(p + rl.groupOffsets + rl.groups * rl.offsetBytes, pos, rl.offsetBytes);
+            std::vector<Run> runs;
+            uint64_t k = 0;
+            for (uint32_t y = 0; y < dims.h; ++y)
+                for (uint32_t x = 0; x < dims.w; ++x) {
+                    columnRuns(x, y, runs);
+                    for (const Run& r : runs) orBits(p + rl.data, k++ * rl.runBits(), r.value | uint64_t(r.lastZ) << rl.valueBits);
+                }
+            break;
+        }
     }
     return Status::ok();
 }
@@ -601,6 +683,7 @@ public:
     Status blocks(uint64_t blocks) const;
     Status packed() const;
     Status dictionary(uint64_t blocks) const;
+    Status columnRuns() const;
 
     std::string at(uint64_t offset) const { return mWhat + ", offset " + std::to_string(offset) + ": "; }
     Status bad(uint64_t offset, const std::string& m) const { return {ErrorCode::kCorrupt, at(offset) + m}; }
@@ -771,6 +854,81 @@ Status BrickChecker::dictionary(uint64_t blocks) const {
     return zeros(l.data + dataSize, l.total, "the padding after Entry_Data");
 }
 
+Status BrickChecker::columnRuns() const {
+    const uint32_t offsetBytes = mP[8], valueBits = mP[10], topBits = mP[11], countBits = mP[12];
+    if (offsetBytes != 4 && offsetBytes != 8) return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not 4 or 8");
+    if (valueBits > 8 * attrBytes(mType))
+        return bad(10, "Value_Bits " + std::to_string(valueBits) + " exceeds the " + std::to_string(8 * attrBytes(mType)) +
+                           " bits of the values");
+    if (topBits != bitWidth(mDims.d - 1))
+        return bad(11, "Top_Bits " + std::to_string(topBits) + " is not " + std::to_string(bitWidth(mDims.d - 1)) +
+                           ", the bit width of the depth " + std::to_string(mDims.d) + " minus 1");
+    if (countBits == 0 || countBits > bitWidth(mDims.d))
+        return bad(12, "Count_Bits " + std::to_string(countBits) + " is not in [1, " + std::to_string(bitWidth(mDims.d)) + "]");
+    if (valueBits + topBits > kMaxRunBits)
+        return bad(10, "Value_Bits + Top_Bits = " + std::to_string(valueBits + topBits) + " exceeds " + std::to_string(kMaxRunBits));
+    QS_RETURN_IF_ERROR(zeros(13, kHeaderBytes, "Reserved byte"));
+    RunsLayout l = runsLayoutFor(mDims, valueBits, countBits, 0);
+    const uint64_t offsetsEnd = l.groupOffsets == UINT64_MAX ? UINT64_MAX : l.groupOffsets + (l.groups + 1) * offsetBytes;
+    if (size() < offsetsEnd)
+        return truncated(l.counts, "the run counts and group offsets need " + std::to_string(offsetsEnd) + " bytes, the brick has " +
+                                       std::to_string(size()));
+    const uint64_t countFieldBits = l.columns * countBits;
+    QS_RETURN_IF_ERROR(zeroTail(l.counts, countFieldBits, "the padding after the last run count"));
+    QS_RETURN_IF_ERROR(zeros(l.counts + (countFieldBits + 7) / 8, l.groupOffsets, "padding after Counts"));
+    const uint64_t lastAt = l.groupOffsets + offsetBytes * l.groups;
+    const uint64_t runs = loadOffset(mP + lastAt, offsetBytes);
+    if (runs > voxelCount(mDims))
+        return bad(lastAt, "Num_Runs " + std::to_string(runs) + " exceeds the brick's " + std::to_string(voxelCount(mDims)) + " voxels");
+    l = runsLayoutFor(mDims, valueBits, countBits, runs);
+    if (offsetBytes != l.offsetBytes)
+        return bad(8, "Offset_Bytes " + std::to_string(offsetBytes) + " is not the canonical " + std::to_string(l.offsetBytes));
+    QS_RETURN_IF_ERROR(totalSize(l.total, l.data));
+    QS_RETURN_IF_ERROR(zeros(offsetsEnd, l.data, "padding after Group_Offsets"));
+    uint64_t pos = 0;
+    for (uint64_t g = 0; g < l.groups; ++g) {
+        const uint64_t at = l.groupOffsets + offsetBytes * g;
+        const uint64_t start = loadOffset(mP + at, offsetBytes);
+        if (start != pos)
+            return bad(at, "Group_Offsets[" + std::to_string(g) + "] = " + std::to_string(start) + ", the columns before it hold " +
+                               std::to_string(pos) + " runs");
+        for (uint64_t c = g * kGroupBlocks; c < std::min(l.columns, (g + 1) * kGroupBlocks); ++c) {
+            const uint64_t n = readBits(mP + l.counts, c * countBits, countBits);
+            if (n == 0 || n > mDims.d)
+                return bad(l.counts + c * countBits / 8, "column " + std::to_string(c) + " has " + std::to_string(n) +
+                                                             " runs, not in [1, " + std::to_string(mDims.d) + "]");
+            pos += n;
+        }
+    }
+    if (pos != runs) return bad(lastAt, "the columns hold " + std::to_string(pos) + " runs, Num_Runs is " + std::to_string(runs));
+    // Every column's runs: last z ascending to the depth's last, adjacent values different.
+    const uint32_t runBits = valueBits + topBits;
+    const uint64_t valueMask = valueBits ? ~uint64_t(0) >> (64 - valueBits) : 0;
+    uint64_t k = 0;
+    for (uint64_t c = 0; c < l.columns; ++c) {
+        const uint64_t n = readBits(mP + l.counts, c * countBits, countBits);
+        uint64_t prevValue = 0;
+        int64_t prevZ = -1;
+        for (uint64_t i = 0; i < n; ++i, ++k) {
+            const uint64_t field = readBits(mP + l.data, k * runBits, runBits);
+            const uint64_t value = field & valueMask, lastZ = field >> valueBits;
+            const uint64_t at = l.data + k * runBits / 8;
+            if (int64_t(lastZ) <= prevZ || lastZ >= mDims.d)
+                return bad(at, "run " + std::to_string(i) + " of column " + std::to_string(c) + " ends at z " + std::to_string(lastZ) +
+                                   (lastZ >= mDims.d ? ", past the brick's depth" : ", not above the run before it"));
+            if (i && value == prevValue)
+                return bad(at, "runs " + std::to_string(i - 1) + " and " + std::to_string(i) + " of column " + std::to_string(c) +
+                                   " have the same value " + std::to_string(value));
+            if (i + 1 == n && lastZ != mDims.d - 1)
+                return bad(at, "the last run of column " + std::to_string(c) + " ends at z " + std::to_string(lastZ) + ", not " +
+                                   std::to_string(mDims.d - 1));
+            prevValue = value, prevZ = int64_t(lastZ);
+        }
+    }
+    QS_RETURN_IF_ERROR(zeroTail(l.data, runs * runBits, "the padding after the last run"));
+    return zeros(l.data + (runs * runBits + 7) / 8, l.total, "the padding after Runs");
+}
+
 }  // namespace
 
 Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrType type, const std::string& what) {
@@ -789,7 +947,8 @@ Status checkBrick(std::span<const uint8_t> payload, const BrickDims& dims, AttrT
         case uint8_t(PayloadLayout::kBlocks): return c.blocks(blocks);
         case uint8_t(PayloadLayout::kPacked): return c.packed();
         case uint8_t(PayloadLayout::kDictionary): return c.dictionary(blocks);
-        default: return c.bad(9, "Layout " + std::to_string(payload[9]) + " is not 0, 1 or 2");
+        case uint8_t(PayloadLayout::kColumnRuns): return c.columnRuns();
+        default: return c.bad(9, "Layout " + std::to_string(payload[9]) + " is not 0, 1, 2 or 3");
     }
 }
 
@@ -805,6 +964,15 @@ BrickView::BrickView(const uint8_t* payload, const BrickDims& dims, AttrType typ
             break;
         }
         case PayloadLayout::kPacked: mFields = payload + kHeaderBytes; break;
+        case PayloadLayout::kColumnRuns: {
+            mTopBits = payload[11];
+            mCountBits = payload[12];
+            const RunsLayout l = runsLayoutFor(dims, mBits, mCountBits, 0);
+            mCounts = payload + l.counts;
+            mOffsets = payload + l.groupOffsets;
+            mFields = payload + align8(l.groupOffsets + (l.groups + 1) * mOffsetBytes);
+            break;
+        }
         case PayloadLayout::kDictionary: {
             const DictionaryLayout l = dictionaryLayoutFor(dims, loadLe<uint32_t>(payload + 12), 0);
             mFields = payload + l.indices;
@@ -822,6 +990,35 @@ uint64_t BrickView::entryOffset(uint64_t b) const {
 
 uint32_t BrickView::packedValue(uint64_t voxel) const { return uint32_t(readBits(mFields, voxel * mBits, mBits)); }
 
+uint64_t BrickView::firstRun(uint64_t column, uint64_t& count) const {
+    const uint64_t g = column / kGroupBlocks;
+    uint64_t first = loadOffset(mOffsets + mOffsetBytes * g, mOffsetBytes);
+    for (uint64_t c = g * kGroupBlocks; c < column; ++c) first += readBits(mCounts, c * mCountBits, mCountBits);
+    count = readBits(mCounts, column * mCountBits, mCountBits);
+    return first;
+}
+
+namespace {
+// The value of the first of runs [first, first + count) whose last z is at least z.
+inline uint32_t searchRuns(const uint8_t* runs, uint32_t valueBits, uint32_t topBits, uint64_t first, uint64_t count,
+                           uint32_t z) {
+    const uint32_t runBits = valueBits + topBits;
+    uint64_t lo = first, hi = first + count - 1;  // the last run ends at the top
+    while (lo < hi) {
+        const uint64_t mid = lo + (hi - lo) / 2;
+        if (readBits(runs, mid * runBits + valueBits, topBits) >= z) hi = mid;
+        else lo = mid + 1;
+    }
+    return uint32_t(readBits(runs, lo * runBits, valueBits));
+}
+}  // namespace
+
+uint32_t BrickView::runValue(uint32_t x, uint32_t y, uint32_t z) const {
+    uint64_t count = 0;
+    const uint64_t first = firstRun(uint64_t(y) * mDims.w + x, count);
+    return searchRuns(mFields, mBits, mTopBits, first, count, z);
+}
+
 const uint8_t* BrickView::blockData(uint64_t b) const {
     if (mLayout == PayloadLayout::kDictionary) return mData + entryOffset(b) + 1;
     const uint64_t g = b / kGroupBlocks;
@@ -831,6 +1028,18 @@ const uint8_t* BrickView::blockData(uint64_t b) const {
 }
 
 void BrickView::decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
+    if (mLayout == PayloadLayout::kColumnRuns) {
+        const uint32_t nbx = mDims.nbx(), nby = mDims.nby();
+        const uint32_t bx = uint32_t(block % nbx), by = uint32_t((block / nbx) % nby), bz = uint32_t(block / (uint64_t(nbx) * nby));
+        for (uint32_t i = 0; i < 16; ++i) {
+            const uint32_t x = std::min(4 * bx + (i & 3), mDims.w - 1), y = std::min(4 * by + (i >> 2), mDims.h - 1);
+            uint64_t count = 0;
+            const uint64_t first = firstRun(uint64_t(y) * mDims.w + x, count);
+            for (uint32_t lz = 0; lz < 4; ++lz)
+                values[i + 16 * lz] = searchRuns(mFields, mBits, mTopBits, first, count, std::min(4 * bz + lz, mDims.d - 1));
+        }
+        return;
+    }
     if (mLayout != PayloadLayout::kPacked) {
         if (mLayout == PayloadLayout::kBlocks) return decodeBlock(mHeaders[block], blockData(block), mType, values);
         const uint8_t* entry = mData + entryOffset(block);

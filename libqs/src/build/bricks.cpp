@@ -146,6 +146,34 @@ public:
         }
     }
 
+    // The runs of column (x, y) over [z0, z1), z from z0 (a brick's column, layout 3).
+    void columnRuns(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std::vector<bk::Run>& out) const {
+        out.clear();
+        const uint64_t c = uint64_t(y) * mSbr.dims().w + x;
+        const auto tops = mSbr.tops(c);
+        const auto attrs = mSbr.attrs(c);
+        for (size_t r = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());; ++r) {
+            out.push_back({index(attrs[r]), std::min(tops[r], z1) - 1 - z0});
+            if (tops[r] >= z1) return;
+        }
+    }
+    // The size of a column-runs brick (layout 3) over rectangle r × [z0, z1): its runs
+    // counted, values at the palette's bit width.
+    uint64_t runsBrickBytes(const Rect& r, uint32_t z0, uint32_t z1) const {
+        uint64_t runs = 0;
+        uint32_t most = 0;
+        for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
+            for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
+                const auto tops = mSbr.tops(uint64_t(y) * mSbr.dims().w + x);
+                const auto first = std::upper_bound(tops.begin(), tops.end(), z0);
+                const uint32_t n = uint32_t(std::upper_bound(first, tops.end(), z1 - 1) - first) + 1;
+                runs += n, most = std::max(most, n);
+            }
+        const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, bk::bitWidthOf(uint32_t(mPalette.size() - 1)),
+                                                   bk::bitWidthOf(most), runs);
+        return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
+    }
+
     // For z in [z0, z1): the palette index of slice z of rectangle r where every column of
     // r holds the same one there, else UINT32_MAX. O(columns × (z1 − z0)).
     std::vector<uint32_t> uniformSlices(const Rect& r, uint32_t z0, uint32_t z1) const {
@@ -343,6 +371,12 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         return uint64_t(sum) + bk::kHeaderBytes + 16;
     };
     auto candidate = [&](uint64_t i) { return zlo[i] < zhi[i] && stack[i] > kBrickRecordBytes + bk::kHeaderBytes; };
+    // Where columns hold long runs, a brick of column runs (layout 3) beats the blocks:
+    // its size, counted exactly but for the values' bit width, of every candidate.
+    std::vector<uint64_t> runsBytes(n, UINT64_MAX);
+    detail::parallelFor(n, threads, [&](uint64_t i) {
+        if (candidate(i)) runsBytes[i] = columns.runsBrickBytes(rects[i], zlo[i], zhi[i]);
+    });
 
     // Bottom-up: the estimated best of keeping (with the children's best) and a brick.
     std::vector<uint64_t> best(n, 0);
@@ -354,7 +388,7 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         }
         best[i] = keep;
         if (!candidate(i)) continue;
-        const uint64_t brick = kBrickRecordBytes + estimate(rects[i], zlo[i], zhi[i]);
+        const uint64_t brick = kBrickRecordBytes + std::min(estimate(rects[i], zlo[i], zhi[i]), runsBytes[i]);
         if (brick < keep) best[i] = brick, chosen[i] = 1;
     }
 
@@ -379,12 +413,15 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
     uint64_t saved = 0;
     auto encodeRange = [&](const Rect& r, uint32_t z0, uint32_t z1, std::vector<uint8_t>& payload) {
         const bk::BrickDims bd{r.w, r.h, z1 - z0};
+        const bk::ColumnGather runs = [&](uint32_t x, uint32_t y, std::vector<bk::Run>& out) {
+            columns.columnRuns(r.x0 + x, r.y0 + y, z0, z1, out);
+        };
         return bk::encodeBrick(
             bd, type,
             [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
                 columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v);
             },
-            threads, payload);
+            threads, payload, bk::kAllLayouts, &runs);
     };
     // A leaf of `pieces` over [z0, ...): its bricks encoded, its cost (node, intervals,
     // brick records and payloads).

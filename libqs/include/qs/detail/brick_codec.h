@@ -23,9 +23,16 @@
 //   ((entries + 1) × 4|8), then the distinct blocks, each its header byte and payload, in
 //   order of first use, 8 zero bytes and padding. A block is index → offset → entry.
 //
+//   Layout 3 (column runs): the 16-byte header (Offset_Bytes, Value_Bits at byte 10,
+//   Top_Bits at 11, Count_Bits at 12), the run count of every column at Count_Bits bits,
+//   Group_Offsets (the first run of every 16 columns, (groups + 1) × 4|8), then every
+//   column's runs bottom to top, each its value (Value_Bits) and its last z (Top_Bits)
+//   in one field, 8 zero bytes and padding. A voxel is a count sum and a binary search
+//   over its column's runs: the layout of data whose columns hold long runs (an SBR).
+//
 // The encoder sizes every layout exactly and writes the smallest (ties to the lower
 // Layout): packed wins on noise (about Bits bits per voxel), the dictionary on repetitive
-// data (a few bits per block).
+// data (a few bits per block), column runs on data of long runs along z.
 //
 // Blocks are in order bx fastest, then by, then bz; a group is 16 consecutive blocks.
 // A block's payload starts at its group's offset plus the sizes of the blocks before it
@@ -75,8 +82,8 @@ inline constexpr uint32_t kPadBytes = 8;          // zero bytes after the block 
 inline constexpr uint32_t kHeaderBytes = 16;      // Num_Blocks, Offset_Bytes, Layout, ...
 
 // The Layout byte (offset 9) of a brick payload.
-enum class PayloadLayout : uint8_t { kBlocks = 0, kPacked = 1, kDictionary = 2 };
-inline constexpr uint32_t kLayoutCount = 3;
+enum class PayloadLayout : uint8_t { kBlocks = 0, kPacked = 1, kDictionary = 2, kColumnRuns = 3 };
+inline constexpr uint32_t kLayoutCount = 4;
 // Sets of layouts an encoder may choose from: bit L stands for layout L.
 inline constexpr uint32_t kAllLayouts = (1u << kLayoutCount) - 1;
 inline constexpr uint32_t kBlocksOnly = 1u << uint32_t(PayloadLayout::kBlocks);
@@ -138,16 +145,40 @@ struct DictionaryLayout {
 };
 DictionaryLayout dictionaryLayoutFor(const BrickDims& dims, uint64_t entries, uint64_t entryDataSize);
 
+// Offsets of the arrays of a Layout 3 payload: `runs` runs over the grid's columns, each
+// field valueBits + topBits bits, the run counts at countBits bits.
+struct RunsLayout {
+    uint64_t columns = 0, groups = 0, runs = 0;
+    uint32_t valueBits = 0, topBits = 0, countBits = 0;
+    uint32_t offsetBytes = 4;  // 4 when runs < 2^32, else 8
+    uint64_t counts = kHeaderBytes, groupOffsets = 0, data = 0, total = 0;
+    uint32_t runBits() const { return valueBits + topBits; }
+};
+// Bit width of v (0 for 0).
+inline uint32_t bitWidthOf(uint64_t v) { return v ? 64u - uint32_t(__builtin_clzll(v)) : 0u; }
+// Most bits of a run field: a reader loads a field with one 8-byte read.
+inline constexpr uint32_t kMaxRunBits = 57;
+RunsLayout runsLayoutFor(const BrickDims& dims, uint32_t valueBits, uint32_t countBits, uint64_t runs);
+
 // Fills the 64 values of block (bx, by, bz), edge voxels clamped (x fastest). Must be
 // safe to call from several threads at once.
 using BlockGather = std::function<void(uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&values)[kBlockVoxels])>;
 
+// One run of a column: its value and its last z (the run ends at lastZ, inclusive).
+struct Run {
+    uint32_t value = 0, lastZ = 0;
+};
+// Replaces `runs` with the runs of column (x, y) of the grid, bottom to top: adjacent
+// runs differ in value and the last ends at d − 1. Safe from several threads at once.
+using ColumnGather = std::function<void(uint32_t x, uint32_t y, std::vector<Run>& runs)>;
+
 // Encodes a brick: the payload of format-spec/codec-brick.md, `threads` workers (0: all),
 // in the smallest of the layouts in `layouts` (bit L: layout L; ties to the lower number).
-// The file format's writer uses kAllLayouts; the block444 baseline kBlocksOnly.
+// The file format's writer uses kAllLayouts; the block444 baseline kBlocksOnly. Layout 3
+// reads the columns from `columns` where given (faster), else from the blocks.
 // Errors: kOutOfMemory.
 Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
-                   std::vector<uint8_t>& payload, uint32_t layouts = kAllLayouts);
+                   std::vector<uint8_t>& payload, uint32_t layouts = kAllLayouts, const ColumnGather* columns = nullptr);
 
 // Checks that `payload` is a complete, canonical brick payload for these dims and type
 // (codec-brick.md "Checks"). Errors: kTruncated (shorter than its own arrays), kCorrupt;
@@ -166,8 +197,8 @@ public:
     uint64_t blockIndex(uint32_t bx, uint32_t by, uint32_t bz) const {
         return (uint64_t(bz) * mDims.nby() + by) * mDims.nbx() + bx;
     }
-    // The header byte and the payload of a block: layouts 0 and 2 (a packed payload has
-    // no block codes).
+    // The header byte and the payload of a block: layouts 0 and 2 (packed and column-run
+    // payloads have no block codes).
     uint8_t header(uint64_t block) const {
         return mLayout == PayloadLayout::kBlocks ? mHeaders[block] : mData[entryOffset(block)];
     }
@@ -175,6 +206,7 @@ public:
     // Voxel (x, y, z) of the brick, 0 <= x < w, 0 <= y < h, 0 <= z < d.
     uint32_t sample(uint32_t x, uint32_t y, uint32_t z) const {
         if (mLayout == PayloadLayout::kPacked) return packedValue((uint64_t(z) * mDims.h + y) * mDims.w + x);
+        if (mLayout == PayloadLayout::kColumnRuns) return runValue(x, y, z);
         const uint64_t b = blockIndex(x >> 2, y >> 2, z >> 2);
         return sampleBlock(header(b), blockData(b), mType, (x & 3) | (y & 3) << 2 | (z & 3) << 4);
     }
@@ -184,13 +216,18 @@ public:
 
 private:
     uint32_t packedValue(uint64_t voxel) const;
+    uint32_t runValue(uint32_t x, uint32_t y, uint32_t z) const;  // layout 3
+    // Layout 3: the first run of column c and the number of its runs.
+    uint64_t firstRun(uint64_t column, uint64_t& count) const;
     uint64_t entryOffset(uint64_t block) const;  // layout 2: the block's entry in mData
 
     BrickDims mDims;
     AttrType mType = AttrType::kU8;
     PayloadLayout mLayout = PayloadLayout::kBlocks;
     uint32_t mOffsetBytes = 4;
-    uint32_t mBits = 0;                   // layout 1: Bits; layout 2: Index_Bits
+    uint32_t mBits = 0;                   // layout 1: Bits; layout 2: Index_Bits; layout 3: Value_Bits
+    uint32_t mTopBits = 0, mCountBits = 0;  // layout 3
+    const uint8_t* mCounts = nullptr;       // layout 3: the run counts (mFields: the runs, mOffsets: Group_Offsets)
     const uint8_t* mHeaders = nullptr;    // layout 0: Headers
     const uint8_t* mOffsets = nullptr;    // layout 0: Group_Offsets; layout 2: Entry_Offsets
     const uint8_t* mFields = nullptr;     // layout 1: the values; layout 2: the indices
