@@ -513,7 +513,8 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     const SizeTable& sizes = sizeTable(type);
 
     // The exact size of every allowed layout; the smallest wins, ties to the lower one.
-    uint64_t size[kLayoutCount] = {UINT64_MAX, UINT64_MAX, UINT64_MAX};
+    uint64_t size[kLayoutCount];
+    std::fill(std::begin(size), std::end(size), UINT64_MAX);
     const Layout l = layoutFor(dims, dataSize);
     if (layouts & kBlocksOnly) size[0] = l.total;
     const uint32_t bits = bitWidth(maxValue);
@@ -585,9 +586,10 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
         rl = runsLayoutFor(dims, bitWidth(maxRunValue), bitWidth(maxCount), total);
         if (rl.runBits() <= kMaxRunBits) size[3] = rl.total;
     }
-    uint32_t chosen = 0;
-    for (uint32_t k = 1; k < kLayoutCount; ++k)
-        if (size[k] < size[chosen]) chosen = k;
+    uint32_t chosen = kLayoutCount;
+    for (uint32_t k = 0; k < kLayoutCount; ++k)
+        if (size[k] != UINT64_MAX && (chosen == kLayoutCount || size[k] < size[chosen])) chosen = k;
+    if (chosen == kLayoutCount) chosen = 0, size[0] = l.total;  // no allowed layout applies: the blocks
     try {
         payload.assign(size_t(size[chosen]), 0);
     } catch (const std::bad_alloc&) {

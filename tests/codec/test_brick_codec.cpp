@@ -126,6 +126,7 @@ uint32_t valueAt(const BrickCase& c, uint32_t x, uint32_t y, uint32_t z) {
         case 2: return uint32_t(m / 3);
         case 3: return uint32_t(std::min<uint64_t>(m, 5 + 2 * x + 3 * y + z));
         case 5: return uint32_t((z + (x * x + 2 * y * y) / 23) / 3 % 9);  // curved layers
+        case 6: return uint32_t((z + (x * 2654435761u ^ y * 40503u) % 29) / 7 % 5 * (m / 5));  // thick strata: runs of 7 along z
         default: return uint32_t(((x & 3) * 5 + (y & 3) * 3 + (z & 3) * 7) % 11 * (m / 11));  // 4 x 4 x 4 tiles
     }
 }
@@ -211,8 +212,21 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
                     }
                 }
         const uint32_t bits = maxValue ? 32u - uint32_t(__builtin_clz(maxValue)) : 0u;
+        // Column runs: every column's runs counted here.
+        uint64_t runs = 0;
+        uint32_t mostRuns = 0;
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                uint32_t n = 1;
+                for (uint32_t z = 1; z < d.d; ++z) n += valueAt(c, x, y, z) != valueAt(c, x, y, z - 1);
+                runs += n, mostRuns = std::max(mostRuns, n);
+            }
+        const b4::RunsLayout rl = b4::runsLayoutFor(d, bits, b4::bitWidthOf(mostRuns), runs);
+        EXPECT_EQ(rl.total, (((16 + (uint64_t(d.w) * d.h * rl.countBits + 7) / 8 + 7) / 8 * 8 +
+                              ((uint64_t(d.w) * d.h + 15) / 16 + 1) * 4 + 7) / 8 * 8 +
+                                 (runs * (bits + b4::bitWidthOf(d.d - 1)) + 7) / 8 + 8 + 7) / 8 * 8);
         const uint64_t expected[b4::kLayoutCount] = {b4::layoutFor(d, blockData).total, b4::packedSize(d, bits),
-                                                     b4::dictionaryLayoutFor(d, distinct.size(), entryData).total};
+                                                     b4::dictionaryLayoutFor(d, distinct.size(), entryData).total, rl.total};
         EXPECT_EQ(b4::packedSize(d, bits), (16 + (uint64_t(d.w) * d.h * d.d * bits + 7) / 8 + 8 + 7) / 8 * 8);
         std::vector<uint8_t> forced[b4::kLayoutCount];
         for (uint32_t layout = 0; layout < b4::kLayoutCount; ++layout) {
@@ -224,6 +238,23 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
                 EXPECT_EQ(forced[layout][10], bits);
             } else if (layout == 2) {
                 EXPECT_EQ(forced[layout][12] | forced[layout][13] << 8, int(distinct.size()));
+            } else if (layout == 3) {
+                EXPECT_EQ(forced[layout][10], bits);
+                EXPECT_EQ(forced[layout][11], b4::bitWidthOf(d.d - 1));
+                EXPECT_EQ(forced[layout][12], b4::bitWidthOf(mostRuns));
+                // The columns' runs given directly (as the builder gives them) make the same bytes.
+                const b4::ColumnGather columns = [&](uint32_t x, uint32_t y, std::vector<b4::Run>& out) {
+                    out.clear();
+                    for (uint32_t z = 0; z < d.d; ++z) {
+                        const uint32_t v = valueAt(c, x, y, z);
+                        if (!out.empty() && out.back().value == v) out.back().lastZ = z;
+                        else out.push_back({v, z});
+                    }
+                };
+                std::vector<uint8_t> direct;
+                ASSERT_TRUE(b4::encodeBrick(d, c.type, [](uint32_t, uint32_t, uint32_t, uint32_t (&)[b4::kBlockVoxels]) {},
+                                            0, direct, 1u << layout, &columns));
+                EXPECT_EQ(direct, forced[layout]);
             }
             expectBrickHolds(c, forced[layout]);
             if (HasFatalFailure()) return;
@@ -238,24 +269,28 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
 }
 
 std::string brickCaseName(const ::testing::TestParamInfo<std::tuple<AttrType, int>>& info) {
-    static const char* const kKinds[] = {"layers", "noise", "constant", "plane", "tiles", "curved"};
+    static const char* const kKinds[] = {"layers", "noise", "constant", "plane", "tiles", "curved", "strata"};
     return std::string(attrTypeName(std::get<0>(info.param))) + "_" + kKinds[std::get<1>(info.param)];
 }
 
 INSTANTIATE_TEST_SUITE_P(TypesKinds, BrickTest,
                          ::testing::Combine(::testing::Values(AttrType::kU8, AttrType::kU16, AttrType::kU32),
-                                            ::testing::Values(0, 1, 2, 3, 4, 5)),
+                                            ::testing::Values(0, 1, 2, 3, 4, 5, 6)),
                          brickCaseName);
 
 // Each layout wins where it should.
 TEST(Brick, EachLayoutWinsWhereItShould) {
     const b4::BrickDims d{33, 29, 19};
-    EXPECT_EQ(encodeCase({d, AttrType::kU8, 5})[9], 0) << "curved layers: the block codes";
-    EXPECT_EQ(encodeCase({d, AttrType::kU16, 5})[9], 1) << "the same in u16: packed at 4 bits beats min delta's 16-bit Min";
+    EXPECT_EQ(encodeCase({d, AttrType::kU8, 3}, 0, 0b1011)[9], 0) << "a plane, but for the dictionary: the block codes";
+    EXPECT_EQ(encodeCase({d, AttrType::kU8, 5})[9], 3) << "curved layers, runs of 3 along z: column runs";
+    EXPECT_EQ(encodeCase({d, AttrType::kU16, 5}, 0, 7)[9], 1)
+        << "the same in u16 without column runs: packed at 4 bits beats min delta's 16-bit Min";
     EXPECT_EQ(encodeCase({d, AttrType::kU8, 0})[9], 2) << "layers repeating along x and y: the dictionary";
     EXPECT_EQ(encodeCase({d, AttrType::kU32, 2}).size(), 40u) << "a constant brick: one entry, no indices";
     EXPECT_EQ(encodeCase({d, AttrType::kU8, 1})[9], 1) << "noise over every value: packed";
     EXPECT_EQ(encodeCase({d, AttrType::kU16, 4})[9], 2) << "repeated tiles: the dictionary";
+    EXPECT_EQ(encodeCase({d, AttrType::kU8, 6})[9], 3) << "thick strata, runs of 7 along z: column runs";
+    EXPECT_EQ(encodeCase({d, AttrType::kU32, 6})[9], 3) << "the same in u32";
     // A packed u8 noise brick costs one byte a voxel and 24 bytes more, at most.
     EXPECT_LE(encodeCase({d, AttrType::kU8, 1}).size(), uint64_t(d.w) * d.h * d.d + 24 + 7);
 }
@@ -314,6 +349,13 @@ TEST(Brick, EveryDefectIsCaught) {
     EXPECT_FALSE(b4::checkBrick(with(8, 8, 1), c.dims, c.type, "brick"));
     EXPECT_FALSE(b4::checkBrick(good, {13, 11, 13}, c.type, "brick"));
     EXPECT_FALSE(b4::checkBrick(good, c.dims, AttrType::kU16, "brick"));
+}
+
+// Bit field [pos, pos + k) of a bit array (k <= 57).
+uint64_t readField(const uint8_t* p, uint64_t pos, uint32_t k) {
+    uint64_t v = 0;
+    for (uint32_t i = 0; i < k; ++i) v |= uint64_t((p[(pos + i) / 8] >> ((pos + i) % 8)) & 1) << i;
+    return v;
 }
 
 std::vector<uint8_t> patched(std::vector<uint8_t> p, size_t at, uint64_t value, size_t size) {
@@ -375,6 +417,60 @@ TEST(Brick, EveryDictionaryDefectIsCaught) {
     expectDefectsCaught(good, c, cases);
 }
 
+// Bits [pos, pos + k) of a bit array set to v.
+std::vector<uint8_t> patchedBits(std::vector<uint8_t> p, size_t start, uint64_t pos, uint32_t k, uint64_t v) {
+    for (uint32_t i = 0; i < k; ++i) {
+        uint8_t& byte = p[start + (pos + i) / 8];
+        const uint8_t bit = uint8_t(1u << ((pos + i) % 8));
+        byte = ((v >> i) & 1) ? uint8_t(byte | bit) : uint8_t(byte & ~bit);
+    }
+    return p;
+}
+
+TEST(Brick, EveryColumnRunsDefectIsCaught) {
+    const BrickCase c{{13, 11, 20}, AttrType::kU8, 6};  // thick strata: 2 to 4 runs a column
+    const std::vector<uint8_t> good = encodeCase(c, 0, 1u << 3);
+    ASSERT_EQ(good[9], 3);
+    const uint32_t valueBits = good[10], topBits = good[11], countBits = good[12];
+    ASSERT_EQ(topBits, 5u);
+    const b4::RunsLayout l0 = b4::runsLayoutFor(c.dims, valueBits, countBits, 0);
+    uint32_t runs = 0;
+    std::memcpy(&runs, good.data() + l0.groupOffsets + 4 * l0.groups, 4);
+    const b4::RunsLayout l = b4::runsLayoutFor(c.dims, valueBits, countBits, runs);
+    ASSERT_EQ(good.size(), l.total);
+    const uint32_t runBits = valueBits + topBits;
+    auto count = [&](uint64_t col) { return uint32_t(readField(good.data() + l.counts, col * countBits, countBits)); };
+    ASSERT_GE(count(0), 2u) << "column 0 needs two runs";
+    const uint64_t run0 = readField(good.data() + l.data, 0, runBits);
+    const uint64_t countEnd = 16 + (l.columns * countBits + 7) / 8;
+    std::vector<Damage> cases = {
+        {"Offset_Bytes 5", ErrorCode::kCorrupt, patched(good, 8, 5, 1)},
+        {"Value_Bits 9", ErrorCode::kCorrupt, patched(good, 10, 9, 1)},
+        {"Top_Bits one more", ErrorCode::kCorrupt, patched(good, 11, topBits + 1, 1)},
+        {"Count_Bits 0", ErrorCode::kCorrupt, patched(good, 12, 0, 1)},
+        {"a reserved byte", ErrorCode::kCorrupt, patched(good, 13, 1, 1)},
+        {"Group_Offsets[1] one more", ErrorCode::kCorrupt, patched(good, l.groupOffsets + 4, good[l.groupOffsets + 4] + 1u, 1)},
+        {"column 0 has no run", ErrorCode::kCorrupt, patchedBits(good, l.counts, 0, countBits, 0)},
+        {"column 0 has one run more", ErrorCode::kCorrupt, patchedBits(good, l.counts, 0, countBits, count(0) + 1)},
+        {"Num_Runs past the payload", ErrorCode::kTruncated, patched(good, l.groupOffsets + 4 * l.groups, 13 * 11 * 20, 4)},
+        {"Num_Runs above the voxels", ErrorCode::kCorrupt, patched(good, l.groupOffsets + 4 * l.groups, 13 * 11 * 20 + 1, 4)},
+        {"run 0 ends at the top (run 1 no higher)", ErrorCode::kCorrupt,
+         patchedBits(good, l.data, valueBits, topBits, c.dims.d - 1)},
+        {"run 1 has run 0's value", ErrorCode::kCorrupt, patchedBits(good, l.data, runBits, valueBits, run0 & ((1u << valueBits) - 1))},
+        {"the last run of column 0 ends below the top", ErrorCode::kCorrupt,
+         patchedBits(good, l.data, uint64_t(count(0) - 1) * runBits + valueBits, topBits, c.dims.d - 2)},
+        {"a non-zero guard byte", ErrorCode::kCorrupt, patched(good, good.size() - 1, 1, 1)},
+        {"one byte more", ErrorCode::kCorrupt, [&] { auto p = good; p.push_back(0); return p; }()},
+    };
+    if ((l.columns * countBits) % 8)
+        cases.push_back({"a bit after the last count", ErrorCode::kCorrupt, patched(good, countEnd - 1, good[countEnd - 1] | 0x80, 1)});
+    if ((uint64_t(runs) * runBits) % 8) {
+        const uint64_t end = l.data + (uint64_t(runs) * runBits + 7) / 8;
+        cases.push_back({"a bit after the last run", ErrorCode::kCorrupt, patched(good, end - 1, good[end - 1] | 0x80, 1)});
+    }
+    expectDefectsCaught(good, c, cases);
+}
+
 // Under a check that passes, any header bytes decode inside the payload: every header
 // byte valid for the type, in every block, with the data sizes fixed up to match.
 TEST(Brick, AnyValidHeadersDecodeInBounds) {
@@ -404,4 +500,5 @@ TEST(Brick, AnyValidHeadersDecodeInBounds) {
 }
 
 }  // namespace
+
 }  // namespace qs
