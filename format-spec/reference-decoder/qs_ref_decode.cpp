@@ -546,8 +546,58 @@ std::vector<uint32_t> decodeBrick(const uint8_t* p, uint64_t size, uint32_t W, u
     if (bxN * byN > UINT64_MAX / bzN || le(p, 8) != bxN * byN * bzN) bad("Num_Blocks");
     const uint64_t n = bxN * byN * bzN, voxels = uint64_t(W) * H * D;
     const uint32_t layout = p[9];
-    if (layout > 2) bad("Layout " + str(layout));
+    if (layout > 3) bad("Layout " + str(layout));
     std::vector<uint32_t> out;  // allocated once the checks passed
+
+    // Layout 3 (column runs): a count per column, offsets per 16 columns, the runs.
+    if (layout == 3) {
+        const uint32_t ob3 = p[8], vb = p[10], tb = p[11], cb = p[12];
+        if (ob3 != 4 && ob3 != 8) bad("Offset_Bytes");
+        if (vb > 8 * A) bad("Value_Bits");
+        if (tb != bitWidth(D - 1)) bad("Top_Bits");
+        if (cb == 0 || cb > bitWidth(D)) bad("Count_Bits");
+        if (vb + tb > 57) bad("Run_Bits above 57");
+        zeros(13, 16, "reserved byte");
+        const uint64_t columns = uint64_t(W) * H, groups = ceilDiv(columns, 16);
+        const uint64_t countBytes = ceilDiv(columns * cb, 8), G = align8(16 + countBytes), offsetsEnd = G + (groups + 1) * ob3;
+        if (offsetsEnd > size) bad("counts and group offsets do not fit");
+        zeroTail(16, columns * cb, "bits after the last count");
+        zeros(16 + countBytes, G, "padding after Counts");
+        const uint64_t runs = le(p + G + groups * ob3, int(ob3));
+        if (runs > voxels) bad("Num_Runs " + str(runs));
+        if (ob3 != (runs < (uint64_t(1) << 32) ? 4u : 8u)) bad("Offset_Bytes is not canonical");
+        const uint32_t rb = vb + tb;
+        const uint64_t R = align8(offsetsEnd), runBytes = ceilDiv(runs * rb, 8);
+        if (size != align8(R + runBytes + 8)) bad("size " + str(size));
+        zeros(offsetsEnd, R, "padding after Group_Offsets");
+        uint64_t pos = 0;
+        for (uint64_t c = 0; c < columns; ++c) {
+            if (c % 16 == 0 && le(p + G + (c / 16) * ob3, int(ob3)) != pos) bad("Group_Offsets[" + str(c / 16) + "]");
+            const uint64_t k = bits(p + 16, c, cb);
+            if (k == 0 || k > D) bad("column " + str(c) + " has " + str(k) + " runs");
+            pos += k;
+        }
+        if (pos != runs) bad("the counts do not sum to Num_Runs");
+        zeroTail(R, runs * rb, "bits after the last run");
+        zeros(R + runBytes, size, "guard or padding");
+        // Each run: value in the low Value_Bits bits, last z above them.
+        out.resize(size_t(voxels));
+        uint64_t r = 0;
+        for (uint64_t c = 0; c < columns; ++c) {
+            const uint64_t k = bits(p + 16, c, cb);
+            uint64_t z = 0, prev = 0;
+            for (uint64_t i = 0; i < k; ++i, ++r) {
+                const uint64_t field = bits(p + R, r, rb);
+                const uint64_t v = vb ? field & (~uint64_t(0) >> (64 - vb)) : 0, last = field >> vb;
+                if (last < z || last >= D) bad("column " + str(c) + ": run " + str(i) + " ends at " + str(last));
+                if (i && v == prev) bad("column " + str(c) + ": runs " + str(i - 1) + " and " + str(i) + " have one value");
+                if (i + 1 == k && last != D - 1) bad("column " + str(c) + ": its last run ends below the top");
+                for (; z <= last; ++z) out[size_t(z * columns + c)] = uint32_t(v);
+                prev = v;
+            }
+        }
+        return out;
+    }
 
     // Layout 1 (packed): every value at Bits bits, x fastest.
     if (layout == 1) {

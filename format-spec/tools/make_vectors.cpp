@@ -126,6 +126,19 @@ Volume checkerVolume(Dims d, AttrType type) {
     return v;
 }
 
+// Columns of long runs whose boundaries no neighbour shares (an integer hash per column
+// shifts them): stacks cannot share them, blocks mix them, column runs (Layout 3) hold them.
+Volume columnRunsVolume(Dims d, AttrType type, uint32_t values) {
+    Volume v = Volume::create({d, type, std::nullopt}).value();
+    for (uint32_t z = 0; z < d.d; ++z)
+        for (uint32_t y = 0; y < d.h; ++y)
+            for (uint32_t x = 0; x < d.w; ++x) {
+                const uint32_t shift = uint32_t((uint64_t(x) * 2654435761u ^ uint64_t(y) * 40503u) % 29);
+                v.set(x, y, z, (z + shift) / 7 % values * 37);
+            }
+    return v;
+}
+
 QuadStack build(const Volume& v, const BuildOptions& o = rawCodecs()) {
     return orThrow(buildQuadStack(v.view(), o), "build");
 }
@@ -507,6 +520,13 @@ std::vector<Valid> validVectors(const fs::path& dir) {
             "format 1.1: brick leaves in the block dictionary layout (Layout 2), a checkerboard of 2-voxel cubes", v,
             bytesOf(build(v, brickLeaves())));
         brickInLayout(out.back().bytes, detail::brick::PayloadLayout::kDictionary);
+    }
+    {
+        Volume v = columnRunsVolume({31, 27, 40}, AttrType::kU16, 6);
+        add("bricks_column_runs_31x27x40_u16.qs",
+            "format 1.1: brick leaves in the column-runs layout (Layout 3), runs of 7 along z shifted per column", v,
+            bytesOf(build(v, brickLeaves())));
+        brickInLayout(out.back().bytes, detail::brick::PayloadLayout::kColumnRuns);
     }
     {
         Volume v = constantBlocksVolume();
@@ -1319,7 +1339,7 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
         auto packedByte = [&](size_t at, uint8_t value) {
             return parts(packed, [&, at, value](FileModel& m) { m.get(kSectionBrickData).bytes[size_t(p0) + at] = value; });
         };
-        add("brick_layout_unknown", E::kCorrupt, "a packed brick whose Layout byte is 3", packedByte(9, 3));
+        add("brick_layout_unknown", E::kCorrupt, "a packed brick whose Layout byte is 4", packedByte(9, 4));
         add("brick_packed_bits", E::kCorrupt, "a packed u8 brick with Bits = 9", packedByte(10, 9));
         add("brick_packed_bits_short", E::kCorrupt, "a packed u8 brick with Bits = 7: its values end 1/8 early",
             packedByte(10, 7));
@@ -1346,6 +1366,40 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
             dictFile([](uint8_t* p) { ++p[10]; }));
         add("brick_dictionary_entry_offset", E::kCorrupt, "a dictionary brick whose Entry_Offsets[1] is one more",
             dictFile([&](uint8_t* p) { ++p[entryOffsets + payload[8]]; }));
+
+        const Bytes& runs = find("bricks_column_runs_31x27x40_u16.qs");
+        const QuadStack qr = orThrow(readMemory(runs), "column-runs vector");
+        const uint32_t rb = brickInLayout(runs, bk::PayloadLayout::kColumnRuns);
+        const uint64_t r0 = qr.sections().bricks[rb].offset;
+        const uint8_t* rp = qr.sections().brickData.data() + r0;
+        const uint32_t valueBits = rp[10], topBits = rp[11], countBits = rp[12];
+        layout::Rect rrect{};  // the rectangle of the node whose interval holds brick rb
+        const std::vector<layout::Rect> rects = qr.nodeRects();
+        for (uint64_t nd = 0; nd < qr.nodeCount(); ++nd)
+            for (uint32_t i = qr.sections().nodes[nd].firstInterval; i < qr.sections().nodes[nd + 1].firstInterval; ++i)
+                if (qr.sections().intervals[i].attr == layout::kBrickAttr + rb) rrect = rects[nd];
+        const bk::RunsLayout rl = bk::runsLayoutFor({rrect.w, rrect.h, qr.sections().bricks[rb].depth}, valueBits, countBits, 0);
+        if (rl.countBits == 0 || valueBits == 0) throw std::runtime_error("the column-runs vector's brick has no fields");
+        auto runsFile = [&](const std::function<void(uint8_t*)>& patch) {
+            return parts(runs, [&](FileModel& m) { patch(m.get(kSectionBrickData).bytes.data() + r0); });
+        };
+        add("brick_runs_top_bits", E::kCorrupt, "a column-runs brick whose Top_Bits is one more than the depth needs",
+            runsFile([](uint8_t* p) { ++p[11]; }));
+        add("brick_runs_count_bits", E::kCorrupt, "a column-runs brick with Count_Bits = 0",
+            runsFile([](uint8_t* p) { p[12] = 0; }));
+        add("brick_runs_group_offset", E::kCorrupt, "a column-runs brick whose Group_Offsets[1] is one more",
+            runsFile([&](uint8_t* p) { ++p[rl.groupOffsets + rp[8]]; }));
+        add("brick_runs_same_value", E::kCorrupt, "a column-runs brick whose column 0 has two adjacent runs of one value",
+            runsFile([&](uint8_t* p) {
+                // Run 1's value field (Value_Bits bits at bit Value_Bits + Top_Bits) set to run 0's.
+                const uint64_t data = (rl.groupOffsets + (rl.groups + 1) * rp[8] + 7) / 8 * 8;
+                for (uint32_t i = 0; i < valueBits; ++i) {
+                    const uint64_t from = i, to = valueBits + topBits + i;
+                    const uint32_t bit = (p[data + from / 8] >> (from % 8)) & 1;
+                    uint8_t& byte = p[data + to / 8];
+                    byte = uint8_t(bit ? byte | (1u << (to % 8)) : byte & ~(1u << (to % 8)));
+                }
+            }));
     }
     // Format 1.1: the FEAT gate (quadstack-format.md §15.1) and codec 5 (codec-rice.md
     // "Validation"), one defect per vector, in files whose heightfields are Rice payloads.

@@ -57,6 +57,12 @@ public:
             for (size_t i = 0; i < palette.size(); ++i) mTable[palette[i]] = uint32_t(i);
         }
         const Dims d = sbr.dims();
+        // A lossy SBR may hold empty runs (a top equal to the one below it).
+        const auto& tops = sbr.topArray();
+        const auto& starts = sbr.columnStarts();
+        for (uint64_t c = 0; c + 1 < starts.size() && !mHasEmptyRuns; ++c)
+            for (uint64_t r = starts[c]; r < starts[c + 1]; ++r)
+                if (tops[r] == (r == starts[c] ? 0 : tops[r - 1])) mHasEmptyRuns = true;
         const uint32_t bytes = palette.size() <= 256 ? 1 : palette.size() <= 65536 ? 2 : 0;
         if (!bytes || d.voxels() * bytes > sbr.memoryBytes()) return;
         try {
@@ -152,8 +158,12 @@ public:
         const uint64_t c = uint64_t(y) * mSbr.dims().w + x;
         const auto tops = mSbr.tops(c);
         const auto attrs = mSbr.attrs(c);
+        // A lossy SBR may hold empty runs: skipped, and their neighbours merged.
         for (size_t r = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());; ++r) {
-            out.push_back({index(attrs[r]), std::min(tops[r], z1) - 1 - z0});
+            const uint32_t v = index(attrs[r]), last = std::min(tops[r], z1) - 1 - z0;
+            if (!out.empty() && out.back().lastZ >= last) continue;  // empty
+            if (!out.empty() && out.back().value == v) out.back().lastZ = last;
+            else out.push_back({v, last});
             if (tops[r] >= z1) return;
         }
     }
@@ -162,11 +172,13 @@ public:
     uint64_t runsBrickBytes(const Rect& r, uint32_t z0, uint32_t z1) const {
         uint64_t runs = 0;
         uint32_t most = 0;
+        std::vector<bk::Run> column;
         for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
             for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
                 const auto tops = mSbr.tops(uint64_t(y) * mSbr.dims().w + x);
                 const auto first = std::upper_bound(tops.begin(), tops.end(), z0);
-                const uint32_t n = uint32_t(std::upper_bound(first, tops.end(), z1 - 1) - first) + 1;
+                uint32_t n = uint32_t(std::upper_bound(first, tops.end(), z1 - 1) - first) + 1;
+                if (mHasEmptyRuns) columnRuns(x, y, z0, z1, column), n = uint32_t(column.size());
                 runs += n, most = std::max(most, n);
             }
         const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, bk::bitWidthOf(uint32_t(mPalette.size() - 1)),
@@ -217,6 +229,7 @@ private:
     std::vector<uint32_t> mTable;
     std::vector<uint8_t> mDense8;
     std::vector<uint16_t> mDense16;
+    bool mHasEmptyRuns = false;
 };
 
 // The z range [lo, hi) each node is asked for, over all its columns (empty: lo >= hi).
