@@ -1029,6 +1029,35 @@ const uint8_t* BrickView::blockData(uint64_t b) const {
     return mData + off;
 }
 
+void BrickView::columnRuns(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std::vector<Run>& out) const {
+    out.clear();
+    if (mLayout != PayloadLayout::kColumnRuns) {
+        for (uint32_t z = z0; z < z1; ++z) {
+            const uint32_t v = sample(x, y, z);
+            if (!out.empty() && out.back().value == v) out.back().lastZ = z;
+            else out.push_back({v, z});
+        }
+        return;
+    }
+    uint64_t count = 0;
+    const uint64_t first = firstRun(uint64_t(y) * mDims.w + x, count);
+    const uint32_t runBits = mBits + mTopBits;
+    // The run holding z0, then each run up to the one holding z1 - 1.
+    uint64_t lo = first, hi = first + count - 1;
+    while (lo < hi) {
+        const uint64_t mid = lo + (hi - lo) / 2;
+        if (readBits(mFields, mid * runBits + mBits, mTopBits) >= z0) hi = mid;
+        else lo = mid + 1;
+    }
+    for (uint64_t r = lo; r < first + count; ++r) {
+        const uint64_t field = readBits(mFields, r * runBits, runBits);
+        const uint32_t value = uint32_t(mBits ? field & (~uint64_t(0) >> (64 - mBits)) : 0);
+        const uint32_t last = uint32_t(field >> mBits);
+        out.push_back({value, std::min(last, z1 - 1)});
+        if (last >= z1 - 1) return;
+    }
+}
+
 void BrickView::decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
     if (mLayout == PayloadLayout::kColumnRuns) {
         const uint32_t nbx = mDims.nbx(), nby = mDims.nby();

@@ -161,17 +161,26 @@ void QuadStack::appendBrickRuns(uint32_t attr, const Rect& rect, uint32_t x, uin
     uint32_t bz = 0;
     const detail::brick::BrickView b = brickOf(mSections, mDesc.type, attr, rect, bz);
     const uint32_t fill = mDesc.nodata.value_or(0);
-    for (uint32_t z = z0; z < z1; ++z) {
-        uint32_t value = fill;
-        if (z - bz < b.dims().d) {
-            const uint32_t i = b.sample(x - rect.x0, y - rect.y0, z - bz);
-            if (i < mSections.palette.size()) value = mSections.palette[i];
-        }
-        if (!out.empty() && out.back().value == value && out.back().top == z)
-            ++out.back().top;
+    auto append = [&](uint32_t value, uint32_t bottom, uint32_t top) {
+        if (!out.empty() && out.back().value == value && out.back().top == bottom)
+            out.back().top = top;
         else
-            out.push_back({value, z, z + 1});
+            out.push_back({value, bottom, top});
+    };
+    // Inside the brick its runs; outside it (only in a file that fails §10) the fill.
+    const uint32_t in0 = std::clamp(z0, bz, bz + b.dims().d), in1 = std::clamp(z1, bz, bz + b.dims().d);
+    if (z0 < std::min(in0, z1)) append(fill, z0, std::min(in0, z1));
+    if (in0 < in1) {
+        thread_local std::vector<detail::brick::Run> runs;
+        b.columnRuns(x - rect.x0, y - rect.y0, in0 - bz, in1 - bz, runs);
+        uint32_t bottom = in0;
+        for (const auto& r : runs) {
+            const uint32_t top = bz + r.lastZ + 1;
+            append(r.value < mSections.palette.size() ? mSections.palette[r.value] : fill, bottom, top);
+            bottom = top;
+        }
     }
+    if (std::max(in1, z0) < z1) append(fill, std::max(in1, z0), z1);
 }
 
 inline uint32_t QuadStack::topAt(uint32_t interval, const Rect* path, uint32_t x, uint32_t y) const {

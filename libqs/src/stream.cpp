@@ -263,7 +263,9 @@ private:
             const uint32_t top = std::min(topOf(k), hi);
             if (top <= bottom) continue;
             if (layout::isBrickAttr(iv[k].attr)) {
-                for (uint32_t z = bottom; z < top; ++z) push(mQ.brickValue(iv[k].attr, L.r, x, y, z), z, z + 1);
+                mRuns.clear();
+                mQ.appendBrickRuns(iv[k].attr, L.r, x, y, bottom, top, mRuns);
+                for (const ColumnRun& r : mRuns) push(r.value, r.bottom, r.top);
             } else if (iv[k].attr != layout::kWildcard) {
                 push(iv[k].attr < mSec.palette.size() ? mSec.palette[iv[k].attr] : mFill, bottom, top);
             } else if (d < mLeafDepth) {
@@ -279,6 +281,7 @@ private:
     Rect mTile{};
     uint32_t mZ0 = 0, mZ1 = 0, mFill = 0, mLeafDepth = 0;
     uint32_t mCount = 0, mLast = 0;
+    std::vector<ColumnRun> mRuns;  // a brick piece's runs
 };
 
 Scratch& threadScratch() {

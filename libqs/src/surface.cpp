@@ -144,8 +144,10 @@ private:
                             if (attr == mAttr) {
                                 mOcc.push_back({column, bottom, top});
                             } else if (layout::isBrickAttr(attr)) {  // the unit's voxels of a brick (format 1.1)
-                                for (uint32_t z = bottom; z < top; ++z)
-                                    if (mQ.brickValue(attr, r, gx, gy, z) == mS.palette[mAttr]) mOcc.push_back({column, z, z + 1});
+                                mRuns.clear();
+                                mQ.appendBrickRuns(attr, r, gx, gy, bottom, top, mRuns);
+                                for (const ColumnRun& run : mRuns)
+                                    if (run.value == mS.palette[mAttr]) mOcc.push_back({column, run.bottom, run.top});
                             }
                             else if (attr == layout::kWildcard && o)
                                 o[2 * ordinal[k]] = bottom, o[2 * ordinal[k] + 1] = top;
@@ -164,6 +166,7 @@ private:
     Rect mPath[layout::kMaxDepth];
     std::vector<uint32_t> mTops;
     std::vector<Occ> mOcc;
+    std::vector<ColumnRun> mRuns;  // a brick piece's runs
 };
 
 }  // namespace

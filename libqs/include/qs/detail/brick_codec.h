@@ -212,6 +212,10 @@ public:
     }
     // The 64 values of a block, edge voxels clamped as the encoder completes them.
     void decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const;
+    // Replaces `out` with the runs of column (x, y) for z in [z0, z1), z0 < z1 <= d, bottom
+    // to top, adjacent values different (lastZ in brick coordinates). Layout 3 walks its
+    // runs: O(log runs + runs in the range); the others sample every voxel.
+    void columnRuns(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std::vector<Run>& out) const;
     AttrType type() const { return mType; }
 
 private:
