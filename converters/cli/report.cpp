@@ -82,9 +82,18 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
            << humanBytes(st.brickDataBytes) << " " << pct(st.brickDataBytes);
     os << "\n"
        << "total: " << humanBytes(st.totalBytes) << " = " << formatBpv(st.totalBytes, st.voxels) << " bpv\n";
-    if (st.bricks)
+    if (st.bricks) {
         os << "bricks: " << st.bricks << " (format 1.1), " << st.brickVoxels << " voxels at "
-           << formatBpv(st.brickDataBytes, st.brickVoxels) << " bpv\n";
+           << formatBpv(st.brickDataBytes, st.brickVoxels) << " bpv; layouts:";
+        static const char* const kLayouts[4] = {"blocks", "packed", "dictionary", "column runs"};
+        const char* sep = " ";
+        for (int l = 0; l < 4; ++l) {
+            if (!st.brickLayoutCount[l]) continue;
+            os << sep << st.brickLayoutCount[l] << " " << kLayouts[l];
+            sep = ", ";
+        }
+        os << "\n";
+    }
     if (st.mipmapBytes)
         os << "mipmaps: " << humanBytes(st.mipmapBytes) << " = " << formatBpv(st.mipmapBytes, st.voxels)
            << " bpv (optional section)\n";
@@ -125,6 +134,11 @@ nlohmann::json buildStatsJson(const BuildStats& st) {
             {"palette_size", st.paletteSize},
             {"bricks", st.bricks},
             {"brick_voxels", st.brickVoxels},
+            {"brick_layouts",
+             {{"blocks", st.brickLayoutCount[0]},
+              {"packed", st.brickLayoutCount[1]},
+              {"dictionary", st.brickLayoutCount[2]},
+              {"column_runs", st.brickLayoutCount[3]}}},
             {"codecs", codecCountsJson(st)},
             {"mipmap_bytes", st.mipmapBytes},
             {"lossy",

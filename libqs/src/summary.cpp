@@ -51,6 +51,10 @@ BuildStats summarize(const QuadStack& q) {
     st.heightfieldDataBytes = s.heightfieldData.size_bytes();
     st.paletteBytes = s.palette.size_bytes();
     st.bricks = q.brickCount();
+    for (uint64_t k = 0; k < st.bricks; ++k) {
+        const uint8_t layout = s.brickData[size_t(s.bricks[k].offset) + 9];  // Layout, checked at load
+        if (layout < 4) ++st.brickLayoutCount[layout];
+    }
     st.brickDirBytes = s.bricks.size_bytes();
     st.brickDataBytes = s.brickData.size_bytes();
     st.totalBytes = st.treeBytes + st.gstackBytes + st.heightfieldDirBytes + st.heightfieldDataBytes + st.paletteBytes +

@@ -443,6 +443,13 @@ function(qs_vector_test name rc regex)
 endfunction()
 qs_vector_test(validate_vector 0 "OK" ${QS} validate ${V}/layered_37x29x24_u8_optional.qs)
 qs_vector_test(validate_vector_minor_1_1 0 "OK" ${QS} validate ${V}/minor_1_1_extensions_20x12x10_u8.qs)
+# Bricks by payload layout, in the text and in JSON.
+qs_vector_test(info_brick_layouts 0 "bricks: [0-9]+ \\(format 1.1\\).*; layouts: .*[0-9]+ column runs"
+               ${QS} info ${V}/bricks_column_runs_31x27x40_u16.qs)
+qs_vector_test(info_brick_layouts_json 0 "\"brick_layouts\": {[^}]*\"column_runs\": [1-9]"
+               ${QS} info --json ${V}/bricks_column_runs_31x27x40_u16.qs)
+qs_vector_test(info_brick_layouts_dictionary 0 "layouts: [^\n]*[0-9]+ dictionary"
+               ${QS} info ${V}/bricks_dictionary_37x29x19_u16.qs)
 qs_vector_test(validate_vector_tree_cycle 1 "INVALID: tree-cycle \\(11\\)" ${QS} validate ${V}/invalid/tree_cycle_self.qs)
 qs_vector_test(validate_vector_tops 1 "INVALID: invariant-violation \\(10\\): column" ${QS} validate
                ${V}/invalid/tops_decreasing.qs)

@@ -252,6 +252,8 @@ struct BuildStats {
     uint64_t heightfieldSamples = 0;  // samples over all stored heightfields
     uint64_t paletteSize = 0;
     uint64_t bricks = 0, brickVoxels = 0;  // brick intervals (format 1.1) and the voxels of their bricks
+    // Bricks by payload layout (codec-brick.md: 0 blocks, 1 packed, 2 block dictionary, 3 column runs).
+    uint64_t brickLayoutCount[4] = {};
     // Matching (bottom-up merge)
     uint64_t mergesExact = 0, mergesHeuristic = 0, mergesWithoutMatch = 0;
     uint64_t matchedIntervals = 0;    // terminal intervals moved up (child copies)

@@ -581,6 +581,7 @@ void addStructureStats(const QuadStack& q, BuildStats& st) {
     st.heightfields = s.heightfields, st.inlineTops = s.inlineTops;
     st.heightfieldSamples = s.heightfieldSamples, st.rawHeightfieldBytes = s.rawHeightfieldBytes;
     st.bricks = s.bricks, st.brickVoxels = s.brickVoxels;
+    std::copy(std::begin(s.brickLayoutCount), std::end(s.brickLayoutCount), st.brickLayoutCount);
     st.treeBytes = s.treeBytes, st.gstackBytes = s.gstackBytes, st.heightfieldDirBytes = s.heightfieldDirBytes;
     st.heightfieldDataBytes = s.heightfieldDataBytes, st.paletteBytes = s.paletteBytes;
     st.brickDirBytes = s.brickDirBytes, st.brickDataBytes = s.brickDataBytes, st.totalBytes = s.totalBytes;
