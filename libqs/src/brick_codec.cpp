@@ -1001,9 +1001,9 @@ uint64_t BrickView::firstRun(uint64_t column, uint64_t& count) const {
 }
 
 namespace {
-// The value of the first of runs [first, first + count) whose last z is at least z.
-inline uint32_t searchRuns(const uint8_t* runs, uint32_t valueBits, uint32_t topBits, uint64_t first, uint64_t count,
-                           uint32_t z) {
+// The first of runs [first, first + count) whose last z is at least z: the run holding z.
+inline uint64_t runIndex(const uint8_t* runs, uint32_t valueBits, uint32_t topBits, uint64_t first, uint64_t count,
+                         uint32_t z) {
     const uint32_t runBits = valueBits + topBits;
     uint64_t lo = first, hi = first + count - 1;  // the last run ends at the top
     while (lo < hi) {
@@ -1011,7 +1011,12 @@ inline uint32_t searchRuns(const uint8_t* runs, uint32_t valueBits, uint32_t top
         if (readBits(runs, mid * runBits + valueBits, topBits) >= z) hi = mid;
         else lo = mid + 1;
     }
-    return uint32_t(readBits(runs, lo * runBits, valueBits));
+    return lo;
+}
+// The value of the run holding z.
+inline uint32_t searchRuns(const uint8_t* runs, uint32_t valueBits, uint32_t topBits, uint64_t first, uint64_t count,
+                           uint32_t z) {
+    return uint32_t(readBits(runs, runIndex(runs, valueBits, topBits, first, count, z) * (valueBits + topBits), valueBits));
 }
 }  // namespace
 
@@ -1043,13 +1048,7 @@ void BrickView::columnRuns(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std
     const uint64_t first = firstRun(uint64_t(y) * mDims.w + x, count);
     const uint32_t runBits = mBits + mTopBits;
     // The run holding z0, then each run up to the one holding z1 - 1.
-    uint64_t lo = first, hi = first + count - 1;
-    while (lo < hi) {
-        const uint64_t mid = lo + (hi - lo) / 2;
-        if (readBits(mFields, mid * runBits + mBits, mTopBits) >= z0) hi = mid;
-        else lo = mid + 1;
-    }
-    for (uint64_t r = lo; r < first + count; ++r) {
+    for (uint64_t r = runIndex(mFields, mBits, mTopBits, first, count, z0); r < first + count; ++r) {
         const uint64_t field = readBits(mFields, r * runBits, runBits);
         const uint32_t value = uint32_t(mBits ? field & (~uint64_t(0) >> (64 - mBits)) : 0);
         const uint32_t last = uint32_t(field >> mBits);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <array>
 #include <cstring>
 #include <random>
@@ -221,10 +222,10 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
                 for (uint32_t z = 1; z < d.d; ++z) n += valueAt(c, x, y, z) != valueAt(c, x, y, z - 1);
                 runs += n, mostRuns = std::max(mostRuns, n);
             }
-        const b4::RunsLayout rl = b4::runsLayoutFor(d, bits, b4::bitWidthOf(mostRuns), runs);
+        const b4::RunsLayout rl = b4::runsLayoutFor(d, bits, uint32_t(std::bit_width(mostRuns)), runs);
         EXPECT_EQ(rl.total, (((16 + (uint64_t(d.w) * d.h * rl.countBits + 7) / 8 + 7) / 8 * 8 +
                               ((uint64_t(d.w) * d.h + 15) / 16 + 1) * 4 + 7) / 8 * 8 +
-                                 (runs * (bits + b4::bitWidthOf(d.d - 1)) + 7) / 8 + 8 + 7) / 8 * 8);
+                                 (runs * (bits + uint32_t(std::bit_width(d.d - 1))) + 7) / 8 + 8 + 7) / 8 * 8);
         const uint64_t expected[b4::kLayoutCount] = {b4::layoutFor(d, blockData).total, b4::packedSize(d, bits),
                                                      b4::dictionaryLayoutFor(d, distinct.size(), entryData).total, rl.total};
         EXPECT_EQ(b4::packedSize(d, bits), (16 + (uint64_t(d.w) * d.h * d.d * bits + 7) / 8 + 8 + 7) / 8 * 8);
@@ -240,8 +241,8 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
                 EXPECT_EQ(forced[layout][12] | forced[layout][13] << 8, int(distinct.size()));
             } else if (layout == 3) {
                 EXPECT_EQ(forced[layout][10], bits);
-                EXPECT_EQ(forced[layout][11], b4::bitWidthOf(d.d - 1));
-                EXPECT_EQ(forced[layout][12], b4::bitWidthOf(mostRuns));
+                EXPECT_EQ(forced[layout][11], uint32_t(std::bit_width(d.d - 1)));
+                EXPECT_EQ(forced[layout][12], uint32_t(std::bit_width(mostRuns)));
                 // The columns' runs given directly (as the builder gives them) make the same bytes.
                 const b4::ColumnGather columns = [&](uint32_t x, uint32_t y, std::vector<b4::Run>& out) {
                     out.clear();

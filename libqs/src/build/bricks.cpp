@@ -12,11 +12,12 @@
 //
 // Cost of keeping: the node's records, its subtree's, and the heightfields owned in it
 // (record and payload). Cost of a brick: a node, an interval, a BDIR record and the
-// payload. The payload is estimated from
-// the sizes of the volume's aligned 4 × 4 × 4 blocks, each encoded once (O(voxels)),
-// weighted by their overlap with the brick (O(blocks) per tree level). Then, top-down,
-// a chosen brick is encoded (in the smallest of the codec's payload layouts: block codes,
-// packed values, a block dictionary) and kept only where it is smaller than the node's
+// payload. The payload is estimated as the smaller of the block code's (the sizes of the
+// volume's aligned 4 × 4 × 4 blocks, each encoded once (O(voxels)), weighted by their
+// overlap with the brick, O(blocks) per tree level) and the column runs' (the SBR's runs
+// in the node's columns and z range counted). Then, top-down, a chosen brick is encoded (in
+// the smallest of the codec's payload layouts: block codes, packed values, a block
+// dictionary, column runs) and kept only where it is smaller than the node's
 // subtree of stacks; else its children are considered. So no region grows, and a file
 // whose savings do not pay for the 1.1 sections stays a 1.0 file, byte for byte.
 //
@@ -26,6 +27,7 @@
 // leaf's arrangements (one brick; bricks between the bottom and top slabs; a brick per gap
 // between slabs) are each encoded and priced exactly, and the smallest is kept.
 #include <algorithm>
+#include <bit>
 #include <atomic>
 #include <cstring>
 #include <mutex>
@@ -181,8 +183,8 @@ public:
                 if (mHasEmptyRuns) columnRuns(x, y, z0, z1, column), n = uint32_t(column.size());
                 runs += n, most = std::max(most, n);
             }
-        const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, bk::bitWidthOf(uint32_t(mPalette.size() - 1)),
-                                                   bk::bitWidthOf(most), runs);
+        const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, uint32_t(std::bit_width(mPalette.size() - 1)),
+                                                   uint32_t(std::bit_width(most)), runs);
         return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
     }
 

@@ -154,8 +154,6 @@ struct RunsLayout {
     uint64_t counts = kHeaderBytes, groupOffsets = 0, data = 0, total = 0;
     uint32_t runBits() const { return valueBits + topBits; }
 };
-// Bit width of v (0 for 0).
-inline uint32_t bitWidthOf(uint64_t v) { return v ? 64u - uint32_t(__builtin_clzll(v)) : 0u; }
 // Most bits of a run field: a reader loads a field with one 8-byte read.
 inline constexpr uint32_t kMaxRunBits = 57;
 RunsLayout runsLayoutFor(const BrickDims& dims, uint32_t valueBits, uint32_t countBits, uint64_t runs);
