@@ -18,7 +18,7 @@ VENV=${QS_VENV:-.venv}
 # tests need besides.
 DEMO_DEPS=(
   cmake ninja-build g++ pkg-config
-  libzstd-dev liblzma-dev libxxhash-dev libtbb-dev nlohmann-json3-dev libcli11-dev
+  libzstd-dev liblzma-dev zlib1g-dev libxxhash-dev libtbb-dev nlohmann-json3-dev libcli11-dev
   libpng-dev libopenexr-dev
   libopenvdb-dev libboost-iostreams-dev libembree-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev

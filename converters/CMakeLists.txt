@@ -6,10 +6,12 @@ find_package(OpenEXR CONFIG REQUIRED)
 
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
+find_package(ZLIB REQUIRED)  # VTK XML output (common/vtk.cpp): vtkZLibDataCompressor blocks
 
 add_library(qsconvert STATIC
   raw/raw.cpp
   common/atomic_file.cpp
+  common/vtk.cpp
   baselines/representation.cpp
   baselines/baseline_file.cpp
   baselines/dense.cpp
@@ -41,7 +43,7 @@ set_source_files_properties(baselines/dense.cpp baselines/octree.cpp baselines/g
 target_include_directories(qsconvert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/baselines)
 target_link_libraries(qsconvert PUBLIC QuadStack::qs QuadStack::geo
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZMA)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZMA ZLIB::ZLIB)
 qs_apply_options(qsconvert)
 
 # GIS outputs (QS_WITH_GIS): surface grids (ESRI ASCII, GeoTIFF via GDAL, OpenEXR) and

@@ -77,15 +77,17 @@ gtest_discover_tests(qs_geo_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "geo;qu
 
 # Layer surfaces, grids, meshes and NetCDF (libqs surface query and converters/gis, netcdf).
 # test_mesh.cpp is the only test file that includes CGAL.
+find_package(ZLIB REQUIRED)  # test_vtk.cpp decompresses the VTK files it reads
 add_executable(qs_gis_tests
   gis/test_surface.cpp
   gis/test_grid.cpp
   gis/test_mesh.cpp
   gis/test_netcdf.cpp
+  gis/test_vtk.cpp
 )
 target_include_directories(qs_gis_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(qs_gis_tests PRIVATE QuadStack::qs qsgis qsnetcdf GDAL::GDAL OpenEXR::OpenEXR CGAL::CGAL
-  netCDF::netcdf nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+  netCDF::netcdf nlohmann_json::nlohmann_json ZLIB::ZLIB GTest::gtest GTest::gtest_main)
 qs_apply_options(qs_gis_tests)
 gtest_discover_tests(qs_gis_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS gis)
 

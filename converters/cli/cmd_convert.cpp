@@ -20,6 +20,7 @@
 #endif
 #include "qs/bench/process_memory.h"
 #include "qs/convert/box_source.h"
+#include "qs/convert/vtk.h"
 #include "convert_formats.h"
 #include "progress.h"
 #include "qs/detail/parallel.h"
@@ -46,6 +47,7 @@ struct ConvertArgs {
     uint32_t tile = 0;      // 0: one build of the whole volume
     unsigned workers = 0;   // tiles built at once (0: one per core)
     ProgressFlag progress;
+    uint32_t vtiPiecePlanes = 0;  // .vti: z planes per piece (0: about 64 MiB of every variable)
     bool json = false;
 };
 
@@ -308,6 +310,59 @@ void parseTolerances(ConvertArgs& a) {
     }
 }
 
+// The name of a variable for formats that name arrays: its own, else the one the .qs file's
+// metadata gives its import (source.layout.variable or source.variable), else "quadstack"
+// (what QuadStack.to_pyvista() and to_xarray() call it).
+std::string arrayName(const VolumeInput& v) {
+    if (!v.name.empty()) return v.name;
+    if (v.quadstack) {
+        const nlohmann::json meta = nlohmann::json::parse(v.quadstack->metadata(), nullptr, false);
+        if (meta.is_object() && meta.contains("source") && meta["source"].is_object()) {
+            const nlohmann::json& src = meta["source"];
+            if (src.contains("layout") && src["layout"].is_object() && src["layout"].contains("variable") &&
+                src["layout"]["variable"].is_string() && !src["layout"]["variable"].get<std::string>().empty())
+                return src["layout"]["variable"].get<std::string>();
+            if (src.contains("variable") && src["variable"].is_string() && !src["variable"].get<std::string>().empty())
+                return src["variable"].get<std::string>();
+        }
+    }
+    return "quadstack";
+}
+
+// OUT.vti: every variable of the input as a cell array of one VTK ImageData, streamed slab
+// by slab (qs/convert/vtk.h).
+void writeVtiOutput(const VolumeInput& in, const std::string& out, unsigned threads, uint32_t piecePlanes,
+                    bool progress) {
+    std::optional<Georeference> georef = in.georef;
+    if (in.quadstack) georef = in.quadstack->georef();
+    std::vector<convert::VtkVariable> vars;
+    for (size_t k = 0; k <= in.more.size(); ++k) {
+        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+        convert::VtkVariable o;
+        o.source = v.source.get();
+        o.name = arrayName(v);
+        o.units = v.units;
+        o.scaleFactor = v.scaleFactor;
+        o.addOffset = v.addOffset;
+        if (v.sidecar) o.attributes = v.sidecar->attributes;
+        if (v.quadstack) o.attributes = v.quadstack->attributes();
+        vars.push_back(std::move(o));
+    }
+    convert::VtkImageOptions o;
+    o.threads = threads;
+    o.piecePlanes = piecePlanes;
+    {
+        ProgressBar bar("vti", "voxels", progress);
+        o.progress = bar.callback();
+        check(convert::writeVtkImage(out, vars, georef, o));
+    }
+    const Dims& d = in.source->desc().dims;
+    std::cout << "wrote " << out << ": " << d.w << "x" << d.h << "x" << d.d << " VTK ImageData, "
+              << humanBytes(std::filesystem::file_size(out)) << ", cell arrays:";
+    for (const auto& v : vars) std::cout << " " << v.name;
+    std::cout << "\n";
+}
+
 void run(ConvertArgs& a) {
     parseTolerances(a);
     {
@@ -320,8 +375,8 @@ void run(ConvertArgs& a) {
     VolumeInput in = openVolume(a.in, a.raw, a.formats.vdb);
     if (in.georef) check(checkGeoref(*in.georef).withContext("georeference of '" + a.in + "': "));
     const std::string outExt = extensionOf(a.out);
-    // Several variables go into a .qs or a .nc; any other output holds one.
-    if (!in.more.empty() && outExt != ".qs" && outExt != ".nc")
+    // Several variables go into a .qs, a .nc or a .vti; any other output holds one.
+    if (!in.more.empty() && outExt != ".qs" && outExt != ".nc" && outExt != ".vti")
         fail("'" + a.in + "' has " + std::to_string(in.more.size() + 1) + " variables and '" + a.out +
              "' holds one: choose it with --var NAME");
     if (writeOtherFormat(a.out, in, a.formats, a.threads, a.verbose)) return;
@@ -364,12 +419,13 @@ void run(ConvertArgs& a) {
                   << ") and " << a.out << ".json\n";
         return;
     }
+    if (outExt == ".vti") return writeVtiOutput(in, a.out, a.threads, a.vtiPiecePlanes, a.progress.enabled());
 #ifdef QS_HAVE_NETCDF
     if (outExt == ".nc") return writeNetcdfOutput(in, a.out, a.progress.enabled());
 #else
     if (outExt == ".nc") fail("output '" + a.out + "': NetCDF files need netCDF, and this qs was " QS_NETCDF_ABSENT);
 #endif
-    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw, .vdb or .nc, or --to NAME)");
+    fail("unsupported output format '" + outExt + "' for '" + a.out + "' (expected .qs, .raw, .vdb, .nc or .vti, or --to NAME)");
 }
 
 }  // namespace
@@ -377,12 +433,12 @@ void run(ConvertArgs& a) {
 void registerConvert(CLI::App& app) {
     auto a = std::make_shared<ConvertArgs>();
     CLI::App* cmd = app.add_subcommand(
-        "convert", "Convert between raw (+JSON sidecar), .qs, .vdb and .nc; write baselines (--to)");
+        "convert", "Convert between raw (+JSON sidecar), .qs, .vdb and .nc; write VTK .vti and baselines (--to)");
     cmd->add_option("IN", a->in,
                     "Input: .qs, .vdb, .nc (CF NetCDF, --var), a baseline file, or raw with a sidecar IN.json (or "
                     "--dims/--type)")
         ->required();
-    cmd->add_option("OUT", a->out, "Output: .qs, .vdb, .nc (NetCDF-4), or .raw (a .raw.json sidecar is written beside it)")
+    cmd->add_option("OUT", a->out, "Output: .qs, .vdb, .nc (NetCDF-4), .vti (VTK ImageData, every variable a cell array), or .raw (a .raw.json sidecar is written beside it)")
         ->required();
     a->raw.add(cmd);
     addFormatOptions(cmd, a->formats);
@@ -419,6 +475,9 @@ void registerConvert(CLI::App& app) {
                     "independently and assembled; the bytes depend on N only, not on threads or workers")
         ->default_val(0);
     cmd->add_option("--workers", a->workers, "Tiled build: tiles built at once (0: --threads)")->default_val(0);
+    cmd->add_option("--vti-piece-planes", a->vtiPiecePlanes,
+                    "OUT.vti: z planes per ImageData piece, the slab held in memory (0: about 64 MiB of all variables)")
+        ->default_val(0);
     addProgressFlags(cmd, a->progress);
     cmd->add_flag("--json", a->json,
                   "Print JSON: {input, output, format, dims, type, nodata, bytes, crs, log} instead of the text");

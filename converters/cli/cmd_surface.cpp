@@ -1,5 +1,5 @@
 // qs surface FILE --attr A -o OUT.asc|.tif|.exr: a unit's top or bottom as a grid.
-// qs mesh FILE --attr A -o OUT.ply|.obj|.off|.stl|.ts [--max-error E] [--solid]: as a mesh.
+// qs mesh FILE --attr A -o OUT.ply|.obj|.off|.stl|.ts|.vtp [--max-error E] [--solid]: as a mesh.
 // Both read the unit's extent straight from the tree (qs::unitExtent), never a dense
 // decode, and write in the file's CRS when it has a georeference (voxel units otherwise).
 #include <cstdio>
@@ -120,6 +120,7 @@ void runMesh(const MeshArgs& a) {
     o.solid = a.solid;
     const std::string name = unitName(u.q, u.value);
     o.name = name.empty() ? "unit " + std::to_string(u.value) : name;
+    o.value = u.value;
     const AttributeInfo* info = u.q.attributes().find(u.value);
     o.rgba = info ? info->rgba : defaultAttributeColour(u.value);
     const Georeference* g = u.q.georef() ? &*u.q.georef() : nullptr;
@@ -165,8 +166,8 @@ void registerSurface(CLI::App& app) {
     cmd->callback([a] { runSurface(*a); });
 
     auto m = std::make_shared<MeshArgs>();
-    CLI::App* mc = app.add_subcommand("mesh", "A unit's top (or its closed solid) as a triangle mesh (.ply, .obj, .off, .stl, GOCAD .ts)");
-    addUnitOptions(mc, *m, "Output mesh: .ply, .obj, .off, .stl (ASCII) or .ts (GOCAD TSurf, named and coloured after the unit)");
+    CLI::App* mc = app.add_subcommand("mesh", "A unit's top (or its closed solid) as a triangle mesh (.ply, .obj, .off, .stl, GOCAD .ts, VTK .vtp)");
+    addUnitOptions(mc, *m, "Output mesh: .ply, .obj, .off, .stl (ASCII), .ts (GOCAD TSurf, named and coloured after the unit) or .vtp (VTK PolyData)");
     mc->add_option("--max-error", m->maxError,
                    "Simplify (CGAL edge collapse) while every column centre stays within E of the true surface, "
                    "vertically, in CRS units (voxels without a georeference); 0 keeps full resolution")

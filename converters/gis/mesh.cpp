@@ -27,6 +27,7 @@
 
 #include "qs/convert/atomic_file.h"
 #include "qs/convert/grid.h"
+#include "qs/convert/vtk.h"
 #include "qs/geo.h"
 
 namespace qs::convert {
@@ -350,7 +351,7 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     if (std::find(std::begin(kMeshExtensions), std::end(kMeshExtensions), ext) == std::end(kMeshExtensions))
         return Status(ErrorCode::kInvalidArgument,
-                      "unsupported mesh format '" + ext + "' for '" + path + "' (expected .ply, .obj, .off, .stl or .ts)");
+                      "unsupported mesh format '" + ext + "' for '" + path + "' (expected .ply, .obj, .off, .stl, .ts or .vtp)");
     if (!(options.maxError >= 0) || !std::isfinite(options.maxError))
         return Status(ErrorCode::kInvalidArgument, "the maximum error must be a finite number >= 0");
     // Voxel units of the bound: the CRS length of one voxel step along k.
@@ -431,6 +432,27 @@ Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& ext
     st.verticesAfter = out.number_of_vertices();
     st.facesAfter = out.number_of_faces();
     st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (ext == ".vtp") {
+        VtkMesh vm;
+        vm.value = options.value;
+        vm.name = options.name.empty() ? "surface" : options.name;
+        vm.rgba = options.rgba;
+        for (Vertex v : out.vertices()) {
+            const Point& p = out.point(v);
+            vm.points.push_back({p.x(), p.y(), p.z()});
+        }
+        for (auto f : out.faces()) {
+            std::array<uint32_t, 3> t{};
+            int k = 0;
+            for (Vertex v : CGAL::vertices_around_face(out.halfedge(f), out)) t[size_t(k++)] = uint32_t(v.idx());
+            vm.triangles.push_back(t);
+        }
+        QS_RETURN_IF_ERROR(writeVtkPolyData(path, vm, georef));
+        if (georef) {
+            QS_ASSIGN_OR_RETURN(st.prjPath, writePrj(path, *georef));
+        }
+        return st;
+    }
     QS_ASSIGN_OR_RETURN(AtomicOutput file, AtomicOutput::create(path));
     bool written = false;
     if (ext == ".ts") {

@@ -110,3 +110,80 @@ def test_bad_arguments(vol):
         q.to_pyvista("Clay", kind="volume")
     with pytest.raises(quadstack.NotFoundError, match="no unit named"):
         q.to_pyvista("Granite")
+
+
+# The CLI's own VTK files (qs convert OUT.vti, qs mesh -o OUT.vtp), read by VTK's readers.
+
+
+def run_cli(cli, *args):
+    import subprocess
+
+    r = subprocess.run([cli, *map(str, args)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return r
+
+
+@pytest.mark.parametrize("rotation,vertical,planes", [(0.0, "up", 0), (30.0, "up", 5), (0.0, "down", 1)])
+def test_cli_vti_is_what_to_pyvista_gives(vol, tmp_path, cli, rotation, vertical, planes):
+    q = quadstack.from_array(vol, nodata=0, georef=georef(rotation, vertical), attributes=UNITS)
+    q.save(tmp_path / "v.qs")
+    run_cli(cli, "convert", tmp_path / "v.qs", tmp_path / "v.vti", "--vti-piece-planes", planes)
+    text = (tmp_path / "v.vti").read_bytes()
+    pieces = text.count(b"<Piece ")
+    assert pieces == (1 if planes == 0 else -(-vol.shape[0] // planes))
+    back = pv.read(tmp_path / "v.vti")
+    ref = q.to_pyvista()
+    assert back.dimensions == ref.dimensions
+    name = ref.active_scalars_name
+    np.testing.assert_array_equal(back.cell_data[name], vol.ravel())
+    assert back.cell_data[name].dtype == np.uint8
+    np.testing.assert_array_equal(back.cell_data["vtkGhostType"] != 0, vol.ravel() == 0)
+    np.testing.assert_allclose(back.origin, ref.origin, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(back.spacing, ref.spacing, rtol=1e-12)
+    np.testing.assert_allclose(np.asarray(back.direction_matrix), np.asarray(ref.direction_matrix), atol=1e-12)
+    # The shown cells (nodata hidden in both) at the same world positions.
+    np.testing.assert_allclose(back.cell_centers().points, ref.cell_centers().points, rtol=0, atol=1e-6)
+    for key in ("nodata", "unit_values", "unit_names", "unit_colors", "epsg"):
+        np.testing.assert_array_equal(back.field_data[key], ref.field_data[key])
+    assert "Amersfoort" in str(back.field_data["crs_wkt"][0])
+
+
+def test_cli_vti_holds_every_variable(tmp_path, cli):
+    from test_variables import dataset, geotop_like
+
+    strat, lithok, _ = geotop_like()
+    quadstack.from_xarray(dataset(), vars=["strat", "lithok"]).save(tmp_path / "m.qs")
+    r = run_cli(cli, "convert", tmp_path / "m.qs", tmp_path / "m.vti", "--vti-piece-planes", 7)
+    assert "cell arrays: strat lithok" in r.stdout
+    back = pv.read(tmp_path / "m.vti")
+    np.testing.assert_array_equal(back.cell_data["strat"], strat.ravel())
+    assert back.cell_data["strat"].dtype == np.uint16
+    np.testing.assert_array_equal(back.cell_data["lithok"], lithok.ravel())
+    # Hidden where every variable is nodata (0 in both).
+    np.testing.assert_array_equal(back.cell_data["vtkGhostType"] != 0, (strat == 0).ravel() & (lithok == 0).ravel())
+    assert int(back.field_data["strat_nodata"][0]) == 0 and int(back.field_data["lithok_nodata"][0]) == 0
+    assert str(back.field_data["lithok_units"][0]) == "1"
+    assert int(back.field_data["epsg"][0]) == 28992
+    # One variable picked: unprefixed names, as to_pyvista().
+    run_cli(cli, "convert", tmp_path / "m.qs", tmp_path / "l.vti", "--var", "lithok")
+    one = pv.read(tmp_path / "l.vti")
+    assert "lithok" in one.cell_data and "nodata" in one.field_data
+
+
+@pytest.mark.parametrize("solid", [False, True])
+def test_cli_vtp_is_the_ply_mesh(vol, tmp_path, cli, solid):
+    q = quadstack.from_array(vol, georef=georef(vertical="down"), attributes=UNITS)
+    q.save(tmp_path / "v.qs")
+    extra = ["--solid"] if solid else []
+    run_cli(cli, "mesh", tmp_path / "v.qs", "--attr", "Clay", "-o", tmp_path / "c.vtp", *extra)
+    run_cli(cli, "mesh", tmp_path / "v.qs", "--attr", "Clay", "-o", tmp_path / "c.ply", *extra)
+    vtp, ply = pv.read(tmp_path / "c.vtp"), pv.read(tmp_path / "c.ply")
+    assert vtp.n_points == ply.n_points and vtp.n_cells == ply.n_cells > 0
+    np.testing.assert_allclose(vtp.points, ply.points, rtol=1e-6)  # the PLY holds float32
+    np.testing.assert_array_equal(vtp.faces, ply.faces)
+    np.testing.assert_array_equal(vtp.point_data["depth"], np.asarray(vtp.points)[:, 2])
+    assert str(vtp.field_data["unit_name"][0]) == "Clay" and int(vtp.field_data["unit_value"][0]) == 2
+    assert int(vtp.field_data["epsg"][0]) == 28992
+    assert (tmp_path / "c.prj").exists()
+    if solid:
+        assert vtp.n_open_edges == 0

@@ -243,7 +243,7 @@ TEST(MeshFormats, UnknownExtensionIsRefusedAndNothingWritten) {
     const std::string path = tempPath("mesh.vtk");
     auto st = convert::writeUnitMesh(path, model.extent, &model.g, {});
     ASSERT_FALSE(st);
-    EXPECT_NE(st.status().message().find(".ply, .obj, .off, .stl or .ts"), std::string::npos);
+    EXPECT_NE(st.status().message().find(".ply, .obj, .off, .stl, .ts or .vtp"), std::string::npos);
     EXPECT_FALSE(fs::exists(path));
 }
 

@@ -42,11 +42,15 @@
 //         colour, GOCAD_ORIGINAL_COORDINATE_SYSTEM with the CRS name, the axis unit of the
 //         georeference and ZPOSITIVE Elevation or Depth (the georeference's vertical axis),
 //         then TFACE with VRTX (numbered from 1) and TRGL records, and END.
-// No mesh format has a CRS field: with a CRS, a .prj lies beside every format.
+//   .vtp  VTK XML PolyData (qs/convert/vtk.h: zlib-compressed Float64 points, point data
+//         `elevation` or `depth`, field data `unit_value`, `unit_name`, `unit_color`, `epsg`,
+//         `crs_wkt`)
+// No mesh format but .vtp has a CRS field: with a CRS, a .prj lies beside every format.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "qs/georef.h"
@@ -58,12 +62,13 @@ namespace qs::convert {
 struct MeshOptions {
     double maxError = 0.0;  // CRS vertical units (voxels without a georeference); 0: no simplification
     bool solid = false;     // closed solid between the bottom and the top
-    std::string name;       // the surface's name in formats that carry one (.ts); "" gives "surface"
-    std::array<uint8_t, 4> rgba{160, 160, 160, 255};  // its colour (.ts *solid*color)
+    std::optional<uint32_t> value;  // the unit's value, in formats that carry one (.vtp)
+    std::string name;       // the surface's name in formats that carry one (.ts, .vtp); "" gives "surface"
+    std::array<uint8_t, 4> rgba{160, 160, 160, 255};  // its colour (.ts *solid*color, .vtp unit_color)
 };
 
 // The mesh extensions writeUnitMesh accepts, lower case with the dot.
-inline constexpr const char* kMeshExtensions[] = {".ply", ".obj", ".off", ".stl", ".ts"};
+inline constexpr const char* kMeshExtensions[] = {".ply", ".obj", ".off", ".stl", ".ts", ".vtp"};
 
 struct MeshStats {
     uint64_t verticesBefore = 0, facesBefore = 0;  // the mesh (or solid) at full resolution
@@ -76,7 +81,7 @@ struct MeshStats {
 };
 
 // Builds the mesh of `extent` (its top, or its solid), simplifies it and writes it to
-// `path` (.ply, .obj, .off, .stl or .ts), and with a georeference that declares a CRS, its .prj
+// `path` (.ply, .obj, .off, .stl, .ts or .vtp), and with a georeference that declares a CRS, its .prj
 // beside it (writePrj in qs/convert/grid.h). kInvalidArgument when the unit has no full cell (nothing to
 // mesh) or for an unknown extension; kIoError when writing fails.
 Expected<MeshStats> writeUnitMesh(const std::string& path, const UnitExtent& extent, const Georeference* georef,
