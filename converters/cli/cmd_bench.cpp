@@ -6,7 +6,9 @@
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 
@@ -42,6 +44,7 @@ struct BenchArgs {
     bool noZarr = false;
     std::string zarrPython, zarrScript = QS_BENCH_ZARR_SCRIPT;
     ProgressFlag progress;
+    bool json = false;
 };
 
 // The Python of the plots: --python, $QS_BENCH_PYTHON, else python3.
@@ -139,7 +142,7 @@ std::vector<std::string> makePlots(const BenchArgs& a, const std::string& dir) {
     return pngs;
 }
 
-void run(const BenchArgs& a) {
+void run(const BenchArgs& a, std::string* dirOut = nullptr) {
     if (a.quick && a.paper) fail("--quick and --paper exclude each other");
     bench::BenchOptions o;
     o.mode = a.paper ? "paper" : a.scale ? "custom" : "quick";
@@ -172,6 +175,7 @@ void run(const BenchArgs& a) {
     o.refuseLoaded = a.refuseLoaded;
 
     const std::string dir = a.out.empty() ? "out/bench-" + o.mode : a.out;
+    if (dirOut) *dirOut = dir;
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) fail("cannot create the output folder '" + dir + "': " + ec.message());
@@ -213,8 +217,12 @@ void run(const BenchArgs& a) {
         for (const std::string& p : plots) std::cout << ", " << p;
         std::cout << "\n";
     }
-    std::fprintf(stdout, "%zu datasets x %zu representations in %.1f s\n", r.datasets.size(), r.variants.size(),
-                 r.seconds);
+    {
+        char line[128];
+        std::snprintf(line, sizeof line, "%zu datasets x %zu representations in %.1f s\n", r.datasets.size(),
+                      r.variants.size(), r.seconds);
+        std::cout << line;
+    }
     if (!o.sizesOnly) std::cout << bench::loadLine(r) << "\n";
     for (const std::string& f : r.failures) std::cout << "FAILED: " << f << "\n";
     if (!r.failures.empty()) code = kExitFailedCheck;
@@ -292,8 +300,36 @@ void registerBench(CLI::App& app) {
         ->capture_default_str()
         ->check(CLI::NonNegativeNumber);
     cmp->callback([c] { runCompare(*c); });
+    cmd->add_flag("--json", a->json,
+                  "Print JSON: {out, results (results.json of the run; null with --compare), log, exit} instead of "
+                  "the text (the files are written as without it)");
     cmd->callback([a, cmp] {
-        if (!cmp->parsed()) run(*a);
+        if (cmp->parsed()) return;
+        if (!a->json) return run(*a);
+        std::string dir;
+        int code = 0;
+        std::string error;
+        std::ostringstream captured;
+        {
+            std::streambuf* old = std::cout.rdbuf(captured.rdbuf());
+            try {
+                run(*a, &dir);
+            } catch (const CliError& e) {
+                code = e.code();
+                error = e.what();
+            }
+            std::cout.rdbuf(old);
+        }
+        nlohmann::json j = {{"out", dir}, {"exit", code}, {"results", nullptr}, {"log", nlohmann::json::array()}};
+        std::istringstream ls(captured.str());
+        for (std::string line; std::getline(ls, line);)
+            if (!line.empty()) j["log"].push_back(line);
+        if (a->compare.empty() && !dir.empty()) {
+            std::ifstream f(dir + "/results.json");
+            if (f) j["results"] = nlohmann::json::parse(f, nullptr, false);
+        }
+        std::cout << j.dump(2) << "\n";
+        if (code) throw CliError(code, error);
     });
 }
 

@@ -507,7 +507,10 @@ void registerConvert(CLI::App& app) {
                 j["variables"] = names;
             }
         } catch (const CliError&) {
-            j["format"] = a->formats.to.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->formats.to);
+            // A format this tool writes but does not read: its name.
+            j["format"] = !a->formats.to.empty()          ? nlohmann::json(a->formats.to)
+                          : extensionOf(a->out) == ".vti" ? nlohmann::json("vti")
+                                                          : nlohmann::json(nullptr);
         }
         std::cout << j.dump(2) << "\n";
     });

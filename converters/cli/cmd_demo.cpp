@@ -7,12 +7,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "cli.h"
 #include "qs/bench/process_memory.h"
 #include "qs/gen/generate.h"
 #include "report.h"
+#include "world.h"
 
 namespace qs::cli {
 
@@ -24,7 +26,16 @@ struct DemoArgs {
     uint64_t seed = 1;
     std::string out = "demo-output";
     unsigned threads = 0;
+    bool json = false;
 };
+
+// printf to std::cout (so that --json's capture of std::cout takes every line).
+template <typename... T>
+void say(const char* format, T... args) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, format, args...);
+    std::cout << buf;
+}
 
 double seconds(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -42,7 +53,7 @@ std::string nameOf(const QuadStack& q, uint32_t v) {
     return a && !a->name.empty() ? a->name : std::string("(value ") + std::to_string(v) + ")";
 }
 
-void run(const DemoArgs& a) {
+void run(const DemoArgs& a, nlohmann::json& j) {
     gen::GenParams gp;
     gp.family = a.family;
     gp.scale = a.scale;
@@ -55,6 +66,11 @@ void run(const DemoArgs& a) {
     std::cout << "QuadStack demo: family '" << a.family << "', seed " << a.seed << ", " << d.w << "x" << d.h << "x"
               << d.d << " " << attrTypeName(v.type()) << " (" << voxels << " voxels), generated in "
               << int(genSeconds * 1000) << " ms\n\n";
+    j["family"] = a.family;
+    j["seed"] = a.seed;
+    j["dims"] = {d.w, d.h, d.d};
+    j["type"] = std::string(attrTypeName(v.type()));
+    j["voxels"] = voxels;
 
     SbrOptions so;
     so.threads = a.threads;
@@ -82,7 +98,12 @@ void run(const DemoArgs& a) {
     row("SBR (runs per column)", sbr.compactBytes(), voxels, dense);
     row("QuadStack (in memory)", st.totalBytes, voxels, dense);
     row("QuadStack file", fileBytes, voxels, dense);
-    std::printf("\nBuild: SBR %.1f ms; QuadStack %.1f ms (%.0f M voxels/s): %llu nodes, %llu intervals, %llu "
+    j["bytes"] = {{"dense", dense}, {"sbr", sbr.compactBytes()}, {"quadstack_memory", st.totalBytes}, {"file", fileBytes}};
+    j["file"] = path;
+    j["build"] = {{"sbr_seconds", sbrSeconds},     {"quadstack_seconds", st.secondsTotal},
+                  {"nodes", st.nodes},             {"intervals", st.intervals},
+                  {"heightfields", st.heightfields}, {"peak_memory_bytes", st.peakMemoryBytes}};
+    say("\nBuild: SBR %.1f ms; QuadStack %.1f ms (%.0f M voxels/s): %llu nodes, %llu intervals, %llu "
                 "heightfields\n       written to %s\n\n",
                 sbrSeconds * 1e3, st.secondsTotal * 1e3, double(voxels) / st.secondsTotal / 1e6,
                 (unsigned long long)st.nodes, (unsigned long long)st.intervals, (unsigned long long)st.heightfields,
@@ -93,8 +114,9 @@ void run(const DemoArgs& a) {
     for (int i = 0; i < 6; ++i) {
         const uint32_t x = uint32_t(rng() % d.w), y = uint32_t(rng() % d.h), z = uint32_t(rng() % d.d);
         const uint32_t got = unwrap(q.sample(x, y, z)), want = v.at(x, y, z);
-        std::printf("  (%4u, %4u, %4u) -> %3u %-22s %s\n", x, y, z, got, nameOf(q, got).c_str(),
+        say("  (%4u, %4u, %4u) -> %3u %-22s %s\n", x, y, z, got, nameOf(q, got).c_str(),
                     got == want ? "ok" : "MISMATCH");
+        j["samples"].push_back({{"x", x}, {"y", y}, {"z", z}, {"value", got}, {"unit", nameOf(q, got)}, {"ok", got == want}});
         if (got != want) fail("sample mismatch at (" + std::to_string(x) + ", " + std::to_string(y) + ", " +
                               std::to_string(z) + ")", kExitFailedCheck);
     }
@@ -104,16 +126,21 @@ void run(const DemoArgs& a) {
     check(q.column(cx, cy, runs));
     std::cout << "\nColumn (" << cx << ", " << cy << "), top-down (a virtual borehole):\n"
               << "  value  bottom     top  thickness  unit\n";
-    for (auto it = runs.rbegin(); it != runs.rend(); ++it)
-        std::printf("  %5u %7u %7u %10u  %s\n", it->value, it->bottom, it->top, it->top - it->bottom,
+    j["column"] = {{"x", cx}, {"y", cy}, {"runs", nlohmann::json::array()}};
+    for (auto it = runs.rbegin(); it != runs.rend(); ++it) {
+        say("  %5u %7u %7u %10u  %s\n", it->value, it->bottom, it->top, it->top - it->bottom,
                     nameOf(q, it->value).c_str());
+        j["column"]["runs"].push_back(
+            {{"value", it->value}, {"bottom", it->bottom}, {"top", it->top}, {"unit", nameOf(q, it->value)}});
+    }
 
     t0 = std::chrono::steady_clock::now();
     Volume back = unwrap(q.decode(a.threads));
     const double decodeSeconds = seconds(t0);
     const auto diff = firstDifference(v.view(), back.view());
     if (diff) fail("round trip differs at voxel " + std::to_string(*diff), kExitFailedCheck);
-    std::printf("\nRound trip: decoded all %llu voxels in %.1f ms; every voxel equals the input: lossless.\n",
+    j["round_trip"] = {{"decode_seconds", decodeSeconds}, {"lossless", true}};
+    say("\nRound trip: decoded all %llu voxels in %.1f ms; every voxel equals the input: lossless.\n",
                 (unsigned long long)voxels, decodeSeconds * 1e3);
 }
 
@@ -127,7 +154,15 @@ void registerDemo(CLI::App& app) {
     cmd->add_option("--seed", a->seed, "Generator seed")->default_val(1);
     cmd->add_option("--out", a->out, "Folder for the .qs file")->default_val("demo-output");
     addThreads(cmd, a->threads);
-    cmd->callback([a] { run(*a); });
+    cmd->add_flag("--json", a->json,
+                  "Print JSON: {family, dims, bytes {dense, sbr, quadstack_memory, file}, build, samples, column, "
+                  "round_trip} instead of the text");
+    cmd->callback([a] {
+        nlohmann::json j = nlohmann::json::object();
+        if (!a->json) return run(*a, j);
+        captureStdout([&] { run(*a, j); });
+        std::cout << j.dump(2) << "\n";
+    });
 }
 
 }  // namespace qs::cli

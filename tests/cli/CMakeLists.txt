@@ -594,6 +594,15 @@ qs_json_test(column_world "${QS};column;${D}/geo.qs;--world;120150;480250;--json
              CMD2 "${QS};column;${D}/geo.qs;1;2;--json" CHECKS "x=1|y=2|world.0=120150.0" SAME runs)
 qs_json_test(column_lonlat "${QS};column;${D}/geo.qs;--lonlat;4.8762;52.3092;--json"
              CMD2 "${QS};column;${D}/geo.qs;1;2;--json" CHECKS "x=1|y=2" SAME runs)
+# --json of demo and bench, and the VTK ImageData of qs convert (its cells are checked
+# against the volume in tests/gis/test_vtk.cpp and, through VTK, in python/tests).
+qs_json_test(demo_json "${QS};demo;--scale;0.25;--out;${D}/demo_json;--json"
+             CHECKS "family=strata|dims.0=64|samples#=6|samples.0.ok=ON|round_trip.lossless=ON|column.runs#=10")
+qs_json_test(bench_json
+             "${QS};bench;--quick;--sizes-only;--no-plots;--no-vtk;--no-zarr;--families;strata;--reps;sbr,quadstack;--out;${D}/bench_json;--json"
+             CHECKS "exit=0|out=${D}/bench_json|results.datasets#=1|results.variants#=2")
+qs_json_test(convert_vti "${QS};convert;${D}/geo.qs;${D}/geo.vti;--vti-piece-planes;5;--json"
+             CHECKS "output=${D}/geo.vti|format=vti")
 function(qs_geo_fail name regex output)
   add_test(NAME cli_${name} COMMAND ${CMAKE_COMMAND} "-DCMD=${ARGN}" -DRC=2 "-DREGEX=${regex}" -DNOFILE=${output}
            -P ${EXPECT})
