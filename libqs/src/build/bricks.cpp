@@ -356,20 +356,41 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         visitedRanges(q, decoded, zlo, zhi, threads);
     }
 
-    // The size of each aligned 4 × 4 × 4 block of the volume (header, payload, its share
-    // of a group offset), encoded once.
+    // A block costs at least 1.25 bytes (its header and its share of a group offset), so a
+    // brick over a node's voxels costs at least 1.25 bytes per 64 of them: where that and the
+    // brick's records are no less than the node's stacks, the block estimate cannot win
+    // (keeping costs at most the stacks) and is not needed. On layered volumes that is almost
+    // every node: only the block columns under the others are encoded.
     const IndexColumns columns(sbr, palette, threads);
     const bk::BrickDims whole{d.w, d.h, d.d};
+    auto blocksLowerBound = [&](uint64_t i) {
+        return 1.25 * double(rects[i].area()) * double(zhi[i] - zlo[i]) / 64.0 + double(bk::kHeaderBytes + 16);
+    };
+    auto candidate = [&](uint64_t i) { return zlo[i] < zhi[i] && stack[i] > kBrickRecordBytes + bk::kHeaderBytes; };
+    std::vector<uint8_t> needBlocks(n, 0), needColumn(size_t(uint64_t(whole.nbx()) * whole.nby()), 0);
+    for (uint64_t i = 0; i < n; ++i) {
+        // 0.999: a margin for the rounding of the estimate's sum, which only computes more.
+        if (!candidate(i) || double(kBrickRecordBytes) + 0.999 * blocksLowerBound(i) >= double(stack[i])) continue;
+        needBlocks[i] = 1;
+        const Rect& r = rects[i];
+        for (uint32_t by = r.y0 / 4; by <= (r.y0 + r.h - 1) / 4; ++by)
+            std::fill_n(needColumn.begin() + ptrdiff_t(uint64_t(by) * whole.nbx() + r.x0 / 4),
+                        (r.x0 + r.w - 1) / 4 - r.x0 / 4 + 1, uint8_t(1));
+    }
+    // The size of each aligned 4 × 4 × 4 block of those columns (header, payload, its
+    // share of a group offset), encoded once.
     std::vector<float> blockBytes(size_t(whole.blocks()));
     const bk::SizeTable& sizes = bk::sizeTable(type);
     detail::parallelFor(whole.nby(), threads, [&](uint64_t by) {
         std::vector<uint8_t> scratch;
-        for (uint32_t bx = 0; bx < whole.nbx(); ++bx)
+        for (uint32_t bx = 0; bx < whole.nbx(); ++bx) {
+            if (!needColumn[size_t(by * whole.nbx() + bx)]) continue;
             columns.blockColumn(bx, uint32_t(by), [&](uint32_t bz, const uint32_t (&v)[bk::kBlockVoxels]) {
                 scratch.clear();
                 const uint8_t h = bk::encodeBlock(v, type, scratch);
                 blockBytes[size_t((uint64_t(bz) * whole.nby() + by) * whole.nbx() + bx)] = 1.25f + float(sizes.size[h]);
             });
+        }
     });
     auto estimate = [&](const Rect& r, uint32_t z0, uint32_t z1) {
         double sum = 0;
@@ -385,7 +406,6 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         }
         return uint64_t(sum) + bk::kHeaderBytes + 16;
     };
-    auto candidate = [&](uint64_t i) { return zlo[i] < zhi[i] && stack[i] > kBrickRecordBytes + bk::kHeaderBytes; };
     // Where columns hold long runs, a brick of column runs (layout 3) beats the blocks:
     // its size, counted exactly but for the values' bit width, of every candidate.
     std::vector<uint64_t> runsBytes(n, UINT64_MAX);
@@ -403,7 +423,8 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         }
         best[i] = keep;
         if (!candidate(i)) continue;
-        const uint64_t brick = kBrickRecordBytes + std::min(estimate(rects[i], zlo[i], zhi[i]), runsBytes[i]);
+        const uint64_t blocks = needBlocks[i] ? estimate(rects[i], zlo[i], zhi[i]) : UINT64_MAX - kBrickRecordBytes;
+        const uint64_t brick = kBrickRecordBytes + std::min(blocks, runsBytes[i]);
         if (brick < keep) best[i] = brick, chosen[i] = 1;
     }
 
