@@ -68,6 +68,12 @@ add_executable(qs_scale scale/qs_scale.cpp)
 target_link_libraries(qs_scale PRIVATE QuadStack::qs qsgen)
 qs_apply_options(qs_scale)
 
+# What other heightfield predictors and coders would cost, and how many records repeat,
+# measured on a file's own heightfields (docs/ARCHITECTURE.md §12).
+add_executable(qs_hf_entropy codec/hf_entropy.cpp)
+target_link_libraries(qs_hf_entropy PRIVATE QuadStack::qs)
+qs_apply_options(qs_hf_entropy)
+
 add_executable(qs_bench_core core/bench_core.cpp)
 target_include_directories(qs_bench_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(qs_bench_core PRIVATE QuadStack::qs qsgen)

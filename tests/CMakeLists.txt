@@ -111,6 +111,12 @@ if(QS_BUILD_BENCH)
              -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect.cmake)
   endfunction()
   qs_bench_test(bench_help 0 "--paper" bench --help)
+  # The heightfield entropy probe (bench/codec/hf_entropy.cpp) on a vector of five
+  # 70 x 50 heightfields, four of them over a lower top of the same node.
+  add_test(NAME bench_hf_entropy COMMAND qs_hf_entropy
+           ${PROJECT_SOURCE_DIR}/format-spec/vectors/block16_layered_70x50x48_u8.qs --json)
+  set_tests_properties(bench_hf_entropy PROPERTIES LABELS bench
+    PASS_REGULAR_EXPRESSION "\"records\": 5, \"samples\": 17500, \"with_lower\": 4, \"bits_per_height\": {\"file\": 3\\.3591")
   qs_bench_test(bench_bad_family 2 "unknown dataset family 'nope'" bench --families nope --out ${QS_BENCH_OUT}/bad)
   qs_bench_test(bench_tiny_run 0 "wrote .*report.md" bench --scale 0.0625 --families strata,wing --builds 1
                 --queries 5000 --columns 64 --decodes 1 --no-plots --out ${QS_BENCH_OUT}/tiny)
