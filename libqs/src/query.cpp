@@ -5,6 +5,7 @@
 // path (path[depth]); a heightfield record names the depth of its owning node, whose
 // rectangle is its domain.
 #include <algorithm>
+#include <cstring>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -54,15 +55,21 @@ QuadStack QuadStack::fromSections(const VolumeDesc& desc, const QuadStackSection
 
 struct QuadStack::HeightBounds {
     std::once_flag once;
-    std::vector<uint32_t> minMax;
+    std::vector<uint32_t> words;  // kBoundWords per record (computeHeightBounds)
 };
 
 namespace {
 
-// The least and greatest height of every heightfield record (QuadStack::heightBounds()):
-// from the 1 × 1 level of the MIPS section where there is one (O(records)), else by
-// decoding the record once over its domain (O(samples)). Records that no interval
-// references keep the bounds [0, 2^32 - 1], which decide nothing.
+// Per heightfield record (QuadStack::heightBounds()), kBoundWords words:
+//   0, 1  the least and greatest height over its domain: from the 1 × 1 level of the MIPS
+//         section where there is one (O(records)), else by decoding the record once over
+//         its domain (O(samples)); a record that no interval references keeps [0, 2^32 − 1],
+//         which decides nothing;
+//   2..5  its finest MIPS level, where it has one finer than 1 × 1: the word where the
+//         level's texels start, the texels per row (0: none), the values' base, and the
+//         footprint's log2 | value bytes << 8. Its texel bounds decide most of the
+//         comparisons that the whole-field bounds leave (on the terrains nine in ten) with one
+//         read where a sample of the block codec takes three or four dependent ones.
 std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
     const QuadStackSections& s = q.sections();
     const uint64_t records = q.heightfieldCount();  // the directory's records, without its sentinel
@@ -70,7 +77,7 @@ std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
     std::optional<MipmapView> mips;
     if (!s.mipmaps.empty())
         if (auto view = MipmapView::open(q)) mips = std::move(*view);
-    std::vector<uint32_t> mm(2 * records), heights;
+    std::vector<uint32_t> mm(QuadStack::kBoundWords * records), heights;
     for (uint64_t r = 0; r < records; ++r) {
         const layout::HeightfieldRecord& rec = s.heightfields[r];
         const Rect& d = domains[r];
@@ -87,8 +94,16 @@ std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
             const auto [lo, hi] = std::minmax_element(heights.begin(), heights.end());
             b = {*lo, *hi};
         }
-        mm[2 * r] = b.min;
-        mm[2 * r + 1] = b.max;
+        uint32_t* w = mm.data() + QuadStack::kBoundWords * r;
+        w[0] = b.min;
+        w[1] = b.max;
+        if (mips && d.w && mips->levelCount(uint32_t(r)) > 1) {
+            const MipmapView::Level level = mips->level(uint32_t(r), 0);
+            w[2] = uint32_t(mips->levelWord(uint32_t(r), 0));
+            w[3] = level.width;
+            w[4] = mips->valueBase(uint32_t(r));
+            w[5] = level.log2Footprint | mips->valueBytes(uint32_t(r)) << 8;
+        }
     }
     return mm;
 }
@@ -97,18 +112,20 @@ std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
 
 const uint32_t* QuadStack::heightBounds() const {
     if (!mHeightBounds) return nullptr;
-    std::call_once(mHeightBounds->once, [this] { mHeightBounds->minMax = computeHeightBounds(*this); });
-    return mHeightBounds->minMax.data();
+    std::call_once(mHeightBounds->once, [this] { mHeightBounds->words = computeHeightBounds(*this); });
+    return mHeightBounds->words.data();
 }
 
 void QuadStack::setMipmaps(std::vector<uint8_t> bytes) {
     if (bytes.empty()) {
         mOwnedMipmaps.reset();
         mSections.mipmaps = {};
+        mHeightBounds = std::make_shared<HeightBounds>();
         return;
     }
     mOwnedMipmaps = std::make_shared<const std::vector<uint8_t>>(std::move(bytes));
     mSections.mipmaps = *mOwnedMipmaps;
+    mHeightBounds = std::make_shared<HeightBounds>();  // the texel hints point into the section
 }
 
 void QuadStack::setBricks(std::vector<layout::BrickRecord> records, std::vector<uint8_t> data) {
@@ -196,8 +213,31 @@ inline bool QuadStack::topAbove(uint32_t interval, const Rect* path, uint32_t x,
     const uint32_t t = mSections.intervals[interval].top;
     if (t & layout::kInlineTop) return (t & layout::kMaxInlineHeight) > z;
     if (bounds) {
-        if (z < bounds[2 * uint64_t(t)]) return true;
-        if (z >= bounds[2 * uint64_t(t) + 1]) return false;
+        const uint32_t* b = bounds + kBoundWords * uint64_t(t);
+        if (z < b[0]) return true;
+        if (z >= b[1]) return false;
+        if (b[3]) {
+            // The texel of the finest MIPS level over (x, y): its bounds, where they decide.
+            const Rect& r = path[mSections.heightfields[t].depth];
+            const uint32_t shift = b[5] & 0xFFu, valueBytes = b[5] >> 8;
+            const uint64_t i = uint64_t((y - r.y0) >> shift) * b[3] + ((x - r.x0) >> shift);
+            const uint8_t* texels = mSections.mipmaps.data() + 4 * uint64_t(b[2]);
+            uint32_t lo, hi;
+            if (valueBytes == 2) {
+                uint32_t v;
+                std::memcpy(&v, texels + 4 * i, 4);
+                lo = v & 0xFFFFu, hi = v >> 16;
+            } else if (valueBytes == 1) {
+                uint16_t v;
+                std::memcpy(&v, texels + 2 * i, 2);
+                lo = v & 0xFFu, hi = v >> 8;
+            } else {
+                std::memcpy(&lo, texels + 8 * i, 4);
+                std::memcpy(&hi, texels + 8 * i + 4, 4);
+            }
+            if (z < lo + b[4]) return true;
+            if (z >= hi + b[4]) return false;
+        }
     }
     return topAt(interval, path, x, y) > z;
 }

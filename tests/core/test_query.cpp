@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "qs/qs.h"
 #include "test_support.h"
@@ -62,7 +63,7 @@ TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
             const std::vector<uint8_t> bytes = serialize(withMips).value();
             const QuadStack read = readMemory(bytes).value();
             ASSERT_FALSE(read.sections().mipmaps.empty());
-            EXPECT_EQ(decoded.queryIndexBytes(), 8 * decoded.heightfieldCount());
+            EXPECT_EQ(decoded.queryIndexBytes(), 24 * decoded.heightfieldCount());
             const QuadStack copy = decoded;  // shares the bounds, built at its first query
             for (uint32_t z = 0; z < p.dims.d; ++z)
                 for (uint32_t y = 0; y < p.dims.h; ++y)
@@ -74,6 +75,95 @@ TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
                     }
         }
     }
+}
+
+// Where the whole-field bounds leave an interval undecided, the texel of the finest MIPS
+// level over the column decides it if it can (QuadStack::heightBounds, words 2..5): every
+// finest level from the heights themselves to 16 × 16 footprints, texel values of 1, 2 and
+// 4 bytes (height ranges below 2^8, 2^16 and above), on the mapped file's section and
+// after the mipmaps are replaced or removed; every voxel and every column is the dense
+// volume's.
+TEST(Query, MipmapTexelsDecideIntervalsExactly) {
+    struct Case {
+        Dims dims;
+        uint32_t layers;
+    };
+    std::set<uint32_t> valueBytesSeen;
+    for (const Case c : {Case{{45, 38, 40}, 6}, Case{{21, 19, 700}, 8}, Case{{5, 4, 70000}, 5}, Case{{4, 4, 140000}, 0}}) {
+        test::LayeredParams p;
+        p.dims = c.dims;
+        p.layers = c.layers;
+        p.seed = c.dims.d;
+        Volume v = c.layers ? test::makeLayered(p) : Volume::create({c.dims, AttrType::kU8, std::nullopt}).value();
+        if (!c.layers) {
+            // One top that spans more than 2^16 over four columns: texel values of 4 bytes.
+            for (uint32_t y = 0; y < 4; ++y)
+                for (uint32_t x = 0; x < 4; ++x)
+                    for (uint32_t z = 0; z < c.dims.d; ++z)
+                        v.data()[(uint64_t(z) * 4 + y) * 4 + x] = z < 1000 + 30000 * x + 7 * y ? 1 : 2;
+        }
+        BuildOptions o;
+        o.heightfields.codec = CodecChoice::kBlock;
+        for (uint32_t first : {0u, 1u, 2u, 4u}) {
+            QuadStack q = buildQuadStack(v.view(), o).value();
+            MipmapOptions mo;
+            mo.firstLevel = first;
+            q.setMipmaps(buildMipmaps(q, mo).value());
+            const std::vector<uint8_t> bytes = serialize(q).value();
+            const QuadStack read = readMemory(bytes).value();
+            {
+                const MipmapView m = MipmapView::open(read).value();
+                for (uint32_t r = 0; r < m.recordCount(); ++r)
+                    if (m.levelCount(r) > 1) valueBytesSeen.insert(m.valueBytes(r));
+            }
+            std::mt19937_64 rng(first + c.dims.d);
+            const uint64_t samples = std::min<uint64_t>(v.dims().voxels(), 200000);
+            for (uint64_t i = 0; i < samples; ++i) {
+                const uint32_t x = uint32_t(rng() % c.dims.w), y = uint32_t(rng() % c.dims.h),
+                               z = uint32_t(rng() % c.dims.d);
+                ASSERT_EQ(read.sampleUnchecked(x, y, z), v.at(x, y, z)) << first << ": " << x << "," << y << "," << z;
+                ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z));
+            }
+            // Around every boundary of every column, where a texel bound off by one would show.
+            for (uint32_t y = 0; y < c.dims.h; ++y)
+                for (uint32_t x = 0; x < c.dims.w; ++x)
+                    for (uint32_t z = 1; z < c.dims.d; ++z) {
+                        if (v.at(x, y, z) == v.at(x, y, z - 1)) continue;
+                        for (uint32_t k = z > 2 ? z - 2 : 0; k < std::min(c.dims.d, z + 2); ++k)
+                            ASSERT_EQ(read.sampleUnchecked(x, y, k), v.at(x, y, k)) << first << ": " << x << "," << y << "," << k;
+                    }
+            std::vector<ColumnRun> a, b;
+            for (uint32_t y = 0; y < c.dims.h; y += 3)
+                for (uint32_t x = 0; x < c.dims.w; x += 2) {
+                    ASSERT_TRUE(read.column(x, y, a));
+                    ASSERT_TRUE(q.column(x, y, b));
+                    ASSERT_EQ(a, b);
+                    uint32_t bottom = 0;
+                    for (const ColumnRun& r : a) {
+                        ASSERT_EQ(r.bottom, bottom);
+                        for (uint32_t z = r.bottom; z < r.top; z += 7) ASSERT_EQ(r.value, v.at(x, y, z));
+                        bottom = r.top;
+                    }
+                    ASSERT_EQ(bottom, c.dims.d);
+                }
+            // Mipmaps replaced by another level, then removed: the hints follow.
+            MipmapOptions other;
+            other.firstLevel = first ? 0 : 3;
+            q.setMipmaps(buildMipmaps(q, other).value());
+            for (uint64_t i = 0; i < 20000; ++i) {
+                const uint32_t x = uint32_t(rng() % c.dims.w), y = uint32_t(rng() % c.dims.h),
+                               z = uint32_t(rng() % c.dims.d);
+                ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z));
+            }
+            q.setMipmaps({});
+            for (uint64_t i = 0; i < 20000; ++i) {
+                const uint32_t x = uint32_t(rng() % c.dims.w), y = uint32_t(rng() % c.dims.h),
+                               z = uint32_t(rng() % c.dims.d);
+                ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z));
+            }
+        }
+    }
+    EXPECT_EQ(valueBytesSeen, (std::set<uint32_t>{1, 2, 4}));
 }
 
 TEST(Query, ColumnsEqualDenseColumns) {

@@ -72,6 +72,12 @@ public:
     Level level(uint32_t record, uint32_t k) const;
     // Precondition: k < levelCount(record), tx < level(record, k).width, ty < ... height.
     MinMax texel(uint32_t record, uint32_t k, uint32_t tx, uint32_t ty) const;
+    // Where level k's texels start (a word index into bytes()), the bytes of one texel value
+    // (1, 2 or 4) and the base added to each value: what a reader needs to read texels
+    // itself (the point query's texel hints). Precondition: k < levelCount(record).
+    uint64_t levelWord(uint32_t record, uint32_t k) const { return word(uint64_t(entry(record, 0)) + k); }
+    uint32_t valueBytes(uint32_t record) const { return (entry(record, 1) >> 16) & 0xFFu; }
+    uint32_t valueBase(uint32_t record) const { return entry(record, 2); }
     std::span<const uint8_t> bytes() const { return mBytes; }
 
 private:

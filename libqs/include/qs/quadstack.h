@@ -125,9 +125,12 @@ public:
     // data, palette, and the brick directory and data where present) as laid out in
     // memory: the size used for bpv.
     uint64_t coreBytes() const;
-    // Bytes of the point query's derived index of heightfield bounds (8 per heightfield
+    // Words a heightfield record takes in the point query's derived index of heightfield
+    // bounds (its bounds over the field and where its finest MIPS level lies).
+    static constexpr uint32_t kBoundWords = 6;
+    // Bytes of the point query's derived index of heightfield bounds (24 per heightfield
     // record; not in the file, built at the first query).
-    uint64_t queryIndexBytes() const { return 8 * heightfieldCount(); }
+    uint64_t queryIndexBytes() const { return 4 * kBoundWords * heightfieldCount(); }
 
     // Builds from owned arrays (used by the builder and by tests that craft trees).
     // Performs no validation; see validateStructure().
@@ -145,12 +148,14 @@ private:
     // bounds where they suffice (bounds: heightBounds(), may be null without heightfields).
     bool topAbove(uint32_t interval, const layout::Rect* path, uint32_t x, uint32_t y, uint32_t z,
                   const uint32_t* bounds) const;
-    // Per heightfield record, the least and the greatest height over its domain (words 2r
-    // and 2r + 1): a derived index of 8 bytes a record, not in the file, built once at the
-    // first query that needs it (from the MIPS section's 1 × 1 level where the QuadStack
-    // has one, else by decoding every heightfield once). A gstack's tops ascend at every
-    // column, so where z is below an interval's least top or at or above its greatest,
-    // the binary search decides that interval without sampling its heightfield.
+    // Per heightfield record, the least and the greatest height over its domain and where
+    // its finest MIPS level lies (kBoundWords words a record, query.cpp): a derived index of
+    // 24 bytes a record, not in the file, built once at the first query that needs it
+    // (from the MIPS section's 1 × 1 level where the QuadStack has one, else by decoding
+    // every heightfield once). A gstack's tops ascend at every column, so where z is below
+    // an interval's least top or at or above its greatest (over the field, then over the
+    // texel of the column), the binary search decides that interval without sampling its
+    // heightfield.
     struct HeightBounds;
     const uint32_t* heightBounds() const;
     void columnVisit(uint32_t node, uint32_t depth, layout::Rect* path, uint32_t x, uint32_t y,
