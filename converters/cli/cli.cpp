@@ -27,6 +27,16 @@ void RawInputOptions::add(CLI::App* cmd) {
                     "declares a huge variable)");
 }
 
+std::vector<const VolumeInput*> variablesOf(const VolumeInput& in) {
+    std::vector<const VolumeInput*> out{&in};
+    for (const VolumeInput& v : in.more) out.push_back(&v);
+    return out;
+}
+
+std::optional<Georeference> outputGeoref(const VolumeInput& in) {
+    return in.quadstack ? in.quadstack->georef() : in.georef;
+}
+
 std::string extensionOf(const std::string& path) {
     std::string e = std::filesystem::path(path).extension().string();
     std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });

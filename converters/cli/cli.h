@@ -85,6 +85,11 @@ struct VolumeInput {
     std::shared_ptr<const Dataset> dataset;      // .qs inputs: every variable of the file
 };
 
+// The variables of an input in order: the input itself, then `more`.
+std::vector<const VolumeInput*> variablesOf(const VolumeInput& in);
+// The georeference an output of the input carries: the .qs file's, else the input's own.
+std::optional<Georeference> outputGeoref(const VolumeInput& in);
+
 // Lower-case extension of a path including the dot ("" when none).
 std::string extensionOf(const std::string& path);
 

@@ -106,8 +106,8 @@ std::string buildMetadata(const ConvertArgs& a, const BuildOptions& o, const Vol
         m["quantize"] = {{"add_offset", in.addOffset}, {"scale_factor", in.scaleFactor}};
     if (!in.more.empty() && in.format == "netcdf") {
         nlohmann::json layouts = nlohmann::json::object();
-        for (size_t k = 0; k <= in.more.size(); ++k) {
-            const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+        for (const VolumeInput* variable : variablesOf(in)) {
+            const VolumeInput& v = *variable;
             if (!v.layoutJson.empty()) layouts[v.name] = nlohmann::json::parse(v.layoutJson);
         }
         m["source"]["layouts"] = layouts;
@@ -243,8 +243,8 @@ QuadStack buildOne(const ConvertArgs& a, const BuildOptions& opt, const VolumeIn
 void writeVariables(const ConvertArgs& a, const BuildOptions& opt, const VolumeInput& in) {
     Dataset ds;
     std::vector<BuildStats> stats;
-    for (size_t k = 0; k <= in.more.size(); ++k) {
-        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+    for (const VolumeInput* variable : variablesOf(in)) {
+        const VolumeInput& v = *variable;
         BuildStats st;
         Variable var;
         var.name = v.name;
@@ -333,11 +333,10 @@ std::string arrayName(const VolumeInput& v) {
 // by slab (qs/convert/vtk.h).
 void writeVtiOutput(const VolumeInput& in, const std::string& out, unsigned threads, uint32_t piecePlanes,
                     bool progress) {
-    std::optional<Georeference> georef = in.georef;
-    if (in.quadstack) georef = in.quadstack->georef();
+    const std::optional<Georeference> georef = outputGeoref(in);
     std::vector<convert::VtkVariable> vars;
-    for (size_t k = 0; k <= in.more.size(); ++k) {
-        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+    for (const VolumeInput* variable : variablesOf(in)) {
+        const VolumeInput& v = *variable;
         convert::VtkVariable o;
         o.source = v.source.get();
         o.name = arrayName(v);

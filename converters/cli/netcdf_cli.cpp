@@ -91,11 +91,10 @@ VolumeInput openNetcdf(const std::string& path, const std::vector<std::string>& 
 }
 
 void writeNetcdfOutput(const VolumeInput& in, const std::string& out, bool progress) {
-    std::optional<Georeference> georef = in.georef;
-    if (in.quadstack) georef = in.quadstack->georef();
+    const std::optional<Georeference> georef = outputGeoref(in);
     std::vector<convert::NetcdfVariableOut> vars;
-    for (size_t k = 0; k <= in.more.size(); ++k) {
-        const VolumeInput& v = k == 0 ? in : in.more[k - 1];
+    for (const VolumeInput* variable : variablesOf(in)) {
+        const VolumeInput& v = *variable;
         convert::NetcdfVariableOut o;
         o.source = v.source.get();
         o.layoutJson = v.layoutJson;
@@ -112,7 +111,7 @@ void writeNetcdfOutput(const VolumeInput& in, const std::string& out, bool progr
                 const nlohmann::json& src = meta["source"];
                 if (src.contains("layouts") && src["layouts"].is_object() && src["layouts"].contains(v.name))
                     o.layoutJson = src["layouts"][v.name].dump();
-                else if (src.contains("layout") && (in.more.empty() || k == 0))
+                else if (src.contains("layout") && (in.more.empty() || &v == &in))
                     o.layoutJson = src["layout"].dump();
             }
         }
