@@ -56,6 +56,7 @@ QuadStack QuadStack::fromSections(const VolumeDesc& desc, const QuadStackSection
 struct QuadStack::HeightBounds {
     std::once_flag once;
     std::vector<uint32_t> words;  // kBoundWords per record (computeHeightBounds)
+    std::vector<uint32_t> tiles;  // the texels of the records decoded to find their bounds
 };
 
 namespace {
@@ -65,22 +66,31 @@ namespace {
 //         section where there is one (O(records)), else by decoding the record once over
 //         its domain (O(samples)); a record that no interval references keeps [0, 2^32 − 1],
 //         which decides nothing;
-//   2..5  its finest MIPS level, where it has one finer than 1 × 1: the word where the
-//         level's texels start, the texels per row (0: none), the values' base, and the
-//         footprint's log2 | value bytes << 8. Its texel bounds decide most of the
-//         comparisons that the whole-field bounds leave (on the terrains nine in ten) with one
-//         read where a sample of the block codec takes three or four dependent ones.
-std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
+//   2..5  texels of min–max bounds over square footprints of its domain, where it is
+//         larger than one: its finest MIPS level where the section has one for it, else
+//         16 × 16 tiles made while decoding it (kept in HeightBounds::tiles): the word where
+//         the texels start, the texels per row (0: none), the values' base, and the
+//         footprint's log2 | value bytes << 8 | 1 << 16 for tiles of this index. Their
+//         bounds decide most of the comparisons that the whole-field bounds leave (on the
+//         terrains nine in ten) with one read where a sample of the block codec takes three
+//         or four dependent ones.
+constexpr uint32_t kTileLog2 = 4;
+constexpr uint32_t kOwnedTiles = 1u << 16;
+
+void computeHeightBounds(const QuadStack& q, std::vector<uint32_t>& mm, std::vector<uint32_t>& tiles) {
     const QuadStackSections& s = q.sections();
     const uint64_t records = q.heightfieldCount();  // the directory's records, without its sentinel
     const std::vector<Rect> domains = heightfieldDomains(q);
     std::optional<MipmapView> mips;
     if (!s.mipmaps.empty())
         if (auto view = MipmapView::open(q)) mips = std::move(*view);
-    std::vector<uint32_t> mm(QuadStack::kBoundWords * records), heights;
+    mm.assign(QuadStack::kBoundWords * records, 0);
+    tiles.clear();
+    std::vector<uint32_t> heights;
     for (uint64_t r = 0; r < records; ++r) {
         const layout::HeightfieldRecord& rec = s.heightfields[r];
         const Rect& d = domains[r];
+        uint32_t* w = mm.data() + QuadStack::kBoundWords * r;
         MinMax b{0, UINT32_MAX};
         if (rec.codec == uint8_t(layout::HfCodec::kConstant)) {
             b = {rec.base, rec.base};
@@ -88,32 +98,66 @@ std::vector<uint32_t> computeHeightBounds(const QuadStack& q) {
             // unreferenced
         } else if (mips && mips->levelCount(uint32_t(r))) {
             b = mips->texel(uint32_t(r), mips->levelCount(uint32_t(r)) - 1, 0, 0);
+            if (mips->levelCount(uint32_t(r)) > 1) {
+                const MipmapView::Level level = mips->level(uint32_t(r), 0);
+                w[2] = uint32_t(mips->levelWord(uint32_t(r), 0));
+                w[3] = level.width;
+                w[4] = mips->valueBase(uint32_t(r));
+                w[5] = level.log2Footprint | mips->valueBytes(uint32_t(r)) << 8;
+            }
         } else if (const CodecInfo* codec = findCodec(rec.codec)) {
             heights.resize(size_t(d.area()));
             codec->decodeRect(rec, s.heightfieldData.data() + rec.offset, d.w, d.h, {0, 0, d.w, d.h}, heights.data());
             const auto [lo, hi] = std::minmax_element(heights.begin(), heights.end());
             b = {*lo, *hi};
+            if (std::max(d.w, d.h) > (1u << kTileLog2)) {
+                // 16 × 16 tiles, values above the field's least height: two 16-bit values in
+                // a word where the range allows, else two words.
+                const uint32_t tx = (d.w + (1u << kTileLog2) - 1) >> kTileLog2;
+                const uint32_t ty = (d.h + (1u << kTileLog2) - 1) >> kTileLog2;
+                const uint32_t valueBytes = b.max - b.min < 0xFFFFu ? 2 : 4;
+                const size_t at = tiles.size();
+                tiles.resize(at + size_t(tx) * ty * (valueBytes / 2), 0);
+                for (uint32_t j = 0; j < ty; ++j)
+                    for (uint32_t i = 0; i < tx; ++i) {
+                        uint32_t tmin = UINT32_MAX, tmax = 0;
+                        for (uint32_t y = j << kTileLog2; y < std::min(d.h, (j + 1) << kTileLog2); ++y)
+                            for (uint32_t x = i << kTileLog2; x < std::min(d.w, (i + 1) << kTileLog2); ++x) {
+                                const uint32_t v = heights[size_t(y) * d.w + x];
+                                tmin = std::min(tmin, v);
+                                tmax = std::max(tmax, v);
+                            }
+                        const uint64_t t = uint64_t(j) * tx + i;
+                        if (valueBytes == 2) {
+                            tiles[at + t] = (tmin - b.min) | (tmax - b.min) << 16;
+                        } else {
+                            tiles[at + 2 * t] = tmin - b.min;
+                            tiles[at + 2 * t + 1] = tmax - b.min;
+                        }
+                    }
+                w[2] = uint32_t(at);
+                w[3] = tx;
+                w[4] = b.min;
+                w[5] = kTileLog2 | valueBytes << 8 | kOwnedTiles;
+            }
         }
-        uint32_t* w = mm.data() + QuadStack::kBoundWords * r;
         w[0] = b.min;
         w[1] = b.max;
-        if (mips && d.w && mips->levelCount(uint32_t(r)) > 1) {
-            const MipmapView::Level level = mips->level(uint32_t(r), 0);
-            w[2] = uint32_t(mips->levelWord(uint32_t(r), 0));
-            w[3] = level.width;
-            w[4] = mips->valueBase(uint32_t(r));
-            w[5] = level.log2Footprint | mips->valueBytes(uint32_t(r)) << 8;
-        }
     }
-    return mm;
 }
 
 }  // namespace
 
-const uint32_t* QuadStack::heightBounds() const {
+const QuadStack::HeightBounds* QuadStack::heightBounds() const {
     if (!mHeightBounds) return nullptr;
-    std::call_once(mHeightBounds->once, [this] { mHeightBounds->words = computeHeightBounds(*this); });
-    return mHeightBounds->words.data();
+    std::call_once(mHeightBounds->once,
+                   [this] { computeHeightBounds(*this, mHeightBounds->words, mHeightBounds->tiles); });
+    return mHeightBounds.get();
+}
+
+uint64_t QuadStack::queryIndexBytes() const {
+    const HeightBounds* b = heightBounds();
+    return b ? 4 * (b->words.size() + b->tiles.size()) : 0;
 }
 
 void QuadStack::setMipmaps(std::vector<uint8_t> bytes) {
@@ -209,19 +253,21 @@ inline uint32_t QuadStack::topAt(uint32_t interval, const Rect* path, uint32_t x
 }
 
 inline bool QuadStack::topAbove(uint32_t interval, const Rect* path, uint32_t x, uint32_t y, uint32_t z,
-                                const uint32_t* bounds) const {
+                                const HeightBounds* bounds) const {
     const uint32_t t = mSections.intervals[interval].top;
     if (t & layout::kInlineTop) return (t & layout::kMaxInlineHeight) > z;
     if (bounds) {
-        const uint32_t* b = bounds + kBoundWords * uint64_t(t);
+        const uint32_t* b = bounds->words.data() + kBoundWords * uint64_t(t);
         if (z < b[0]) return true;
         if (z >= b[1]) return false;
         if (b[3]) {
             // The texel of the finest MIPS level over (x, y): its bounds, where they decide.
             const Rect& r = path[mSections.heightfields[t].depth];
-            const uint32_t shift = b[5] & 0xFFu, valueBytes = b[5] >> 8;
+            const uint32_t shift = b[5] & 0xFFu, valueBytes = (b[5] >> 8) & 0xFFu;
             const uint64_t i = uint64_t((y - r.y0) >> shift) * b[3] + ((x - r.x0) >> shift);
-            const uint8_t* texels = mSections.mipmaps.data() + 4 * uint64_t(b[2]);
+            const uint8_t* texels =
+                (b[5] & kOwnedTiles ? reinterpret_cast<const uint8_t*>(bounds->tiles.data()) : mSections.mipmaps.data()) +
+                4 * uint64_t(b[2]);
             uint32_t lo, hi;
             if (valueBytes == 2) {
                 uint32_t v;
@@ -247,7 +293,7 @@ uint32_t QuadStack::sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const {
     path[0] = {0, 0, mDesc.dims.w, mDesc.dims.h};
     const layout::Node* nodes = mSections.nodes.data();
     const layout::Interval* iv = mSections.intervals.data();
-    const uint32_t* bounds = heightBounds();
+    const HeightBounds* bounds = heightBounds();
     uint32_t node = 0;
     for (uint32_t depth = 0;; ++depth) {
         const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
@@ -287,7 +333,7 @@ void QuadStack::columnVisit(uint32_t node, uint32_t depth, Rect* path, uint32_t 
         columnVisit(child + ci, depth + 1, path, x, y, lo, hi, out);
         return;
     }
-    const uint32_t* bounds = heightBounds();
+    const HeightBounds* bounds = heightBounds();
     const uint32_t first =
         detail::firstIntervalAbove(b, e, [&](uint32_t i) { return topAbove(i, path, x, y, lo, bounds); });
     uint32_t bottom = lo;

@@ -63,7 +63,9 @@ TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
             const std::vector<uint8_t> bytes = serialize(withMips).value();
             const QuadStack read = readMemory(bytes).value();
             ASSERT_FALSE(read.sections().mipmaps.empty());
-            EXPECT_EQ(decoded.queryIndexBytes(), 24 * decoded.heightfieldCount());
+            // 24 bytes a record, and the 16 × 16 tiles of the fields decoded for want of mipmaps.
+            EXPECT_GE(decoded.queryIndexBytes(), 24 * decoded.heightfieldCount());
+            EXPECT_EQ(read.queryIndexBytes(), 24 * read.heightfieldCount());
             const QuadStack copy = decoded;  // shares the bounds, built at its first query
             for (uint32_t z = 0; z < p.dims.d; ++z)
                 for (uint32_t y = 0; y < p.dims.h; ++y)
@@ -78,7 +80,8 @@ TEST(Query, HeightBoundsFromDecodingOrMipmapsGiveTheSameVoxels) {
 }
 
 // Where the whole-field bounds leave an interval undecided, the texel of the finest MIPS
-// level over the column decides it if it can (QuadStack::heightBounds, words 2..5): every
+// level over the column decides it if it can, or without mipmaps the 16 × 16 tile made
+// while decoding the field (QuadStack::heightBounds, words 2..5): every
 // finest level from the heights themselves to 16 × 16 footprints, texel values of 1, 2 and
 // 4 bytes (height ranges below 2^8, 2^16 and above), on the mapped file's section and
 // after the mipmaps are replaced or removed; every voxel and every column is the dense
@@ -155,12 +158,23 @@ TEST(Query, MipmapTexelsDecideIntervalsExactly) {
                                z = uint32_t(rng() % c.dims.d);
                 ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z));
             }
+            // Without mipmaps: the tiles made while decoding, swept around every boundary too.
             q.setMipmaps({});
+            if (std::max(c.dims.w, c.dims.h) > 16 && q.heightfieldCount())
+                EXPECT_GT(q.queryIndexBytes(), 24 * q.heightfieldCount());  // tiles were made
             for (uint64_t i = 0; i < 20000; ++i) {
                 const uint32_t x = uint32_t(rng() % c.dims.w), y = uint32_t(rng() % c.dims.h),
                                z = uint32_t(rng() % c.dims.d);
                 ASSERT_EQ(q.sampleUnchecked(x, y, z), v.at(x, y, z));
             }
+            if (first == 0)
+                for (uint32_t y = 0; y < c.dims.h; ++y)
+                    for (uint32_t x = 0; x < c.dims.w; ++x)
+                        for (uint32_t z = 1; z < c.dims.d; ++z) {
+                            if (v.at(x, y, z) == v.at(x, y, z - 1)) continue;
+                            for (uint32_t k = z > 2 ? z - 2 : 0; k < std::min(c.dims.d, z + 2); ++k)
+                                ASSERT_EQ(q.sampleUnchecked(x, y, k), v.at(x, y, k)) << x << "," << y << "," << k;
+                        }
         }
     }
     EXPECT_EQ(valueBytesSeen, (std::set<uint32_t>{1, 2, 4}));

@@ -128,9 +128,10 @@ public:
     // Words a heightfield record takes in the point query's derived index of heightfield
     // bounds (its bounds over the field and where its finest MIPS level lies).
     static constexpr uint32_t kBoundWords = 6;
-    // Bytes of the point query's derived index of heightfield bounds (24 per heightfield
-    // record; not in the file, built at the first query).
-    uint64_t queryIndexBytes() const { return 4 * kBoundWords * heightfieldCount(); }
+    // Bytes of the point query's derived index of heightfield bounds: 24 per heightfield
+    // record, and for records it decoded (no MIPS level for them) their 16 × 16 tiles' bounds,
+    // 4 or 8 bytes a tile. Not in the file; built at the first query (or this call).
+    uint64_t queryIndexBytes() const;
 
     // Builds from owned arrays (used by the builder and by tests that craft trees).
     // Performs no validation; see validateStructure().
@@ -143,21 +144,21 @@ public:
                                   std::shared_ptr<const void> backing);
 
 private:
+    struct HeightBounds;
     uint32_t topAt(uint32_t interval, const layout::Rect* path, uint32_t x, uint32_t y) const;
     // Whether interval's top at column (x, y) is above z, deciding from the heightfield's
     // bounds where they suffice (bounds: heightBounds(), may be null without heightfields).
     bool topAbove(uint32_t interval, const layout::Rect* path, uint32_t x, uint32_t y, uint32_t z,
-                  const uint32_t* bounds) const;
-    // Per heightfield record, the least and the greatest height over its domain and where
-    // its finest MIPS level lies (kBoundWords words a record, query.cpp): a derived index of
-    // 24 bytes a record, not in the file, built once at the first query that needs it
-    // (from the MIPS section's 1 × 1 level where the QuadStack has one, else by decoding
-    // every heightfield once). A gstack's tops ascend at every column, so where z is below
+                  const HeightBounds* bounds) const;
+    // Per heightfield record, the least and the greatest height over its domain and the
+    // bounds over 16 × 16 footprints (its finest MIPS level, or tiles made while decoding it;
+    // kBoundWords words a record, query.cpp): a derived index, not in the file, built once
+    // at the first query that needs it (from the MIPS section where the QuadStack has one,
+    // else by decoding every heightfield once). A gstack's tops ascend at every column, so where z is below
     // an interval's least top or at or above its greatest (over the field, then over the
     // texel of the column), the binary search decides that interval without sampling its
     // heightfield.
-    struct HeightBounds;
-    const uint32_t* heightBounds() const;
+    const HeightBounds* heightBounds() const;
     void columnVisit(uint32_t node, uint32_t depth, layout::Rect* path, uint32_t x, uint32_t y,
                      uint32_t lo, uint32_t hi, std::vector<ColumnRun>& out) const;
 
