@@ -14,6 +14,7 @@
 
 #include "cli.h"
 #include "progress.h"
+#include "world.h"
 #include "qs/bench/harness.h"
 
 #ifndef QS_BENCH_PLOT_SCRIPT
@@ -309,19 +310,16 @@ void registerBench(CLI::App& app) {
         std::string dir;
         int code = 0;
         std::string error;
-        std::ostringstream captured;
-        {
-            std::streambuf* old = std::cout.rdbuf(captured.rdbuf());
+        const std::string log = captureStdout([&] {
             try {
                 run(*a, &dir);
-            } catch (const CliError& e) {
+            } catch (const CliError& e) {  // reported in the JSON, then again as the exit
                 code = e.code();
                 error = e.what();
             }
-            std::cout.rdbuf(old);
-        }
+        });
         nlohmann::json j = {{"out", dir}, {"exit", code}, {"results", nullptr}, {"log", nlohmann::json::array()}};
-        std::istringstream ls(captured.str());
+        std::istringstream ls(log);
         for (std::string line; std::getline(ls, line);)
             if (!line.empty()) j["log"].push_back(line);
         if (a->compare.empty() && !dir.empty()) {

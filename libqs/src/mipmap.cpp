@@ -45,24 +45,6 @@ void putTexel(std::vector<uint32_t>& words, uint64_t at, uint64_t t, uint32_t va
     }
 }
 
-MinMax getTexel(const uint8_t* bytes, uint64_t at, uint64_t t, uint32_t valueBytes) {
-    auto word = [&](uint64_t i) {
-        uint32_t v;
-        std::memcpy(&v, bytes + 4 * i, 4);
-        return v;
-    };
-    switch (valueBytes) {
-        case 1: {
-            const uint32_t half = word(at + t / 2) >> (16 * (t % 2));
-            return {half & 0xFFu, (half >> 8) & 0xFFu};
-        }
-        case 2: {
-            const uint32_t v = word(at + t);
-            return {v & 0xFFFFu, v >> 16};
-        }
-        default: return {word(at + 2 * t), word(at + 2 * t + 1)};
-    }
-}
 
 // The levels of one heightfield (decoded heights, w × h), as the words that follow its
 // level table, with the table's offsets relative to the start of the table.
@@ -259,7 +241,7 @@ MinMax MipmapView::texel(uint32_t record, uint32_t k, uint32_t tx, uint32_t ty) 
     const uint32_t valueBytes = (info >> 16) & 0xFFu, base = entry(record, 2);
     const Level lv = level(record, k);
     const uint64_t at = word(uint64_t(entry(record, 0)) + k);
-    MinMax v = getTexel(mBytes.data(), at, uint64_t(ty) * lv.width + tx, valueBytes);
+    MinMax v = mipmapTexel(mBytes.data(), at, uint64_t(ty) * lv.width + tx, valueBytes);
     return {v.min + base, v.max + base};
 }
 
@@ -277,9 +259,9 @@ Status verifyMipmaps(const QuadStack& q) {
             for (uint32_t ty = 0; ty < lv.height; ++ty)
                 for (uint32_t tx = 0; tx < lv.width; ++tx) {
                     const uint64_t t = uint64_t(ty) * lv.width + tx;
-                    MinMax w = getTexel(reinterpret_cast<const uint8_t*>(want.words.data()), want.words[k], t, want.valueBytes);
+                    MinMax w = mipmapTexel(reinterpret_cast<const uint8_t*>(want.words.data()), want.words[k], t, want.valueBytes);
                     // The stored bounds, exactly (Min + Value_Base may exceed 32 bits in a damaged file).
-                    const MinMax raw = getTexel(m.mBytes.data(), at, t, valueBytes);
+                    const MinMax raw = mipmapTexel(m.mBytes.data(), at, t, valueBytes);
                     const uint64_t gotMin = uint64_t(raw.min) + storedBase, gotMax = uint64_t(raw.max) + storedBase;
                     const uint64_t wantMin = uint64_t(w.min) + want.base, wantMax = uint64_t(w.max) + want.base;
                     if (gotMin == wantMin && gotMax == wantMax) continue;

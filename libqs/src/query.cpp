@@ -261,28 +261,15 @@ inline bool QuadStack::topAbove(uint32_t interval, const Rect* path, uint32_t x,
         if (z < b[0]) return true;
         if (z >= b[1]) return false;
         if (b[3]) {
-            // The texel of the finest MIPS level over (x, y): its bounds, where they decide.
+            // The texel over (x, y) of the finest MIPS level, or the tile: its bounds, where they decide.
             const Rect& r = path[mSections.heightfields[t].depth];
             const uint32_t shift = b[5] & 0xFFu, valueBytes = (b[5] >> 8) & 0xFFu;
             const uint64_t i = uint64_t((y - r.y0) >> shift) * b[3] + ((x - r.x0) >> shift);
             const uint8_t* texels =
-                (b[5] & kOwnedTiles ? reinterpret_cast<const uint8_t*>(bounds->tiles.data()) : mSections.mipmaps.data()) +
-                4 * uint64_t(b[2]);
-            uint32_t lo, hi;
-            if (valueBytes == 2) {
-                uint32_t v;
-                std::memcpy(&v, texels + 4 * i, 4);
-                lo = v & 0xFFFFu, hi = v >> 16;
-            } else if (valueBytes == 1) {
-                uint16_t v;
-                std::memcpy(&v, texels + 2 * i, 2);
-                lo = v & 0xFFu, hi = v >> 8;
-            } else {
-                std::memcpy(&lo, texels + 8 * i, 4);
-                std::memcpy(&hi, texels + 8 * i + 4, 4);
-            }
-            if (z < lo + b[4]) return true;
-            if (z >= hi + b[4]) return false;
+                b[5] & kOwnedTiles ? reinterpret_cast<const uint8_t*>(bounds->tiles.data()) : mSections.mipmaps.data();
+            const MinMax m = mipmapTexel(texels, b[2], i, valueBytes);
+            if (z < m.min + b[4]) return true;
+            if (z >= m.max + b[4]) return false;
         }
     }
     return topAt(interval, path, x, y) > z;

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <vector>
 
@@ -48,6 +49,29 @@ struct MinMax {
     uint32_t min = 0, max = 0;
     bool operator==(const MinMax&) const = default;
 };
+
+// Texel t (row-major) of a level whose values start at word `at` of `bytes`, values of
+// `valueBytes` (1: min and max in a half word, two texels a word; 2: in a word; 4: two
+// words), without the record's base: the layout of format-spec/mipmaps.md, also used by
+// the point query's own tiles of bounds.
+inline MinMax mipmapTexel(const uint8_t* bytes, uint64_t at, uint64_t t, uint32_t valueBytes) {
+    auto word = [&](uint64_t i) {
+        uint32_t v;
+        std::memcpy(&v, bytes + 4 * i, 4);
+        return v;
+    };
+    switch (valueBytes) {
+        case 1: {
+            const uint32_t half = word(at + t / 2) >> (16 * (t % 2));
+            return {half & 0xFFu, (half >> 8) & 0xFFu};
+        }
+        case 2: {
+            const uint32_t v = word(at + t);
+            return {v & 0xFFFFu, v >> 16};
+        }
+        default: return {word(at + 2 * t), word(at + 2 * t + 1)};
+    }
+}
 
 // Read access to a validated MIPS section. Holds a view of q's section: q must outlive it.
 class MipmapView {
