@@ -71,7 +71,7 @@ qs_apply_options(qs_scale)
 # What other heightfield predictors and coders would cost, and how many records repeat,
 # measured on a file's own heightfields (docs/ARCHITECTURE.md §12).
 add_executable(qs_hf_entropy codec/hf_entropy.cpp)
-target_link_libraries(qs_hf_entropy PRIVATE QuadStack::qs)
+target_link_libraries(qs_hf_entropy PRIVATE QuadStack::qs PkgConfig::ZSTD PkgConfig::LZMA)
 qs_apply_options(qs_hf_entropy)
 
 add_executable(qs_bench_core core/bench_core.cpp)

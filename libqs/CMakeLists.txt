@@ -30,6 +30,7 @@ set(QS_SOURCES
   src/io/sections.cpp
   src/io/posix.cpp
   src/io/dataset.cpp
+  src/io/compact.cpp
   src/source.cpp
   src/summary.cpp
   src/surface.cpp
@@ -52,11 +53,13 @@ target_include_directories(quadstack PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-# The core needs the standard library and xxhash only (zstd is the baselines', not libqs's).
-# A static libqs passes xxhash on to whoever links it: the installed config finds it as
-# PkgConfig::QuadStack_XXHASH (cmake/QuadStackConfig.cmake.in).
+# The core needs the standard library, xxhash (checksums) and liblzma (compressed
+# sections) only (zstd is the baselines', not libqs's). A static libqs passes them on to
+# whoever links it: the installed config finds them as PkgConfig::QuadStack_XXHASH and
+# PkgConfig::QuadStack_LZMA (cmake/QuadStackConfig.cmake.in).
 target_link_libraries(quadstack PUBLIC Threads::Threads
-  PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH> $<INSTALL_INTERFACE:PkgConfig::QuadStack_XXHASH>)
+  PRIVATE $<BUILD_INTERFACE:PkgConfig::XXHASH> $<INSTALL_INTERFACE:PkgConfig::QuadStack_XXHASH>
+          $<BUILD_INTERFACE:PkgConfig::LZMA> $<INSTALL_INTERFACE:PkgConfig::QuadStack_LZMA>)
 target_compile_features(quadstack PUBLIC cxx_std_20)
 qs_apply_options(quadstack)
 

@@ -29,6 +29,7 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
   find_package(Threads REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+  pkg_check_modules(LZMA REQUIRED IMPORTED_TARGET liblzma)
   set(QS_SHARED OFF CACHE BOOL "" FORCE)  # libqs goes into the extension
   add_subdirectory(../libqs libqs EXCLUDE_FROM_ALL)
 else()

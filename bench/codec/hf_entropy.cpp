@@ -23,6 +23,7 @@
 // Bits are per stored height (the samples of the stored heightfields). The file's figure
 // is its heightfield payloads (HDAT) over the same samples.
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -31,6 +32,9 @@
 #include <string>
 #include <unordered_map>
 #include <vector>
+
+#include <lzma.h>
+#include <zstd.h>
 
 #include "qs/codec.h"
 #include "qs/inspect.h"
@@ -93,11 +97,99 @@ std::vector<int64_t> medResiduals(const std::vector<int64_t>& f, uint32_t w, uin
     return r;
 }
 
+// Residuals as bytes for a general-purpose coder: zigzag value z as one byte when z < 255,
+// else 255 and z as 4 bytes little-endian.
+void appendResidualBytes(const std::vector<int64_t>& r, std::vector<uint8_t>& out) {
+    for (const int64_t v : r) {
+        const uint64_t z = v >= 0 ? uint64_t(v) * 2 : uint64_t(-v) * 2 - 1;
+        if (z < 255) {
+            out.push_back(uint8_t(z));
+        } else {
+            out.push_back(255);
+            for (int b = 0; b < 4; ++b) out.push_back(uint8_t(z >> (8 * b)));
+        }
+    }
+}
+
+// Bytes of raw LZMA2 (no container) at preset 9e with literal context bits lc.
+uint64_t lzmaBytes(const std::vector<uint8_t>& in, uint32_t lc, bool reversed = false) {
+    if (reversed) {
+        // Bit-reversed bytes: the literal context (the previous byte's high lc bits) then
+        // tells small residuals apart.
+        std::vector<uint8_t> rev(in.size());
+        for (size_t i = 0; i < in.size(); ++i) {
+            uint8_t b = in[i], o = 0;
+            for (int k = 0; k < 8; ++k) o |= uint8_t(((b >> k) & 1) << (7 - k));
+            rev[i] = o;
+        }
+        return lzmaBytes(rev, lc);
+    }
+    lzma_options_lzma opt;
+    lzma_lzma_preset(&opt, 9 | LZMA_PRESET_EXTREME);
+    opt.lc = lc;
+    opt.lp = 0;
+    opt.pb = 0;
+    lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+    std::vector<uint8_t> out(in.size() + in.size() / 2 + 1024);
+    size_t pos = 0;
+    if (lzma_raw_buffer_encode(filters, nullptr, in.data(), in.size(), out.data(), &pos, out.size()) != LZMA_OK)
+        return UINT64_MAX;
+    return pos;
+}
+
+uint64_t zstdBytes(const std::vector<uint8_t>& in) {
+    std::vector<uint8_t> out(ZSTD_compressBound(in.size()));
+    const size_t n = ZSTD_compress(out.data(), out.size(), in.data(), in.size(), 19);
+    return ZSTD_isError(n) ? UINT64_MAX : n;
+}
+
+// Code length of an adaptive binary arithmetic coder (12-bit probabilities, shift 4, as a
+// range coder realises within a fraction of a percent) over the zigzag residuals of a
+// w × h field in raster order: the context is the sum of the left and upper residuals'
+// zigzag values, bucketed 0, 1, 2, 3-4, 5-8, 9+; each residual is unary up to 14 with a
+// probability per (context, position), then Exp-Golomb with a probability per bit position.
+double adaptiveBits(const std::vector<int64_t>& r, uint32_t w, uint32_t h) {
+    constexpr int kContexts = 6, kUnary = 14;
+    std::vector<uint16_t> unary(kContexts * kUnary, 2048), expo(64, 2048), mant(64, 2048);
+    double bits = 0;
+    auto code = [&](uint16_t& p, int bit) {
+        const double q = double(p) / 4096.0;
+        bits -= std::log2(bit ? 1.0 - q : q);
+        if (bit) p -= p >> 4;
+        else p += (4096 - p) >> 4;
+    };
+    auto zig = [&](int64_t v) { return v >= 0 ? uint64_t(v) * 2 : uint64_t(-v) * 2 - 1; };
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const uint64_t a = x ? zig(r[size_t(y) * w + x - 1]) : 0, b = y ? zig(r[size_t(y - 1) * w + x]) : 0;
+            const uint64_t sum = a + b;
+            const int c = sum < 3 ? int(sum) : sum < 5 ? 3 : sum < 9 ? 4 : 5;
+            const uint64_t z = zig(r[size_t(y) * w + x]);
+            int k = 0;
+            for (; k < kUnary; ++k) {
+                const int stop = z == uint64_t(k);
+                code(unary[size_t(c) * kUnary + k], !stop);
+                if (stop) break;
+            }
+            if (k < kUnary) continue;
+            const uint64_t e = z - kUnary + 1;  // >= 1: Exp-Golomb of e
+            const int nb = 63 - std::countl_zero(e);
+            for (int i = 0; i < nb; ++i) code(expo[i], 1);
+            code(expo[nb], 0);
+            for (int i = nb - 1; i >= 0; --i) code(mant[i], int((e >> i) & 1));
+        }
+    return bits;
+}
+
 struct Figures {
     std::string file;
     uint64_t records = 0, samples = 0, withLower = 0, payloadBytes = 0;
     double med = 0, thickness = 0, bestOfBoth = 0, blockMed[3] = {0, 0, 0}, riceMed = 0;
     uint64_t duplicateRecords = 0, duplicateBytes = 0, fileBytes = 0;
+    // General-purpose coders over the MED residual bytes: each field alone (LZMA2 lc 0 and
+    // 4, zstd -19), and all fields concatenated in record order (LZMA2 lc 4).
+    uint64_t lzmaField[2] = {0, 0}, zstdField = 0, lzmaAll = 0;
+    double adaptive = 0;
 };
 
 Figures measure(const std::string& path) {
@@ -138,6 +230,7 @@ Figures measure(const std::string& path) {
         }
     }
     std::map<std::string, uint64_t> seen;
+    std::vector<uint8_t> allBytes;
     for (uint64_t i = 0; i < n; ++i) {
         const layout::Rect& d = domains[i];
         if (!d.w) continue;
@@ -146,6 +239,15 @@ Figures measure(const std::string& path) {
         const double e = entropyBits(r);
         fg.med += e;
         fg.riceMed += riceBits(r, d.w, d.h, 8);
+        fg.adaptive += adaptiveBits(r, d.w, d.h);
+        {
+            std::vector<uint8_t> bytes;
+            appendResidualBytes(r, bytes);
+            fg.lzmaField[0] += lzmaBytes(bytes, 4, true);
+            fg.lzmaField[1] += lzmaBytes(bytes, 4);
+            fg.zstdField += zstdBytes(bytes);
+            allBytes.insert(allBytes.end(), bytes.begin(), bytes.end());
+        }
         double t = e;
         if (lower[i] >= 0) {
             ++fg.withLower;
@@ -172,6 +274,7 @@ Figures measure(const std::string& path) {
             seen[key] = i;
         }
     }
+    fg.lzmaAll = lzmaBytes(allBytes, 4, true);
     return fg;
 }
 
@@ -212,6 +315,9 @@ int main(int argc, char** argv) {
                     " | block MED 8: %.3f, 16: %.3f, 32: %.3f | MED Rice 8x8 %.3f\n",
                     8.0 * double(f.payloadBytes) / s, f.med / s, f.thickness / s, f.bestOfBoth / s,
                     f.blockMed[0] / s, f.blockMed[1] / s, f.blockMed[2] / s, f.riceMed / s);
+        std::printf("  MED residual bytes: per field LZMA2 lc4 bit-reversed %.3f, lc4 %.3f, zstd-19 %.3f | all fields LZMA2 bit-reversed %.3f | adaptive binary %.3f\n",
+                    8.0 * double(f.lzmaField[0]) / s, 8.0 * double(f.lzmaField[1]) / s, 8.0 * double(f.zstdField) / s,
+                    8.0 * double(f.lzmaAll) / s, f.adaptive / s);
         std::printf("  repeated records: %llu, %llu bytes (%.2f%% of the file's %llu)\n",
                     (unsigned long long)f.duplicateRecords, (unsigned long long)f.duplicateBytes,
                     f.fileBytes ? 100.0 * double(f.duplicateBytes) / double(f.fileBytes) : 0.0,

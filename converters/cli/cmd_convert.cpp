@@ -48,6 +48,8 @@ struct ConvertArgs {
     unsigned workers = 0;   // tiles built at once (0: one per core)
     ProgressFlag progress;
     uint32_t vtiPiecePlanes = 0;  // .vti: z planes per piece (0: about 64 MiB of every variable)
+    std::string storage = "compact";  // .qs: compact (codec 6, compressed sections) or mapped
+    uint32_t compression = WriteOptions{}.compressionPreset;
     bool json = false;
 };
 
@@ -240,6 +242,18 @@ QuadStack buildOne(const ConvertArgs& a, const BuildOptions& opt, const VolumeIn
 
 // Several variables (a NetCDF model, a .qs file of several): one tree each, in one file
 // (format 1.1, VARS); one line for the file, then one per variable with its bytes.
+WriteOptions writeOptionsFrom(const ConvertArgs& a) {
+    WriteOptions w;
+    if (a.storage == "compact")
+        w.storage = WriteOptions::Storage::kCompact;
+    else if (a.storage != "mapped")
+        fail("--storage must be compact or mapped (got '" + a.storage + "')");
+    if (a.compression > 9) fail("--compression must be 0 to 9 (got " + std::to_string(a.compression) + ")");
+    w.compressionPreset = a.compression;
+    w.threads = a.threads;
+    return w;
+}
+
 void writeVariables(const ConvertArgs& a, const BuildOptions& opt, const VolumeInput& in) {
     Dataset ds;
     std::vector<BuildStats> stats;
@@ -269,7 +283,7 @@ void writeVariables(const ConvertArgs& a, const BuildOptions& opt, const VolumeI
         if (old.is_object() && old.contains("source")) m["source"] = old["source"];
         ds.metadata = m.dump();
     }
-    check(writeFile(ds, a.out));
+    check(writeFile(ds, a.out, writeOptionsFrom(a)));
     FileInfo fi;
     unwrap(readFile(a.out, {}, &fi));
     const Dims d = ds.variables[0].data.dims();
@@ -386,7 +400,7 @@ void run(ConvertArgs& a) {
         std::optional<Sbr> sbrKept;  // for -v
         QuadStack q = buildOne(a, opt, in, st, a.verbose ? &sbrKept : nullptr);
         q.setMetadata(buildMetadata(a, opt, in));
-        check(writeFile(q, a.out));
+        check(writeFile(q, a.out, writeOptionsFrom(a)));
         const uint64_t fileBytes = std::filesystem::file_size(a.out);
         if (a.verbose) {
             printBuildStats(std::cout, st);
@@ -477,6 +491,14 @@ void registerConvert(CLI::App& app) {
     cmd->add_option("--vti-piece-planes", a->vtiPiecePlanes,
                     "OUT.vti: z planes per ImageData piece, the slab held in memory (0: about 64 MiB of all variables)")
         ->default_val(0);
+    cmd->add_option("--storage", a->storage,
+                    "OUT.qs: compact (heightfields as prediction residuals, sections LZMA2-compressed where "
+                    "smaller; decoded at load; format 1.1) or mapped (the in-memory arrays verbatim, queried in "
+                    "place from a mapping)")
+        ->default_val("compact");
+    cmd->add_option("--compression", a->compression,
+                    "--storage compact: the LZMA2 preset, 0 (fastest) to 9 (smallest)")
+        ->default_val(WriteOptions{}.compressionPreset);
     addProgressFlags(cmd, a->progress);
     cmd->add_flag("--json", a->json,
                   "Print JSON: {input, output, format, dims, type, nodata, bytes, crs, log} instead of the text");

@@ -89,8 +89,11 @@ void run(const InfoArgs& a) {
                             {"offset", s.offset},
                             {"size", s.size},
                             {"share", double(s.size) / double(fi.fileSize)},
-                            {"checksum", s.checksum}});
+                            {"checksum", s.checksum},
+                            {"compressed", s.uncompressedSize != 0},
+                            {"uncompressed_size", s.uncompressedSize ? s.uncompressedSize : s.size}});
         j["sections"] = secs;
+        j["storage"] = fi.features & (kFeatureCompressed | kFeatureCodec6) ? "compact" : "mapped";
         nlohmann::json vars = nlohmann::json::array();
         for (size_t i = 0; i < fi.variables.size(); ++i) {
             const VariableInfo& v = fi.variables[i];
@@ -173,9 +176,13 @@ void run(const InfoArgs& a) {
                       (s.flags & kSectionFlagRequired) ? "required" : "optional", (unsigned long long)s.offset,
                       (unsigned long long)s.size, 100.0 * double(s.size) / double(fi.fileSize));
         std::cout << buf;
+        if (s.uncompressedSize) std::cout << "  LZMA2, " << s.uncompressedSize << " bytes decompressed";
         if (!fi.variables.empty() && isTreeSection(s.id)) std::cout << "  " << fi.variables[s.tree].name;
         std::cout << "\n";
     }
+    if (fi.features & (kFeatureCompressed | kFeatureCodec6))
+        std::cout << "storage: compact (heightfields stored as prediction residuals, sections LZMA2-compressed; "
+                     "decoded at load into the layout below)\n";
     for (const Report& r : reports) {
         if (reports.size() > 1 || !r.name.empty()) std::cout << "variable " << r.name << ":\n";
         printBuildStats(std::cout, r.st);

@@ -1,7 +1,7 @@
-# The reference decoder: plain C++ and xxHash, written from the specification alone
+# The reference decoder: plain C++, xxHash and liblzma (compressed sections), written from the specification alone
 # (it neither includes nor links libqs).
 add_executable(qs_ref_decode qs_ref_decode.cpp)
-target_link_libraries(qs_ref_decode PRIVATE PkgConfig::XXHASH)
+target_link_libraries(qs_ref_decode PRIVATE PkgConfig::XXHASH PkgConfig::LZMA)
 qs_apply_options(qs_ref_decode)
 
 if(QS_BUILD_TESTS)

@@ -2,8 +2,8 @@
 //
 // Written from format-spec/quadstack-format.md, codec-block.md, codec-rice.md,
 // codec-brick.md and mipmaps.md alone: it
-// includes nothing of libqs and uses only the C++ standard library and xxHash (for the
-// checksums). It favours being obviously right over being fast: every heightfield is
+// includes nothing of libqs and uses only the C++ standard library, xxHash (for the
+// checksums) and liblzma (for compressed sections, §15.5: LZMA2 is liblzma's format). It favours being obviously right over being fast: every heightfield is
 // decoded whole (codec 4 sample by sample, as codec-block.md's "Decoding one sample"), then
 // every column is decoded by the column algorithm of §9.2, checking the invariant of §10
 // on the way; a MIPS section is checked for its layout at load and, after the columns, for
@@ -24,6 +24,7 @@
 //
 // Heightfield codecs are one function each (kCodecs): adding a codec is adding one
 // function that checks and decodes a payload.
+#include <lzma.h>
 #include <xxhash.h>
 
 #include <algorithm>
@@ -134,9 +135,12 @@ const std::set<uint32_t> kKnownSections = {id("TREE"), id("GSTK"), id("HDIR"), i
 const std::set<uint32_t> kTreeSections = {id("TREE"), id("GSTK"), id("HDIR"), id("HDAT"), id("PALT"),
                                           id("MIPS"), id("ATTR"), id("BDIR"), id("BDAT")};
 // FEAT Feature_Bits this decoder implements (§15.1): bit 0, Codec_5; bit 4, Brick_Intervals;
-// bit 6, Variables.
-constexpr uint64_t kFeatureCodec5 = 1, kFeatureBricks = 1u << 4, kFeatureVariables = 1u << 6;
-constexpr uint64_t kKnownFeatures = kFeatureCodec5 | kFeatureBricks | kFeatureVariables;
+// bit 6, Variables; bit 8, Compressed_Sections; bit 9, Codec_6.
+constexpr uint64_t kFeatureCodec5 = 1, kFeatureBricks = 1u << 4, kFeatureVariables = 1u << 6,
+                   kFeatureCompressed = 1u << 8, kFeatureCodec6 = 1u << 9;
+constexpr uint64_t kKnownFeatures =
+    kFeatureCodec5 | kFeatureBricks | kFeatureVariables | kFeatureCompressed | kFeatureCodec6;
+constexpr uint32_t kCompressedFlag = 1u << 1;  // Section_Flags bit 1 under Compressed_Sections (§15.5)
 constexpr uint32_t kBrickAttr = 0x80000000u;
 
 std::string idText(uint32_t v) {
@@ -512,8 +516,72 @@ void decodeRice(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w
     if (word(cursor) || word(cursor + 1)) bad("guard not zero");
 }
 
-// Index = Codec id (§7.1); codec 5 only under FEAT Codec_5.
-const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, decodeBlock, decodeRice};
+// Codec 6 (§15.4, feature Codec_6): Width, Height, Range, then codes in raster order: a
+// byte z < 254; 254 and a LEB128 n, n + 2 zeros; 255 and z as a u64; the sample is the prediction
+// (0, the left or the upper sample on the first row or column, the median edge detector
+// elsewhere) plus the residual that z maps to (even: z / 2, odd: -(z + 1) / 2).
+void decodeResiduals(const HfRecord& rec, const uint8_t* p, uint64_t size, uint32_t w, uint32_t h,
+                     std::vector<uint32_t>& out) {
+    needParamZero(rec, "codec 6");
+    if (size < 12 || size % 4) reject(kCorrupt, "codec 6 payload of " + str(size) + " bytes");
+    if (le(p, 4) != w || le(p + 4, 4) != h)
+        reject(kCorrupt, "codec 6 states " + str(le(p, 4)) + "x" + str(le(p + 4, 4)) + " over a " + str(w) + "x" +
+                             str(h) + " owner");
+    const uint64_t range = le(p + 8, 4);
+    if (rec.base + range > 0xFFFFFFFFu) reject(kCorrupt, "codec 6 Base + Range exceeds 2^32 - 1");
+    const uint64_t n = uint64_t(w) * h;
+    std::vector<int64_t> d(n);
+    uint64_t pos = 12, zeros = 0;
+    for (uint64_t y = 0; y < h; ++y)
+        for (uint64_t x = 0; x < w; ++x) {
+            uint64_t z = 0;
+            if (zeros) {
+                --zeros;
+            } else {
+                if (pos >= size) reject(kCorrupt, "codec 6 codes end early");
+                z = p[pos++];
+                if (z == 254) {  // a run of n + 2 zero residuals, n in LEB128
+                    uint64_t run = 0;
+                    for (unsigned shift = 0;; shift += 7) {
+                        if (pos >= size || shift > 63) reject(kCorrupt, "codec 6 run length past the payload");
+                        const uint64_t b = p[pos++];
+                        run |= (b & 127) << shift;
+                        if (b < 128) {
+                            if (b == 0 && shift) reject(kCorrupt, "codec 6 run length not minimal");
+                            break;
+                        }
+                    }
+                    const uint64_t left = n - (y * w + x);  // this sample and those after it
+                    if (left < 2 || run > left - 2) reject(kCorrupt, "codec 6 zero run past the field's end");
+                    zeros = run + 1;
+                    z = 0;
+                } else if (z == 255) {
+                    if (size - pos < 8) reject(kCorrupt, "codec 6 escaped residual past the payload");
+                    z = le(p + pos, 8);
+                    pos += 8;
+                    if (z < 254 || z > 2 * uint64_t(0xFFFFFFFFu)) reject(kCorrupt, "codec 6 escaped residual " + str(z));
+                }
+            }
+            int64_t pred = 0;
+            if (y == 0 && x > 0) pred = d[x - 1];
+            if (y > 0 && x == 0) pred = d[(y - 1) * w];
+            if (y > 0 && x > 0) {
+                const int64_t a = d[y * w + x - 1], b = d[(y - 1) * w + x], c = d[(y - 1) * w + x - 1];
+                pred = c >= std::max(a, b) ? std::min(a, b) : c <= std::min(a, b) ? std::max(a, b) : a + b - c;
+            }
+            const int64_t v = pred + (z % 2 ? -int64_t((z + 1) / 2) : int64_t(z / 2));
+            if (v < 0 || uint64_t(v) > range) reject(kCorrupt, "codec 6 sample outside [Base, Base + Range]");
+            d[y * w + x] = v;
+        }
+    if (size - pos > 3) reject(kCorrupt, "codec 6 bytes after the last residual");
+    for (; pos < size; ++pos)
+        if (p[pos]) reject(kCorrupt, "codec 6 padding is not zero");
+    out.resize(n);
+    for (uint64_t i = 0; i < n; ++i) out[i] = uint32_t(d[i] + rec.base);
+}
+
+// Index = Codec id (§7.1); codec 5 only under FEAT Codec_5, codec 6 under Codec_6.
+const Codec kCodecs[] = {nullptr, decodeConstant, decodeRaw16, decodeRaw32, decodeBlock, decodeRice, decodeResiduals};
 
 // --- format-spec/codec-brick.md: the bricks of brick intervals (§15.3) ---------------------
 
@@ -898,6 +966,54 @@ void readContainer(File& f) {
             if (f.bytes[feat->offset + i]) reject(kCorrupt, "FEAT reserved byte " + str(i));
         if (f.features & ~kKnownFeatures) reject(kUnsupportedVersion, "FEAT Feature_Bits " + str(f.features));
     }
+    // §15.5: every section with Compressed set is a 16-byte header and a raw LZMA2 stream;
+    // its content is appended to the bytes (past the file's end) and the section points there.
+    if (f.features & kFeatureCompressed) {
+        bool any = false;
+        for (File::Section& s : f.sections) {
+            if (!(s.flags & kCompressedFlag)) continue;
+            const std::string where = "compressed section " + idText(s.id);
+            if (s.id == id("FEAT")) reject(kCorrupt, "FEAT is compressed");
+            if (s.size < 16) reject(kCorrupt, where + ": header");
+            const uint64_t method = le(f.at(s.offset), 4), dict = le(f.at(s.offset + 4), 4),
+                           n = le(f.at(s.offset + 8), 8);
+            if (method != 1) reject(kCorrupt, where + ": Compression " + str(method));
+            if (n == 0) reject(kCorrupt, where + ": Uncompressed_Size 0");
+            uint64_t cap = 4096;
+            while (cap < n && cap < (uint64_t(1) << 26)) cap <<= 1;
+            if (dict < 4096 || dict > (uint64_t(1) << 26) || (dict & (dict - 1)) || dict > cap)
+                reject(kCorrupt, where + ": Dictionary_Size " + str(dict));
+            if (n > (uint64_t(1) << 34)) reject(kLimitExceeded, where + ": Uncompressed_Size " + str(n));
+            lzma_options_lzma opt{};
+            opt.dict_size = uint32_t(dict);
+            lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+            lzma_stream strm = LZMA_STREAM_INIT;
+            if (lzma_raw_decoder(&strm, filters) != LZMA_OK) reject(kCorrupt, where + ": LZMA2 decoder");
+            Bytes out;
+            const Bytes in(f.bytes.begin() + std::ptrdiff_t(s.offset + 16), f.bytes.begin() + std::ptrdiff_t(s.offset + s.size));
+            strm.next_in = in.data();
+            strm.avail_in = in.size();
+            lzma_ret ret = LZMA_OK;
+            uint8_t chunk[1 << 16];
+            while (ret == LZMA_OK) {
+                strm.next_out = chunk;
+                strm.avail_out = sizeof chunk;
+                ret = lzma_code(&strm, LZMA_FINISH);
+                out.insert(out.end(), chunk, chunk + (sizeof chunk - strm.avail_out));
+                if (out.size() > n) break;
+                if (ret == LZMA_OK && strm.avail_in == 0 && strm.avail_out != 0) break;
+            }
+            const bool ended = ret == LZMA_STREAM_END && strm.avail_in == 0;
+            lzma_end(&strm);
+            if (!ended || out.size() != n) reject(kCorrupt, where + ": LZMA2 stream does not decode to its size");
+            const uint64_t at = align64(f.bytes.size());
+            f.bytes.resize(at, 0);
+            f.bytes.insert(f.bytes.end(), out.begin(), out.end());
+            s.offset = at, s.size = n;
+            any = true;
+        }
+        if (!any) reject(kCorrupt, "Compressed_Sections declared, no section compressed");
+    }
     // §15.2: without Variables, Tree_Index is not read and ids are unique; with it, VARS.
     if (!(f.features & kFeatureVariables)) {
         std::set<uint32_t> ids;
@@ -1119,6 +1235,8 @@ void checkStructure(File& f) {
                 reject(kUnknownCodec, "heightfield codec " + str(rec.codec));
             if (rec.codec == 5 && !(f.features & kFeatureCodec5))
                 reject(kCorrupt, "heightfield codec 5 in a file whose FEAT does not declare Codec_5");
+            if (rec.codec == 6 && !(f.features & kFeatureCodec6))
+                reject(kCorrupt, "heightfield codec 6 in a file whose FEAT does not declare Codec_6");
             kCodecs[rec.codec](rec, f.hdat + rec.offset, f.records[top + 1].offset - rec.offset, dom.w, dom.h,
                                f.heights[top]);
             f.hfRect[top] = dom;

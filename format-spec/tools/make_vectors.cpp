@@ -15,6 +15,7 @@
 // unless the defect is about the layout or a checksum. Before writing, every file is
 // checked against libqs: valid ones load with full validation and decode to the source
 // volume, invalid ones fail with the stated code.
+#include <lzma.h>
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -181,6 +182,22 @@ QuadStack withMipmaps(QuadStack q, uint32_t firstLevel) {
 }
 
 Bytes bytesOf(const QuadStack& q, const WriteOptions& wo = {}) { return orThrow(serialize(q, wo), "serialize"); }
+
+// The content of a compressed section (quadstack-format.md §15.5): its 16-byte header, then
+// a raw LZMA2 stream.
+Bytes lzmaDecode(const Bytes& stored) {
+    const uint64_t size = rd64(stored, 8);
+    lzma_options_lzma opt{};
+    opt.dict_size = rd32(stored, 4);
+    lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+    Bytes out(static_cast<size_t>(size));
+    size_t inPos = 16, outPos = 0;
+    if (lzma_raw_buffer_decode(filters, nullptr, stored.data(), &inPos, stored.size(), out.data(), &outPos,
+                               out.size()) != LZMA_OK ||
+        outPos != size)
+        throw std::runtime_error("a compressed section does not decode");
+    return out;
+}
 
 // 3 x 2 x 4 u8: a root gstack 1 / * / 2 over two children that resolve the wildcard with
 // different units, i.e. a tree, two raw16 heightfields and an inline top, in 528 bytes.
@@ -487,6 +504,51 @@ std::vector<Valid> validVectors(const fs::path& dir) {
         Volume v = layered({{70, 50, 48}, AttrType::kU8, 5, 21, true, true});
         add("rice16_layered_70x50x48_u8.qs", "format 1.1: codec 5 with 16 x 16 blocks, partial blocks at the borders",
             v, bytesOf(build(v, riceCodec(16))));
+    }
+    // Format 1.1, compact storage (quadstack-format.md §15.4, §15.5): codec 6 heightfields in
+    // LZMA2-compressed sections, codec 6 alone, compression alone, and bricks compressed.
+    {
+        Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        QuadStack q = build(v, BuildOptions{});
+        q.setAttributes(sampleAttributes(AttrType::kU8));
+        q.setGeoref(sampleGeoref());
+        WriteOptions wo;
+        wo.storage = WriteOptions::Storage::kCompact;
+        wo.threads = 1;
+        add("compact_layered_37x29x24_u8.qs",
+            "format 1.1: codec 6 heightfields (Codec_6) in LZMA2-compressed sections (Compressed_Sections)", v,
+            bytesOf(withMipmaps(std::move(q), 2), wo));
+    }
+    {
+        // The compact file with every section decompressed (liblzma) and FEAT bit 8 cleared.
+        Volume v = layered({{37, 29, 24}, AttrType::kU8, 6, 11, true, true});
+        FileModel m = parseModel(out.back().bytes);
+        for (Section& s : m.sections) {
+            if (!(s.flags & 2u)) continue;
+            s.bytes = lzmaDecode(s.bytes);
+            s.flags &= ~2u;
+        }
+        m.get(kSectionFeatures).bytes[1] &= uint8_t(~1u);
+        add("codec6_layered_37x29x24_u8.qs", "format 1.1: codec 6 heightfields in a plain HDAT (Codec_6 only)", v,
+            emit(m));
+    }
+    {
+        Volume v = tallVolume();
+        WriteOptions wo;
+        wo.storage = WriteOptions::Storage::kCompact;
+        wo.residualHeightfields = false;
+        wo.threads = 1;
+        add("compressed_raw32_3x2x70000_u8.qs",
+            "format 1.1: compressed sections (Compressed_Sections only) over a raw32 heightfield", v,
+            bytesOf(build(v), wo));
+    }
+    {
+        Volume v = brickKindsVolume();
+        WriteOptions wo;
+        wo.storage = WriteOptions::Storage::kCompact;
+        wo.threads = 1;
+        add("compact_bricks_45x27x20_u8.qs", "format 1.1: brick leaves with BDIR and BDAT compressed, codec 6", v,
+            bytesOf(build(v, brickLeaves()), wo));
     }
     // Format 1.1, brick intervals (quadstack-format.md §15.3, codec-brick.md): the builder's
     // brick leaves over a plane that is not a power of two, with every kind of block.
@@ -1274,6 +1336,91 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
         add("column_not_covered", E::kInvariantViolation, "the root's last top is d - 1",
             parts(base, [&](FileModel& m) {
                 setInterval(m, lastRoot, P.interval(lastRoot).attr, layout::kInlineTop | (d - 1));
+            }));
+    }
+    // Format 1.1: compressed sections (quadstack-format.md §15.5) and codec 6 (§15.4), one
+    // defect per vector.
+    {
+        const Bytes& compact = find("compact_layered_37x29x24_u8.qs");
+        const Bytes& plain6 = find("codec6_layered_37x29x24_u8.qs");
+        auto compressed = [&](const std::function<void(Bytes&)>& patch) {
+            return parts(compact, [&](FileModel& m) { patch(m.get(kSectionHfData).bytes); });
+        };
+        add("compressed_method_2", E::kCorrupt, "a compressed HDAT with Compression = 2",
+            compressed([](Bytes& b) { wr32(b, 0, 2); }));
+        add("compressed_dictionary_2048", E::kCorrupt, "a compressed HDAT with Dictionary_Size 2048 (below 4096)",
+            compressed([](Bytes& b) { wr32(b, 4, 2048); }));
+        add("compressed_dictionary_not_power", E::kCorrupt, "a compressed HDAT with Dictionary_Size 5000",
+            compressed([](Bytes& b) { wr32(b, 4, 5000); }));
+        add("compressed_size_zero", E::kCorrupt, "a compressed HDAT with Uncompressed_Size 0",
+            compressed([](Bytes& b) { wr64(b, 8, 0); }));
+        add("compressed_size_larger", E::kCorrupt, "a compressed HDAT whose Uncompressed_Size is one byte more than its stream's",
+            compressed([](Bytes& b) { wr64(b, 8, rd64(b, 8) + 1); }));
+        add("compressed_size_smaller", E::kCorrupt, "a compressed HDAT whose Uncompressed_Size is one byte less than its stream's",
+            compressed([](Bytes& b) { wr64(b, 8, rd64(b, 8) - 1); }));
+        add("compressed_size_huge", E::kLimitExceeded, "a compressed HDAT with Uncompressed_Size 2^62",
+            compressed([](Bytes& b) { wr64(b, 8, uint64_t(1) << 62); }));
+        add("compressed_header_short", E::kCorrupt, "a compressed HDAT of 12 bytes (its header is 16)",
+            compressed([](Bytes& b) { b.resize(12); }));
+        add("compressed_no_end_marker", E::kCorrupt, "a compressed HDAT without the last byte of its stream (the end marker)",
+            compressed([](Bytes& b) { b.pop_back(); }));
+        add("compressed_trailing_byte", E::kCorrupt, "a compressed HDAT with a byte after the end of its stream",
+            compressed([](Bytes& b) { b.push_back(0); }));
+        add("compressed_stream_damaged", E::kCorrupt, "a compressed HDAT whose first LZMA2 control byte is 0xFF (invalid)",
+            compressed([](Bytes& b) { b[16] = 0xFF; }));
+        add("compressed_feat", E::kCorrupt, "a FEAT section with Section_Flags bit 1 (Compressed) set",
+            parts(compact, [&](FileModel& m) { m.get(kSectionFeatures).flags |= 1u << 1; }));
+        add("compressed_none", E::kCorrupt, "FEAT declares Compressed_Sections (bit 8) and no section is compressed",
+            parts(plain6, [&](FileModel& m) { m.get(kSectionFeatures).bytes[1] |= 1; }));
+        // The first codec 6 record as the file holds it (a reader transcodes them at load).
+        const Bytes dir6 = parseModel(plain6).get(kSectionHfDirectory).bytes;
+        uint32_t r6 = 0;
+        while (16 * size_t(r6 + 1) < dir6.size() && dir6[16 * size_t(r6)] != 6) ++r6;
+        if (16 * size_t(r6 + 1) >= dir6.size()) throw std::runtime_error("no codec 6 record");
+        const uint64_t at6 = rd64(dir6, 16 * size_t(r6) + 8), size6 = rd64(dir6, 16 * size_t(r6) + 24) - at6;
+        auto codec6 = [&](const std::function<void(FileModel&, Bytes&)>& patch) {
+            return parts(plain6, [&](FileModel& m) { patch(m, m.get(kSectionHfData).bytes); });
+        };
+        add("codec6_feat_missing", E::kCorrupt, "codec 6 records in a file whose FEAT does not declare Codec_6 (bit 9)",
+            codec6([](FileModel& m, Bytes&) {
+                Bytes& f = m.get(kSectionFeatures).bytes;
+                f[1] &= uint8_t(~2u);
+                if (std::all_of(f.begin(), f.begin() + 8, [](uint8_t c) { return c == 0; })) f[0] = 1;  // Codec_5 instead
+            }));
+        add("codec6_param_1", E::kCorrupt, "a codec 6 record with Param = 1",
+            codec6([&](FileModel& m, Bytes&) { hdir(m)[hfAt(r6) + 2] = 1; }));
+        add("codec6_width", E::kCorrupt, "a codec 6 payload whose Width is its owner's plus one",
+            codec6([&](FileModel&, Bytes& d) { wr32(d, size_t(at6), rd32(d, size_t(at6)) + 1); }));
+        add("codec6_height_zero", E::kCorrupt, "a codec 6 payload with Height 0",
+            codec6([&](FileModel&, Bytes& d) { wr32(d, size_t(at6) + 4, 0); }));
+        add("codec6_range_zero", E::kCorrupt, "a codec 6 payload with Range 0 over heights that differ",
+            codec6([&](FileModel&, Bytes& d) { wr32(d, size_t(at6) + 8, 0); }));
+        add("codec6_base_overflow", E::kCorrupt, "a codec 6 record whose Base + Range exceeds 2^32 - 1",
+            codec6([&](FileModel& m, Bytes& d) {
+                wr32(hdir(m), hfAt(r6) + 4, 0xFFFFFFFFu - rd32(d, size_t(at6) + 8) + 1);  // Base + Range = 2^32
+            }));
+        add("codec6_truncated", E::kCorrupt, "a codec 6 payload without its last 4 bytes",
+            codec6([&](FileModel& m, Bytes&) { removeHdat(m, at6 + size6 - 4, 4); }));
+        add("codec6_run_past_end", E::kCorrupt, "a codec 6 payload of one zero run of Width x Height + 1 samples",
+            codec6([&](FileModel& m, Bytes& d) {
+                const uint64_t n = uint64_t(rd32(d, size_t(at6))) * rd32(d, size_t(at6) + 4);
+                Bytes codes = {254};
+                for (uint64_t v = n - 1;; v >>= 7) {
+                    codes.push_back(uint8_t(v & 127) | (v >= 128 ? 128 : 0));
+                    if (v < 128) break;
+                }
+                codes.resize((codes.size() + 3) / 4 * 4, 0);
+                std::copy(codes.begin(), codes.end(), d.begin() + ptrdiff_t(at6 + 12));
+                removeHdat(m, at6 + 12 + codes.size(), size6 - 12 - codes.size());
+            }));
+        add("codec6_escape_small", E::kCorrupt, "a codec 6 payload whose first code is 255 followed by the value 3",
+            codec6([&](FileModel& m, Bytes& d) {
+                Bytes esc(12, 0);
+                esc[0] = 255, esc[1] = 3;  // 255, then z = 3 as a u64 (below 255: not canonical); 3 bytes to keep 4-alignment
+                d.insert(d.begin() + ptrdiff_t(at6 + 12), esc.begin(), esc.end());
+                Bytes& h = hdir(m);
+                for (size_t r = 0; r < h.size(); r += 16)
+                    if (rd64(h, r + 8) > at6) wr64(h, r + 8, rd64(h, r + 8) + esc.size());
             }));
     }
     // Format 1.1: brick intervals (quadstack-format.md §15.3, codec-brick.md), one defect per

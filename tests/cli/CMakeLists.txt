@@ -416,7 +416,7 @@ qs_cli_test(gen_info 0 "volume: 64x64x64 u8" ${QS} info ${D}/gen_strata.qs)
 qs_cli_test(bricks_gen_raw 0 "wrote" ${QS} gen noise ${D}/gen_noise.raw --scale 0.125)
 set_tests_properties(cli_bricks_gen_raw PROPERTIES FIXTURES_SETUP bricks_raw)
 qs_cli_test(bricks_convert 0 "wrote .*bpv" ${QS} convert ${D}/gen_noise.raw ${D}/bricks.qs)
-qs_cli_test(bricks_convert_off 0 "wrote .*bpv" ${QS} convert --no-bricks ${D}/gen_noise.raw ${D}/no_bricks.qs)
+qs_cli_test(bricks_convert_off 0 "wrote .*bpv" ${QS} convert --no-bricks --storage mapped ${D}/gen_noise.raw ${D}/no_bricks.qs)
 set_tests_properties(cli_bricks_convert cli_bricks_convert_off PROPERTIES FIXTURES_REQUIRED "cli_data;bricks_raw"
                      FIXTURES_SETUP bricks_qs)
 qs_cli_test(bricks_info 0 "format 1.1.*BDIR required.*BDAT required.*bricks: 1 \\(format 1.1\\)" ${QS} info ${D}/bricks.qs)

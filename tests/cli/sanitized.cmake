@@ -29,7 +29,7 @@ add_executable(qs_asan ${qs_asan_libqs} ${PROJECT_SOURCE_DIR}/converters/raw/raw
 target_include_directories(qs_asan PRIVATE $<TARGET_PROPERTY:quadstack,INCLUDE_DIRECTORIES>
                            ${PROJECT_SOURCE_DIR}/converters/include)
 target_compile_definitions(qs_asan PRIVATE QS_CLI_CORE QS_HAVE_GIS=1)  # GIS: the CSV points above
-target_link_libraries(qs_asan PRIVATE qs_libqs_asan Threads::Threads PkgConfig::XXHASH PROJ::proj GeographicLib::GeographicLib
+target_link_libraries(qs_asan PRIVATE qs_libqs_asan Threads::Threads PkgConfig::XXHASH PkgConfig::LZMA PROJ::proj GeographicLib::GeographicLib
                       CLI11::CLI11 nlohmann_json::nlohmann_json GDAL::GDAL)
 target_compile_options(qs_asan PRIVATE -Wno-missing-field-initializers)  # the sanitizer flags: qs_libqs_asan
 # As in the qs target: the CLI's units share one precompiled CLI11 + nlohmann/json and are

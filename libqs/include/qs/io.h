@@ -54,7 +54,10 @@ inline constexpr uint32_t kFeatureSectionSize = 64;                // Feature_Bi
 inline constexpr uint64_t kFeatureCodec5 = uint64_t(1) << 0;     // heightfield records with Codec = 5 (rice)
 inline constexpr uint64_t kFeatureBricks = uint64_t(1) << 4;     // brick intervals, BDIR and BDAT
 inline constexpr uint64_t kFeatureVariables = uint64_t(1) << 6;  // a VARS section and one tree per variable
-inline constexpr uint64_t kFeaturesImplemented = kFeatureCodec5 | kFeatureBricks | kFeatureVariables;
+inline constexpr uint64_t kFeatureCompressed = uint64_t(1) << 8;  // sections stored LZMA2-compressed (Section_Flags bit 1)
+inline constexpr uint64_t kFeatureCodec6 = uint64_t(1) << 9;      // heightfield records with Codec = 6 (MED residual bytes)
+inline constexpr uint64_t kFeaturesImplemented =
+    kFeatureCodec5 | kFeatureBricks | kFeatureVariables | kFeatureCompressed | kFeatureCodec6;
 
 // The Feature_Bits a file of q needs: 0 when q uses only format 1.0.
 uint64_t requiredFeatures(const QuadStack& q);
@@ -109,6 +112,9 @@ struct SectionInfo {
     uint64_t size = 0;
     uint64_t checksum = 0;
     uint32_t tree = 0;  // Tree_Index (Section_Flags bits 8..15) in a file with Variables, else 0
+    // Compressed_Sections (spec §15.5): the section's size once decompressed; 0 when it is
+    // stored as it is (offset and size are always those of the bytes in the file).
+    uint64_t uncompressedSize = 0;
 };
 
 // One entry of the VARS section (spec §15.2): what a variable is. Its tree sections are
@@ -165,6 +171,21 @@ struct WriteOptions {
     };
     std::vector<ExtraSection> extraSections;
     bool writeMipmaps = true;  // write the MIPS section when the QuadStack has one
+    // How the file stores what it holds (format-spec §15.4, §15.5):
+    // - kMapped: the sections hold the in-memory arrays verbatim, so a reader maps the
+    //   file and queries it in place (format 1.0 unless the QuadStack uses a 1.1 feature);
+    // - kCompact: every non-constant heightfield as codec 6 (MED residual bytes; without
+    //   compression only where that is no larger), and every section that LZMA2 makes
+    //   smaller by at least 64 bytes stored
+    //   compressed (format 1.1, features Codec_6 and Compressed_Sections). A reader
+    //   decompresses and transcodes at load into the same in-memory QuadStack (heightfields
+    //   in the codec `auto` chooses), so loading costs a decode of the file.
+    enum class Storage : uint8_t { kMapped, kCompact };
+    Storage storage = Storage::kMapped;
+    uint32_t compressionPreset = 6;  // kCompact: the LZMA2 preset, 0 (fast) to 9 (smallest)
+    bool residualHeightfields = true;  // kCompact: heightfields as codec 6 (else as they are)
+    bool compressSections = true;      // kCompact: LZMA2 sections (else stored as they are)
+    unsigned threads = 0;            // kCompact: threads that encode and compress (0: all)
 };
 
 // The bytes of a .qs file. Deterministic: the same QuadStack gives the same bytes.

@@ -11,6 +11,7 @@
 
 #include "container.h"
 #include "qs/detail/bytes.h"
+#include "qs/inspect.h"
 #include "qs/mipmap.h"
 
 namespace qs {
@@ -119,10 +120,10 @@ Expected<std::vector<uint8_t>> serialize(const QuadStack& q, const WriteOptions&
     const auto& sec = q.sections();
     if (sec.nodes.empty() || sec.heightfields.empty())
         return Status(ErrorCode::kInvalidArgument, "cannot serialise an empty QuadStack");
-    QS_ASSIGN_OR_RETURN(std::vector<PendingSection> sections, encodeSections(q, options));
+    uint64_t features = 0;
+    QS_ASSIGN_OR_RETURN(std::vector<PendingSection> sections, encodeSections(q, options, features));
     // Format 1.1 only where a 1.1 feature is used (encodeSections adds FEAT then).
-    return assemble(q.dims(), q.type(), q.nodata(), requiredFeatures(q) ? kFormatMinorFeatures : kFormatMinor,
-                    sections);
+    return assemble(q.dims(), q.type(), q.nodata(), features ? kFormatMinorFeatures : kFormatMinor, sections);
 }
 
 // The reading procedure of format-spec/quadstack-format.md §11.1: the steps run in the
@@ -292,6 +293,18 @@ Expected<Container> io_detail::parseContainer(std::span<const uint8_t> file, con
                                                            hexText(kFeaturesImplemented) + ")");
         fi.features = bits;
     }
+    // Compressed_Sections (spec §15.5): Section_Flags bit 1 means a compressed section only
+    // in a file that declares the feature (elsewhere it is an unused bit, ignored).
+    Container c;
+    c.file = file;
+    c.info.features = fi.features;
+    c.info.sections = fi.sections;
+    QS_RETURN_IF_ERROR(decompressSections(c, opt));
+    if (c.owned) {
+        file = c.file;
+        fi.sections = c.info.sections;
+        base = file.data();
+    }
     // Variables (spec §15.2): VARS, then every tree section's Tree_Index against it.
     if (!(fi.features & kFeatureVariables)) {
         // Tree_Index is an unused bit field here: sections are told apart by id alone.
@@ -328,8 +341,6 @@ Expected<Container> io_detail::parseContainer(std::span<const uint8_t> file, con
                 return err(ErrorCode::kCorrupt, where + ": Tree_Index " + num(s.tree) + " on a shared section (expected 0)");
         }
     }
-    Container c;
-    c.file = file;
     c.dims = dims;
     c.type = AttrType(type);
     c.nodata = hasNodata ? std::optional<uint32_t>(nodata) : std::nullopt;
@@ -381,6 +392,30 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
                 return err(ErrorCode::kCorrupt, who + "heightfield record " + num(i) + " at offset " +
                                                     num(hdir->offset + 16 * i) +
                                                     " has Codec 5 (rice), which needs FEAT bit Codec_5");
+    // Codec_6 (spec §15.4): records of codec 6 are transcoded here, before the structure
+    // is checked, into the codecs that sample in place; the domains they state are checked
+    // against their owners' rectangles after it.
+    std::vector<StatedDomain> stated;
+    for (size_t i = 0; i + 1 < sec.heightfields.size(); ++i) {
+        if (sec.heightfields[i].codec != kCodec6) continue;
+        if (!(fi.features & kFeatureCodec6))
+            return err(ErrorCode::kCorrupt, who + "heightfield record " + num(i) + " at offset " +
+                                                num(hdir->offset + 16 * i) +
+                                                " has Codec 6, which needs FEAT bit Codec_6");
+        // Offsets first (the structural checks come later, on the transcoded records).
+        for (size_t k = 0; k + 1 < sec.heightfields.size(); ++k)
+            if (sec.heightfields[k].offset > sec.heightfields[k + 1].offset ||
+                sec.heightfields[k + 1].offset > sec.heightfieldData.size() || sec.heightfields[0].offset != 0)
+                return err(ErrorCode::kCorrupt, who + "heightfield record " + num(k) + " at offset " +
+                                                    num(hdir->offset + 16 * k) +
+                                                    ": payload offsets are not ascending from 0 within HDAT");
+        try {
+            if (Status st = transcodeCodec6(sec, backing, hdir->offset, c.dims, stated); !st) return st.withContext(who);
+        } catch (const std::bad_alloc&) {
+            return err(ErrorCode::kOutOfMemory, who + "out of memory while transcoding codec 6 heightfields");
+        }
+        break;
+    }
 
     // Brick_Intervals (spec §15.3): BDIR and BDAT of this tree exactly when FEAT declares the
     // feature; brick intervals without them are caught by the structural checks.
@@ -411,6 +446,15 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
     VolumeDesc desc{c.dims, type, nodata};
     QuadStack q = QuadStack::fromSections(desc, sec, std::move(backing));
     if (Status st = validateStructure(q, opt.maxNodes); !st) return st.withContext(who);
+    if (!stated.empty()) {
+        const std::vector<layout::Rect> domains = heightfieldDomains(q);
+        for (const StatedDomain& s : stated)
+            if (domains[s.record].w && (domains[s.record].w != s.w || domains[s.record].h != s.h))
+                return err(ErrorCode::kCorrupt, who + "heightfield record " + num(s.record) + " at offset " +
+                                                    num(hdir->offset + 16 * s.record) + " (codec 6) states " +
+                                                    num(s.w) + "x" + num(s.h) + ", its owner's rectangle is " +
+                                                    num(domains[s.record].w) + "x" + num(domains[s.record].h));
+    }
     // Step 12, the tree's part: the layout of MIPS (mipmaps.md "Validation", O(records x
     // levels); texel values are left to full validation), then ATTR. A file of a newer
     // minor version may append fields to ATTR (and GEOR), which this reader skips.
@@ -503,9 +547,12 @@ Expected<QuadStack> io_detail::parse(std::span<const uint8_t> file, const ReadOp
     }
     // Every tree is checked (a file is valid only when each variable is); the one asked
     // for is returned.
-    QS_ASSIGN_OR_RETURN(std::vector<QuadStack> trees, loadVariables(c, opt, backing));
+    QS_ASSIGN_OR_RETURN(std::vector<QuadStack> trees, loadVariables(c, opt, c.owned ? c.owned : backing));
     QuadStack chosen = std::move(trees[variable]);
-    if (info) *info = std::move(c.info);
+    if (info) {
+        *info = std::move(c.info);
+        if (!c.stored.empty()) info->sections = std::move(c.stored);
+    }
     return chosen;
 }
 

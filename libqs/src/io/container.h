@@ -36,7 +36,13 @@ struct PendingSection {
 
 // The sections of q in file order: the required array sections, then MIPS, ATTR, GEOR,
 // META and options.extraSections.
-Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options);
+// features: the file's Feature_Bits (0: a 1.0 file, without FEAT).
+Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options,
+                                                     uint64_t& features);
+// WriteOptions::Storage::kCompact on the sections of a file (trees: the QuadStack of each
+// Tree_Index): codec 6 heightfields and compressed sections, their bits added to features.
+Status compactSections(std::span<const QuadStack* const> trees, const WriteOptions& options,
+                       std::vector<PendingSection>& sections, uint64_t& features);
 // The pieces encodeSections is made of, for files of several variables: the five required
 // sections of one tree, and its optional MIPS and ATTR, with Tree_Index `tree`; the
 // shared GEOR, META and extra sections.
@@ -60,6 +66,41 @@ Status decodeAttributes(std::span<const uint8_t> bytes, uint64_t offset, AttrTyp
                         AttributeTable& table);
 Status decodeGeoref(std::span<const uint8_t> bytes, uint64_t offset, bool allowTrailing, Georeference& g);
 
+// --- compact storage (compact.cpp, spec §15.4, §15.5) --------------------------------
+
+constexpr uint8_t kCodec6 = 6;                         // a heightfield as MED residual bytes (file only)
+constexpr uint32_t kSectionFlagCompressed = 1u << 1;   // Section_Flags bit 1 under Compressed_Sections
+constexpr uint32_t kCompressedHeaderSize = 16;         // Compression, Dictionary_Size, Uncompressed_Size
+// The codec 6 payload of heights (w × h, row-major) appended to out; rec gets codec,
+// base and offset (its depth is kept).
+void encodeCodec6(std::span<const uint32_t> heights, uint32_t w, uint32_t h, layout::HeightfieldRecord& rec,
+                  std::vector<uint8_t>& out);
+// A codec 6 payload's heights and its stated domain (at most plane.w x plane.h); kCorrupt
+// naming the byte otherwise.
+Status decodeCodec6(const layout::HeightfieldRecord& rec, std::span<const uint8_t> payload, const Dims& plane,
+                    uint32_t& w, uint32_t& h, std::vector<uint32_t>& heights);
+// The HDIR and HDAT bytes of q with every non-constant heightfield as codec 6 (always:
+// HDAT is compressed next) or those whose codec 6 payload is no larger than their own;
+// any: whether one is.
+Status storeCodec6(const QuadStack& q, unsigned threads, bool always, std::vector<uint8_t>& hdir,
+                   std::vector<uint8_t>& hdat, bool& any);
+// A codec 6 record's index and the domain its payload states (checked against its owner's
+// rectangle once the structure is known).
+struct StatedDomain {
+    uint32_t record, w, h;
+};
+// Replaces sec's heightfield directory and data by owned copies in which every codec 6
+// record is transcoded (qs::encodeHeightfield under auto); backing then keeps them and
+// the previous backing alive. hdirOffset: for messages.
+Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& backing, uint64_t hdirOffset,
+                       const Dims& dims, std::vector<StatedDomain>& stated);
+// Stores every section but FEAT that LZMA2 (at `preset`) makes smaller by at least 64
+// bytes compressed, with Section_Flags bit 1; true when one is.
+bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads);
+// The bytes of one compressed section (header and LZMA2 stream); kCorrupt with `where`.
+Status decompressSection(std::span<const uint8_t> stored, uint64_t maxBytes, const std::string& where,
+                         std::vector<uint8_t>& out);
+
 // --- container (container.cpp) -------------------------------------------------------
 
 // A file after the container steps of the spec's §11.1 (steps 0-9 and the FEAT and VARS
@@ -70,7 +111,14 @@ struct Container {
     AttrType type = AttrType::kU8;  // the header's: variable 0's
     std::optional<uint32_t> nodata;
     FileInfo info;
+    // Compressed_Sections: `file` is then an image of the file with every compressed
+    // section decompressed past its end (info.sections point there), `owned` keeps it, and
+    // `stored` is the directory as in the file (what FileInfo reports).
+    std::shared_ptr<const void> owned;
+    std::vector<SectionInfo> stored;
 };
+// Compressed_Sections (spec §15.5): decompresses c's compressed sections as above.
+Status decompressSections(Container& c, const ReadOptions& opt);
 Expected<Container> parseContainer(std::span<const uint8_t> file, const ReadOptions& opt);
 // Steps 10-12 on the tree of one variable (index into info.variables; 0 for a file without
 // VARS): its required sections, structure, MIPS layout and ATTR.

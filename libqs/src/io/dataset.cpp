@@ -87,12 +87,17 @@ Expected<std::vector<uint8_t>> serialize(const Dataset& ds, const WriteOptions& 
         infos.push_back(infoOf(v));
     }
     std::vector<PendingSection> sections;
+    std::vector<const QuadStack*> trees;
+    for (const Variable& v : ds.variables) trees.push_back(&v.data);
     encodeTreeSections(ds.variables[0].data, 0, sections);
     sections.push_back(encodeFeatures(features));
     sections.push_back({kSectionVariables, kSectionFlagRequired, encodeVariables(infos)});
     for (uint32_t k = 1; k < ds.variables.size(); ++k) encodeTreeSections(ds.variables[k].data, k, sections);
     for (uint32_t k = 0; k < ds.variables.size(); ++k) encodeTreeOptional(ds.variables[k].data, k, options, sections);
     QS_RETURN_IF_ERROR(encodeShared(ds.georef, ds.metadata, options, sections));
+    QS_RETURN_IF_ERROR(compactSections(trees, options, sections, features));
+    for (PendingSection& s : sections)
+        if (s.id == kSectionFeatures) s = encodeFeatures(features);
     if (sections.size() > 1024)
         return Status(ErrorCode::kInvalidArgument, std::to_string(sections.size()) + " sections (a file holds at most 1024)");
     const QuadStack& q0 = ds.variables[0].data;
@@ -109,7 +114,7 @@ namespace {
 Expected<Dataset> parseDataset(std::span<const uint8_t> file, const ReadOptions& opt, FileInfo* info,
                                std::shared_ptr<const void> backing) {
     QS_ASSIGN_OR_RETURN(Container c, parseContainer(file, opt));
-    QS_ASSIGN_OR_RETURN(std::vector<QuadStack> trees, loadVariables(c, opt, backing));
+    QS_ASSIGN_OR_RETURN(std::vector<QuadStack> trees, loadVariables(c, opt, c.owned ? c.owned : backing));
     const uint32_t count = uint32_t(trees.size());
     Dataset ds;
     ds.georef = trees[0].georef();
@@ -126,7 +131,10 @@ Expected<Dataset> parseDataset(std::span<const uint8_t> file, const ReadOptions&
         var.data = std::move(trees[v]);
         ds.variables.push_back(std::move(var));
     }
-    if (info) *info = std::move(c.info);
+    if (info) {
+        *info = std::move(c.info);
+        if (!c.stored.empty()) info->sections = std::move(c.stored);
+    }
     return ds;
 }
 

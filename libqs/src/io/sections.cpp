@@ -1,6 +1,7 @@
 // Section codecs of the .qs format (format-spec/quadstack-format.md): the bytes of each
 // section of a QuadStack on its way out, and the decoders of the optional ATTR and GEOR
 // sections on the way in. The container around them is container.cpp.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -154,13 +155,41 @@ PendingSection encodeFeatures(uint64_t features) {
     return {kSectionFeatures, kSectionFlagRequired, std::move(feat)};
 }
 
-Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options) {
+Status compactSections(std::span<const QuadStack* const> trees, const WriteOptions& options,
+                       std::vector<PendingSection>& sections, uint64_t& features) {
+    if (options.storage != WriteOptions::Storage::kCompact) return Status::ok();
+    for (PendingSection& s : sections) {
+        if (s.id != kSectionHfDirectory || !options.residualHeightfields) continue;
+        const uint32_t tree = (s.flags & kTreeIndexMask) >> kTreeIndexShift;
+        auto data = std::find_if(sections.begin(), sections.end(), [&](const PendingSection& d) {
+            return d.id == kSectionHfData && d.flags == s.flags;
+        });
+        if (tree >= trees.size() || data == sections.end())
+            return Status(ErrorCode::kInvalidArgument, "compact storage: no tree or HDAT for an HDIR section");
+        bool any = false;
+        QS_RETURN_IF_ERROR(storeCodec6(*trees[tree], options.threads, options.compressSections, s.bytes, data->bytes, any));
+        if (any) features |= kFeatureCodec6;
+    }
+    if (options.compressSections && compressSections(sections, options.compressionPreset, options.threads))
+        features |= kFeatureCompressed;
+    return Status::ok();
+}
+
+Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options,
+                                                     uint64_t& features) {
     std::vector<PendingSection> sections;
     encodeTreeSections(q, 0, sections);
-    // Format 1.1 only where a 1.1 feature is used: FEAT right after PALT (spec §15.1).
-    if (const uint64_t features = requiredFeatures(q)) sections.push_back(encodeFeatures(features));
     encodeTreeOptional(q, 0, options, sections);
     QS_RETURN_IF_ERROR(encodeShared(q.georef(), q.metadata(), options, sections));
+    features = requiredFeatures(q);
+    const QuadStack* tree = &q;
+    try {
+        QS_RETURN_IF_ERROR(compactSections({&tree, 1}, options, sections, features));
+    } catch (const std::bad_alloc&) {
+        return Status(ErrorCode::kOutOfMemory, "out of memory while compacting the file's sections");
+    }
+    // Format 1.1 only where a 1.1 feature is used: FEAT right after PALT (spec §15.1).
+    if (features) sections.insert(sections.begin() + 5, encodeFeatures(features));
     return sections;
 }
 

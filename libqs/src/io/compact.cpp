@@ -1,0 +1,452 @@
+// Compact storage (format 1.1, spec §15.4 and §15.5): what a file holds where it is written
+// for size rather than for mapping, and how a reader turns it back into the arrays that
+// queries, the ray casters and the GPU use.
+//
+// - Codec 6 (feature Codec_6): a heightfield's MED prediction residuals as bytes, decoded
+//   whole. It has no random access; a reader transcodes every codec 6 record at load into
+//   the codec the builder would choose (qs::encodeHeightfield under `auto`), so that in
+//   memory the heightfields keep their two-to-four-read samples.
+// - Compressed sections (feature Compressed_Sections, Section_Flags bit 1): a section
+//   stored as a raw LZMA2 stream (liblzma), decompressed at load. Residual bytes are what
+//   LZMA2 codes well: its literal coder conditions on the previous byte, its matches find
+//   the rows and fields that repeat (docs/ARCHITECTURE.md §12 measures both).
+//
+// The in-memory QuadStack never holds codec 6 or compressed bytes: what is written
+// compactly loads into the same kind of QuadStack as a mapped file.
+#include <lzma.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <string>
+
+#include "container.h"
+#include "qs/codec.h"
+#include "qs/detail/parallel.h"
+#include "qs/inspect.h"
+
+namespace qs::io_detail {
+
+namespace {
+
+std::string num(uint64_t v) { return std::to_string(v); }
+
+constexpr uint8_t kCodec6Run = 254, kCodec6Escape = 255;
+
+int64_t med(int64_t a, int64_t b, int64_t c) {
+    if (c >= std::max(a, b)) return std::min(a, b);
+    if (c <= std::min(a, b)) return std::max(a, b);
+    return a + b - c;
+}
+
+// The prediction of sample (x, y) from the samples before it in raster order (spec §15.4).
+inline int64_t predict(const int64_t* d, uint32_t w, uint32_t x, uint32_t y) {
+    if (y == 0) return x ? d[x - 1] : 0;
+    const int64_t* row = d + size_t(y) * w;
+    if (x == 0) return row[-int64_t(w)];
+    return med(row[x - 1], row[x - int64_t(w)], row[x - 1 - int64_t(w)]);
+}
+
+void put32(std::vector<uint8_t>& out, uint32_t v) {
+    for (int i = 0; i < 4; ++i) out.push_back(uint8_t(v >> (8 * i)));
+}
+
+uint32_t get32(const uint8_t* p) {
+    uint32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+}
+
+}  // namespace
+
+void encodeCodec6(std::span<const uint32_t> heights, uint32_t w, uint32_t h, layout::HeightfieldRecord& rec,
+                  std::vector<uint8_t>& out) {
+    const auto [mnIt, mxIt] = std::minmax_element(heights.begin(), heights.end());
+    const uint32_t base = *mnIt;
+    std::vector<int64_t> d(heights.size());
+    for (size_t i = 0; i < d.size(); ++i) d[i] = int64_t(heights[i]) - base;
+    const uint8_t depth = rec.depth;
+    rec = {};
+    rec.codec = kCodec6;
+    rec.depth = depth;
+    rec.base = base;
+    rec.offset = out.size();
+    put32(out, w);
+    put32(out, h);
+    put32(out, *mxIt - base);
+    // Zigzag residuals in raster order, then codes: runs of zeros, small values, escapes.
+    std::vector<uint64_t> z(d.size());
+    for (uint32_t y = 0; y < h; ++y)
+        for (uint32_t x = 0; x < w; ++x) {
+            const int64_t e = d[size_t(y) * w + x] - predict(d.data(), w, x, y);
+            z[size_t(y) * w + x] = e >= 0 ? uint64_t(e) * 2 : uint64_t(-e) * 2 - 1;
+        }
+    for (size_t i = 0; i < z.size();) {
+        if (z[i] == 0 && i + 1 < z.size() && z[i + 1] == 0) {
+            size_t j = i;
+            while (j < z.size() && z[j] == 0) ++j;
+            out.push_back(kCodec6Run);
+            for (uint64_t n = j - i - 2;; n >>= 7) {  // LEB128
+                out.push_back(uint8_t(n & 127) | (n >= 128 ? 128 : 0));
+                if (n < 128) break;
+            }
+            i = j;
+        } else if (z[i] < kCodec6Run) {
+            out.push_back(uint8_t(z[i++]));
+        } else {
+            out.push_back(kCodec6Escape);
+            for (int b = 0; b < 8; ++b) out.push_back(uint8_t(z[i] >> (8 * b)));
+            ++i;
+        }
+    }
+    out.resize((out.size() + 3) / 4 * 4, 0);
+}
+
+Status decodeCodec6(const layout::HeightfieldRecord& rec, std::span<const uint8_t> payload, const Dims& plane,
+                    uint32_t& w, uint32_t& h, std::vector<uint32_t>& heights) {
+    auto bad = [](const std::string& m) { return Status(ErrorCode::kCorrupt, m); };
+    if (rec.param != 0) return bad("Param is " + num(rec.param) + " (expected 0)");
+    if (payload.size() < 12 || payload.size() % 4)
+        return bad("payload of " + num(payload.size()) + " bytes (expected a multiple of 4, at least 12)");
+    w = get32(payload.data());
+    h = get32(payload.data() + 4);
+    const uint32_t range = get32(payload.data() + 8);
+    if (w == 0 || h == 0) return bad("Width x Height " + num(w) + "x" + num(h) + " has a zero extent");
+    if (uint64_t(rec.base) + range > UINT32_MAX)
+        return bad("Base " + num(rec.base) + " + Range " + num(range) + " exceeds 2^32 - 1");
+    const uint64_t n = uint64_t(w) * h;
+    // A zero run codes any number of samples in a few bytes: the domain is bounded by the
+    // volume's plane (the reader's column limit) before anything is allocated.
+    if (w > plane.w || h > plane.h)
+        return bad("Width x Height " + num(w) + "x" + num(h) + " exceeds the volume's plane " + num(plane.w) + "x" +
+                   num(plane.h));
+    std::vector<int64_t> d(static_cast<size_t>(n));
+    size_t pos = 12;
+    const uint8_t* p = payload.data();
+    uint64_t zeros = 0;  // samples of the current run still to place
+    for (uint64_t i = 0; i < n; ++i) {
+        const uint32_t x = uint32_t(i % w), y = uint32_t(i / w);
+        const size_t at = pos;
+        uint64_t z = 0;
+        if (zeros) {
+            --zeros;
+        } else {
+            if (pos >= payload.size())
+                return bad("codes end at byte " + num(at) + " before sample (" + num(x) + ", " + num(y) + ")");
+            z = p[pos++];
+            if (z == kCodec6Run) {
+                uint64_t run = 0;
+                for (int shift = 0;; shift += 7) {
+                    if (pos >= payload.size()) return bad("zero run at byte " + num(at) + " runs past the payload");
+                    if (shift > 63) return bad("zero run length at byte " + num(at) + " is longer than 10 bytes");
+                    const uint8_t b = p[pos++];
+                    run |= uint64_t(b & 127) << shift;
+                    if (!(b & 128)) {
+                        if (b == 0 && shift) return bad("zero run length at byte " + num(at) + " is not minimal");
+                        break;
+                    }
+                }
+                if (n - i < 2 || run > n - i - 2)
+                    return bad("zero run of " + num(run) + " + 2 samples at byte " + num(at) + " passes the field's end");
+                zeros = run + 1;
+                z = 0;
+            } else if (z == kCodec6Escape) {
+                if (payload.size() - pos < 8) return bad("escaped residual at byte " + num(at) + " runs past the payload");
+                std::memcpy(&z, p + pos, 8);
+                pos += 8;
+                if (z < kCodec6Run) return bad("escaped residual " + num(z) + " at byte " + num(at) + " is below 254");
+                if (z > 2 * uint64_t(UINT32_MAX))
+                    return bad("residual " + num(z) + " at byte " + num(at) + " exceeds 2^33 - 2");
+            }
+        }
+        const int64_t e = z & 1 ? -int64_t((z + 1) / 2) : int64_t(z / 2);
+        const int64_t v = predict(d.data(), w, x, y) + e;
+        if (v < 0 || v > int64_t(range))
+            return bad("sample (" + num(x) + ", " + num(y) + ") decodes to Base + " + std::to_string(v) +
+                       ", outside [Base, Base + Range " + num(range) + "] (code at byte " + num(at) + ")");
+        d[size_t(i)] = v;
+    }
+    if (payload.size() - pos >= 4)
+        return bad(num(payload.size() - pos) + " bytes after the last residual (at most 3 bytes of padding)");
+    for (size_t i = pos; i < payload.size(); ++i)
+        if (p[i]) return bad("padding byte " + num(i) + " is not zero");
+    heights.resize(size_t(n));
+    for (size_t i = 0; i < heights.size(); ++i) heights[i] = uint32_t(d[i] + rec.base);
+    return Status::ok();
+}
+
+Status storeCodec6(const QuadStack& q, unsigned threads, bool always, std::vector<uint8_t>& hdir,
+                   std::vector<uint8_t>& hdat, bool& any) {
+    const QuadStackSections& s = q.sections();
+    const std::vector<layout::Rect> domains = heightfieldDomains(q);
+    const size_t n = s.heightfields.size() - 1;
+    std::vector<layout::HeightfieldRecord> recs(s.heightfields.begin(), s.heightfields.end());
+    std::vector<std::vector<uint8_t>> payloads(n);
+    std::vector<Status> errors(n);
+    detail::parallelFor(n, threads, [&](uint64_t i) {
+        const layout::HeightfieldRecord& r = s.heightfields[i];
+        const uint64_t size = s.heightfields[i + 1].offset - r.offset;
+        const uint8_t* payload = s.heightfieldData.data() + r.offset;
+        const layout::Rect& d = domains[i];
+        if (r.codec == uint8_t(layout::HfCodec::kConstant) || !d.w) {
+            payloads[i].assign(payload, payload + size);
+            return;
+        }
+        std::vector<uint32_t> heights(size_t(d.area()));
+        if (Status st = decodeHeightfield(r, payload, size, d.w, d.h, heights); !st) {
+            errors[i] = st.withContext("heightfield " + num(i) + ": ");
+            return;
+        }
+        layout::HeightfieldRecord out = r;
+        encodeCodec6(heights, d.w, d.h, out, payloads[i]);
+        // Uncompressed, codec 6 only where its bytes are no more than the record's.
+        if (!always && payloads[i].size() > size) {
+            payloads[i].assign(payload, payload + size);
+            return;
+        }
+        recs[i] = out;
+    });
+    for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
+    any = false;
+    hdat.clear();
+    for (size_t i = 0; i < n; ++i) {
+        any |= recs[i].codec == kCodec6;
+        recs[i].offset = hdat.size();
+        hdat.insert(hdat.end(), payloads[i].begin(), payloads[i].end());
+    }
+    recs[n].offset = hdat.size();
+    hdir.resize(recs.size() * sizeof(layout::HeightfieldRecord));
+    std::memcpy(hdir.data(), recs.data(), hdir.size());
+    return Status::ok();
+}
+
+Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& backing, uint64_t hdirOffset,
+                       const Dims& dims, std::vector<StatedDomain>& stated) {
+    struct Owned {
+        std::shared_ptr<const void> previous;
+        std::vector<layout::HeightfieldRecord> directory;
+        std::vector<uint64_t> data;  // 8-byte aligned payloads
+    };
+    const size_t n = sec.heightfields.size() - 1;
+    auto owned = std::make_shared<Owned>();
+    owned->directory.assign(sec.heightfields.begin(), sec.heightfields.end());
+    std::vector<std::vector<uint8_t>> payloads(n);
+    std::vector<Status> errors(n);
+    std::vector<uint32_t> widths(n, 0), heights(n, 0);
+    // Offsets were checked by the load steps before (ascending, inside HDAT).
+    detail::parallelFor(n, 0, [&](uint64_t i) {
+        const layout::HeightfieldRecord& r = sec.heightfields[i];
+        const uint64_t size = sec.heightfields[i + 1].offset - r.offset;
+        const uint8_t* payload = sec.heightfieldData.data() + r.offset;
+        if (r.codec != kCodec6) {
+            payloads[i].assign(payload, payload + size);
+            return;
+        }
+        const std::string where = "heightfield record " + num(i) + " at offset " + num(hdirOffset + 16 * i) +
+                                  " (codec 6, payload at byte " + num(r.offset) + " of HDAT): ";
+        std::vector<uint32_t> samples;
+        uint32_t w = 0, h = 0;
+        if (Status st = decodeCodec6(r, {payload, size_t(size)}, dims, w, h, samples); !st) {
+            errors[i] = st.withContext(where);
+            return;
+        }
+        widths[i] = w, heights[i] = h;
+        layout::HeightfieldRecord out{};
+        if (Status st = encodeHeightfield(samples, w, h, HfEncodeOptions{}, out, payloads[i]); !st) {
+            errors[i] = st.withContext(where);
+            return;
+        }
+        out.depth = r.depth;
+        owned->directory[i] = out;
+    });
+    for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
+    uint64_t total = 0;
+    for (size_t i = 0; i < n; ++i) {
+        owned->directory[i].offset = total;
+        total += payloads[i].size();
+        if (widths[i]) stated.push_back({uint32_t(i), widths[i], heights[i]});
+    }
+    owned->directory[n].offset = total;
+    owned->data.assign(size_t((total + 7) / 8), 0);
+    uint8_t* dst = reinterpret_cast<uint8_t*>(owned->data.data());
+    for (size_t i = 0; i < n; ++i)
+        if (!payloads[i].empty()) std::memcpy(dst + owned->directory[i].offset, payloads[i].data(), payloads[i].size());
+    sec.heightfields = {owned->directory.data(), owned->directory.size()};
+    sec.heightfieldData = {dst, size_t(total)};
+    owned->previous = std::move(backing);
+    backing = std::move(owned);
+    return Status::ok();
+}
+
+// --- compressed sections ------------------------------------------------------------------
+
+namespace {
+
+constexpr uint32_t kCompressionLzma2 = 1;
+constexpr uint32_t kMinDictionary = 4096, kMaxDictionary = 1u << 26;
+
+uint32_t dictionaryFor(uint64_t size, uint32_t presetDict) {
+    uint64_t d = kMinDictionary;
+    while (d < size && d < presetDict) d <<= 1;
+    return uint32_t(std::min<uint64_t>(d, kMaxDictionary));
+}
+
+// Raw LZMA2 at `preset` with literal context lc, position bits pb; empty on failure.
+std::vector<uint8_t> lzma2(std::span<const uint8_t> in, uint32_t preset, uint32_t lc, uint32_t pb, uint32_t& dict) {
+    lzma_options_lzma opt;
+    if (lzma_lzma_preset(&opt, preset)) return {};
+    opt.dict_size = dict = dictionaryFor(in.size(), opt.dict_size);
+    opt.lc = lc, opt.lp = 0, opt.pb = pb;
+    lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+    std::vector<uint8_t> out(in.size() + in.size() / 8 + 4096);
+    size_t pos = 0;
+    if (lzma_raw_buffer_encode(filters, nullptr, in.data(), in.size(), out.data(), &pos, out.size()) != LZMA_OK)
+        return {};
+    out.resize(pos);
+    return out;
+}
+
+}  // namespace
+
+bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads) {
+    std::vector<std::vector<uint8_t>> packed(sections.size());
+    detail::parallelFor(sections.size(), threads, [&](uint64_t i) {
+        const PendingSection& s = sections[i];
+        if (s.id == kSectionFeatures || s.bytes.size() < 2 * kSectionAlignment) return;
+        // Two parameter sets: LZMA's default (lc 3, pb 2: records of 4-byte fields) and
+        // one for byte streams (lc 4, pb 0: codec 6 codes); the smaller wins. HDAT, the
+        // largest, takes the second only.
+        std::vector<uint8_t> best;
+        uint32_t bestDict = 0;
+        for (const auto& [lc, pb] : {std::pair<uint32_t, uint32_t>{3, 2}, {4, 0}}) {
+            if (s.id == kSectionHfData && lc == 3) continue;
+            uint32_t dict = 0;
+            std::vector<uint8_t> c = lzma2(s.bytes, preset, lc, pb, dict);
+            if (!c.empty() && (best.empty() || c.size() < best.size())) best.swap(c), bestDict = dict;
+        }
+        // Worth it only where the file gets smaller by at least one alignment unit.
+        if (best.empty() || best.size() + kCompressedHeaderSize + kSectionAlignment > s.bytes.size()) return;
+        std::vector<uint8_t>& out = packed[i];
+        put32(out, kCompressionLzma2);
+        put32(out, bestDict);
+        const uint64_t size = s.bytes.size();
+        put32(out, uint32_t(size));
+        put32(out, uint32_t(size >> 32));
+        out.insert(out.end(), best.begin(), best.end());
+    });
+    bool any = false;
+    for (size_t i = 0; i < sections.size(); ++i)
+        if (!packed[i].empty()) {
+            sections[i].bytes = std::move(packed[i]);
+            sections[i].flags |= kSectionFlagCompressed;
+            any = true;
+        }
+    return any;
+}
+
+Status decompressSection(std::span<const uint8_t> stored, uint64_t maxBytes, const std::string& where,
+                         std::vector<uint8_t>& out) {
+    auto bad = [&](const std::string& m) { return Status(ErrorCode::kCorrupt, where + ": " + m); };
+    if (stored.size() < kCompressedHeaderSize)
+        return bad("compressed section of " + num(stored.size()) + " bytes is shorter than its 16-byte header");
+    const uint32_t method = get32(stored.data()), dict = get32(stored.data() + 4);
+    uint64_t size = 0;
+    std::memcpy(&size, stored.data() + 8, 8);
+    if (method != kCompressionLzma2) return bad("Compression is " + num(method) + " (expected 1, LZMA2)");
+    if (!std::has_single_bit(dict) || dict < kMinDictionary || dict > kMaxDictionary ||
+        dict > std::max<uint64_t>(kMinDictionary, std::bit_ceil(std::max<uint64_t>(size, 1))))
+        return bad("Dictionary_Size " + num(dict) + " (expected a power of two from 4096 to 2^26, at most the " +
+                   "uncompressed size rounded up to one)");
+    if (size == 0) return bad("Uncompressed_Size is zero");
+    if (size > maxBytes)
+        return Status(ErrorCode::kLimitExceeded, where + ": Uncompressed_Size " + num(size) +
+                                                     " exceeds the reader's limit of " + num(maxBytes) + " bytes");
+    lzma_options_lzma opt{};
+    opt.dict_size = dict;
+    lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+    lzma_stream strm = LZMA_STREAM_INIT;
+    if (lzma_raw_decoder(&strm, filters) != LZMA_OK)
+        return Status(ErrorCode::kOutOfMemory, where + ": cannot start the LZMA2 decoder");
+    struct End {
+        lzma_stream* s;
+        ~End() { lzma_end(s); }
+    } end{&strm};
+    // The output grows with what the stream actually decodes, up to the stated size and one
+    // byte more (which tells an overlong stream).
+    out.assign(size_t(std::min<uint64_t>(size + 1, std::max<uint64_t>(stored.size() * 8, 1u << 16))), 0);
+    strm.next_in = stored.data() + kCompressedHeaderSize;
+    strm.avail_in = stored.size() - kCompressedHeaderSize;
+    strm.next_out = out.data();
+    strm.avail_out = out.size();
+    lzma_ret ret = LZMA_OK;
+    for (;;) {
+        ret = lzma_code(&strm, LZMA_FINISH);
+        if (ret != LZMA_OK) break;
+        if (strm.avail_out == 0) {
+            if (out.size() > size) break;  // more than Uncompressed_Size
+            const size_t done = out.size();
+            out.resize(size_t(std::min<uint64_t>(size + 1, uint64_t(done) * 2)));
+            strm.next_out = out.data() + done;
+            strm.avail_out = out.size() - done;
+        } else if (strm.avail_in == 0) {
+            break;  // the stream ended without its end marker
+        }
+    }
+    const uint64_t produced = strm.total_out;
+    if (ret == LZMA_MEM_ERROR) return Status(ErrorCode::kOutOfMemory, where + ": out of memory in the LZMA2 decoder");
+    if (ret == LZMA_STREAM_END && produced == size && strm.avail_in == 0) {
+        out.resize(size_t(size));
+        return Status::ok();
+    }
+    if (ret == LZMA_STREAM_END && strm.avail_in)
+        return bad("LZMA2 stream ends " + num(strm.avail_in) + " bytes before the section's end");
+    if (produced != size || ret == LZMA_STREAM_END)
+        return bad("LZMA2 stream decodes to " + std::string(produced > size ? "more than " : "") +
+                   num(std::min<uint64_t>(produced, size + 1) - (produced > size ? 1 : 0)) +
+                   " bytes, Uncompressed_Size is " + num(size));
+    return bad(ret == LZMA_OK ? "LZMA2 stream is truncated (no end marker)"
+                              : "LZMA2 stream is corrupt (liblzma error " + num(uint32_t(ret)) + " after " +
+                                    num(strm.total_in) + " bytes)");
+}
+
+Status decompressSections(Container& c, const ReadOptions& opt) {
+    if (!(c.info.features & kFeatureCompressed)) return Status::ok();
+    std::vector<std::vector<uint8_t>> plain(c.info.sections.size());
+    c.stored = c.info.sections;
+    uint64_t total = 0;
+    bool any = false;
+    for (size_t i = 0; i < c.info.sections.size(); ++i) {
+        const SectionInfo& s = c.info.sections[i];
+        if (!(s.flags & kSectionFlagCompressed)) continue;
+        const std::string where = "section " + sectionName(s.id) + " at offset " + num(s.offset);
+        if (s.id == kSectionFeatures) return Status(ErrorCode::kCorrupt, where + ": FEAT cannot be compressed");
+        QS_RETURN_IF_ERROR(decompressSection(c.file.subspan(size_t(s.offset), size_t(s.size)),
+                                             opt.maxBytes - std::min(opt.maxBytes, total), where, plain[i]));
+        total += plain[i].size();
+        c.stored[i].uncompressedSize = plain[i].size();
+        any = true;
+    }
+    if (!any) return Status(ErrorCode::kCorrupt, "FEAT declares Compressed_Sections (bit 8) but no section is compressed");
+    // An image of the file with every decompressed section appended past its end, so that
+    // the sections stored plainly keep their offsets (and messages about them stay true).
+    uint64_t cursor = align64(c.file.size());
+    for (const auto& p : plain)
+        if (!p.empty()) cursor = align64(cursor + p.size());
+    auto image = std::make_shared<std::vector<uint64_t>>(size_t(cursor / 8), 0);
+    uint8_t* base = reinterpret_cast<uint8_t*>(image->data());
+    std::memcpy(base, c.file.data(), c.file.size());
+    cursor = align64(c.file.size());
+    for (size_t i = 0; i < plain.size(); ++i) {
+        if (plain[i].empty()) continue;
+        SectionInfo& s = c.info.sections[i];
+        std::memcpy(base + cursor, plain[i].data(), plain[i].size());
+        s.offset = cursor;
+        s.size = plain[i].size();
+        cursor = align64(cursor + plain[i].size());
+    }
+    c.file = {base, size_t(cursor)};
+    c.owned = std::move(image);
+    return Status::ok();
+}
+
+}  // namespace qs::io_detail
