@@ -143,3 +143,23 @@ def test_quantized_float_field():
     back = q.to_array(dequantize=True)
     np.testing.assert_array_equal(np.isnan(back), np.isnan(field))
     np.testing.assert_allclose(back[~np.isnan(back)], field[~np.isnan(field)], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)
+def test_compact_storage(tmp_path, dtype):
+    """storage="compact" (what `qs convert` writes by default) is smaller, loads to the same
+    voxels and writes the same bytes again; storage names are checked."""
+    zyx = layered(dtype=dtype, seed=11)
+    q = quadstack.from_array(zyx, nodata=0)
+    path = tmp_path / "c.qs"
+    q.save(path, storage="compact")
+    data = path.read_bytes()
+    assert data == q.to_bytes(storage="compact")
+    assert len(data) < len(q.to_bytes())
+    r = quadstack.open(path)
+    np.testing.assert_array_equal(r.to_array(), zyx)
+    assert r.to_bytes(storage="compact") == data
+    np.testing.assert_array_equal(quadstack.from_bytes(r.to_bytes()).to_array(), zyx)
+    r.validate()
+    with pytest.raises(ValueError, match="storage must be"):
+        q.to_bytes(storage="zip")

@@ -5,7 +5,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 set(qs_format_defs QS_VECTOR_DIR="${PROJECT_SOURCE_DIR}/format-spec/vectors"
                    QS_SPEC_PATH="${PROJECT_SOURCE_DIR}/format-spec/quadstack-format.md")
 
-add_executable(qs_format_tests test_vectors.cpp test_robustness.cpp test_spec.cpp test_roundtrip.cpp)
+add_executable(qs_format_tests test_vectors.cpp test_robustness.cpp test_spec.cpp test_roundtrip.cpp test_compact.cpp)
 target_compile_definitions(qs_format_tests PRIVATE ${qs_format_defs})
 target_include_directories(qs_format_tests PRIVATE ${PROJECT_SOURCE_DIR}/format-spec/tools ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(qs_format_tests PRIVATE QuadStack::qs OpenSSL::Crypto GTest::gtest GTest::gtest_main)

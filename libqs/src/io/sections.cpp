@@ -170,6 +170,13 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
         QS_RETURN_IF_ERROR(storeCodec6(*trees[tree], options.threads, options.compressSections, s.bytes, data->bytes, any));
         if (any) features |= kFeatureCodec6;
     }
+    // Codec_5 only where a record of codec 5 is left.
+    bool rice = false;
+    for (const PendingSection& s : sections)
+        if (s.id == kSectionHfDirectory)
+            for (size_t r = 0; r + sizeof(layout::HeightfieldRecord) < s.bytes.size(); r += sizeof(layout::HeightfieldRecord))
+                rice |= s.bytes[r] == uint8_t(layout::HfCodec::kRice);
+    if (!rice) features &= ~kFeatureCodec5;
     if (options.compressSections && compressSections(sections, options.compressionPreset, options.threads))
         features |= kFeatureCompressed;
     return Status::ok();

@@ -654,21 +654,25 @@ class QuadStack:
     def _variable_tuples(self) -> list[tuple[str, str, float, float, Any]]:
         return [(n, u, s, o, self._core if i == self._index else c) for i, (n, u, s, o, c) in enumerate(self._vars or ())]
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | os.PathLike[str], storage: str = "mapped") -> None:
         """Writes a .qs file atomically (a temporary file in the same folder, fsync,
         rename): an interrupted save leaves any older file intact. A QuadStack of a file
         of several variables writes all of them, with this one's georeference and
-        metadata as the file's."""
+        metadata as the file's. ``storage="mapped"`` writes the arrays as they are in
+        memory (:func:`open` maps and queries them in place); ``"compact"`` writes the
+        smaller file that ``qs convert`` writes by default (heightfields as prediction
+        residuals, LZMA2-compressed sections; decoded at load, format 1.1)."""
         if self._vars:
-            _core.Core.save_variables(os.fspath(path), self._variable_tuples(), self.georef, self._core.metadata)
+            _core.Core.save_variables(os.fspath(path), self._variable_tuples(), self.georef, self._core.metadata,
+                                      storage)
             return
-        self._core.save(os.fspath(path))
+        self._core.save(os.fspath(path), storage)
 
-    def to_bytes(self) -> bytes:
+    def to_bytes(self, storage: str = "mapped") -> bytes:
         """The bytes of the .qs file (deterministic; every variable, as :meth:`save`)."""
         if self._vars:
-            return _core.Core.variables_to_bytes(self._variable_tuples(), self.georef, self._core.metadata)
-        return self._core.to_bytes()
+            return _core.Core.variables_to_bytes(self._variable_tuples(), self.georef, self._core.metadata, storage)
+        return self._core.to_bytes(storage)
 
     def __reduce__(self) -> tuple[Any, tuple[bytes]]:
         return from_bytes, (self.to_bytes(),)

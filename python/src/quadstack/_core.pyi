@@ -188,19 +188,21 @@ class Core:
         """open_variables of the bytes of a .qs file (copied)."""
 
     @staticmethod
-    def save_variables(path: str, variables: Sequence[tuple[str, str, float, float, Core]], georef: Georeference | None, metadata: str) -> None:
+    def save_variables(path: str, variables: Sequence[tuple[str, str, float, float, Core]], georef: Georeference | None, metadata: str, storage: str = 'mapped') -> None:
         """
         Writes variables on one grid as one .qs file (format 1.1, VARS; one variable: the single-variable file), atomically.
         """
 
     @staticmethod
-    def variables_to_bytes(variables: Sequence[tuple[str, str, float, float, Core]], georef: Georeference | None, metadata: str) -> bytes:
+    def variables_to_bytes(variables: Sequence[tuple[str, str, float, float, Core]], georef: Georeference | None, metadata: str, storage: str = 'mapped') -> bytes:
         """The bytes save_variables writes."""
 
-    def save(self, path: str) -> None:
-        """Writes a .qs file atomically (temporary file, fsync, rename)."""
+    def save(self, path: str, storage: str = 'mapped') -> None:
+        """
+        Writes a .qs file atomically (temporary file, fsync, rename); storage 'mapped' (queried in place from a mapping) or 'compact' (codec 6 and LZMA2 sections, decoded at load).
+        """
 
-    def to_bytes(self) -> bytes:
+    def to_bytes(self, storage: str = 'mapped') -> bytes:
         """The bytes of the .qs file."""
 
     @property

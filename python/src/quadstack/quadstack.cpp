@@ -142,6 +142,16 @@ std::vector<VariableTuple> variablesFromBytes(nb::bytes data, bool verify, bool 
 }
 
 // Writes variables on one grid as one file; the georeference and metadata are shared.
+// storage= of save and to_bytes: "mapped" or "compact" (qs::WriteOptions::Storage).
+qs::WriteOptions writeOptions(const std::string& storage) {
+    qs::WriteOptions wo;
+    if (storage == "compact")
+        wo.storage = qs::WriteOptions::Storage::kCompact;
+    else if (storage != "mapped")
+        throw nb::value_error(("storage must be 'mapped' or 'compact', not '" + storage + "'").c_str());
+    return wo;
+}
+
 qs::Dataset datasetOf(const std::vector<VariableTuple>& vars, const std::optional<qs::Georeference>& georef,
                       const std::string& metadata) {
     qs::Dataset ds;
@@ -264,37 +274,42 @@ nb::class_<Core> bindQuadStack(nb::module_& m) {
         .def_static(
             "save_variables",
             [](const std::string& path, const std::vector<VariableTuple>& vars,
-               std::optional<qs::Georeference> georef, const std::string& metadata) {
+               std::optional<qs::Georeference> georef, const std::string& metadata, const std::string& storage) {
                 const qs::Dataset ds = datasetOf(vars, georef, metadata);
+                const qs::WriteOptions wo = writeOptions(storage);
                 nb::gil_scoped_release release;
-                check(qs::writeFile(ds, path));
+                check(qs::writeFile(ds, path, wo));
             },
-            "path"_a, "variables"_a, "georef"_a.none(), "metadata"_a,
+            "path"_a, "variables"_a, "georef"_a.none(), "metadata"_a, "storage"_a = "mapped",
             "Writes variables on one grid as one .qs file (format 1.1, VARS; one variable: the single-variable "
             "file), atomically.")
         .def_static(
             "variables_to_bytes",
             [](const std::vector<VariableTuple>& vars, std::optional<qs::Georeference> georef,
-               const std::string& metadata) {
-                const std::vector<uint8_t> b = unwrap(qs::serialize(datasetOf(vars, georef, metadata)));
+               const std::string& metadata, const std::string& storage) {
+                const std::vector<uint8_t> b =
+                    unwrap(qs::serialize(datasetOf(vars, georef, metadata), writeOptions(storage)));
                 return nb::bytes(reinterpret_cast<const char*>(b.data()), b.size());
             },
-            "variables"_a, "georef"_a.none(), "metadata"_a, "The bytes save_variables writes.")
+            "variables"_a, "georef"_a.none(), "metadata"_a, "storage"_a = "mapped", "The bytes save_variables writes.")
         .def(
             "save",
-            [](const Core& c, const std::string& path) {
+            [](const Core& c, const std::string& path, const std::string& storage) {
                 const qs::QuadStack snapshot = c.q;  // shares the sections; the GIL is released below
+                const qs::WriteOptions wo = writeOptions(storage);
                 nb::gil_scoped_release release;
-                check(qs::writeFile(snapshot, path));
+                check(qs::writeFile(snapshot, path, wo));
             },
-            "path"_a, "Writes a .qs file atomically (temporary file, fsync, rename).")
+            "path"_a, "storage"_a = "mapped",
+            "Writes a .qs file atomically (temporary file, fsync, rename); storage 'mapped' (queried in place "
+            "from a mapping) or 'compact' (codec 6 and LZMA2 sections, decoded at load).")
         .def(
             "to_bytes",
-            [](const Core& c) {
-                const std::vector<uint8_t> b = unwrap(qs::serialize(c.q));
+            [](const Core& c, const std::string& storage) {
+                const std::vector<uint8_t> b = unwrap(qs::serialize(c.q, writeOptions(storage)));
                 return nb::bytes(reinterpret_cast<const char*>(b.data()), b.size());
             },
-            "The bytes of the .qs file.")
+            "storage"_a = "mapped", "The bytes of the .qs file.")
         .def_prop_ro("dims", [](const Core& c) { return std::array<uint32_t, 3>{c.q.dims().w, c.q.dims().h, c.q.dims().d}; },
                      "(w, h, d) in voxels.")
         .def_prop_ro("dtype", [](const Core& c) { return std::string(dtypeName(c.q.type())); }, "numpy dtype name.")

@@ -1,0 +1,235 @@
+// Compact storage (format-spec §15.4 codec 6, §15.5 compressed sections): every compact
+// file decodes voxel for voxel to its volume, loads into the same in-memory arrays as the
+// mapped file (heightfields re-encoded as the builder encodes them), is deterministic, and
+// is rejected with the spec's code when one of its new fields is damaged.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "file_model.h"
+#include "qs/qs.h"
+#include "test_support.h"
+
+namespace qs {
+namespace {
+
+using vectors::Bytes;
+
+WriteOptions compact(unsigned threads = 1) {
+    WriteOptions wo;
+    wo.storage = WriteOptions::Storage::kCompact;
+    wo.threads = threads;
+    return wo;
+}
+
+// The codec ids of a file's HDIR as stored (a reader transcodes codec 6 at load).
+std::vector<uint8_t> storedCodecs(const Bytes& file) {
+    const vectors::FileModel m = vectors::parseModel(file);
+    std::vector<uint8_t> ids;
+    for (const auto& s : m.sections)
+        if (s.id == kSectionHfDirectory && !(s.flags & 2u))
+            for (size_t r = 0; r + 16 < s.bytes.size(); r += 16) ids.push_back(s.bytes[r]);
+    return ids;
+}
+
+void expectSameVolume(const QuadStack& a, const Volume& v) {
+    auto back = a.decode();
+    ASSERT_TRUE(back) << back.status().toString();
+    EXPECT_FALSE(firstDifference(v.view(), back->view()).has_value());
+}
+
+struct Case {
+    const char* name;
+    Volume volume;
+    BuildOptions options;
+};
+
+std::vector<Case> cases() {
+    std::vector<Case> out;
+    test::LayeredParams p;
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
+        p.seed = seed;
+        out.push_back({"layered", test::makeLayered(p), {}});
+    }
+    p = {};
+    p.dims = {40, 23, 31};
+    p.type = AttrType::kU16;
+    out.push_back({"layered_u16", test::makeLayered(p), {}});
+    p.type = AttrType::kU32;
+    p.dims = {9, 7, 300};
+    out.push_back({"layered_u32_tall", test::makeLayered(p), {}});
+    out.push_back({"noise_bricks", test::makeNoise({23, 19, 17}, AttrType::kU8, 9, 3), {}});
+    out.push_back({"many_runs", test::makeManyRuns({16, 12, 64}, AttrType::kU16, 5), {}});
+    BuildOptions rice;
+    rice.heightfields.codec = CodecChoice::kRice;
+    p = {};
+    out.push_back({"layered_rice", test::makeLayered(p), rice});
+    BuildOptions raw;
+    raw.heightfields.codec = CodecChoice::kRaw;
+    out.push_back({"layered_raw", test::makeLayered(p), raw});
+    return out;
+}
+
+TEST(Compact, RoundTripIsBitExactDeterministicAndSmaller) {
+    const std::string path = ::testing::TempDir() + "/compact.qs";
+    for (const Case& c : cases()) {
+        SCOPED_TRACE(c.name);
+        BuildOptions o = c.options;
+        o.threads = 1;
+        QuadStack q = buildQuadStack(c.volume.view(), o).value();
+        q.setMipmaps(buildMipmaps(q, {}).value());
+        const Bytes mapped = serialize(q).value();
+        const Bytes small = serialize(q, compact()).value();
+        EXPECT_EQ(serialize(q, compact(2)).value(), small) << "thread count changed the bytes";
+        EXPECT_LE(small.size(), mapped.size());
+        ASSERT_TRUE(writeFile(q, path, compact()));
+        ReadOptions full;
+        full.checkInvariant = true;
+        FileInfo fi;
+        auto back = readFile(path, full, &fi);
+        ASSERT_TRUE(back) << back.status().toString();
+        expectSameVolume(*back, c.volume);
+        EXPECT_EQ(fi.minor, 1);
+        EXPECT_TRUE(fi.features & kFeatureCompressed);
+        bool anyCompressed = false;
+        for (const SectionInfo& s : fi.sections) {
+            anyCompressed |= s.uncompressedSize != 0;
+            if (s.uncompressedSize) EXPECT_GT(s.uncompressedSize, s.size);
+        }
+        EXPECT_TRUE(anyCompressed);
+        // The same in-memory layout as the mapped file's, but for the heightfields, which
+        // hold the same heights (re-encoded under auto).
+        const QuadStackSections& a = q.sections();
+        const QuadStackSections& b = back->sections();
+        ASSERT_EQ(a.nodes.size(), b.nodes.size());
+        EXPECT_EQ(0, std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size_bytes()));
+        ASSERT_EQ(a.intervals.size(), b.intervals.size());
+        EXPECT_EQ(0, std::memcmp(a.intervals.data(), b.intervals.data(), a.intervals.size_bytes()));
+        ASSERT_EQ(a.mipmaps.size(), b.mipmaps.size());
+        EXPECT_EQ(0, std::memcmp(a.mipmaps.data(), b.mipmaps.data(), a.mipmaps.size()));
+        ASSERT_EQ(a.heightfields.size(), b.heightfields.size());
+        const std::vector<layout::Rect> domains = heightfieldDomains(q);
+        for (size_t i = 0; i + 1 < a.heightfields.size(); ++i) {
+            if (!domains[i].w) continue;
+            std::vector<uint32_t> ha(domains[i].area()), hb(domains[i].area());
+            ASSERT_TRUE(decodeHeightfield(a.heightfields[i], a.heightfieldData.data() + a.heightfields[i].offset,
+                                          a.heightfields[i + 1].offset - a.heightfields[i].offset, domains[i].w,
+                                          domains[i].h, ha));
+            ASSERT_TRUE(decodeHeightfield(b.heightfields[i], b.heightfieldData.data() + b.heightfields[i].offset,
+                                          b.heightfields[i + 1].offset - b.heightfields[i].offset, domains[i].w,
+                                          domains[i].h, hb));
+            EXPECT_EQ(ha, hb) << "heightfield " << i;
+            EXPECT_EQ(a.heightfields[i].depth, b.heightfields[i].depth);
+        }
+        // Written again from what was read: the same bytes.
+        EXPECT_EQ(serialize(*back, compact()).value(), small);
+        // And the mapped file of what was read is a file of the same volume.
+        expectSameVolume(readMemory(serialize(*back).value()).value(), c.volume);
+    }
+    std::remove(path.c_str());
+}
+
+TEST(Compact, Codec6AloneAndCompressionAlone) {
+    test::LayeredParams p;
+    const Volume v = test::makeLayered(p);
+    const QuadStack q = buildQuadStack(v.view()).value();
+    const uint8_t kCodec6 = 6;
+    {
+        // Without compression codec 6 only where it is no larger: the records of raw16.
+        BuildOptions raw;
+        raw.heightfields.codec = CodecChoice::kRaw;
+        raw.brickLeaves = false;  // raw16 stacks would all become bricks
+        const QuadStack r = buildQuadStack(v.view(), raw).value();
+        WriteOptions wo = compact();
+        wo.compressSections = false;
+        const Bytes file = serialize(r, wo).value();
+        ASSERT_GT(r.heightfieldCount(), 0u);
+        const std::vector<uint8_t> codecs = storedCodecs(file);
+        EXPECT_NE(std::find(codecs.begin(), codecs.end(), kCodec6), codecs.end());
+        FileInfo fi;
+        expectSameVolume(readMemory(file, {}, &fi).value(), v);
+        EXPECT_EQ(fi.features & (kFeatureCodec6 | kFeatureCompressed), kFeatureCodec6);
+        EXPECT_LT(file.size(), serialize(r).value().size());
+    }
+    {
+        WriteOptions wo = compact();
+        wo.residualHeightfields = false;
+        const Bytes file = serialize(q, wo).value();
+        const std::vector<uint8_t> codecs = storedCodecs(file);
+        EXPECT_EQ(std::find(codecs.begin(), codecs.end(), kCodec6), codecs.end());
+        FileInfo fi;
+        const QuadStack back = readMemory(file, {}, &fi).value();
+        expectSameVolume(back, v);
+        EXPECT_EQ(fi.features & (kFeatureCodec6 | kFeatureCompressed), kFeatureCompressed);
+        // Without codec 6 the heightfields load as they were written, byte for byte.
+        ASSERT_EQ(back.sections().heightfieldData.size(), q.sections().heightfieldData.size());
+        EXPECT_EQ(0, std::memcmp(back.sections().heightfieldData.data(), q.sections().heightfieldData.data(),
+                                 q.sections().heightfieldData.size()));
+    }
+    {
+        // Mapped storage is the 1.0 file of before, byte for byte.
+        WriteOptions wo;
+        EXPECT_EQ(serialize(q, wo).value(), serialize(q).value());
+        FileInfo fi;
+        ASSERT_TRUE(readMemory(serialize(q).value(), {}, &fi));
+        EXPECT_EQ(fi.minor, 0);
+    }
+}
+
+TEST(Compact, SeveralVariables) {
+    test::LayeredParams p;
+    p.dims = {30, 20, 16};
+    const Volume a = test::makeLayered(p);
+    p.seed = 7;
+    const Volume b = test::makeLayered(p);
+    Dataset ds;
+    ds.variables.push_back({"units", "", 1.0, 0.0, buildQuadStack(a.view()).value()});
+    ds.variables.push_back({"litho", "", 1.0, 0.0, buildQuadStack(b.view()).value()});
+    const Bytes file = serialize(ds, compact()).value();
+    EXPECT_LT(file.size(), serialize(ds).value().size());
+    FileInfo fi;
+    const Dataset back = readDatasetMemory(file, {}, &fi).value();
+    EXPECT_TRUE(fi.features & kFeatureVariables);
+    EXPECT_TRUE(fi.features & kFeatureCompressed);
+    ASSERT_EQ(back.variables.size(), 2u);
+    expectSameVolume(back.variables[0].data, a);
+    expectSameVolume(back.variables[1].data, b);
+}
+
+// Damage to the new fields: every flipped byte of a compressed section's header, and
+// every prefix of a compact file, is rejected or decodes to the volume; never a crash.
+TEST(Compact, DamagedCompactFilesAreRejectedOrExact) {
+    test::LayeredParams p;
+    p.dims = {21, 17, 20};
+    const Volume v = test::makeLayered(p);
+    const Bytes file = serialize(buildQuadStack(v.view()).value(), compact()).value();
+    for (size_t cut = 0; cut < file.size(); cut += 7) {
+        auto r = readMemory(std::span<const uint8_t>(file.data(), cut));
+        EXPECT_FALSE(r) << "prefix of " << cut << " bytes loaded";
+    }
+    const vectors::FileModel m = vectors::parseModel(file);
+    for (size_t k = 0; k < m.sections.size(); ++k) {
+        if (!(m.sections[k].flags & 2u)) continue;
+        for (size_t byte = 0; byte < std::min<size_t>(m.sections[k].bytes.size(), 40); ++byte)
+            for (const uint8_t flip : {uint8_t(1), uint8_t(0x80)}) {
+                vectors::FileModel d = m;
+                d.sections[k].bytes[byte] ^= flip;
+                const Bytes bad = vectors::emit(d);
+                ReadOptions full;
+                full.checkInvariant = true;
+                auto r = readMemory(bad, full);
+                if (r) {
+                    expectSameVolume(*r, v);  // a flip LZMA2 does not see (or that decodes the same)
+                } else {
+                    const ErrorCode c = r.status().code();
+                    EXPECT_TRUE(c == ErrorCode::kCorrupt || c == ErrorCode::kLimitExceeded ||
+                                c == ErrorCode::kInvariantViolation || c == ErrorCode::kUnknownCodec)
+                        << r.status().toString();
+                }
+            }
+    }
+}
+
+}  // namespace
+}  // namespace qs
