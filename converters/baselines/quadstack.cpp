@@ -1,6 +1,7 @@
 // Representation "quadstack": libqs itself (paper §5) behind the common interface, so the
 // benchmark measures it exactly like the baselines. Memory = the core sections (tree,
-// gstacks, heightfield directory and data, palette) plus optional mipmaps; file = .qs.
+// gstacks, heightfield directory and data, palette) plus optional mipmaps; file = .qs, in
+// compact storage by default (as `qs convert` writes it: loading decodes it).
 // Rendering is libqs's QuadStackRenderer on the sections in place; it is created on the
 // first render() (building mipmaps when the QuadStack has none).
 #include <mutex>
@@ -18,7 +19,12 @@ public:
     explicit QuadStackRepresentation(const RepresentationOptions& o) : Representation("quadstack", o) {}
 
     uint64_t memoryBytes() const override { return mQs.coreBytes() + mQs.sections().mipmaps.size(); }
-    Expected<std::vector<uint8_t>> serialize() const override { return qs::serialize(mQs); }
+    Expected<std::vector<uint8_t>> serialize() const override {
+        WriteOptions wo;
+        wo.storage = options().quadstackStorage;
+        wo.threads = options().threads;
+        return qs::serialize(mQs, wo);
+    }
     bool supportsRandomAccess() const override { return true; }
     uint32_t sampleUnchecked(uint32_t x, uint32_t y, uint32_t z) const override { return mQs.sampleUnchecked(x, y, z); }
     bool supportsRendering() const override { return true; }

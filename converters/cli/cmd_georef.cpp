@@ -159,7 +159,12 @@ void setGeoref(const GeorefArgs& a) {
     // The check the reader makes (spec §11.1), before the file is replaced.
     check(checkGeoref(g).withContext("georeference of '" + a.file + "': "));
     ds.georef = g;
-    check(writeFile(ds, a.file));
+    // The file keeps its storage: a compact file is rewritten compact.
+    FileInfo fi;
+    unwrap(readFile(a.file, {}, &fi));
+    WriteOptions wo;
+    if (fi.features & (kFeatureCompressed | kFeatureCodec6)) wo.storage = WriteOptions::Storage::kCompact;
+    check(writeFile(ds, a.file, wo));
     std::cout << "updated the georeference of " << a.file << "\n";
 }
 

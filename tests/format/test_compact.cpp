@@ -136,7 +136,7 @@ TEST(Compact, Codec6AloneAndCompressionAlone) {
     const QuadStack q = buildQuadStack(v.view()).value();
     const uint8_t kCodec6 = 6;
     {
-        // Without compression codec 6 only where it is no larger: the records of raw16.
+        // Codec 6 without compression: smaller than raw16 already.
         BuildOptions raw;
         raw.heightfields.codec = CodecChoice::kRaw;
         raw.brickLeaves = false;  // raw16 stacks would all become bricks

@@ -57,17 +57,25 @@ TEST_P(ValidVectorTest, ReserialisesToSameBytes) {
     // 1.0, or 1.1 with the features this library writes (FEAT): written back byte for byte.
     bool onlyKnown = info.minor == 0 || (info.minor == kFormatMinorFeatures && info.features != 0);
     for (const SectionInfo& s : info.sections) onlyKnown &= std::find(std::begin(known), std::end(known), s.id) != std::end(known);
+    // Compact storage (spec §15.4, §15.5) is written back with the parts the file uses.
+    WriteOptions wo;
+    if (info.features & (kFeatureCompressed | kFeatureCodec6)) {
+        wo.storage = WriteOptions::Storage::kCompact;
+        wo.compressSections = info.features & kFeatureCompressed;
+        wo.residualHeightfields = info.features & kFeatureCodec6;
+        wo.threads = 1;
+    }
     if (!info.variables.empty()) {
         // Several variables: the whole dataset is written back byte for byte.
         auto ds = readDatasetMemory(bytes);
         ASSERT_TRUE(ds) << ds.status().toString();
-        auto again = serialize(*ds);
+        auto again = serialize(*ds, wo);
         ASSERT_TRUE(again) << again.status().toString();
         EXPECT_TRUE(onlyKnown);
         EXPECT_EQ(*again, bytes);
         return;
     }
-    auto again = serialize(*q);
+    auto again = serialize(*q, wo);
     ASSERT_TRUE(again) << again.status().toString();
     if (onlyKnown) {
         EXPECT_EQ(*again, bytes);

@@ -174,9 +174,8 @@ struct WriteOptions {
     // How the file stores what it holds (format-spec §15.4, §15.5):
     // - kMapped: the sections hold the in-memory arrays verbatim, so a reader maps the
     //   file and queries it in place (format 1.0 unless the QuadStack uses a 1.1 feature);
-    // - kCompact: every non-constant heightfield as codec 6 (MED residual bytes; without
-    //   compression only where that is no larger), and every section that LZMA2 makes
-    //   smaller by at least 64 bytes stored
+    // - kCompact: every non-constant heightfield as codec 6 (MED residual codes), and
+    //   every section that LZMA2 makes smaller by at least 64 bytes stored
     //   compressed (format 1.1, features Codec_6 and Compressed_Sections). A reader
     //   decompresses and transcodes at load into the same in-memory QuadStack (heightfields
     //   in the codec `auto` chooses), so loading costs a decode of the file.

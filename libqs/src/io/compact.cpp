@@ -175,8 +175,8 @@ Status decodeCodec6(const layout::HeightfieldRecord& rec, std::span<const uint8_
     return Status::ok();
 }
 
-Status storeCodec6(const QuadStack& q, unsigned threads, bool always, std::vector<uint8_t>& hdir,
-                   std::vector<uint8_t>& hdat, bool& any) {
+Status storeCodec6(const QuadStack& q, unsigned threads, std::vector<uint8_t>& hdir, std::vector<uint8_t>& hdat,
+                   bool& any) {
     const QuadStackSections& s = q.sections();
     const std::vector<layout::Rect> domains = heightfieldDomains(q);
     const size_t n = s.heightfields.size() - 1;
@@ -199,11 +199,6 @@ Status storeCodec6(const QuadStack& q, unsigned threads, bool always, std::vecto
         }
         layout::HeightfieldRecord out = r;
         encodeCodec6(heights, d.w, d.h, out, payloads[i]);
-        // Uncompressed, codec 6 only where its bytes are no more than the record's.
-        if (!always && payloads[i].size() > size) {
-            payloads[i].assign(payload, payload + size);
-            return;
-        }
         recs[i] = out;
     });
     for (const Status& e : errors) QS_RETURN_IF_ERROR(e);

@@ -79,11 +79,10 @@ void encodeCodec6(std::span<const uint32_t> heights, uint32_t w, uint32_t h, lay
 // naming the byte otherwise.
 Status decodeCodec6(const layout::HeightfieldRecord& rec, std::span<const uint8_t> payload, const Dims& plane,
                     uint32_t& w, uint32_t& h, std::vector<uint32_t>& heights);
-// The HDIR and HDAT bytes of q with every non-constant heightfield as codec 6 (always:
-// HDAT is compressed next) or those whose codec 6 payload is no larger than their own;
-// any: whether one is.
-Status storeCodec6(const QuadStack& q, unsigned threads, bool always, std::vector<uint8_t>& hdir,
-                   std::vector<uint8_t>& hdat, bool& any);
+// The HDIR and HDAT bytes of q with every non-constant heightfield as codec 6; any:
+// whether one is.
+Status storeCodec6(const QuadStack& q, unsigned threads, std::vector<uint8_t>& hdir, std::vector<uint8_t>& hdat,
+                   bool& any);
 // A codec 6 record's index and the domain its payload states (checked against its owner's
 // rectangle once the structure is known).
 struct StatedDomain {

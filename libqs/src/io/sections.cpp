@@ -167,7 +167,7 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
         if (tree >= trees.size() || data == sections.end())
             return Status(ErrorCode::kInvalidArgument, "compact storage: no tree or HDAT for an HDIR section");
         bool any = false;
-        QS_RETURN_IF_ERROR(storeCodec6(*trees[tree], options.threads, options.compressSections, s.bytes, data->bytes, any));
+        QS_RETURN_IF_ERROR(storeCodec6(*trees[tree], options.threads, s.bytes, data->bytes, any));
         if (any) features |= kFeatureCodec6;
     }
     // Codec_5 only where a record of codec 5 is left.

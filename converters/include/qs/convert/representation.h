@@ -33,6 +33,7 @@
 #include <string_view>
 #include <vector>
 
+#include "qs/io.h"
 #include "qs/quadstack.h"
 #include "qs/render.h"
 #include "qs/status.h"
@@ -53,6 +54,9 @@ struct RepresentationOptions {
     unsigned threads = 0;       // worker threads of builds and box decodes (0: all cores; OpenVDB's
                                 // own tools run on TBB's default arena)
     BuildOptions quadstack;     // "quadstack": build options (its threads field is replaced by `threads`)
+    // "quadstack": how its file stores it (qs::WriteOptions::Storage): compact, as `qs convert`
+    // writes by default, or mapped (the in-memory arrays verbatim).
+    WriteOptions::Storage quadstackStorage = WriteOptions::Storage::kCompact;
     int zstdLevel = 19;         // "zstd": compression level
     uint32_t xzPreset = 9;      // "xz": liblzma preset (0..9)
     NetcdfBaselineOptions netcdf;  // "netcdf4"
