@@ -171,7 +171,9 @@ class Core:
 
     @staticmethod
     def open(path: str, verify: bool = True, check_invariant: bool = False) -> Core:
-        """Maps a .qs file (queries read the mapping in place)."""
+        """
+        Maps a .qs file (queries read the mapping in place; a compact file is decoded at load).
+        """
 
     @staticmethod
     def from_bytes(data: bytes, verify: bool = True, check_invariant: bool = False) -> Core:

@@ -263,7 +263,7 @@ nb::class_<Core> bindQuadStack(nb::module_& m) {
             "Builds from a C-contiguous (z, y, x) uint8/uint16/uint32 array, used in place (no copy); the GIL is "
             "released during the build.")
         .def_static("open", &openFile, "path"_a, "verify"_a = true, "check_invariant"_a = false,
-                    "Maps a .qs file (queries read the mapping in place).")
+                    "Maps a .qs file (queries read the mapping in place; a compact file is decoded at load).")
         .def_static("from_bytes", &fromBytes, "data"_a, "verify"_a = true, "check_invariant"_a = false,
                     "Reads the bytes of a .qs file (copied).")
         .def_static("open_variables", &openVariables, "path"_a, "verify"_a = true, "check_invariant"_a = false,
