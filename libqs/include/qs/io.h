@@ -94,8 +94,8 @@ struct ReadOptions {
     // query that touches a page past the new end gets SIGBUS, which kills the process.
     // With false the file is read into memory once, and later changes to it are not seen.
     // Files that are replaced by rename (every writer of this library) are safe either way.
-    // A compact file (WriteOptions::Storage::kCompact) is decoded at load into memory of
-    // its own: its queries never touch the mapping.
+    // A compact file (WriteOptions::Storage::kCompact) is decoded at load: its compressed
+    // sections and codec 6 heightfields into memory of their own.
     bool mapFile = true;
     // A file of several variables (VARS, spec §15.2): the variable readFile returns, by
     // name (kNotFound when the file has none of that name). Empty: variable 0, the one
