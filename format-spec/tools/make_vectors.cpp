@@ -1360,6 +1360,8 @@ std::vector<Invalid> invalidVectors(const std::vector<Valid>& valid) {
             compressed([](Bytes& b) { wr64(b, 8, rd64(b, 8) - 1); }));
         add("compressed_size_huge", E::kLimitExceeded, "a compressed HDAT with Uncompressed_Size 2^62",
             compressed([](Bytes& b) { wr64(b, 8, uint64_t(1) << 62); }));
+        add("compressed_size_max", E::kLimitExceeded, "a compressed HDAT with Uncompressed_Size 2^64 - 1",
+            compressed([](Bytes& b) { wr64(b, 8, ~uint64_t(0)); }));
         add("compressed_header_short", E::kCorrupt, "a compressed HDAT of 12 bytes (its header is 16)",
             compressed([](Bytes& b) { b.resize(12); }));
         add("compressed_no_end_marker", E::kCorrupt, "a compressed HDAT without the last byte of its stream (the end marker)",

@@ -348,8 +348,11 @@ Status decompressSection(std::span<const uint8_t> stored, uint64_t maxBytes, con
     uint64_t size = 0;
     std::memcpy(&size, stored.data() + 8, 8);
     if (method != kCompressionLzma2) return bad("Compression is " + num(method) + " (expected 1, LZMA2)");
-    if (!std::has_single_bit(dict) || dict < kMinDictionary || dict > kMaxDictionary ||
-        dict > std::max<uint64_t>(kMinDictionary, std::bit_ceil(std::max<uint64_t>(size, 1))))
+    // The largest dictionary the content needs: its size rounded up to a power of two
+    // (computed without overflow for any stated size).
+    const uint64_t needed = size >= kMaxDictionary ? kMaxDictionary
+                                                   : std::max<uint64_t>(kMinDictionary, std::bit_ceil(std::max<uint64_t>(size, 1)));
+    if (!std::has_single_bit(dict) || dict < kMinDictionary || dict > kMaxDictionary || dict > needed)
         return bad("Dictionary_Size " + num(dict) + " (expected a power of two from 4096 to 2^26, at most the " +
                    "uncompressed size rounded up to one)");
     if (size == 0) return bad("Uncompressed_Size is zero");
