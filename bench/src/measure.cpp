@@ -138,6 +138,29 @@ Status appendBreakdown(QuadStack& qs, uint64_t voxels, std::string& out) {
     appendRow(out, "qs_brick_bytes", double(b.bricks), "bytes");
     appendRow(out, "qs_mipmap_bytes", double(b.mipmaps), "bytes");
     appendRow(out, "qs_total_with_mipmaps_bpv", bpv(b.total(), voxels), "bpv");
+    // The same parts in the compact file (`qs convert`'s default, with these mipmaps): the
+    // bytes each part's sections take in it (codec 6, LZMA2).
+    WriteOptions wo;
+    wo.storage = WriteOptions::Storage::kCompact;
+    QS_ASSIGN_OR_RETURN(std::vector<uint8_t> file, serialize(qs, wo));
+    FileInfo fi;
+    QS_RETURN_IF_ERROR(readMemory(file, {}, &fi).status());
+    uint64_t tree = 0, hf = 0, bricks = 0, mipmaps = 0;
+    for (const SectionInfo& s : fi.sections) {
+        if (s.id == kSectionTree || s.id == kSectionGstacks || s.id == kSectionPalette || s.id == kSectionAttributes)
+            tree += s.size;
+        else if (s.id == kSectionHfDirectory || s.id == kSectionHfData)
+            hf += s.size;
+        else if (s.id == kSectionBrickDirectory || s.id == kSectionBrickData)
+            bricks += s.size;
+        else if (s.id == kSectionMipmaps)
+            mipmaps += s.size;
+    }
+    appendRow(out, "qs_file_tree_attr_bytes", double(tree), "bytes");
+    appendRow(out, "qs_file_hf_bytes", double(hf), "bytes");
+    appendRow(out, "qs_file_brick_bytes", double(bricks), "bytes");
+    appendRow(out, "qs_file_mipmap_bytes", double(mipmaps), "bytes");
+    appendRow(out, "qs_file_with_mipmaps_bytes", double(file.size()), "bytes");
     return Status::ok();
 }
 

@@ -283,6 +283,34 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
             }
             os << "\n";
         }
+        if (r.find(r.datasets.empty() ? "" : r.datasets[0].name, "quadstack", "qs_file_hf_bytes")) {
+            os << "## QuadStack compact file breakdown (what `qs convert` writes: codec 6 heightfields, LZMA2 sections; "
+                  "the same mipmaps)\n\nEach part's bytes in the compact file, its share of the file, and in brackets "
+                  "its size in memory (the table above) over its size in the file.\n\n"
+               << "| dataset | tree + attributes [MB (%) (÷)] | heightfields [MB (%) (÷)] | bricks [MB (%) (÷)] | "
+                  "mipmaps [MB (%) (÷)] | file [MB / bpv] |\n|---|---:|---:|---:|---:|---:|\n";
+            for (const DatasetInfo& d : r.datasets) {
+                const auto t = get(d.name, "quadstack", "qs_file_tree_attr_bytes");
+                const auto h = get(d.name, "quadstack", "qs_file_hf_bytes");
+                const auto b = get(d.name, "quadstack", "qs_file_brick_bytes");
+                const auto m = get(d.name, "quadstack", "qs_file_mipmap_bytes");
+                const auto f = get(d.name, "quadstack", "qs_file_with_mipmaps_bytes");
+                const auto mt = get(d.name, "quadstack", "qs_tree_attr_bytes");
+                const auto mh = get(d.name, "quadstack", "qs_hf_stored_bytes");
+                const auto mb = get(d.name, "quadstack", "qs_brick_bytes");
+                const auto mm = get(d.name, "quadstack", "qs_mipmap_bytes");
+                if (!t || !h || !b || !m || !f) continue;
+                auto cell = [&](double x, std::optional<double> mem) {
+                    std::string c = megabytes(x) + " (" + fmt("%.0f%%", *f > 0 ? 100.0 * x / *f : 0.0) + ")";
+                    if (mem && x > 0) c += " (" + fmt("%.1f", *mem / x) + ")";
+                    return c;
+                };
+                os << "| " << d.name << " | " << cell(*t, mt) << " | " << cell(*h, mh) << " | " << cell(*b, mb) << " | "
+                   << cell(*m, mm) << " | " << megabytes(*f) << " / " << fmt("%.3f", *f * 8 / double(d.voxels))
+                   << " |\n";
+            }
+            os << "\n";
+        }
     }
 
     os << paperComparisonMarkdown(r);
