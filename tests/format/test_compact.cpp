@@ -177,6 +177,23 @@ TEST(Compact, Codec6AloneAndCompressionAlone) {
     }
 }
 
+// A lossy build's heights lie on the quantiser's grid: loaded back from a compact file they
+// are coded on it again (not larger in memory than built), and decode to the same voxels.
+TEST(Compact, LossyHeightsKeepTheirGridInMemory) {
+    test::LayeredParams p;
+    p.dims = {48, 40, 40};
+    const Volume v = test::makeLayered(p);
+    for (const uint32_t e : {1u, 2u}) {
+        BuildOptions o;
+        o.lossy.maxError = e;
+        const QuadStack q = buildQuadStack(v.view(), o).value();
+        const QuadStack back = readMemory(serialize(q, compact()).value()).value();
+        EXPECT_LE(back.coreBytes(), q.coreBytes()) << "max error " << e;
+        const Volume a = q.decode().value(), b = back.decode().value();
+        EXPECT_FALSE(firstDifference(a.view(), b.view()).has_value());
+    }
+}
+
 TEST(Compact, SeveralVariables) {
     test::LayeredParams p;
     p.dims = {30, 20, 16};

@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <numeric>
 #include <string>
 
 #include "container.h"
@@ -250,6 +251,22 @@ Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& back
         if (Status st = encodeHeightfield(samples, w, h, HfEncodeOptions{}, out, payloads[i]); !st) {
             errors[i] = st.withContext(where);
             return;
+        }
+        // Heights of a lossy build lie on a grid (multiples of a step, or the volume's
+        // depth): the block codec's quantised codes, as the builder used them, where smaller.
+        uint32_t step = 0;
+        for (const uint32_t v : samples)
+            if (v != dims.d) step = std::gcd(step, v);
+        if (step > 1) {
+            HfEncodeOptions q;
+            q.quantStep = step;
+            q.quantTop = dims.d;
+            layout::HeightfieldRecord alt{};
+            std::vector<uint8_t> altPayload;
+            if (encodeHeightfield(samples, w, h, q, alt, altPayload) && altPayload.size() < payloads[i].size()) {
+                out = alt;
+                payloads[i].swap(altPayload);
+            }
         }
         out.depth = r.depth;
         owned->directory[i] = out;

@@ -89,7 +89,8 @@ struct StatedDomain {
     uint32_t record, w, h;
 };
 // Replaces sec's heightfield directory and data by owned copies in which every codec 6
-// record is transcoded (qs::encodeHeightfield under auto); backing then keeps them and
+// record is transcoded (qs::encodeHeightfield under auto, or on the quantised grid of the
+// heights' common factor where that is smaller); backing then keeps them and
 // the previous backing alive. hdirOffset: for messages.
 Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& backing, uint64_t hdirOffset,
                        const Dims& dims, std::vector<StatedDomain>& stated);
