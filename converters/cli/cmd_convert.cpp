@@ -378,6 +378,7 @@ void writeVtiOutput(const VolumeInput& in, const std::string& out, unsigned thre
 
 void run(ConvertArgs& a) {
     parseTolerances(a);
+    (void)writeOptionsFrom(a);  // --storage and --compression checked before any work
     {
         // Writing over the input would replace what is being read: refuse (also through
         // links and different spellings of the path).

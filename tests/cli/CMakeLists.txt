@@ -32,6 +32,18 @@ qs_cli_test(validate 0 "OK" ${QS} validate ${D}/layered.qs)
 qs_cli_test(decode 0 "wrote" ${QS} decode ${D}/layered.qs ${D}/decoded.raw)
 add_test(NAME cli_roundtrip_bytes COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/decoded.raw)
 set_tests_properties(cli_roundtrip_bytes PROPERTIES LABELS cli DEPENDS cli_decode FIXTURES_REQUIRED cli_data)
+# Storage: the default .qs is compact (format 1.1, LZMA2 sections), --storage mapped the 1.0
+# arrays; both decode to the input; qs info says which.
+qs_cli_test(info_compact 0 "format 1.1.*HDAT required .*LZMA2, [0-9]+ bytes decompressed.*storage: compact"
+            ${QS} info ${D}/layered.qs)
+qs_cli_test(info_compact_json 0 "\"storage\": \"compact\"" ${QS} info --json ${D}/layered.qs)
+qs_cli_test(convert_mapped 0 "wrote .*mapped.qs" ${QS} convert ${D}/layered.raw ${D}/mapped.qs --storage mapped)
+qs_cli_test(info_mapped 0 "format 1.0" ${QS} info ${D}/mapped.qs)
+set_tests_properties(cli_info_mapped PROPERTIES DEPENDS cli_convert_mapped)
+qs_cli_test(decode_mapped 0 "wrote" ${QS} decode ${D}/mapped.qs ${D}/decoded_mapped.raw)
+set_tests_properties(cli_decode_mapped PROPERTIES DEPENDS cli_convert_mapped)
+add_test(NAME cli_roundtrip_mapped COMMAND ${CMAKE_COMMAND} -E compare_files ${D}/layered.raw ${D}/decoded_mapped.raw)
+set_tests_properties(cli_roundtrip_mapped PROPERTIES LABELS cli DEPENDS cli_decode_mapped FIXTURES_REQUIRED cli_data)
 # A command whose feature this build lacks (cmake/QuadStackFeatures.cmake): one line that
 # names the feature and exit code 2, whatever follows it (--help too). The build with
 # every feature off runs the same checks (tests/consumer/run.cmake).
@@ -90,6 +102,8 @@ qs_cli_fail(size_mismatch "needs 51504" ${D}/bad1.qs ${QS} convert ${D}/nosideca
 qs_cli_fail(zero_dims "at least 1" ${D}/bad2.qs ${QS} convert ${D}/nosidecar.raw ${D}/bad2.qs --dims 0 29 24 --type u8)
 qs_cli_fail(unknown_type "unknown attribute type" ${D}/bad3.qs ${QS} convert ${D}/nosidecar.raw ${D}/bad3.qs --dims 37 29 24 --type f32)
 qs_cli_fail(bad_output "unsupported output format" ${D}/out.xyz ${QS} convert ${D}/layered.raw ${D}/out.xyz)
+qs_cli_fail(bad_storage "--storage must be compact or mapped" ${D}/bad_storage.qs ${QS} convert ${D}/layered.raw ${D}/bad_storage.qs --storage zip)
+qs_cli_fail(bad_compression "--compression must be 0 to 9" ${D}/bad_compression.qs ${QS} convert ${D}/layered.raw ${D}/bad_compression.qs --compression 12)
 qs_cli_fail(sample_outside "outside the volume" ${D}/none ${QS} sample ${D}/layered.qs 37 0 0)
 qs_cli_fail(not_a_qs "not a QuadStack file" ${D}/none ${QS} info ${D}/notqs.qs)
 qs_cli_fail(bad_triple "triples" ${D}/none ${QS} sample ${D}/layered.qs 1 2)
