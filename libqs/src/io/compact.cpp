@@ -238,18 +238,20 @@ Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& back
             payloads[i].assign(payload, payload + size);
             return;
         }
-        const std::string where = "heightfield record " + num(i) + " at offset " + num(hdirOffset + 16 * i) +
-                                  " (codec 6, payload at byte " + num(r.offset) + " of HDAT): ";
+        auto where = [&] {  // for messages only
+            return "heightfield record " + num(i) + " at offset " + num(hdirOffset + 16 * i) +
+                   " (codec 6, payload at byte " + num(r.offset) + " of HDAT): ";
+        };
         std::vector<uint32_t> samples;
         uint32_t w = 0, h = 0;
         if (Status st = decodeCodec6(r, {payload, size_t(size)}, dims, w, h, samples); !st) {
-            errors[i] = st.withContext(where);
+            errors[i] = st.withContext(where());
             return;
         }
         widths[i] = w, heights[i] = h;
         layout::HeightfieldRecord out{};
         if (Status st = encodeHeightfield(samples, w, h, HfEncodeOptions{}, out, payloads[i]); !st) {
-            errors[i] = st.withContext(where);
+            errors[i] = st.withContext(where());
             return;
         }
         // Heights of a lossy build lie on a grid (multiples of a step, or the volume's

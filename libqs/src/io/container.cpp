@@ -396,8 +396,10 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
     // is checked, into the codecs that sample in place; the domains they state are checked
     // against their owners' rectangles after it.
     std::vector<StatedDomain> stated;
-    for (size_t i = 0; i + 1 < sec.heightfields.size(); ++i) {
-        if (sec.heightfields[i].codec != kCodec6) continue;
+    const auto first6 = std::find_if(sec.heightfields.begin(), sec.heightfields.end(),
+                                     [](const layout::HeightfieldRecord& r) { return r.codec == kCodec6; });
+    if (first6 != sec.heightfields.end()) {
+        const size_t i = size_t(first6 - sec.heightfields.begin());
         if (!(fi.features & kFeatureCodec6))
             return err(ErrorCode::kCorrupt, who + "heightfield record " + num(i) + " at offset " +
                                                 num(hdir->offset + 16 * i) +
@@ -414,7 +416,6 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
         } catch (const std::bad_alloc&) {
             return err(ErrorCode::kOutOfMemory, who + "out of memory while transcoding codec 6 heightfields");
         }
-        break;
     }
 
     // Brick_Intervals (spec §15.3): BDIR and BDAT of this tree exactly when FEAT declares the

@@ -156,7 +156,7 @@ PendingSection encodeFeatures(uint64_t features) {
 }
 
 Status compactSections(std::span<const QuadStack* const> trees, const WriteOptions& options,
-                       std::vector<PendingSection>& sections, uint64_t& features) {
+                       std::vector<PendingSection>& sections, uint64_t& features) try {
     if (options.storage != WriteOptions::Storage::kCompact) return Status::ok();
     for (PendingSection& s : sections) {
         if (s.id != kSectionHfDirectory || !options.residualHeightfields) continue;
@@ -180,6 +180,8 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
     if (options.compressSections && compressSections(sections, options.compressionPreset, options.threads))
         features |= kFeatureCompressed;
     return Status::ok();
+} catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "out of memory while compacting the file's sections");
 }
 
 Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const WriteOptions& options,
@@ -190,11 +192,7 @@ Expected<std::vector<PendingSection>> encodeSections(const QuadStack& q, const W
     QS_RETURN_IF_ERROR(encodeShared(q.georef(), q.metadata(), options, sections));
     features = requiredFeatures(q);
     const QuadStack* tree = &q;
-    try {
-        QS_RETURN_IF_ERROR(compactSections({&tree, 1}, options, sections, features));
-    } catch (const std::bad_alloc&) {
-        return Status(ErrorCode::kOutOfMemory, "out of memory while compacting the file's sections");
-    }
+    QS_RETURN_IF_ERROR(compactSections({&tree, 1}, options, sections, features));
     // Format 1.1 only where a 1.1 feature is used: FEAT right after PALT (spec §15.1).
     if (features) sections.insert(sections.begin() + 5, encodeFeatures(features));
     return sections;
