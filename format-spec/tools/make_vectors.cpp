@@ -547,8 +547,9 @@ std::vector<Valid> validVectors(const fs::path& dir) {
         WriteOptions wo;
         wo.storage = WriteOptions::Storage::kCompact;
         wo.threads = 1;
-        add("compact_bricks_45x27x20_u8.qs", "format 1.1: brick leaves with BDIR and BDAT compressed, codec 6", v,
-            bytesOf(build(v, brickLeaves()), wo));
+        add("compact_bricks_45x27x20_u8.qs",
+            "format 1.1: brick leaves in their storage form (packed, whole bytes) with BDIR and BDAT compressed, codec 6",
+            v, bytesOf(build(v, brickLeaves()), wo));
     }
     // Format 1.1, brick intervals (quadstack-format.md §15.3, codec-brick.md): the builder's
     // brick leaves over a plane that is not a power of two, with every kind of block.

@@ -1084,4 +1084,54 @@ void BrickView::decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
     }
 }
 
+uint32_t largestValue(const BrickView& brick) {
+    const BrickDims& d = brick.dims();
+    std::vector<Run> runs;
+    uint32_t largest = 0;
+    for (uint32_t y = 0; y < d.h; ++y)
+        for (uint32_t x = 0; x < d.w; ++x) {
+            brick.columnRuns(x, y, 0, d.d, runs);
+            for (const Run& r : runs) largest = std::max(largest, r.value);
+        }
+    return largest;
+}
+
+Status encodeStoredBrick(const BrickView& brick, std::vector<uint8_t>& payload) try {
+    const BrickDims& d = brick.dims();
+    std::vector<Run> runs;
+    const uint32_t largest = largestValue(brick);
+    const uint32_t bytes = largest == 0 ? 0 : largest < 256 ? 1 : largest < 65536 ? 2 : 4;
+    payload.assign(size_t(packedSize(d, 8 * bytes)), 0);
+    uint8_t* p = payload.data();
+    const uint64_t blocks = d.blocks();
+    std::memcpy(p, &blocks, 8);
+    p[9] = uint8_t(PayloadLayout::kPacked);
+    p[10] = uint8_t(8 * bytes);
+    if (!bytes) return Status::ok();
+    uint8_t* values = p + kHeaderBytes;
+    for (uint32_t y = 0; y < d.h; ++y)
+        for (uint32_t x = 0; x < d.w; ++x) {
+            brick.columnRuns(x, y, 0, d.d, runs);
+            uint32_t z = 0;
+            for (const Run& r : runs)
+                for (; z <= r.lastZ; ++z) {
+                    uint8_t* at = values + ((uint64_t(z) * d.h + y) * d.w + x) * bytes;
+                    for (uint32_t b = 0; b < bytes; ++b) at[b] = uint8_t(r.value >> (8 * b));
+                }
+        }
+    return Status::ok();
+} catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "out of memory for a brick's storage form");
+}
+
+Status reencodeBrick(const BrickView& brick, unsigned threads, std::vector<uint8_t>& payload) {
+    const ColumnGather columns = [&](uint32_t x, uint32_t y, std::vector<Run>& out) {
+        brick.columnRuns(x, y, 0, brick.dims().d, out);
+    };
+    return encodeBrick(
+        brick.dims(), brick.type(),
+        [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[kBlockVoxels]) { brick.decode(brick.blockIndex(bx, by, bz), v); },
+        threads, payload, kAllLayouts, &columns);
+}
+
 }  // namespace qs::detail::brick

@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "file_model.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/qs.h"
 #include "test_support.h"
 
@@ -108,6 +109,11 @@ TEST(Compact, RoundTripIsBitExactDeterministicAndSmaller) {
         EXPECT_EQ(0, std::memcmp(a.intervals.data(), b.intervals.data(), a.intervals.size_bytes()));
         ASSERT_EQ(a.mipmaps.size(), b.mipmaps.size());
         EXPECT_EQ(0, std::memcmp(a.mipmaps.data(), b.mipmaps.data(), a.mipmaps.size()));
+        // Bricks stored in their storage form load as the builder's codes, byte for byte.
+        ASSERT_EQ(a.bricks.size(), b.bricks.size());
+        EXPECT_EQ(0, std::memcmp(a.bricks.data(), b.bricks.data(), a.bricks.size_bytes()));
+        ASSERT_EQ(a.brickData.size(), b.brickData.size());
+        EXPECT_EQ(0, std::memcmp(a.brickData.data(), b.brickData.data(), a.brickData.size()));
         ASSERT_EQ(a.heightfields.size(), b.heightfields.size());
         const std::vector<layout::Rect> domains = heightfieldDomains(q);
         for (size_t i = 0; i + 1 < a.heightfields.size(); ++i) {
@@ -128,6 +134,79 @@ TEST(Compact, RoundTripIsBitExactDeterministicAndSmaller) {
         expectSameVolume(readMemory(serialize(*back).value()).value(), c.volume);
     }
     std::remove(path.c_str());
+}
+
+// The extent of each brick of q: its naming node's rectangle × its depth.
+std::vector<detail::brick::BrickDims> brickExtents(const QuadStack& q) {
+    const QuadStackSections& s = q.sections();
+    std::vector<detail::brick::BrickDims> dims(size_t(q.brickCount()));
+    const std::vector<layout::Rect> rects = q.nodeRects();
+    for (uint64_t n = 0; n < q.nodeCount(); ++n)
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i)
+            if (layout::isBrickAttr(s.intervals[i].attr)) {
+                const uint32_t b = s.intervals[i].attr - layout::kBrickAttr;
+                dims[b] = {rects[n].w, rects[n].h, s.bricks[b].depth};
+            }
+    return dims;
+}
+
+// Bricks in their storage form (layout 1 at whole bytes): written by the compact writer
+// (BDAT then decompresses to more bytes than the block codes), valid in any file, and
+// re-encoded by the reader into the builder's codes, for u8 and for palette indices that
+// need two bytes.
+TEST(Compact, BricksInTheirStorageForm) {
+    namespace bk = detail::brick;
+    std::vector<Case> vols;
+    vols.push_back({"noise_u8", test::makeNoise({40, 36, 30}, AttrType::kU8, 12, 7), {}});
+    // 300 values (two bytes a voxel in the storage form) in 2 × 2 × 2 cells: noise that
+    // the compressor still finds repeats in.
+    const Volume cells = test::makeNoise({17, 15, 12}, AttrType::kU16, 300, 8);
+    Volume coarse = Volume::create({{34, 30, 24}, AttrType::kU16, std::nullopt}).value();
+    for (uint32_t z = 0; z < 24; ++z)
+        for (uint32_t y = 0; y < 30; ++y)
+            for (uint32_t x = 0; x < 34; ++x) coarse.set(x, y, z, cells.view().at(x / 2, y / 2, z / 2));
+    vols.push_back({"cells_u16_300", std::move(coarse), {}});
+    for (const Case& c : vols) {
+        SCOPED_TRACE(c.name);
+        const QuadStack q = buildQuadStack(c.volume.view()).value();
+        ASSERT_GT(q.brickCount(), 0u);
+        FileInfo fi;
+        const Bytes small = serialize(q, compact()).value();
+        const QuadStack back = readMemory(small, {}, &fi).value();
+        expectSameVolume(back, c.volume);
+        for (const SectionInfo& s : fi.sections)
+            if (s.id == kSectionBrickData) {
+                EXPECT_GT(s.uncompressedSize, q.sections().brickData.size()) << "BDAT not in the storage form";
+                EXPECT_LT(s.size, q.sections().brickData.size());
+            }
+        // A mapped file whose bricks are in their storage form.
+        const QuadStackSections& s = q.sections();
+        const std::vector<bk::BrickDims> dims = brickExtents(q);
+        std::vector<layout::BrickRecord> recs(s.bricks.begin(), s.bricks.end());
+        std::vector<uint8_t> data;
+        uint32_t widest = 0;
+        for (size_t i = 0; i < dims.size(); ++i) {
+            std::vector<uint8_t> stored;
+            ASSERT_TRUE(bk::encodeStoredBrick(bk::BrickView(s.brickData.data() + s.bricks[i].offset, dims[i], q.type()), stored));
+            ASSERT_TRUE(bk::isStoredForm(stored.data()));
+            ASSERT_TRUE(bk::checkBrick(stored, dims[i], q.type(), "stored"));
+            widest = std::max<uint32_t>(widest, stored[10]);
+            recs[i].offset = data.size();
+            data.insert(data.end(), stored.begin(), stored.end());
+        }
+        recs.back().offset = data.size();
+        EXPECT_EQ(widest, c.volume.type() == AttrType::kU8 ? 8u : 16u);
+        QuadStack withStored = q;
+        withStored.setBricks(recs, data);
+        expectSameVolume(withStored, c.volume);  // random access as it is
+        ReadOptions full;
+        full.checkInvariant = true;
+        const QuadStack loaded = readMemory(serialize(withStored).value(), full).value();
+        ASSERT_EQ(loaded.sections().brickData.size(), s.brickData.size());
+        EXPECT_EQ(0, std::memcmp(loaded.sections().brickData.data(), s.brickData.data(), s.brickData.size()));
+        EXPECT_EQ(0, std::memcmp(loaded.sections().bricks.data(), s.bricks.data(), s.bricks.size_bytes()));
+        expectSameVolume(loaded, c.volume);
+    }
 }
 
 TEST(Compact, Codec6AloneAndCompressionAlone) {

@@ -16,6 +16,7 @@
 #include <lzma.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cstring>
 #include <numeric>
@@ -23,6 +24,7 @@
 
 #include "container.h"
 #include "qs/codec.h"
+#include "qs/detail/brick_codec.h"
 #include "qs/detail/parallel.h"
 #include "qs/inspect.h"
 
@@ -292,6 +294,134 @@ Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& back
     return Status::ok();
 }
 
+// --- bricks in their storage form ----------------------------------------------------------
+
+namespace {
+
+namespace bk = detail::brick;
+
+// The extent of every brick: the rectangle of the node whose interval names it × its depth
+// (a tree that passed validateStructure, or one the builder made; a brick not named keeps
+// zero dims).
+std::vector<bk::BrickDims> brickDims(const QuadStack& q) {
+    const QuadStackSections& s = q.sections();
+    std::vector<bk::BrickDims> dims(size_t(q.brickCount()));
+    const std::vector<layout::Rect> rects = q.nodeRects();
+    for (uint64_t n = 0; n < q.nodeCount(); ++n)
+        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i) {
+            const uint32_t attr = s.intervals[i].attr;
+            if (!layout::isBrickAttr(attr) || attr - layout::kBrickAttr >= dims.size()) continue;
+            const uint32_t b = attr - layout::kBrickAttr;
+            dims[b] = {rects[n].w, rects[n].h, s.bricks[b].depth};
+        }
+    return dims;
+}
+
+// A brick's storage form is written where it is at most this many times the payload it
+// replaces (a brick of few distinct blocks grows most), and a tree's storage forms only while they total at most kMaxStoredBytes: beyond
+// that the compressor's time (about 2 MB/s at the default preset) is not what a default
+// write should cost, and the block codes stay.
+constexpr uint64_t kMaxStoredGrowth = 64, kMaxStoredBytes = uint64_t(1) << 30;
+
+}  // namespace
+
+Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& bdir, std::vector<uint8_t>& bdat,
+                   bool& any) {
+    const QuadStackSections& s = q.sections();
+    const std::vector<bk::BrickDims> dims = brickDims(q);
+    const size_t n = dims.size();
+    std::vector<std::vector<uint8_t>> stored(n);
+    std::vector<Status> errors(n);
+    // Few bricks (a volume that is one brick): each encoded with all workers; else one each.
+    const bool inner = n < 4;
+    auto one = [&](uint64_t i) {
+        const layout::BrickRecord& r = s.bricks[i];
+        const uint8_t* payload = s.brickData.data() + r.offset;
+        const uint64_t size = s.bricks[i + 1].offset - r.offset;
+        if (!dims[i].w || bk::isStoredForm(payload)) return;
+        const uint64_t voxels = uint64_t(dims[i].w) * dims[i].h * dims[i].d;
+        if (voxels > kMaxStoredGrowth * size) return;  // a rough bound before the exact one
+        const bk::BrickView view(payload, dims[i], q.type());
+        if (Status st = bk::encodeStoredBrick(view, stored[i]); !st) errors[i] = st.withContext("brick " + num(i) + ": ");
+        if (stored[i].size() > kMaxStoredGrowth * size) stored[i].clear();
+    };
+    if (inner)
+        for (size_t i = 0; i < n; ++i) one(i);
+    else
+        detail::parallelFor(n, threads, one);
+    for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
+    uint64_t total = 0;
+    for (size_t i = 0; i < n; ++i) total += stored[i].empty() ? s.bricks[i + 1].offset - s.bricks[i].offset : stored[i].size();
+    any = false;
+    if (total > kMaxStoredBytes) return Status::ok();
+    std::vector<layout::BrickRecord> recs(s.bricks.begin(), s.bricks.end());
+    bdat.clear();
+    bdat.reserve(size_t(total));
+    for (size_t i = 0; i < n; ++i) {
+        recs[i].offset = bdat.size();
+        if (stored[i].empty()) {
+            const uint8_t* p = s.brickData.data() + s.bricks[i].offset;
+            bdat.insert(bdat.end(), p, p + (s.bricks[i + 1].offset - s.bricks[i].offset));
+        } else {
+            bdat.insert(bdat.end(), stored[i].begin(), stored[i].end());
+            any = true;
+        }
+    }
+    recs[n].offset = bdat.size();
+    bdir.resize(recs.size() * sizeof(layout::BrickRecord));
+    std::memcpy(bdir.data(), recs.data(), bdir.size());
+    return Status::ok();
+}
+
+Status transcodeStoredBricks(QuadStack& q) try {
+    const QuadStackSections& s = q.sections();
+    const size_t n = size_t(q.brickCount());
+    bool anyStored = false;
+    for (size_t i = 0; i < n && !anyStored; ++i) anyStored = bk::isStoredForm(s.brickData.data() + s.bricks[i].offset);
+    if (!anyStored) return Status::ok();
+    const std::vector<bk::BrickDims> dims = brickDims(q);
+    std::vector<std::vector<uint8_t>> payloads(n);
+    std::vector<Status> errors(n);
+    const bool inner = n < 4;
+    std::atomic<bool> changed{false};
+    auto one = [&](uint64_t i) {
+        const uint8_t* payload = s.brickData.data() + s.bricks[i].offset;
+        if (!bk::isStoredForm(payload)) return;
+        const bk::BrickView view(payload, dims[i], q.type());
+        if (uint32_t(std::bit_width(bk::largestValue(view))) == payload[10]) return;  // canonical packed
+        if (Status st = bk::reencodeBrick(view, inner ? 0 : 1, payloads[i]); !st)
+            errors[i] = st.withContext("brick " + num(i) + " (its storage form): ");
+        changed = true;
+    };
+    if (inner)
+        for (size_t i = 0; i < n; ++i) one(i);
+    else
+        detail::parallelFor(n, 0, one);
+    for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
+    if (!changed) return Status::ok();
+    std::vector<layout::BrickRecord> recs(s.bricks.begin(), s.bricks.end());
+    std::vector<uint8_t> data;
+    uint64_t total = 0;
+    for (size_t i = 0; i < n; ++i)
+        total += payloads[i].empty() ? s.bricks[i + 1].offset - s.bricks[i].offset : payloads[i].size();
+    data.reserve(size_t(total));
+    for (size_t i = 0; i < n; ++i) {
+        recs[i].offset = data.size();
+        if (payloads[i].empty()) {
+            const uint8_t* p = s.brickData.data() + s.bricks[i].offset;
+            data.insert(data.end(), p, p + (s.bricks[i + 1].offset - s.bricks[i].offset));
+        } else {
+            data.insert(data.end(), payloads[i].begin(), payloads[i].end());
+            std::vector<uint8_t>().swap(payloads[i]);
+        }
+    }
+    recs[n].offset = data.size();
+    q.setBricks(std::move(recs), std::move(data));
+    return Status::ok();
+} catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "out of memory while re-encoding bricks stored in their storage form");
+}
+
 // --- compressed sections ------------------------------------------------------------------
 
 namespace {
@@ -306,11 +436,17 @@ uint32_t dictionaryFor(uint64_t size, uint32_t presetDict) {
 }
 
 // Raw LZMA2 at `preset` with literal context lc, position bits pb; empty on failure.
-std::vector<uint8_t> lzma2(std::span<const uint8_t> in, uint32_t preset, uint32_t lc, uint32_t pb, uint32_t& dict) {
+// voxels: the input is a grid of whole-byte voxels (bricks in their storage form), whose
+// matches are long: there the hash-chain match finder with a longer nice length is as
+// small as the binary tree and a quarter faster (measured on the wing, magnetic and
+// battery bricks).
+std::vector<uint8_t> lzma2(std::span<const uint8_t> in, uint32_t preset, uint32_t lc, uint32_t pb, uint32_t& dict,
+                           bool voxels = false) {
     lzma_options_lzma opt;
     if (lzma_lzma_preset(&opt, preset)) return {};
     opt.dict_size = dict = dictionaryFor(in.size(), opt.dict_size);
     opt.lc = lc, opt.lp = 0, opt.pb = pb;
+    if (voxels && opt.mode == LZMA_MODE_NORMAL) opt.mf = LZMA_MF_HC4, opt.nice_len = std::max<uint32_t>(opt.nice_len, 128);
     lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
     std::vector<uint8_t> out(in.size() + in.size() / 8 + 4096);
     size_t pos = 0;
@@ -332,10 +468,12 @@ bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, un
         // largest, takes the second only.
         std::vector<uint8_t> best;
         uint32_t bestDict = 0;
+        // BDAT takes the first only (bricks, block codes or voxels, are not byte streams).
         for (const auto& [lc, pb] : {std::pair<uint32_t, uint32_t>{3, 2}, {4, 0}}) {
             if (s.id == kSectionHfData && lc == 3) continue;
+            if (s.id == kSectionBrickData && lc == 4) continue;
             uint32_t dict = 0;
-            std::vector<uint8_t> c = lzma2(s.bytes, preset, lc, pb, dict);
+            std::vector<uint8_t> c = lzma2(s.bytes, preset, lc, pb, dict, s.id == kSectionBrickData);
             if (!c.empty() && (best.empty() || c.size() < best.size())) best.swap(c), bestDict = dict;
         }
         // Worth it only where the file gets smaller by at least one alignment unit.

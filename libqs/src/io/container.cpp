@@ -447,6 +447,8 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
     VolumeDesc desc{c.dims, type, nodata};
     QuadStack q = QuadStack::fromSections(desc, sec, std::move(backing));
     if (Status st = validateStructure(q, opt.maxNodes); !st) return st.withContext(who);
+    // Bricks in their storage form (spec §15.5) become the block codes the builder writes.
+    if (Status st = transcodeStoredBricks(q); !st) return st.withContext(who);
     if (!stated.empty()) {
         const std::vector<layout::Rect> domains = heightfieldDomains(q);
         for (const StatedDomain& s : stated)

@@ -94,6 +94,14 @@ struct StatedDomain {
 // the previous backing alive. hdirOffset: for messages.
 Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& backing, uint64_t hdirOffset,
                        const Dims& dims, std::vector<StatedDomain>& stated);
+// The BDIR and BDAT bytes of q with its bricks in their storage form (brick_codec.h
+// encodeStoredBrick) where that is at most 16 times the block codes; any: whether one is.
+Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& bdir, std::vector<uint8_t>& bdat,
+                   bool& any);
+// Re-encodes every brick of q stored in its storage form as encodeBrick codes it (the
+// builder's choice), so that a compact file loads into the bricks a mapped one holds. q
+// passed validateStructure.
+Status transcodeStoredBricks(QuadStack& q);
 // Stores every section but FEAT that LZMA2 (at `preset`) makes smaller by at least 64
 // bytes compressed, with Section_Flags bit 1; true when one is.
 bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads);

@@ -170,6 +170,28 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
         QS_RETURN_IF_ERROR(storeCodec6(*trees[tree], options.threads, s.bytes, data->bytes, any));
         if (any) features |= kFeatureCodec6;
     }
+    // Bricks in their storage form (whole bytes for the compressor), where compressed.
+    struct Original {
+        size_t dir, dat;
+        std::vector<uint8_t> dirBytes, datBytes;
+    };
+    std::vector<Original> originals;
+    for (size_t i = 0; i < sections.size() && options.compressSections; ++i) {
+        if (sections[i].id != kSectionBrickDirectory) continue;
+        const uint32_t tree = (sections[i].flags & kTreeIndexMask) >> kTreeIndexShift;
+        const auto dat = std::find_if(sections.begin(), sections.end(), [&](const PendingSection& d) {
+            return d.id == kSectionBrickData && d.flags == sections[i].flags;
+        });
+        if (tree >= trees.size() || dat == sections.end())
+            return Status(ErrorCode::kInvalidArgument, "compact storage: no tree or BDAT for a BDIR section");
+        std::vector<uint8_t> dir, data;
+        bool any = false;
+        QS_RETURN_IF_ERROR(storeBricks(*trees[tree], options.threads, dir, data, any));
+        if (!any) continue;
+        originals.push_back({i, size_t(dat - sections.begin()), std::move(sections[i].bytes), std::move(dat->bytes)});
+        sections[i].bytes = std::move(dir);
+        dat->bytes = std::move(data);
+    }
     // Codec_5 only where a record of codec 5 is left.
     bool rice = false;
     for (const PendingSection& s : sections)
@@ -179,6 +201,24 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
     if (!rice) features &= ~kFeatureCodec5;
     if (options.compressSections && compressSections(sections, options.compressionPreset, options.threads))
         features |= kFeatureCompressed;
+    // The storage form only where it made the file smaller than the block codes stored
+    // plainly; else the block codes again, compressed where that pays.
+    for (Original& o : originals) {
+        const bool compressed = sections[o.dat].flags & kSectionFlagCompressed;
+        if (compressed && sections[o.dat].bytes.size() + sections[o.dir].bytes.size() <
+                              o.datBytes.size() + o.dirBytes.size())
+            continue;
+        std::vector<PendingSection> again{{sections[o.dir].id, sections[o.dir].flags & ~kSectionFlagCompressed, std::move(o.dirBytes)},
+                                          {sections[o.dat].id, sections[o.dat].flags & ~kSectionFlagCompressed, std::move(o.datBytes)}};
+        if (options.compressSections) compressSections(again, options.compressionPreset, options.threads);
+        sections[o.dir] = std::move(again[0]);
+        sections[o.dat] = std::move(again[1]);
+    }
+    if (!originals.empty()) {
+        bool anyCompressed = false;
+        for (const PendingSection& s : sections) anyCompressed |= (s.flags & kSectionFlagCompressed) != 0;
+        if (anyCompressed) features |= kFeatureCompressed; else features &= ~kFeatureCompressed;
+    }
     return Status::ok();
 } catch (const std::bad_alloc&) {
     return Status(ErrorCode::kOutOfMemory, "out of memory while compacting the file's sections");

@@ -237,4 +237,21 @@ private:
     const SizeTable* mSizes = nullptr;
 };
 
+// The storage form of a brick (format 1.1 compact storage, quadstack-format.md §15.5):
+// layout 1 with Bits the bit width of its largest value rounded up to a whole number of
+// bytes (0 where every value is 0), each voxel's value in its own byte(s). A general-purpose
+// compressor finds the repeats of a grid of whole bytes (rows and slices of voxels), which
+// the bit-packed block codes hide; any reader decodes it, and a reader that loads it
+// re-encodes it with encodeBrick (transcodeStoredBrick). Errors: kOutOfMemory.
+Status encodeStoredBrick(const BrickView& brick, std::vector<uint8_t>& payload);
+// Whether a payload may be in the storage form: layout 1 with Bits a positive multiple of
+// 8 (a packed brick whose values need all its bits is also one: largestValue tells).
+inline bool isStoredForm(const uint8_t* payload) {
+    return payload[9] == uint8_t(PayloadLayout::kPacked) && payload[10] && payload[10] % 8 == 0;
+}
+// The largest value of a brick.
+uint32_t largestValue(const BrickView& brick);
+// The payload encodeBrick writes (kAllLayouts) for the voxels of `brick`, `threads` workers.
+Status reencodeBrick(const BrickView& brick, unsigned threads, std::vector<uint8_t>& payload);
+
 }  // namespace qs::detail::brick
