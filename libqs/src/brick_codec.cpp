@@ -1084,10 +1084,84 @@ void BrickView::decode(uint64_t block, uint32_t (&values)[kBlockVoxels]) const {
     }
 }
 
+namespace {
+
+// Value of `bytes` (1, 2 or 4) little-endian bytes.
+inline uint32_t wholeValue(const uint8_t* p, uint32_t bytes) {
+    if (bytes == 1) return p[0];
+    if (bytes == 2) return uint32_t(p[0]) | uint32_t(p[1]) << 8;
+    uint32_t v;
+    std::memcpy(&v, p, 4);
+    return v;
+}
+
+// A packed brick at whole bytes read directly: blocks from its x-fastest values, columns
+// from a z-fastest copy made once (a column's voxels lie a plane apart in the payload).
+class WholeBytes {
+public:
+    WholeBytes(const BrickView& b, unsigned threads) : mDims(b.dims()), mBytes(b.packedBits() / 8), mValues(b.packedData()) {
+        const uint64_t plane = uint64_t(mDims.w) * mDims.h;
+        mColumns.resize(size_t(plane * mDims.d * mBytes));
+        detail::parallelFor(mDims.h, threads, [&](uint64_t y) {
+            for (uint32_t z = 0; z < mDims.d; ++z) {
+                const uint8_t* row = mValues + ((uint64_t(z) * mDims.h + y) * mDims.w) * mBytes;
+                uint8_t* out = mColumns.data() + (y * mDims.w * uint64_t(mDims.d) + z) * mBytes;
+                const uint64_t stride = uint64_t(mDims.d) * mBytes;
+                if (mBytes == 1)
+                    for (uint32_t x = 0; x < mDims.w; ++x) out[x * stride] = row[x];
+                else
+                    for (uint32_t x = 0; x < mDims.w; ++x)
+                        for (uint32_t b = 0; b < mBytes; ++b) out[x * stride + b] = row[uint64_t(x) * mBytes + b];
+            }
+        });
+    }
+    uint32_t at(const uint8_t* p) const { return wholeValue(p, mBytes); }
+    void block(uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[kBlockVoxels]) const {
+        for (uint32_t i = 0; i < kBlockVoxels; ++i) {
+            const uint32_t x = std::min(4 * bx + (i & 3), mDims.w - 1), y = std::min(4 * by + ((i >> 2) & 3), mDims.h - 1),
+                           z = std::min(4 * bz + (i >> 4), mDims.d - 1);
+            v[i] = at(mValues + ((uint64_t(z) * mDims.h + y) * mDims.w + x) * mBytes);
+        }
+    }
+    void column(uint32_t x, uint32_t y, std::vector<Run>& out) const {
+        out.clear();
+        const uint8_t* p = mColumns.data() + (uint64_t(y) * mDims.w + x) * mDims.d * mBytes;
+        if (mBytes == 1) {
+            uint32_t z = 0;
+            while (z < mDims.d) {
+                const uint8_t v = p[z];
+                while (z + 1 < mDims.d && p[z + 1] == v) ++z;
+                out.push_back({v, z++});
+            }
+            return;
+        }
+        for (uint32_t z = 0; z < mDims.d; ++z) {
+            const uint32_t v = at(p + uint64_t(z) * mBytes);
+            if (!out.empty() && out.back().value == v) out.back().lastZ = z;
+            else out.push_back({v, z});
+        }
+    }
+
+private:
+    BrickDims mDims;
+    uint32_t mBytes;
+    const uint8_t* mValues;
+    std::vector<uint8_t> mColumns;
+};
+
+}  // namespace
+
 uint32_t largestValue(const BrickView& brick) {
     const BrickDims& d = brick.dims();
-    std::vector<Run> runs;
     uint32_t largest = 0;
+    if (const uint32_t bits = brick.packedBits(); bits && bits % 8 == 0) {
+        const uint64_t n = uint64_t(d.w) * d.h * d.d;
+        const uint8_t* p = brick.packedData();
+        if (bits == 8) return *std::max_element(p, p + n);
+        for (uint64_t i = 0; i < n; ++i) largest = std::max(largest, wholeValue(p + i * (bits / 8), bits / 8));
+        return largest;
+    }
+    std::vector<Run> runs;
     for (uint32_t y = 0; y < d.h; ++y)
         for (uint32_t x = 0; x < d.w; ++x) {
             brick.columnRuns(x, y, 0, d.d, runs);
@@ -1124,7 +1198,15 @@ Status encodeStoredBrick(const BrickView& brick, std::vector<uint8_t>& payload) 
     return Status(ErrorCode::kOutOfMemory, "out of memory for a brick's storage form");
 }
 
-Status reencodeBrick(const BrickView& brick, unsigned threads, std::vector<uint8_t>& payload) {
+Status reencodeBrick(const BrickView& brick, unsigned threads, std::vector<uint8_t>& payload) try {
+    if (brick.layout() == PayloadLayout::kPacked && brick.packedBits() && brick.packedBits() % 8 == 0) {
+        const WholeBytes values(brick, threads);
+        const ColumnGather columns = [&](uint32_t x, uint32_t y, std::vector<Run>& out) { values.column(x, y, out); };
+        return encodeBrick(
+            brick.dims(), brick.type(),
+            [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[kBlockVoxels]) { values.block(bx, by, bz, v); },
+            threads, payload, kAllLayouts, &columns);
+    }
     const ColumnGather columns = [&](uint32_t x, uint32_t y, std::vector<Run>& out) {
         brick.columnRuns(x, y, 0, brick.dims().d, out);
     };
@@ -1132,6 +1214,8 @@ Status reencodeBrick(const BrickView& brick, unsigned threads, std::vector<uint8
         brick.dims(), brick.type(),
         [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[kBlockVoxels]) { brick.decode(brick.blockIndex(bx, by, bz), v); },
         threads, payload, kAllLayouts, &columns);
+} catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "out of memory while re-encoding a brick");
 }
 
 }  // namespace qs::detail::brick

@@ -184,6 +184,39 @@ TEST_P(BrickTest, EveryShapeRoundTripsAndSamples) {
     }
 }
 
+// The storage form (layout 1 at whole bytes): a valid brick of the same voxels whose Bits is
+// the values' width rounded up to 8, 16 or 32, and re-encoded (through its whole-byte reader, with
+// one worker or all) into exactly the encoder's payload.
+TEST_P(BrickTest, StorageFormHoldsTheVoxelsAndReencodesToTheEncodersBytes) {
+    const auto [type, kind] = GetParam();
+    for (const b4::BrickDims d : kShapes) {
+        SCOPED_TRACE(std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d));
+        const BrickCase c{d, type, kind};
+        const std::vector<uint8_t> p = encodeCase(c);
+        uint32_t maxValue = 0;
+        for (uint32_t z = 0; z < d.d; ++z)
+            for (uint32_t y = 0; y < d.h; ++y)
+                for (uint32_t x = 0; x < d.w; ++x) maxValue = std::max(maxValue, valueAt(c, x, y, z));
+        const b4::BrickView view(p.data(), d, type);
+        EXPECT_EQ(b4::largestValue(view), maxValue);
+        std::vector<uint8_t> stored;
+        ASSERT_TRUE(b4::encodeStoredBrick(view, stored));
+        const uint32_t width = uint32_t(std::bit_width(maxValue));
+        EXPECT_EQ(stored[9], uint8_t(b4::PayloadLayout::kPacked));
+        EXPECT_EQ(stored[10], width == 0 ? 0 : width <= 8 ? 8 : width <= 16 ? 16 : 32) << "max value " << maxValue;
+        EXPECT_EQ(b4::isStoredForm(stored.data()), maxValue != 0);
+        expectBrickHolds(c, stored);
+        if (HasFatalFailure()) return;
+        const b4::BrickView sv(stored.data(), d, type);
+        EXPECT_EQ(b4::largestValue(sv), maxValue);
+        for (const unsigned threads : {0u, 1u}) {
+            std::vector<uint8_t> again;
+            ASSERT_TRUE(b4::reencodeBrick(sv, threads, again));
+            EXPECT_EQ(again, p) << threads << " threads";
+        }
+    }
+}
+
 // Each layout on its own: bit-exact, and of the size its formula gives (computed here from
 // the values: the widest value for packed, the distinct blocks for the dictionary).
 TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {

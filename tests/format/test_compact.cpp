@@ -40,6 +40,17 @@ void expectSameVolume(const QuadStack& a, const Volume& v) {
     EXPECT_FALSE(firstDifference(v.view(), back->view()).has_value());
 }
 
+// Noise in 2 × 2 × 2 cells of one value: not layered, yet with repeats a compressor finds
+// (so that bricks stay in their storage form in a compact file).
+Volume cellNoise(Dims cells, AttrType type, uint32_t values, uint64_t seed) {
+    const Volume c = test::makeNoise(cells, type, values, seed);
+    Volume v = Volume::create({{2 * cells.w, 2 * cells.h, 2 * cells.d}, type, std::nullopt}).value();
+    for (uint32_t z = 0; z < 2 * cells.d; ++z)
+        for (uint32_t y = 0; y < 2 * cells.h; ++y)
+            for (uint32_t x = 0; x < 2 * cells.w; ++x) v.set(x, y, z, c.view().at(x / 2, y / 2, z / 2));
+    return v;
+}
+
 struct Case {
     const char* name;
     Volume volume;
@@ -62,6 +73,17 @@ std::vector<Case> cases() {
     out.push_back({"layered_u32_tall", test::makeLayered(p), {}});
     out.push_back({"noise_bricks", test::makeNoise({23, 19, 17}, AttrType::kU8, 9, 3), {}});
     out.push_back({"many_runs", test::makeManyRuns({16, 12, 64}, AttrType::kU16, 5), {}});
+    // Palette indices 200 to 203 in the bricks (a slab below holds values 0 to 199): their
+    // storage form has the 8 bits a packed brick of them has, and is still re-encoded (it
+    // is in a compressed BDAT).
+    {
+        Volume v = cellNoise({20, 17, 14}, AttrType::kU8, 4, 11);
+        for (uint32_t z = 0; z < v.dims().d; ++z)
+            for (uint32_t y = 0; y < v.dims().h; ++y)
+                for (uint32_t x = 0; x < v.dims().w; ++x)
+                    v.set(x, y, z, z < 2 ? (x * 34 + y) % 200 : 200 + v.view().at(x, y, z));
+        out.push_back({"cells_u8_high_indices", std::move(v), {}});
+    }
     BuildOptions rice;
     rice.heightfields.codec = CodecChoice::kRice;
     p = {};
@@ -158,14 +180,8 @@ TEST(Compact, BricksInTheirStorageForm) {
     namespace bk = detail::brick;
     std::vector<Case> vols;
     vols.push_back({"noise_u8", test::makeNoise({40, 36, 30}, AttrType::kU8, 12, 7), {}});
-    // 300 values (two bytes a voxel in the storage form) in 2 × 2 × 2 cells: noise that
-    // the compressor still finds repeats in.
-    const Volume cells = test::makeNoise({17, 15, 12}, AttrType::kU16, 300, 8);
-    Volume coarse = Volume::create({{34, 30, 24}, AttrType::kU16, std::nullopt}).value();
-    for (uint32_t z = 0; z < 24; ++z)
-        for (uint32_t y = 0; y < 30; ++y)
-            for (uint32_t x = 0; x < 34; ++x) coarse.set(x, y, z, cells.view().at(x / 2, y / 2, z / 2));
-    vols.push_back({"cells_u16_300", std::move(coarse), {}});
+    // 300 values (two bytes a voxel in the storage form) in 2 × 2 × 2 cells.
+    vols.push_back({"cells_u16_300", cellNoise({17, 15, 12}, AttrType::kU16, 300, 8), {}});
     for (const Case& c : vols) {
         SCOPED_TRACE(c.name);
         const QuadStack q = buildQuadStack(c.volume.view()).value();

@@ -373,7 +373,7 @@ Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& b
     return Status::ok();
 }
 
-Status transcodeStoredBricks(QuadStack& q) try {
+Status transcodeStoredBricks(QuadStack& q, bool everyWholeByteBrick) try {
     const QuadStackSections& s = q.sections();
     const size_t n = size_t(q.brickCount());
     bool anyStored = false;
@@ -388,7 +388,7 @@ Status transcodeStoredBricks(QuadStack& q) try {
         const uint8_t* payload = s.brickData.data() + s.bricks[i].offset;
         if (!bk::isStoredForm(payload)) return;
         const bk::BrickView view(payload, dims[i], q.type());
-        if (uint32_t(std::bit_width(bk::largestValue(view))) == payload[10]) return;  // canonical packed
+        if (!everyWholeByteBrick && uint32_t(std::bit_width(bk::largestValue(view))) == payload[10]) return;  // canonical
         if (Status st = bk::reencodeBrick(view, inner ? 0 : 1, payloads[i]); !st)
             errors[i] = st.withContext("brick " + num(i) + " (its storage form): ");
         changed = true;

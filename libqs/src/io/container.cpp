@@ -448,7 +448,12 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
     QuadStack q = QuadStack::fromSections(desc, sec, std::move(backing));
     if (Status st = validateStructure(q, opt.maxNodes); !st) return st.withContext(who);
     // Bricks in their storage form (spec §15.5) become the block codes the builder writes.
-    if (Status st = transcodeStoredBricks(q); !st) return st.withContext(who);
+    // In a compressed BDAT every whole-byte packed brick is taken for one (a packed brick
+    // whose values need all of its 8, 16 or 32 bits looks the same).
+    bool bdatCompressed = false;
+    if (const SectionInfo* bdat = find(kSectionBrickData, tree); bdat && !c.stored.empty())
+        bdatCompressed = c.stored[size_t(bdat - c.info.sections.data())].flags & kSectionFlagCompressed;
+    if (Status st = transcodeStoredBricks(q, bdatCompressed); !st) return st.withContext(who);
     if (!stated.empty()) {
         const std::vector<layout::Rect> domains = heightfieldDomains(q);
         for (const StatedDomain& s : stated)

@@ -99,9 +99,11 @@ Status transcodeCodec6(QuadStackSections& sec, std::shared_ptr<const void>& back
 Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& bdir, std::vector<uint8_t>& bdat,
                    bool& any);
 // Re-encodes every brick of q stored in its storage form as encodeBrick codes it (the
-// builder's choice), so that a compact file loads into the bricks a mapped one holds. q
-// passed validateStructure.
-Status transcodeStoredBricks(QuadStack& q);
+// builder's choice), so that a compact file loads into the bricks a mapped one holds: each
+// whole-byte packed brick wider than its values need, and with everyWholeByteBrick (a
+// compressed BDAT, where the writer put them) every whole-byte packed brick. q passed
+// validateStructure.
+Status transcodeStoredBricks(QuadStack& q, bool everyWholeByteBrick);
 // Stores every section but FEAT that LZMA2 (at `preset`) makes smaller by at least 64
 // bytes compressed, with Section_Flags bit 1; true when one is.
 bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads);

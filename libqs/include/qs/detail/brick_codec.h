@@ -215,6 +215,9 @@ public:
     // runs: O(log runs + runs in the range); the others sample every voxel.
     void columnRuns(uint32_t x, uint32_t y, uint32_t z0, uint32_t z1, std::vector<Run>& out) const;
     AttrType type() const { return mType; }
+    // Layout 1: Bits and the values (x fastest, Bits bits each).
+    uint32_t packedBits() const { return mLayout == PayloadLayout::kPacked ? mBits : 0; }
+    const uint8_t* packedData() const { return mFields; }
 
 private:
     uint32_t packedValue(uint64_t voxel) const;
