@@ -582,8 +582,17 @@ Status decompressSections(Container& c, const ReadOptions& opt) {
         any = true;
     }
     if (!any) return Status(ErrorCode::kCorrupt, "FEAT declares Compressed_Sections (bit 8) but no section is compressed");
-    // An image of the file with every decompressed section appended past its end, so that
-    // the sections stored plainly keep their offsets (and messages about them stay true).
+    // HDAT and BDAT in buffers of their own (see Container::separate).
+    c.separate.assign(plain.size(), nullptr);
+    for (size_t i = 0; i < plain.size(); ++i) {
+        SectionInfo& s = c.info.sections[i];
+        if (plain[i].empty() || (s.id != kSectionHfData && s.id != kSectionBrickData)) continue;
+        s.size = plain[i].size();
+        c.separate[i] = std::make_shared<const std::vector<uint8_t>>(std::move(plain[i]));
+        plain[i].clear();
+    }
+    // An image of the file with every other decompressed section appended past its end, so
+    // that the sections stored plainly keep their offsets (and messages about them stay true).
     uint64_t cursor = align64(c.file.size());
     for (const auto& p : plain)
         if (!p.empty()) cursor = align64(cursor + p.size());

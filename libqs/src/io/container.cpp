@@ -383,7 +383,7 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
                      size_t(gst->size / sizeof(layout::Interval))};
     sec.heightfields = {reinterpret_cast<const layout::HeightfieldRecord*>(base + hdir->offset),
                         size_t(hdir->size / sizeof(layout::HeightfieldRecord))};
-    sec.heightfieldData = {base + hdat->offset, size_t(hdat->size)};
+    sec.heightfieldData = c.bytes(*hdat);
     sec.palette = {reinterpret_cast<const uint32_t*>(base + palt->offset), size_t(palt->size / 4)};
     if (const SectionInfo* mips = find(kSectionMipmaps, tree)) sec.mipmaps = {base + mips->offset, size_t(mips->size)};
     if (!(fi.features & kFeatureCodec5))
@@ -395,6 +395,14 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
     // Codec_6 (spec §15.4): records of codec 6 are transcoded here, before the structure
     // is checked, into the codecs that sample in place; the domains they state are checked
     // against their owners' rectangles after it.
+    // What the tree's arrays point into: the file (or its image), and the buffers of a
+    // compressed HDAT and BDAT, each let go once the arrays no longer point there.
+    struct TreeBacking {
+        std::shared_ptr<const void> file;
+        std::shared_ptr<const std::vector<uint8_t>> hdat, bdat;
+    };
+    auto holder = std::make_shared<TreeBacking>(TreeBacking{std::move(backing), c.separateOf(*hdat), nullptr});
+    backing = holder;
     std::vector<StatedDomain> stated;
     const auto first6 = std::find_if(sec.heightfields.begin(), sec.heightfields.end(),
                                      [](const layout::HeightfieldRecord& r) { return r.codec == kCodec6; });
@@ -413,6 +421,7 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
                                                     ": payload offsets are not ascending from 0 within HDAT");
         try {
             if (Status st = transcodeCodec6(sec, backing, hdir->offset, c.dims, stated); !st) return st.withContext(who);
+            holder->hdat.reset();  // the transcoded payloads are owned
         } catch (const std::bad_alloc&) {
             return err(ErrorCode::kOutOfMemory, who + "out of memory while transcoding codec 6 heightfields");
         }
@@ -437,7 +446,8 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
                                                     " is not a multiple of 16 bytes holding a brick and the sentinel");
             sec.bricks = {reinterpret_cast<const layout::BrickRecord*>(base + bdir->offset),
                           size_t(bdir->size / sizeof(layout::BrickRecord))};
-            sec.brickData = {base + bdat->offset, size_t(bdat->size)};
+            sec.brickData = c.bytes(*bdat);
+            holder->bdat = c.separateOf(*bdat);
         }
     }
 
@@ -454,6 +464,7 @@ Expected<QuadStack> io_detail::loadTree(const Container& c, uint32_t variable, c
     if (const SectionInfo* bdat = find(kSectionBrickData, tree); bdat && !c.stored.empty())
         bdatCompressed = c.stored[size_t(bdat - c.info.sections.data())].flags & kSectionFlagCompressed;
     if (Status st = transcodeStoredBricks(q, bdatCompressed); !st) return st.withContext(who);
+    if (holder->bdat && q.sections().brickData.data() != holder->bdat->data()) holder->bdat.reset();
     if (!stated.empty()) {
         const std::vector<layout::Rect> domains = heightfieldDomains(q);
         for (const StatedDomain& s : stated)

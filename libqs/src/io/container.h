@@ -126,6 +126,23 @@ struct Container {
     // `stored` is the directory as in the file (what FileInfo reports).
     std::shared_ptr<const void> owned;
     std::vector<SectionInfo> stored;
+    // Compressed HDAT and BDAT sections decompress into buffers of their own (by section
+    // index; null for the others), not into the image: a reader that transcodes them
+    // (codec 6, bricks in their storage form) then frees them once the tree is loaded.
+    // Their SectionInfo keeps the offset in the file and takes the decompressed size.
+    // (operator new aligns them to 16 bytes, more than any record needs.)
+    std::vector<std::shared_ptr<const std::vector<uint8_t>>> separate;
+    // A section's bytes: its own buffer, or the image (or file) at its offset.
+    std::span<const uint8_t> bytes(const SectionInfo& s) const {
+        const size_t i = size_t(&s - info.sections.data());
+        if (i < separate.size() && separate[i])
+            return {separate[i]->data(), separate[i]->size()};
+        return file.subspan(size_t(s.offset), size_t(s.size));
+    }
+    std::shared_ptr<const std::vector<uint8_t>> separateOf(const SectionInfo& s) const {
+        const size_t i = size_t(&s - info.sections.data());
+        return i < separate.size() ? separate[i] : nullptr;
+    }
 };
 // Compressed_Sections (spec §15.5): decompresses c's compressed sections as above.
 Status decompressSections(Container& c, const ReadOptions& opt);
