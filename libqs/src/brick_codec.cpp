@@ -1006,6 +1006,14 @@ inline uint64_t runIndex(const uint8_t* runs, uint32_t valueBits, uint32_t topBi
                          uint32_t z) {
     const uint32_t runBits = valueBits + topBits;
     uint64_t lo = first, hi = first + count - 1;  // the last run ends at the top
+    // The column's runs span a few cache lines: fetch them together rather than one per
+    // probe of the search (a random query misses on each).
+    {
+        const uint8_t* a = runs + (first * runBits) / 8;
+        const uint8_t* b = runs + ((first + count) * runBits + 7) / 8;
+        for (const uint8_t* p = a; p < b; p += 64) __builtin_prefetch(p);
+        __builtin_prefetch(b);
+    }
     while (lo < hi) {
         const uint64_t mid = lo + (hi - lo) / 2;
         if (readBits(runs, mid * runBits + valueBits, topBits) >= z) hi = mid;
