@@ -533,6 +533,18 @@ std::vector<Valid> validVectors(const fs::path& dir) {
             emit(m));
     }
     {
+        // Sections compressed in parts of 4096 bytes: one LZMA2 stream with a dictionary
+        // reset at the start of each part.
+        Volume v = layered({{96, 80, 40}, AttrType::kU8, 7, 5, true, true});
+        WriteOptions wo;
+        wo.storage = WriteOptions::Storage::kCompact;
+        wo.compressionPartBytes = 4096;
+        wo.threads = 1;
+        add("compact_parts_96x80x40_u8.qs",
+            "format 1.1: compressed sections whose LZMA2 streams reset the dictionary every 4096 bytes (parts)", v,
+            bytesOf(build(v, BuildOptions{}), wo));
+    }
+    {
         Volume v = tallVolume();
         WriteOptions wo;
         wo.storage = WriteOptions::Storage::kCompact;

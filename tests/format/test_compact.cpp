@@ -343,5 +343,51 @@ TEST(Compact, DamagedCompactFilesAreRejectedOrExact) {
     }
 }
 
+// A section larger than twice compressionPartBytes is compressed in parts (each starting
+// with a dictionary reset) and decoded in parallel: the same volume, the same bytes with
+// one worker or two, and every damaged byte of a part's chunks rejected or exact.
+TEST(Compact, SectionsCompressedInParts) {
+    test::LayeredParams p;
+    p.dims = {96, 80, 40};
+    const Volume v = test::makeLayered(p);
+    const QuadStack q = buildQuadStack(v.view()).value();
+    WriteOptions parts = compact();
+    parts.compressionPartBytes = 4096;
+    const Bytes file = serialize(q, parts).value();
+    WriteOptions two = parts;
+    two.threads = 2;
+    EXPECT_EQ(serialize(q, two).value(), file) << "thread count changed the bytes";
+    FileInfo fi;
+    ReadOptions full;
+    full.checkInvariant = true;
+    const QuadStack back = readMemory(file, full, &fi).value();
+    expectSameVolume(back, v);
+    bool parted = false;
+    for (const SectionInfo& s : fi.sections) parted |= s.uncompressedSize > 2 * parts.compressionPartBytes;
+    ASSERT_TRUE(parted) << "no section large enough to be compressed in parts";
+    // The same arrays as the file written in one part.
+    const QuadStack one = readMemory(serialize(q, compact()).value()).value();
+    ASSERT_EQ(one.sections().heightfieldData.size(), back.sections().heightfieldData.size());
+    EXPECT_EQ(0, std::memcmp(one.sections().heightfieldData.data(), back.sections().heightfieldData.data(),
+                             back.sections().heightfieldData.size()));
+    const vectors::FileModel m = vectors::parseModel(file);
+    for (size_t k = 0; k < m.sections.size(); ++k) {
+        if (!(m.sections[k].flags & 2u) || m.sections[k].bytes.size() < 4096) continue;
+        for (size_t byte = 16; byte < m.sections[k].bytes.size(); byte += 97) {
+            vectors::FileModel d = m;
+            d.sections[k].bytes[byte] ^= 0x21;
+            auto r = readMemory(vectors::emit(d), full);
+            if (r) {
+                expectSameVolume(*r, v);
+            } else {
+                const ErrorCode c = r.status().code();
+                EXPECT_TRUE(c == ErrorCode::kCorrupt || c == ErrorCode::kLimitExceeded ||
+                            c == ErrorCode::kInvariantViolation || c == ErrorCode::kUnknownCodec)
+                    << r.status().toString();
+            }
+        }
+    }
+}
+
 }  // namespace
 }  // namespace qs

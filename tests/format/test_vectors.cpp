@@ -64,6 +64,8 @@ TEST_P(ValidVectorTest, ReserialisesToSameBytes) {
         wo.compressSections = info.features & kFeatureCompressed;
         wo.residualHeightfields = info.features & kFeatureCodec6;
         wo.threads = 1;
+        // The vector of sections compressed in parts was written with parts of 4096 bytes.
+        if (v.file.rfind("compact_parts_", 0) == 0) wo.compressionPartBytes = 4096;
     }
     if (!info.variables.empty()) {
         // Several variables: the whole dataset is written back byte for byte.

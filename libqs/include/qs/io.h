@@ -187,6 +187,11 @@ struct WriteOptions {
     bool residualHeightfields = true;  // kCompact: heightfields as codec 6 (else as they are)
     bool compressSections = true;      // kCompact: LZMA2 sections (else stored as they are)
     unsigned threads = 0;            // kCompact: threads that encode and compress (0: all)
+    // kCompact: a section larger than twice this is compressed in parts of this many bytes,
+    // in parallel, each part starting with an LZMA2 dictionary reset (one stream all the
+    // same, spec §15.5; a reader decodes the parts in parallel too). The bytes depend on it,
+    // never on `threads`. 0: the default, 16 MiB.
+    uint64_t compressionPartBytes = 0;
 };
 
 // The bytes of a .qs file. Deterministic: the same QuadStack gives the same bytes.

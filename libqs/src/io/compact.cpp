@@ -427,6 +427,7 @@ Status transcodeStoredBricks(QuadStack& q, bool everyWholeByteBrick) try {
 namespace {
 
 constexpr uint32_t kCompressionLzma2 = 1;
+constexpr uint64_t kDefaultPartBytes = uint64_t(16) << 20;
 constexpr uint32_t kMinDictionary = 4096, kMaxDictionary = 1u << 26;
 
 uint32_t dictionaryFor(uint64_t size, uint32_t presetDict) {
@@ -456,11 +457,41 @@ std::vector<uint8_t> lzma2(std::span<const uint8_t> in, uint32_t preset, uint32_
     return out;
 }
 
+// The same, in parts of `part` bytes compressed by `threads` workers: each part is a raw
+// LZMA2 stream of its own, whose first chunk resets the dictionary and the properties, so
+// that the parts with their end markers dropped (but the last's) are one stream (LZMA2
+// allows a reset at any chunk; liblzma decodes it as one). Empty on failure.
+std::vector<uint8_t> lzma2Parts(std::span<const uint8_t> in, uint64_t part, unsigned threads, uint32_t preset,
+                                uint32_t lc, uint32_t pb, uint32_t& dict, bool voxels) {
+    if (in.size() <= 2 * part) return lzma2(in, preset, lc, pb, dict, voxels);
+    const size_t n = size_t((in.size() + part - 1) / part);
+    std::vector<std::vector<uint8_t>> parts(n);
+    std::vector<uint32_t> dicts(n, 0);
+    detail::parallelFor(n, threads, [&](uint64_t i) {
+        const size_t begin = size_t(i * part), end = std::min(in.size(), size_t(begin + part));
+        // One dictionary size for all parts: the one the whole would take, at most.
+        parts[i] = lzma2(in.subspan(begin, end - begin), preset, lc, pb, dicts[i], voxels);
+    });
+    std::vector<uint8_t> out;
+    dict = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (parts[i].empty() || parts[i].back() != 0) return {};
+        dict = std::max(dict, dicts[i]);
+        out.insert(out.end(), parts[i].begin(), parts[i].end() - (i + 1 < n ? 1 : 0));
+        std::vector<uint8_t>().swap(parts[i]);
+    }
+    return out;
+}
+
 }  // namespace
 
-bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads) {
+bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads, uint64_t part) {
+    if (part == 0) part = kDefaultPartBytes;
     std::vector<std::vector<uint8_t>> packed(sections.size());
-    detail::parallelFor(sections.size(), threads, [&](uint64_t i) {
+    // Sections of several parts take every worker in turn, the others one each (together).
+    std::vector<size_t> large, small;
+    for (size_t i = 0; i < sections.size(); ++i) (sections[i].bytes.size() > 2 * part ? large : small).push_back(i);
+    auto one = [&](uint64_t i, unsigned workers) {
         const PendingSection& s = sections[i];
         if (s.id == kSectionFeatures || s.bytes.size() < 2 * kSectionAlignment) return;
         // Two parameter sets: LZMA's default (lc 3, pb 2: records of 4-byte fields) and
@@ -473,7 +504,7 @@ bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, un
             if (s.id == kSectionHfData && lc == 3) continue;
             if (s.id == kSectionBrickData && lc == 4) continue;
             uint32_t dict = 0;
-            std::vector<uint8_t> c = lzma2(s.bytes, preset, lc, pb, dict, s.id == kSectionBrickData);
+            std::vector<uint8_t> c = lzma2Parts(s.bytes, part, workers, preset, lc, pb, dict, s.id == kSectionBrickData);
             if (!c.empty() && (best.empty() || c.size() < best.size())) best.swap(c), bestDict = dict;
         }
         // Worth it only where the file gets smaller by at least one alignment unit.
@@ -485,7 +516,9 @@ bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, un
         put32(out, uint32_t(size));
         put32(out, uint32_t(size >> 32));
         out.insert(out.end(), best.begin(), best.end());
-    });
+    };
+    for (const size_t i : large) one(i, threads);
+    detail::parallelFor(small.size(), threads, [&](uint64_t k) { one(small[k], 1); });
     bool any = false;
     for (size_t i = 0; i < sections.size(); ++i)
         if (!packed[i].empty()) {
@@ -495,6 +528,74 @@ bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, un
         }
     return any;
 }
+
+namespace {
+
+// Where an LZMA2 stream may be decoded in parts: the chunks after the first that reset the
+// dictionary, the state and the properties (control byte 0xE0 and above), with the offsets
+// of each in the stream and in its output. Empty unless the chunk headers are consistent
+// up to an end marker at the stream's last byte and add up to `size` bytes (any other
+// stream is left to the sequential decoder, which names what is wrong with it).
+struct PartStart {
+    size_t in;
+    uint64_t out;
+};
+std::vector<PartStart> partStarts(std::span<const uint8_t> s, uint64_t size) {
+    std::vector<PartStart> starts;
+    size_t pos = 0;
+    uint64_t produced = 0;
+    while (pos < s.size()) {
+        const uint8_t c = s[pos];
+        if (c == 0) {
+            if (pos + 1 != s.size() || produced != size) return {};
+            return starts.size() > 1 ? starts : std::vector<PartStart>{};
+        }
+        if (c >= 0xE0 || pos == 0) starts.push_back({pos, produced});
+        if (c == 1 || c == 2) {
+            if (s.size() - pos < 3) return {};
+            const uint64_t n = (uint64_t(s[pos + 1]) << 8 | s[pos + 2]) + 1;
+            if (s.size() - pos - 3 < n) return {};
+            pos += 3 + size_t(n), produced += n;
+        } else if (c >= 0x80) {
+            const size_t header = c >= 0xC0 ? 6 : 5;
+            if (s.size() - pos < header) return {};
+            const uint64_t unpacked = (uint64_t(c & 0x1F) << 16 | uint64_t(s[pos + 1]) << 8 | s[pos + 2]) + 1;
+            const uint64_t packed = (uint64_t(s[pos + 3]) << 8 | s[pos + 4]) + 1;
+            if (s.size() - pos - header < packed) return {};
+            pos += header + size_t(packed), produced += unpacked;
+        } else {
+            return {};
+        }
+        if (produced > size) return {};
+    }
+    return {};
+}
+
+// Decodes a stream in the parts partStarts found, in parallel, into out (size bytes);
+// false where a part does not decode to exactly its bytes.
+bool decodeParts(std::span<const uint8_t> s, const std::vector<PartStart>& starts, uint64_t size, uint32_t dict,
+                 std::vector<uint8_t>& out) {
+    out.assign(size_t(size), 0);
+    std::atomic<bool> ok{true};
+    detail::parallelFor(starts.size(), 0, [&](uint64_t i) {
+        if (!ok) return;
+        const size_t inEnd = i + 1 < starts.size() ? starts[i + 1].in : s.size() - 1;
+        const uint64_t outEnd = i + 1 < starts.size() ? starts[i + 1].out : size;
+        std::vector<uint8_t> in(s.begin() + ptrdiff_t(starts[i].in), s.begin() + ptrdiff_t(inEnd));
+        in.push_back(0);  // the end marker of a part on its own
+        lzma_options_lzma opt{};
+        opt.dict_size = dict;
+        lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};
+        size_t inPos = 0, outPos = size_t(starts[i].out);
+        if (lzma_raw_buffer_decode(filters, nullptr, in.data(), &inPos, in.size(), out.data(), &outPos, size_t(outEnd)) !=
+                LZMA_OK ||
+            inPos != in.size() || outPos != outEnd)
+            ok = false;
+    });
+    return ok;
+}
+
+}  // namespace
 
 Status decompressSection(std::span<const uint8_t> stored, uint64_t maxBytes, const std::string& where,
                          std::vector<uint8_t>& out) {
@@ -516,6 +617,10 @@ Status decompressSection(std::span<const uint8_t> stored, uint64_t maxBytes, con
     if (size > maxBytes)
         return Status(ErrorCode::kLimitExceeded, where + ": Uncompressed_Size " + num(size) +
                                                      " exceeds the reader's limit of " + num(maxBytes) + " bytes");
+    // A stream written in parts (WriteOptions::compressionPartBytes) decodes in parallel.
+    const std::span<const uint8_t> stream = stored.subspan(kCompressedHeaderSize);
+    if (const std::vector<PartStart> starts = partStarts(stream, size); !starts.empty())
+        if (decodeParts(stream, starts, size, dict, out)) return Status::ok();
     lzma_options_lzma opt{};
     opt.dict_size = dict;
     lzma_filter filters[2] = {{LZMA_FILTER_LZMA2, &opt}, {LZMA_VLI_UNKNOWN, nullptr}};

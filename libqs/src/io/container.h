@@ -106,7 +106,9 @@ Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& b
 Status transcodeStoredBricks(QuadStack& q, bool everyWholeByteBrick);
 // Stores every section but FEAT that LZMA2 (at `preset`) makes smaller by at least 64
 // bytes compressed, with Section_Flags bit 1; true when one is.
-bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads);
+// Sections above twice `part` bytes (0: 16 MiB) are compressed in parts (WriteOptions::
+// compressionPartBytes).
+bool compressSections(std::vector<PendingSection>& sections, uint32_t preset, unsigned threads, uint64_t part);
 // The bytes of one compressed section (header and LZMA2 stream); kCorrupt with `where`.
 Status decompressSection(std::span<const uint8_t> stored, uint64_t maxBytes, const std::string& where,
                          std::vector<uint8_t>& out);

@@ -199,7 +199,7 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
             for (size_t r = 0; r + sizeof(layout::HeightfieldRecord) < s.bytes.size(); r += sizeof(layout::HeightfieldRecord))
                 rice |= s.bytes[r] == uint8_t(layout::HfCodec::kRice);
     if (!rice) features &= ~kFeatureCodec5;
-    if (options.compressSections && compressSections(sections, options.compressionPreset, options.threads))
+    if (options.compressSections && compressSections(sections, options.compressionPreset, options.threads, options.compressionPartBytes))
         features |= kFeatureCompressed;
     // The storage form only where it made the file smaller than the block codes stored
     // plainly; else the block codes again, compressed where that pays.
@@ -210,7 +210,7 @@ Status compactSections(std::span<const QuadStack* const> trees, const WriteOptio
             continue;
         std::vector<PendingSection> again{{sections[o.dir].id, sections[o.dir].flags & ~kSectionFlagCompressed, std::move(o.dirBytes)},
                                           {sections[o.dat].id, sections[o.dat].flags & ~kSectionFlagCompressed, std::move(o.datBytes)}};
-        if (options.compressSections) compressSections(again, options.compressionPreset, options.threads);
+        if (options.compressSections) compressSections(again, options.compressionPreset, options.threads, options.compressionPartBytes);
         sections[o.dir] = std::move(again[0]);
         sections[o.dat] = std::move(again[1]);
     }
