@@ -39,6 +39,8 @@ void printBuildStats(std::ostream& os, const BuildStats& st) {
     if (st.sbrRuns)
         os << "input: " << st.sbrRuns << " SBR runs, " << st.distinctSequences << " distinct column sequences, "
            << "at most " << st.maxRunsPerColumn << " runs per column\n";
+    if (st.earlyBricks)
+        os << "not layered: one brick leaf, built without the tree (bricks won in every sample window)\n";
     if (st.mergesExact + st.mergesHeuristic + st.mergesWithoutMatch)
         os << "matching: " << st.mergesExact << " exact, " << st.mergesHeuristic << " heuristic, "
            << st.mergesWithoutMatch << " without match; " << st.matchedIntervals << " intervals moved up, "

@@ -158,6 +158,54 @@ TEST_P(BrickLeaves, FlatSlabsAreCutOutOfBricks) {
     EXPECT_LT(q->coreBytes(), one->coreBytes());
 }
 
+// The early give-up on stacks (BuildOptions::earlyBricks): a volume where every column has
+// its own sequence (noise, with flat slabs to cut out) becomes, without the tree, one brick
+// leaf, exact and here smaller than what the tree and addBrickLeaves give; a layered plane
+// as large is not touched (the same bytes).
+TEST(BrickLeaves, EarlyBricksGiveTheTreesResult) {
+    struct Vol {
+        const char* name;
+        Volume v;
+        bool early;
+    };
+    std::vector<Vol> vols;
+    for (const AttrType t : {AttrType::kU8, AttrType::kU16}) {
+        const Dims d{160, 140, 22};
+        Volume v = test::makeNoise(d, t, t == AttrType::kU8 ? 12 : 300, 3);
+        for (uint32_t z : {0u, 1u, 10u, 21u})
+            for (uint64_t i = 0; i < uint64_t(d.w) * d.h; ++i) v.set(uint64_t(z) * d.w * d.h + i, 7 + z);
+        vols.push_back({t == AttrType::kU8 ? "noise_slabs_u8" : "noise_slabs_u16", std::move(v), true});
+    }
+    test::LayeredParams p;
+    p.dims = {160, 140, 20};
+    vols.push_back({"layered", test::makeLayered(p), false});
+    for (const Vol& c : vols) {
+        SCOPED_TRACE(c.name);
+        BuildOptions tree = withBricks(true);
+        tree.earlyBricks = false;
+        BuildStats early, full;
+        auto a = buildQuadStack(c.v.view(), withBricks(true), &early);
+        auto b = buildQuadStack(c.v.view(), tree, &full);
+        ASSERT_TRUE(a && b);
+        EXPECT_EQ(early.earlyBricks, c.early);
+        EXPECT_FALSE(full.earlyBricks);
+        if (c.early) {
+            // Here the tree keeps the bottom and top slabs at the root over four brick
+            // leaves (each cutting the middle slab out): larger than one leaf for all.
+            EXPECT_LT(a->coreBytes(), b->coreBytes());
+        } else {
+            EXPECT_EQ(serialize(*a).value(), serialize(*b).value());
+        }
+        EXPECT_EQ(early.totalBytes, a->coreBytes());
+        EXPECT_EQ(early.bricks, a->brickCount());
+        if (c.early) {
+            EXPECT_EQ(a->nodeCount(), 1u);
+            EXPECT_GE(a->brickCount(), 2u) << "the middle slab is cut out";
+        }
+        expectExact(*a, c.v);
+    }
+}
+
 TEST(BrickLeaves, LayeredVolumesStayFormat10ByteForByte) {
     test::LayeredParams p;
     p.dims = {61, 43, 30};

@@ -237,6 +237,15 @@ struct BuildOptions {
     // regions, that are not layered. Exact either way. A file with a brick is a format
     // 1.1 file (feature Brick_Intervals); without one, nothing changes.
     bool brickLeaves = true;
+    // With brickLeaves: where at least 90 % of the columns have a sequence of values of
+    // their own (on a plane of at least 128 × 128 columns), first build four sample windows
+    // of 64 × 64 columns both ways; where a brick leaf is at least 1.5 times smaller than the
+    // stacks in each, the QuadStack is one brick leaf at the root (with its flat slabs cut
+    // out), built without the tree, in about half the time and memory. On the battery family
+    // that is the QuadStack the tree gives; on noise with slabs a smaller one (the tree keeps
+    // slabs at the root over four brick leaves). A heuristic (the windows stand for the
+    // volume); false builds the tree always.
+    bool earlyBricks = true;
     HfEncodeOptions heightfields;   // codec choice for the stored heightfields
     // Lossy transforms of the SBR before the build (qs/lossy.h); all 0: lossless. With
     // maxError > 0 the block codec stores quantisation indices (heightfields.quant* are
@@ -250,6 +259,7 @@ struct BuildStats {
     uint64_t sbrRuns = 0;             // runs in the SBR
     uint32_t maxRunsPerColumn = 0;
     uint64_t distinctSequences = 0;   // distinct column attribute sequences
+    bool earlyBricks = false;         // one brick leaf without the tree (BuildOptions::earlyBricks)
     uint64_t nodes = 0, leaves = 0, emptyNodes = 0;
     uint32_t depth = 0;               // deepest node (root = 0)
     uint64_t intervals = 0, terminalIntervals = 0, wildcardIntervals = 0;

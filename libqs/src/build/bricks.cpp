@@ -26,11 +26,17 @@
 // intervals, which cost 8 bytes where a layer of blocks costs over a byte per block. The
 // leaf's arrangements (one brick; bricks between the bottom and top slabs; a brick per gap
 // between slabs) are each encoded and priced exactly, and the smallest is kept.
+//
+// Before the tree is built, brickRootIfNotLayered may give up on stacks: where nearly every
+// column has a sequence of its own and four sample windows, built both ways, show bricks far
+// smaller, the volume is one brick leaf at the root and the tree is never built (the
+// battery family: the same QuadStack in about half the time and memory).
 #include <algorithm>
 #include <bit>
 #include <atomic>
 #include <cstring>
 #include <mutex>
+#include <optional>
 
 #include "internal.h"
 #include "qs/detail/brick_codec.h"
@@ -46,6 +52,14 @@ namespace bk = detail::brick;
 // sentinel, three directory entries and up to 63 bytes of padding after each section.
 constexpr uint64_t kFeatureOverhead = 64 + 16 + 3 * 32 + 3 * 63;
 constexpr uint64_t kBrickRecordBytes = sizeof(layout::Node) + sizeof(layout::Interval) + sizeof(layout::BrickRecord);
+
+// The early give-up (brickRootIfNotLayered): tried on planes of at least kTrialMinColumns
+// columns of which at least kTrialDistinctShare have a sequence of values of their own;
+// taken where, in each of four windows of kTrialWindow² columns, the best brick leaf is at
+// least kTrialMargin times smaller than the window's stacks.
+constexpr uint64_t kTrialMinColumns = 128 * 128;
+constexpr double kTrialDistinctShare = 0.9, kTrialMargin = 1.5;
+constexpr uint32_t kTrialWindow = 64;
 
 // Palette indices of the SBR's voxels, one column at a time. Where it costs no more than
 // the SBR's own arrays, every voxel's index is expanded once (x fastest, then y, then z, one
@@ -314,6 +328,88 @@ void visitedRanges(const QuadStack& q, const DecodedHeightfields& hf, std::vecto
         for (uint64_t i = 0; i < n; ++i) lo[i] = std::min(lo[i], los[wi][i]), hi[i] = std::max(hi[i], his[wi][i]);
 }
 
+// The pieces of a brick leaf, bottom-up: slabs (one value over the whole rectangle, a
+// terminal interval) and bricks.
+struct Piece {
+    uint32_t z1;     // top (exclusive)
+    uint32_t value;  // palette index of a slab; UINT32_MAX for a brick
+};
+struct Kept {
+    uint32_t node = 0;
+    std::vector<Piece> pieces;  // bottom-up, ending at the leaf's top
+    std::vector<layout::BrickRecord> recs;
+    std::vector<std::vector<uint8_t>> payloads;  // one per brick piece, in z order
+};
+
+Status encodeRange(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0, uint32_t z1,
+                   std::vector<uint8_t>& payload) {
+    const bk::BrickDims bd{r.w, r.h, z1 - z0};
+    const bk::ColumnGather runs = [&](uint32_t x, uint32_t y, std::vector<bk::Run>& out) {
+        columns.columnRuns(r.x0 + x, r.y0 + y, z0, z1, out);
+    };
+    return bk::encodeBrick(
+        bd, type,
+        [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
+            columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v);
+        },
+        threads, payload, bk::kAllLayouts, &runs);
+}
+
+// A leaf of `pieces` over rectangle r from z0: its bricks encoded, its cost (node,
+// intervals, brick records and payloads).
+Status makeLeaf(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0,
+                std::vector<Piece> pieces, Kept& out, uint64_t& cost) {
+    out = {0, std::move(pieces), {}, {}};
+    cost = sizeof(layout::Node) + sizeof(layout::Interval) * out.pieces.size();
+    uint32_t bottom = z0;
+    for (const Piece& p : out.pieces) {
+        if (p.value == UINT32_MAX) {
+            std::vector<uint8_t> payload;
+            QS_RETURN_IF_ERROR(encodeRange(columns, type, threads, r, bottom, p.z1, payload));
+            cost += sizeof(layout::BrickRecord) + payload.size();
+            out.recs.push_back({bottom, p.z1 - bottom, 0});
+            out.payloads.push_back(std::move(payload));
+        }
+        bottom = p.z1;
+    }
+    return Status::ok();
+}
+
+// The smallest brick leaf over r × [z0, z1): one brick; the bottom and top slabs cut out
+// with one brick between them; every slab cut out (a brick per gap). Each arrangement is
+// encoded and priced exactly; ties to the fewer pieces.
+Status bestLeaf(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0, uint32_t z1,
+                Kept& best, uint64_t& bestCost) {
+    QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, {{z1, UINT32_MAX}}, best, bestCost));
+    // Slabs: maximal runs of uniform slices of one value.
+    const std::vector<uint32_t> slice = columns.uniformSlices(r, z0, z1);
+    std::vector<Piece> split;  // every slab cut out
+    for (uint32_t z = z0; z < z1; ++z) {
+        const uint32_t v = slice[z - z0];
+        if (!split.empty() && split.back().value == v) ++split.back().z1;
+        else split.push_back({z + 1, v});
+    }
+    auto isBrickPiece = [](const Piece& p) { return p.value == UINT32_MAX; };
+    const auto firstGap = std::find_if(split.begin(), split.end(), isBrickPiece);
+    if (split.size() > 1 && firstGap != split.end()) {
+        // Only the bottom and top slabs cut out: one brick from the first gap to the last.
+        const auto lastGap = std::find_if(split.rbegin(), split.rend(), isBrickPiece).base() - 1;
+        std::vector<Piece> ends(split.begin(), firstGap);
+        ends.push_back({lastGap->z1, UINT32_MAX});
+        ends.insert(ends.end(), lastGap + 1, split.end());
+        for (const std::vector<Piece>* arrangement : {&ends, &split}) {
+            // Each arrangement once: `ends` of one piece is the whole brick, `split`
+            // of as many pieces as `ends` is `ends`.
+            if (arrangement == &ends ? ends.size() == 1 : split.size() == ends.size()) continue;
+            Kept leaf;
+            uint64_t cost = 0;
+            QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, *arrangement, leaf, cost));
+            if (cost < bestCost) best = std::move(leaf), bestCost = cost;
+        }
+    }
+    return Status::ok();
+}
+
 }  // namespace
 
 Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads) {
@@ -434,84 +530,18 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
     // terminal interval and the rest one brick per gap between slabs, or one brick between
     // the bottom and top slabs. Every arrangement is priced exactly; the smallest is kept
     // (ties to the fewer pieces).
-    struct Piece {
-        uint32_t z1;     // top (exclusive)
-        uint32_t value;  // palette index of a slab; UINT32_MAX for a brick
-    };
-    struct Kept {
-        uint32_t node;
-        std::vector<Piece> pieces;  // bottom-up, ending at zhi
-        std::vector<layout::BrickRecord> recs;
-        std::vector<std::vector<uint8_t>> payloads;  // one per brick piece, in z order
-    };
     std::vector<Kept> kept;
     std::vector<uint8_t> isBrick(n, 0), removed(n, 0);
     uint64_t saved = 0;
-    auto encodeRange = [&](const Rect& r, uint32_t z0, uint32_t z1, std::vector<uint8_t>& payload) {
-        const bk::BrickDims bd{r.w, r.h, z1 - z0};
-        const bk::ColumnGather runs = [&](uint32_t x, uint32_t y, std::vector<bk::Run>& out) {
-            columns.columnRuns(r.x0 + x, r.y0 + y, z0, z1, out);
-        };
-        return bk::encodeBrick(
-            bd, type,
-            [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
-                columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v);
-            },
-            threads, payload, bk::kAllLayouts, &runs);
-    };
-    // A leaf of `pieces` over [z0, ...): its bricks encoded, its cost (node, intervals,
-    // brick records and payloads).
-    auto makeLeaf = [&](uint32_t node, uint32_t z0, std::vector<Piece> pieces, Kept& out, uint64_t& cost) -> Status {
-        out = {node, std::move(pieces), {}, {}};
-        cost = sizeof(layout::Node) + sizeof(layout::Interval) * out.pieces.size();
-        uint32_t bottom = z0;
-        for (const Piece& p : out.pieces) {
-            if (p.value == UINT32_MAX) {
-                std::vector<uint8_t> payload;
-                QS_RETURN_IF_ERROR(encodeRange(rects[node], bottom, p.z1, payload));
-                cost += sizeof(layout::BrickRecord) + payload.size();
-                out.recs.push_back({bottom, p.z1 - bottom, 0});
-                out.payloads.push_back(std::move(payload));
-            }
-            bottom = p.z1;
-        }
-        return Status::ok();
-    };
     std::vector<uint32_t> todo{0};
     while (!todo.empty()) {
         const uint32_t i = todo.back();
         todo.pop_back();
         if (chosen[i]) {
-            const uint32_t z0 = zlo[i], z1 = zhi[i];
             Kept best;
             uint64_t bestCost = 0;
-            QS_RETURN_IF_ERROR(makeLeaf(i, z0, {{z1, UINT32_MAX}}, best, bestCost));
-            // Slabs: maximal runs of uniform slices of one value.
-            const std::vector<uint32_t> slice = columns.uniformSlices(rects[i], z0, z1);
-            std::vector<Piece> split;  // every slab cut out
-            for (uint32_t z = z0; z < z1; ++z) {
-                const uint32_t v = slice[z - z0];
-                if (!split.empty() && split.back().value == v) ++split.back().z1;
-                else split.push_back({z + 1, v});
-            }
-            auto isBrickPiece = [](const Piece& p) { return p.value == UINT32_MAX; };
-            const auto firstGap = std::find_if(split.begin(), split.end(), isBrickPiece);
-            if (split.size() > 1 && firstGap != split.end()) {
-                // Only the bottom and top slabs cut out: one brick from the first gap to the last.
-                const auto lastGap = std::find_if(split.rbegin(), split.rend(), isBrickPiece).base() - 1;
-                std::vector<Piece> ends(split.begin(), firstGap);
-                ends.push_back({lastGap->z1, UINT32_MAX});
-                ends.insert(ends.end(), lastGap + 1, split.end());
-                for (const std::vector<Piece>* arrangement : {&ends, &split}) {
-                    // Each arrangement once: `ends` of one piece is the whole brick, `split`
-                    // of as many pieces as `ends` is `ends`.
-                    if (arrangement == &ends ? ends.size() == 1 : split.size() == ends.size()) continue;
-                    Kept leaf;
-                    uint64_t cost = 0;
-                    QS_RETURN_IF_ERROR(makeLeaf(i, z0, *arrangement, leaf, cost));
-                    if (cost < bestCost) best = std::move(leaf), bestCost = cost;
-                }
-            }
+            QS_RETURN_IF_ERROR(bestLeaf(columns, type, threads, rects[i], zlo[i], zhi[i], best, bestCost));
+            best.node = i;
             if (bestCost < stack[i]) {
                 saved += stack[i] - bestCost;
                 isBrick[i] = 1;
@@ -595,6 +625,84 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
                                           std::move(hfData), std::vector<uint32_t>(s.palette.begin(), s.palette.end()));
     out.setBricks(std::move(bricks), std::move(brickData));
     return out;
+}
+
+namespace {
+
+// The columns of window r of an SBR, all of z.
+Expected<Sbr> cropSbr(const Sbr& sbr, const Rect& r) {
+    std::vector<uint64_t> starts{0};
+    std::vector<uint32_t> attrs, tops;
+    const uint32_t w = sbr.dims().w;
+    for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
+        for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
+            const uint64_t c = uint64_t(y) * w + x;
+            const auto a = sbr.attrs(c);
+            const auto t = sbr.tops(c);
+            attrs.insert(attrs.end(), a.begin(), a.end());
+            tops.insert(tops.end(), t.begin(), t.end());
+            starts.push_back(attrs.size());
+        }
+    VolumeDesc desc = sbr.desc();
+    desc.dims = {r.w, r.h, sbr.dims().d};
+    return Sbr::fromArrays(desc, std::move(starts), std::move(attrs), std::move(tops), true);
+}
+
+// The QuadStack of one brick leaf at the root (its pieces as addBrickLeaves lays them out).
+QuadStack rootLeaf(const Sbr& sbr, const std::vector<uint32_t>& palette, Kept& leaf) {
+    const uint32_t d = sbr.dims().d;
+    std::vector<layout::Interval> intervals;
+    uint32_t brick = 0;
+    for (size_t p = 0; p < leaf.pieces.size(); ++p) {
+        const uint32_t top = p + 1 == leaf.pieces.size() ? d : leaf.pieces[p].z1;
+        const uint32_t attr = leaf.pieces[p].value == UINT32_MAX ? layout::kBrickAttr + brick++ : leaf.pieces[p].value;
+        intervals.push_back({attr, layout::kInlineTop | top});
+    }
+    std::vector<layout::Node> nodes{{0, 0}, {0, uint32_t(intervals.size())}};
+    std::vector<layout::BrickRecord> bricks;
+    std::vector<uint8_t> data;
+    for (size_t b = 0; b < leaf.recs.size(); ++b) {
+        leaf.recs[b].offset = data.size();
+        bricks.push_back(leaf.recs[b]);
+        data.insert(data.end(), leaf.payloads[b].begin(), leaf.payloads[b].end());
+        std::vector<uint8_t>().swap(leaf.payloads[b]);
+    }
+    bricks.push_back({0, 0, data.size()});
+    QuadStack out = QuadStack::fromArrays(sbr.desc(), std::move(nodes), std::move(intervals),
+                                          {layout::HeightfieldRecord{0, 0, 0, 0, 0, 0}}, {}, palette);
+    out.setBricks(std::move(bricks), std::move(data));
+    return out;
+}
+
+}  // namespace
+
+Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const std::vector<uint32_t>& palette,
+                                                         uint64_t distinctSequences, unsigned threads) {
+    const Dims d = sbr.dims();
+    const uint64_t columns = d.columns();
+    if (palette.empty() || columns < kTrialMinColumns || double(distinctSequences) < kTrialDistinctShare * double(columns))
+        return std::optional<QuadStack>();
+    // Four windows, one in the middle of each quadrant of the plane, each built both ways.
+    const uint32_t ww = std::min(kTrialWindow, d.w / 2), wh = std::min(kTrialWindow, d.h / 2);
+    for (uint32_t q = 0; q < 4; ++q) {
+        const Rect r{(q & 1) * (d.w / 2) + (d.w / 2 - ww) / 2, (q >> 1) * (d.h / 2) + (d.h / 2 - wh) / 2, ww, wh};
+        QS_ASSIGN_OR_RETURN(Sbr window, cropSbr(sbr, r));
+        BuildOptions stacksOnly;
+        stacksOnly.brickLeaves = false;
+        stacksOnly.threads = threads;
+        QS_ASSIGN_OR_RETURN(QuadStack stacks, buildQuadStack(window, stacksOnly));
+        const IndexColumns cols(window, palette, threads);
+        Kept leaf;
+        uint64_t brickCost = 0;
+        QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, ww, wh}, 0, d.d, leaf, brickCost));
+        if (double(brickCost) * kTrialMargin > double(stacks.coreBytes())) return std::optional<QuadStack>();
+    }
+    const IndexColumns cols(sbr, palette, threads);
+    Kept leaf;
+    uint64_t cost = 0;
+    QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, d.w, d.h}, 0, d.d, leaf, cost));
+    if (leaf.recs.size() > layout::kMaxBricks) return std::optional<QuadStack>();
+    return std::optional<QuadStack>(rootLeaf(sbr, palette, leaf));
 }
 
 void addStructureStats(const QuadStack& q, BuildStats& st) {

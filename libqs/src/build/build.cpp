@@ -81,6 +81,22 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         st.paletteSize = palette.size();
         st.secondsSequences = secondsSince(tSeq);
 
+        // Not layered at all (every column its own sequence, bricks far smaller in sample
+        // windows): one brick leaf, without the tree.
+        if (options.brickLeaves && options.earlyBricks) {
+            const auto tTrial = Clock::now();
+            QS_ASSIGN_OR_RETURN(std::optional<QuadStack> root,
+                                brickRootIfNotLayered(sbr, palette, st.distinctSequences, options.threads));
+            st.secondsTree = secondsSince(tTrial);
+            if (root) {
+                st.earlyBricks = true;
+                addStructureStats(*root, st);
+                st.secondsTotal = secondsSince(t0);
+                if (stats) *stats = st;
+                return std::move(*root);
+            }
+        }
+
         // Subdivision and merge.
         auto tTree = Clock::now();
         // Arenas own every build node and heightfield; pointers into them stay valid.

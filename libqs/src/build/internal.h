@@ -9,6 +9,8 @@
 //   stats.cpp      BuildStats from the steps' results
 #pragma once
 
+#include <optional>
+
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -135,6 +137,12 @@ Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const Build
 // that is smaller; q unchanged where no brick pays for the sections it needs. palette:
 // q's palette (ascending values), sbr: the volume q was built from.
 Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads);
+// The early give-up on stacks: where nearly every column has its own sequence of values and
+// a brick leaf wins by a margin over stacks in four sample windows, the QuadStack of one
+// brick leaf at the root (bestLeaf over the whole volume), without building the tree; else
+// nothing.
+Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const std::vector<uint32_t>& palette,
+                                                         uint64_t distinctSequences, unsigned threads);
 // Counts and byte sizes of the structure of q (after addBrickLeaves).
 void addStructureStats(const QuadStack& q, BuildStats& st);
 

@@ -661,7 +661,8 @@ class QuadStack:
         metadata as the file's. ``storage="mapped"`` writes the arrays as they are in
         memory (:func:`open` maps and queries them in place); ``"compact"`` writes the
         smaller file that ``qs convert`` writes by default (heightfields as prediction
-        residuals, LZMA2-compressed sections; decoded at load, format 1.1)."""
+        residuals, bricks as their voxels, LZMA2-compressed sections; decoded at load,
+        format 1.1)."""
         if self._vars:
             _core.Core.save_variables(os.fspath(path), self._variable_tuples(), self.georef, self._core.metadata,
                                       storage)
