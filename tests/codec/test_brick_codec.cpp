@@ -146,6 +146,15 @@ std::vector<uint8_t> encodeCase(const BrickCase& c, unsigned threads = 0, uint32
     return payload;
 }
 
+// The largest value of a case's grid.
+uint32_t largestOf(const BrickCase& c) {
+    uint32_t m = 0;
+    for (uint32_t z = 0; z < c.dims.d; ++z)
+        for (uint32_t y = 0; y < c.dims.h; ++y)
+            for (uint32_t x = 0; x < c.dims.w; ++x) m = std::max(m, valueAt(c, x, y, z));
+    return m;
+}
+
 class BrickTest : public ::testing::TestWithParam<std::tuple<AttrType, int>> {};
 
 const b4::BrickDims kShapes[] = {{1, 1, 1}, {4, 4, 4}, {5, 3, 9}, {1, 37, 6}, {37, 1, 2}, {33, 29, 19}};
@@ -193,10 +202,7 @@ TEST_P(BrickTest, StorageFormHoldsTheVoxelsAndReencodesToTheEncodersBytes) {
         SCOPED_TRACE(std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d));
         const BrickCase c{d, type, kind};
         const std::vector<uint8_t> p = encodeCase(c);
-        uint32_t maxValue = 0;
-        for (uint32_t z = 0; z < d.d; ++z)
-            for (uint32_t y = 0; y < d.h; ++y)
-                for (uint32_t x = 0; x < d.w; ++x) maxValue = std::max(maxValue, valueAt(c, x, y, z));
+        const uint32_t maxValue = largestOf(c);
         const b4::BrickView view(p.data(), d, type);
         EXPECT_EQ(b4::largestValue(view), maxValue);
         std::vector<uint8_t> stored;
@@ -224,10 +230,7 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
     for (const b4::BrickDims d : kShapes) {
         SCOPED_TRACE(std::to_string(d.w) + "x" + std::to_string(d.h) + "x" + std::to_string(d.d));
         const BrickCase c{d, type, kind};
-        uint32_t maxValue = 0;
-        for (uint32_t z = 0; z < d.d; ++z)
-            for (uint32_t y = 0; y < d.h; ++y)
-                for (uint32_t x = 0; x < d.w; ++x) maxValue = std::max(maxValue, valueAt(c, x, y, z));
+        const uint32_t maxValue = largestOf(c);
         std::vector<std::vector<uint8_t>> distinct;  // header byte + payload of each distinct block
         uint64_t blockData = 0, entryData = 0;
         for (uint32_t bz = 0; bz < d.nbz(); ++bz)

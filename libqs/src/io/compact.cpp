@@ -323,6 +323,44 @@ std::vector<bk::BrickDims> brickDims(const QuadStack& q) {
 // write should cost, and the block codes stay.
 constexpr uint64_t kMaxStoredGrowth = 64, kMaxStoredBytes = uint64_t(1) << 30;
 
+// Runs f(i) for every brick: few bricks (a volume that is one brick) one after the other,
+// each with every worker (inner = true), else one worker each.
+template <typename F>
+void forEachBrick(size_t n, unsigned threads, F&& f) {
+    if (n < 4)
+        for (size_t i = 0; i < n; ++i) f(i, true);
+    else
+        detail::parallelFor(n, threads, [&](uint64_t i) { f(size_t(i), false); });
+}
+
+// The size of BDAT with brick i's payload replaced by replaced[i] where that is not empty.
+uint64_t bricksSize(const QuadStackSections& s, const std::vector<std::vector<uint8_t>>& replaced) {
+    uint64_t total = 0;
+    for (size_t i = 0; i < replaced.size(); ++i)
+        total += replaced[i].empty() ? s.bricks[i + 1].offset - s.bricks[i].offset : replaced[i].size();
+    return total;
+}
+
+// That BDAT (each replacement freed once copied) and its directory.
+void assembleBricks(const QuadStackSections& s, std::vector<std::vector<uint8_t>>& replaced,
+                    std::vector<layout::BrickRecord>& recs, std::vector<uint8_t>& data) {
+    const size_t n = replaced.size();
+    recs.assign(s.bricks.begin(), s.bricks.end());
+    data.clear();
+    data.reserve(size_t(bricksSize(s, replaced)));
+    for (size_t i = 0; i < n; ++i) {
+        recs[i].offset = data.size();
+        if (replaced[i].empty()) {
+            const uint8_t* p = s.brickData.data() + s.bricks[i].offset;
+            data.insert(data.end(), p, p + (s.bricks[i + 1].offset - s.bricks[i].offset));
+        } else {
+            data.insert(data.end(), replaced[i].begin(), replaced[i].end());
+            std::vector<uint8_t>().swap(replaced[i]);
+        }
+    }
+    recs[n].offset = data.size();
+}
+
 }  // namespace
 
 Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& bdir, std::vector<uint8_t>& bdat,
@@ -332,9 +370,7 @@ Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& b
     const size_t n = dims.size();
     std::vector<std::vector<uint8_t>> stored(n);
     std::vector<Status> errors(n);
-    // Few bricks (a volume that is one brick): each encoded with all workers; else one each.
-    const bool inner = n < 4;
-    auto one = [&](uint64_t i) {
+    forEachBrick(n, threads, [&](size_t i, bool) {
         const layout::BrickRecord& r = s.bricks[i];
         const uint8_t* payload = s.brickData.data() + r.offset;
         const uint64_t size = s.bricks[i + 1].offset - r.offset;
@@ -344,30 +380,13 @@ Status storeBricks(const QuadStack& q, unsigned threads, std::vector<uint8_t>& b
         const bk::BrickView view(payload, dims[i], q.type());
         if (Status st = bk::encodeStoredBrick(view, stored[i]); !st) errors[i] = st.withContext("brick " + num(i) + ": ");
         if (stored[i].size() > kMaxStoredGrowth * size) stored[i].clear();
-    };
-    if (inner)
-        for (size_t i = 0; i < n; ++i) one(i);
-    else
-        detail::parallelFor(n, threads, one);
+    });
     for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
-    uint64_t total = 0;
-    for (size_t i = 0; i < n; ++i) total += stored[i].empty() ? s.bricks[i + 1].offset - s.bricks[i].offset : stored[i].size();
-    any = false;
-    if (total > kMaxStoredBytes) return Status::ok();
-    std::vector<layout::BrickRecord> recs(s.bricks.begin(), s.bricks.end());
-    bdat.clear();
-    bdat.reserve(size_t(total));
-    for (size_t i = 0; i < n; ++i) {
-        recs[i].offset = bdat.size();
-        if (stored[i].empty()) {
-            const uint8_t* p = s.brickData.data() + s.bricks[i].offset;
-            bdat.insert(bdat.end(), p, p + (s.bricks[i + 1].offset - s.bricks[i].offset));
-        } else {
-            bdat.insert(bdat.end(), stored[i].begin(), stored[i].end());
-            any = true;
-        }
-    }
-    recs[n].offset = bdat.size();
+    any = std::any_of(stored.begin(), stored.end(), [](const std::vector<uint8_t>& p) { return !p.empty(); }) &&
+          bricksSize(s, stored) <= kMaxStoredBytes;
+    if (!any) return Status::ok();
+    std::vector<layout::BrickRecord> recs;
+    assembleBricks(s, stored, recs, bdat);
     bdir.resize(recs.size() * sizeof(layout::BrickRecord));
     std::memcpy(bdir.data(), recs.data(), bdir.size());
     return Status::ok();
@@ -382,9 +401,8 @@ Status transcodeStoredBricks(QuadStack& q, bool everyWholeByteBrick) try {
     const std::vector<bk::BrickDims> dims = brickDims(q);
     std::vector<std::vector<uint8_t>> payloads(n);
     std::vector<Status> errors(n);
-    const bool inner = n < 4;
     std::atomic<bool> changed{false};
-    auto one = [&](uint64_t i) {
+    forEachBrick(n, 0, [&](size_t i, bool inner) {
         const uint8_t* payload = s.brickData.data() + s.bricks[i].offset;
         if (!bk::isStoredForm(payload)) return;
         const bk::BrickView view(payload, dims[i], q.type());
@@ -392,30 +410,12 @@ Status transcodeStoredBricks(QuadStack& q, bool everyWholeByteBrick) try {
         if (Status st = bk::reencodeBrick(view, inner ? 0 : 1, payloads[i]); !st)
             errors[i] = st.withContext("brick " + num(i) + " (its storage form): ");
         changed = true;
-    };
-    if (inner)
-        for (size_t i = 0; i < n; ++i) one(i);
-    else
-        detail::parallelFor(n, 0, one);
+    });
     for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
     if (!changed) return Status::ok();
-    std::vector<layout::BrickRecord> recs(s.bricks.begin(), s.bricks.end());
+    std::vector<layout::BrickRecord> recs;
     std::vector<uint8_t> data;
-    uint64_t total = 0;
-    for (size_t i = 0; i < n; ++i)
-        total += payloads[i].empty() ? s.bricks[i + 1].offset - s.bricks[i].offset : payloads[i].size();
-    data.reserve(size_t(total));
-    for (size_t i = 0; i < n; ++i) {
-        recs[i].offset = data.size();
-        if (payloads[i].empty()) {
-            const uint8_t* p = s.brickData.data() + s.bricks[i].offset;
-            data.insert(data.end(), p, p + (s.bricks[i + 1].offset - s.bricks[i].offset));
-        } else {
-            data.insert(data.end(), payloads[i].begin(), payloads[i].end());
-            std::vector<uint8_t>().swap(payloads[i]);
-        }
-    }
-    recs[n].offset = data.size();
+    assembleBricks(s, payloads, recs, data);
     q.setBricks(std::move(recs), std::move(data));
     return Status::ok();
 } catch (const std::bad_alloc&) {
