@@ -677,7 +677,8 @@ QuadStack rootLeaf(const Sbr& sbr, const std::vector<uint32_t>& palette, Kept& l
 }  // namespace
 
 Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const std::vector<uint32_t>& palette,
-                                                         uint64_t distinctSequences, unsigned threads) {
+                                                         uint64_t distinctSequences, const BuildOptions& options) {
+    const unsigned threads = options.threads;
     const Dims d = sbr.dims();
     const uint64_t columns = d.columns();
     if (palette.empty() || columns < kTrialMinColumns || double(distinctSequences) < kTrialDistinctShare * double(columns))
@@ -687,9 +688,8 @@ Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const s
     for (uint32_t q = 0; q < 4; ++q) {
         const Rect r{(q & 1) * (d.w / 2) + (d.w / 2 - ww) / 2, (q >> 1) * (d.h / 2) + (d.h / 2 - wh) / 2, ww, wh};
         QS_ASSIGN_OR_RETURN(Sbr window, cropSbr(sbr, r));
-        BuildOptions stacksOnly;
+        BuildOptions stacksOnly = options;  // the caller's codecs and matching
         stacksOnly.brickLeaves = false;
-        stacksOnly.threads = threads;
         QS_ASSIGN_OR_RETURN(QuadStack stacks, buildQuadStack(window, stacksOnly));
         const IndexColumns cols(window, palette, threads);
         Kept leaf;

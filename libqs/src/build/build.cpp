@@ -86,7 +86,7 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         if (options.brickLeaves && options.earlyBricks) {
             const auto tTrial = Clock::now();
             QS_ASSIGN_OR_RETURN(std::optional<QuadStack> root,
-                                brickRootIfNotLayered(sbr, palette, st.distinctSequences, options.threads));
+                                brickRootIfNotLayered(sbr, palette, st.distinctSequences, options));
             st.secondsTree = secondsSince(tTrial);
             if (root) {
                 st.earlyBricks = true;

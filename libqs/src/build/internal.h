@@ -142,7 +142,7 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
 // brick leaf at the root (bestLeaf over the whole volume), without building the tree; else
 // nothing.
 Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const std::vector<uint32_t>& palette,
-                                                         uint64_t distinctSequences, unsigned threads);
+                                                         uint64_t distinctSequences, const BuildOptions& options);
 // Counts and byte sizes of the structure of q (after addBrickLeaves).
 void addStructureStats(const QuadStack& q, BuildStats& st);
 
