@@ -268,11 +268,12 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
                << "| dataset | tree + attributes [MB (%)] | heightfields [MB raw / stored (%)] | bricks [MB (%)] | mipmaps "
                   "[MB (%)] | total [MB / bpv] |\n|---|---:|---:|---:|---:|---:|\n";
             for (const DatasetInfo& d : r.datasets) {
-                const auto t = get(d.name, "quadstack", "qs_tree_attr_bytes");
-                const auto hr = get(d.name, "quadstack", "qs_hf_raw_bytes");
-                const auto hs = get(d.name, "quadstack", "qs_hf_stored_bytes");
-                const auto m = get(d.name, "quadstack", "qs_mipmap_bytes");
-                const double br = get(d.name, "quadstack", "qs_brick_bytes").value_or(0);  // 0: a run without bricks
+                auto qs = [&](const char* metric) { return get(d.name, "quadstack", metric); };
+                const auto t = qs("qs_tree_attr_bytes");
+                const auto hr = qs("qs_hf_raw_bytes");
+                const auto hs = qs("qs_hf_stored_bytes");
+                const auto m = qs("qs_mipmap_bytes");
+                const double br = qs("qs_brick_bytes").value_or(0);  // 0: a run without bricks
                 if (!t || !hr || !hs || !m) continue;
                 const double total = *t + *hs + br + *m;
                 auto pct = [&](double x) { return fmt("%.0f%%", total > 0 ? 100.0 * x / total : 0.0); };
@@ -290,15 +291,12 @@ std::string reportMarkdown(const Results& r, const std::vector<std::string>& plo
                << "| dataset | tree + attributes [MB (%) (÷)] | heightfields [MB (%) (÷)] | bricks [MB (%) (÷)] | "
                   "mipmaps [MB (%) (÷)] | file [MB / bpv] |\n|---|---:|---:|---:|---:|---:|\n";
             for (const DatasetInfo& d : r.datasets) {
-                const auto t = get(d.name, "quadstack", "qs_file_tree_attr_bytes");
-                const auto h = get(d.name, "quadstack", "qs_file_hf_bytes");
-                const auto b = get(d.name, "quadstack", "qs_file_brick_bytes");
-                const auto m = get(d.name, "quadstack", "qs_file_mipmap_bytes");
-                const auto f = get(d.name, "quadstack", "qs_file_with_mipmaps_bytes");
-                const auto mt = get(d.name, "quadstack", "qs_tree_attr_bytes");
-                const auto mh = get(d.name, "quadstack", "qs_hf_stored_bytes");
-                const auto mb = get(d.name, "quadstack", "qs_brick_bytes");
-                const auto mm = get(d.name, "quadstack", "qs_mipmap_bytes");
+                auto qs = [&](const char* metric) { return get(d.name, "quadstack", metric); };
+                const auto t = qs("qs_file_tree_attr_bytes"), h = qs("qs_file_hf_bytes"), b = qs("qs_file_brick_bytes"),
+                           m = qs("qs_file_mipmap_bytes"), f = qs("qs_file_with_mipmaps_bytes");
+                // Their sizes in memory, as in the table above.
+                const auto mt = qs("qs_tree_attr_bytes"), mh = qs("qs_hf_stored_bytes"), mb = qs("qs_brick_bytes"),
+                           mm = qs("qs_mipmap_bytes");
                 if (!t || !h || !b || !m || !f) continue;
                 auto cell = [&](double x, std::optional<double> mem) {
                     std::string c = megabytes(x) + " (" + fmt("%.0f%%", *f > 0 ? 100.0 * x / *f : 0.0) + ")";
