@@ -14,6 +14,7 @@ set(QS_SOURCES
   src/rice_codec.cpp
   src/lossy.cpp
   src/mipmap.cpp
+  src/decoded.cpp
   src/inspect.cpp
   src/build/build.cpp
   src/build/sequences.cpp

@@ -30,7 +30,7 @@ public:
     bool supportsRendering() const override { return true; }
     uint64_t renderMemoryBytes() const override {
         std::lock_guard<std::mutex> lock(mRendererMutex);
-        return memoryBytes() + (mRenderer ? mRenderer->ownedMipmapBytes() : 0);
+        return memoryBytes() + (mRenderer ? mRenderer->ownedBytes() : 0);
     }
 
 protected:

@@ -46,6 +46,7 @@ struct RenderArgs {
     std::optional<uint32_t> view;
     double fov = kDefaultFovY;
     unsigned threads = 0, frames = 1;
+    double decodeMb = double(RendererOptions{}.decodedBytes) / (1 << 20);
     bool legend = false, scaleBar = false, json = false, ortho = false;
     RawInputOptions raw;
     VdbOptions vdb;
@@ -314,7 +315,10 @@ void run(RenderArgs& a) {
             o.threads = a.threads;
             in.quadstack = unwrap(buildQuadStack(*in.volume, o));
         }
-        qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, a.threads)));
+        RendererOptions ro;
+        ro.threads = a.threads;
+        ro.decodedBytes = uint64_t(a.decodeMb * (1 << 20));
+        qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, ro)));
     }
 #ifdef QS_HAVE_GL
     std::unique_ptr<gl::HeadlessRenderer> glr;
@@ -331,7 +335,7 @@ void run(RenderArgs& a) {
     } else
 #endif
     if (a.repr == "quadstack") {
-        memory = in.quadstack->coreBytes() + qsr->mipmaps().size();
+        memory = in.quadstack->coreBytes() + qsr->mipmaps().size() - qsr->ownedMipmapBytes() + qsr->ownedBytes();
         frame = [&] { return unwrap(qsr->render(s)); };
 #ifdef QS_HAVE_EMBREE
     } else if (a.repr == "embree") {
@@ -479,6 +483,11 @@ void registerRender(CLI::App& app) {
     for (const auto& [name, flag, help] : flags) cmd->add_flag(name, *flag, help);
     cmd->add_option("--background", a->background, "Background R,G,B,A in 0..1 (default 0,0,0,0: transparent)");
     cmd->add_option("--frames", a->frames, "Render this many frames and report the median time")->default_val(1);
+    cmd->add_option("--decode-mb", a->decodeMb,
+                    "--repr quadstack on the CPU: memory (MiB) the renderer may spend on decoded copies of the "
+                    "heightfields and bricks (one load per height or voxel; the image is the same); 0: none")
+        ->default_val(a->decodeMb)
+        ->check(CLI::NonNegativeNumber);
     addThreads(cmd, a->threads);
     a->raw.add(cmd);
     a->vdb.add(cmd);

@@ -12,11 +12,24 @@
 
 #include "qs/detail/interval_search.h"
 #include "qs/detail/brick_codec.h"
+#include "qs/detail/decoded.h"
+#include "qs/detail/parallel.h"
 #include "qs/detail/render_kernel.h"
 #include "qs/mipmap.h"
 #include "qs/render.h"
 
 namespace qs {
+
+// The renderer's decoded copies (qs/render.h, RendererOptions).
+struct QuadStackRenderer::Decoded {
+    std::optional<detail::DecodedHeightfields> heightfields;
+    // Brick voxels, each brick's columns one after the other (z fastest, then x, then y),
+    // as indices of indexBytes (1, 2 or 4) bytes; brickAt: each brick's first index.
+    std::vector<uint8_t> pool;
+    std::vector<uint64_t> brickAt;
+    uint32_t indexBytes = 1;
+    uint64_t brickBytes() const { return pool.size() + brickAt.size() * sizeof(uint64_t); }
+};
 
 namespace {
 
@@ -69,17 +82,21 @@ struct HfCache {
 // The frame-constant part: section pointers, mipmaps, texels per palette index.
 class Caster {
 public:
-    Caster(const QuadStack& q, std::span<const uint8_t> mips, const RenderSettings& s, const Box& clip)
+    Caster(const QuadStack& q, std::span<const uint8_t> mips, const QuadStackRenderer::Decoded* decoded,
+           const RenderSettings& s, const Box& clip)
         : mNodes(q.sections().nodes.data()),
           mIv(q.sections().intervals.data()),
-          mHfs(q.sections().heightfields.data()),
-          mHdata(q.sections().heightfieldData.data()),
+          mHfs(decoded && decoded->heightfields ? decoded->heightfields->directory.data()
+                                                : q.sections().heightfields.data()),
+          mHdata(decoded && decoded->heightfields ? decoded->heightfields->data.data()
+                                                  : q.sections().heightfieldData.data()),
           mMips(mips.data()),
           mDims(q.dims()),
           mClip(clip),
           mSurface(s.mode == RenderMode::kSurface),
           mQs(&q) {
         if (q.brickCount()) mNodeRects = q.nodeRects();
+        if (decoded && !decoded->pool.empty()) mPool = decoded;
         const auto palette = q.sections().palette;
         mTexels.reserve(palette.size());
         for (uint32_t v : palette) mTexels.push_back(makeTexel(s.tf.lookup(v)));
@@ -185,6 +202,7 @@ private:
     Box mClip;
     bool mSurface;
     const QuadStack* mQs;
+    const QuadStackRenderer::Decoded* mPool = nullptr;  // bricks decoded, when not null
     std::vector<Rect> mNodeRects;  // where the file has bricks: a brick's domain is its node's rectangle
     std::vector<TfTexel> mTexels;
 
@@ -194,14 +212,41 @@ private:
     bool walkBrick(const Ray& r, uint32_t n, uint32_t attr, uint32_t x, uint32_t y, float p0, float p1, Sink& sink) const {
         const Rect& rect = mNodeRects[n];
         const auto& sec = mQs->sections();
-        const layout::BrickRecord& rec = sec.bricks[attr - layout::kBrickAttr];
+        const uint32_t b = attr - layout::kBrickAttr;
+        const layout::BrickRecord& rec = sec.bricks[b];
+        if (mPool) {
+            // The column's voxels, consecutive in the pool.
+            const uint64_t column = mPool->brickAt[b] + (uint64_t(y - rect.y0) * rect.w + (x - rect.x0)) * rec.depth;
+            switch (mPool->indexBytes) {
+                case 1: return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) { return uint32_t(mPool->pool[column + z]); });
+                case 2:
+                    return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) {
+                        uint16_t v;
+                        std::memcpy(&v, mPool->pool.data() + 2 * (column + z), 2);
+                        return uint32_t(v);
+                    });
+                default:
+                    return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) {
+                        uint32_t v;
+                        std::memcpy(&v, mPool->pool.data() + 4 * (column + z), 4);
+                        return v;
+                    });
+            }
+        }
         const detail::brick::BrickView view(sec.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, mQs->type());
+        return marchBrick(r, rec, x, y, p0, p1, sink,
+                          [&](uint32_t z) { return view.sample(x - rect.x0, y - rect.y0, z); });
+    }
+    // The march of walkBrick; valueAt(z) is the brick's voxel at brick-relative z.
+    template <typename Sink, typename ValueAt>
+    bool marchBrick(const Ray& r, const layout::BrickRecord& rec, uint32_t x, uint32_t y, float p0, float p1,
+                    Sink& sink, ValueAt&& valueAt) const {
         int64_t z = slabAfter(r, 2, p0);
         float t = p0;
         for (;;) {
             const float te = std::min(slabExit(r, 2, z), p1);
             if (te > t && z >= rec.z0 && z - rec.z0 < rec.depth) {
-                const uint32_t i = view.sample(x - rect.x0, y - rect.y0, uint32_t(z - rec.z0));
+                const uint32_t i = valueAt(uint32_t(z - rec.z0));
                 if (i < mTexels.size() && sink.add(i, mTexels[i], t, te, [&] { return voxelEntryAxis(r, x, y, z, t); }))
                     return true;
             }
@@ -471,8 +516,66 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
 }  // namespace
 
 Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, unsigned threads) {
+    RendererOptions o;
+    o.threads = threads;
+    return create(q, o);
+}
+
+namespace {
+
+// The bricks of q decoded into a pool (QuadStackRenderer::Decoded) when it fits `budget`.
+void decodeBricks(const QuadStack& q, uint64_t budget, unsigned threads, QuadStackRenderer::Decoded& d) {
+    const uint64_t count = q.brickCount();
+    if (!count) return;
+    const QuadStackSections& s = q.sections();
+    const std::vector<Rect> rects = detail::brickRects(q);
+    uint64_t voxels = 0;
+    d.brickAt.resize(size_t(count));
+    for (uint64_t b = 0; b < count; ++b) {
+        d.brickAt[b] = voxels;
+        voxels += uint64_t(rects[b].w) * rects[b].h * s.bricks[b].depth;
+    }
+    // Indices of a valid file are below the palette's size; one of a damaged file that is
+    // not must stay distinct from every palette index (the march skips it), so the width
+    // is the largest index's.
+    std::vector<uint32_t> maxIndex(size_t(count), 0);
+    const uint32_t paletteMax = s.palette.empty() ? 0 : uint32_t(s.palette.size() - 1);
+    const auto widthOf = [](uint32_t m) { return m < 256u ? 1u : m < 65536u ? 2u : 4u; };
+    if (voxels * widthOf(paletteMax) + count * sizeof(uint64_t) > budget) return d.brickAt.clear();
+    detail::parallelFor(count, threads, [&](uint64_t b) {
+        std::vector<uint32_t> v;
+        detail::decodeBrick(q, b, rects[b], true, v);
+        maxIndex[b] = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+    });
+    const uint32_t width = widthOf(std::max(paletteMax, *std::max_element(maxIndex.begin(), maxIndex.end())));
+    if (voxels * width + count * sizeof(uint64_t) > budget) return d.brickAt.clear();
+    d.indexBytes = width;
+    d.pool.assign(size_t(voxels * width), 0);
+    detail::parallelFor(count, threads, [&](uint64_t b) {
+        std::vector<uint32_t> v;
+        detail::decodeBrick(q, b, rects[b], true, v);
+        uint8_t* dst = d.pool.data() + d.brickAt[b] * width;
+        for (size_t k = 0; k < v.size(); ++k) {
+            if (width == 1) dst[k] = uint8_t(v[k]);
+            else if (width == 2) { const uint16_t x = uint16_t(v[k]); std::memcpy(dst + 2 * k, &x, 2); }
+            else std::memcpy(dst + 4 * k, &v[k], 4);
+        }
+    });
+}
+
+}  // namespace
+
+Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, const RendererOptions& options) {
+    const unsigned threads = options.threads;
     QuadStackRenderer r;
     r.mQs = &q;
+    if (options.decodedBytes) {
+        auto d = std::make_shared<Decoded>();
+        QS_ASSIGN_OR_RETURN(d->heightfields, detail::decodeHeightfields(q, options.decodedBytes, threads));
+        const uint64_t left = options.decodedBytes - (d->heightfields ? d->heightfields->bytes() : 0);
+        decodeBricks(q, left, threads, *d);
+        if (d->heightfields || !d->pool.empty()) r.mDecoded = std::move(d);
+    }
     if (q.sections().mipmaps.empty()) {
         MipmapOptions o;
         o.threads = threads;
@@ -488,12 +591,18 @@ Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, unsign
 
 uint64_t QuadStackRenderer::ownedMipmapBytes() const { return mOwnedMips ? mOwnedMips->size() : 0; }
 
+uint64_t QuadStackRenderer::decodedHeightfieldBytes() const {
+    return mDecoded && mDecoded->heightfields ? mDecoded->heightfields->bytes() : 0;
+}
+
+uint64_t QuadStackRenderer::decodedBrickBytes() const { return mDecoded ? mDecoded->brickBytes() : 0; }
+
 std::span<const uint8_t> QuadStackRenderer::mipmaps() const { return mMips; }
 
 Status QuadStackRenderer::renderInto(const RenderSettings& s, Image& out) const {
     QS_RETURN_IF_ERROR(checkRenderSettings(s, mQs->dims()));
     const Box clip = clipBoxOf(s, mQs->dims());
-    const Caster caster(*mQs, mMips, s, clip);
+    const Caster caster(*mQs, mMips, mDecoded.get(), s, clip);
     detail::render::renderFrame(s, mQs->dims(), out, [&](const Ray& r, const RayRange& rr, const Box&, auto& sink) {
         caster.cast(r, rr, sink);
     });

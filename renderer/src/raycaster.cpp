@@ -15,6 +15,7 @@
 
 #include "qs/codec.h"
 #include "qs/detail/brick_codec.h"
+#include "qs/detail/decoded.h"
 #include "qs/detail/render_kernel.h"
 #include "qs/gl/context.h"
 #include "qs/inspect.h"
@@ -138,39 +139,6 @@ struct BrickPool {
 
 uint32_t indexBytesFor(uint32_t maxIndex) { return maxIndex < 256u ? 1 : maxIndex < 65536u ? 2 : 4; }
 
-// The rectangle of the node whose interval names each brick (spec §15.3: exactly one).
-std::vector<layout::Rect> brickRects(const QuadStack& q) {
-    const QuadStackSections& s = q.sections();
-    const std::vector<layout::Rect> rects = q.nodeRects();
-    std::vector<layout::Rect> out(q.brickCount(), layout::Rect{0, 0, 0, 0});
-    for (uint64_t n = 0; n < q.nodeCount(); ++n)
-        for (uint32_t i = s.nodes[n].firstInterval; i < s.nodes[n + 1].firstInterval; ++i)
-            if (layout::isBrickAttr(s.intervals[i].attr)) out[s.intervals[i].attr - layout::kBrickAttr] = rects[n];
-    return out;
-}
-
-// Decodes brick b (rectangle rect) into `out` (w × h × depth indices, x fastest).
-void decodeBrick(const QuadStack& q, uint64_t b, const layout::Rect& rect, std::vector<uint32_t>& out) {
-    namespace bc = qs::detail::brick;
-    const QuadStackSections& s = q.sections();
-    const layout::BrickRecord& rec = s.bricks[b];
-    const bc::BrickDims dims{rect.w, rect.h, rec.depth};
-    const bc::BrickView view(s.brickData.data() + rec.offset, dims, q.type());
-    out.resize(size_t(uint64_t(dims.w) * dims.h * dims.d));
-    // Blocks in their order (bx fastest, then by, then bz); edge blocks' padding is dropped.
-    uint32_t v[bc::kBlockVoxels];
-    const uint64_t nbx = dims.nbx(), nby = dims.nby();
-    for (uint64_t block = 0; block < dims.blocks(); ++block) {
-        view.decode(block, v);
-        const uint32_t x0 = uint32_t(block % nbx) * 4, y0 = uint32_t(block / nbx % nby) * 4;
-        const uint32_t z0 = uint32_t(block / (nbx * nby)) * 4;
-        for (uint32_t j = 0; j < bc::kBlockVoxels; ++j) {
-            const uint32_t x = x0 + (j & 3), y = y0 + ((j >> 2) & 3), z = z0 + (j >> 4);
-            if (x < dims.w && y < dims.h && z < dims.d) out[(size_t(z) * dims.h + y) * dims.w + x] = v[j];
-        }
-    }
-}
-
 // Builds the pool of q's bricks (empty without bricks). kLimitExceeded, before decoding,
 // when the pool would exceed GL_MAX_SHADER_STORAGE_BLOCK_SIZE or 2^32 indices.
 Expected<BrickPool> makeBrickPool(const QuadStack& q) {
@@ -178,7 +146,7 @@ Expected<BrickPool> makeBrickPool(const QuadStack& q) {
     const uint64_t count = q.brickCount();
     if (!count) return pool;
     const QuadStackSections& s = q.sections();
-    const std::vector<layout::Rect> rects = brickRects(q);
+    const std::vector<layout::Rect> rects = detail::brickRects(q);
     for (uint64_t b = 0; b < count; ++b) pool.voxels += uint64_t(rects[b].w) * rects[b].h * s.bricks[b].depth;
     const std::string what = "brick pool of " + std::to_string(count) + " bricks and " + std::to_string(pool.voxels) + " voxels";
     if (pool.voxels > UINT32_MAX)
@@ -190,7 +158,7 @@ Expected<BrickPool> makeBrickPool(const QuadStack& q) {
     uint32_t maxIndex = s.palette.empty() ? 0 : uint32_t(s.palette.size() - 1);
     QS_RETURN_IF_ERROR(checkStorageLimit(what.c_str(), pool.voxels * indexBytesFor(maxIndex)));
     for (uint64_t b = 0; b < count; ++b) {
-        decodeBrick(q, b, rects[b], voxels);
+        detail::decodeBrick(q, b, rects[b], false, voxels);
         for (uint32_t v : voxels) maxIndex = std::max(maxIndex, v);
     }
     pool.indexBytes = indexBytesFor(maxIndex);
@@ -203,7 +171,7 @@ Expected<BrickPool> makeBrickPool(const QuadStack& q) {
         const layout::Rect& r = rects[b];
         const layout::BrickRecord& rec = s.bricks[b];
         pool.table.insert(pool.table.end(), {uint32_t(at), r.w, r.h, rec.depth, rec.z0, r.x0, r.y0, 0u});
-        decodeBrick(q, b, r, voxels);
+        detail::decodeBrick(q, b, r, false, voxels);
         for (uint32_t v : voxels) {
             pool.words[size_t(at / perWord)] |= v << (bits * uint32_t(at % perWord));
             ++at;
@@ -344,9 +312,19 @@ Expected<std::unique_ptr<QuadStackGl>> QuadStackGl::create(const QuadStack& q, s
     QS_ASSIGN_OR_RETURN(st.program, compileEmbedded({"common.glsl", "heightfield.glsl", "quadstack.comp"}));
     r->mProgram = st.program.id();
     const QuadStackSections& s = q.sections();
-    QS_ASSIGN_OR_RETURN(const std::optional<UploadHeightfields> transcoded, transcodeRice(q));
+    // Heightfields decoded into raw16 / raw32 fields where they fit (one load a height in
+    // the shader, as the CPU's decoded copies); else Rice fields transcoded to block ones.
+    GLint64 storageLimit = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &storageLimit);
+    QS_ASSIGN_OR_RETURN(const std::optional<detail::DecodedHeightfields> decoded,
+                        detail::decodeHeightfields(q, std::min<uint64_t>(kDecodedHeightfieldBytes, uint64_t(storageLimit)), 0));
+    std::optional<UploadHeightfields> transcoded;
+    if (!decoded) {
+        QS_ASSIGN_OR_RETURN(transcoded, transcodeRice(q));
+    }
     std::span<const layout::HeightfieldRecord> directory = s.heightfields;
     std::span<const uint8_t> data = s.heightfieldData;
+    if (decoded) directory = decoded->directory, data = decoded->data;
     if (transcoded) directory = transcoded->directory, data = transcoded->data;
     QS_ASSIGN_OR_RETURN(const BrickPool pool, makeBrickPool(q));
     struct Section {

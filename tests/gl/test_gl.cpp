@@ -331,32 +331,6 @@ TEST(GlLimits, WidestPlanes) {
 // and a u32 volume of 41^3 distinct values (4-byte indices). The sweep of variants of
 // GlMatch at 64 × 48: five views in both modes, layers hidden, opacities overridden, a
 // clip box, the eye inside.
-RenderCase makeBrickCase(const std::string& name) {
-    if (name != "mixed_u16" && name != "distinct_u32") return renderCase(name);
-    RenderCase c;
-    c.name = name;
-    std::mt19937 rng(7);
-    if (name == "mixed_u16") {
-        LayeredParams p;
-        p.dims = {45, 33, 29};
-        p.type = AttrType::kU16;
-        p.seed = 13;
-        c.volume = makeLayered(p);
-        for (uint32_t z = 4; z < 26; ++z)
-            for (uint32_t y = 2; y < 22; ++y)
-                for (uint32_t x = 0; x < 28; ++x) c.volume.set((uint64_t(z) * p.dims.h + y) * p.dims.w + x, 100 + rng() % 400);
-    } else {
-        const Dims d{41, 41, 41};
-        c.volume = Volume::create({d, AttrType::kU32, std::nullopt}).value();
-        std::vector<uint32_t> values(size_t(d.voxels()));
-        for (size_t i = 0; i < values.size(); ++i) values[i] = uint32_t(3 * i + 1);
-        std::shuffle(values.begin(), values.end(), rng);
-        for (size_t i = 0; i < values.size(); ++i) c.volume.set(i, values[i]);
-    }
-    c.tf = TransferFunction::fromAttributes({}, std::nullopt);
-    return c;
-}
-
 struct BrickCase {
     RenderCase source;
     GlCase gl;
@@ -368,7 +342,7 @@ const BrickCase& brickCase(const std::string& name) {
     auto& slot = cache[name];
     if (slot) return *slot;
     slot = std::make_unique<BrickCase>();
-    slot->source = makeBrickCase(name);
+    slot->source = brickRenderCase(name);
     GlCase& g = slot->gl;
     g.qs = buildQuadStack(slot->source.volume.view()).value();
     g.cpu = std::make_unique<QuadStackRenderer>(QuadStackRenderer::create(g.qs).value());
@@ -418,9 +392,7 @@ TEST_P(GlBrickMatch, PoolHoldsEveryBrickVoxel) {
     RecordProperty("pool_bytes", std::to_string(c.gl.quadstack->brickPoolBytes()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, GlBrickMatch,
-                         ::testing::Values("battery", "magnetic", "noise", "checker", "mixed_u16", "distinct_u32"),
-                         renderCaseTestName);
+INSTANTIATE_TEST_SUITE_P(Cases, GlBrickMatch, ::testing::ValuesIn(kBrickCaseNames), renderCaseTestName);
 
 // Bricks that pass the structural checks but not the invariant (§15.3, I4) render as on
 // the CPU, which skips a voxel outside its brick's z range or whose index is outside the

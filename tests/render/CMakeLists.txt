@@ -5,6 +5,7 @@ add_executable(qs_render_tests
   test_render_embree.cpp
   test_render_io.cpp
   test_render_camera.cpp
+  test_render_decoded.cpp
 )
 if(QS_HAVE_TEXT)
   target_sources(qs_render_tests PRIVATE test_overlay.cpp)

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <mutex>
+#include <random>
 
 namespace qs::test {
 
@@ -54,6 +55,32 @@ const RenderCase& renderCase(const std::string& name) {
     auto& slot = cache[name];
     if (!slot) slot = std::make_unique<RenderCase>(makeCase(name));
     return *slot;
+}
+
+RenderCase brickRenderCase(const std::string& name) {
+    if (name != "mixed_u16" && name != "distinct_u32") return renderCase(name);
+    RenderCase c;
+    c.name = name;
+    std::mt19937 rng(7);
+    if (name == "mixed_u16") {
+        LayeredParams p;
+        p.dims = {45, 33, 29};
+        p.type = AttrType::kU16;
+        p.seed = 13;
+        c.volume = makeLayered(p);
+        for (uint32_t z = 4; z < 26; ++z)
+            for (uint32_t y = 2; y < 22; ++y)
+                for (uint32_t x = 0; x < 28; ++x) c.volume.set((uint64_t(z) * p.dims.h + y) * p.dims.w + x, 100 + rng() % 400);
+    } else {
+        const Dims d{41, 41, 41};
+        c.volume = Volume::create({d, AttrType::kU32, std::nullopt}).value();
+        std::vector<uint32_t> values(size_t(d.voxels()));
+        for (size_t i = 0; i < values.size(); ++i) values[i] = uint32_t(3 * i + 1);
+        std::shuffle(values.begin(), values.end(), rng);
+        for (size_t i = 0; i < values.size(); ++i) c.volume.set(i, values[i]);
+    }
+    c.tf = TransferFunction::fromAttributes({}, std::nullopt);
+    return c;
 }
 
 const convert::Representation& renderRepresentation(const std::string& caseName, const std::string& repr) {

@@ -33,6 +33,11 @@ std::vector<std::string> renderCaseNames();
 std::string renderCaseTestName(const ::testing::TestParamInfo<std::string>& info);
 // The case (built on first use, kept for the process).
 const RenderCase& renderCase(const std::string& name);
+// The cases whose default build has brick intervals: the families battery, magnetic, noise
+// and checker (renderCase), "mixed_u16" (a noise block in a layered u16 volume, more than
+// 256 palette entries) and "distinct_u32" (41^3 distinct u32 values). Built on each call.
+RenderCase brickRenderCase(const std::string& name);
+inline const std::vector<std::string> kBrickCaseNames = {"battery", "magnetic", "noise", "checker", "mixed_u16", "distinct_u32"};
 // A representation of the case (built on first use, kept for the process).
 const convert::Representation& renderRepresentation(const std::string& caseName, const std::string& repr);
 

@@ -333,6 +333,21 @@ struct Image {
 // directory and data, palette) and its MIPS section; it never decodes a volume. Holds a
 // view of the QuadStack, which must outlive it. Thread safety: render() may be called
 // from several threads at once.
+//
+// Decoded copies (RendererOptions::decodedBytes): a block- or Rice-coded heightfield costs
+// several dependent reads and bit extractions per sample and a brick voxel a payload
+// decode, on every step of every ray. Within the budget, create() decodes them once into
+// copies the traversal reads with one load each — every block- or Rice-coded heightfield
+// as a raw16 (or raw32) field, every brick as its palette indices, column by column (z
+// fastest: a column walk reads consecutive bytes) — and the image is the same bit for bit
+// (the heights and the voxels are). Heightfields are decoded first (2 bytes a sample,
+// with the heightfield data section copied beside them), then bricks (1, 2 or 4 bytes a
+// voxel), each all or nothing; what does not fit is rendered from the payloads as stored.
+struct RendererOptions {
+    unsigned threads = 0;                      // for the mipmaps and the decoding; 0: all cores
+    uint64_t decodedBytes = uint64_t(1) << 30;  // budget of the decoded copies; 0: none
+};
+
 class QuadStackRenderer {
 public:
     // Opens the QuadStack's MIPS section (validated layout); when it has none, builds
@@ -340,6 +355,7 @@ public:
     // MIPS section that does not validate. Precondition: q passed validateStructure (a
     // file read by readFile did).
     static Expected<QuadStackRenderer> create(const QuadStack& q, unsigned threads = 0);
+    static Expected<QuadStackRenderer> create(const QuadStack& q, const RendererOptions& options);
 
     // Renders one frame (checkRenderSettings first).
     Expected<Image> render(const RenderSettings& settings) const;
@@ -350,12 +366,21 @@ public:
     uint64_t ownedMipmapBytes() const;
     // The MIPS section in use (the file's or the renderer's).
     std::span<const uint8_t> mipmaps() const;
+    // Bytes of the decoded copies (heightfields: directory and data; bricks: indices and
+    // their table); 0 when it renders from the payloads as stored.
+    uint64_t decodedHeightfieldBytes() const;
+    uint64_t decodedBrickBytes() const;
+    // Everything the renderer holds beside the QuadStack: owned mipmaps and decoded copies.
+    uint64_t ownedBytes() const { return ownedMipmapBytes() + decodedHeightfieldBytes() + decodedBrickBytes(); }
+
+    struct Decoded;  // the decoded copies (render_quadstack.cpp)
 
 private:
     QuadStackRenderer() = default;
     const QuadStack* mQs = nullptr;
     std::shared_ptr<const std::vector<uint8_t>> mOwnedMips;
     std::span<const uint8_t> mMips;
+    std::shared_ptr<const Decoded> mDecoded;
 };
 
 // One-shot convenience: QuadStackRenderer::create(q) then render(settings).

@@ -97,7 +97,14 @@ public:
     // names it, its size and the limit), the pool holds 2^32 voxels or more, or the
     // volume's dimensions exceed 2^31 - 1; kUnsupported without a GL 4.5 context. q must
     // outlive the caster only during create (the sections are copied).
+    //
+    // Heightfields of the block and Rice codecs are decoded at upload into raw16 (raw32
+    // where the depth is 2^16 or more) fields, which the shader reads with one load, when
+    // the decoded heightfield data fits kDecodedHeightfieldBytes and the storage block
+    // limit; otherwise the block fields go up as stored and Rice fields transcoded to the
+    // block codec. The heights, and so the image, are the same either way.
     static Expected<std::unique_ptr<QuadStackGl>> create(const QuadStack& q, std::span<const uint8_t> mips);
+    static constexpr uint64_t kDecodedHeightfieldBytes = uint64_t(1) << 30;
     ~QuadStackGl() override;
 
     // Bytes of the brick pool: the voxels of every brick interval, decoded at upload into

@@ -1,0 +1,118 @@
+// The QuadStack ray caster's decoded copies (RendererOptions::decodedBytes): heightfields
+// decoded into raw16 / raw32 fields and bricks into palette indices change how a height or
+// a voxel is read, never which: the image rendered from the payloads as stored, with only
+// the heightfields decoded and with everything decoded is the dense DDA's, bit for bit,
+// on every case of the rendering tests and on the brick cases (1-, 2- and 4-byte pool
+// indices), over the whole sweep of views, modes, hidden layers, opacities and clip boxes.
+#include <gtest/gtest.h>
+
+#include "qs/detail/decoded.h"
+#include "render_fixtures.h"
+
+namespace qs::test {
+namespace {
+
+struct Renderers {
+    QuadStack q;
+    std::vector<std::pair<std::string, QuadStackRenderer>> casters;
+};
+
+Renderers renderersOf(const Volume& v) {
+    Renderers r;
+    r.q = buildQuadStack(v.view()).value();
+    RendererOptions stored, heightfields, all;
+    stored.decodedBytes = 0;
+    heightfields.decodedBytes = detail::decodedHeightfieldBytes(r.q);
+    stored.threads = heightfields.threads = all.threads = 2;
+    r.casters.emplace_back("stored", QuadStackRenderer::create(r.q, stored).value());
+    r.casters.emplace_back("heightfields decoded", QuadStackRenderer::create(r.q, heightfields).value());
+    r.casters.emplace_back("all decoded", QuadStackRenderer::create(r.q, all).value());
+    return r;
+}
+
+bool hasCodedHeightfields(const QuadStack& q) {
+    const auto& hfs = q.sections().heightfields;
+    for (size_t i = 0; i + 1 < hfs.size(); ++i)
+        if (hfs[i].codec == uint8_t(layout::HfCodec::kBlock) || hfs[i].codec == uint8_t(layout::HfCodec::kRice))
+            return true;
+    return false;
+}
+
+// Renders the sweep with every caster against dense; returns the pixels that show something.
+uint64_t expectEveryCasterEqualsDense(const RenderCase& c, const Renderers& r) {
+    const std::unique_ptr<convert::Representation> dense = convert::makeRepresentation("dense").value();
+    EXPECT_TRUE(dense->build(c.volume));
+    uint64_t shown = 0;
+    for (const RenderVariant& v : renderVariants(c, 64, 48)) {
+        auto want = dense->render(v.settings);
+        EXPECT_TRUE(want) << want.status().message();
+        if (!want) return shown;
+        for (float z : want->image.depth) shown += std::isfinite(z);
+        for (const auto& [label, caster] : r.casters) {
+            auto got = caster.render(v.settings);
+            EXPECT_TRUE(got) << got.status().message();
+            if (!got) continue;
+            const ImageDiff d = compareImages(*got, want->image, 0.0f, 0.0f);
+            EXPECT_EQ(d.pixels, 0u) << c.name << ", " << v.label << ", " << label << ": " << d.pixels
+                                    << " pixels differ from dense, first at " << d.first;
+        }
+    }
+    return shown;
+}
+
+class RenderDecoded : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RenderDecoded, StoredAndDecodedEqualDense) {
+    const RenderCase& c = renderCase(GetParam());
+    const Renderers r = renderersOf(c.volume);
+    EXPECT_EQ(r.casters[0].second.decodedHeightfieldBytes() + r.casters[0].second.decodedBrickBytes(), 0u);
+    EXPECT_EQ(r.casters[1].second.decodedBrickBytes(), 0u);
+    if (hasCodedHeightfields(r.q)) {
+        EXPECT_EQ(r.casters[1].second.decodedHeightfieldBytes(), detail::decodedHeightfieldBytes(r.q));
+        EXPECT_EQ(r.casters[2].second.decodedHeightfieldBytes(), detail::decodedHeightfieldBytes(r.q));
+    }
+    if (r.q.brickCount()) {
+        EXPECT_GT(r.casters[2].second.decodedBrickBytes(), 0u);
+    }
+    const uint64_t shown = expectEveryCasterEqualsDense(c, r);
+    if (GetParam() != "noise") {
+        EXPECT_GT(shown, 0u);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, RenderDecoded, ::testing::ValuesIn(renderCaseNames()), renderCaseTestName);
+
+class RenderDecodedBricks : public ::testing::TestWithParam<std::string> {};
+
+// Bricks decoded at 1, 2 and 4 bytes an index (8-bit palettes, mixed_u16, distinct_u32).
+TEST_P(RenderDecodedBricks, StoredAndDecodedEqualDense) {
+    const RenderCase c = brickRenderCase(GetParam());
+    const Renderers r = renderersOf(c.volume);
+    ASSERT_GT(r.q.brickCount(), 0u) << "the default build should choose brick leaves here";
+    const uint64_t palette = r.q.sections().palette.size();
+    const uint64_t indexBytes = palette <= 256 ? 1 : palette <= 65536 ? 2 : 4;
+    uint64_t voxels = 0;
+    const std::vector<layout::Rect> rects = detail::brickRects(r.q);
+    for (uint64_t b = 0; b < r.q.brickCount(); ++b) voxels += rects[b].area() * r.q.sections().bricks[b].depth;
+    EXPECT_EQ(r.casters[2].second.decodedBrickBytes(), voxels * indexBytes + r.q.brickCount() * sizeof(uint64_t));
+    if (GetParam() == "mixed_u16") EXPECT_EQ(indexBytes, 2u);
+    if (GetParam() == "distinct_u32") EXPECT_EQ(indexBytes, 4u);
+    EXPECT_GT(expectEveryCasterEqualsDense(c, r), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, RenderDecodedBricks, ::testing::ValuesIn(kBrickCaseNames), renderCaseTestName);
+
+// A budget below what the copies need leaves them out; the renderer holds nothing decoded.
+TEST(RenderDecoded, BudgetBelowTheCopiesDecodesNothing) {
+    const RenderCase& c = renderCase("terrain1");
+    const QuadStack q = buildQuadStack(c.volume.view()).value();
+    ASSERT_TRUE(hasCodedHeightfields(q));
+    RendererOptions o;
+    o.decodedBytes = detail::decodedHeightfieldBytes(q) - 1;
+    const QuadStackRenderer r = QuadStackRenderer::create(q, o).value();
+    EXPECT_EQ(r.decodedHeightfieldBytes(), 0u);
+    EXPECT_EQ(r.ownedBytes(), r.ownedMipmapBytes() + r.decodedBrickBytes());
+}
+
+}  // namespace
+}  // namespace qs::test
