@@ -47,6 +47,7 @@ struct RenderArgs {
     double fov = kDefaultFovY;
     unsigned threads = 0, frames = 1;
     double decodeMb = double(RendererOptions{}.decodedBytes) / (1 << 20);
+    bool noShownExtent = false;
     bool legend = false, scaleBar = false, json = false, ortho = false;
     RawInputOptions raw;
     VdbOptions vdb;
@@ -318,6 +319,7 @@ void run(RenderArgs& a) {
         RendererOptions ro;
         ro.threads = a.threads;
         ro.decodedBytes = uint64_t(a.decodeMb * (1 << 20));
+        ro.shownExtent = !a.noShownExtent;
         qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, ro)));
     }
 #ifdef QS_HAVE_GL
@@ -488,6 +490,9 @@ void registerRender(CLI::App& app) {
                     "heightfields and bricks (one load per height or voxel; the image is the same); 0: none")
         ->default_val(a->decodeMb)
         ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--no-shown-extent", a->noShownExtent,
+                  "--repr quadstack on the CPU: do not skip regions and columns by the per-column extent of the shown "
+                  "values (built at the first frame; the image is the same)");
     addThreads(cmd, a->threads);
     a->raw.add(cmd);
     a->vdb.add(cmd);

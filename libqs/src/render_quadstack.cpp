@@ -9,6 +9,7 @@
 // same range checks).
 #include <algorithm>
 #include <cstring>
+#include <mutex>
 
 #include "qs/detail/interval_search.h"
 #include "qs/detail/brick_codec.h"
@@ -29,6 +30,27 @@ struct QuadStackRenderer::Decoded {
     std::vector<uint64_t> brickAt;
     uint32_t indexBytes = 1;
     uint64_t brickBytes() const { return pool.size() + brickAt.size() * sizeof(uint64_t); }
+};
+
+// The shown extent (qs/render.h): level 0 per column, level k per 2^k × 2^k columns;
+// [lo, hi) of voxel z, lo >= hi where nothing is shown.
+struct QuadStackRenderer::Envelope {
+    std::vector<uint8_t> shown;  // the key: per palette index, whether it is shown
+    struct Level {
+        uint32_t w = 0, h = 0;
+        std::vector<uint32_t> lo, hi;
+    };
+    std::vector<Level> levels;
+    uint64_t bytes() const {
+        uint64_t n = shown.size();
+        for (const Level& l : levels) n += 8 * uint64_t(l.lo.size());
+        return n;
+    }
+};
+
+struct QuadStackRenderer::EnvelopeCache {
+    std::mutex mutex;
+    std::shared_ptr<const Envelope> last;
 };
 
 namespace {
@@ -83,7 +105,7 @@ struct HfCache {
 class Caster {
 public:
     Caster(const QuadStack& q, std::span<const uint8_t> mips, const QuadStackRenderer::Decoded* decoded,
-           const RenderSettings& s, const Box& clip)
+           const QuadStackRenderer::Envelope* envelope, const RenderSettings& s, const Box& clip)
         : mNodes(q.sections().nodes.data()),
           mIv(q.sections().intervals.data()),
           mHfs(decoded && decoded->heightfields ? decoded->heightfields->directory.data()
@@ -94,7 +116,8 @@ public:
           mDims(q.dims()),
           mClip(clip),
           mSurface(s.mode == RenderMode::kSurface),
-          mQs(&q) {
+          mQs(&q),
+          mEnv(envelope) {
         if (q.brickCount()) mNodeRects = q.nodeRects();
         if (decoded && !decoded->pool.empty()) mPool = decoded;
         const auto palette = q.sections().palette;
@@ -104,6 +127,33 @@ public:
 
     template <typename Sink>
     void cast(const Ray& r, const RayRange& rr, Sink& sink) const;
+
+    // False when the shown extent proves that the ray over [a, b) meets nothing shown in the
+    // columns of R (its z range, widened by kSlabMargin as in analyse(), misses the extent).
+    bool mayShow(const Ray& r, const Rect& R, float a, float b) const {
+        if (!mEnv) return true;
+        const uint32_t k = std::min<uint32_t>(ceilLog2(std::max(R.w, R.h)), uint32_t(mEnv->levels.size()) - 1);
+        const QuadStackRenderer::Envelope::Level& L = mEnv->levels[k];
+        const uint32_t tx0 = R.x0 >> k, tx1 = (R.x0 + R.w - 1) >> k, ty0 = R.y0 >> k, ty1 = (R.y0 + R.h - 1) >> k;
+        uint32_t lo = UINT32_MAX, hi = 0;
+        for (uint32_t ty = ty0; ty <= ty1; ++ty)
+            for (uint32_t tx = tx0; tx <= tx1; ++tx) {
+                const size_t n = size_t(ty) * L.w + tx;
+                lo = std::min(lo, L.lo[n]), hi = std::max(hi, L.hi[n]);
+            }
+        return zRangeMeets(r, a, b, lo, hi);
+    }
+    bool mayShowColumn(const Ray& r, uint32_t x, uint32_t y, float a, float b) const {
+        if (!mEnv) return true;
+        const QuadStackRenderer::Envelope::Level& L = mEnv->levels[0];
+        const size_t n = size_t(y) * L.w + x;
+        return zRangeMeets(r, a, b, L.lo[n], L.hi[n]);
+    }
+    static bool zRangeMeets(const Ray& r, float a, float b, uint32_t lo, uint32_t hi) {
+        if (lo >= hi) return false;
+        const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
+        return std::max(za, zb) + kSlabMargin >= float(lo) && std::min(za, zb) - kSlabMargin < float(hi);
+    }
 
 private:
     uint32_t word(uint64_t i) const {
@@ -202,6 +252,7 @@ private:
     Box mClip;
     bool mSurface;
     const QuadStack* mQs;
+    const QuadStackRenderer::Envelope* mEnv;            // the shown extent, when not null
     const QuadStackRenderer::Decoded* mPool = nullptr;  // bricks decoded, when not null
     std::vector<Rect> mNodeRects;  // where the file has bricks: a brick's domain is its node's rectangle
     std::vector<TfTexel> mTexels;
@@ -424,8 +475,10 @@ bool Caster::walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32
         const float te = std::min(std::min(ex, ey), b);
         if (te > t) {
             const uint32_t cx = uint32_t(c[0]), cy = uint32_t(c[1]);
-            const uint32_t Dc = ownPaths ? pathToLeaf(lv, k, cx, cy) : D;
-            if (walkColumn(r, lv, Dc, j0, span, cx, cy, t, te, sink)) return true;
+            if (sink.started() || mayShowColumn(r, cx, cy, t, te)) {
+                const uint32_t Dc = ownPaths ? pathToLeaf(lv, k, cx, cy) : D;
+                if (walkColumn(r, lv, Dc, j0, span, cx, cy, t, te, sink)) return true;
+            }
         }
         if (te >= b) return false;
         const int axis = ex == te ? 0 : 1;
@@ -476,9 +529,11 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
     {
         const uint32_t cx = uint32_t(std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1));
         const uint32_t cy = uint32_t(std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1));
-        const uint32_t d = pathToLeaf(lv, 0, cx, cy);
         const float tc = std::min(std::min(slabExit(r, 0, cx), slabExit(r, 1, cy)), tOut);
-        if (walkColumn(r, lv, d, 0, Span{}, cx, cy, t, tc, sink)) return;
+        if (mayShowColumn(r, cx, cy, t, tc)) {
+            const uint32_t d = pathToLeaf(lv, 0, cx, cy);
+            if (walkColumn(r, lv, d, 0, Span{}, cx, cy, t, tc, sink)) return;
+        }
         t = tc;
         if (!(t < tOut)) return;
     }
@@ -487,7 +542,9 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
         const float tExit = std::min(std::min(rangeExit(r, 0, R.x0, int64_t(R.x0) + R.w),
                                               rangeExit(r, 1, R.y0, int64_t(R.y0) + R.h)),
                                      tOut);
-        const Analysis an = analyse(r, lv, k, D, t, tExit);
+        Analysis an;  // kEmpty where the shown extent proves it
+        an.exact = lv[k].exact;
+        if (sink.started() || mayShow(r, R, t, tExit)) an = analyse(r, lv, k, D, t, tExit);
         lv[k].childExact = an.exact;
         if (an.verdict == Verdict::kRefine) {
             const bool levelWalk = an.walkLevel != kNoLevel && R.w <= kLevelWalkRegion && R.h <= kLevelWalkRegion;
@@ -563,12 +620,163 @@ void decodeBricks(const QuadStack& q, uint64_t budget, unsigned threads, QuadSta
     });
 }
 
+// The shown extent of q for `shown` (per palette index), level 0 by a pass over every
+// column of every leaf: the column's intervals level by level, each wildcard's range opened
+// at the next level, as a column walk does, without a ray.
+std::shared_ptr<QuadStackRenderer::Envelope> buildEnvelope(const QuadStack& q, const QuadStackRenderer::Decoded* decoded,
+                                                           std::vector<uint8_t> shown, unsigned threads) {
+    using Envelope = QuadStackRenderer::Envelope;
+    auto env = std::make_shared<Envelope>();
+    env->shown = std::move(shown);
+    const Dims dims = q.dims();
+    const QuadStackSections& s = q.sections();
+    const layout::Node* nodes = s.nodes.data();
+    const layout::Interval* iv = s.intervals.data();
+    const bool dec = decoded && decoded->heightfields;
+    const layout::HeightfieldRecord* hfs = dec ? decoded->heightfields->directory.data() : s.heightfields.data();
+    const uint8_t* hdata = dec ? decoded->heightfields->data.data() : s.heightfieldData.data();
+    const uint64_t nodeCount = q.nodeCount();
+    const std::vector<Rect> rects = q.nodeRects();
+    std::vector<uint32_t> parent(size_t(nodeCount), UINT32_MAX);
+    std::vector<uint32_t> leaves;
+    for (uint64_t n = 0; n < nodeCount; ++n) {
+        const uint32_t c = nodes[n].firstChild;
+        if (c == 0) {
+            leaves.push_back(uint32_t(n));
+            continue;
+        }
+        for (uint32_t i = 0; i < layout::childCount(rects[n]); ++i) parent[c + i] = uint32_t(n);
+    }
+    // The shown voxels of brick b's column (x, y) in [a, b): from the decoded pool, exactly
+    // (indices outside the palette are skipped as the march skips them); without the pool
+    // the whole range counts.
+    const bool pool = decoded && !decoded->pool.empty();
+    auto brickExtent = [&](uint32_t b, const Rect& rect, uint32_t x, uint32_t y, uint32_t a, uint32_t e, uint32_t& lo,
+                           uint32_t& hi) {
+        const layout::BrickRecord& rec = s.bricks[b];
+        const uint32_t z0 = std::max(a, rec.z0), z1 = std::min<uint64_t>(e, uint64_t(rec.z0) + rec.depth);
+        if (z0 >= z1) return;
+        if (!pool) {
+            lo = std::min(lo, z0), hi = std::max(hi, z1);
+            return;
+        }
+        const uint64_t column = decoded->brickAt[b] + (uint64_t(y - rect.y0) * rect.w + (x - rect.x0)) * rec.depth;
+        auto index = [&](uint32_t z) {
+            const uint64_t at = column + (z - rec.z0);
+            if (decoded->indexBytes == 1) return uint32_t(decoded->pool[at]);
+            uint32_t v = 0;
+            std::memcpy(&v, decoded->pool.data() + decoded->indexBytes * at, decoded->indexBytes);
+            return v;
+        };
+        auto isShown = [&](uint32_t z) {
+            const uint32_t i = index(z);
+            return i < env->shown.size() && env->shown[i];
+        };
+        uint32_t z = z0;
+        while (z < z1 && !isShown(z)) ++z;
+        if (z == z1) return;
+        uint32_t top = z1;
+        while (top > z && !isShown(top - 1)) --top;
+        lo = std::min(lo, z), hi = std::max(hi, top);
+    };
+    Envelope::Level l0;
+    l0.w = dims.w, l0.h = dims.h;
+    l0.lo.assign(size_t(uint64_t(dims.w) * dims.h), UINT32_MAX);
+    l0.hi.assign(l0.lo.size(), 0);
+    detail::parallelFor(leaves.size(), threads, [&](uint64_t li) {
+        uint32_t path[kMaxLevels];
+        uint32_t D = 0;
+        for (uint32_t n = leaves[li]; n != UINT32_MAX && D < kMaxLevels; n = parent[n]) path[D++] = n;
+        std::reverse(path, path + D);
+        --D;  // path[0..D]
+        const Rect& R = rects[path[D]];
+        struct Frame {
+            uint32_t j, a, b;
+        };
+        Frame st[kMaxLevels];
+        for (uint32_t y = R.y0; y < R.y0 + R.h; ++y)
+            for (uint32_t x = R.x0; x < R.x0 + R.w; ++x) {
+                uint32_t lo = UINT32_MAX, hi = 0;
+                int sp = 0;
+                st[sp++] = {0, 0, dims.d};
+                while (sp > 0) {
+                    const Frame f = st[--sp];
+                    uint32_t j = f.j;
+                    while (j <= D && nodes[path[j]].firstInterval == nodes[path[j] + 1].firstInterval) ++j;
+                    if (j > D) continue;
+                    uint32_t below = 0;
+                    for (uint32_t i = nodes[path[j]].firstInterval; i < nodes[path[j] + 1].firstInterval && below < f.b; ++i) {
+                        const uint32_t t = iv[i].top;
+                        uint32_t top;
+                        if (t & layout::kInlineTop) {
+                            top = t & layout::kMaxInlineHeight;
+                        } else {
+                            const layout::HeightfieldRecord& rec = hfs[t];
+                            const Rect& dom = rects[path[rec.depth]];
+                            top = heightfieldSample(rec, hdata + rec.offset, dom.w, x - dom.x0, y - dom.y0);
+                        }
+                        const uint32_t a = std::max(below, f.a), b = std::min(top, f.b);
+                        below = std::max(below, top);
+                        if (a >= b) continue;
+                        const uint32_t attr = iv[i].attr;
+                        if (attr == layout::kWildcard) {
+                            if (j >= D) continue;  // nothing below resolves it: nothing shown
+                            if (sp < int(kMaxLevels)) {
+                                st[sp++] = {j + 1, a, b};
+                            } else {  // more open wildcards than frames: the whole range counts
+                                lo = std::min(lo, a), hi = std::max(hi, b);
+                            }
+                        } else if (layout::isBrickAttr(attr)) {
+                            brickExtent(attr - layout::kBrickAttr, rects[path[j]], x, y, a, b, lo, hi);
+                        } else if (attr >= env->shown.size() || env->shown[attr]) {
+                            lo = std::min(lo, a), hi = std::max(hi, b);
+                        }
+                    }
+                }
+                const size_t n = size_t(y) * dims.w + x;
+                l0.lo[n] = lo, l0.hi[n] = hi;
+            }
+    });
+    env->levels.push_back(std::move(l0));
+    while (env->levels.back().w > 1 || env->levels.back().h > 1) {
+        const Envelope::Level& f = env->levels.back();
+        Envelope::Level c;
+        c.w = (f.w + 1) / 2, c.h = (f.h + 1) / 2;
+        c.lo.assign(size_t(uint64_t(c.w) * c.h), UINT32_MAX);
+        c.hi.assign(c.lo.size(), 0);
+        for (uint32_t y = 0; y < f.h; ++y)
+            for (uint32_t x = 0; x < f.w; ++x) {
+                const size_t from = size_t(y) * f.w + x, to = size_t(y / 2) * c.w + x / 2;
+                c.lo[to] = std::min(c.lo[to], f.lo[from]), c.hi[to] = std::max(c.hi[to], f.hi[from]);
+            }
+        env->levels.push_back(std::move(c));
+    }
+    return env;
+}
+
 }  // namespace
+
+std::shared_ptr<const QuadStackRenderer::Envelope> QuadStackRenderer::envelopeFor(const RenderSettings& s) const {
+    const auto palette = mQs->sections().palette;
+    std::vector<uint8_t> shown(palette.size());
+    for (size_t i = 0; i < palette.size(); ++i) shown[i] = makeTexel(s.tf.lookup(palette[i])).k != 0.0f;
+    std::lock_guard<std::mutex> lock(mEnvelopes->mutex);
+    if (!mEnvelopes->last || mEnvelopes->last->shown != shown)
+        mEnvelopes->last = buildEnvelope(*mQs, mDecoded.get(), std::move(shown), s.threads);
+    return mEnvelopes->last;
+}
+
+uint64_t QuadStackRenderer::envelopeBytes() const {
+    if (!mEnvelopes) return 0;
+    std::lock_guard<std::mutex> lock(mEnvelopes->mutex);
+    return mEnvelopes->last ? mEnvelopes->last->bytes() : 0;
+}
 
 Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, const RendererOptions& options) {
     const unsigned threads = options.threads;
     QuadStackRenderer r;
     r.mQs = &q;
+    if (options.shownExtent) r.mEnvelopes = std::make_shared<EnvelopeCache>();
     if (options.decodedBytes) {
         auto d = std::make_shared<Decoded>();
         QS_ASSIGN_OR_RETURN(d->heightfields, detail::decodeHeightfields(q, options.decodedBytes, threads));
@@ -602,7 +810,8 @@ std::span<const uint8_t> QuadStackRenderer::mipmaps() const { return mMips; }
 Status QuadStackRenderer::renderInto(const RenderSettings& s, Image& out) const {
     QS_RETURN_IF_ERROR(checkRenderSettings(s, mQs->dims()));
     const Box clip = clipBoxOf(s, mQs->dims());
-    const Caster caster(*mQs, mMips, mDecoded.get(), s, clip);
+    const std::shared_ptr<const Envelope> env = mEnvelopes ? envelopeFor(s) : nullptr;
+    const Caster caster(*mQs, mMips, mDecoded.get(), env.get(), s, clip);
     detail::render::renderFrame(s, mQs->dims(), out, [&](const Ray& r, const RayRange& rr, const Box&, auto& sink) {
         caster.cast(r, rr, sink);
     });

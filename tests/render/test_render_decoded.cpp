@@ -1,7 +1,9 @@
 // The QuadStack ray caster's decoded copies (RendererOptions::decodedBytes): heightfields
 // decoded into raw16 / raw32 fields and bricks into palette indices change how a height or
-// a voxel is read, never which: the image rendered from the payloads as stored, with only
-// the heightfields decoded and with everything decoded is the dense DDA's, bit for bit,
+// a voxel is read, never which; the shown extent (RendererOptions::shownExtent) only skips
+// what holds nothing shown. The image rendered from the payloads as stored, with only the
+// heightfields decoded, with everything decoded and without the shown extent is the dense
+// DDA's, bit for bit,
 // on every case of the rendering tests and on the brick cases (1-, 2- and 4-byte pool
 // indices), over the whole sweep of views, modes, hidden layers, opacities and clip boxes.
 #include <gtest/gtest.h>
@@ -20,13 +22,16 @@ struct Renderers {
 Renderers renderersOf(const Volume& v) {
     Renderers r;
     r.q = buildQuadStack(v.view()).value();
-    RendererOptions stored, heightfields, all;
+    RendererOptions stored, heightfields, all, noExtent;
     stored.decodedBytes = 0;
+    noExtent.shownExtent = false;
+    noExtent.threads = 2;
     heightfields.decodedBytes = detail::decodedHeightfieldBytes(r.q);
     stored.threads = heightfields.threads = all.threads = 2;
     r.casters.emplace_back("stored", QuadStackRenderer::create(r.q, stored).value());
     r.casters.emplace_back("heightfields decoded", QuadStackRenderer::create(r.q, heightfields).value());
     r.casters.emplace_back("all decoded", QuadStackRenderer::create(r.q, all).value());
+    r.casters.emplace_back("without the shown extent", QuadStackRenderer::create(r.q, noExtent).value());
     return r;
 }
 
@@ -112,6 +117,40 @@ TEST(RenderDecoded, BudgetBelowTheCopiesDecodesNothing) {
     const QuadStackRenderer r = QuadStackRenderer::create(q, o).value();
     EXPECT_EQ(r.decodedHeightfieldBytes(), 0u);
     EXPECT_EQ(r.ownedBytes(), r.ownedMipmapBytes() + r.decodedBrickBytes());
+}
+
+}  // namespace
+}  // namespace qs::test
+
+namespace qs::test {
+namespace {
+
+// The shown extent is built at the first render and rebuilt for another set of shown
+// values; every value hidden leaves nothing to draw, as the dense DDA says.
+TEST(RenderShownExtent, BuiltAtTheFirstRenderAndPerShownSet) {
+    const RenderCase& c = renderCase("terrain2");
+    const QuadStack q = buildQuadStack(c.volume.view()).value();
+    RendererOptions off;
+    off.shownExtent = false;
+    const QuadStackRenderer with = QuadStackRenderer::create(q).value();
+    const QuadStackRenderer without = QuadStackRenderer::create(q, off).value();
+    EXPECT_EQ(with.envelopeBytes(), 0u);
+    RenderSettings s;
+    s.width = 48, s.height = 32, s.threads = 1;
+    s.tf = c.tf;
+    s.camera = standardView(c.volume.dims(), 2).value();
+    ASSERT_TRUE(with.render(s));
+    ASSERT_TRUE(without.render(s));
+    const uint64_t columns = uint64_t(q.dims().w) * q.dims().h;
+    EXPECT_GE(with.envelopeBytes(), 8 * columns);
+    EXPECT_EQ(without.envelopeBytes(), 0u);
+    for (uint32_t v : q.sections().palette) s.tf.hide(v);
+    const auto blank = with.render(s);
+    ASSERT_TRUE(blank);
+    for (float z : blank->depth) EXPECT_TRUE(std::isinf(z));
+    const auto dense = renderRepresentation("terrain2", "dense").render(s);
+    ASSERT_TRUE(dense);
+    EXPECT_EQ(compareImages(*blank, dense->image, 0.0f, 0.0f).pixels, 0u);
 }
 
 }  // namespace

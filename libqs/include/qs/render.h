@@ -346,6 +346,7 @@ struct Image {
 struct RendererOptions {
     unsigned threads = 0;                      // for the mipmaps and the decoding; 0: all cores
     uint64_t decodedBytes = uint64_t(1) << 30;  // budget of the decoded copies; 0: none
+    bool shownExtent = true;                   // skip what the shown extent proves empty (below)
 };
 
 class QuadStackRenderer {
@@ -370,10 +371,24 @@ public:
     // their table); 0 when it renders from the payloads as stored.
     uint64_t decodedHeightfieldBytes() const;
     uint64_t decodedBrickBytes() const;
-    // Everything the renderer holds beside the QuadStack: owned mipmaps and decoded copies.
-    uint64_t ownedBytes() const { return ownedMipmapBytes() + decodedHeightfieldBytes() + decodedBrickBytes(); }
+    // Bytes of the shown-extent pyramid of the last transfer function rendered (below).
+    uint64_t envelopeBytes() const;
+    // Everything the renderer holds beside the QuadStack: owned mipmaps, decoded copies and
+    // the shown-extent pyramid.
+    uint64_t ownedBytes() const {
+        return ownedMipmapBytes() + decodedHeightfieldBytes() + decodedBrickBytes() + envelopeBytes();
+    }
 
-    struct Decoded;  // the decoded copies (render_quadstack.cpp)
+    // The shown extent: for the shown values of a transfer function, per column the lowest
+    // and the highest voxel z that a shown value (or a brick interval) occupies, and a
+    // pyramid of their minimum and maximum over 2^k × 2^k columns. A ray whose z range over
+    // a region or a column misses that extent meets nothing shown there, so the traversal
+    // skips it without analysing its gstacks (qs/render.h, "The QuadStack traversal": a
+    // region or column proved empty). Built at the first render with a set of shown values
+    // (one pass over every column), kept for the next renders with the same set.
+    struct Decoded;       // the decoded copies (render_quadstack.cpp)
+    struct Envelope;      // the shown extent (render_quadstack.cpp)
+    struct EnvelopeCache;
 
 private:
     QuadStackRenderer() = default;
@@ -381,6 +396,8 @@ private:
     std::shared_ptr<const std::vector<uint8_t>> mOwnedMips;
     std::span<const uint8_t> mMips;
     std::shared_ptr<const Decoded> mDecoded;
+    std::shared_ptr<EnvelopeCache> mEnvelopes;
+    std::shared_ptr<const Envelope> envelopeFor(const RenderSettings& s) const;
 };
 
 // One-shot convenience: QuadStackRenderer::create(q) then render(settings).

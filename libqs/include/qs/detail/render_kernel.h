@@ -149,6 +149,8 @@ public:
         return mTau + mK * (mT1 - mT0) > kTauOpaque && opaque();
     }
     bool done() const { return mDone; }
+    // Whether a shown piece has arrived.
+    bool started() const { return mDepth != kInf; }
 
     void finish(const std::array<float, 4>& bg, PixelOut& out) {
         flush();
@@ -200,6 +202,7 @@ public:
         return true;
     }
     bool done() const { return mDone; }
+    bool started() const { return mDone; }
 
     void finish(const std::array<float, 4>& bg, PixelOut& out) {
         const float T = mDone ? 0.0f : 1.0f;
