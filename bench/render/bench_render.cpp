@@ -8,6 +8,7 @@
 //
 //   qs_bench_render [--scale 0.5] [--families strata,terrain1,...] [--size 1280x720]
 //                   [--frames 3] [--threads 0] [--reprs quadstack,dense,octree,block444,embree]
+//                   (quadstack-plain: QuadStack without the decoded copies and the shown extent)
 //                   [--csv out.csv] [--images DIR]
 #include <CLI/CLI.hpp>
 #include <algorithm>
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
     app.add_option("--size", size, "WIDTHxHEIGHT")->default_val(size);
     app.add_option("--frames", frames, "Frames per measurement (the median is reported)")->default_val(3);
     app.add_option("--threads", threads, "Render threads (0: all cores)")->default_val(0);
-    app.add_option("--reprs", reprs, "Ray casters: quadstack, dense, octree, block444, embree")->default_val(reprs);
+    app.add_option("--reprs", reprs, "Ray casters: quadstack, quadstack-plain (stored payloads, no shown extent), dense, octree, block444, embree")->default_val(reprs);
     app.add_option("--csv", csvPath, "Write the rows as CSV");
     app.add_option("--images", imageDir, "Write each family's view-0 images (PNG) into this folder");
     CLI11_PARSE(app, argc, argv);
@@ -104,7 +105,10 @@ int main(int argc, char** argv) {
             }
             convert::RepresentationOptions o;
             o.threads = threads;
-            auto rep = check(convert::makeRepresentation(r, o), r);
+            // quadstack-plain: the QuadStack ray caster on the payloads as stored, without
+            // the shown extent (what the decoded copies and the extent buy).
+            if (r == "quadstack-plain") o.quadstackRenderer.decodedBytes = 0, o.quadstackRenderer.shownExtent = false;
+            auto rep = check(convert::makeRepresentation(r == "quadstack-plain" ? "quadstack" : r, o), r);
             const Status s = rep->build(volume);
             if (!s) {
                 std::fprintf(stderr, "qs_bench_render: %s %s: %s\n", family.c_str(), r.c_str(), s.message().c_str());

@@ -65,7 +65,9 @@ protected:
         {
             std::lock_guard<std::mutex> lock(mRendererMutex);
             if (!mRenderer) {
-                QS_ASSIGN_OR_RETURN(QuadStackRenderer created, QuadStackRenderer::create(mQs, options().threads));
+                RendererOptions ro = options().quadstackRenderer;
+                ro.threads = options().threads;
+                QS_ASSIGN_OR_RETURN(QuadStackRenderer created, QuadStackRenderer::create(mQs, ro));
                 mRenderer = std::make_unique<QuadStackRenderer>(std::move(created));
             }
             r = mRenderer.get();

@@ -149,6 +149,36 @@ public:
         const size_t n = size_t(y) * L.w + x;
         return zRangeMeets(r, a, b, L.lo[n], L.hi[n]);
     }
+    // The start of the ray's range after the prefix that the shown extent proves empty: a
+    // 2D walk of the extent's pyramid along the ray (Tevs et al. 2008's maximum mipmaps,
+    // with a minimum as well): a texel whose extent the ray's z range over it misses is
+    // crossed in one step (and the walk goes a level coarser), otherwise a level finer;
+    // it stops at the first column that may hold something shown (or after a bounded
+    // number of steps, where the traversal takes over at the same t).
+    float skipEmptyPrefix(const Ray& r, float t, float tOut) const {
+        const uint32_t top = uint32_t(mEnv->levels.size()) - 1;
+        uint32_t k = top;
+        for (uint32_t step = 0; step < 4096 && t < tOut; ++step) {
+            const uint32_t x = uint32_t(std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1));
+            const uint32_t y = uint32_t(std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1));
+            const QuadStackRenderer::Envelope::Level& L = mEnv->levels[k];
+            const uint32_t tx = x >> k, ty = y >> k;
+            const int64_t x0 = int64_t(tx) << k, y0 = int64_t(ty) << k;
+            const int64_t x1 = std::min<int64_t>(x0 + (int64_t(1) << k), mDims.w);
+            const int64_t y1 = std::min<int64_t>(y0 + (int64_t(1) << k), mDims.h);
+            const float tExit = std::min(std::min(rangeExit(r, 0, x0, x1), rangeExit(r, 1, y0, y1)), tOut);
+            const size_t n = size_t(ty) * L.w + tx;
+            if (zRangeMeets(r, t, tExit, L.lo[n], L.hi[n])) {
+                if (k == 0) return t;
+                --k;
+                continue;
+            }
+            if (!(tExit > t)) return t;
+            t = tExit;
+            if (k < top) ++k;
+        }
+        return t;
+    }
     static bool zRangeMeets(const Ray& r, float a, float b, uint32_t lo, uint32_t hi) {
         if (lo >= hi) return false;
         const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
@@ -493,8 +523,9 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
     Level lv[kMaxLevels];
     lv[0].rect = {0, 0, mDims.w, mDims.h};
     uint32_t k = 0, D = 0;
-    float t = rr.tIn;
     const float tOut = rr.tOut;
+    float t = mEnv ? skipEmptyPrefix(r, rr.tIn, tOut) : rr.tIn;
+    if (!(t < tOut)) return;
     auto inside = [&](const Rect& R, float at) {
         return insideAfter(r, 0, R.x0, int64_t(R.x0) + R.w, at) && insideAfter(r, 1, R.y0, int64_t(R.y0) + R.h, at);
     };

@@ -124,6 +124,14 @@
 // Every step descends (at most 33 in a row) or moves t to a strictly larger crossing:
 // no iteration cap is needed.
 //
+// The CPU caster adds one test that the GLSL port does not have (QuadStackRenderer's shown
+// extent): until the sink has met a shown piece, a region in 1 whose z range over
+// (t, tExit), widened as the analysis's window, misses the extent of the shown values over
+// R's columns (the pyramid level whose texels are at least R's size) is EMPTY without an
+// analysis, and a column in 0 or 3 whose range misses its own extent is not walked. What
+// it skips holds no shown voxel, so the sink gets the same shown pieces and the image is
+// the same.
+//
 // Analysis of R over (a, b). The window [wLo, wHi] is the range of z slabs the ray can be
 // in: floor of z at a and b, widened by 1/64 voxel (a superset only makes verdicts more
 // cautious). Level j runs from the parent's exact count to min(k, D), over node n_j's

@@ -57,6 +57,8 @@ struct RepresentationOptions {
     // "quadstack": how its file stores it (qs::WriteOptions::Storage): compact, as `qs convert`
     // writes by default, or mapped (the in-memory arrays verbatim).
     WriteOptions::Storage quadstackStorage = WriteOptions::Storage::kCompact;
+    // "quadstack": its ray caster's decoded copies and shown extent (threads: `threads`).
+    RendererOptions quadstackRenderer;
     int zstdLevel = 19;         // "zstd": compression level
     uint32_t xzPreset = 9;      // "xz": liblzma preset (0..9)
     NetcdfBaselineOptions netcdf;  // "netcdf4"
