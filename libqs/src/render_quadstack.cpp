@@ -151,13 +151,16 @@ public:
     }
     // The start of the ray's range after the prefix that the shown extent proves empty: a
     // 2D walk of the extent's pyramid along the ray (Tevs et al. 2008's maximum mipmaps,
-    // with a minimum as well): a texel whose extent the ray's z range over it misses is
-    // crossed in one step (and the walk goes a level coarser), otherwise a level finer;
+    // with a minimum as well), from the entry column: a texel whose extent the ray's z
+    // range over it misses is crossed in one step (and the walk goes a level coarser),
+    // otherwise a level finer;
     // it stops at the first column that may hold something shown (or after a bounded
     // number of steps, where the traversal takes over at the same t).
     float skipEmptyPrefix(const Ray& r, float t, float tOut) const {
+        // From the entry column up: a ray that meets something shown at once (a solid side)
+        // pays one test.
         const uint32_t top = uint32_t(mEnv->levels.size()) - 1;
-        uint32_t k = top;
+        uint32_t k = 0;
         for (uint32_t step = 0; step < 4096 && t < tOut; ++step) {
             const uint32_t x = uint32_t(std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1));
             const uint32_t y = uint32_t(std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1));

@@ -87,7 +87,8 @@
 // ## The QuadStack traversal (render_quadstack.cpp; what the GLSL port implements)
 //
 // Data read: the tree, gstack table, heightfield directory and payloads (through
-// heightfieldSample, the block codec's O(1) random access), the MIPS section, and a table
+// heightfieldSample, the block codec's O(1) random access; on the CPU the renderer's
+// decoded raw16 copies where it holds them), the MIPS section, and a table
 // of TfTexel {r, g, b, k} per palette index (detail/render_kernel.h). Per ray: a path
 // `lv[0..k]` of at most 34 levels (rectangle, node, one counter) and, inside a column
 // walk, a stack of at most 34 frames; two 8-entry caches of heightfield results. No
@@ -338,7 +339,8 @@ struct Image {
 // --- The QuadStack ray caster ----------------------------------------------------------
 
 // Renders a QuadStack directly from its sections (tree, gstack table, heightfield
-// directory and data, palette) and its MIPS section; it never decodes a volume. Holds a
+// directory and data, palette) and its MIPS section; it never decodes a volume (it may
+// keep decoded copies of heightfields and bricks and the shown extent: below). Holds a
 // view of the QuadStack, which must outlive it. Thread safety: render() may be called
 // from several threads at once.
 //
