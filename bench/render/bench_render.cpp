@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
             o.threads = threads;
             // quadstack-plain: the QuadStack ray caster on the payloads as stored, without
             // the shown extent (what the decoded copies and the extent buy).
-            if (r == "quadstack-plain") o.quadstackRenderer.decodedBytes = 0, o.quadstackRenderer.shownExtent = false;
+            if (r == "quadstack-plain") o.quadstackRenderer.decodedBytes = 0, o.quadstackRenderer.shownExtentBytes = 0;
             auto rep = check(convert::makeRepresentation(r == "quadstack-plain" ? "quadstack" : r, o), r);
             const Status s = rep->build(volume);
             if (!s) {

@@ -319,7 +319,7 @@ void run(RenderArgs& a) {
         RendererOptions ro;
         ro.threads = a.threads;
         ro.decodedBytes = uint64_t(a.decodeMb * (1 << 20));
-        ro.shownExtent = !a.noShownExtent;
+        if (a.noShownExtent) ro.shownExtentBytes = 0;
         qsr = std::make_unique<QuadStackRenderer>(unwrap(QuadStackRenderer::create(*in.quadstack, ro)));
     }
 #ifdef QS_HAVE_GL

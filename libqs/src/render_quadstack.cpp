@@ -810,7 +810,8 @@ Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, const 
     const unsigned threads = options.threads;
     QuadStackRenderer r;
     r.mQs = &q;
-    if (options.shownExtent) r.mEnvelopes = std::make_shared<EnvelopeCache>();
+    const uint64_t columns = uint64_t(q.dims().w) * q.dims().h;
+    if (columns && columns <= options.shownExtentBytes / 11) r.mEnvelopes = std::make_shared<EnvelopeCache>();
     if (options.decodedBytes) {
         auto d = std::make_shared<Decoded>();
         QS_ASSIGN_OR_RETURN(d->heightfields, detail::decodeHeightfields(q, options.decodedBytes, threads));

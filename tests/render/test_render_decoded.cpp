@@ -1,6 +1,6 @@
 // The QuadStack ray caster's decoded copies (RendererOptions::decodedBytes): heightfields
 // decoded into raw16 / raw32 fields and bricks into palette indices change how a height or
-// a voxel is read, never which; the shown extent (RendererOptions::shownExtent) only skips
+// a voxel is read, never which; the shown extent (RendererOptions::shownExtentBytes) only skips
 // what holds nothing shown. The image rendered from the payloads as stored, with only the
 // heightfields decoded, with everything decoded and without the shown extent is the dense
 // DDA's, bit for bit,
@@ -24,7 +24,7 @@ Renderers renderersOf(const Volume& v) {
     r.q = buildQuadStack(v.view()).value();
     RendererOptions stored, heightfields, all, noExtent;
     stored.decodedBytes = 0;
-    noExtent.shownExtent = false;
+    noExtent.shownExtentBytes = 0;
     noExtent.threads = 2;
     heightfields.decodedBytes = detail::decodedHeightfieldBytes(r.q);
     stored.threads = heightfields.threads = all.threads = 2;
@@ -131,7 +131,7 @@ TEST(RenderShownExtent, BuiltAtTheFirstRenderAndPerShownSet) {
     const RenderCase& c = renderCase("terrain2");
     const QuadStack q = buildQuadStack(c.volume.view()).value();
     RendererOptions off;
-    off.shownExtent = false;
+    off.shownExtentBytes = 0;
     const QuadStackRenderer with = QuadStackRenderer::create(q).value();
     const QuadStackRenderer without = QuadStackRenderer::create(q, off).value();
     EXPECT_EQ(with.envelopeBytes(), 0u);
