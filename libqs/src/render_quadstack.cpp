@@ -153,9 +153,8 @@ public:
     // 2D walk of the extent's pyramid along the ray (Tevs et al. 2008's maximum mipmaps,
     // with a minimum as well), from the entry column: a texel whose extent the ray's z
     // range over it misses is crossed in one step (and the walk goes a level coarser),
-    // otherwise a level finer;
-    // it stops at the first column that may hold something shown (or after a bounded
-    // number of steps, where the traversal takes over at the same t).
+    // otherwise a level finer; it stops at the first column that may hold something shown
+    // (or after a bounded number of steps, where the traversal takes over at the same t).
     float skipEmptyPrefix(const Ray& r, float t, float tOut) const {
         // From the entry column up: a ray that meets something shown at once (a solid side)
         // pays one test.
@@ -185,7 +184,8 @@ public:
     static bool zRangeMeets(const Ray& r, float a, float b, uint32_t lo, uint32_t hi) {
         if (lo >= hi) return false;
         const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
-        return std::max(za, zb) + kSlabMargin >= float(lo) && std::min(za, zb) - kSlabMargin < float(hi);
+        // In double: heights above 2^24 do not round.
+        return double(std::max(za, zb)) + kSlabMargin >= double(lo) && double(std::min(za, zb)) - kSlabMargin < double(hi);
     }
 
 private:
