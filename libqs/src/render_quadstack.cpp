@@ -717,13 +717,25 @@ std::shared_ptr<QuadStackRenderer::Envelope> buildEnvelope(const QuadStack& q, c
     l0.w = dims.w, l0.h = dims.h;
     l0.lo.assign(size_t(uint64_t(dims.w) * dims.h), UINT32_MAX);
     l0.hi.assign(l0.lo.size(), 0);
-    detail::parallelFor(leaves.size(), threads, [&](uint64_t li) {
+    // Work items: bands of at most kBandRows rows of a leaf (a volume of one leaf is still
+    // built on every thread).
+    constexpr uint32_t kBandRows = 16;
+    struct Item {
+        uint32_t leaf, y0, y1;
+    };
+    std::vector<Item> items;
+    for (uint32_t leaf : leaves) {
+        const Rect& R = rects[leaf];
+        for (uint32_t y = R.y0; y < R.y0 + R.h; y += std::min(kBandRows, R.y0 + R.h - y))
+            items.push_back({leaf, y, y + std::min(kBandRows, R.y0 + R.h - y)});
+    }
+    detail::parallelFor(items.size(), threads, [&](uint64_t item) {
         uint32_t path[kMaxLevels];
         uint32_t D = 0;
-        for (uint32_t n = leaves[li]; n != UINT32_MAX && D < kMaxLevels; n = parent[n]) path[D++] = n;
+        for (uint32_t n = items[item].leaf; n != UINT32_MAX && D < kMaxLevels; n = parent[n]) path[D++] = n;
         std::reverse(path, path + D);
         --D;  // path[0..D]
-        const Rect& R = rects[path[D]];
+        const Rect R{rects[path[D]].x0, items[item].y0, rects[path[D]].w, items[item].y1 - items[item].y0};
         struct Frame {
             uint32_t j, a, b;
         };
