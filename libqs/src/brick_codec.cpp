@@ -480,7 +480,10 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     auto blockAt = [&](uint64_t b, uint32_t (&vals)[kBlockVoxels]) {
         gather(uint32_t(b % nbx), uint32_t((b / nbx) % nby), uint32_t(b / (uint64_t(nbx) * nby)), vals);
     };
-    // Chunks of whole groups, encoded in parallel, then concatenated in block order.
+    // Chunks of whole groups, encoded in parallel, then concatenated in block order. The
+    // block codes only where a layout that holds them (0, 2) is allowed; the others need the
+    // largest value alone.
+    const bool codes = (layouts & (kBlocksOnly | 1u << uint32_t(PayloadLayout::kDictionary))) != 0;
     constexpr uint64_t kChunkBlocks = 256 * kGroupBlocks;
     const uint64_t chunks = (blocks + kChunkBlocks - 1) / kChunkBlocks;
     std::vector<std::vector<uint8_t>> data;
@@ -489,7 +492,7 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     try {
         data.resize(size_t(chunks));
         chunkMax.assign(size_t(chunks), 0);
-        headers.assign(size_t(blocks), 0);
+        if (codes) headers.assign(size_t(blocks), 0);
     } catch (const std::bad_alloc&) {
         return {ErrorCode::kOutOfMemory, "cannot allocate the headers of a brick of " + std::to_string(blocks) + " blocks"};
     }
@@ -500,7 +503,7 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
             for (uint64_t b = c * kChunkBlocks; b < std::min(blocks, (c + 1) * kChunkBlocks); ++b) {
                 blockAt(b, vals);
                 chunkMax[c] = std::max(chunkMax[c], *std::max_element(vals, vals + kBlockVoxels));
-                headers[b] = encodeBlock(vals, type, data[c]);
+                if (codes) headers[b] = encodeBlock(vals, type, data[c]);
             }
         } catch (const std::bad_alloc&) {
             oom = true;
@@ -589,7 +592,10 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     uint32_t chosen = kLayoutCount;
     for (uint32_t k = 0; k < kLayoutCount; ++k)
         if (size[k] != UINT64_MAX && (chosen == kLayoutCount || size[k] < size[chosen])) chosen = k;
-    if (chosen == kLayoutCount) chosen = 0, size[0] = l.total;  // no allowed layout applies: the blocks
+    if (chosen == kLayoutCount) {  // no allowed layout applies: the blocks
+        if (!codes) return encodeBrick(dims, type, gather, threads, payload, kBlocksOnly, columns);
+        chosen = 0, size[0] = l.total;
+    }
     try {
         payload.assign(size_t(size[chosen]), 0);
     } catch (const std::bad_alloc&) {

@@ -58,7 +58,7 @@ constexpr uint64_t kBrickRecordBytes = sizeof(layout::Node) + sizeof(layout::Int
 // taken where, in each of four windows of kTrialWindow² columns, the best brick leaf is at
 // least kTrialMargin times smaller than the window's stacks.
 constexpr uint64_t kTrialMinColumns = 128 * 128;
-constexpr double kTrialDistinctShare = 0.9, kTrialMargin = 1.5;
+constexpr double kTrialDistinctShare = 0.9, kTrialMargin = 1.5, kTrialLayoutMargin = 1.25;
 constexpr uint32_t kTrialWindow = 64;
 
 // Palette indices of the SBR's voxels, one column at a time. Where it costs no more than
@@ -342,7 +342,7 @@ struct Kept {
 };
 
 Status encodeRange(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0, uint32_t z1,
-                   std::vector<uint8_t>& payload) {
+                   std::vector<uint8_t>& payload, uint32_t layouts) {
     const bk::BrickDims bd{r.w, r.h, z1 - z0};
     const bk::ColumnGather runs = [&](uint32_t x, uint32_t y, std::vector<bk::Run>& out) {
         columns.columnRuns(r.x0 + x, r.y0 + y, z0, z1, out);
@@ -352,20 +352,20 @@ Status encodeRange(const IndexColumns& columns, AttrType type, unsigned threads,
         [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
             columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v);
         },
-        threads, payload, bk::kAllLayouts, &runs);
+        threads, payload, layouts, &runs);
 }
 
 // A leaf of `pieces` over rectangle r from z0: its bricks encoded, its cost (node,
 // intervals, brick records and payloads).
 Status makeLeaf(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0,
-                std::vector<Piece> pieces, Kept& out, uint64_t& cost) {
+                std::vector<Piece> pieces, Kept& out, uint64_t& cost, uint32_t layouts = bk::kAllLayouts) {
     out = {0, std::move(pieces), {}, {}};
     cost = sizeof(layout::Node) + sizeof(layout::Interval) * out.pieces.size();
     uint32_t bottom = z0;
     for (const Piece& p : out.pieces) {
         if (p.value == UINT32_MAX) {
             std::vector<uint8_t> payload;
-            QS_RETURN_IF_ERROR(encodeRange(columns, type, threads, r, bottom, p.z1, payload));
+            QS_RETURN_IF_ERROR(encodeRange(columns, type, threads, r, bottom, p.z1, payload, layouts));
             cost += sizeof(layout::BrickRecord) + payload.size();
             out.recs.push_back({bottom, p.z1 - bottom, 0});
             out.payloads.push_back(std::move(payload));
@@ -377,10 +377,10 @@ Status makeLeaf(const IndexColumns& columns, AttrType type, unsigned threads, co
 
 // The smallest brick leaf over r × [z0, z1): one brick; the bottom and top slabs cut out
 // with one brick between them; every slab cut out (a brick per gap). Each arrangement is
-// encoded and priced exactly; ties to the fewer pieces.
+// encoded (in the smallest of `layouts`) and priced exactly; ties to the fewer pieces.
 Status bestLeaf(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0, uint32_t z1,
-                Kept& best, uint64_t& bestCost) {
-    QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, {{z1, UINT32_MAX}}, best, bestCost));
+                Kept& best, uint64_t& bestCost, uint32_t layouts = bk::kAllLayouts) {
+    QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, {{z1, UINT32_MAX}}, best, bestCost, layouts));
     // Slabs: maximal runs of uniform slices of one value.
     const std::vector<uint32_t> slice = columns.uniformSlices(r, z0, z1);
     std::vector<Piece> split;  // every slab cut out
@@ -403,7 +403,7 @@ Status bestLeaf(const IndexColumns& columns, AttrType type, unsigned threads, co
             if (arrangement == &ends ? ends.size() == 1 : split.size() == ends.size()) continue;
             Kept leaf;
             uint64_t cost = 0;
-            QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, *arrangement, leaf, cost));
+            QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, *arrangement, leaf, cost, layouts));
             if (cost < bestCost) best = std::move(leaf), bestCost = cost;
         }
     }
@@ -684,7 +684,12 @@ Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const s
     if (palette.empty() || columns < kTrialMinColumns || double(distinctSequences) < kTrialDistinctShare * double(columns))
         return std::optional<QuadStack>();
     // Four windows, one in the middle of each quadrant of the plane, each built both ways.
+    // Each window's best leaf is also priced in every brick layout alone: the layouts
+    // within kTrialLayoutMargin of the smallest over the four windows are the only ones the
+    // volume's leaf is encoded in (on the battery the column runs: the block codes, twice
+    // their size there, are not encoded over the whole volume).
     const uint32_t ww = std::min(kTrialWindow, d.w / 2), wh = std::min(kTrialWindow, d.h / 2);
+    uint64_t layoutCost[bk::kLayoutCount] = {};
     for (uint32_t q = 0; q < 4; ++q) {
         const Rect r{(q & 1) * (d.w / 2) + (d.w / 2 - ww) / 2, (q >> 1) * (d.h / 2) + (d.h / 2 - wh) / 2, ww, wh};
         QS_ASSIGN_OR_RETURN(Sbr window, cropSbr(sbr, r));
@@ -696,11 +701,21 @@ Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const s
         uint64_t brickCost = 0;
         QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, ww, wh}, 0, d.d, leaf, brickCost));
         if (double(brickCost) * kTrialMargin > double(stacks.coreBytes())) return std::optional<QuadStack>();
+        for (uint32_t l = 0; l < bk::kLayoutCount; ++l) {
+            Kept alone;
+            uint64_t c = 0;
+            QS_RETURN_IF_ERROR(makeLeaf(cols, sbr.type(), threads, {0, 0, ww, wh}, 0, leaf.pieces, alone, c, 1u << l));
+            layoutCost[l] += c;
+        }
     }
+    const uint64_t cheapest = *std::min_element(std::begin(layoutCost), std::end(layoutCost));
+    uint32_t layouts = 0;
+    for (uint32_t l = 0; l < bk::kLayoutCount; ++l)
+        if (double(layoutCost[l]) <= kTrialLayoutMargin * double(cheapest)) layouts |= 1u << l;
     const IndexColumns cols(sbr, palette, threads);
     Kept leaf;
     uint64_t cost = 0;
-    QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, d.w, d.h}, 0, d.d, leaf, cost));
+    QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, d.w, d.h}, 0, d.d, leaf, cost, layouts));
     if (leaf.recs.size() > layout::kMaxBricks) return std::optional<QuadStack>();
     return std::optional<QuadStack>(rootLeaf(sbr, palette, leaf));
 }
