@@ -113,6 +113,11 @@ std::vector<layout::Rect> brickRects(const QuadStack& q) {
     return out;
 }
 
+uint32_t largestBrickIndex(const QuadStack& q, uint64_t b, const layout::Rect& rect) {
+    const layout::BrickRecord& rec = q.sections().bricks[b];
+    return brick::largestValue(brick::BrickView(q.sections().brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, q.type()));
+}
+
 void decodeBrick(const QuadStack& q, uint64_t b, const layout::Rect& rect, bool zFastest, std::vector<uint32_t>& out) {
     const QuadStackSections& s = q.sections();
     const layout::BrickRecord& rec = s.bricks[b];

@@ -633,11 +633,7 @@ void decodeBricks(const QuadStack& q, uint64_t budget, unsigned threads, QuadSta
     const uint32_t paletteMax = s.palette.empty() ? 0 : uint32_t(s.palette.size() - 1);
     const auto widthOf = [](uint32_t m) { return m < 256u ? 1u : m < 65536u ? 2u : 4u; };
     if (voxels * widthOf(paletteMax) + count * sizeof(uint64_t) > budget) return d.brickAt.clear();
-    detail::parallelFor(count, threads, [&](uint64_t b) {
-        std::vector<uint32_t> v;
-        detail::decodeBrick(q, b, rects[b], true, v);
-        maxIndex[b] = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
-    });
+    detail::parallelFor(count, threads, [&](uint64_t b) { maxIndex[b] = detail::largestBrickIndex(q, b, rects[b]); });
     const uint32_t width = widthOf(std::max(paletteMax, *std::max_element(maxIndex.begin(), maxIndex.end())));
     if (voxels * width + count * sizeof(uint64_t) > budget) return d.brickAt.clear();
     d.indexBytes = width;

@@ -157,10 +157,7 @@ Expected<BrickPool> makeBrickPool(const QuadStack& q) {
     std::vector<uint32_t> voxels;
     uint32_t maxIndex = s.palette.empty() ? 0 : uint32_t(s.palette.size() - 1);
     QS_RETURN_IF_ERROR(checkStorageLimit(what.c_str(), pool.voxels * indexBytesFor(maxIndex)));
-    for (uint64_t b = 0; b < count; ++b) {
-        detail::decodeBrick(q, b, rects[b], false, voxels);
-        for (uint32_t v : voxels) maxIndex = std::max(maxIndex, v);
-    }
+    for (uint64_t b = 0; b < count; ++b) maxIndex = std::max(maxIndex, detail::largestBrickIndex(q, b, rects[b]));
     pool.indexBytes = indexBytesFor(maxIndex);
     QS_RETURN_IF_ERROR(checkStorageLimit(what.c_str(), pool.bytes()));
     pool.words.assign(size_t((pool.bytes() + 3) / 4), 0u);

@@ -39,5 +39,7 @@ std::vector<layout::Rect> brickRects(const QuadStack& q);
 // (w × h × depth values): x fastest, then y, then z when zFastest is false; z fastest, then
 // x, then y (each column's values consecutive) when it is true.
 void decodeBrick(const QuadStack& q, uint64_t b, const layout::Rect& rect, bool zFastest, std::vector<uint32_t>& out);
+// The largest index brick b holds (without decoding it whole: brick::largestValue).
+uint32_t largestBrickIndex(const QuadStack& q, uint64_t b, const layout::Rect& rect);
 
 }  // namespace qs::detail
