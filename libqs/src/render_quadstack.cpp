@@ -81,10 +81,13 @@ struct Level {
     uint32_t childExact = 0;  // the same as this region's own analysis found it
 };
 
-enum class Verdict : uint8_t { kEmpty, kCovered, kRefine };
+// kBrick: the ray's part in the region lies inside one brick interval in every column (the
+// levels above exact), so it is a voxel DDA over the region's box in that brick.
+enum class Verdict : uint8_t { kEmpty, kCovered, kRefine, kBrick };
 struct Analysis {
     Verdict verdict = Verdict::kEmpty;
-    uint32_t attr = 0;   // kCovered: palette index
+    uint32_t attr = 0;   // kCovered: palette index; kBrick: the brick interval's Attr
+    uint32_t node = 0;   // kBrick: the node whose gstack holds the interval
     uint32_t exact = 0;  // leading exact levels over the region
     // kRefine: when the region holds only terminals lo..hi of exact level `walkLevel`
     // (kNoLevel otherwise), its columns can be walked at that level alone.
@@ -321,6 +324,77 @@ private:
         return marchBrick(r, rec, x, y, p0, p1, sink,
                           [&](uint32_t z) { return view.sample(x - rect.x0, y - rect.y0, z); });
     }
+    // The ray over [a, b) in region R, inside brick interval `attr` of node n in every
+    // column of R: a voxel DDA over R × the brick's z range, as the dense DDA meets the
+    // voxels (the same pieces, keyed by palette index). Before the first shown piece the
+    // columns that the shown extent proves empty are crossed first.
+    template <typename Sink>
+    bool brickDda(const Ray& r, uint32_t n, uint32_t attr, const Rect& R, float a, float b, Sink& sink) const {
+        if (!sink.started()) a = firstColumnMayShow(r, R, a, b);
+        if (!(a < b)) return false;
+        const Rect& rect = mNodeRects[n];
+        const auto& sec = mQs->sections();
+        const uint32_t bi = attr - layout::kBrickAttr;
+        const layout::BrickRecord& rec = sec.bricks[bi];
+        const int64_t b0[3] = {R.x0, R.y0, std::max<int64_t>(rec.z0, mClip.z0)};
+        const int64_t b1[3] = {int64_t(R.x0) + R.w, int64_t(R.y0) + R.h,
+                               std::min<int64_t>(int64_t(rec.z0) + rec.depth, mClip.z1)};
+        if (b0[2] >= b1[2]) return false;
+        auto texelOf = [&](uint32_t i) { return i < mTexels.size() ? mTexels[i] : TfTexel{}; };
+        if (mPool) {
+            const uint64_t base = mPool->brickAt[bi];
+            const uint64_t w = rect.w, d = rec.depth;
+            auto at = [&](int64_t x, int64_t y, int64_t z) {
+                return base + (uint64_t(y - rect.y0) * w + uint64_t(x - rect.x0)) * d + uint64_t(z - rec.z0);
+            };
+            const uint8_t* pool = mPool->pool.data();
+            switch (mPool->indexBytes) {
+                case 1:
+                    return voxelDda(r, b0, b1, a, b, sink, [&](int64_t x, int64_t y, int64_t z) { return uint32_t(pool[at(x, y, z)]); },
+                                    texelOf);
+                case 2:
+                    return voxelDda(r, b0, b1, a, b, sink,
+                                    [&](int64_t x, int64_t y, int64_t z) {
+                                        uint16_t v;
+                                        std::memcpy(&v, pool + 2 * at(x, y, z), 2);
+                                        return uint32_t(v);
+                                    },
+                                    texelOf);
+                default:
+                    return voxelDda(r, b0, b1, a, b, sink,
+                                    [&](int64_t x, int64_t y, int64_t z) {
+                                        uint32_t v;
+                                        std::memcpy(&v, pool + 4 * at(x, y, z), 4);
+                                        return v;
+                                    },
+                                    texelOf);
+            }
+        }
+        const detail::brick::BrickView view(sec.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, mQs->type());
+        return voxelDda(r, b0, b1, a, b, sink,
+                        [&](int64_t x, int64_t y, int64_t z) {
+                            return view.sample(uint32_t(x - rect.x0), uint32_t(y - rect.y0), uint32_t(z - rec.z0));
+                        },
+                        texelOf);
+    }
+    // The t where the ray over [a, b) enters the first column of R that the shown extent
+    // does not prove empty (b when there is none; a without an extent).
+    float firstColumnMayShow(const Ray& r, const Rect& R, float a, float b) const {
+        if (!mEnv) return a;
+        int64_t c[2] = {std::clamp<int64_t>(slabAfter(r, 0, a), R.x0, int64_t(R.x0) + R.w - 1),
+                        std::clamp<int64_t>(slabAfter(r, 1, a), R.y0, int64_t(R.y0) + R.h - 1)};
+        float t = a;
+        for (;;) {
+            const float ex = slabExit(r, 0, c[0]), ey = slabExit(r, 1, c[1]);
+            const float te = std::min(std::min(ex, ey), b);
+            if (te > t && mayShowColumn(r, uint32_t(c[0]), uint32_t(c[1]), t, te)) return t;
+            if (te >= b) return b;
+            const int axis = ex == te ? 0 : 1;
+            c[axis] += r.pos[axis] ? 1 : -1;
+            if (c[0] < R.x0 || c[0] >= int64_t(R.x0) + R.w || c[1] < R.y0 || c[1] >= int64_t(R.y0) + R.h) return b;
+            t = te;
+        }
+    }
     // The march of walkBrick; valueAt(z) is the brick's voxel at brick-relative z.
     template <typename Sink, typename ValueAt>
     bool marchBrick(const Ray& r, const layout::BrickRecord& rec, uint32_t x, uint32_t y, float p0, float p1,
@@ -401,7 +475,11 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
             below = top;
         }
         if (shown) {
-            if (certain && touched == 1 && firstCovers && !mSurface && !layout::isBrickAttr(mIv[lo].attr)) {
+            if (certain && touched == 1 && firstCovers && layout::isBrickAttr(mIv[lo].attr)) {
+                out.verdict = Verdict::kBrick;
+                out.attr = mIv[lo].attr;
+                out.node = n;
+            } else if (certain && touched == 1 && firstCovers && !mSurface) {
                 out.verdict = Verdict::kCovered;
                 out.attr = mIv[lo].attr;
             } else {
@@ -593,6 +671,8 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
             if (walkColumns(r, lv, k, D, j0, span, t, tExit, sink)) return;
         } else if (an.verdict == Verdict::kCovered) {
             if (sink.add(an.attr, mTexels[an.attr], t, tExit, [] { return kNoAxis; })) return;
+        } else if (an.verdict == Verdict::kBrick) {
+            if (brickDda(r, an.node, an.attr, R, t, tExit, sink)) return;
         }
         // Advance past R: up to the level that contains the rest of the ray, then into its child.
         t = tExit;
