@@ -33,17 +33,38 @@ struct QuadStackRenderer::Decoded {
 };
 
 // The shown extent (qs/render.h): level 0 per column, level k per 2^k × 2^k columns;
-// [lo, hi) of voxel z, lo >= hi where nothing is shown.
+// [lo, hi) of voxel z, lo >= hi where nothing is shown; both in one word (two 16-bit
+// halves where the depth is below 2^16, else two 32-bit ones), so a texel is one load.
 struct QuadStackRenderer::Envelope {
     std::vector<uint8_t> shown;  // the key: per palette index, whether it is shown
     struct Level {
         uint32_t w = 0, h = 0;
-        std::vector<uint32_t> lo, hi;
+        std::vector<uint32_t> narrow;  // lo | hi << 16, when the depth is below 2^16
+        std::vector<uint64_t> wide;    // lo | hi << 32, otherwise
+        void assign(uint32_t width, uint32_t height, bool isWide) {
+            w = width, h = height;
+            const size_t n = size_t(uint64_t(w) * h);
+            if (isWide)
+                wide.assign(n, 0xFFFFFFFFull);  // lo = UINT32_MAX, hi = 0: empty
+            else
+                narrow.assign(n, 0xFFFFu);
+        }
+        std::pair<uint32_t, uint32_t> at(size_t n) const {
+            if (!narrow.empty()) return {narrow[n] & 0xFFFFu, narrow[n] >> 16};
+            return {uint32_t(wide[n]), uint32_t(wide[n] >> 32)};
+        }
+        void set(size_t n, uint32_t lo, uint32_t hi) {
+            if (!narrow.empty())
+                narrow[n] = std::min<uint32_t>(lo, 0xFFFFu) | hi << 16;
+            else
+                wide[n] = lo | uint64_t(hi) << 32;
+        }
+        uint64_t bytes() const { return 4 * uint64_t(narrow.size()) + 8 * uint64_t(wide.size()); }
     };
     std::vector<Level> levels;
     uint64_t bytes() const {
         uint64_t n = shown.size();
-        for (const Level& l : levels) n += 8 * uint64_t(l.lo.size());
+        for (const Level& l : levels) n += l.bytes();
         return n;
     }
 };
@@ -141,16 +162,16 @@ public:
         uint32_t lo = UINT32_MAX, hi = 0;
         for (uint32_t ty = ty0; ty <= ty1; ++ty)
             for (uint32_t tx = tx0; tx <= tx1; ++tx) {
-                const size_t n = size_t(ty) * L.w + tx;
-                lo = std::min(lo, L.lo[n]), hi = std::max(hi, L.hi[n]);
+                const auto [l, h] = L.at(size_t(ty) * L.w + tx);
+                lo = std::min(lo, l), hi = std::max(hi, h);
             }
         return zRangeMeets(r, a, b, lo, hi);
     }
     bool mayShowColumn(const Ray& r, uint32_t x, uint32_t y, float a, float b) const {
         if (!mEnv) return true;
         const QuadStackRenderer::Envelope::Level& L = mEnv->levels[0];
-        const size_t n = size_t(y) * L.w + x;
-        return zRangeMeets(r, a, b, L.lo[n], L.hi[n]);
+        const auto [lo, hi] = L.at(size_t(y) * L.w + x);
+        return zRangeMeets(r, a, b, lo, hi);
     }
     // The start of the ray's range after the prefix that the shown extent proves empty: a
     // 2D walk of the extent's pyramid along the ray (Tevs et al. 2008's maximum mipmaps,
@@ -160,27 +181,37 @@ public:
     // (or after a bounded number of steps, where the traversal takes over at the same t).
     float skipEmptyPrefix(const Ray& r, float t, float tOut) const {
         // From the entry column up: a ray that meets something shown at once (a solid side)
-        // pays one test.
+        // pays one test. The texel (tx, ty) of level k is the one the ray is in just after
+        // t (its entry crossings at or before t, its exits after): a step leaves it through
+        // the face of the earlier exit (both at a corner), a finer level takes the child on
+        // the ray's side of the split planes, a coarser one the parent.
         const uint32_t top = uint32_t(mEnv->levels.size()) - 1;
         uint32_t k = 0;
+        int64_t tx = std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1);
+        int64_t ty = std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1);
         for (uint32_t step = 0; step < 4096 && t < tOut; ++step) {
-            const uint32_t x = uint32_t(std::clamp<int64_t>(slabAfter(r, 0, t), 0, int64_t(mDims.w) - 1));
-            const uint32_t y = uint32_t(std::clamp<int64_t>(slabAfter(r, 1, t), 0, int64_t(mDims.h) - 1));
             const QuadStackRenderer::Envelope::Level& L = mEnv->levels[k];
-            const uint32_t tx = x >> k, ty = y >> k;
-            const int64_t x0 = int64_t(tx) << k, y0 = int64_t(ty) << k;
+            const int64_t x0 = tx << k, y0 = ty << k;
             const int64_t x1 = std::min<int64_t>(x0 + (int64_t(1) << k), mDims.w);
             const int64_t y1 = std::min<int64_t>(y0 + (int64_t(1) << k), mDims.h);
-            const float tExit = std::min(std::min(rangeExit(r, 0, x0, x1), rangeExit(r, 1, y0, y1)), tOut);
-            const size_t n = size_t(ty) * L.w + tx;
-            if (zRangeMeets(r, t, tExit, L.lo[n], L.hi[n])) {
+            const float ex = rangeExit(r, 0, x0, x1), ey = rangeExit(r, 1, y0, y1);
+            const float tExit = std::min(std::min(ex, ey), tOut);
+            const auto [lo, hi] = L.at(size_t(ty) * L.w + size_t(tx));
+            if (zRangeMeets(r, t, tExit, lo, hi)) {
                 if (k == 0) return t;
                 --k;
+                const int64_t mx = x0 + (int64_t(1) << k), my = y0 + (int64_t(1) << k);
+                tx = 2 * tx + (mx < x1 && (r.pos[0] ? planeT(r, 0, mx) <= t : planeT(r, 0, mx) > t));
+                ty = 2 * ty + (my < y1 && (r.pos[1] ? planeT(r, 1, my) <= t : planeT(r, 1, my) > t));
                 continue;
             }
             if (!(tExit > t)) return t;
             t = tExit;
-            if (k < top) ++k;
+            if (!(t < tOut)) return t;
+            if (ex == tExit) tx += r.pos[0] ? 1 : -1;
+            if (ey == tExit) ty += r.pos[1] ? 1 : -1;
+            if (tx < 0 || ty < 0 || tx >= int64_t(L.w) || ty >= int64_t(L.h)) return t;
+            if (k < top) ++k, tx >>= 1, ty >>= 1;
         }
         return t;
     }
@@ -789,10 +820,9 @@ std::shared_ptr<QuadStackRenderer::Envelope> buildEnvelope(const QuadStack& q, c
         while (top > z && !isShown(top - 1)) --top;
         lo = std::min(lo, z), hi = std::max(hi, top);
     };
+    const bool wide = dims.d > 0xFFFFu;
     Envelope::Level l0;
-    l0.w = dims.w, l0.h = dims.h;
-    l0.lo.assign(size_t(uint64_t(dims.w) * dims.h), UINT32_MAX);
-    l0.hi.assign(l0.lo.size(), 0);
+    l0.assign(dims.w, dims.h, wide);
     // Work items: bands of at most kBandRows rows of a leaf (a volume of one leaf is still
     // built on every thread).
     constexpr uint32_t kBandRows = 16;
@@ -855,21 +885,21 @@ std::shared_ptr<QuadStackRenderer::Envelope> buildEnvelope(const QuadStack& q, c
                         }
                     }
                 }
-                const size_t n = size_t(y) * dims.w + x;
-                l0.lo[n] = lo, l0.hi[n] = hi;
+                if (lo < hi) l0.set(size_t(y) * dims.w + x, lo, hi);
             }
     });
     env->levels.push_back(std::move(l0));
     while (env->levels.back().w > 1 || env->levels.back().h > 1) {
         const Envelope::Level& f = env->levels.back();
         Envelope::Level c;
-        c.w = (f.w + 1) / 2, c.h = (f.h + 1) / 2;
-        c.lo.assign(size_t(uint64_t(c.w) * c.h), UINT32_MAX);
-        c.hi.assign(c.lo.size(), 0);
+        c.assign((f.w + 1) / 2, (f.h + 1) / 2, wide);
         for (uint32_t y = 0; y < f.h; ++y)
             for (uint32_t x = 0; x < f.w; ++x) {
-                const size_t from = size_t(y) * f.w + x, to = size_t(y / 2) * c.w + x / 2;
-                c.lo[to] = std::min(c.lo[to], f.lo[from]), c.hi[to] = std::max(c.hi[to], f.hi[from]);
+                const size_t to = size_t(y / 2) * c.w + x / 2;
+                const auto [flo, fhi] = f.at(size_t(y) * f.w + x);
+                if (flo >= fhi) continue;
+                const auto [clo, chi] = c.at(to);
+                c.set(to, std::min(clo, flo), std::max(chi, fhi));
             }
         env->levels.push_back(std::move(c));
     }
@@ -899,7 +929,9 @@ Expected<QuadStackRenderer> QuadStackRenderer::create(const QuadStack& q, const 
     QuadStackRenderer r;
     r.mQs = &q;
     const uint64_t columns = uint64_t(q.dims().w) * q.dims().h;
-    if (columns && columns <= options.shownExtentBytes / 11) r.mEnvelopes = std::make_shared<EnvelopeCache>();
+    // 4 bytes a column (8 from a depth of 2^16), a third more for the pyramid, with margin.
+    const uint64_t perColumn = q.dims().d > 0xFFFFu ? 11 : 6;
+    if (columns && columns <= options.shownExtentBytes / perColumn) r.mEnvelopes = std::make_shared<EnvelopeCache>();
     if (options.decodedBytes) {
         auto d = std::make_shared<Decoded>();
         QS_ASSIGN_OR_RETURN(d->heightfields, detail::decodeHeightfields(q, options.decodedBytes, threads));

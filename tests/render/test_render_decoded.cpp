@@ -142,7 +142,7 @@ TEST(RenderShownExtent, BuiltAtTheFirstRenderAndPerShownSet) {
     ASSERT_TRUE(with.render(s));
     ASSERT_TRUE(without.render(s));
     const uint64_t columns = uint64_t(q.dims().w) * q.dims().h;
-    EXPECT_GE(with.envelopeBytes(), 8 * columns);
+    EXPECT_GE(with.envelopeBytes(), 4 * columns);
     EXPECT_EQ(without.envelopeBytes(), 0u);
     for (uint32_t v : q.sections().palette) s.tf.hide(v);
     const auto blank = with.render(s);
@@ -151,6 +151,50 @@ TEST(RenderShownExtent, BuiltAtTheFirstRenderAndPerShownSet) {
     const auto dense = renderRepresentation("terrain2", "dense").render(s);
     ASSERT_TRUE(dense);
     EXPECT_EQ(compareImages(*blank, dense->image, 0.0f, 0.0f).pixels, 0u);
+}
+
+}  // namespace
+}  // namespace qs::test
+
+namespace qs::test {
+namespace {
+
+// A depth of 2^16 and more keeps the extent in 32-bit halves: a tall, narrow volume whose
+// layer boundaries lie above z = 65535 (hidden air, a shown layer between two
+// heightfields, a shown base below). Views of the layer from around and below, and both
+// modes, equal dense.
+TEST(RenderShownExtent, DepthBeyond16BitsEqualsDense) {
+    constexpr uint32_t W = 6, H = 5, D = 66000;
+    Volume v = Volume::create({{W, H, D}, AttrType::kU8, std::nullopt}).value();
+    for (uint32_t y = 0; y < H; ++y)
+        for (uint32_t x = 0; x < W; ++x) {
+            const uint32_t mid = 65540 + 3 * x + 2 * y, top = 65600 + 7 * x + 5 * y;
+            for (uint32_t z = 0; z < D; ++z) v.set(x, y, z, z < 100 ? 1 : z < mid ? 0 : z < top ? 2 : 0);
+        }
+    const QuadStack q = buildQuadStack(v.view()).value();
+    const QuadStackRenderer caster = QuadStackRenderer::create(q).value();
+    const std::unique_ptr<convert::Representation> dense = convert::makeRepresentation("dense").value();
+    ASSERT_TRUE(dense->build(v));
+    uint64_t shown = 0;
+    const std::array<std::array<double, 3>, 5> eyes = {{{40, 30, 65620}, {-20, 25, 65590}, {3, -30, 65700},
+                                                        {50, -40, 65500}, {3.2, 2.6, 65000}}};
+    for (uint32_t view = 0; view < eyes.size(); ++view)
+        for (RenderMode mode : {RenderMode::kSurface, RenderMode::kComposite}) {
+            RenderSettings s;
+            s.width = 24, s.height = 32, s.threads = 1, s.mode = mode;
+            s.tf = TransferFunction::fromAttributes({}, std::nullopt);
+            s.tf.hide(0);
+            if (mode == RenderMode::kComposite) ASSERT_TRUE(s.tf.setOpacity(2, 0.05f));
+            s.camera.eye = eyes[view];
+            s.camera.target = {3, 2.5, 65580};
+            const auto want = dense->render(s);
+            const auto got = caster.render(s);
+            ASSERT_TRUE(want && got);
+            for (float z : want->image.depth) shown += std::isfinite(z);
+            EXPECT_EQ(compareImages(*got, want->image, 0.0f, 0.0f).pixels, 0u) << "view " << view;
+        }
+    EXPECT_GT(shown, 0u);
+    EXPECT_GE(caster.envelopeBytes(), 8u * W * H);
 }
 
 }  // namespace

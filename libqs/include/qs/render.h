@@ -356,8 +356,8 @@ struct Image {
 struct RendererOptions {
     unsigned threads = 0;                      // for the mipmaps and the decoding; 0: all cores
     uint64_t decodedBytes = uint64_t(1) << 30;  // budget of the decoded copies; 0: none
-    // Budget of the shown extent (below; 8 bytes a column and a third more for its
-    // pyramid); none where it would need more, or with 0.
+    // Budget of the shown extent (below; 4 bytes a column, 8 from a depth of 2^16, and a
+    // third more for its pyramid); none where it would need more, or with 0.
     uint64_t shownExtentBytes = uint64_t(1) << 30;
 };
 
