@@ -296,6 +296,9 @@ private:
     template <typename Sink>
     bool walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a, float b,
                      Sink& sink) const;
+    template <typename Sink>
+    bool walkBands(const Ray& r, Level* lv, uint32_t k, uint32_t D, const Analysis& an, float a, float b,
+                   Sink& sink) const;
     // Fills lv[d + 1 ..] with the real nodes below lv[d] that contain column (x, y); returns
     // the depth of the leaf reached.
     uint32_t pathToLeaf(Level* lv, uint32_t d, uint32_t x, uint32_t y) const {
@@ -630,6 +633,42 @@ bool Caster::walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32
     }
 }
 
+// A region that terminals walkLo..walkHi of level walkLevel decide (Analysis): where the
+// ray's z lies above the highest bottom and below the lowest top of one of them over the
+// region (the mipmaps' bounds), every voxel it meets is in that interval, so that part is
+// one piece (a brick's: a voxel DDA); only the parts near the boundaries are walked column
+// by column. A piece split
+// where the dense DDA's is not merges again in the sink (same key, contiguous t), and every
+// end of a band is a plane crossing, so the pieces are the dense DDA's.
+template <typename Sink>
+bool Caster::walkBands(const Ray& r, Level* lv, uint32_t k, uint32_t D, const Analysis& an, float a, float b,
+                       Sink& sink) const {
+    const Rect& R = lv[k].rect;
+    const Span span{an.walkLo, an.walkHi};
+    const uint32_t j = an.walkLevel, ib = mNodes[lv[j].node].firstInterval;
+    const bool up = r.pos[2];
+    HfCache<MinMax> ranges;
+    float t = a;
+    for (uint32_t s = 0; s <= an.walkHi - an.walkLo && t < b; ++s) {
+        const uint32_t i = up ? an.walkLo + s : an.walkHi - s;
+        const uint32_t lo = i > ib ? topRange(i - 1, lv, R, ranges).max : 0;  // the band [lo, hi) of z
+        const uint32_t hi = topRange(i, lv, R, ranges).min;
+        if (lo >= hi) continue;
+        const float c0 = std::max(t, planeT(r, 2, up ? lo : hi)), c1 = std::min(b, planeT(r, 2, up ? hi : lo));
+        if (!(c1 > c0)) continue;
+        if (c0 > t && walkColumns(r, lv, k, D, j, span, t, c0, sink)) return true;
+        const uint32_t attr = mIv[i].attr;
+        if (layout::isBrickAttr(attr)) {
+            if (brickDda(r, lv[j].node, attr, R, c0, c1, sink)) return true;
+        } else if (sink.add(attr, mTexels[attr], c0, c1, [&] {
+                return voxelEntryAxis(r, slabAfter(r, 0, c0), slabAfter(r, 1, c0), slabAfter(r, 2, c0), c0);
+            }))
+            return true;
+        t = c1;
+    }
+    return t < b && walkColumns(r, lv, k, D, j, span, t, b, sink);
+}
+
 template <typename Sink>
 void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
     Level lv[kMaxLevels];
@@ -696,10 +735,11 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
                 descend();
                 continue;
             }
-            Span span;
-            uint32_t j0 = an.exact;
-            if (levelWalk) j0 = an.walkLevel, span = {an.walkLo, an.walkHi};
-            if (walkColumns(r, lv, k, D, j0, span, t, tExit, sink)) return;
+            if (levelWalk) {
+                if (walkBands(r, lv, k, D, an, t, tExit, sink)) return;
+            } else if (walkColumns(r, lv, k, D, an.exact, Span{}, t, tExit, sink)) {
+                return;
+            }
         } else if (an.verdict == Verdict::kCovered) {
             if (sink.add(an.attr, mTexels[an.attr], t, tExit, [] { return kNoAxis; })) return;
         } else if (an.verdict == Verdict::kBrick) {
