@@ -1035,8 +1035,19 @@ inline uint32_t searchRuns(const uint8_t* runs, uint32_t valueBits, uint32_t top
 }  // namespace
 
 uint32_t BrickView::runValue(uint32_t x, uint32_t y, uint32_t z) const {
+    // The runs of the column's group of columns, fetched while its counts are summed: a
+    // random query then waits for one miss in the runs, not for the counts before it.
+    const uint64_t column = uint64_t(y) * mDims.w + x, g = column / kGroupBlocks;
+    {
+        const uint32_t runBits = mBits + mTopBits;
+        const uint64_t a = loadOffset(mOffsets + mOffsetBytes * g, mOffsetBytes);
+        const uint64_t b = loadOffset(mOffsets + mOffsetBytes * (g + 1), mOffsetBytes);
+        const uint8_t* p = mFields + (a * runBits) / 8;
+        const uint8_t* e = mFields + std::min<uint64_t>((b * runBits + 7) / 8, (a * runBits) / 8 + 16 * 64);
+        for (; p < e; p += 64) __builtin_prefetch(p);
+    }
     uint64_t count = 0;
-    const uint64_t first = firstRun(uint64_t(y) * mDims.w + x, count);
+    const uint64_t first = firstRun(column, count);
     return searchRuns(mFields, mBits, mTopBits, first, count, z);
 }
 
