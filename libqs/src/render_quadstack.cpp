@@ -80,12 +80,11 @@ using namespace detail::render;
 using layout::Rect;
 
 constexpr uint32_t kMaxLevels = 34;    // real and virtual depth <= 32 for 32-bit dims
-// Regions of at most 16 × 16 columns are walked column by column (from the deciding level
-// when one gstack level decides them): below that size, analysing the children costs more
-// than the empty space it can prove (measured on the battery family, composite mode).
+// Regions of at most 16 × 16 columns are walked level by level and, near the layer
+// boundaries, column by column (walkRegion): below that size, analysing the children
+// costs more than the empty space it can prove (measured on the battery family, composite
+// mode).
 constexpr uint32_t kColumnRegion = 16;
-constexpr uint32_t kLevelWalkRegion = kColumnRegion;
-constexpr uint32_t kNoLevel = 0xFFFFFFFFu;
 constexpr float kSlabMargin = 1.0f / 64.0f;  // voxels; the z of a crossing is off by far less
 
 inline uint32_t ceilLog2(uint32_t n) { return n <= 1 ? 0 : 32u - uint32_t(__builtin_clz(n - 1)); }
@@ -110,9 +109,6 @@ struct Analysis {
     uint32_t attr = 0;   // kCovered: palette index; kBrick: the brick interval's Attr
     uint32_t node = 0;   // kBrick: the node whose gstack holds the interval
     uint32_t exact = 0;  // leading exact levels over the region
-    // kRefine: when the region holds only terminals lo..hi of exact level `walkLevel`
-    // (kNoLevel otherwise), its columns can be walked at that level alone.
-    uint32_t walkLevel = kNoLevel, walkLo = 0, walkHi = 0;
 };
 
 // The last results for a few heightfield records, during one region analysis or one column
@@ -297,8 +293,7 @@ private:
     bool walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a, float b,
                      Sink& sink) const;
     template <typename Sink>
-    bool walkBands(const Ray& r, Level* lv, uint32_t k, uint32_t D, const Analysis& an, float a, float b,
-                   Sink& sink) const;
+    bool walkRegion(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j, float a, float b, Sink& sink) const;
     // Fills lv[d + 1 ..] with the real nodes below lv[d] that contain column (x, y); returns
     // the depth of the leaf reached.
     uint32_t pathToLeaf(Level* lv, uint32_t d, uint32_t x, uint32_t y) const {
@@ -483,10 +478,6 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
             ib, ie, [&](uint32_t i) { return int64_t(topRange(i, lv, R, ranges).max) > wLo; });
         if (lo == ie) return out;  // nothing reaches the window (only in a damaged tree)
         MinMax below = lo > ib ? topRange(lo - 1, lv, R, ranges) : MinMax{0, 0};
-        // A region that one level decides (only terminals touched, the levels above exact)
-        // and that is small enough is walked at that level alone, so it pays to learn the
-        // whole touched range; otherwise the first shown terminal settles it.
-        const bool levelWalk = certain && R.w <= kLevelWalkRegion && R.h <= kLevelWalkRegion;
         uint32_t touched = 0;
         bool wildcard = false, shown = false, firstCovers = false;
         int64_t nLo = INT64_MAX, nHi = INT64_MIN;
@@ -499,12 +490,12 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
             const uint32_t attr = mIv[i].attr;
             if (attr == layout::kWildcard) {
                 wildcard = true;
-                if (shown) break;  // no level walk
+                if (shown) break;
                 nLo = std::min(nLo, std::max<int64_t>(wLo, below.min));
                 nHi = std::max(nHi, std::min<int64_t>(wHi, int64_t(top.max) - 1));
             } else if (layout::isBrickAttr(attr) || mTexels[attr].k != 0.0f) {
                 shown = true;
-                if (wildcard || !levelWalk || (touched == 1 && covers)) break;
+                break;  // the first shown terminal settles it
             }
             below = top;
         }
@@ -518,9 +509,6 @@ Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, 
                 out.attr = mIv[lo].attr;
             } else {
                 out.verdict = Verdict::kRefine;
-                // Only terminals of this level, exactly below the levels above: the region
-                // can be walked column by column at this level alone.
-                if (levelWalk && !wildcard) out.walkLevel = j, out.walkLo = lo, out.walkHi = lo + touched - 1;
             }
             return out;
         }
@@ -633,37 +621,54 @@ bool Caster::walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32
     }
 }
 
-// A region that terminals walkLo..walkHi of level walkLevel decide (Analysis): where the
-// ray's z lies above the highest bottom and below the lowest top of one of them over the
-// region (the mipmaps' bounds), every voxel it meets is in that interval, so that part is
-// one piece (a brick's: a voxel DDA); only the parts near the boundaries are walked column
-// by column. A piece split
-// where the dense DDA's is not merges again in the sink (same key, contiguous t), and every
-// end of a band is a plane crossing, so the pieces are the dense DDA's.
+// A small region from gstack level j on (the levels above resolved for the ray over
+// [a, b) in every column of R): where the ray's z lies above the highest bottom and below
+// the lowest top of one of level j's intervals over the region (the mipmaps' bounds),
+// every voxel it meets is in that interval, so that part is one piece (a brick's: a voxel
+// DDA), or, for a wildcard, the same walk one level down; only the parts near the
+// boundaries are walked column by column. A piece split where the dense DDA's is not
+// merges again in the sink (same key, contiguous t), and every end of a part is a plane
+// crossing, so the pieces are the dense DDA's.
 template <typename Sink>
-bool Caster::walkBands(const Ray& r, Level* lv, uint32_t k, uint32_t D, const Analysis& an, float a, float b,
-                       Sink& sink) const {
+bool Caster::walkRegion(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j, float a, float b,
+                        Sink& sink) const {
+    const uint32_t last = std::min(k, D);
+    while (j <= last && mNodes[lv[j].node].firstInterval == mNodes[lv[j].node + 1].firstInterval) ++j;
+    if (j > last) return walkColumns(r, lv, k, D, j, Span{}, a, b, sink);  // the columns' own paths, if any
     const Rect& R = lv[k].rect;
-    const Span span{an.walkLo, an.walkHi};
-    const uint32_t j = an.walkLevel, ib = mNodes[lv[j].node].firstInterval;
-    const bool up = r.pos[2];
+    const uint32_t n = lv[j].node, ib = mNodes[n].firstInterval, ie = mNodes[n + 1].firstInterval;
+    const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
+    const int64_t wLo = std::max<int64_t>(int64_t(std::floor(std::max(std::min(za, zb) - kSlabMargin, -1.0f))), mClip.z0);
+    const int64_t wHi = std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, kMaxPosition))),
+                                          int64_t(mClip.z1) - 1);
     HfCache<MinMax> ranges;
+    const uint32_t lo = detail::firstIntervalAbove(
+        ib, ie, [&](uint32_t i) { return int64_t(topRange(i, lv, R, ranges).max) > wLo; });
+    if (lo == ie) return false;  // nothing reaches the window (only in a damaged tree)
+    uint32_t hi = lo;
+    for (uint32_t i = lo + 1; i < ie && int64_t(topRange(i - 1, lv, R, ranges).min) <= wHi; ++i) hi = i;
+    const Span span{lo, hi};
+    const bool up = r.pos[2];
     float t = a;
-    for (uint32_t s = 0; s <= an.walkHi - an.walkLo && t < b; ++s) {
-        const uint32_t i = up ? an.walkLo + s : an.walkHi - s;
-        const uint32_t lo = i > ib ? topRange(i - 1, lv, R, ranges).max : 0;  // the band [lo, hi) of z
-        const uint32_t hi = topRange(i, lv, R, ranges).min;
-        if (lo >= hi) continue;
-        const float c0 = std::max(t, planeT(r, 2, up ? lo : hi)), c1 = std::min(b, planeT(r, 2, up ? hi : lo));
+    for (uint32_t s = 0; s <= hi - lo && t < b; ++s) {
+        const uint32_t i = up ? lo + s : hi - s;
+        const uint32_t zLo = i > ib ? topRange(i - 1, lv, R, ranges).max : 0;  // the part [zLo, zHi) of z
+        const uint32_t zHi = topRange(i, lv, R, ranges).min;
+        if (zLo >= zHi) continue;
+        const float c0 = std::max(t, planeT(r, 2, up ? zLo : zHi)), c1 = std::min(b, planeT(r, 2, up ? zHi : zLo));
         if (!(c1 > c0)) continue;
         if (c0 > t && walkColumns(r, lv, k, D, j, span, t, c0, sink)) return true;
         const uint32_t attr = mIv[i].attr;
-        if (layout::isBrickAttr(attr)) {
-            if (brickDda(r, lv[j].node, attr, R, c0, c1, sink)) return true;
+        if (attr == layout::kWildcard) {
+            if (j < last ? walkRegion(r, lv, k, D, j + 1, c0, c1, sink) : walkColumns(r, lv, k, D, j + 1, Span{}, c0, c1, sink))
+                return true;
+        } else if (layout::isBrickAttr(attr)) {
+            if (brickDda(r, n, attr, R, c0, c1, sink)) return true;
         } else if (sink.add(attr, mTexels[attr], c0, c1, [&] {
-                return voxelEntryAxis(r, slabAfter(r, 0, c0), slabAfter(r, 1, c0), slabAfter(r, 2, c0), c0);
-            }))
+                       return voxelEntryAxis(r, slabAfter(r, 0, c0), slabAfter(r, 1, c0), slabAfter(r, 2, c0), c0);
+                   })) {
             return true;
+        }
         t = c1;
     }
     return t < b && walkColumns(r, lv, k, D, j, span, t, b, sink);
@@ -729,17 +734,14 @@ void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
         if (sink.started() || mayShow(r, R, t, tExit)) an = analyse(r, lv, k, D, t, tExit);
         lv[k].childExact = an.exact;
         if (an.verdict == Verdict::kRefine) {
-            const bool levelWalk = an.walkLevel != kNoLevel && R.w <= kLevelWalkRegion && R.h <= kLevelWalkRegion;
             const bool small = R.w <= kColumnRegion && R.h <= kColumnRegion;
-            if (!levelWalk && !small && k + 1 < kMaxLevels) {
+            if (!small && k + 1 < kMaxLevels) {
                 descend();
                 continue;
             }
-            if (levelWalk) {
-                if (walkBands(r, lv, k, D, an, t, tExit, sink)) return;
-            } else if (walkColumns(r, lv, k, D, an.exact, Span{}, t, tExit, sink)) {
+            if (small ? walkRegion(r, lv, k, D, an.exact, t, tExit, sink)
+                      : walkColumns(r, lv, k, D, an.exact, Span{}, t, tExit, sink))
                 return;
-            }
         } else if (an.verdict == Verdict::kCovered) {
             if (sink.add(an.attr, mTexels[an.attr], t, tExit, [] { return kNoAxis; })) return;
         } else if (an.verdict == Verdict::kBrick) {
