@@ -94,11 +94,13 @@ inline uint32_t ceilLog2(uint32_t n) { return n <= 1 ? 0 : 32u - uint32_t(__buil
 // wildcard of that level in every column: the whole part is resolved below, and the
 // analysis and the column walks can start at level j + 1. A subregion's ray part is a
 // sub-range of its parent's, so exactness passes down to children.
+// Left uninitialised (a ray's path array is not cleared): descend() and pathToLeaf() set
+// what they reach.
 struct Level {
     Rect rect;
-    uint32_t node = 0;        // the deepest real node whose rectangle contains rect
-    uint32_t exact = 0;       // leading exact gstack levels, from the parent's analysis
-    uint32_t childExact = 0;  // the same as this region's own analysis found it
+    uint32_t node;        // the deepest real node whose rectangle contains rect
+    uint32_t exact;       // leading exact gstack levels, from the parent's analysis
+    uint32_t childExact;  // the same as this region's own analysis found it
 };
 
 // kBrick: the ray's part in the region lies inside one brick interval in every column (the
@@ -677,7 +679,7 @@ bool Caster::walkRegion(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_
 template <typename Sink>
 void Caster::cast(const Ray& r, const RayRange& rr, Sink& sink) const {
     Level lv[kMaxLevels];
-    lv[0].rect = {0, 0, mDims.w, mDims.h};
+    lv[0] = {{0, 0, mDims.w, mDims.h}, 0, 0, 0};
     uint32_t k = 0, D = 0;
     const float tOut = rr.tOut;
     float t = mEnv ? skipEmptyPrefix(r, rr.tIn, tOut) : rr.tIn;
