@@ -5,6 +5,7 @@
 // path (path[depth]); a heightfield record names the depth of its owning node, whose
 // rectangle is its domain.
 #include <algorithm>
+#include <atomic>
 #include <cstring>
 #include <mutex>
 #include <optional>
@@ -55,6 +56,7 @@ QuadStack QuadStack::fromSections(const VolumeDesc& desc, const QuadStackSection
 
 struct QuadStack::HeightBounds {
     std::once_flag once;
+    std::atomic<bool> ready{false};  // set once built: the queries' fast path skips call_once
     std::vector<uint32_t> words;  // kBoundWords per record (computeHeightBounds)
     std::vector<uint32_t> tiles;  // the texels of the records decoded to find their bounds
 };
@@ -150,8 +152,11 @@ void computeHeightBounds(const QuadStack& q, std::vector<uint32_t>& mm, std::vec
 
 const QuadStack::HeightBounds* QuadStack::heightBounds() const {
     if (!mHeightBounds) return nullptr;
-    std::call_once(mHeightBounds->once,
-                   [this] { computeHeightBounds(*this, mHeightBounds->words, mHeightBounds->tiles); });
+    if (!mHeightBounds->ready.load(std::memory_order_acquire))
+        std::call_once(mHeightBounds->once, [this] {
+            computeHeightBounds(*this, mHeightBounds->words, mHeightBounds->tiles);
+            mHeightBounds->ready.store(true, std::memory_order_release);
+        });
     return mHeightBounds.get();
 }
 
