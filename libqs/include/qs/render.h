@@ -133,6 +133,18 @@
 // it skips holds no shown voxel, so the sink gets the same shown pieces and the image is
 // the same.
 //
+// Two more CPU steps that the GLSL port does not take, each giving the pieces step 3
+// gives (a run split where the dense DDA's is not merges again in the sink: same key,
+// contiguous t; every split is at a plane crossing):
+// - In 2, a region whose ray part lies inside one brick interval in every column (the
+//   levels above exact) is a voxel DDA over the region's box in that brick (BRICK).
+// - In 2, a REFINE region of at most 16 × 16 is walked level by level from its first
+//   non-exact level j: over the window's intervals of level j, in ray order, the part of
+//   (t, tExit) where the ray's z lies at or above the interval's bottom's maximum and
+//   below its top's minimum over R (the mipmaps' bounds) is one run (a terminal), a voxel
+//   DDA (a brick), or the same walk at level j + 1 (a wildcard); only the parts between
+//   are walked column by column (3) from level j.
+//
 // Analysis of R over (a, b). The window [wLo, wHi] is the range of z slabs the ray can be
 // in: floor of z at a and b, widened by 1/64 voxel (a superset only makes verdicts more
 // cautious). Level j runs from the parent's exact count to min(k, D), over node n_j's
