@@ -367,25 +367,31 @@ private:
         const auto& sec = mQs->sections();
         const uint32_t bi = attr - layout::kBrickAttr;
         const layout::BrickRecord& rec = sec.bricks[bi];
-        const int64_t b0[3] = {R.x0, R.y0, std::max<int64_t>(rec.z0, mClip.z0)};
-        const int64_t b1[3] = {int64_t(R.x0) + R.w, int64_t(R.y0) + R.h,
-                               std::min<int64_t>(int64_t(rec.z0) + rec.depth, mClip.z1)};
-        if (b0[2] >= b1[2]) return false;
+        // The box spans the clip box's z: a voxel outside the brick's z range (only in a
+        // file whose brick misses its interval's range) adds nothing, as in walkBrick.
+        const int64_t b0[3] = {R.x0, R.y0, mClip.z0};
+        const int64_t b1[3] = {int64_t(R.x0) + R.w, int64_t(R.y0) + R.h, mClip.z1};
+        const int64_t z0 = rec.z0, z1 = int64_t(rec.z0) + rec.depth;
+        constexpr uint32_t kOutside = kNoKey - 1;  // no palette index: an empty texel
         auto texelOf = [&](uint32_t i) { return i < mTexels.size() ? mTexels[i] : TfTexel{}; };
         if (mPool) {
             const uint64_t base = mPool->brickAt[bi];
             const uint64_t w = rect.w, d = rec.depth;
             auto at = [&](int64_t x, int64_t y, int64_t z) {
-                return base + (uint64_t(y - rect.y0) * w + uint64_t(x - rect.x0)) * d + uint64_t(z - rec.z0);
+                return base + (uint64_t(y - rect.y0) * w + uint64_t(x - rect.x0)) * d + uint64_t(z - z0);
             };
             const uint8_t* pool = mPool->pool.data();
             switch (mPool->indexBytes) {
                 case 1:
-                    return voxelDda(r, b0, b1, a, b, sink, [&](int64_t x, int64_t y, int64_t z) { return uint32_t(pool[at(x, y, z)]); },
+                    return voxelDda(r, b0, b1, a, b, sink,
+                                    [&](int64_t x, int64_t y, int64_t z) {
+                                        return z < z0 || z >= z1 ? kOutside : uint32_t(pool[at(x, y, z)]);
+                                    },
                                     texelOf);
                 case 2:
                     return voxelDda(r, b0, b1, a, b, sink,
                                     [&](int64_t x, int64_t y, int64_t z) {
+                                        if (z < z0 || z >= z1) return kOutside;
                                         uint16_t v;
                                         std::memcpy(&v, pool + 2 * at(x, y, z), 2);
                                         return uint32_t(v);
@@ -394,6 +400,7 @@ private:
                 default:
                     return voxelDda(r, b0, b1, a, b, sink,
                                     [&](int64_t x, int64_t y, int64_t z) {
+                                        if (z < z0 || z >= z1) return kOutside;
                                         uint32_t v;
                                         std::memcpy(&v, pool + 4 * at(x, y, z), 4);
                                         return v;
@@ -404,7 +411,9 @@ private:
         const detail::brick::BrickView view(sec.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, mQs->type());
         return voxelDda(r, b0, b1, a, b, sink,
                         [&](int64_t x, int64_t y, int64_t z) {
-                            return view.sample(uint32_t(x - rect.x0), uint32_t(y - rect.y0), uint32_t(z - rec.z0));
+                            return z < z0 || z >= z1
+                                       ? kOutside
+                                       : view.sample(uint32_t(x - rect.x0), uint32_t(y - rect.y0), uint32_t(z - z0));
                         },
                         texelOf);
     }

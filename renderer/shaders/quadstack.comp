@@ -181,7 +181,9 @@ uvec2 topRange(uint i, uvec4 R) {
 }
 
 // --- Region analysis ----------------------------------------------------------------
-const uint kEmpty = 0u, kCovered = 1u, kRefine = 2u;
+// kBrick: the ray's part in the region lies inside one brick interval (attr) in every
+// column, the levels above exact: a voxel DDA over the region's box in that brick.
+const uint kEmpty = 0u, kCovered = 1u, kRefine = 2u, kBrick = 3u;
 struct Analysis {
     uint verdict, attr, exact, walkLevel, walkLo, walkHi;
 };
@@ -246,7 +248,10 @@ Analysis analyse(uint k, uint D, float a, float b) {
             below = top;
         }
         if (shown) {
-            if (certain && touched == 1u && firstCovers && uMode != 0u && !isBrickAttr(interval[lo].x)) {
+            if (certain && touched == 1u && firstCovers && isBrickAttr(interval[lo].x)) {
+                outA.verdict = kBrick;
+                outA.attr = interval[lo].x;
+            } else if (certain && touched == 1u && firstCovers && uMode != 0u) {
                 outA.verdict = kCovered;
                 outA.attr = interval[lo].x;
             } else {
@@ -348,6 +353,44 @@ int walkBrick(uint attr, uint x, uint y, float p0, float p1) {
         }
         if (te >= p1) return kGoOn;
         z += rPos.z ? 1 : -1;
+        t = te;
+    }
+}
+
+// The ray over [a, b) in region R, inside brick interval `attr` in every column of R: the
+// voxel DDA over R × the brick's z range (brickDda of the CPU), the voxels as the dense
+// DDA meets them. It may stop on the budget at a voxel's entry: resuming there reaches the
+// same region and goes on. kGoOn, kFinished or kSuspended.
+int brickDda(uint attr, uvec4 R, float a, float b) {
+    const uint bi = attr - kBrickAttr;
+    const uvec4 dims = brickTable[2u * bi];       // pool offset, w, h, depth
+    const uvec4 place = brickTable[2u * bi + 1u];  // z0, x0, y0
+    // The box spans the clip box's z: a voxel outside the brick's z range (only in a file
+    // whose brick misses its interval's range) adds nothing, as in walkBrick.
+    const ivec3 lo = ivec3(int(R.x), int(R.y), uClipLo.z);
+    const ivec3 hi = ivec3(int(R.x + R.z), int(R.y + R.w), uClipHi.z);
+    ivec3 p;
+    vec3 next;
+    for (int ax = 0; ax < 3; ++ax) {
+        p[ax] = clamp(slabAfter(ax, a), lo[ax], hi[ax] - 1);
+        next[ax] = slabExit(ax, p[ax]);
+    }
+    const uint slice = dims.y * dims.z;
+    float t = a;
+    for (;;) {
+        if (suspendAt(t)) return kSuspended;
+        gSteps += 2u;
+        const float te = min(min(next.x, next.y), min(next.z, b));
+        if (te > t && p.z >= int(place.x) && uint(p.z) - place.x < dims.w) {
+            const uint i = poolIndex(dims.x + uint(p.z - int(place.x)) * slice + uint(p.y - int(place.z)) * dims.y +
+                                     uint(p.x - int(place.y)));
+            if (i < uPaletteCount && sinkAdd(i, tfTexel[i], t, te, kAxisVoxel, p)) return kFinished;
+        }
+        if (te >= b) return kGoOn;
+        const int ax = next.x == te ? 0 : next.y == te ? 1 : 2;
+        p[ax] += rPos[ax] ? 1 : -1;
+        if (p[ax] < lo[ax] || p[ax] >= hi[ax]) return kGoOn;
+        next[ax] = slabExit(ax, p[ax]);
         t = te;
     }
 }
@@ -509,6 +552,9 @@ bool castRay(float tIn, float tOut) {
             if (r != kGoOn) return r == kSuspended;
         } else if (an.verdict == kCovered) {
             if (sinkAdd(an.attr, tfTexel[an.attr], t, tExit, kAxisNone, ivec3(0))) return false;
+        } else if (an.verdict == kBrick) {
+            const int r = brickDda(an.attr, R, t, tExit);
+            if (r != kGoOn) return r == kSuspended;
         }
         t = tExit;
         if (!(t < tOut)) return false;
