@@ -356,9 +356,9 @@ private:
                           [&](uint32_t z) { return view.sample(x - rect.x0, y - rect.y0, z); });
     }
     // The ray over [a, b) in region R, inside brick interval `attr` of node n in every
-    // column of R: a voxel DDA over R × the brick's z range, as the dense DDA meets the
-    // voxels (the same pieces, keyed by palette index). Before the first shown piece the
-    // columns that the shown extent proves empty are crossed first.
+    // column of R: a voxel DDA over R's columns, as the dense DDA meets the voxels (the
+    // same pieces, keyed by palette index). Before the first shown piece the columns that
+    // the shown extent proves empty are crossed first.
     template <typename Sink>
     bool brickDda(const Ray& r, uint32_t n, uint32_t attr, const Rect& R, float a, float b, Sink& sink) const {
         if (!sink.started()) a = firstColumnMayShow(r, R, a, b);
