@@ -421,13 +421,22 @@ private:
     // does not prove empty (b when there is none; a without an extent).
     float firstColumnMayShow(const Ray& r, const Rect& R, float a, float b) const {
         if (!mEnv) return a;
+        return crossColumns(r, R, a, b, [&](uint32_t x, uint32_t y, float t0, float t1) {
+            return mayShowColumn(r, x, y, t0, t1);
+        });
+    }
+    // The columns of R that the ray crosses over [a, b), in order (a 2D DDA): fn(x, y, t0,
+    // t1) for each piece of positive length, until fn returns true; returns that piece's
+    // t0, or b.
+    template <typename Fn>
+    static float crossColumns(const Ray& r, const Rect& R, float a, float b, Fn&& fn) {
         int64_t c[2] = {std::clamp<int64_t>(slabAfter(r, 0, a), R.x0, int64_t(R.x0) + R.w - 1),
                         std::clamp<int64_t>(slabAfter(r, 1, a), R.y0, int64_t(R.y0) + R.h - 1)};
         float t = a;
         for (;;) {
             const float ex = slabExit(r, 0, c[0]), ey = slabExit(r, 1, c[1]);
             const float te = std::min(std::min(ex, ey), b);
-            if (te > t && mayShowColumn(r, uint32_t(c[0]), uint32_t(c[1]), t, te)) return t;
+            if (te > t && fn(uint32_t(c[0]), uint32_t(c[1]), t, te)) return t;
             if (te >= b) return b;
             const int axis = ex == te ? 0 : 1;
             c[axis] += r.pos[axis] ? 1 : -1;
@@ -608,28 +617,15 @@ bool Caster::walkColumn(const Ray& r, const Level* lv, uint32_t D, uint32_t j0, 
 template <typename Sink>
 bool Caster::walkColumns(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_t j0, Span span, float a,
                          float b, Sink& sink) const {
-    const Rect& R = lv[k].rect;
     // A region above the leaves is walked with each column's own path below it.
     const bool ownPaths = k == D && mNodes[lv[k].node].firstChild != 0;
-    int64_t c[2] = {std::clamp<int64_t>(slabAfter(r, 0, a), R.x0, int64_t(R.x0) + R.w - 1),
-                    std::clamp<int64_t>(slabAfter(r, 1, a), R.y0, int64_t(R.y0) + R.h - 1)};
-    float t = a;
-    for (;;) {
-        const float ex = slabExit(r, 0, c[0]), ey = slabExit(r, 1, c[1]);
-        const float te = std::min(std::min(ex, ey), b);
-        if (te > t) {
-            const uint32_t cx = uint32_t(c[0]), cy = uint32_t(c[1]);
-            if (sink.started() || mayShowColumn(r, cx, cy, t, te)) {
-                const uint32_t Dc = ownPaths ? pathToLeaf(lv, k, cx, cy) : D;
-                if (walkColumn(r, lv, Dc, j0, span, cx, cy, t, te, sink)) return true;
-            }
-        }
-        if (te >= b) return false;
-        const int axis = ex == te ? 0 : 1;
-        c[axis] += r.pos[axis] ? 1 : -1;
-        if (c[0] < R.x0 || c[0] >= int64_t(R.x0) + R.w || c[1] < R.y0 || c[1] >= int64_t(R.y0) + R.h) return false;
-        t = te;
-    }
+    bool finished = false;
+    crossColumns(r, lv[k].rect, a, b, [&](uint32_t cx, uint32_t cy, float t0, float t1) {
+        if (!sink.started() && !mayShowColumn(r, cx, cy, t0, t1)) return false;
+        const uint32_t Dc = ownPaths ? pathToLeaf(lv, k, cx, cy) : D;
+        return finished = walkColumn(r, lv, Dc, j0, span, cx, cy, t0, t1, sink);
+    });
+    return finished;
 }
 
 // A small region from gstack level j on (the levels above resolved for the ray over
