@@ -34,6 +34,7 @@ Expected<Sbr> buildSbr(SlabSource& source, const SbrOptions& options, uint64_t s
         QS_RETURN_IF_ERROR(source.read(z, nz, buf.data()));
         QS_RETURN_IF_ERROR(builder.addSlab(buf.data(), nz));
     }
+    std::vector<uint8_t>().swap(buf);  // not held while the runs are gathered
     return builder.finish();
 }
 
