@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cstring>
 #include <mutex>
+#include <tuple>
+#include <utility>
 
 #include "qs/detail/interval_search.h"
 #include "qs/detail/brick_codec.h"
@@ -287,6 +289,15 @@ private:
     }
 
     Analysis analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, float a, float b) const;
+    // The z slabs the ray meets over (a, b), widened by a margin far above float rounding
+    // instead of being corrected crossing by crossing (a wider window only makes a verdict
+    // more cautious), within the clip box.
+    std::pair<int64_t, int64_t> window(const Ray& r, float a, float b) const {
+        const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
+        return {std::max<int64_t>(int64_t(std::floor(std::max(std::min(za, zb) - kSlabMargin, -1.0f))), mClip.z0),
+                std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, kMaxPosition))),
+                                  int64_t(mClip.z1) - 1)};
+    }
     // The intervals a column walk may meet at its first level (all when hi < lo).
     struct Span {
         uint32_t lo = 1, hi = 0;
@@ -335,21 +346,9 @@ private:
         if (mPool) {
             // The column's voxels, consecutive in the pool.
             const uint64_t column = mPool->brickAt[b] + (uint64_t(y - rect.y0) * rect.w + (x - rect.x0)) * rec.depth;
-            switch (mPool->indexBytes) {
-                case 1: return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) { return uint32_t(mPool->pool[column + z]); });
-                case 2:
-                    return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) {
-                        uint16_t v;
-                        std::memcpy(&v, mPool->pool.data() + 2 * (column + z), 2);
-                        return uint32_t(v);
-                    });
-                default:
-                    return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) {
-                        uint32_t v;
-                        std::memcpy(&v, mPool->pool.data() + 4 * (column + z), 4);
-                        return v;
-                    });
-            }
+            return withPoolIndex([&](auto index) {
+                return marchBrick(r, rec, x, y, p0, p1, sink, [&](uint32_t z) { return index(column + z); });
+            });
         }
         const detail::brick::BrickView view(sec.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, mQs->type());
         return marchBrick(r, rec, x, y, p0, p1, sink,
@@ -380,33 +379,11 @@ private:
             auto at = [&](int64_t x, int64_t y, int64_t z) {
                 return base + (uint64_t(y - rect.y0) * w + uint64_t(x - rect.x0)) * d + uint64_t(z - z0);
             };
-            const uint8_t* pool = mPool->pool.data();
-            switch (mPool->indexBytes) {
-                case 1:
-                    return voxelDda(r, b0, b1, a, b, sink,
-                                    [&](int64_t x, int64_t y, int64_t z) {
-                                        return z < z0 || z >= z1 ? kOutside : uint32_t(pool[at(x, y, z)]);
-                                    },
-                                    texelOf);
-                case 2:
-                    return voxelDda(r, b0, b1, a, b, sink,
-                                    [&](int64_t x, int64_t y, int64_t z) {
-                                        if (z < z0 || z >= z1) return kOutside;
-                                        uint16_t v;
-                                        std::memcpy(&v, pool + 2 * at(x, y, z), 2);
-                                        return uint32_t(v);
-                                    },
-                                    texelOf);
-                default:
-                    return voxelDda(r, b0, b1, a, b, sink,
-                                    [&](int64_t x, int64_t y, int64_t z) {
-                                        if (z < z0 || z >= z1) return kOutside;
-                                        uint32_t v;
-                                        std::memcpy(&v, pool + 4 * at(x, y, z), 4);
-                                        return v;
-                                    },
-                                    texelOf);
-            }
+            return withPoolIndex([&](auto index) {
+                return voxelDda(r, b0, b1, a, b, sink,
+                                [&](int64_t x, int64_t y, int64_t z) { return z < z0 || z >= z1 ? kOutside : index(at(x, y, z)); },
+                                texelOf);
+            });
         }
         const detail::brick::BrickView view(sec.brickData.data() + rec.offset, {rect.w, rect.h, rec.depth}, mQs->type());
         return voxelDda(r, b0, b1, a, b, sink,
@@ -444,6 +421,26 @@ private:
             t = te;
         }
     }
+    // f(index), index(i) the decoded pool's i-th palette index, read at the pool's width.
+    template <typename F>
+    decltype(auto) withPoolIndex(F&& f) const {
+        const uint8_t* pool = mPool->pool.data();
+        switch (mPool->indexBytes) {
+            case 1: return f([pool](uint64_t i) { return uint32_t(pool[i]); });
+            case 2:
+                return f([pool](uint64_t i) {
+                    uint16_t v;
+                    std::memcpy(&v, pool + 2 * i, 2);
+                    return uint32_t(v);
+                });
+            default:
+                return f([pool](uint64_t i) {
+                    uint32_t v;
+                    std::memcpy(&v, pool + 4 * i, 4);
+                    return v;
+                });
+        }
+    }
     // The march of walkBrick; valueAt(z) is the brick's voxel at brick-relative z.
     template <typename Sink, typename ValueAt>
     bool marchBrick(const Ray& r, const layout::BrickRecord& rec, uint32_t x, uint32_t y, float p0, float p1,
@@ -466,13 +463,9 @@ private:
 
 Analysis Caster::analyse(const Ray& r, const Level* lv, uint32_t k, uint32_t D, float a, float b) const {
     const Rect& R = lv[k].rect;
-    // The ray's slabs over (a, b), widened by a margin far above float rounding instead of
-    // being corrected crossing by crossing: a wider window only makes the verdict more
-    // cautious (EMPTY and COVERED are proved for a superset).
-    const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
-    int64_t wLo = std::max<int64_t>(int64_t(std::floor(std::max(std::min(za, zb) - kSlabMargin, -1.0f))), mClip.z0);
-    int64_t wHi = std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, kMaxPosition))),
-                                    int64_t(mClip.z1) - 1);
+    // EMPTY and COVERED are proved for the window, a superset of the ray's slabs.
+    int64_t wLo, wHi;
+    std::tie(wLo, wHi) = window(r, a, b);
     HfCache<MinMax> ranges;
     Analysis out;
     out.exact = lv[k].exact;
@@ -644,10 +637,8 @@ bool Caster::walkRegion(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_
     if (j > last) return walkColumns(r, lv, k, D, j, Span{}, a, b, sink);  // the columns' own paths, if any
     const Rect& R = lv[k].rect;
     const uint32_t n = lv[j].node, ib = mNodes[n].firstInterval, ie = mNodes[n + 1].firstInterval;
-    const float za = r.o[2] + a * r.d[2], zb = r.o[2] + b * r.d[2];
-    const int64_t wLo = std::max<int64_t>(int64_t(std::floor(std::max(std::min(za, zb) - kSlabMargin, -1.0f))), mClip.z0);
-    const int64_t wHi = std::min<int64_t>(int64_t(std::floor(std::min(std::max(za, zb) + kSlabMargin, kMaxPosition))),
-                                          int64_t(mClip.z1) - 1);
+    const std::pair<int64_t, int64_t> w = window(r, a, b);
+    const int64_t wLo = w.first, wHi = w.second;
     HfCache<MinMax> ranges;
     const uint32_t lo = detail::firstIntervalAbove(
         ib, ie, [&](uint32_t i) { return int64_t(topRange(i, lv, R, ranges).max) > wLo; });
@@ -671,9 +662,8 @@ bool Caster::walkRegion(const Ray& r, Level* lv, uint32_t k, uint32_t D, uint32_
                 return true;
         } else if (layout::isBrickAttr(attr)) {
             if (brickDda(r, n, attr, R, c0, c1, sink)) return true;
-        } else if (sink.add(attr, mTexels[attr], c0, c1, [&] {
-                       return voxelEntryAxis(r, slabAfter(r, 0, c0), slabAfter(r, 1, c0), slabAfter(r, 2, c0), c0);
-                   })) {
+        } else if (sink.add(attr, mTexels[attr], c0, c1,
+                            [&] { return columnEntryAxis(r, slabAfter(r, 0, c0), slabAfter(r, 1, c0), c0); })) {
             return true;
         }
         t = c1;
