@@ -139,30 +139,36 @@ public:
             }
     }
 
-    // Every aligned block of the volume's column of blocks (bx, by), bottom to top:
-    // f(bz, values), edges clamped; one pass up each voxel column's runs.
+    // The aligned blocks bz0 <= bz < bz1 of the volume's column of blocks (bx, by), bottom
+    // to top: f(bz, values), edges clamped; one pass up each voxel column's runs.
     template <typename F>
-    void blockColumn(uint32_t bx, uint32_t by, F&& f) const {
+    void blockColumn(uint32_t bx, uint32_t by, uint32_t bz0, uint32_t bz1, F&& f) const {
         const Dims dims = mSbr.dims();
         const bk::BrickDims whole{dims.w, dims.h, dims.d};
         uint32_t v[bk::kBlockVoxels];
         if (!mDense8.empty() || !mDense16.empty()) {
-            for (uint32_t bz = 0; bz < whole.nbz(); ++bz) block(0, 0, 0, whole, bx, by, bz, v), f(bz, v);
+            for (uint32_t bz = bz0; bz < bz1; ++bz) block(0, 0, 0, whole, bx, by, bz, v), f(bz, v);
             return;
         }
-        uint64_t col[16];
-        size_t run[16] = {};
-        for (uint32_t k = 0; k < 16; ++k)
-            col[k] = uint64_t(std::min(4 * by + k / 4, dims.h - 1)) * dims.w + std::min(4 * bx + k % 4, dims.w - 1);
-        for (uint32_t bz = 0; bz < whole.nbz(); ++bz) {
-            for (uint32_t k = 0; k < 16; ++k) {
-                const auto tops = mSbr.tops(col[k]);
-                const auto attrs = mSbr.attrs(col[k]);
-                for (uint32_t lz = 0; lz < 4; ++lz) {
-                    const uint32_t z = std::min(4 * bz + lz, dims.d - 1);
-                    while (z >= tops[run[k]]) ++run[k];
-                    v[k + 16 * lz] = index(attrs[run[k]]);
-                }
+        // The 16 voxel columns' palette indices, run by run, then the blocks read from them.
+        thread_local std::vector<uint32_t> column;
+        column.resize(size_t(16) * dims.d);
+        for (uint32_t k = 0; k < 16; ++k) {
+            const uint64_t c = uint64_t(std::min(4 * by + k / 4, dims.h - 1)) * dims.w + std::min(4 * bx + k % 4, dims.w - 1);
+            const auto tops = mSbr.tops(c);
+            const auto attrs = mSbr.attrs(c);
+            uint32_t* out = column.data() + size_t(k) * dims.d;
+            const uint32_t zEnd = std::min(4 * bz1, dims.d);
+            uint32_t z = 0;
+            for (size_t r = 0; r < tops.size() && z < zEnd; ++r) {
+                const uint32_t end = std::min(tops[r], zEnd);
+                if (end > z) std::fill(out + z, out + end, index(attrs[r])), z = end;
+            }
+        }
+        for (uint32_t bz = bz0; bz < bz1; ++bz) {
+            for (uint32_t lz = 0; lz < 4; ++lz) {
+                const uint32_t z = std::min(4 * bz + lz, dims.d - 1);
+                for (uint32_t k = 0; k < 16; ++k) v[k + 16 * lz] = column[size_t(k) * dims.d + z];
             }
             f(bz, v);
         }
@@ -248,61 +254,37 @@ private:
     bool mHasEmptyRuns = false;
 };
 
-// The z range [lo, hi) each node is asked for, over all its columns (empty: lo >= hi).
-// Every stored heightfield of q decoded (over its owner's rectangle), at offset[r].
-struct DecodedHeightfields {
-    std::vector<uint64_t> offset;
-    std::vector<uint32_t> samples;
-};
+}  // namespace
 
-Status decodeAll(const QuadStack& q, const std::vector<Rect>& rects, const std::vector<uint32_t>& owner,
-                 unsigned threads, DecodedHeightfields& out) {
-    const auto& s = q.sections();
-    const uint64_t n = owner.size();
-    out.offset.assign(n + 1, 0);
-    for (uint64_t r = 0; r < n; ++r) out.offset[r + 1] = out.offset[r] + (owner[r] == UINT32_MAX ? 0 : rects[owner[r]].area());
-    out.samples.resize(size_t(out.offset[n]));
-    std::atomic<bool> failed{false};
-    Status firstError;
-    std::mutex m;
-    detail::parallelFor(n, threads, [&](uint64_t r) {
-        if (owner[r] == UINT32_MAX || failed) return;
-        const Rect& rect = rects[owner[r]];
-        const auto& rec = s.heightfields[r];
-        Status st = decodeHeightfield(rec, s.heightfieldData.data() + rec.offset, s.heightfields[r + 1].offset - rec.offset,
-                                      rect.w, rect.h, std::span<uint32_t>(out.samples.data() + out.offset[r], rect.area()));
-        if (!st.isOk()) {
-            std::lock_guard<std::mutex> lock(m);
-            if (!failed) firstError = st, failed = true;
-        }
-    });
-    return failed ? firstError : Status::ok();
-}
-
-void visitedRanges(const QuadStack& q, const DecodedHeightfields& hf, std::vector<uint32_t>& lo, std::vector<uint32_t>& hi,
-                   unsigned threads) {
-    const auto& s = q.sections();
-    const uint64_t n = q.nodeCount();
-    const Dims d = q.dims();
-    lo.assign(n, UINT32_MAX);
-    hi.assign(n, 0);
+// One pass down the layout per voxel column: a node is asked for the z range of the
+// wildcard above it in that column (all of z at the root). The tops are read from the
+// heightfields before they are encoded (stored[t] over its owner's rectangle).
+VisitedRanges visitedRanges(const TreeLayout& tree, const Dims& d, unsigned threads) {
+    const uint64_t n = tree.nodes.size() - 1;
+    VisitedRanges out;
+    out.lo.assign(n, UINT32_MAX);
+    out.hi.assign(n, 0);
     const unsigned workers = unsigned(std::min<uint64_t>(detail::resolveThreads(threads), d.h));
     std::vector<std::vector<uint32_t>> los(workers, std::vector<uint32_t>(n, UINT32_MAX)), his(workers, std::vector<uint32_t>(n, 0));
+    const auto& nodes = tree.nodes;
+    const auto& intervals = tree.intervals;
     detail::parallelFor(workers, workers, [&](uint64_t wi) {
         std::vector<uint32_t>& L = los[wi];
         std::vector<uint32_t>& H = his[wi];
         Rect path[layout::kMaxDepth];
         auto top = [&](uint32_t i, uint32_t x, uint32_t y) {
-            const uint32_t t = s.intervals[i].top;
+            const uint32_t t = intervals[i].top;
             if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
-            const Rect& r = path[s.heightfields[t].depth];
-            return hf.samples[hf.offset[t] + uint64_t(y - r.y0) * r.w + (x - r.x0)];
+            const StoredHf& e = tree.stored[t];
+            const std::vector<uint32_t>* v = e.data ? e.data : &e.own;
+            if (v->empty()) return d.d;  // the shared top-d record
+            return (*v)[size_t(y - e.rect.y0) * e.rect.w + (x - e.rect.x0)];
         };
         auto visit = [&](auto&& self, uint32_t node, uint32_t depth, uint32_t x, uint32_t y, uint32_t l, uint32_t h) -> void {
             L[node] = std::min(L[node], l);
             H[node] = std::max(H[node], h);
-            const uint32_t b = s.nodes[node].firstInterval, e = s.nodes[node + 1].firstInterval;
-            const uint32_t child = s.nodes[node].firstChild;
+            const uint32_t b = nodes[node].firstInterval, e = nodes[node + 1].firstInterval;
+            const uint32_t child = nodes[node].firstChild;
             auto descend = [&](uint32_t cl, uint32_t ch) {
                 if (!child) return;
                 const uint32_t ci = layout::childIndexOf(path[depth], x, y);
@@ -314,7 +296,7 @@ void visitedRanges(const QuadStack& q, const DecodedHeightfields& hf, std::vecto
             for (uint32_t i = b; i < e && bottom < h; ++i) {
                 const uint32_t t = top(i, x, y);
                 const uint32_t z0 = std::max(bottom, l), z1 = std::min(t, h);
-                if (z0 < z1 && s.intervals[i].attr == layout::kWildcard) descend(z0, z1);
+                if (z0 < z1 && intervals[i].attr == layout::kWildcard) descend(z0, z1);
                 bottom = std::max(bottom, t);
             }
         };
@@ -325,8 +307,12 @@ void visitedRanges(const QuadStack& q, const DecodedHeightfields& hf, std::vecto
             }
     });
     for (unsigned wi = 0; wi < workers; ++wi)
-        for (uint64_t i = 0; i < n; ++i) lo[i] = std::min(lo[i], los[wi][i]), hi[i] = std::max(hi[i], his[wi][i]);
+        for (uint64_t i = 0; i < n; ++i)
+            out.lo[i] = std::min(out.lo[i], los[wi][i]), out.hi[i] = std::max(out.hi[i], his[wi][i]);
+    return out;
 }
+
+namespace {
 
 // The pieces of a brick leaf, bottom-up: slabs (one value over the whole rectangle, a
 // terminal interval) and bricks.
@@ -412,7 +398,8 @@ Status bestLeaf(const IndexColumns& columns, AttrType type, unsigned threads, co
 
 }  // namespace
 
-Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads) {
+Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette,
+                                   const VisitedRanges& visited, unsigned threads) {
     const auto& s = q.sections();
     const uint64_t n = q.nodeCount();
     const Dims d = q.dims();
@@ -445,12 +432,10 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         if (hfOwner[r] != UINT32_MAX) stack[hfOwner[r]] += hfBytes(uint32_t(r));
     for (uint64_t i = n; i-- > 1;) stack[parent[i]] += stack[i];
 
-    std::vector<uint32_t> zlo, zhi;
-    {
-        DecodedHeightfields decoded;
-        QS_RETURN_IF_ERROR(decodeAll(q, rects, hfOwner, threads, decoded));
-        visitedRanges(q, decoded, zlo, zhi, threads);
-    }
+    if (visited.lo.size() != n || visited.hi.size() != n)
+        return Status(ErrorCode::kInvalidArgument, "brick leaves: the visited ranges are not those of this tree");
+    const std::vector<uint32_t>& zlo = visited.lo;
+    const std::vector<uint32_t>& zhi = visited.hi;
 
     // A block costs at least 1.25 bytes (its header and its share of a group offset), so a
     // brick over a node's voxels costs at least 1.25 bytes per 64 of them: where that and the
@@ -463,15 +448,21 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
         return 1.25 * double(rects[i].area()) * double(zhi[i] - zlo[i]) / 64.0 + double(bk::kHeaderBytes + 16);
     };
     auto candidate = [&](uint64_t i) { return zlo[i] < zhi[i] && stack[i] > kBrickRecordBytes + bk::kHeaderBytes; };
-    std::vector<uint8_t> needBlocks(n, 0), needColumn(size_t(uint64_t(whole.nbx()) * whole.nby()), 0);
+    // Per column of blocks, the blocks [needLo, needHi) in z that those nodes cover.
+    std::vector<uint8_t> needBlocks(n, 0);
+    const size_t blockColumns = size_t(uint64_t(whole.nbx()) * whole.nby());
+    std::vector<uint32_t> needLo(blockColumns, UINT32_MAX), needHi(blockColumns, 0);
     for (uint64_t i = 0; i < n; ++i) {
         // 0.999: a margin for the rounding of the estimate's sum, which only computes more.
         if (!candidate(i) || double(kBrickRecordBytes) + 0.999 * blocksLowerBound(i) >= double(stack[i])) continue;
         needBlocks[i] = 1;
         const Rect& r = rects[i];
+        const uint32_t bz0 = zlo[i] / 4, bz1 = (zhi[i] - 1) / 4 + 1;
         for (uint32_t by = r.y0 / 4; by <= (r.y0 + r.h - 1) / 4; ++by)
-            std::fill_n(needColumn.begin() + ptrdiff_t(uint64_t(by) * whole.nbx() + r.x0 / 4),
-                        (r.x0 + r.w - 1) / 4 - r.x0 / 4 + 1, uint8_t(1));
+            for (uint32_t bx = r.x0 / 4; bx <= (r.x0 + r.w - 1) / 4; ++bx) {
+                const size_t c = size_t(uint64_t(by) * whole.nbx() + bx);
+                needLo[c] = std::min(needLo[c], bz0), needHi[c] = std::max(needHi[c], bz1);
+            }
     }
     // The size of each aligned 4 × 4 × 4 block of those columns (header, payload, its
     // share of a group offset), encoded once.
@@ -480,8 +471,9 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
     detail::parallelFor(whole.nby(), threads, [&](uint64_t by) {
         std::vector<uint8_t> scratch;
         for (uint32_t bx = 0; bx < whole.nbx(); ++bx) {
-            if (!needColumn[size_t(by * whole.nbx() + bx)]) continue;
-            columns.blockColumn(bx, uint32_t(by), [&](uint32_t bz, const uint32_t (&v)[bk::kBlockVoxels]) {
+            const size_t c = size_t(by * whole.nbx() + bx);
+            if (needLo[c] >= needHi[c]) continue;
+            columns.blockColumn(bx, uint32_t(by), needLo[c], needHi[c], [&](uint32_t bz, const uint32_t (&v)[bk::kBlockVoxels]) {
                 scratch.clear();
                 const uint8_t h = bk::encodeBlock(v, type, scratch);
                 blockBytes[size_t((uint64_t(bz) * whole.nby() + by) * whole.nbx() + bx)] = 1.25f + float(sizes.size[h]);
@@ -530,27 +522,46 @@ Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vecto
     // terminal interval and the rest one brick per gap between slabs, or one brick between
     // the bottom and top slabs. Every arrangement is priced exactly; the smallest is kept
     // (ties to the fewer pieces).
+    //
+    // In waves: the chosen nodes that no chosen ancestor's brick covers are encoded in
+    // parallel, a leaf to a thread (one leaf gets every thread); a node whose brick loses
+    // hands its children to the next wave. Kept leaves are sorted by node below, so the
+    // result does not depend on the thread count.
     std::vector<Kept> kept;
     std::vector<uint8_t> isBrick(n, 0), removed(n, 0);
     uint64_t saved = 0;
-    std::vector<uint32_t> todo{0};
+    std::vector<uint32_t> todo{0}, wave;
     while (!todo.empty()) {
-        const uint32_t i = todo.back();
-        todo.pop_back();
-        if (chosen[i]) {
-            Kept best;
-            uint64_t bestCost = 0;
-            QS_RETURN_IF_ERROR(bestLeaf(columns, type, threads, rects[i], zlo[i], zhi[i], best, bestCost));
-            best.node = i;
-            if (bestCost < stack[i]) {
-                saved += stack[i] - bestCost;
-                isBrick[i] = 1;
-                kept.push_back(std::move(best));
-                continue;
+        wave.clear();
+        while (!todo.empty()) {
+            const uint32_t i = todo.back();
+            todo.pop_back();
+            if (chosen[i]) {
+                wave.push_back(i);
+            } else if (const uint32_t c = s.nodes[i].firstChild) {
+                for (uint32_t k = layout::childCount(rects[i]); k-- > 0;) todo.push_back(c + k);
             }
         }
-        if (const uint32_t c = s.nodes[i].firstChild)
-            for (uint32_t k = layout::childCount(rects[i]); k-- > 0;) todo.push_back(c + k);
+        std::vector<Kept> leaves(wave.size());
+        std::vector<uint64_t> costs(wave.size(), 0);
+        std::vector<Status> errors(wave.size());
+        const unsigned inner = wave.size() == 1 ? threads : 1;
+        detail::parallelFor(wave.size(), threads, [&](uint64_t j) {
+            const uint32_t i = wave[j];
+            errors[j] = bestLeaf(columns, type, inner, rects[i], zlo[i], zhi[i], leaves[j], costs[j]);
+            leaves[j].node = i;
+        });
+        for (size_t j = 0; j < wave.size(); ++j) {
+            QS_RETURN_IF_ERROR(errors[j]);
+            const uint32_t i = wave[j];
+            if (costs[j] < stack[i]) {
+                saved += stack[i] - costs[j];
+                isBrick[i] = 1;
+                kept.push_back(std::move(leaves[j]));
+            } else if (const uint32_t c = s.nodes[i].firstChild) {
+                for (uint32_t k = layout::childCount(rects[i]); k-- > 0;) todo.push_back(c + k);
+            }
+        }
     }
     uint64_t brickCount = 0;
     for (const Kept& k : kept) brickCount += k.recs.size();

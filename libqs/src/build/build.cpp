@@ -111,6 +111,8 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         auto tEnc = Clock::now();
         TreeLayout tree;
         QS_RETURN_IF_ERROR(layoutTree(sbr, root, tree, st));
+        VisitedRanges visited;
+        if (options.brickLeaves) visited = visitedRanges(tree, dims, options.threads);
         EncodedHeightfields hfs;
         QS_RETURN_IF_ERROR(encodeHeightfields(tree.stored, dims.d, options, hfs, st));
         st.secondsEncode = secondsSince(tEnc);
@@ -123,7 +125,7 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
                                                  std::move(hfs.records), std::move(hfs.data), std::move(palette));
         if (options.brickLeaves) {
             const auto tBricks = Clock::now();
-            QS_ASSIGN_OR_RETURN(result, addBrickLeaves(std::move(result), sbr, paletteCopy, options.threads));
+            QS_ASSIGN_OR_RETURN(result, addBrickLeaves(std::move(result), sbr, paletteCopy, visited, options.threads));
             if (result.brickCount()) addStructureStats(result, st);
             st.secondsEncode += secondsSince(tBricks);
         }

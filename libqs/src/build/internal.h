@@ -133,10 +133,19 @@ Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const Build
 
 // --- bricks.cpp --------------------------------------------------------------------
 
+// The z range [lo[i], hi[i]) that node i of the layout is asked for, over all its columns
+// (empty: lo >= hi). Read from the layout's heightfields before encodeHeightfields frees them.
+struct VisitedRanges {
+    std::vector<uint32_t> lo, hi;
+};
+VisitedRanges visitedRanges(const TreeLayout& tree, const Dims& dims, unsigned threads);
+
 // The last step (format 1.1, Brick_Intervals): subtrees replaced by brick leaves where
 // that is smaller; q unchanged where no brick pays for the sections it needs. palette:
-// q's palette (ascending values), sbr: the volume q was built from.
-Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads);
+// q's palette (ascending values), sbr: the volume q was built from, visited: the ranges of
+// q's tree (its nodes in the layout's order).
+Expected<QuadStack> addBrickLeaves(QuadStack q, const Sbr& sbr, const std::vector<uint32_t>& palette,
+                                   const VisitedRanges& visited, unsigned threads);
 // The early give-up on stacks: where nearly every column has its own sequence of values and
 // a brick leaf wins by a margin over stacks in four sample windows, the QuadStack of one
 // brick leaf at the root (bestLeaf over the whole volume), without building the tree; else
