@@ -484,8 +484,10 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
     // block codes only where a layout that holds them (0, 2) is allowed; the others need the
     // largest value alone.
     const bool codes = (layouts & (kBlocksOnly | 1u << uint32_t(PayloadLayout::kDictionary))) != 0;
+    // Column runs alone (read from `columns`) need no pass over the blocks.
+    const bool blockPass = codes || (layouts & (1u << uint32_t(PayloadLayout::kPacked))) || !columns;
     constexpr uint64_t kChunkBlocks = 256 * kGroupBlocks;
-    const uint64_t chunks = (blocks + kChunkBlocks - 1) / kChunkBlocks;
+    const uint64_t chunks = blockPass ? (blocks + kChunkBlocks - 1) / kChunkBlocks : 0;
     std::vector<std::vector<uint8_t>> data;
     std::vector<uint32_t> chunkMax;
     std::vector<uint8_t> headers;

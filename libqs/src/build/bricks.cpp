@@ -32,6 +32,7 @@
 // smaller, the volume is one brick leaf at the root and the tree is never built (the
 // battery family: the same QuadStack in about half the time and memory).
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <atomic>
 #include <cstring>
@@ -66,7 +67,9 @@ constexpr uint32_t kTrialWindow = 64;
 // or two bytes a voxel), and blocks and slices are read from there instead of searching runs.
 class IndexColumns {
 public:
-    IndexColumns(const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads) : mSbr(sbr), mPalette(palette) {
+    // dense: expand the indices where that is allowed (the blocks are read); else runs only.
+    IndexColumns(const Sbr& sbr, const std::vector<uint32_t>& palette, unsigned threads, bool dense = true)
+        : mSbr(sbr), mPalette(palette) {
         // u8 and u16 values: the palette index of every value by table.
         if (sbr.type() != AttrType::kU32) {
             mTable.assign(sbr.type() == AttrType::kU8 ? 256 : 65536, 0);
@@ -80,25 +83,33 @@ public:
             for (uint64_t r = starts[c]; r < starts[c + 1]; ++r)
                 if (tops[r] == (r == starts[c] ? 0 : tops[r - 1])) mHasEmptyRuns = true;
         const uint32_t bytes = palette.size() <= 256 ? 1 : palette.size() <= 65536 ? 2 : 0;
-        if (!bytes || d.voxels() * bytes > sbr.memoryBytes()) return;
+        if (!dense || !bytes || d.voxels() * bytes > sbr.memoryBytes()) return;
         try {
             if (bytes == 1) mDense8.resize(size_t(d.voxels()));
             else mDense16.resize(size_t(d.voxels()));
         } catch (const std::bad_alloc&) {
             return;  // searched runs instead
         }
-        // Plane by plane (z-major, as the blocks are read), a run cursor per column of a row.
+        // Plane by plane (z-major, as the blocks are read), per column of a row its next run
+        // and the current run's index and top.
+        const auto& attrs = sbr.attrArray();
         detail::parallelFor(d.h, threads, [&](uint64_t y) {
-            std::vector<uint32_t> run(d.w, 0);
+            std::vector<uint64_t> next(d.w);
+            std::vector<uint32_t> top(d.w), idx(d.w);
+            for (uint32_t x = 0; x < d.w; ++x) {
+                const uint64_t r = starts[y * d.w + x];
+                next[x] = r + 1, top[x] = tops[r], idx[x] = index(attrs[r]);
+            }
             for (uint32_t z = 0; z < d.d; ++z) {
                 const uint64_t row = (uint64_t(z) * d.h + y) * d.w;
                 for (uint32_t x = 0; x < d.w; ++x) {
-                    const uint64_t c = y * d.w + x;
-                    const auto tops = mSbr.tops(c);
-                    while (z >= tops[run[x]]) ++run[x];
-                    const uint32_t idx = index(mSbr.attrs(c)[run[x]]);
-                    if (bytes == 1) mDense8[row + x] = uint8_t(idx);
-                    else mDense16[row + x] = uint16_t(idx);
+                    if (z >= top[x]) {
+                        uint64_t r = next[x];
+                        while (z >= tops[r]) ++r;  // empty runs of a lossy SBR
+                        next[x] = r + 1, top[x] = tops[r], idx[x] = index(attrs[r]);
+                    }
+                    if (bytes == 1) mDense8[row + x] = uint8_t(idx[x]);
+                    else mDense16[row + x] = uint16_t(idx[x]);
                 }
             }
         });
@@ -214,30 +225,55 @@ public:
         std::vector<uint32_t> slice(z1 - z0, UINT32_MAX);
         const uint32_t w = mSbr.dims().w;
         const uint64_t plane = uint64_t(w) * mSbr.dims().h;
+        if (!mDense8.empty() || !mDense16.empty()) {
+            // Slice by slice, rows contiguous: a mixed slice is known at its first difference.
+            auto scan = [&](const auto* dense) {
+                for (uint32_t z = z0; z < z1; ++z) {
+                    const auto* base = dense + z * plane + uint64_t(r.y0) * w + r.x0;
+                    const auto v = base[0];
+                    bool same = true;
+                    for (uint32_t y = 0; y < r.h && same; ++y) {
+                        const auto* row = base + uint64_t(y) * w;
+                        for (uint32_t x = 0; x < r.w; ++x)
+                            if (row[x] != v) {
+                                same = false;
+                                break;
+                            }
+                    }
+                    if (same) slice[z - z0] = uint32_t(v);
+                }
+            };
+            if (!mDense8.empty()) scan(mDense8.data());
+            else scan(mDense16.data());
+            return slice;
+        }
+        // From the runs: the first column's values, then each further column checks only
+        // the slices still uniform (after a few columns, the slabs alone).
+        std::vector<uint32_t> open;  // slices still uniform, ascending
+        open.reserve(z1 - z0);
         for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
             for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
                 const uint64_t c = uint64_t(y) * w + x;
-                const bool first = x == r.x0 && y == r.y0;
-                auto put = [&](uint32_t z, uint32_t idx) {
-                    uint32_t& s = slice[z - z0];
-                    if (first) s = idx;
-                    else if (s != idx) s = UINT32_MAX - 1;  // mixed
-                };
-                if (!mDense8.empty() || !mDense16.empty()) {
-                    for (uint32_t z = z0; z < z1; ++z)
-                        put(z, mDense8.empty() ? mDense16[z * plane + c] : mDense8[z * plane + c]);
-                    continue;
-                }
                 const auto tops = mSbr.tops(c);
                 const auto attrs = mSbr.attrs(c);
-                size_t k = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
-                for (uint32_t z = z0; z < z1; ++z) {
-                    while (k < tops.size() && z >= tops[k]) ++k;
-                    put(z, index(attrs[std::min(k, tops.size() - 1)]));
+                if (x == r.x0 && y == r.y0) {
+                    size_t k = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
+                    for (uint32_t z = z0; z < z1; ++z) {
+                        while (z >= tops[k]) ++k;
+                        slice[z - z0] = index(attrs[k]);
+                        open.push_back(z);
+                    }
+                    continue;
                 }
+                if (open.empty()) return slice;
+                size_t k = size_t(std::upper_bound(tops.begin(), tops.end(), open[0]) - tops.begin()), kept = 0;
+                for (const uint32_t z : open) {
+                    while (z >= tops[k]) ++k;
+                    if (index(attrs[k]) == slice[z - z0]) open[kept++] = z;
+                    else slice[z - z0] = UINT32_MAX;
+                }
+                open.resize(kept);
             }
-        for (uint32_t& s : slice)
-            if (s == UINT32_MAX - 1) s = UINT32_MAX;
         return slice;
     }
 
@@ -700,30 +736,47 @@ Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const s
     // volume's leaf is encoded in (on the battery the column runs: the block codes, twice
     // their size there, are not encoded over the whole volume).
     const uint32_t ww = std::min(kTrialWindow, d.w / 2), wh = std::min(kTrialWindow, d.h / 2);
+    // The windows are tried a thread each.
+    uint64_t windowCost[4][bk::kLayoutCount] = {};
+    std::array<Status, 4> errors;
+    std::array<bool, 4> bricksWin{};
+    const unsigned outer = std::min(4u, detail::resolveThreads(threads));
+    const unsigned inner = std::max(1u, detail::resolveThreads(threads) / outer);
+    detail::parallelFor(4, outer, [&](uint64_t q) {
+        errors[q] = [&]() -> Status {
+            const Rect r{uint32_t(q & 1) * (d.w / 2) + (d.w / 2 - ww) / 2, uint32_t(q >> 1) * (d.h / 2) + (d.h / 2 - wh) / 2,
+                         ww, wh};
+            QS_ASSIGN_OR_RETURN(Sbr window, cropSbr(sbr, r));
+            BuildOptions stacksOnly = options;  // the caller's codecs and matching
+            stacksOnly.brickLeaves = false;
+            stacksOnly.threads = inner;
+            QS_ASSIGN_OR_RETURN(QuadStack stacks, buildQuadStack(window, stacksOnly));
+            const IndexColumns cols(window, palette, inner);
+            Kept leaf;
+            uint64_t brickCost = 0;
+            QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), inner, {0, 0, ww, wh}, 0, d.d, leaf, brickCost));
+            if (double(brickCost) * kTrialMargin > double(stacks.coreBytes())) return Status::ok();
+            bricksWin[q] = true;
+            for (uint32_t l = 0; l < bk::kLayoutCount; ++l) {
+                Kept alone;
+                QS_RETURN_IF_ERROR(
+                    makeLeaf(cols, sbr.type(), inner, {0, 0, ww, wh}, 0, leaf.pieces, alone, windowCost[q][l], 1u << l));
+            }
+            return Status::ok();
+        }();
+    });
+    for (uint32_t q = 0; q < 4; ++q) QS_RETURN_IF_ERROR(errors[q]);
+    for (uint32_t q = 0; q < 4; ++q)
+        if (!bricksWin[q]) return std::optional<QuadStack>();
     uint64_t layoutCost[bk::kLayoutCount] = {};
-    for (uint32_t q = 0; q < 4; ++q) {
-        const Rect r{(q & 1) * (d.w / 2) + (d.w / 2 - ww) / 2, (q >> 1) * (d.h / 2) + (d.h / 2 - wh) / 2, ww, wh};
-        QS_ASSIGN_OR_RETURN(Sbr window, cropSbr(sbr, r));
-        BuildOptions stacksOnly = options;  // the caller's codecs and matching
-        stacksOnly.brickLeaves = false;
-        QS_ASSIGN_OR_RETURN(QuadStack stacks, buildQuadStack(window, stacksOnly));
-        const IndexColumns cols(window, palette, threads);
-        Kept leaf;
-        uint64_t brickCost = 0;
-        QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, ww, wh}, 0, d.d, leaf, brickCost));
-        if (double(brickCost) * kTrialMargin > double(stacks.coreBytes())) return std::optional<QuadStack>();
-        for (uint32_t l = 0; l < bk::kLayoutCount; ++l) {
-            Kept alone;
-            uint64_t c = 0;
-            QS_RETURN_IF_ERROR(makeLeaf(cols, sbr.type(), threads, {0, 0, ww, wh}, 0, leaf.pieces, alone, c, 1u << l));
-            layoutCost[l] += c;
-        }
-    }
+    for (uint32_t q = 0; q < 4; ++q)
+        for (uint32_t l = 0; l < bk::kLayoutCount; ++l) layoutCost[l] += windowCost[q][l];
     const uint64_t cheapest = *std::min_element(std::begin(layoutCost), std::end(layoutCost));
     uint32_t layouts = 0;
     for (uint32_t l = 0; l < bk::kLayoutCount; ++l)
         if (double(layoutCost[l]) <= kTrialLayoutMargin * double(cheapest)) layouts |= 1u << l;
-    const IndexColumns cols(sbr, palette, threads);
+    // Column runs alone are read from the runs: no expanded indices.
+    const IndexColumns cols(sbr, palette, threads, layouts != 1u << uint32_t(bk::PayloadLayout::kColumnRuns));
     Kept leaf;
     uint64_t cost = 0;
     QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), threads, {0, 0, d.w, d.h}, 0, d.d, leaf, cost, layouts));
