@@ -151,6 +151,15 @@ uint64_t blockEncodeBound(uint32_t w, uint32_t h, uint32_t log2Block) {
     return payloadBound(w, h, log2Block, 3, uint64_t(w) * h + blocks);
 }
 
+Expected<uint64_t> blockEncodedBytes(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block,
+                                     uint32_t codeBase, uint32_t step) {
+    QS_ASSIGN_OR_RETURN(const Plan plan, planPayload(codes, w, h, log2Block, codeBase, step, makePlan));
+    if (plan.totalWords >= (uint64_t(1) << 32))
+        return Status(ErrorCode::kLimitExceeded, "block heightfield payload of " + std::to_string(plan.totalWords) +
+                                                     " words exceeds the 2^32-word addressing of the codec");
+    return plan.totalWords * 4;
+}
+
 Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block, uint32_t codeBase,
                    uint32_t step, uint32_t top, std::vector<uint8_t>& out) {
     QS_ASSIGN_OR_RETURN(const Plan plan, planPayload(codes, w, h, log2Block, codeBase, step, makePlan));

@@ -244,6 +244,9 @@ inline uint32_t blockSample(const layout::HeightfieldRecord& rec, const uint8_t*
 // the codes as quantisation indices (height = min(code × step, top)). Appends the payload.
 Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block, uint32_t codeBase,
                    uint32_t step, uint32_t top, std::vector<uint8_t>& out);
+// The bytes blockEncode appends for these arguments, from its plan alone (nothing written).
+Expected<uint64_t> blockEncodedBytes(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block,
+                                     uint32_t codeBase, uint32_t step);
 // Full validation (see validateHeightfield); fills stats when given.
 Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w,
                      uint32_t h, HeightfieldPayloadStats* stats);
