@@ -6,14 +6,16 @@
 // keep its gstack and subtree or to replace them by a leaf with a brick interval:
 // its top is the inline top d (the leaf holds every z its parent hands it, whatever the
 // parent's tops, so also a node with an empty gstack can become one), its brick the
-// node's rectangle × the z range the node is asked for, over all its columns; the
+// node's rectangle × the z range the node is asked for, over all its columns (read from
+// the layout before its heightfields are encoded: visitedRanges); the
 // brick's voxels are the volume's values (palette indices), also where a column does not
 // visit the brick, which keeps blocks uniform. Exact either way.
 //
 // Cost of keeping: the node's records, its subtree's, and the heightfields owned in it
 // (record and payload). Cost of a brick: a node, an interval, a BDIR record and the
 // payload. The payload is estimated as the smaller of the block code's (the sizes of the
-// volume's aligned 4 × 4 × 4 blocks, each encoded once (O(voxels)), weighted by their
+// volume's aligned 4 × 4 × 4 blocks in the z ranges of the nodes whose stacks a brick
+// could beat, each encoded once (at most O(voxels)), weighted by their
 // overlap with the brick, O(blocks) per tree level) and the column runs' (the SBR's runs
 // in the node's columns and z range counted). Then, top-down, a chosen brick is encoded (in
 // the smallest of the codec's payload layouts: block codes, packed values, a block
@@ -34,9 +36,6 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <atomic>
-#include <cstring>
-#include <mutex>
 #include <optional>
 
 #include "internal.h"
