@@ -4,6 +4,7 @@
 #include "qs/detail/brick_codec.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -474,7 +475,8 @@ RunsLayout runsLayoutFor(const BrickDims& dims, uint32_t valueBits, uint32_t cou
 }
 
 Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
-                   std::vector<uint8_t>& payload, uint32_t layouts, const ColumnGather* columns) {
+                   std::vector<uint8_t>& payload, uint32_t layouts, const ColumnGather* columns,
+                   std::array<uint64_t, kLayoutCount>* layoutSizes) {
     const uint64_t blocks = dims.blocks();
     const uint32_t nbx = dims.nbx(), nby = dims.nby();
     auto blockAt = [&](uint64_t b, uint32_t (&vals)[kBlockVoxels]) {
@@ -591,6 +593,8 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
         rl = runsLayoutFor(dims, bitWidth(maxRunValue), bitWidth(maxCount), total);
         if (rl.runBits() <= kMaxRunBits) size[3] = rl.total;
     }
+    if (layoutSizes && layouts == kAllLayouts)  // each layout alone; the blocks where it cannot hold the brick
+        for (uint32_t k = 0; k < kLayoutCount; ++k) (*layoutSizes)[k] = size[k] != UINT64_MAX ? size[k] : size[0];
     uint32_t chosen = kLayoutCount;
     for (uint32_t k = 0; k < kLayoutCount; ++k)
         if (size[k] != UINT64_MAX && (chosen == kLayoutCount || size[k] < size[chosen])) chosen = k;

@@ -218,6 +218,45 @@ public:
         return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
     }
 
+    // The payload encodeBrick writes for a brick of column runs alone (layout 3) over
+    // rectangle r × [z0, z1), in bytes, from the runs counted; UINT64_MAX where that layout
+    // cannot hold it.
+    uint64_t runsPayloadBytes(const Rect& r, uint32_t z0, uint32_t z1, unsigned threads) const {
+        std::vector<uint64_t> rowRuns(r.h, 0);
+        std::vector<uint32_t> rowMost(r.h, 0), rowMax(r.h, 0);
+        detail::parallelFor(r.h, threads, [&](uint64_t row) {
+            const uint32_t y = r.y0 + uint32_t(row);
+            uint64_t runs = 0;
+            uint32_t most = 0, maxValue = 0;
+            std::vector<bk::Run> column;
+            for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
+                uint32_t n = 0;
+                if (mHasEmptyRuns) {
+                    columnRuns(x, y, z0, z1, column);
+                    n = uint32_t(column.size());
+                    for (const bk::Run& run : column) maxValue = std::max(maxValue, run.value);
+                } else {
+                    const uint64_t c = uint64_t(y) * mSbr.dims().w + x;
+                    const auto tops = mSbr.tops(c);
+                    const auto attrs = mSbr.attrs(c);
+                    const size_t first = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
+                    const size_t last = size_t(std::upper_bound(tops.begin() + first, tops.end(), z1 - 1) - tops.begin());
+                    n = uint32_t(last - first + 1);
+                    for (size_t k = first; k <= last; ++k) maxValue = std::max(maxValue, index(attrs[k]));
+                }
+                runs += n, most = std::max(most, n);
+            }
+            rowRuns[row] = runs, rowMost[row] = most, rowMax[row] = maxValue;
+        });
+        uint64_t runs = 0;
+        uint32_t most = 0, maxValue = 0;
+        for (uint32_t row = 0; row < r.h; ++row)
+            runs += rowRuns[row], most = std::max(most, rowMost[row]), maxValue = std::max(maxValue, rowMax[row]);
+        const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, uint32_t(std::bit_width(maxValue)),
+                                                   uint32_t(std::bit_width(most)), runs);
+        return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
+    }
+
     // For z in [z0, z1): the palette index of slice z of rectangle r where every column of
     // r holds the same one there, else UINT32_MAX. O(columns × (z1 − z0)).
     std::vector<uint32_t> uniformSlices(const Rect& r, uint32_t z0, uint32_t z1) const {
@@ -360,10 +399,12 @@ struct Kept {
     std::vector<Piece> pieces;  // bottom-up, ending at the leaf's top
     std::vector<layout::BrickRecord> recs;
     std::vector<std::vector<uint8_t>> payloads;  // one per brick piece, in z order
+    // Per brick piece, the payload size of each layout alone (encoded in every layout only).
+    std::vector<std::array<uint64_t, bk::kLayoutCount>> layoutBytes;
 };
 
 Status encodeRange(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0, uint32_t z1,
-                   std::vector<uint8_t>& payload, uint32_t layouts) {
+                   std::vector<uint8_t>& payload, uint32_t layouts, std::array<uint64_t, bk::kLayoutCount>* layoutBytes) {
     const bk::BrickDims bd{r.w, r.h, z1 - z0};
     const bk::ColumnGather runs = [&](uint32_t x, uint32_t y, std::vector<bk::Run>& out) {
         columns.columnRuns(r.x0 + x, r.y0 + y, z0, z1, out);
@@ -373,20 +414,22 @@ Status encodeRange(const IndexColumns& columns, AttrType type, unsigned threads,
         [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[bk::kBlockVoxels]) {
             columns.block(r.x0, r.y0, z0, bd, bx, by, bz, v);
         },
-        threads, payload, layouts, &runs);
+        threads, payload, layouts, &runs, layoutBytes);
 }
 
 // A leaf of `pieces` over rectangle r from z0: its bricks encoded, its cost (node,
 // intervals, brick records and payloads).
 Status makeLeaf(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0,
                 std::vector<Piece> pieces, Kept& out, uint64_t& cost, uint32_t layouts = bk::kAllLayouts) {
-    out = {0, std::move(pieces), {}, {}};
+    out = {0, std::move(pieces), {}, {}, {}};
     cost = sizeof(layout::Node) + sizeof(layout::Interval) * out.pieces.size();
     uint32_t bottom = z0;
     for (const Piece& p : out.pieces) {
         if (p.value == UINT32_MAX) {
             std::vector<uint8_t> payload;
-            QS_RETURN_IF_ERROR(encodeRange(columns, type, threads, r, bottom, p.z1, payload, layouts));
+            std::array<uint64_t, bk::kLayoutCount> sizes{};
+            QS_RETURN_IF_ERROR(encodeRange(columns, type, threads, r, bottom, p.z1, payload, layouts, &sizes));
+            if (layouts == bk::kAllLayouts) out.layoutBytes.push_back(sizes);
             cost += sizeof(layout::BrickRecord) + payload.size();
             out.recs.push_back({bottom, p.z1 - bottom, 0});
             out.payloads.push_back(std::move(payload));
@@ -396,12 +439,31 @@ Status makeLeaf(const IndexColumns& columns, AttrType type, unsigned threads, co
     return Status::ok();
 }
 
+// The cost makeLeaf gives `pieces` when each brick is written in the column-runs layout
+// alone, from the runs counted, nothing encoded; UINT64_MAX where a brick cannot be.
+uint64_t columnRunsLeafCost(const IndexColumns& columns, const Rect& r, uint32_t z0, const std::vector<Piece>& pieces,
+                            unsigned threads) {
+    uint64_t cost = sizeof(layout::Node) + sizeof(layout::Interval) * pieces.size();
+    uint32_t bottom = z0;
+    for (const Piece& p : pieces) {
+        if (p.value == UINT32_MAX) {
+            const uint64_t bytes = columns.runsPayloadBytes(r, bottom, p.z1, threads);
+            if (bytes == UINT64_MAX) return UINT64_MAX;
+            cost += sizeof(layout::BrickRecord) + bytes;
+        }
+        bottom = p.z1;
+    }
+    return cost;
+}
+
 // The smallest brick leaf over r × [z0, z1): one brick; the bottom and top slabs cut out
 // with one brick between them; every slab cut out (a brick per gap). Each arrangement is
-// encoded (in the smallest of `layouts`) and priced exactly; ties to the fewer pieces.
+// priced exactly (encoded in the smallest of `layouts`, or its runs counted where that is
+// the column runs alone); ties to the fewer pieces.
 Status bestLeaf(const IndexColumns& columns, AttrType type, unsigned threads, const Rect& r, uint32_t z0, uint32_t z1,
                 Kept& best, uint64_t& bestCost, uint32_t layouts = bk::kAllLayouts) {
-    QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, {{z1, UINT32_MAX}}, best, bestCost, layouts));
+    // The arrangements: one brick; the bottom and top slabs cut out; every slab cut out.
+    std::vector<std::vector<Piece>> arrangements{{{z1, UINT32_MAX}}};
     // Slabs: maximal runs of uniform slices of one value.
     const std::vector<uint32_t> slice = columns.uniformSlices(r, z0, z1);
     std::vector<Piece> split;  // every slab cut out
@@ -418,15 +480,30 @@ Status bestLeaf(const IndexColumns& columns, AttrType type, unsigned threads, co
         std::vector<Piece> ends(split.begin(), firstGap);
         ends.push_back({lastGap->z1, UINT32_MAX});
         ends.insert(ends.end(), lastGap + 1, split.end());
-        for (const std::vector<Piece>* arrangement : {&ends, &split}) {
-            // Each arrangement once: `ends` of one piece is the whole brick, `split`
-            // of as many pieces as `ends` is `ends`.
-            if (arrangement == &ends ? ends.size() == 1 : split.size() == ends.size()) continue;
-            Kept leaf;
-            uint64_t cost = 0;
-            QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, *arrangement, leaf, cost, layouts));
-            if (cost < bestCost) best = std::move(leaf), bestCost = cost;
+        // Each arrangement once: `ends` of one piece is the whole brick, `split` of as
+        // many pieces as `ends` is `ends`.
+        const bool sameAsEnds = split.size() == ends.size();
+        if (ends.size() > 1) arrangements.push_back(std::move(ends));
+        if (!sameAsEnds) arrangements.push_back(std::move(split));
+    }
+    // Column runs alone are priced from the counted runs, and only the smallest is encoded;
+    // otherwise each arrangement is encoded. Ties go to the earlier (fewer pieces).
+    if (layouts == 1u << uint32_t(bk::PayloadLayout::kColumnRuns)) {
+        size_t pick = 0;
+        uint64_t pickCost = UINT64_MAX;
+        bool priced = true;
+        for (size_t a = 0; a < arrangements.size() && priced; ++a) {
+            const uint64_t c = columnRunsLeafCost(columns, r, z0, arrangements[a], threads);
+            priced = c != UINT64_MAX;
+            if (c < pickCost) pick = a, pickCost = c;
         }
+        if (priced) return makeLeaf(columns, type, threads, r, z0, std::move(arrangements[pick]), best, bestCost, layouts);
+    }
+    for (size_t a = 0; a < arrangements.size(); ++a) {
+        Kept leaf;
+        uint64_t cost = 0;
+        QS_RETURN_IF_ERROR(makeLeaf(columns, type, threads, r, z0, std::move(arrangements[a]), leaf, cost, layouts));
+        if (a == 0 || cost < bestCost) best = std::move(leaf), bestCost = cost;
     }
     return Status::ok();
 }
@@ -756,10 +833,11 @@ Expected<std::optional<QuadStack>> brickRootIfNotLayered(const Sbr& sbr, const s
             QS_RETURN_IF_ERROR(bestLeaf(cols, sbr.type(), inner, {0, 0, ww, wh}, 0, d.d, leaf, brickCost));
             if (double(brickCost) * kTrialMargin > double(stacks.coreBytes())) return Status::ok();
             bricksWin[q] = true;
+            // The leaf in each layout alone: the sizes its encoding in every layout found.
             for (uint32_t l = 0; l < bk::kLayoutCount; ++l) {
-                Kept alone;
-                QS_RETURN_IF_ERROR(
-                    makeLeaf(cols, sbr.type(), inner, {0, 0, ww, wh}, 0, leaf.pieces, alone, windowCost[q][l], 1u << l));
+                uint64_t& c = windowCost[q][l];
+                c = sizeof(layout::Node) + sizeof(layout::Interval) * leaf.pieces.size();
+                for (const auto& sizes : leaf.layoutBytes) c += sizeof(layout::BrickRecord) + sizes[l];
             }
             return Status::ok();
         }();

@@ -62,6 +62,7 @@
 // 8 zero bytes after the data cover.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
@@ -175,8 +176,11 @@ using ColumnGather = std::function<void(uint32_t x, uint32_t y, std::vector<Run>
 // The file format's writer uses kAllLayouts; the block444 baseline kBlocksOnly. Layout 3
 // reads the columns from `columns` where given (faster), else from the blocks.
 // Errors: kOutOfMemory.
+// With every layout allowed, layoutSizes (where given) receives the payload size that each
+// layout alone would give (the block codes' where that layout cannot hold the brick).
 Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gather, unsigned threads,
-                   std::vector<uint8_t>& payload, uint32_t layouts = kAllLayouts, const ColumnGather* columns = nullptr);
+                   std::vector<uint8_t>& payload, uint32_t layouts = kAllLayouts, const ColumnGather* columns = nullptr,
+                   std::array<uint64_t, kLayoutCount>* layoutSizes = nullptr);
 
 // Checks that `payload` is a complete, canonical brick payload for these dims and type
 // (codec-brick.md "Checks"). Errors: kTruncated (shorter than its own arrays), kCorrupt;
