@@ -673,13 +673,51 @@ Status encodeBrick(const BrickDims& dims, AttrType type, const BlockGather& gath
                 pos += runCount[size_t(c)];
             }
             storeOffset(p + rl.groupOffsets + rl.groups * rl.offsetBytes, pos, rl.offsetBytes);
-            std::vector<Run> runs;
-            uint64_t k = 0;
-            for (uint32_t y = 0; y < dims.h; ++y)
-                for (uint32_t x = 0; x < dims.w; ++x) {
-                    columnRuns(x, y, runs);
-                    for (const Run& r : runs) orBits(p + rl.data, k++ * rl.runBits(), r.value | uint64_t(r.lastZ) << rl.valueBits);
+            // The runs, rows in `parts` chunks: each chunk into its own buffer from the bit at
+            // which its first run starts, then ORed into place (the same bits either way).
+            const uint32_t parts = uint32_t(std::min<uint64_t>(resolveThreads(threads), dims.h));
+            std::vector<uint64_t> rowStart(size_t(dims.h) + 1, 0);
+            for (uint32_t y = 0; y < dims.h; ++y) {
+                uint64_t n = 0;
+                for (uint32_t x = 0; x < dims.w; ++x) n += runCount[size_t(uint64_t(y) * dims.w + x)];
+                rowStart[y + 1] = rowStart[y] + n;
+            }
+            auto writeRows = [&](uint32_t y0, uint32_t y1, uint8_t* out, uint64_t bit) {
+                std::vector<Run> runs;
+                for (uint32_t y = y0; y < y1; ++y)
+                    for (uint32_t x = 0; x < dims.w; ++x) {
+                        columnRuns(x, y, runs);
+                        for (const Run& r : runs) {
+                            orBits(out, bit, r.value | uint64_t(r.lastZ) << rl.valueBits);
+                            bit += rl.runBits();
+                        }
+                    }
+            };
+            if (parts <= 1) {
+                writeRows(0, dims.h, p + rl.data, 0);
+                break;
+            }
+            std::vector<std::vector<uint8_t>> part(parts);
+            std::atomic<bool> partOom{false};
+            parallelFor(parts, parts, [&](uint64_t t) {
+                const uint32_t y0 = uint32_t(uint64_t(dims.h) * t / parts), y1 = uint32_t(uint64_t(dims.h) * (t + 1) / parts);
+                const uint64_t bit0 = rowStart[y0] * rl.runBits(), bit1 = rowStart[y1] * rl.runBits();
+                try {
+                    part[t].assign(size_t((bit1 - bit0 + (bit0 & 7) + 7) / 8 + 8), 0);  // + 8: orBits' word
+                } catch (const std::bad_alloc&) {
+                    partOom = true;
+                    return;
                 }
+                writeRows(y0, y1, part[t].data(), bit0 & 7);
+            });
+            if (partOom) return {ErrorCode::kOutOfMemory, "cannot allocate the runs of a brick"};
+            for (uint32_t t = 0; t < parts; ++t) {
+                const uint32_t y0 = uint32_t(uint64_t(dims.h) * t / parts), y1 = uint32_t(uint64_t(dims.h) * (t + 1) / parts);
+                const uint64_t bit0 = rowStart[y0] * rl.runBits(), bit1 = rowStart[y1] * rl.runBits();
+                uint8_t* dst = p + rl.data + bit0 / 8;
+                const size_t bytes = size_t((bit1 - bit0 + (bit0 & 7) + 7) / 8);
+                for (size_t i = 0; i < bytes; ++i) dst[i] |= part[t][i];
+            }
             break;
         }
     }
