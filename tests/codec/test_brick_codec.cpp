@@ -288,10 +288,12 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
                         else out.push_back({v, z});
                     }
                 };
-                std::vector<uint8_t> direct;
-                ASSERT_TRUE(b4::encodeBrick(d, c.type, [](uint32_t, uint32_t, uint32_t, uint32_t (&)[b4::kBlockVoxels]) {},
-                                            0, direct, 1u << layout, &columns));
-                EXPECT_EQ(direct, forced[layout]);
+                for (const unsigned threads : {0u, 1u, 3u}) {
+                    std::vector<uint8_t> direct;
+                    ASSERT_TRUE(b4::encodeBrick(d, c.type, [](uint32_t, uint32_t, uint32_t, uint32_t (&)[b4::kBlockVoxels]) {},
+                                                threads, direct, 1u << layout, &columns));
+                    EXPECT_EQ(direct, forced[layout]) << threads << " threads (the runs are written in row chunks)";
+                }
             }
             expectBrickHolds(c, forced[layout]);
             if (HasFatalFailure()) return;
@@ -302,6 +304,20 @@ TEST_P(BrickTest, EveryLayoutRoundTripsAtItsExactSize) {
         for (uint32_t layout = 1; layout < b4::kLayoutCount; ++layout)
             if (expected[layout] < expected[best]) best = layout;
         EXPECT_EQ(encodeCase(c), forced[best]);
+        // Encoded in every layout, it reports what each layout alone gives.
+        std::array<uint64_t, b4::kLayoutCount> sizes{};
+        std::vector<uint8_t> all;
+        ASSERT_TRUE(b4::encodeBrick(
+            d, c.type,
+            [&](uint32_t bx, uint32_t by, uint32_t bz, uint32_t (&v)[b4::kBlockVoxels]) {
+                for (uint32_t i = 0; i < b4::kBlockVoxels; ++i)
+                    v[i] = valueAt(c, std::min(4 * bx + (i & 3), d.w - 1), std::min(4 * by + ((i >> 2) & 3), d.h - 1),
+                                   std::min(4 * bz + (i >> 4), d.d - 1));
+            },
+            0, all, b4::kAllLayouts, nullptr, &sizes));
+        EXPECT_EQ(all, forced[best]);
+        for (uint32_t layout = 0; layout < b4::kLayoutCount; ++layout)
+            EXPECT_EQ(sizes[layout], forced[layout].size()) << "layout " << layout;
     }
 }
 
