@@ -333,7 +333,8 @@ private:
 // One pass down the layout per voxel column: a node is asked for the z range of the
 // wildcard above it in that column (all of z at the root). The tops are read from the
 // heightfields before they are encoded (stored[t] over its owner's rectangle).
-VisitedRanges visitedRanges(const TreeLayout& tree, const Dims& d, unsigned threads) {
+VisitedRanges visitedRanges(const Sbr& sbr, const TreeLayout& tree, unsigned threads) {
+    const Dims d = sbr.dims();
     const uint64_t n = tree.nodes.size() - 1;
     VisitedRanges out;
     out.lo.assign(n, UINT32_MAX);
@@ -350,9 +351,9 @@ VisitedRanges visitedRanges(const TreeLayout& tree, const Dims& d, unsigned thre
             const uint32_t t = intervals[i].top;
             if (t & layout::kInlineTop) return t & layout::kMaxInlineHeight;
             const StoredHf& e = tree.stored[t];
-            const std::vector<uint32_t>* v = e.data ? e.data : &e.own;
-            if (v->empty()) return d.d;  // the shared top-d record
-            return (*v)[size_t(y - e.rect.y0) * e.rect.w + (x - e.rect.x0)];
+            if (e.data) return (*e.data)[size_t(y - e.rect.y0) * e.rect.w + (x - e.rect.x0)];
+            if (e.run != kNoRun) return sbr.tops(sbr.columnIndex(x, y))[e.run];  // a leaf's own tops
+            return d.d;  // the shared top-d record
         };
         auto visit = [&](auto&& self, uint32_t node, uint32_t depth, uint32_t x, uint32_t y, uint32_t l, uint32_t h) -> void {
             L[node] = std::min(L[node], l);

@@ -112,9 +112,9 @@ Expected<QuadStack> buildQuadStack(const Sbr& sbr, const BuildOptions& options, 
         TreeLayout tree;
         QS_RETURN_IF_ERROR(layoutTree(sbr, root, tree, st));
         VisitedRanges visited;
-        if (options.brickLeaves) visited = visitedRanges(tree, dims, options.threads);
+        if (options.brickLeaves) visited = visitedRanges(sbr, tree, options.threads);
         EncodedHeightfields hfs;
-        QS_RETURN_IF_ERROR(encodeHeightfields(tree.stored, dims.d, options, hfs, st));
+        QS_RETURN_IF_ERROR(encodeHeightfields(sbr, tree.stored, options, hfs, st));
         st.secondsEncode = secondsSince(tEnc);
 
         addSizeStats(tree, hfs, palette.size(), st);

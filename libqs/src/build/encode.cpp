@@ -8,8 +8,9 @@
 
 namespace qs::build_detail {
 
-Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const BuildOptions& options,
+Status encodeHeightfields(const Sbr& sbr, const std::vector<StoredHf>& stored, const BuildOptions& options,
                           EncodedHeightfields& out, BuildStats& st) {
+    const uint32_t d = sbr.dims().d;
     std::vector<layout::HeightfieldRecord>& records = out.records;
     records.resize(stored.size() + 1);
     std::vector<std::vector<uint8_t>> payloads(stored.size());
@@ -17,15 +18,14 @@ Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const Build
     detail::parallelFor(stored.size(), options.threads, [&](uint64_t i) {
         layout::HeightfieldRecord& r = records[i];
         const StoredHf& e = stored[i];
-        if (!e.data && e.own.empty()) {
+        if (!e.data && e.run == kNoRun) {
             r = {uint8_t(layout::HfCodec::kConstant), 0, 0, 0, d, 0};
             return;
         }
-        errors[i] = encodeHeightfield(e.data ? *e.data : e.own, e.rect.w, e.rect.h, options.heightfields, r,
-                                      payloads[i]);
+        thread_local std::vector<uint32_t> buffer;  // a leaf's tops, read from the SBR
+        errors[i] = encodeHeightfield(e.samples(sbr, buffer), e.rect.w, e.rect.h, options.heightfields, r, payloads[i]);
         r.depth = uint8_t(e.depth);
         r.flags = 0;
-        std::vector<uint32_t>().swap(stored[i].own);
     });
     for (const Status& e : errors) QS_RETURN_IF_ERROR(e);
     std::vector<uint8_t>& data = out.data;

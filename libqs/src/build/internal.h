@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <deque>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "qs/quadstack.h"
@@ -101,12 +102,15 @@ BNode* buildTree(const Sbr& sbr, const BuildOptions& options, std::vector<uint32
 
 // --- layout.cpp --------------------------------------------------------------------
 
-// A stored heightfield: a built one, or a leaf's own tops copied from the SBR.
+// A stored heightfield: a built one, or a leaf's own tops, read from the SBR when they are
+// needed (no copy is held).
 struct StoredHf {
-    const std::vector<uint32_t>* data = nullptr;  // nullptr: the shared top-d record
-    std::vector<uint32_t> own;
-    Rect rect{};
+    const std::vector<uint32_t>* data = nullptr;  // a built heightfield's samples over rect, or
+    uint32_t run = kNoRun;                          // the tops of SBR run `run` of the leaf's columns (rect)
+    Rect rect{};                                    // neither: the shared top-d record
     uint32_t depth = 0;
+    // The samples over rect (empty for the top-d record), into `buffer` where read from the SBR.
+    std::span<const uint32_t> samples(const Sbr& sbr, std::vector<uint32_t>& buffer) const;
 };
 
 struct TreeLayout {
@@ -126,9 +130,9 @@ struct EncodedHeightfields {
     std::vector<uint8_t> data;
 };
 
-// Encodes the stored heightfields in parallel (freeing their copies), then concatenates
-// them; counts codecs and samples into st.
-Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const BuildOptions& options,
+// Encodes the stored heightfields in parallel (a leaf's tops read from sbr as each is
+// encoded), then concatenates them; counts codecs and samples into st.
+Status encodeHeightfields(const Sbr& sbr, const std::vector<StoredHf>& stored, const BuildOptions& options,
                           EncodedHeightfields& out, BuildStats& st);
 
 // --- bricks.cpp --------------------------------------------------------------------
@@ -138,7 +142,7 @@ Status encodeHeightfields(std::vector<StoredHf>& stored, uint32_t d, const Build
 struct VisitedRanges {
     std::vector<uint32_t> lo, hi;
 };
-VisitedRanges visitedRanges(const TreeLayout& tree, const Dims& dims, unsigned threads);
+VisitedRanges visitedRanges(const Sbr& sbr, const TreeLayout& tree, unsigned threads);
 
 // The last step (format 1.1, Brick_Intervals): subtrees replaced by brick leaves where
 // that is smaller; q unchanged where no brick pays for the sections it needs. palette:

@@ -13,20 +13,30 @@ namespace qs::build_detail {
 
 namespace {
 
-// The tops of SBR run `run` over a leaf's rectangle.
-std::vector<uint32_t> leafTops(const Sbr& sbr, const Rect& r, uint32_t run) {
-    std::vector<uint32_t> v(size_t(r.area()));
-    for (uint32_t y = 0; y < r.h; ++y)
-        for (uint32_t x = 0; x < r.w; ++x)
-            v[size_t(y) * r.w + x] = sbr.tops(sbr.columnIndex(r.x0 + x, r.y0 + y))[run];
-    return v;
-}
-
-bool isConstant(const std::vector<uint32_t>& v) {
+bool isConstant(std::span<const uint32_t> v) {
     return std::all_of(v.begin(), v.end(), [&](uint32_t x) { return x == v[0]; });
 }
 
+// Whether the tops of SBR run `run` over a leaf's rectangle are all the same (in *value).
+bool leafTopsConstant(const Sbr& sbr, const Rect& r, uint32_t run, uint32_t* value) {
+    *value = sbr.tops(sbr.columnIndex(r.x0, r.y0))[run];
+    for (uint32_t y = 0; y < r.h; ++y)
+        for (uint32_t x = 0; x < r.w; ++x)
+            if (sbr.tops(sbr.columnIndex(r.x0 + x, r.y0 + y))[run] != *value) return false;
+    return true;
+}
+
 }  // namespace
+
+std::span<const uint32_t> StoredHf::samples(const Sbr& sbr, std::vector<uint32_t>& buffer) const {
+    if (data) return *data;
+    if (run == kNoRun) return {};
+    buffer.resize(size_t(rect.area()));
+    for (uint32_t y = 0; y < rect.h; ++y)
+        for (uint32_t x = 0; x < rect.w; ++x)
+            buffer[size_t(y) * rect.w + x] = sbr.tops(sbr.columnIndex(rect.x0 + x, rect.y0 + y))[run];
+    return buffer;
+}
 
 Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats& st) {
     std::vector<const BNode*> order{root};
@@ -34,21 +44,23 @@ Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats
     std::vector<layout::Interval>& intervals = out.intervals;
     std::vector<StoredHf>& stored = out.stored;
     const uint32_t d = sbr.dims().d;
-    auto inlineOrStore = [&](std::vector<uint32_t>* values, std::vector<uint32_t> own, const BNode* owner) {
-        const std::vector<uint32_t>& v = values ? *values : own;
-        if (isConstant(v) && v[0] <= layout::kMaxInlineHeight) return layout::kInlineTop | v[0];
+    // values: a built heightfield's samples; else the tops of SBR run `run` of the owner (a leaf).
+    auto inlineOrStore = [&](const std::vector<uint32_t>* values, uint32_t run, const BNode* owner) {
+        uint32_t v0 = 0;
+        const bool constant = values ? (v0 = (*values)[0], isConstant(*values)) : leafTopsConstant(sbr, owner->rect, run, &v0);
+        if (constant && v0 <= layout::kMaxInlineHeight) return layout::kInlineTop | v0;
         StoredHf e;
         e.rect = owner->rect;
         e.depth = owner->depth;
-        e.own = std::move(own);
         e.data = values;
-        stored.push_back(std::move(e));
+        e.run = values ? kNoRun : run;
+        stored.push_back(e);
         return uint32_t(stored.size() - 1);
     };
     auto inlineOrRecord = [&](BuildHf* h) -> uint32_t {
         if (h->emitted) return h->topWord;
         h->emitted = true;
-        h->topWord = inlineOrStore(&h->data, {}, h->owner);
+        h->topWord = inlineOrStore(&h->data, kNoRun, h->owner);
         return h->topWord;
     };
     // A top at d that cannot be inlined (d >= 2^31) is one shared constant record.
@@ -69,7 +81,7 @@ Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats
             uint32_t topWord;
             BuildHf* h = resolve(iv.hf);
             if (!h && iv.run != kNoRun) {
-                topWord = inlineOrStore(nullptr, leafTops(sbr, n->rect, iv.run), n);
+                topWord = inlineOrStore(nullptr, iv.run, n);
             } else if (!h) {
                 if (d <= layout::kMaxInlineHeight) {
                     topWord = layout::kInlineTop | d;
