@@ -120,8 +120,9 @@ struct TreeLayout {
 };
 
 // Layout: breadth-first, children contiguous; heightfields in first-use order. Counts
-// leaves, empty nodes, depth and intervals into st.
-Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats& st);
+// leaves, empty nodes, depth and intervals into st. Frees each node's gstack once it is laid
+// out (the heightfields stay: stored refers to them).
+Status layoutTree(const Sbr& sbr, BNode* root, TreeLayout& out, BuildStats& st);
 
 // --- encode.cpp --------------------------------------------------------------------
 

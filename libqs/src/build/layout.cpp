@@ -38,8 +38,8 @@ std::span<const uint32_t> StoredHf::samples(const Sbr& sbr, std::vector<uint32_t
     return buffer;
 }
 
-Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats& st) {
-    std::vector<const BNode*> order{root};
+Status layoutTree(const Sbr& sbr, BNode* root, TreeLayout& out, BuildStats& st) {
+    std::vector<BNode*> order{root};
     std::vector<layout::Node>& nodes = out.nodes;
     std::vector<layout::Interval>& intervals = out.intervals;
     std::vector<StoredHf>& stored = out.stored;
@@ -66,7 +66,7 @@ Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats
     // A top at d that cannot be inlined (d >= 2^31) is one shared constant record.
     int64_t topDRecord = -1;
     for (size_t i = 0; i < order.size(); ++i) {
-        const BNode* n = order[i];
+        BNode* n = order[i];
         layout::Node rec{0, uint32_t(intervals.size())};
         if (n->nChildren) {
             rec.firstChild = uint32_t(order.size());
@@ -99,6 +99,7 @@ Status layoutTree(const Sbr& sbr, const BNode* root, TreeLayout& out, BuildStats
             if (topWord & layout::kInlineTop) ++st.inlineTops;
             (iv.attr == layout::kWildcard ? st.wildcardIntervals : st.terminalIntervals)++;
         }
+        std::vector<BInterval>().swap(n->gstack);  // laid out: not needed again (lower peak memory)
         if (order.size() > layout::kWildcard || intervals.size() > layout::kWildcard)
             return Status(ErrorCode::kLimitExceeded, "QuadStack exceeds 2^32 nodes or intervals");
     }
