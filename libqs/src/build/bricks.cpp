@@ -199,62 +199,57 @@ public:
             if (tops[r] >= z1) return;
         }
     }
+    // The runs of rectangle r × [z0, z1) counted: in all, the most in one column and, where
+    // asked for, their largest palette index.
+    struct RunCount {
+        uint64_t runs = 0;
+        uint32_t most = 0, maxValue = 0;
+        void add(const RunCount& o) { runs += o.runs, most = std::max(most, o.most), maxValue = std::max(maxValue, o.maxValue); }
+    };
+    RunCount countRow(const Rect& r, uint32_t y, uint32_t z0, uint32_t z1, bool values) const {
+        RunCount count;
+        std::vector<bk::Run> column;
+        for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
+            uint32_t n = 0;
+            if (mHasEmptyRuns) {
+                columnRuns(x, y, z0, z1, column);
+                n = uint32_t(column.size());
+                if (values)
+                    for (const bk::Run& run : column) count.maxValue = std::max(count.maxValue, run.value);
+            } else {
+                const uint64_t c = uint64_t(y) * mSbr.dims().w + x;
+                const auto tops = mSbr.tops(c);
+                const size_t first = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
+                const size_t last = size_t(std::upper_bound(tops.begin() + first, tops.end(), z1 - 1) - tops.begin());
+                n = uint32_t(last - first + 1);
+                if (values)
+                    for (size_t k = first; k <= last; ++k) count.maxValue = std::max(count.maxValue, index(mSbr.attrs(c)[k]));
+            }
+            count.runs += n, count.most = std::max(count.most, n);
+        }
+        return count;
+    }
+    static uint64_t runsBytes(const Rect& r, uint32_t z0, uint32_t z1, uint32_t valueBits, const RunCount& count) {
+        const bk::RunsLayout l =
+            bk::runsLayoutFor({r.w, r.h, z1 - z0}, valueBits, uint32_t(std::bit_width(count.most)), count.runs);
+        return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
+    }
     // The size of a column-runs brick (layout 3) over rectangle r × [z0, z1): its runs
     // counted, values at the palette's bit width.
     uint64_t runsBrickBytes(const Rect& r, uint32_t z0, uint32_t z1) const {
-        uint64_t runs = 0;
-        uint32_t most = 0;
-        std::vector<bk::Run> column;
-        for (uint32_t y = r.y0; y < r.y0 + r.h; ++y)
-            for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
-                const auto tops = mSbr.tops(uint64_t(y) * mSbr.dims().w + x);
-                const auto first = std::upper_bound(tops.begin(), tops.end(), z0);
-                uint32_t n = uint32_t(std::upper_bound(first, tops.end(), z1 - 1) - first) + 1;
-                if (mHasEmptyRuns) columnRuns(x, y, z0, z1, column), n = uint32_t(column.size());
-                runs += n, most = std::max(most, n);
-            }
-        const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, uint32_t(std::bit_width(mPalette.size() - 1)),
-                                                   uint32_t(std::bit_width(most)), runs);
-        return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
+        RunCount count;
+        for (uint32_t y = r.y0; y < r.y0 + r.h; ++y) count.add(countRow(r, y, z0, z1, false));
+        return runsBytes(r, z0, z1, uint32_t(std::bit_width(mPalette.size() - 1)), count);
     }
-
     // The payload encodeBrick writes for a brick of column runs alone (layout 3) over
-    // rectangle r × [z0, z1), in bytes, from the runs counted; UINT64_MAX where that layout
-    // cannot hold it.
+    // rectangle r × [z0, z1), in bytes, from the runs counted (rows in parallel); UINT64_MAX
+    // where that layout cannot hold it.
     uint64_t runsPayloadBytes(const Rect& r, uint32_t z0, uint32_t z1, unsigned threads) const {
-        std::vector<uint64_t> rowRuns(r.h, 0);
-        std::vector<uint32_t> rowMost(r.h, 0), rowMax(r.h, 0);
-        detail::parallelFor(r.h, threads, [&](uint64_t row) {
-            const uint32_t y = r.y0 + uint32_t(row);
-            uint64_t runs = 0;
-            uint32_t most = 0, maxValue = 0;
-            std::vector<bk::Run> column;
-            for (uint32_t x = r.x0; x < r.x0 + r.w; ++x) {
-                uint32_t n = 0;
-                if (mHasEmptyRuns) {
-                    columnRuns(x, y, z0, z1, column);
-                    n = uint32_t(column.size());
-                    for (const bk::Run& run : column) maxValue = std::max(maxValue, run.value);
-                } else {
-                    const uint64_t c = uint64_t(y) * mSbr.dims().w + x;
-                    const auto tops = mSbr.tops(c);
-                    const auto attrs = mSbr.attrs(c);
-                    const size_t first = size_t(std::upper_bound(tops.begin(), tops.end(), z0) - tops.begin());
-                    const size_t last = size_t(std::upper_bound(tops.begin() + first, tops.end(), z1 - 1) - tops.begin());
-                    n = uint32_t(last - first + 1);
-                    for (size_t k = first; k <= last; ++k) maxValue = std::max(maxValue, index(attrs[k]));
-                }
-                runs += n, most = std::max(most, n);
-            }
-            rowRuns[row] = runs, rowMost[row] = most, rowMax[row] = maxValue;
-        });
-        uint64_t runs = 0;
-        uint32_t most = 0, maxValue = 0;
-        for (uint32_t row = 0; row < r.h; ++row)
-            runs += rowRuns[row], most = std::max(most, rowMost[row]), maxValue = std::max(maxValue, rowMax[row]);
-        const bk::RunsLayout l = bk::runsLayoutFor({r.w, r.h, z1 - z0}, uint32_t(std::bit_width(maxValue)),
-                                                   uint32_t(std::bit_width(most)), runs);
-        return l.runBits() <= bk::kMaxRunBits ? l.total : UINT64_MAX;
+        std::vector<RunCount> rows(r.h);
+        detail::parallelFor(r.h, threads, [&](uint64_t row) { rows[row] = countRow(r, r.y0 + uint32_t(row), z0, z1, true); });
+        RunCount count;
+        for (const RunCount& row : rows) count.add(row);
+        return runsBytes(r, z0, z1, uint32_t(std::bit_width(count.maxValue)), count);
     }
 
     // For z in [z0, z1): the palette index of slice z of rectangle r where every column of
