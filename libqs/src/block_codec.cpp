@@ -10,6 +10,7 @@
 // that gives the smallest payload.
 #include <algorithm>
 #include <bit>
+#include <optional>
 #include <string>
 
 #include "block_grid.h"
@@ -151,21 +152,21 @@ uint64_t blockEncodeBound(uint32_t w, uint32_t h, uint32_t log2Block) {
     return payloadBound(w, h, log2Block, 3, uint64_t(w) * h + blocks);
 }
 
-Expected<uint64_t> blockEncodedBytes(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block,
-                                     uint32_t codeBase, uint32_t step) {
-    QS_ASSIGN_OR_RETURN(const Plan plan, planPayload(codes, w, h, log2Block, codeBase, step, makePlan));
+namespace {
+
+// The plan of a payload with blocks of 2^log2Block, within the codec's 2^32-word addressing.
+Expected<Plan> checkedPlan(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block,
+                           uint32_t codeBase, uint32_t step) {
+    QS_ASSIGN_OR_RETURN(Plan plan, planPayload(codes, w, h, log2Block, codeBase, step, makePlan));
     if (plan.totalWords >= (uint64_t(1) << 32))
         return Status(ErrorCode::kLimitExceeded, "block heightfield payload of " + std::to_string(plan.totalWords) +
                                                      " words exceeds the 2^32-word addressing of the codec");
-    return plan.totalWords * 4;
+    return plan;
 }
 
-Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block, uint32_t codeBase,
-                   uint32_t step, uint32_t top, std::vector<uint8_t>& out) {
-    QS_ASSIGN_OR_RETURN(const Plan plan, planPayload(codes, w, h, log2Block, codeBase, step, makePlan));
-    if (plan.totalWords >= (uint64_t(1) << 32))
-        return {ErrorCode::kLimitExceeded, "block heightfield payload of " + std::to_string(plan.totalWords) +
-                                               " words exceeds the 2^32-word addressing of the codec"};
+// Appends the payload of a plan.
+void writePlan(const Plan& plan, std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block,
+               uint32_t codeBase, uint32_t step, uint32_t top, std::vector<uint8_t>& out) {
     const Geometry g = geometry(w, h, log2Block);
     const BlockInfo& info = plan.info;
     const Groups gr = groups(g, info.groupLog2);
@@ -207,6 +208,33 @@ Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint
         });
     });
     appendPayload(words, out);
+}
+
+}  // namespace
+
+Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block, uint32_t codeBase,
+                   uint32_t step, uint32_t top, std::vector<uint8_t>& out) {
+    QS_ASSIGN_OR_RETURN(const Plan plan, checkedPlan(codes, w, h, log2Block, codeBase, step));
+    writePlan(plan, codes, w, h, log2Block, codeBase, step, top, out);
+    return Status::ok();
+}
+
+Status blockEncodeSmallest(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t blockSize,
+                           uint32_t codeBase, uint32_t step, uint32_t top, std::vector<uint8_t>& out,
+                           uint32_t& log2Block) {
+    std::optional<Plan> best;
+    Status lastError;
+    for (uint32_t p = kBlockMinLog2; p <= kBlockMaxLog2; ++p) {
+        if (blockSize && (1u << p) != blockSize) continue;
+        Expected<Plan> plan = checkedPlan(codes, w, h, p, codeBase, step);
+        if (!plan) {
+            lastError = plan.status();
+            continue;
+        }
+        if (!best || plan->totalWords < best->totalWords) best = std::move(*plan), log2Block = p;
+    }
+    if (!best) return lastError;
+    writePlan(*best, codes, w, h, log2Block, codeBase, step, top, out);
     return Status::ok();
 }
 

@@ -184,45 +184,30 @@ Status encodeHeightfield(std::span<const uint32_t> heights, uint32_t w, uint32_t
     // Rice codec; the smallest payload wins (the block codec on ties).
     const bool tryBlock = options.codec != CodecChoice::kRice;
     const bool tryRice = options.codec == CodecChoice::kRice || options.codec == CodecChoice::kBest;
-    // The block codec's sizes come from its plans: only the winner is written.
     std::vector<uint8_t> best;
-    uint64_t bestSize = UINT64_MAX;
     uint32_t bestLog2 = 0;
     HfCodec bestCodec = HfCodec::kBlock;
     Status lastError;
-    for (const HfCodec codec : {HfCodec::kBlock, HfCodec::kRice}) {
-        if (codec == HfCodec::kBlock ? !tryBlock : !tryRice) continue;
-        for (uint32_t p = detail::kBlockMinLog2; p <= detail::kBlockMaxLog2; ++p) {
-            if (bs && (1u << p) != bs) continue;
-            if (codec == HfCodec::kBlock) {
-                const Expected<uint64_t> size = detail::blockEncodedBytes(codes, w, h, p, codeBase, step);
-                if (!size) {
-                    lastError = size.status();
-                    continue;
-                }
-                if (*size < bestSize) bestSize = *size, bestLog2 = p, bestCodec = codec;
-                continue;
-            }
-            std::vector<uint8_t> candidate;
-            Status st = detail::riceEncode(codes, w, h, p, codeBase, step, top, candidate);
-            if (!st) {
-                lastError = st;
-                continue;
-            }
-            if (candidate.size() < bestSize) {
-                best.swap(candidate);
-                bestSize = best.size();
-                bestLog2 = p;
-                bestCodec = codec;
-            }
+    if (tryBlock) {
+        const Status st = detail::blockEncodeSmallest(codes, w, h, bs, codeBase, step, top, best, bestLog2);
+        if (!st) lastError = st, best.clear();
+    }
+    for (uint32_t p = detail::kBlockMinLog2; tryRice && p <= detail::kBlockMaxLog2; ++p) {
+        if (bs && (1u << p) != bs) continue;
+        std::vector<uint8_t> candidate;
+        Status st = detail::riceEncode(codes, w, h, p, codeBase, step, top, candidate);
+        if (!st) {
+            lastError = st;
+            continue;
+        }
+        if (best.empty() || candidate.size() < best.size()) {
+            best.swap(candidate);
+            bestLog2 = p;
+            bestCodec = HfCodec::kRice;
         }
     }
-    if (rawAllowed && (bestSize == UINT64_MAX || rawSize <= bestSize)) return encodeRaw(heights, mn, mx, rec, out);
-    if (bestSize == UINT64_MAX) return lastError;
-    if (bestCodec == HfCodec::kBlock) {
-        best.clear();
-        QS_RETURN_IF_ERROR(detail::blockEncode(codes, w, h, bestLog2, codeBase, step, top, best));
-    }
+    if (rawAllowed && (best.empty() || rawSize <= best.size())) return encodeRaw(heights, mn, mx, rec, out);
+    if (best.empty()) return lastError;
     rec.codec = uint8_t(bestCodec);
     rec.param = uint8_t(bestLog2);
     rec.base = codeBase;

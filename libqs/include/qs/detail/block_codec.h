@@ -244,9 +244,12 @@ inline uint32_t blockSample(const layout::HeightfieldRecord& rec, const uint8_t*
 // the codes as quantisation indices (height = min(code × step, top)). Appends the payload.
 Status blockEncode(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block, uint32_t codeBase,
                    uint32_t step, uint32_t top, std::vector<uint8_t>& out);
-// The bytes blockEncode appends for these arguments, from its plan alone (nothing written).
-Expected<uint64_t> blockEncodedBytes(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t log2Block,
-                                     uint32_t codeBase, uint32_t step);
+// blockEncode with the block size (blockSize, or 4, 8 and 16 where it is 0) whose payload
+// is smallest, ties to the smaller; the sizes come from the plans and only that payload is
+// written. Sets log2Block; fails as the last size tried where none can be encoded.
+Status blockEncodeSmallest(std::span<const uint32_t> codes, uint32_t w, uint32_t h, uint32_t blockSize,
+                           uint32_t codeBase, uint32_t step, uint32_t top, std::vector<uint8_t>& out,
+                           uint32_t& log2Block);
 // Full validation (see validateHeightfield); fills stats when given.
 Status blockValidate(const layout::HeightfieldRecord& rec, const uint8_t* payload, uint64_t size, uint32_t w,
                      uint32_t h, HeightfieldPayloadStats* stats);
