@@ -272,39 +272,20 @@ private:
     // estimate (per 4×4 block, the bits of its range).
     static uint64_t estimateHfBytes(const uint32_t* v, const Rect& r) {
         const uint64_t n = r.area();
-        uint32_t mn = UINT32_MAX, mx = 0;
+        const auto [mn, mx] = std::minmax_element(v, v + n);
+        if (*mn == *mx && *mn <= layout::kMaxInlineHeight) return 0;
+        const uint64_t raw = uint64_t(*mx) - *mn <= 0xFFFF ? (2 * n + 3) / 4 * 4 : 4 * n;
         uint64_t block = 20;
-        if (r.w % 4 == 0 && r.h % 4 == 0) {
-            // Whole 4 × 4 blocks (every rectangle of a power-of-two side from 4 up): a
-            // block of 16 cells costs 2 bytes a bit of its range, plus 3.
-            for (uint32_t by = 0; by < r.h; by += 4) {
-                const uint32_t* row = v + size_t(by) * r.w;
-                for (uint32_t bx = 0; bx < r.w; bx += 4) {
-                    uint32_t lo = row[bx], hi = row[bx];
-                    for (uint32_t y = 0; y < 4; ++y)
-                        for (uint32_t x = 0; x < 4; ++x) {
-                            const uint32_t s = row[size_t(y) * r.w + bx + x];
-                            lo = std::min(lo, s), hi = std::max(hi, s);
-                        }
-                    block += 2 * uint64_t(std::bit_width(hi - lo)) + 3;
-                    mn = std::min(mn, lo), mx = std::max(mx, hi);
-                }
+        for (uint32_t by = 0; by < r.h; by += 4)
+            for (uint32_t bx = 0; bx < r.w; bx += 4) {
+                uint32_t lo = UINT32_MAX, hi = 0, cells = 0;
+                for (uint32_t y = by; y < std::min(r.h, by + 4); ++y)
+                    for (uint32_t x = bx; x < std::min(r.w, bx + 4); ++x, ++cells) {
+                        lo = std::min(lo, v[size_t(y) * r.w + x]);
+                        hi = std::max(hi, v[size_t(y) * r.w + x]);
+                    }
+                block += (uint64_t(cells) * std::bit_width(hi - lo) + 7) / 8 + 3;
             }
-        } else {
-            for (uint32_t by = 0; by < r.h; by += 4)
-                for (uint32_t bx = 0; bx < r.w; bx += 4) {
-                    uint32_t lo = UINT32_MAX, hi = 0, cells = 0;
-                    for (uint32_t y = by; y < std::min(r.h, by + 4); ++y)
-                        for (uint32_t x = bx; x < std::min(r.w, bx + 4); ++x, ++cells) {
-                            lo = std::min(lo, v[size_t(y) * r.w + x]);
-                            hi = std::max(hi, v[size_t(y) * r.w + x]);
-                        }
-                    block += (uint64_t(cells) * std::bit_width(hi - lo) + 7) / 8 + 3;
-                    mn = std::min(mn, lo), mx = std::max(mx, hi);
-                }
-        }
-        if (mn == mx && mn <= layout::kMaxInlineHeight) return 0;
-        const uint64_t raw = uint64_t(mx) - mn <= 0xFFFF ? (2 * n + 3) / 4 * 4 : 4 * n;
         return sizeof(layout::HeightfieldRecord) + std::min(raw, block);
     }
 
